@@ -1,0 +1,510 @@
+"""The motion-discontinuity-robust ICR controller (paper section III, Fig. 2).
+
+The pipeline of one step, in the paper's equation numbers:
+
+1. desired ICR* and ICR_dot* from the desired twist and its derivative (eqs. 7, 8);
+2. current ICR from the anchor steer angles (eq. 9);
+3. ICR_ref from the ICR velocity controller (eq. 10), or the singularity push (eq. 11) when
+   the current ICR is inside a hip's singular zone;
+4. each wheel's reachable steer range over one sample (eq. 12);
+5. the exact QP (section III-C): ICR_next, the point nearest ICR_ref inside all wheels' wedges,
+   with both wedges tried for wheels whose hip is near the ICR, and a fallback when empty;
+6. steer angles and rates from ICR_next (eqs. 13, 14), clamped to the eq. (12) range so the
+   limits hold by construction;
+7. the twist controller (eq. 15) projected on the null space of G(beta_ref) (eq. 16), then the
+   drive rates (eq. 5).
+
+:func:`step` is pure: ``step(model, params, state, twist_des, twist_acc_des, measured) ->
+(StepOutput, ControllerState)``. :class:`Controller` only holds the state between calls.
+All arithmetic is on plain floats (a numpy version is ~5x slower on 4-element vectors).
+"""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from ._validate import finite_float, positive
+from .errors import ConfigError
+from .geometry import reduce_mod_pi
+from .icr import (
+    current_icr,
+    desired_icr,
+    desired_icr_rate,
+    nearest_hip,
+    side_of_axle,
+    singularity_push,
+    steer_angle_to_icr,
+)
+from .kinematics import damped_least_squares, f_row, g_row, odometry
+from .model import RobotModel
+from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
+
+Vec3 = tuple[float, float, float]
+Point = tuple[float, float]
+
+_OWNER = "ControllerParams"
+_SATURATIONS = ("component", "norm")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ControllerParams:
+    """Controller parameters; the defaults are the paper's Table I.
+
+    Paper symbol -> field: t_s -> ``dt``, lambda -> ``icr_gain``, K_p -> ``twist_gain``,
+    R_inf -> ``icr_radius_max``, V_dot_max -> ``icr_rate_max``, delta_1 -> ``icr_eps``,
+    beta_th -> ``parallel_threshold``, R_zone -> ``singular_zone_radius``,
+    delta -> ``odometry_damping`` (and ``projection_damping`` for G^+ in eq. 16).
+    """
+
+    dt: float = 0.025  # t_s, control period [s]
+    icr_gain: float = 3.7  # lambda, ICR velocity controller gain [1/s] (eq. 10)
+    twist_gain: float = 2.0  # K_p, twist controller gain [1/s] (eq. 15)
+    icr_radius_max: float = 10.0  # R_inf, bound on |X|, |Y| of the ICR [m] (eqs. 7, 9)
+    icr_rate_max: float = 10.0  # V_dot_max, bound on the desired ICR velocity [m/s] (eq. 8)
+    icr_eps: float = 1e-9  # delta_1, regulariser of 1/theta_dot (eqs. 7, 8)
+    parallel_threshold: float = 0.005  # beta_th, axle lines closer than this are parallel [rad]
+    singular_zone_radius: float = 0.015  # R_zone, singular zone around each hip [m] (eq. 11)
+    odometry_damping: float = 1e-3  # delta of F_(d)^+ (eq. 6)
+    projection_damping: float = 1e-3  # delta of G_(d)^+ (eq. 16)
+    side_switch_radius: float = 0.1  # hips nearer than this to ICR_curr try both wedges [m]
+    icr_saturation: str = "component"  # eq. (7)/(8) saturation: "component" (paper) or "norm"
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for name in (
+            "dt",
+            "icr_gain",
+            "twist_gain",
+            "icr_radius_max",
+            "icr_rate_max",
+            "icr_eps",
+            "parallel_threshold",
+            "singular_zone_radius",
+            "odometry_damping",
+            "projection_damping",
+        ):
+            set_(self, name, positive(_OWNER, name, getattr(self, name)))
+        set_(
+            self,
+            "side_switch_radius",
+            finite_float(_OWNER, "side_switch_radius", self.side_switch_radius),
+        )
+        if self.side_switch_radius < 0.0:
+            raise ConfigError(
+                f"{_OWNER}.side_switch_radius = {self.side_switch_radius!r}: must be >= 0 m"
+            )
+        if self.parallel_threshold >= 0.5 * math.pi:
+            raise ConfigError(
+                f"{_OWNER}.parallel_threshold = {self.parallel_threshold!r}: must be < pi/2 rad "
+                "(valid range: (0, 1.5708))"
+            )
+        if self.icr_saturation not in _SATURATIONS:
+            raise ConfigError(
+                f"{_OWNER}.icr_saturation = {self.icr_saturation!r}: expected one of {_SATURATIONS}"
+            )
+
+    def check_against(self, model: RobotModel) -> None:
+        """Raise :class:`ConfigError` if these parameters cannot control ``model``."""
+        half = 0.5 * model.min_hip_distance
+        if self.singular_zone_radius >= half:
+            raise ConfigError(
+                f"{_OWNER}.singular_zone_radius = {self.singular_zone_radius!r} m: must be smaller "
+                f"than half the minimum hip distance of robot '{model.name}' "
+                f"(valid range: (0, {half:.6g}) m)"
+            )
+        width = 2.0 * model.steer_rate_max * self.dt
+        if width >= math.pi:
+            raise ConfigError(
+                f"{_OWNER}.dt = {self.dt!r} s: with steer_rate_max = {model.steer_rate_max} rad/s "
+                f"a wheel could turn {width:.3g} rad >= pi in one step, which the wedge "
+                f"constraints cannot represent (valid range: (0, {math.pi / (2 * model.steer_rate_max):.6g}) s)"
+            )
+
+
+class Status(enum.Flag):
+    """What one control step did: the QP level used, and any fallback or special case.
+
+    Exactly one of the QP levels ``UNCONSTRAINED``, ``PROJECTED``, ``DROPPED_WHEEL`` or
+    ``RELAXED`` is set; the others are modifiers.
+    """
+
+    UNCONSTRAINED = enum.auto()  # ICR_ref was feasible: ICR_next = ICR_ref
+    PROJECTED = enum.auto()  # ICR_next is the exact projection of ICR_ref on the feasible set
+    DROPPED_WHEEL = enum.auto()  # empty set; solved without the wheel nearest ICR_curr
+    RELAXED = enum.auto()  # still empty; minimal uniform relaxation of all half-planes
+    SINGULAR_ZONE = enum.auto()  # ICR_curr inside a hip's R_zone: eq. (11) push used
+    SIDE_SWITCHED = enum.auto()  # the ICR crossed a steer axis (a wheel changed wedge side)
+    ICR_AT_HIP = enum.auto()  # ICR_next on a hip: that wheel got the admissible rate nearest 0
+    STEER_CLAMPED = enum.auto()  # a steer increment was clamped to its eq. (12) range
+    COMMAND_REJECTED = enum.auto()  # non-finite/malformed command: braking to a stop
+    MEASUREMENT_FAULT = enum.auto()  # non-finite/malformed measurement: internal reference used
+
+    @property
+    def qp_level(self) -> "Status":
+        """The QP level alone."""
+        return self & (
+            Status.UNCONSTRAINED | Status.PROJECTED | Status.DROPPED_WHEEL | Status.RELAXED
+        )
+
+
+_UNCONSTRAINED = Status.UNCONSTRAINED.value
+_PROJECTED = Status.PROJECTED.value
+_DROPPED_WHEEL = Status.DROPPED_WHEEL.value
+_RELAXED = Status.RELAXED.value
+_SINGULAR_ZONE = Status.SINGULAR_ZONE.value
+_SIDE_SWITCHED = Status.SIDE_SWITCHED.value
+_ICR_AT_HIP = Status.ICR_AT_HIP.value
+_STEER_CLAMPED = Status.STEER_CLAMPED.value
+_COMMAND_REJECTED = Status.COMMAND_REJECTED.value
+_MEASUREMENT_FAULT = Status.MEASUREMENT_FAULT.value
+
+
+@dataclass(frozen=True, slots=True)
+class JointState:
+    """Measured (or simulated) joint state, one entry per wheel in model order."""
+
+    steer_angles: tuple[float, ...]  # beta_hat [rad]
+    steer_rates: tuple[float, ...]  # beta_dot_hat [rad/s]
+    drive_rates: tuple[float, ...]  # phi_dot_hat [rad/s]
+
+    def __init__(
+        self,
+        steer_angles: Sequence[float],
+        steer_rates: Sequence[float] | None = None,
+        drive_rates: Sequence[float] | None = None,
+    ) -> None:
+        n = len(steer_angles)
+        object.__setattr__(self, "steer_angles", tuple(float(x) for x in steer_angles))
+        object.__setattr__(
+            self,
+            "steer_rates",
+            tuple(float(x) for x in steer_rates) if steer_rates is not None else (0.0,) * n,
+        )
+        object.__setattr__(
+            self,
+            "drive_rates",
+            tuple(float(x) for x in drive_rates) if drive_rates is not None else (0.0,) * n,
+        )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ControllerState:
+    """Everything the controller remembers between steps (explicit, no hidden attributes)."""
+
+    steer_angles: tuple[float, ...]  # beta_ref(k-1) [rad]
+    steer_rates: tuple[float, ...]  # beta_dot_ref(k-1) [rad/s], the last steer command
+    twist: Vec3 = (0.0, 0.0, 0.0)  # xi_dot_ref(k-1) [m/s, m/s, rad/s], the last twist command
+    drive_rates: tuple[float, ...] = ()  # phi_dot_ref(k-1) [rad/s], the last drive command
+
+
+@dataclass(frozen=True, slots=True)
+class StepOutput:
+    """The commands of one step and the intermediate quantities of Fig. 2."""
+
+    steer_rates: tuple[float, ...]  # beta_dot_ref, steer-rate commands [rad/s]
+    drive_rates: tuple[float, ...]  # phi_dot_ref, drive-rate commands [rad/s]
+    steer_angles: tuple[float, ...]  # beta_ref = beta_hat + t_s beta_dot_ref [rad]
+    twist: Vec3  # xi_dot_ref, the projected base twist command in base frame
+    icr_ref: Point  # ICR_ref in base frame [m] (eq. 10 or 11)
+    icr_next: Point  # ICR_next, the QP solution in base frame [m]
+    status: Status
+    icr_desired: Point = (0.0, 0.0)  # ICR* (eq. 7) [m]
+    icr_current: Point = (0.0, 0.0)  # ICR_curr (eq. 9) [m]
+    twist_measured: Vec3 = (0.0, 0.0, 0.0)  # odometry twist (eq. 6)
+
+
+def initial_state(model: RobotModel, steer_angles: Sequence[float] | None = None) -> ControllerState:
+    """State at rest with the given steer angles (zeros by default)."""
+    n = model.num_wheels
+    betas = tuple(float(b) for b in steer_angles) if steer_angles is not None else (0.0,) * n
+    if len(betas) != n:
+        raise ConfigError(
+            f"steer_angles has {len(betas)} entries: robot '{model.name}' has {n} wheels"
+        )
+    for i, b in enumerate(betas):
+        if not math.isfinite(b):
+            raise ConfigError(f"steer_angles[{i}] = {b!r}: must be finite [rad]")
+    return ControllerState(
+        steer_angles=betas, steer_rates=(0.0,) * n, twist=(0.0, 0.0, 0.0), drive_rates=(0.0,) * n
+    )
+
+
+def _as_vec3(v: object) -> Vec3 | None:
+    """Three finite floats, or None for anything else (never raises)."""
+    try:
+        x, y, z = v  # type: ignore[misc]
+        out = (float(x), float(y), float(z))
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[2]):
+        return out
+    return None
+
+
+def _as_floats(v: object, n: int) -> tuple[float, ...] | None:
+    """``n`` finite floats, or None for anything else (never raises)."""
+    try:
+        out = v if type(v) is tuple else tuple(v)  # type: ignore[arg-type]
+        if len(out) != n:
+            return None
+        total = math.fsum(out)  # raises TypeError for non-numbers; nan/inf propagate
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if not math.isfinite(total) or any(type(x) is not float for x in out):
+        # Slow path: ints and numpy scalars are fine, but each must be finite.
+        try:
+            out = tuple(float(x) for x in out)
+        except (TypeError, ValueError, OverflowError):
+            return None
+        for x in out:
+            if not math.isfinite(x):
+                return None
+    return out
+
+
+def _solve_icr(
+    icr_ref: Point,
+    hips: Sequence[Point],
+    lo: Sequence[float],
+    hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    skip: int,
+) -> tuple[Point | None, tuple[float, ...]]:
+    """Best ICR over the wedge combinations; wheels in ``switchable`` try both sides.
+
+    Returns (solution or None, sides used). Wheel ``skip`` (or -1) is left out.
+    """
+    base = []
+    for i in range(len(hips)):
+        if i != skip and i not in switchable:
+            base.extend(wedge_halfplanes(hips[i], lo[i], hi[i], sides[i]))
+    if not switchable:
+        return project_onto_polygon(icr_ref, base), tuple(sides)
+    best, best_d, best_sides = None, math.inf, tuple(sides)
+    for combo in itertools.product((1.0, -1.0), repeat=len(switchable)):
+        hps = list(base)
+        trial = list(sides)
+        for i, sgn in zip(switchable, combo):
+            s = sides[i] * sgn
+            trial[i] = s
+            hps.extend(wedge_halfplanes(hips[i], lo[i], hi[i], s))
+        p = project_onto_polygon(icr_ref, hps)
+        if p is not None:
+            d = (p[0] - icr_ref[0]) ** 2 + (p[1] - icr_ref[1]) ** 2
+            if d < best_d:
+                best, best_d, best_sides = p, d, tuple(trial)
+    return best, best_sides
+
+
+def step(
+    model: RobotModel,
+    params: ControllerParams,
+    state: ControllerState,
+    twist_des: Sequence[float],
+    twist_acc_des: Sequence[float],
+    measured: JointState,
+) -> tuple[StepOutput, ControllerState]:
+    """One control period of the ICR controller (Fig. 2; eqs. 5-16). Never raises.
+
+    ``twist_des``/``twist_acc_des`` are xi_dot*, xi_ddot* in the base frame. A non-finite or
+    malformed command is replaced by zero twist (status ``COMMAND_REJECTED``): the controller
+    then brings the robot to rest within the joint limits. A non-finite or malformed
+    measurement is replaced by the controller's own reference (``MEASUREMENT_FAULT``).
+    """
+    hips = model.hip_positions
+    n = len(hips)
+    dt = params.dt
+    status = 0  # bits of Status; converted once at the end (Flag arithmetic is slow)
+
+    cmd = _as_vec3(twist_des)
+    acc = _as_vec3(twist_acc_des)
+    if cmd is None or acc is None:
+        status |= _COMMAND_REJECTED
+        cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+
+    meas_b = _as_floats(getattr(measured, "steer_angles", None), n)
+    meas_bd = _as_floats(getattr(measured, "steer_rates", None), n)
+    meas_pd = _as_floats(getattr(measured, "drive_rates", None), n)
+    if meas_b is None or meas_bd is None or meas_pd is None:
+        status |= _MEASUREMENT_FAULT
+        anchor = state.steer_angles
+        twist_meas = state.twist
+    else:
+        anchor = meas_b
+        twist_meas = odometry(model, meas_b, meas_bd, meas_pd, params.odometry_damping)
+
+    # Eqs. (7), (8): desired ICR and its velocity.
+    sat = params.icr_saturation
+    r_inf = params.icr_radius_max
+    icr_des = desired_icr(cmd, r_inf, params.icr_eps, sat)
+    icr_rate_des = desired_icr_rate(cmd, acc, params.icr_rate_max, params.icr_eps, sat)
+
+    # Eq. (9): current ICR from the anchor angles.
+    icr_curr = current_icr(hips, anchor, params.parallel_threshold, r_inf)
+
+    # Eq. (10) or the singular-zone push of eq. (11).
+    s_idx, s_dist = nearest_hip(hips, icr_curr)
+    if s_dist < params.singular_zone_radius:
+        status |= _SINGULAR_ZONE
+        icr_ref = singularity_push(icr_curr, hips[s_idx], anchor[s_idx], params.singular_zone_radius)
+    else:
+        lam = params.icr_gain
+        icr_ref = (
+            icr_curr[0] + dt * (icr_rate_des[0] + lam * (icr_des[0] - icr_curr[0])),
+            icr_curr[1] + dt * (icr_rate_des[1] + lam * (icr_des[1] - icr_curr[1])),
+        )
+
+    # Eq. (12): reachable steer-rate range from the previous *command*.
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    rate_lo, rate_hi, lo, hi = [], [], [], []
+    for i in range(n):
+        bp = min(max(state.steer_rates[i], -vmax), vmax)
+        rl = max(bp - amax * dt, -vmax)
+        rh = min(bp + amax * dt, vmax)
+        rate_lo.append(rl)
+        rate_hi.append(rh)
+        lo.append(anchor[i] + dt * rl)
+        hi.append(anchor[i] + dt * rh)
+
+    # Section III-C: the exact QP over the wedges, both sides for wheels near the ICR.
+    sides = [side_of_axle(hips[i], anchor[i], icr_curr) for i in range(n)]
+    near = sorted(
+        (math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)
+    )
+    switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius]
+    icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, -1)
+    if icr_next is not None:
+        unconstrained = icr_next[0] == icr_ref[0] and icr_next[1] == icr_ref[1]
+        status |= _UNCONSTRAINED if unconstrained else _PROJECTED
+    else:
+        drop = near[0][1]
+        icr_next, used_sides = _solve_icr(
+            icr_ref, hips, lo, hi, sides, [i for i in switchable if i != drop], drop
+        )
+        if icr_next is not None:
+            status |= _DROPPED_WHEEL
+        else:
+            hps = []
+            for i in range(n):
+                hps.extend(wedge_halfplanes(hips[i], lo[i], hi[i], sides[i]))
+            icr_next, _ = least_violation_point(icr_ref, hps)
+            used_sides = tuple(sides)
+            status |= _RELAXED
+    if any(a != b for a, b in zip(used_sides, sides)):
+        status |= _SIDE_SWITCHED
+
+    # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the eq. (12) range.
+    inv_dt = 1.0 / dt
+    rates = []
+    betas = []
+    for i in range(n):
+        b_next = steer_angle_to_icr(hips[i], icr_next)
+        if b_next is None:
+            status |= _ICR_AT_HIP
+            r = 0.0
+        else:
+            r = reduce_mod_pi(b_next - anchor[i]) * inv_dt
+        if r < rate_lo[i] or r > rate_hi[i]:
+            # Exceeds the range by more than round-off: report it (tolerance 1e-9 rad/s).
+            if b_next is not None and (r < rate_lo[i] - 1e-9 or r > rate_hi[i] + 1e-9):
+                status |= _STEER_CLAMPED
+            r = min(max(r, rate_lo[i]), rate_hi[i])
+        rates.append(r)
+        betas.append(anchor[i] + dt * r)
+
+    # Eq. (15), integrated from the last projected command, and the projection of eq. (16).
+    kp = params.twist_gain
+    prev = state.twist
+    xi_init = (
+        prev[0] + dt * kp * (cmd[0] - twist_meas[0]),
+        prev[1] + dt * kp * (cmd[1] - twist_meas[1]),
+        prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
+    )
+    g_rows = [g_row(h, b) for h, b in zip(hips, betas)]
+    gx = [r[0] * xi_init[0] + r[1] * xi_init[1] + r[2] * xi_init[2] for r in g_rows]
+    c = damped_least_squares(g_rows, gx, params.projection_damping)
+    twist_ref = (xi_init[0] - c[0], xi_init[1] - c[1], xi_init[2] - c[2])
+
+    # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.
+    d, rw = model.steer_offset, model.wheel_radius
+    drives = []
+    for h, b, r in zip(hips, betas, rates):
+        f = f_row(h, d, b)
+        drives.append((f[0] * twist_ref[0] + f[1] * twist_ref[1] + f[2] * twist_ref[2] + d * r) / rw)
+
+    rates_t = tuple(rates)
+    betas_t = tuple(betas)
+    out = StepOutput(
+        steer_rates=rates_t,
+        drive_rates=tuple(drives),
+        steer_angles=betas_t,
+        twist=twist_ref,
+        icr_ref=icr_ref,
+        icr_next=icr_next,
+        status=Status(status),
+        icr_desired=icr_des,
+        icr_current=icr_curr,
+        twist_measured=twist_meas,
+    )
+    return out, ControllerState(
+        steer_angles=betas_t, steer_rates=rates_t, twist=twist_ref, drive_rates=out.drive_rates
+    )
+
+
+@dataclass
+class Controller:
+    """Stateful holder around :func:`step` (like ruckig's online object).
+
+    >>> import swmr
+    >>> ctrl = swmr.Controller(swmr.robots.mpo700())
+    >>> ctrl.reset(steer_angles=[0.0] * 4)
+    >>> out = ctrl.step((0.1, 0.0, 0.0), (0.0, 0.0, 0.0))
+    >>> max(abs(r) for r in out.steer_rates) <= 2.0
+    True
+    """
+
+    model: RobotModel
+    params: ControllerParams = field(default_factory=ControllerParams)
+    state: ControllerState | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, RobotModel):
+            raise ConfigError(f"Controller.model = {self.model!r}: expected a swmr.RobotModel")
+        if not isinstance(self.params, ControllerParams):
+            raise ConfigError(
+                f"Controller.params = {self.params!r}: expected a swmr.ControllerParams"
+            )
+        self.params.check_against(self.model)
+
+    def reset(self, steer_angles: Sequence[float] | None = None) -> ControllerState:
+        """Start at rest with the given measured steer angles [rad] (zeros by default)."""
+        self.state = initial_state(self.model, steer_angles)
+        return self.state
+
+    def step(
+        self,
+        twist_des: Sequence[float],
+        twist_acc_des: Sequence[float] = (0.0, 0.0, 0.0),
+        measured: JointState | None = None,
+    ) -> StepOutput:
+        """One control period. ``measured=None`` assumes perfect joint tracking.
+
+        Call :meth:`reset` first; without it the controller starts from the measured angles
+        (or zeros).
+        """
+        if self.state is None:
+            angles = getattr(measured, "steer_angles", None)
+            try:
+                self.reset(angles)
+            except (ConfigError, TypeError, ValueError):
+                self.reset()
+        state = self.state
+        if measured is None:
+            measured = JointState(state.steer_angles, state.steer_rates, state.drive_rates)
+        out, self.state = step(self.model, self.params, state, twist_des, twist_acc_des, measured)
+        return out

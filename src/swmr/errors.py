@@ -1,0 +1,34 @@
+"""Exception hierarchy: every error swmr raises derives from :class:`SwmrError`."""
+
+from __future__ import annotations
+
+
+class SwmrError(Exception):
+    """Root of all swmr errors."""
+
+
+class ConfigError(SwmrError, ValueError):
+    """An invalid robot model, controller parameter or configuration file.
+
+    The message names the field, the offending value and the valid range.
+    """
+
+
+class MissingDependencyError(SwmrError, ImportError):
+    """An optional extra is not installed; the message says what to install."""
+
+
+def require(module: str, extra: str, purpose: str):
+    """Import an optional module or raise :class:`MissingDependencyError`.
+
+    ``extra`` is the name of the swmr extra that provides it, e.g. ``"plot"``.
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:  # pragma: no cover - exercised by monkeypatching in tests
+        raise MissingDependencyError(
+            f"{purpose} needs the optional package '{module.split('.')[0]}'. "
+            f'Install it with: pip install "swmr[{extra}]"'
+        ) from exc

@@ -1,0 +1,190 @@
+"""Cartesian-space kinematics of an SWMR (paper section II), on plain floats.
+
+Twists are ``twist_base_in_base`` = (x_dot [m/s], y_dot [m/s], theta_dot [rad/s]) of the base
+expressed in the base frame. Rows are per wheel, in model order.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from .model import RobotModel
+
+Vec3 = tuple[float, float, float]
+
+
+def f_row(hip: tuple[float, float], steer_offset: float, beta: float) -> Vec3:
+    """f(beta_i) of eq. (1): v_t = f(beta) xi_dot + d beta_dot - r_w phi_dot.
+
+    f(beta) = [cos beta, sin beta, d - h_y cos beta + h_x sin beta].
+    """
+    c, s = math.cos(beta), math.sin(beta)
+    return (c, s, steer_offset - hip[1] * c + hip[0] * s)
+
+
+def g_row(hip: tuple[float, float], beta: float) -> Vec3:
+    """g(beta_i) of eq. (2): lateral (no-skid) velocity v_n = g(beta) xi_dot.
+
+    g(beta) = [-sin beta, cos beta, h_x cos beta + h_y sin beta].
+    """
+    c, s = math.cos(beta), math.sin(beta)
+    return (-s, c, hip[0] * c + hip[1] * s)
+
+
+def dg_dbeta(hip: tuple[float, float], beta: float) -> Vec3:
+    """Derivative dg/dbeta used in eq. (4): [-cos beta, -sin beta, -h_x sin beta + h_y cos beta]."""
+    c, s = math.cos(beta), math.sin(beta)
+    return (-c, -s, -hip[0] * s + hip[1] * c)
+
+
+def rolling_matrix(model: RobotModel, steer_angles: Sequence[float]) -> tuple[Vec3, ...]:
+    """F(beta), the N x 3 stack of f(beta_i) rows (section II-B)."""
+    d = model.steer_offset
+    return tuple(f_row(h, d, b) for h, b in zip(model.hip_positions, steer_angles))
+
+
+def constraint_matrix(model: RobotModel, steer_angles: Sequence[float]) -> tuple[Vec3, ...]:
+    """G(beta), the N x 3 no-skid constraint matrix (eq. 3)."""
+    return tuple(g_row(h, b) for h, b in zip(model.hip_positions, steer_angles))
+
+
+def _dot3(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def damped_least_squares(
+    rows: Sequence[Sequence[float]], rhs: Sequence[float], damping: float
+) -> Vec3:
+    """x = (A^T A + delta^2 I)^-1 A^T b for an N x 3 matrix A given by rows (damped pseudo-inverse).
+
+    Solved by Cholesky of the symmetric 3x3 normal matrix, which is positive definite for
+    delta > 0. This is the F_(d)^+ of eq. (6) (Nakamura-Hanafusa / Wampler damping).
+    """
+    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+    b0 = b1 = b2 = 0.0
+    for (r0, r1, r2), y in zip(rows, rhs):
+        a00 += r0 * r0
+        a01 += r0 * r1
+        a02 += r0 * r2
+        a11 += r1 * r1
+        a12 += r1 * r2
+        a22 += r2 * r2
+        b0 += r0 * y
+        b1 += r1 * y
+        b2 += r2 * y
+    return _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, damping * damping)
+
+
+def _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg):
+    """Solve (A + reg I) x = b for symmetric positive semi-definite A, reg > 0 (Cholesky)."""
+    l00 = math.sqrt(a00 + reg)
+    l10 = a01 / l00
+    l20 = a02 / l00
+    l11 = math.sqrt(max(a11 + reg - l10 * l10, reg))
+    l21 = (a12 - l20 * l10) / l11
+    l22 = math.sqrt(max(a22 + reg - l20 * l20 - l21 * l21, reg))
+    y0 = b0 / l00
+    y1 = (b1 - l10 * y0) / l11
+    y2 = (b2 - l20 * y0 - l21 * y1) / l22
+    x2 = y2 / l22
+    x1 = (y1 - l21 * x2) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2) / l00
+    return (x0, x1, x2)
+
+
+def project_to_null_space(
+    constraint_rows: Sequence[Sequence[float]], twist: Sequence[float], damping: float
+) -> Vec3:
+    """Eq. (16): xi_ref = (I - G_(d)^+ G) xi_init, with the damped pseudo-inverse of G.
+
+    Removes the part of ``twist`` that would make any wheel skid sideways at the steer
+    angles that produced ``constraint_rows``.
+    """
+    gx = [_dot3(r, twist) for r in constraint_rows]
+    c = damped_least_squares(constraint_rows, gx, damping)
+    return (twist[0] - c[0], twist[1] - c[1], twist[2] - c[2])
+
+
+def drive_rates(
+    model: RobotModel,
+    steer_angles: Sequence[float],
+    steer_rates: Sequence[float],
+    twist: Sequence[float],
+) -> tuple[float, ...]:
+    """Drive rates phi_dot [rad/s] of eq. (5): phi_dot_i = (f(beta_i) xi_dot + d beta_dot_i) / r_w."""
+    d, rw = model.steer_offset, model.wheel_radius
+    return tuple(
+        (_dot3(f_row(h, d, b), twist) + d * bd) / rw
+        for h, b, bd in zip(model.hip_positions, steer_angles, steer_rates)
+    )
+
+
+def steer_rates_from_twist(
+    model: RobotModel,
+    steer_angles: Sequence[float],
+    twist: Sequence[float],
+    twist_acc: Sequence[float],
+) -> tuple[float, ...]:
+    """Steer rates [rad/s] of eq. (4): beta_dot_i = -g(beta_i) xi_ddot / (dg/dbeta xi_dot).
+
+    Undefined (returned as NaN) where the denominator vanishes: zero twist or the ICR on the
+    wheel's steer axis (kinematic singularity). This is exactly the weakness the ICR
+    controller avoids; the function is provided for analysis and baselines.
+    """
+    out = []
+    for h, b in zip(model.hip_positions, steer_angles):
+        den = _dot3(dg_dbeta(h, b), twist)
+        num = -_dot3(g_row(h, b), twist_acc)
+        out.append(num / den if den != 0.0 else math.nan)
+    return tuple(out)
+
+
+def no_skid_steer_angles(
+    model: RobotModel, twist: Sequence[float], reference: Sequence[float] | None = None
+) -> tuple[float, ...]:
+    """Steer angles [rad] that satisfy the no-skid constraint G(beta) xi_dot = 0 for ``twist``.
+
+    Each wheel heads along its hip velocity (x_dot - theta_dot h_y, y_dot + theta_dot h_x).
+    The solution is defined modulo pi; with ``reference`` given, the representative nearest
+    each reference angle is returned (the pi-flip rule), else the one in (-pi, pi]. A hip with
+    zero velocity (the ICR on its steer axis) keeps its reference angle (0 without one).
+    """
+    from .geometry import reduce_mod_pi
+
+    vx, vy, w = twist
+    out = []
+    for i, (hx, hy) in enumerate(model.hip_positions):
+        ux, uy = vx - w * hy, vy + w * hx
+        ref = 0.0 if reference is None else reference[i]
+        if ux == 0.0 and uy == 0.0:
+            out.append(ref)
+            continue
+        b = math.atan2(uy, ux)
+        out.append(ref + reduce_mod_pi(b - ref) if reference is not None else b)
+    return tuple(out)
+
+
+def odometry(
+    model: RobotModel,
+    steer_angles: Sequence[float],
+    steer_rates: Sequence[float],
+    drive_rates_: Sequence[float],
+    damping: float = 1e-3,
+) -> Vec3:
+    """Base twist from measured joints (eq. 6): xi_dot = F_(d)^+(beta) (r_w phi_dot - d beta_dot).
+
+    ``damping`` is delta of Table I (0.001); it regularises the rank loss of F in pure
+    translation.
+    """
+    d, rw = model.steer_offset, model.wheel_radius
+    rows = rolling_matrix(model, steer_angles)
+    rhs = [rw * p - d * bd for p, bd in zip(drive_rates_, steer_rates)]
+    return damped_least_squares(rows, rhs, damping)
+
+
+def no_skid_residual(
+    model: RobotModel, steer_angles: Sequence[float], twist: Sequence[float]
+) -> float:
+    """||G(beta) xi_dot||_2 [m/s]: lateral contact velocity norm, zero for a consistent command."""
+    return math.sqrt(sum(_dot3(r, twist) ** 2 for r in constraint_matrix(model, steer_angles)))

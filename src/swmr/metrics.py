@@ -1,0 +1,150 @@
+"""Metrics of a simulation log, as plain JSON-ready data (numpy at the boundary only)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .controller import Status
+from .model import RobotModel
+from .sim import SimLog
+
+LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
+SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump
+
+
+def steer_accelerations(steer_rates: np.ndarray, dt: float) -> np.ndarray:
+    """Finite-difference steer acceleration of the commands, starting from rest (beta_dot(-1)=0)."""
+    prev = np.vstack([np.zeros((1, steer_rates.shape[1])), steer_rates[:-1]])
+    return (steer_rates - prev) / dt
+
+
+def no_skid_residuals(model: RobotModel, steer_angles: np.ndarray, twist: np.ndarray) -> np.ndarray:
+    """||G(beta_ref(k)) xi_dot_ref(k)|| for every row k [m/s] (eq. 3)."""
+    hx = np.array([h[0] for h in model.hip_positions])
+    hy = np.array([h[1] for h in model.hip_positions])
+    c, s = np.cos(steer_angles), np.sin(steer_angles)
+    lateral = -s * twist[:, :1] + c * twist[:, 1:2] + (hx * c + hy * s) * twist[:, 2:3]
+    return np.linalg.norm(lateral, axis=1)
+
+
+def _f(x: float) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def segment_metrics(log: SimLog) -> list[dict]:
+    """Per-segment twist tracking: error after each commanded jump and time to settle."""
+    dt = float(log.meta["params"]["dt"])
+    t = log.t
+    des, ref = log["twist_des"], log["twist_ref"]
+    err = np.linalg.norm(des - ref, axis=1)
+    lin = np.linalg.norm(des[:, :2] - ref[:, :2], axis=1)
+    ang = np.abs(des[:, 2] - ref[:, 2])
+    rates = log["steer_rates_ref"]
+    starts = list(log.meta.get("segment_starts", [0.0])) + [t[-1] + dt]
+    out = []
+    for a, b in zip(starts[:-1], starts[1:]):
+        idx = np.nonzero((t >= a - 1e-9) & (t < b - 1e-9))[0]
+        if idx.size == 0:
+            continue
+        k0 = idx[0]
+        prev = ref[k0 - 1] if k0 > 0 else np.zeros(3)
+        jump = float(np.linalg.norm(des[k0] - prev))
+        e = err[idx]
+        thr = SETTLE_FRACTION * jump
+        below = e < thr
+        fall = float(t[idx[np.argmax(below)]] - a) if below.any() and jump > 0 else None
+        if jump > 0 and below[-1]:
+            above = np.nonzero(~below)[0]
+            settle = float(t[idx[above[-1] + 1]] - a) if above.size else 0.0
+        else:
+            settle = None
+        out.append(
+            {
+                "t_start": float(a),
+                "t_end": float(b),
+                "jump": _f(jump),
+                "fall_time": fall,
+                "settle_time": settle,
+                "twist_error_end": _f(e[-1]),
+                "linear_error_end": _f(lin[idx[-1]]),
+                "angular_error_end": _f(ang[idx[-1]]),
+                "linear_error_max": _f(lin[idx].max()),
+                "steer_rate_max": [_f(x) for x in np.abs(rates[idx]).max(axis=0)],
+            }
+        )
+    return out
+
+
+def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = LIMIT_TOL) -> dict:
+    """The metrics of a log as a JSON-ready dict.
+
+    * ``steer_rate_max`` / ``steer_accel_max``: per wheel max |beta_dot_ref|, |beta_ddot_ref|
+      (finite difference of the commands, including the first step from rest);
+    * ``*_violations``: samples exceeding the model's limits by more than ``tol``;
+    * ``no_skid_residual_max``: max_k ||G(beta_ref) xi_dot_ref|| [m/s];
+    * ``segments``: per-segment error and time to fall / settle below 10 % of each jump;
+    * ``nan_count``: non-finite values anywhere in the log;
+    * ``status_counts``: steps per status flag; ``frozen_fraction``: share of steps whose
+      twist command is ~0 (< 1e-6) while a motion (> 1e-3) is desired.
+    """
+    if model is None:
+        model = RobotModel.from_dict(log.meta["model"])
+    dt = float(log.meta["params"]["dt"])
+    rates = log["steer_rates_ref"]
+    accel = steer_accelerations(rates, dt)
+    drives = log["drive_rates_ref"]
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    with np.errstate(invalid="ignore"):
+        resid = no_skid_residuals(model, log["steer_angles_ref"], log["twist_ref"])
+    nan_count = int(sum(np.count_nonzero(~np.isfinite(a)) for a in log.data.values()))
+    status = log["status"]
+    counts = {m.name: int(np.count_nonzero(status & m.value)) for m in Status}
+    moving_des = np.linalg.norm(log["twist_des"], axis=1) > 1e-3
+    stopped = np.linalg.norm(log["twist_ref"], axis=1) < 1e-6
+    chatter = np.abs(np.diff(rates, axis=0)).sum()
+    return {
+        "robot": model.name,
+        "num_wheels": model.num_wheels,
+        "plant": log.meta.get("plant", {}),
+        "trajectory": log.meta.get("trajectory"),
+        "dt": dt,
+        "steps": log.num_steps,
+        "steer_rate_limit": vmax,
+        "steer_accel_limit": amax,
+        "steer_rate_max": [_f(x) for x in np.nanmax(np.abs(rates), axis=0)],
+        "steer_accel_max": [_f(x) for x in np.nanmax(np.abs(accel), axis=0)],
+        "steer_rate_violations": int(np.count_nonzero(~(np.abs(rates) <= vmax + tol))),
+        "steer_accel_violations": int(np.count_nonzero(~(np.abs(accel) <= amax + tol))),
+        "drive_rate_max": [_f(x) for x in np.nanmax(np.abs(drives), axis=0)],
+        "no_skid_residual_max": _f(np.nanmax(resid)),
+        "steer_chatter": _f(chatter),
+        "nan_count": nan_count,
+        "frozen_fraction": float(np.count_nonzero(moving_des & stopped)) / max(1, log.num_steps),
+        "status_counts": counts,
+        "segments": segment_metrics(log),
+    }
+
+
+def summary_rows(metrics: dict) -> list[tuple[str, str]]:
+    """Human-readable (name, value) rows of the headline metrics."""
+    seg = metrics["segments"]
+    settle = [s["settle_time"] for s in seg if s["settle_time"] is not None and (s["jump"] or 0) > 1e-6]
+    fmt = lambda xs: " ".join(f"{x:.3f}" for x in xs)  # noqa: E731
+    return [
+        ("robot / plant", f"{metrics['robot']} / {metrics['plant'].get('plant', '?')}"),
+        ("steps (dt)", f"{metrics['steps']} ({metrics['dt']} s)"),
+        ("max |steer rate| per wheel [rad/s]", fmt(metrics["steer_rate_max"])),
+        ("max |steer accel| per wheel [rad/s^2]", fmt(metrics["steer_accel_max"])),
+        ("steer rate / accel violations", f"{metrics['steer_rate_violations']} / {metrics['steer_accel_violations']}"),
+        ("max |drive rate| per wheel [rad/s]", fmt(metrics["drive_rate_max"])),
+        ("max no-skid residual [m/s]", f"{metrics['no_skid_residual_max']:.3g}"),
+        ("NaN count", str(metrics["nan_count"])),
+        ("settling time to 10% per jump [s]", fmt(settle) if settle else "-"),
+        ("QP levels (unconstr./proj./drop/relax)", "/".join(
+            str(metrics["status_counts"][k]) for k in ("UNCONSTRAINED", "PROJECTED", "DROPPED_WHEEL", "RELAXED")
+        )),
+        ("frozen fraction", f"{metrics['frozen_fraction']:.3f}"),
+    ]

@@ -1,0 +1,132 @@
+"""Exact 2-D quadratic program of section III-C: project a point onto a convex polygon.
+
+Knows nothing of robots: half-planes in, point out. A half-plane is ``(a_x, a_y, b)`` meaning
+a . P <= b with a unit normal a. Plain floats only (the solver runs every control step).
+
+The problem  min ||P - P_ref||^2  s.t.  a_k . P <= b_k  has its optimum (KKT) at P_ref itself,
+at the projection of P_ref on one violated line, or at a vertex of two lines whose multipliers
+are non-negative. Enumerating these candidates is exact and needs no QP library.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+HalfPlane = tuple[float, float, float]
+Point = tuple[float, float]
+
+FEASIBILITY_TOL = 1e-9  # [m] slack allowed on a . P <= b when accepting a candidate
+
+
+def wedge_halfplanes(
+    hip: Point, beta_lo: float, beta_hi: float, side: float
+) -> tuple[HalfPlane, HalfPlane]:
+    """The wedge W_i(eps) of ICRs reachable by wheel i with beta in [beta_lo, beta_hi].
+
+    W_i(eps) = { P : eps t(beta_hi) . (P - h_i) >= 0  and  eps t(beta_lo) . (P - h_i) <= 0 },
+    t(beta) = (cos beta, sin beta); eps = +1 for ICRs on the positive axle ray h + rho n(beta),
+    -1 for the negative ray (the same wheel flipped by pi). Requires beta_hi - beta_lo < pi.
+    This is the normal form of the paper's constraint with A = [cot beta, 1] and quadrant q.
+    """
+    hx, hy = hip
+    chi, shi = math.cos(beta_hi), math.sin(beta_hi)
+    clo, slo = math.cos(beta_lo), math.sin(beta_lo)
+    # -eps t_hi . P <= -eps t_hi . h ;  eps t_lo . P <= eps t_lo . h
+    return (
+        (-side * chi, -side * shi, -side * (chi * hx + shi * hy)),
+        (side * clo, side * slo, side * (clo * hx + slo * hy)),
+    )
+
+
+def _feasible(x: float, y: float, hps: Sequence[HalfPlane], tol: float) -> bool:
+    for ax, ay, b in hps:
+        if ax * x + ay * y - b > tol:
+            return False
+    return True
+
+
+def project_onto_polygon(
+    point: Point, halfplanes: Sequence[HalfPlane], tol: float = FEASIBILITY_TOL
+) -> Point | None:
+    """Exact Euclidean projection of ``point`` onto the intersection of ``halfplanes``.
+
+    Returns None when the intersection is empty (up to ``tol``). Unit normals are assumed.
+    """
+    px, py = point
+    violated = [hp for hp in halfplanes if hp[0] * px + hp[1] * py - hp[2] > tol]
+    if not violated:
+        return (px, py)
+    # A feasible projection onto a violated line is optimal: it minimises the distance over a
+    # superset (that half-plane alone) and is feasible.
+    for ax, ay, b in violated:
+        r = ax * px + ay * py - b
+        qx, qy = px - r * ax, py - r * ay
+        if _feasible(qx, qy, halfplanes, tol):
+            return (qx, qy)
+    best: Point | None = None
+    best_d = math.inf
+    m = len(halfplanes)
+    for i in range(m):
+        ax, ay, bi = halfplanes[i]
+        for j in range(i + 1, m):
+            cx, cy, bj = halfplanes[j]
+            det = ax * cy - ay * cx
+            if abs(det) < 1e-12:
+                continue
+            vx = (bi * cy - ay * bj) / det
+            vy = (ax * bj - bi * cx) / det
+            # KKT: P_ref - v = li a_i + lj a_j with li, lj >= 0.
+            dx, dy = px - vx, py - vy
+            li = (dx * cy - dy * cx) / det
+            lj = (ax * dy - ay * dx) / det
+            if li < -1e-12 or lj < -1e-12:
+                continue
+            d2 = dx * dx + dy * dy
+            if d2 < best_d and _feasible(vx, vy, halfplanes, tol):
+                best, best_d = (vx, vy), d2
+    return best
+
+
+def least_violation_point(
+    point: Point, halfplanes: Sequence[HalfPlane]
+) -> tuple[Point, float]:
+    """Minimal uniform relaxation: the P minimising s = max_k (a_k . P - b_k), and that s [m].
+
+    Used when the polygon is empty. The optimum of this 3-variable LP is a vertex where three
+    constraints are equally violated, or (two antiparallel constraints) any point on the line
+    midway between them, of which the one nearest ``point`` is returned.
+    """
+    m = len(halfplanes)
+    best: Point = point
+    best_s = max(ax * point[0] + ay * point[1] - b for ax, ay, b in halfplanes)
+
+    def worst(x: float, y: float) -> float:
+        return max(ax * x + ay * y - b for ax, ay, b in halfplanes)
+
+    for i in range(m):
+        a1x, a1y, b1 = halfplanes[i]
+        for j in range(i + 1, m):
+            a2x, a2y, b2 = halfplanes[j]
+            if abs(a1x * a2y - a1y * a2x) < 1e-12 and a1x * a2x + a1y * a2y < 0.0:
+                # Antiparallel pair: midline a1 . P = (b1 - b2)/2, projection of `point` on it.
+                r = a1x * point[0] + a1y * point[1] - 0.5 * (b1 - b2)
+                x, y = point[0] - r * a1x, point[1] - r * a1y
+                s = worst(x, y)
+                if s < best_s - 1e-15:
+                    best, best_s = (x, y), s
+                continue
+            for k in range(j + 1, m):
+                a3x, a3y, b3 = halfplanes[k]
+                # Solve a_l . P - s = b_l for l = 1, 2, 3 (subtract rows to eliminate s).
+                ux, uy, ub = a1x - a2x, a1y - a2y, b1 - b2
+                wx, wy, wb = a1x - a3x, a1y - a3y, b1 - b3
+                det = ux * wy - uy * wx
+                if abs(det) < 1e-12:
+                    continue
+                x = (ub * wy - uy * wb) / det
+                y = (ux * wb - ub * wx) / det
+                s = worst(x, y)
+                if s < best_s - 1e-15:
+                    best, best_s = (x, y), s
+    return best, best_s

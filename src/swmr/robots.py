@@ -1,0 +1,28 @@
+"""Robot presets."""
+
+from __future__ import annotations
+
+from .model import RobotModel
+
+
+def mpo700() -> RobotModel:
+    """The Neobotix MPO-700 with the values of the paper's Table I.
+
+    Hips at (+-b, +-a) with b = 0.24 m, a = 0.19 m, numbered 1 = front-left, 2 = front-right,
+    3 = rear-right, 4 = rear-left; d = 0.045 m, r_w = 0.09 m, beta_dot_max = 2 rad/s,
+    beta_ddot_max = 25 rad/s^2.
+    """
+    a, b = 0.19, 0.24
+    return RobotModel(
+        name="mpo700",
+        hip_positions=((b, a), (b, -a), (-b, -a), (-b, a)),
+        steer_offset=0.045,
+        wheel_radius=0.09,
+        steer_rate_max=2.0,
+        steer_accel_max=25.0,
+        steer_joint_names=("fl_steer", "fr_steer", "rr_steer", "rl_steer"),
+        drive_joint_names=("fl_drive", "fr_drive", "rr_drive", "rl_drive"),
+    )
+
+
+PRESETS = {"mpo700": mpo700}
