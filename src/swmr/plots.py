@@ -1,0 +1,107 @@
+"""Figures in the style of the paper's Fig. 8 and the ICR path. The only module importing matplotlib."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .errors import require
+from .metrics import steer_accelerations
+from .model import RobotModel
+from .sim import SimLog
+
+
+def _pyplot():
+    mpl = require("matplotlib", "plot", "Plotting")
+    mpl.use("Agg")
+    return require("matplotlib.pyplot", "plot", "Plotting")
+
+
+def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
+    (d) steer accelerations of the commands, (e) drive rates; limits dashed."""
+    plt = _pyplot()
+    model = RobotModel.from_dict(log.meta["model"])
+    dt = float(log.meta["params"]["dt"])
+    t = log.t
+    des, ref, odo = log["twist_des"], log["twist_ref"], log["twist_measured"]
+    rates = log["steer_rates_ref"]
+    acc = steer_accelerations(rates, dt)
+    drives = log["drive_rates_ref"]
+    n = model.num_wheels
+    fig, ax = plt.subplots(5, 1, figsize=(12, 16), sharex=True)
+    ax[0].plot(t, des[:, 0], "k--", label=r"$\dot x^*$")
+    ax[0].plot(t, des[:, 1], "k:", label=r"$\dot y^*$")
+    ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$")
+    ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$")
+    ax[0].plot(t, odo[:, 0], "C0--", lw=0.7, alpha=0.5, label=r"$\dot x$ (odometry)")
+    ax[0].plot(t, odo[:, 1], "C1--", lw=0.7, alpha=0.5, label=r"$\dot y$ (odometry)")
+    ax[0].set(title="(a) linear velocity: desired vs reference", ylabel="m/s")
+    ax[0].legend(ncol=3, fontsize=8)
+    ax[1].plot(t, des[:, 2], "k--", label=r"$\dot\theta^*$")
+    ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$")
+    ax[1].plot(t, odo[:, 2], "C2--", lw=0.7, alpha=0.5, label=r"$\dot\theta$ (odometry)")
+    ax[1].set(title="(b) angular velocity", ylabel="rad/s")
+    ax[1].legend(fontsize=8)
+    for i in range(n):
+        ax[2].plot(t, rates[:, i], lw=1, label=rf"$\dot\beta_{{{i + 1},ref}}$")
+        ax[3].plot(t, acc[:, i], lw=1, label=rf"$\ddot\beta_{{{i + 1},ref}}$")
+        ax[4].plot(t, drives[:, i], lw=1, label=rf"$\dot\varphi_{{{i + 1},ref}}$")
+    for a, lim in ((ax[2], model.steer_rate_max), (ax[3], model.steer_accel_max)):
+        a.axhline(lim, color="k", ls="--", lw=0.8)
+        a.axhline(-lim, color="k", ls="--", lw=0.8)
+    ax[2].set(title="(c) steer rate commands (limits dashed)", ylabel="rad/s")
+    ax[3].set(title="(d) steer acceleration of the commands (finite difference)", ylabel="rad/s²")
+    ax[4].set(title="(e) drive rate commands", ylabel="rad/s", xlabel="t [s]")
+    for a in ax:
+        a.grid(alpha=0.3)
+    for a in ax[2:]:
+        a.legend(ncol=min(n, 6), fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """ICR_curr over time with the hips and their singular zones (zoom and full range)."""
+    plt = _pyplot()
+    model = RobotModel.from_dict(log.meta["model"])
+    params = log.meta["params"]
+    r_zone, r_inf = float(params["singular_zone_radius"]), float(params["icr_radius_max"])
+    icr, icr_des = log["icr_current"], log["icr_desired"]
+    t = log.t
+    hips = np.array(model.hip_positions)
+    span = float(np.abs(hips).max())
+    fig, axs = plt.subplots(1, 2, figsize=(16, 7.5))
+    for k, ax in enumerate(axs):
+        sc = ax.scatter(icr[:, 0], icr[:, 1], c=t, s=5, cmap="viridis", label="ICR_curr (from steer angles)")
+        ax.scatter(icr_des[:, 0], icr_des[:, 1], c="r", s=2, label="ICR* (desired)")
+        ax.plot(*np.vstack([hips, hips[:1]]).T, "k-", lw=0.6)
+        ax.plot(hips[:, 0], hips[:, 1], "ks", ms=6)
+        for i, (hx, hy) in enumerate(model.hip_positions):
+            ax.add_patch(plt.Circle((hx, hy), r_zone, color="r", fill=False))
+            if k == 0:
+                ax.annotate(f"hip {i + 1}", (hx, hy), xytext=(4, 4), textcoords="offset points")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set(xlabel="X [m] (base frame)", ylabel="Y [m]")
+        if k == 0:
+            lim = 3.0 * span
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, zoom (red circles: singular zones R_zone)")
+            ax.legend(loc="lower left", fontsize=8)
+        else:
+            lim = 1.05 * r_inf
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (box = ±R_inf)")
+            fig.colorbar(sc, ax=ax, label="t [s]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
