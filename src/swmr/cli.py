@@ -92,13 +92,9 @@ def _params(args) -> ControllerParams:
 
 def _run(args, model, trajectory, duration=None) -> int:
     if not args.no_plots:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            raise MissingDependencyError(
-                'The figures need matplotlib. Install it with: pip install "swmr[plot]" '
-                "(or pass --no-plots)"
-            ) from None
+        from .plots import ensure_available
+
+        ensure_available()  # fail before the run, not after it
     params = _params(args)
     plant = make_plant(args.plant, args.lag_tau)
     log = simulate(model, trajectory, params=params, plant=plant, duration=duration)
@@ -165,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except MissingDependencyError as exc:
-        print(f"swmr: error: {exc}", file=sys.stderr)
+        print(f"swmr: error: {exc} (or pass --no-plots)", file=sys.stderr)
         return EXIT_MISSING_EXTRA
     except SwmrError as exc:
         print(f"swmr: error: {exc}", file=sys.stderr)

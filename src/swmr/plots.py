@@ -18,6 +18,11 @@ def _pyplot():
     return require("matplotlib.pyplot", "plot", "Plotting")
 
 
+def ensure_available() -> None:
+    """Raise :class:`swmr.MissingDependencyError` (with the pip command) without matplotlib."""
+    _pyplot()
+
+
 def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
     """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
     (d) steer accelerations of the commands, (e) drive rates; limits dashed."""

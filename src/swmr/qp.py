@@ -94,8 +94,8 @@ def least_violation_point(
     """Minimal uniform relaxation: the P minimising s = max_k (a_k . P - b_k), and that s [m].
 
     Used when the polygon is empty. The optimum of this 3-variable LP is a vertex where three
-    constraints are equally violated, or (two antiparallel constraints) any point on the line
-    midway between them, of which the one nearest ``point`` is returned.
+    constraints are equally violated or, when two constraints are antiparallel, a segment or
+    ray of the line midway between them, of which the point nearest ``point`` is returned.
     """
     m = len(halfplanes)
     best: Point = point
@@ -109,12 +109,11 @@ def least_violation_point(
         for j in range(i + 1, m):
             a2x, a2y, b2 = halfplanes[j]
             if abs(a1x * a2y - a1y * a2x) < 1e-12 and a1x * a2x + a1y * a2y < 0.0:
-                # Antiparallel pair: midline a1 . P = (b1 - b2)/2, projection of `point` on it.
-                r = a1x * point[0] + a1y * point[1] - 0.5 * (b1 - b2)
-                x, y = point[0] - r * a1x, point[1] - r * a1y
-                s = worst(x, y)
-                if s < best_s - 1e-15:
-                    best, best_s = (x, y), s
+                cand = _midline_candidate(point, halfplanes, i, j)
+                if cand is not None:
+                    s = worst(*cand)
+                    if s < best_s - 1e-15:
+                        best, best_s = cand, s
                 continue
             for k in range(j + 1, m):
                 a3x, a3y, b3 = halfplanes[k]
@@ -130,3 +129,38 @@ def least_violation_point(
                 if s < best_s - 1e-15:
                     best, best_s = (x, y), s
     return best, best_s
+
+
+def _midline_candidate(
+    point: Point, halfplanes: Sequence[HalfPlane], i: int, j: int
+) -> Point | None:
+    """Best point on the midline of the antiparallel pair (i, j) at their common violation.
+
+    On the midline a_i . P = (b_i - b_j)/2 both constraints are violated by
+    s* = -(b_i + b_j)/2; the other constraints, held to the same violation s*, cut the line to
+    an interval, and the point of it nearest the projection of ``point`` is returned (None if
+    the interval is empty, i.e. the optimum is elsewhere).
+    """
+    ax, ay, bi = halfplanes[i]
+    bj = halfplanes[j][2]
+    s_star = -0.5 * (bi + bj)
+    r = ax * point[0] + ay * point[1] - 0.5 * (bi - bj)
+    p0x, p0y = point[0] - r * ax, point[1] - r * ay
+    ux, uy = -ay, ax
+    t_lo, t_hi = -math.inf, math.inf
+    for k, (cx, cy, bk) in enumerate(halfplanes):
+        if k == i or k == j:
+            continue
+        slope = cx * ux + cy * uy
+        room = s_star + bk - (cx * p0x + cy * p0y)
+        if abs(slope) < 1e-12:
+            if room < -1e-12:
+                return None
+        elif slope > 0:
+            t_hi = min(t_hi, room / slope)
+        else:
+            t_lo = max(t_lo, room / slope)
+    if t_lo > t_hi + 1e-12:
+        return None
+    t = min(max(0.0, t_lo), t_hi)
+    return (p0x + t * ux, p0y + t * uy)

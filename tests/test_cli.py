@@ -1,0 +1,81 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+import swmr
+from swmr.cli import main
+
+
+def test_benchmark_writes_metrics_log_and_figures(tmp_path, capsys):
+    assert main(["benchmark", "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert "steer rate / accel violations" in printed and "0 / 0" in printed
+    met = json.loads((tmp_path / "metrics.json").read_text())
+    assert met["steer_rate_violations"] == 0 and met["steps"] == 1200
+    for name in ("log.npz", "log.csv", "fig8.png", "icr_path.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+    assert (tmp_path / "fig8.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert swmr.SimLog.load(tmp_path / "log.npz").num_steps == 1200
+
+
+def test_benchmark_lag_dt_json(tmp_path, capsys):
+    assert main(["benchmark", "--plant", "lag", "--dt", "0.01", "--out", str(tmp_path), "--no-plots", "--json"]) == 0
+    met = json.loads(capsys.readouterr().out)
+    assert met["plant"] == {"plant": "lag", "time_constant": 0.05}
+    assert met["dt"] == 0.01 and met["steps"] == 3000
+    assert not (tmp_path / "fig8.png").exists()
+
+
+def test_simulate_any_robot_file(tmp_path, capsys):
+    robot = swmr.RobotModel(name="tri", hip_positions=[(0.3, 0.0), (-0.2, 0.25), (-0.15, -0.3)],
+                            steer_offset=0.02, wheel_radius=0.08, steer_rate_max=3.0, steer_accel_max=20.0)
+    swmr.save_robot(robot, tmp_path / "tri.toml")
+    rc = main(["simulate", "--robot", str(tmp_path / "tri.toml"), "--scenario", "random", "--duration", "5",
+               "--seed", "2", "--out", str(tmp_path / "o"), "--no-plots", "--quiet"])
+    assert rc == 0 and capsys.readouterr().out == ""
+    met = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert met["robot"] == "tri" and met["num_wheels"] == 3 and met["steps"] == 200
+
+
+def test_robot_export_and_check(tmp_path, capsys):
+    assert main(["robot", "export", "mpo700", "-o", str(tmp_path / "m.toml")]) == 0
+    assert swmr.load_robot(tmp_path / "m.toml") == swmr.robots.mpo700()
+    assert main(["robot", "check", str(tmp_path / "m.toml")]) == 0
+    assert '"min_hip_distance": 0.38' in capsys.readouterr().out
+
+
+def test_errors_go_to_stderr_with_exit_code(tmp_path, capsys):
+    (tmp_path / "bad.toml").write_text(
+        swmr.io.robot_to_toml(swmr.robots.mpo700()).replace("wheel_radius = 0.09", "wheel_radius = -1.0")
+    )
+    assert main(["simulate", "--robot", str(tmp_path / "bad.toml"), "--out", str(tmp_path), "--no-plots"]) == 1
+    err = capsys.readouterr().err
+    assert "swmr: error:" in err and "wheel_radius = -1.0 m: must be > 0" in err
+
+
+def test_usage_errors(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["benchmark", "--dt", "-1"])
+    assert e.value.code == 2
+    assert "must be a finite number > 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main(["benchmark", "--plant", "mujoco"])
+    assert e.value.code == 2
+
+
+def test_missing_matplotlib_says_what_to_install(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # makes `import matplotlib` fail
+    assert main(["benchmark", "--out", str(tmp_path)]) == 3
+    assert 'pip install "swmr[plot]"' in capsys.readouterr().err
+    assert main(["benchmark", "--out", str(tmp_path), "--no-plots", "--quiet"]) == 0
+
+
+def test_console_script_help_and_version():
+    out = subprocess.run([sys.executable, "-m", "swmr", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0 and "benchmark" in out.stdout and "simulate" in out.stdout
+    out = subprocess.run([sys.executable, "-m", "swmr", "--version"], capture_output=True, text=True)
+    assert out.stdout.strip() == f"swmr {swmr.__version__}"
+    out = subprocess.run([sys.executable, "-m", "swmr", "benchmark", "--help"], capture_output=True, text=True)
+    assert "--plant {ideal,lag}" in out.stdout and "--out DIR" in out.stdout

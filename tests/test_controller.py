@@ -1,0 +1,124 @@
+import dataclasses
+import math
+
+import pytest
+
+import swmr
+from swmr.controller import Status
+
+
+def test_public_api_contract(mpo700):
+    params = swmr.ControllerParams()
+    assert (params.dt, params.icr_gain, params.twist_gain) == (0.025, 3.7, 2.0)
+    assert (params.icr_radius_max, params.icr_rate_max, params.icr_eps) == (10.0, 10.0, 1e-9)
+    assert (params.parallel_threshold, params.singular_zone_radius, params.odometry_damping) == (0.005, 0.015, 1e-3)
+    ctrl = swmr.Controller(mpo700, params)
+    ctrl.reset(steer_angles=[0.0] * mpo700.num_wheels)
+    js = swmr.JointState(steer_angles=[0.0] * 4, steer_rates=[0.0] * 4, drive_rates=[0.0] * 4)
+    out = ctrl.step([0.1, 0.0, 0.2], [0.0, 0.0, 0.0], js)
+    for name in ("steer_rates", "drive_rates", "steer_angles"):
+        v = getattr(out, name)
+        assert isinstance(v, tuple) and len(v) == 4 and all(type(x) is float for x in v)
+    assert isinstance(out.twist, tuple) and len(out.twist) == 3
+    assert len(out.icr_ref) == 2 and len(out.icr_next) == 2
+    assert isinstance(out.status, swmr.Status)
+    assert out.status.qp_level in (Status.UNCONSTRAINED, Status.PROJECTED)
+
+
+def test_step_is_pure(mpo700):
+    params = swmr.ControllerParams()
+    state = swmr.initial_state(mpo700, [0.1, -0.2, 0.3, 0.0])
+    meas = swmr.JointState([0.1, -0.2, 0.3, 0.0])
+    a = swmr.step(mpo700, params, state, (0.2, 0.1, 0.3), (0, 0, 0), meas)
+    b = swmr.step(mpo700, params, state, (0.2, 0.1, 0.3), (0, 0, 0), meas)
+    assert a == b
+    assert state == swmr.initial_state(mpo700, [0.1, -0.2, 0.3, 0.0])
+
+
+def test_first_step_from_rest_respects_acceleration(mpo700):
+    ctrl = swmr.Controller(mpo700)
+    ctrl.reset()
+    out = ctrl.step((0.0, 0.0, 1.0))  # spin in place: every wheel wants to turn ~pi/4
+    amax_dt = mpo700.steer_accel_max * 0.025
+    assert max(abs(r) for r in out.steer_rates) == pytest.approx(amax_dt)
+    assert out.status & Status.PROJECTED
+
+
+def test_converges_to_a_constant_twist(robot):
+    ctrl = swmr.Controller(robot)
+    ctrl.reset()
+    target = (0.1, -0.05, 0.3)
+    for _ in range(400):
+        out = ctrl.step(target)
+    assert out.twist == pytest.approx(target, abs=1e-3)
+    assert swmr.kinematics.no_skid_residual(robot, out.steer_angles, out.twist) < 1e-6
+
+
+def test_icr_on_a_hip_gives_that_wheel_zero_rate(mpo700):
+    hx, hy = mpo700.hip_positions[0]
+    ctrl = swmr.Controller(mpo700)
+    ctrl.reset(swmr.kinematics.no_skid_steer_angles(mpo700, (0.5 * hy, -0.5 * hx, 0.5)))
+    seen_singular = False
+    for _ in range(200):
+        out = ctrl.step((0.5 * hy, -0.5 * hx, 0.5))
+        seen_singular |= bool(out.status & Status.SINGULAR_ZONE)
+        assert all(math.isfinite(x) for x in out.steer_rates + out.drive_rates)
+    assert seen_singular
+
+
+@pytest.mark.parametrize("bad", [(math.nan, 0, 0), (0, math.inf, 0), (1, 2), "abc", None, (1, 2, "x")])
+def test_malformed_command_is_rejected_and_brakes(mpo700, bad):
+    ctrl = swmr.Controller(mpo700)
+    ctrl.reset()
+    for _ in range(100):
+        ctrl.step((0.3, 0.0, 0.0))
+    before = ctrl.state.twist
+    outs = [ctrl.step(bad) for _ in range(200)]
+    assert all(o.status & Status.COMMAND_REJECTED for o in outs)
+    assert all(math.isfinite(x) for o in outs for x in o.steer_rates + o.drive_rates + o.twist)
+    assert math.hypot(*outs[-1].twist[:2]) < 0.01 * math.hypot(*before[:2])
+
+
+def test_malformed_measurement_uses_internal_reference(mpo700):
+    ctrl = swmr.Controller(mpo700)
+    ctrl.reset()
+    out = ctrl.step((0.1, 0, 0), (0, 0, 0), swmr.JointState([math.nan] * 4))
+    assert out.status & Status.MEASUREMENT_FAULT
+    assert all(math.isfinite(x) for x in out.steer_rates + out.drive_rates)
+    out = ctrl.step((0.1, 0, 0), (0, 0, 0), swmr.JointState([0.0] * 3))
+    assert out.status & Status.MEASUREMENT_FAULT
+
+
+@pytest.mark.parametrize(
+    "field, value, match",
+    [
+        ("dt", 0.0, r"ControllerParams.dt = 0.0: must be > 0"),
+        ("icr_gain", -1.0, r"icr_gain = -1.0: must be > 0"),
+        ("twist_gain", math.nan, r"twist_gain = nan: expected a finite"),
+        ("singular_zone_radius", 0.0, r"singular_zone_radius = 0.0: must be > 0"),
+        ("parallel_threshold", 2.0, r"parallel_threshold = 2.0: must be < pi/2"),
+        ("icr_saturation", "tanh", r"icr_saturation = 'tanh': expected one of"),
+        ("side_switch_radius", -0.1, r"side_switch_radius = -0.1: must be >= 0"),
+    ],
+)
+def test_invalid_params(field, value, match):
+    with pytest.raises(swmr.ConfigError, match=match):
+        swmr.ControllerParams(**{field: value})
+
+
+def test_params_checked_against_the_robot(mpo700):
+    with pytest.raises(swmr.ConfigError, match=r"singular_zone_radius = 0.2 m: .*valid range: \(0, 0.19\)"):
+        swmr.Controller(mpo700, swmr.ControllerParams(singular_zone_radius=0.2))
+    with pytest.raises(swmr.ConfigError, match=r"dt = 1.0 s: .* turn 4 rad >= pi"):
+        swmr.Controller(mpo700, swmr.ControllerParams(dt=1.0))
+    with pytest.raises(swmr.ConfigError, match=r"steer_angles has 3 entries: robot 'mpo700' has 4"):
+        swmr.Controller(mpo700).reset([0.0] * 3)
+    with pytest.raises(swmr.ConfigError, match=r"expected a swmr.RobotModel"):
+        swmr.Controller("mpo700")  # type: ignore[arg-type]
+
+
+def test_params_replace_revalidates():
+    p = swmr.ControllerParams()
+    assert dataclasses.replace(p, dt=0.002).dt == 0.002
+    with pytest.raises(swmr.ConfigError):
+        dataclasses.replace(p, dt=-1.0)
