@@ -52,25 +52,31 @@ def project_onto_polygon(
     """Exact Euclidean projection of ``point`` onto the intersection of ``halfplanes``.
 
     Returns None when the intersection is empty (up to ``tol``). Unit normals are assumed.
+    Candidates, in order: ``point`` itself; its projection on each violated line (feasible
+    means optimal: it minimises over a superset); the vertices of two lines satisfying KKT.
+    At such a vertex at least one of the two lines is violated by ``point`` — were both
+    satisfied, p - v = li a_i + lj a_j with li, lj >= 0 would give (1 + a_i.a_j)(li + lj) <= 0,
+    i.e. p = v — so pairs of two satisfied lines are skipped; and by convexity the first
+    feasible KKT vertex is the optimum.
     """
     px, py = point
-    violated = [hp for hp in halfplanes if hp[0] * px + hp[1] * py - hp[2] > tol]
+    violated = [k for k, (ax, ay, b) in enumerate(halfplanes) if ax * px + ay * py - b > tol]
     if not violated:
         return (px, py)
-    # A feasible projection onto a violated line is optimal: it minimises the distance over a
-    # superset (that half-plane alone) and is feasible.
-    for ax, ay, b in violated:
+    for k in violated:
+        ax, ay, b = halfplanes[k]
         r = ax * px + ay * py - b
         qx, qy = px - r * ax, py - r * ay
         if _feasible(qx, qy, halfplanes, tol):
             return (qx, qy)
-    best: Point | None = None
-    best_d = math.inf
-    m = len(halfplanes)
-    for i in range(m):
+    is_violated = [False] * len(halfplanes)
+    for k in violated:
+        is_violated[k] = True
+    for i in violated:
         ax, ay, bi = halfplanes[i]
-        for j in range(i + 1, m):
-            cx, cy, bj = halfplanes[j]
+        for j, (cx, cy, bj) in enumerate(halfplanes):
+            if j == i or (is_violated[j] and j < i):  # each pair once
+                continue
             det = ax * cy - ay * cx
             if abs(det) < 1e-12:
                 continue
@@ -78,14 +84,11 @@ def project_onto_polygon(
             vy = (ax * bj - bi * cx) / det
             # KKT: P_ref - v = li a_i + lj a_j with li, lj >= 0.
             dx, dy = px - vx, py - vy
-            li = (dx * cy - dy * cx) / det
-            lj = (ax * dy - ay * dx) / det
-            if li < -1e-12 or lj < -1e-12:
+            if (dx * cy - dy * cx) / det < -1e-12 or (ax * dy - ay * dx) / det < -1e-12:
                 continue
-            d2 = dx * dx + dy * dy
-            if d2 < best_d and _feasible(vx, vy, halfplanes, tol):
-                best, best_d = (vx, vy), d2
-    return best
+            if _feasible(vx, vy, halfplanes, tol):
+                return (vx, vy)
+    return None
 
 
 def least_violation_point(
