@@ -13,7 +13,7 @@ measured = plant.reset(model, [0.0] * model.num_wheels)
 
 # Forward, then an instantaneous switch to rotation about the front-left hip, then strafe.
 hx, hy = model.hip_positions[0]
-commands = [(0.3, 0.0, 0.0)] * 80 + [(0.5 * hy, -0.5 * hx, 0.5)] * 80 + [(0.0, 0.2, 0.0)] * 80
+commands = [(0.3, 0.0, 0.0)] * 80 + [(0.5 * hy, -0.5 * hx, 0.5)] * 80 + [(0.0, 0.2, 0.0)] * 200
 prev_rates = [0.0] * model.num_wheels
 worst_rate = worst_accel = 0.0
 for twist_des in commands:
