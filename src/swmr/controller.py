@@ -34,7 +34,6 @@ from .icr import (
     current_icr,
     desired_icr,
     desired_icr_rate,
-    nearest_hip,
     side_of_axle,
     singularity_push,
     steer_angle_to_icr,
@@ -347,8 +346,13 @@ def step(
     # Eq. (9): current ICR from the anchor angles.
     icr_curr = current_icr(hips, anchor, params.parallel_threshold, r_inf)
 
+    # Hips by distance to ICR_curr: the nearest decides eq. (11); the two nearest may switch side.
+    near = sorted(
+        (math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)
+    )
+
     # Eq. (10) or the singular-zone push of eq. (11).
-    s_idx, s_dist = nearest_hip(hips, icr_curr)
+    s_dist, s_idx = near[0]
     if s_dist < params.singular_zone_radius:
         status |= _SINGULAR_ZONE
         icr_ref = singularity_push(icr_curr, hips[s_idx], anchor[s_idx], params.singular_zone_radius)
@@ -373,9 +377,6 @@ def step(
 
     # Section III-C: the exact QP over the wedges, both sides for wheels near the ICR.
     sides = [side_of_axle(hips[i], anchor[i], icr_curr) for i in range(n)]
-    near = sorted(
-        (math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)
-    )
     switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius]
     icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, -1)
     if icr_next is not None:

@@ -18,6 +18,16 @@ def _pyplot():
     return require("matplotlib.pyplot", "plot", "Plotting")
 
 
+def _save(plt, fig, path: str | Path, title: str) -> Path:
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def ensure_available() -> None:
     """Raise :class:`swmr.MissingDependencyError` (with the pip command) without matplotlib."""
     _pyplot()
@@ -63,13 +73,7 @@ def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
         a.grid(alpha=0.3)
     for a in ax[2:]:
         a.legend(ncol=min(n, 6), fontsize=8)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, title)
 
 
 def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
@@ -103,10 +107,4 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
             lim = 1.05 * r_inf
             ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (box = ±R_inf)")
             fig.colorbar(sc, ax=ax, label="t [s]")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, title)
