@@ -66,7 +66,7 @@ def test_icr_on_a_hip_gives_that_wheel_zero_rate(mpo700):
     assert seen_singular
 
 
-@pytest.mark.parametrize("bad", [(math.nan, 0, 0), (0, math.inf, 0), (1, 2), "abc", None, (1, 2, "x")])
+@pytest.mark.parametrize("bad", [(math.nan, 0, 0), (0, math.inf, 0), (1, 2), "abc", 5.0, (1, 2, "x"), object()])
 def test_malformed_command_is_rejected_and_brakes(mpo700, bad):
     ctrl = swmr.Controller(mpo700)
     ctrl.reset()
@@ -122,3 +122,49 @@ def test_params_replace_revalidates():
     assert dataclasses.replace(p, dt=0.002).dt == 0.002
     with pytest.raises(swmr.ConfigError):
         dataclasses.replace(p, dt=-1.0)
+
+
+def _limits_ok(model, outs, dt=0.025, tol=1e-9):
+    prev = [0.0] * model.num_wheels
+    for o in outs:
+        for r, p in zip(o.steer_rates, prev):
+            assert abs(r) <= model.steer_rate_max + tol
+            assert abs(r - p) / dt <= model.steer_accel_max + tol
+        prev = o.steer_rates
+
+
+def test_missing_command_is_held_then_times_out(mpo700):
+    params = swmr.ControllerParams(command_timeout=0.5)
+    ctrl = swmr.Controller(mpo700, params)
+    ctrl.reset()
+    outs = [ctrl.step((0.3, 0.0, 0.0)) for _ in range(120)]
+    held = [ctrl.step(None) for _ in range(20)]  # 0.5 s: the command is held
+    assert not any(o.status & Status.COMMAND_STALE for o in held)
+    assert held[-1].twist[0] == pytest.approx(0.3, abs=0.01)
+    stale = [ctrl.step(None) for _ in range(120)]
+    assert all(o.status & Status.COMMAND_STALE for o in stale)
+    assert math.hypot(*stale[-1].twist[:2]) < 0.003
+    resumed = [ctrl.step((0.0, 0.2, 0.0)) for _ in range(200)]
+    assert not resumed[-1].status & Status.COMMAND_STALE
+    assert resumed[-1].twist[1] == pytest.approx(0.2, abs=0.01)
+    _limits_ok(mpo700, outs + held + stale + resumed)
+
+
+def test_saturation_scales_uniformly_and_keeps_the_icr(mpo700):
+    params = swmr.ControllerParams(linear_speed_max=1.0, angular_speed_max=2.0)
+    ctrl = swmr.Controller(mpo700, params)
+    ctrl.reset()
+    huge = (3e11, -1e11, 5e11)
+    outs = [ctrl.step(huge) for _ in range(300)]
+    assert all(o.status & Status.COMMAND_SATURATED for o in outs)
+    v, w = math.hypot(*outs[-1].twist[:2]), abs(outs[-1].twist[2])
+    assert v <= 1.0 + 1e-6 and w <= 2.0 + 1e-6
+    assert outs[-1].icr_desired == pytest.approx(swmr.icr.desired_icr(huge, 10.0, 1e-9), abs=1e-9)
+    assert max(abs(x) for x in outs[-1].drive_rates) < 50.0
+    _limits_ok(mpo700, outs)
+
+
+@pytest.mark.parametrize("field", ["command_timeout", "linear_speed_max", "angular_speed_max"])
+def test_invalid_boundary_params(field):
+    with pytest.raises(swmr.ConfigError, match=rf"{field} = 0: must be a number > 0"):
+        swmr.ControllerParams(**{field: 0})

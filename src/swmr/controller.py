@@ -71,6 +71,9 @@ class ControllerParams:
     projection_damping: float = 1e-3  # delta of G_(d)^+ (eq. 16)
     side_switch_radius: float = 0.1  # hips nearer than this to ICR_curr try both wedges [m]
     icr_saturation: str = "component"  # eq. (7)/(8) saturation: "component" (paper) or "norm"
+    command_timeout: float = 0.5  # hold a command this long when step() gets none, then stop [s]
+    linear_speed_max: float = math.inf  # commands above are scaled down, ICR kept [m/s]
+    angular_speed_max: float = math.inf  # commands above are scaled down, ICR kept [rad/s]
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -87,6 +90,13 @@ class ControllerParams:
             "projection_damping",
         ):
             set_(self, name, positive(_OWNER, name, getattr(self, name)))
+        for name in ("command_timeout", "linear_speed_max", "angular_speed_max"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {v!r}: must be a number > 0 (valid range: (0, inf])"
+                )
+            set_(self, name, float(v))
         set_(
             self,
             "side_switch_radius",
@@ -140,6 +150,8 @@ class Status(enum.Flag):
     ICR_AT_HIP = enum.auto()  # ICR_next on a hip: that wheel got the admissible rate nearest 0
     STEER_CLAMPED = enum.auto()  # a steer increment was clamped to its eq. (12) range
     COMMAND_REJECTED = enum.auto()  # non-finite/malformed command: braking to a stop
+    COMMAND_STALE = enum.auto()  # no command for longer than command_timeout: braking to a stop
+    COMMAND_SATURATED = enum.auto()  # command scaled down to linear/angular_speed_max
     MEASUREMENT_FAULT = enum.auto()  # non-finite/malformed measurement: internal reference used
 
     @property
@@ -160,6 +172,8 @@ _ICR_AT_HIP = Status.ICR_AT_HIP.value
 _STEER_CLAMPED = Status.STEER_CLAMPED.value
 _COMMAND_REJECTED = Status.COMMAND_REJECTED.value
 _MEASUREMENT_FAULT = Status.MEASUREMENT_FAULT.value
+_COMMAND_STALE = Status.COMMAND_STALE.value
+_COMMAND_SATURATED = Status.COMMAND_SATURATED.value
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,6 +212,8 @@ class ControllerState:
     steer_rates: tuple[float, ...]  # beta_dot_ref(k-1) [rad/s], the last steer command
     twist: Vec3 = (0.0, 0.0, 0.0)  # xi_dot_ref(k-1) [m/s, m/s, rad/s], the last twist command
     drive_rates: tuple[float, ...] = ()  # phi_dot_ref(k-1) [rad/s], the last drive command
+    last_command: Vec3 = (0.0, 0.0, 0.0)  # the last accepted xi_dot* (held when none is given)
+    command_age: float = 0.0  # time since last_command was given [s]
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,6 +281,35 @@ def _as_floats(v: object, n: int) -> tuple[float, ...] | None:
     return out
 
 
+def _command(
+    params: ControllerParams, state: ControllerState, twist_des: object, twist_acc_des: object
+) -> tuple[Vec3 | None, Vec3, float]:
+    """(command or None if malformed, its derivative, its age [s]); never raises.
+
+    ``twist_des=None`` means "no fresh command": the last one is held with zero derivative and
+    ages by dt. ``twist_acc_des=None`` means zero.
+    """
+    if twist_des is None:
+        return state.last_command, (0.0, 0.0, 0.0), state.command_age + params.dt
+    cmd = _as_vec3(twist_des)
+    acc = (0.0, 0.0, 0.0) if twist_acc_des is None else _as_vec3(twist_acc_des)
+    if cmd is None or acc is None:
+        return None, (0.0, 0.0, 0.0), 0.0
+    return cmd, acc, 0.0
+
+
+def _saturation(params: ControllerParams, cmd: Vec3) -> float:
+    """Uniform scale <= 1 bringing |v| and |omega| within their maxima (keeps the ICR)."""
+    v = math.hypot(cmd[0], cmd[1])
+    w = abs(cmd[2])
+    scale = 1.0
+    if v > params.linear_speed_max:
+        scale = params.linear_speed_max / v
+    if w * scale > params.angular_speed_max:
+        scale = params.angular_speed_max / w
+    return scale
+
+
 def _solve_icr(
     icr_ref: Point,
     hips: Sequence[Point],
@@ -304,27 +349,44 @@ def step(
     model: RobotModel,
     params: ControllerParams,
     state: ControllerState,
-    twist_des: Sequence[float],
-    twist_acc_des: Sequence[float],
+    twist_des: Sequence[float] | None,
+    twist_acc_des: Sequence[float] | None,
     measured: JointState,
 ) -> tuple[StepOutput, ControllerState]:
     """One control period of the ICR controller (Fig. 2; eqs. 5-16). Never raises.
 
-    ``twist_des``/``twist_acc_des`` are xi_dot*, xi_ddot* in the base frame. A non-finite or
-    malformed command is replaced by zero twist (status ``COMMAND_REJECTED``): the controller
-    then brings the robot to rest within the joint limits. A non-finite or malformed
-    measurement is replaced by the controller's own reference (``MEASUREMENT_FAULT``).
+    ``twist_des``/``twist_acc_des`` are xi_dot*, xi_ddot* in the base frame. Guarantees:
+
+    * a non-finite or malformed command is replaced by zero twist (``COMMAND_REJECTED``): the
+      robot brakes to rest through the same limited pipeline;
+    * ``twist_des=None`` holds the last command for ``params.command_timeout`` seconds, then
+      commands zero twist (``COMMAND_STALE``) until a fresh command arrives;
+    * a command faster than ``linear_speed_max``/``angular_speed_max`` is scaled down
+      uniformly, keeping its ICR (``COMMAND_SATURATED``);
+    * a non-finite or malformed measurement is replaced by the controller's own reference
+      (``MEASUREMENT_FAULT``).
+
+    Whatever the inputs, the steer commands stay within the eq. (12) range (rate and
+    acceleration limits) because each increment is clamped to it last.
     """
     hips = model.hip_positions
     n = len(hips)
     dt = params.dt
     status = 0  # bits of Status; converted once at the end (Flag arithmetic is slow)
 
-    cmd = _as_vec3(twist_des)
-    acc = _as_vec3(twist_acc_des)
-    if cmd is None or acc is None:
+    cmd, acc, age = _command(params, state, twist_des, twist_acc_des)
+    if cmd is None:
         status |= _COMMAND_REJECTED
         cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    elif age > params.command_timeout + 1e-9:  # round-off of k * dt
+        status |= _COMMAND_STALE
+        cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    else:
+        scale = _saturation(params, cmd)
+        if scale < 1.0:
+            status |= _COMMAND_SATURATED
+            cmd = (cmd[0] * scale, cmd[1] * scale, cmd[2] * scale)
+            acc = (acc[0] * scale, acc[1] * scale, acc[2] * scale)
 
     meas_b = _as_floats(getattr(measured, "steer_angles", None), n)
     meas_bd = _as_floats(getattr(measured, "steer_rates", None), n)
@@ -453,7 +515,12 @@ def step(
         twist_measured=twist_meas,
     )
     return out, ControllerState(
-        steer_angles=betas_t, steer_rates=rates_t, twist=twist_ref, drive_rates=out.drive_rates
+        steer_angles=betas_t,
+        steer_rates=rates_t,
+        twist=twist_ref,
+        drive_rates=out.drive_rates,
+        last_command=cmd if not status & (_COMMAND_REJECTED | _COMMAND_STALE) else (0.0, 0.0, 0.0),
+        command_age=age,
     )
 
 
@@ -489,7 +556,7 @@ class Controller:
 
     def step(
         self,
-        twist_des: Sequence[float],
+        twist_des: Sequence[float] | None,
         twist_acc_des: Sequence[float] = (0.0, 0.0, 0.0),
         measured: JointState | None = None,
     ) -> StepOutput:

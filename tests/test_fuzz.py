@@ -1,0 +1,93 @@
+"""Fuzzing of the control loop's boundary: whatever step() is fed, it does not raise, its
+outputs are finite, and every steer command respects the rate and acceleration limits.
+
+CI runs the short profile below; SWMR_FUZZ_EXAMPLES=N raises the number of sequences.
+"""
+
+import math
+import os
+
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
+
+import swmr
+from conftest import ROBOTS
+
+EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
+TOL = 1e-9
+
+weird = st.floats(allow_nan=True, allow_infinity=True)
+big = st.sampled_from([0.0, 1e-300, 1e-10, 1.0, -1.0, 1e12, -1e12, 1e300, -1e300, math.nan, math.inf])
+component = st.one_of(st.floats(-2, 2), big, weird)
+commands = st.one_of(
+    st.tuples(component, component, component),
+    st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)),
+    st.none(),
+    st.lists(st.floats(-1, 1), min_size=0, max_size=5),
+    st.sampled_from(["abc", 3.0, b"xyz", (1, 2, "x")]),
+)
+faults = st.sampled_from(["ok", "ok", "ok", "nan", "frozen", "jump2pi", "jumppi", "random", "short", "huge"])
+
+
+@st.composite
+def robots(draw):
+    if draw(st.booleans()):
+        return ROBOTS[draw(st.sampled_from(sorted(ROBOTS)))]()
+    n = draw(st.integers(3, 7))
+    hips = [(draw(st.floats(-1, 1)), draw(st.floats(-1, 1))) for _ in range(n)]
+    assume(min(math.dist(p, q) for i, p in enumerate(hips) for q in hips[i + 1:]) > 0.05)
+    try:
+        return swmr.RobotModel(
+            hip_positions=hips, steer_offset=draw(st.floats(0, 0.1)), wheel_radius=draw(st.floats(0.02, 0.3)),
+            steer_rate_max=draw(st.floats(0.3, 6.0)), steer_accel_max=draw(st.floats(1.0, 60.0)),
+        )
+    except swmr.ConfigError:
+        assume(False)
+
+
+def corrupt(kind, js, prev, n, draw):
+    if kind == "ok":
+        return js
+    if kind == "nan":
+        return swmr.JointState([math.nan] * n, js.steer_rates, js.drive_rates)
+    if kind == "frozen":
+        return prev
+    if kind == "jump2pi":
+        return swmr.JointState([b + 2 * math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
+    if kind == "jumppi":
+        return swmr.JointState([b + math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
+    if kind == "random":
+        return swmr.JointState([draw(st.floats(-10, 10)) for _ in range(n)], js.steer_rates, js.drive_rates)
+    if kind == "short":
+        return swmr.JointState(js.steer_angles[:-1])
+    return swmr.JointState([1e300] * n, [1e300] * n, [-1e300] * n)
+
+
+@settings(max_examples=EXAMPLES, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(data=st.data())
+def test_step_never_raises_never_nan_never_exceeds_limits(data):
+    model = data.draw(robots())
+    plant_kind = data.draw(st.sampled_from(["ideal", "lag"]))
+    params = swmr.ControllerParams(command_timeout=data.draw(st.sampled_from([0.05, 0.5, 5.0])))
+    ctrl = swmr.Controller(model, params)
+    ctrl.reset()
+    plant = swmr.IdealPlant() if plant_kind == "ideal" else swmr.SteerLagPlant(0.05)
+    n = model.num_wheels
+    js = plant.reset(model, [0.0] * n)
+    prev_js = js
+    prev_rates = [0.0] * n
+    steps = data.draw(st.integers(1, 80))
+    cmd = (0.1, 0.0, 0.0)
+    for _ in range(steps):
+        if data.draw(st.integers(0, 4)) == 0:  # piecewise constant, with jumps
+            cmd = data.draw(commands)
+        meas = corrupt(data.draw(faults), js, prev_js, n, data.draw)
+        out = ctrl.step(cmd, None, meas)
+        values = out.steer_rates + out.drive_rates + out.steer_angles + out.twist + out.icr_ref + out.icr_next
+        assert all(math.isfinite(v) for v in values), out
+        assert len(out.steer_rates) == n and len(out.drive_rates) == n
+        for r, p in zip(out.steer_rates, prev_rates):
+            assert abs(r) <= model.steer_rate_max + TOL
+            assert abs(r - p) / params.dt <= model.steer_accel_max + TOL
+        prev_rates = out.steer_rates
+        prev_js = js
+        js = plant.step(out.steer_rates, out.drive_rates, params.dt)
