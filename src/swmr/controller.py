@@ -153,6 +153,7 @@ class Status(enum.Flag):
     COMMAND_STALE = enum.auto()  # no command for longer than command_timeout: braking to a stop
     COMMAND_SATURATED = enum.auto()  # command scaled down to linear/angular_speed_max
     MEASUREMENT_FAULT = enum.auto()  # non-finite/malformed measurement: internal reference used
+    NUMERIC_OVERFLOW = enum.auto()  # absurd finite inputs overflowed the twist: zero twist sent
 
     @property
     def qp_level(self) -> "Status":
@@ -174,6 +175,7 @@ _COMMAND_REJECTED = Status.COMMAND_REJECTED.value
 _MEASUREMENT_FAULT = Status.MEASUREMENT_FAULT.value
 _COMMAND_STALE = Status.COMMAND_STALE.value
 _COMMAND_SATURATED = Status.COMMAND_SATURATED.value
+_NUMERIC_OVERFLOW = Status.NUMERIC_OVERFLOW.value
 
 
 @dataclass(frozen=True, slots=True)
@@ -345,6 +347,16 @@ def _solve_icr(
     return best, best_sides
 
 
+def _drive_rates(model, betas, rates, twist_ref) -> list[float]:
+    """Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself."""
+    d, rw = model.steer_offset, model.wheel_radius
+    out = []
+    for h, b, r in zip(model.hip_positions, betas, rates):
+        f = f_row(h, d, b)
+        out.append((f[0] * twist_ref[0] + f[1] * twist_ref[1] + f[2] * twist_ref[2] + d * r) / rw)
+    return out
+
+
 def step(
     model: RobotModel,
     params: ControllerParams,
@@ -398,6 +410,9 @@ def step(
     else:
         anchor = meas_b
         twist_meas = odometry(model, meas_b, meas_bd, meas_pd, params.odometry_damping)
+        if not math.isfinite(twist_meas[0] + twist_meas[1] + twist_meas[2]):
+            status |= _MEASUREMENT_FAULT  # finite but absurd joint rates overflowed eq. (6)
+            twist_meas = state.twist
 
     # Eqs. (7), (8): desired ICR and its velocity.
     sat = params.icr_saturation
@@ -493,12 +508,12 @@ def step(
     c = damped_least_squares(g_rows, gx, params.projection_damping)
     twist_ref = (xi_init[0] - c[0], xi_init[1] - c[1], xi_init[2] - c[2])
 
-    # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.
-    d, rw = model.steer_offset, model.wheel_radius
-    drives = []
-    for h, b, r in zip(hips, betas, rates):
-        f = f_row(h, d, b)
-        drives.append((f[0] * twist_ref[0] + f[1] * twist_ref[1] + f[2] * twist_ref[2] + d * r) / rw)
+    drives = _drive_rates(model, betas, rates, twist_ref)
+    if not math.isfinite(sum(drives) + twist_ref[0] + twist_ref[1] + twist_ref[2]):
+        # Absurd finite commands or measurements (~1e300) overflowed: stop the drives.
+        status |= _NUMERIC_OVERFLOW
+        twist_ref = (0.0, 0.0, 0.0)
+        drives = _drive_rates(model, betas, rates, twist_ref)
 
     rates_t = tuple(rates)
     betas_t = tuple(betas)
