@@ -39,6 +39,7 @@ from .icr import (
     steer_angle_to_icr,
 )
 from .kinematics import damped_least_squares, f_row, g_row, odometry
+from .limits import drive_scale, eq12_rate_interval, jerk_rate_interval, range_rate_interval
 from .model import RobotModel
 from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
 
@@ -47,6 +48,8 @@ Point = tuple[float, float]
 
 _OWNER = "ControllerParams"
 _SATURATIONS = ("component", "norm")
+_ANCHORS = ("measured", "reference")
+_SINGULAR_MODES = ("push", "settle")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -74,6 +77,17 @@ class ControllerParams:
     command_timeout: float = 0.5  # hold a command this long when step() gets none, then stop [s]
     linear_speed_max: float = math.inf  # commands above are scaled down, ICR kept [m/s]
     angular_speed_max: float = math.inf  # commands above are scaled down, ICR kept [rad/s]
+    # Measurement checks (section "reliability" of the README); inf disables a check.
+    measurement_tolerance: float = 0.3  # |beta_hat - beta_ref(k-1)| (mod 2 pi) above: fault [rad]
+    encoder_freeze_angle: float = 0.05  # commanded travel with an unchanged reading: frozen [rad]
+    measurement_timeout: float = 0.5  # a fault lasting longer stops the base [s]
+    # Beyond the paper (all off in the paper's configuration; see ControllerParams.robust()).
+    anchor: str = "measured"  # eqs. (9), (12), (13) anchored on "measured" (paper) or "reference"
+    twist_feedforward: bool = False  # add t_s xi_ddot* to eq. (15)
+    singular_mode: str = "push"  # eq. (11) "push" (paper) or "settle" on the zone boundary
+    enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
+    enforce_steer_jerk: bool = False  # narrow eq. (12) to the model's steer jerk limit
+    enforce_steer_range: bool = True  # keep steer angles within the model's stops (if any)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -90,7 +104,14 @@ class ControllerParams:
             "projection_damping",
         ):
             set_(self, name, positive(_OWNER, name, getattr(self, name)))
-        for name in ("command_timeout", "linear_speed_max", "angular_speed_max"):
+        for name in (
+            "command_timeout",
+            "linear_speed_max",
+            "angular_speed_max",
+            "measurement_tolerance",
+            "encoder_freeze_angle",
+            "measurement_timeout",
+        ):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
                 raise ConfigError(
@@ -111,10 +132,84 @@ class ControllerParams:
                 f"{_OWNER}.parallel_threshold = {self.parallel_threshold!r}: must be < pi/2 rad "
                 "(valid range: (0, 1.5708))"
             )
-        if self.icr_saturation not in _SATURATIONS:
-            raise ConfigError(
-                f"{_OWNER}.icr_saturation = {self.icr_saturation!r}: expected one of {_SATURATIONS}"
-            )
+        for name, allowed in (
+            ("icr_saturation", _SATURATIONS),
+            ("anchor", _ANCHORS),
+            ("singular_mode", _SINGULAR_MODES),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {getattr(self, name)!r}: expected one of {allowed}"
+                )
+        for name in (
+            "twist_feedforward",
+            "enforce_drive_limits",
+            "enforce_steer_jerk",
+            "enforce_steer_range",
+        ):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {getattr(self, name)!r}: expected true or false"
+                )
+
+    @classmethod
+    def paper(cls, **overrides: object) -> "ControllerParams":
+        """The paper's configuration (Table I, eqs. 7-16 as printed, resolved per PAPER_NOTES).
+
+        Same as ``ControllerParams()``; ``overrides`` replace fields by name.
+        """
+        return cls(**overrides)  # type: ignore[arg-type]
+
+    @classmethod
+    def robust(cls, **overrides: object) -> "ControllerParams":
+        """The improvements beyond the paper, all on:
+
+        * ``anchor="reference"``: eqs. (9), (12), (13) use the controller's own reference
+          angles, so the wheel lines are always concurrent and the QP never becomes infeasible
+          under joint lag; the measured angles detect divergence (``measurement_tolerance``);
+        * ``twist_feedforward``: xi_ddot* is fed forward in eq. (15), with ``twist_gain`` =
+          10/s (the drive limits, enforced, bound how fast the twist may then change);
+        * ``icr_saturation="norm"``: eq. (7) saturates the ICR's distance, keeping its
+          direction, so a pure translation keeps its heading; the ICR velocity of eq. (10) is
+          bounded as a whole by ``icr_rate_max`` and ICR_ref kept within ``icr_radius_max``,
+          which lets ``icr_gain`` be 20/s (paper 3.7/s) without the ICR jumping through
+          infinity;
+        * ``singular_mode="settle"``: rotation about a hip settles on the singular zone's
+          boundary instead of being thrown across it every few samples;
+        * every limit of the model is enforced (drive rate and acceleration, steer jerk and
+          range).
+
+        ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
+        """
+        values: dict[str, object] = dict(
+            anchor="reference",
+            twist_feedforward=True,
+            twist_gain=10.0,
+            icr_gain=20.0,
+            icr_rate_max=30.0,
+            icr_saturation="norm",
+            singular_mode="settle",
+            enforce_drive_limits=True,
+            enforce_steer_jerk=True,
+            enforce_steer_range=True,
+        )
+        values.update(overrides)
+        return cls(**values)  # type: ignore[arg-type]
+
+    @classmethod
+    def from_dict(cls, data: dict, *, source: str = "params") -> "ControllerParams":
+        """Build from plain data (e.g. a TOML table); unknown keys get a "did you mean".
+
+        A key ``preset = "paper" | "robust"`` selects the base configuration.
+        """
+        from ._validate import check_keys
+
+        data = dict(data)
+        preset = data.pop("preset", "paper")
+        check_keys(source, data.keys(), list(cls.__dataclass_fields__))
+        if preset not in ("paper", "robust"):
+            raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
+        return cls.robust(**data) if preset == "robust" else cls.paper(**data)
 
     def check_against(self, model: RobotModel) -> None:
         """Raise :class:`ConfigError` if these parameters cannot control ``model``."""
@@ -154,6 +249,13 @@ class Status(enum.Flag):
     COMMAND_SATURATED = enum.auto()  # command scaled down to linear/angular_speed_max
     MEASUREMENT_FAULT = enum.auto()  # non-finite/malformed measurement: internal reference used
     NUMERIC_OVERFLOW = enum.auto()  # absurd finite inputs overflowed the twist: zero twist sent
+    MEASUREMENT_INCONSISTENT = enum.auto()  # a steer angle far from beta_ref(k-1) (e.g. a pi jump)
+    ENCODER_FROZEN = enum.auto()  # a steer reading unchanged while the joint was commanded to move
+    MEASUREMENT_WRAPPED = enum.auto()  # a steer reading jumped by 2 pi k: unwrapped (harmless)
+    MEASUREMENT_TIMEOUT = enum.auto()  # a measurement fault lasted > measurement_timeout: stopping
+    DRIVE_SCALED = enum.auto()  # twist scaled down uniformly to respect the drive limits
+    DRIVE_CLAMPED = enum.auto()  # no uniform scale sufficed: drive commands clamped per wheel
+    STEER_LIMITED = enum.auto()  # a steer command was held back by the jerk or range limit
 
     @property
     def qp_level(self) -> "Status":
@@ -176,6 +278,14 @@ _MEASUREMENT_FAULT = Status.MEASUREMENT_FAULT.value
 _COMMAND_STALE = Status.COMMAND_STALE.value
 _COMMAND_SATURATED = Status.COMMAND_SATURATED.value
 _NUMERIC_OVERFLOW = Status.NUMERIC_OVERFLOW.value
+_MEASUREMENT_INCONSISTENT = Status.MEASUREMENT_INCONSISTENT.value
+_ENCODER_FROZEN = Status.ENCODER_FROZEN.value
+_MEASUREMENT_WRAPPED = Status.MEASUREMENT_WRAPPED.value
+_MEASUREMENT_TIMEOUT = Status.MEASUREMENT_TIMEOUT.value
+_DRIVE_SCALED = Status.DRIVE_SCALED.value
+_DRIVE_CLAMPED = Status.DRIVE_CLAMPED.value
+_STEER_LIMITED = Status.STEER_LIMITED.value
+_ANY_FAULT = _MEASUREMENT_FAULT | _MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,6 +326,10 @@ class ControllerState:
     drive_rates: tuple[float, ...] = ()  # phi_dot_ref(k-1) [rad/s], the last drive command
     last_command: Vec3 = (0.0, 0.0, 0.0)  # the last accepted xi_dot* (held when none is given)
     command_age: float = 0.0  # time since last_command was given [s]
+    steer_accels: tuple[float, ...] = ()  # (beta_dot_ref(k-1) - beta_dot_ref(k-2)) / t_s [rad/s^2]
+    raw_steer_angles: tuple[float, ...] = ()  # the last well-formed steer reading, as given [rad]
+    unseen_travel: tuple[float, ...] = ()  # commanded |travel| since the reading last changed [rad]
+    fault_age: float = 0.0  # how long the current measurement fault has lasted [s]
 
 
 @dataclass(frozen=True, slots=True)
@@ -246,7 +360,11 @@ def initial_state(model: RobotModel, steer_angles: Sequence[float] | None = None
         if not math.isfinite(b):
             raise ConfigError(f"steer_angles[{i}] = {b!r}: must be finite [rad]")
     return ControllerState(
-        steer_angles=betas, steer_rates=(0.0,) * n, twist=(0.0, 0.0, 0.0), drive_rates=(0.0,) * n
+        steer_angles=betas,
+        steer_rates=(0.0,) * n,
+        twist=(0.0, 0.0, 0.0),
+        drive_rates=(0.0,) * n,
+        steer_accels=(0.0,) * n,
     )
 
 
@@ -357,6 +475,211 @@ def _drive_rates(model, betas, rates, twist_ref) -> list[float]:
     return out
 
 
+def _check_measurement(
+    model: RobotModel, params: ControllerParams, state: ControllerState, measured: object, n: int
+) -> tuple[int, tuple[float, ...] | None, Vec3 | None, tuple[float, ...], tuple[float, ...]]:
+    """Validate one measurement against the controller's own reference; never raises.
+
+    Returns (status bits, steer angles unwrapped onto beta_ref(k-1) or None on a fault,
+    odometry twist (eq. 6) or None, raw reading to remember, unseen travel per wheel).
+
+    * malformed or non-finite values -> ``MEASUREMENT_FAULT``;
+    * a reading differing from beta_ref(k-1) by 2 pi k is unwrapped (``MEASUREMENT_WRAPPED``),
+      so encoders reporting angles modulo 2 pi are fine;
+    * a reading farther than ``measurement_tolerance`` from beta_ref(k-1) after unwrapping
+      (a pi jump, a stuck or runaway joint) -> ``MEASUREMENT_INCONSISTENT``;
+    * a reading bit-identical while the joint was commanded to travel more than
+      ``encoder_freeze_angle`` -> ``ENCODER_FROZEN``.
+    """
+    meas_b = _as_floats(getattr(measured, "steer_angles", None), n)
+    meas_bd = _as_floats(getattr(measured, "steer_rates", None), n)
+    meas_pd = _as_floats(getattr(measured, "drive_rates", None), n)
+    if meas_b is None or meas_bd is None or meas_pd is None:
+        return _MEASUREMENT_FAULT, None, None, state.raw_steer_angles, state.unseen_travel
+    bits = 0
+    expected = state.steer_angles
+    tol = params.measurement_tolerance
+    two_pi = 2.0 * math.pi
+    angles = []
+    for i in range(n):
+        d = meas_b[i] - expected[i]
+        if abs(d) > math.pi:
+            d = math.remainder(d, two_pi)
+            bits |= _MEASUREMENT_WRAPPED
+        if not abs(d) <= tol:
+            bits |= _MEASUREMENT_INCONSISTENT
+        angles.append(expected[i] + d)
+    prev_raw = state.raw_steer_angles
+    unseen = []
+    if len(prev_raw) == n and len(state.unseen_travel) == n:
+        freeze = params.encoder_freeze_angle
+        for i in range(n):
+            if meas_b[i] == prev_raw[i]:
+                u = state.unseen_travel[i] + abs(state.steer_rates[i]) * params.dt
+                if u > freeze:
+                    bits |= _ENCODER_FROZEN
+            else:
+                u = 0.0
+            unseen.append(u)
+    else:
+        unseen = [0.0] * n
+    if bits & (_MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN):
+        return bits, None, None, meas_b, tuple(unseen)
+    # With anchor="reference" the angles in eq. (6) are the controller's own (concurrent)
+    # ones: lagging measured angles are not concurrent and the damped pseudo-inverse amplifies
+    # their inconsistency (PAPER_NOTES weakness 4). Measured rates are used either way.
+    odo_angles = expected if params.anchor == "reference" else meas_b
+    twist = odometry(model, odo_angles, meas_bd, meas_pd, params.odometry_damping)
+    if not math.isfinite(twist[0] + twist[1] + twist[2]):
+        return bits | _MEASUREMENT_FAULT, None, None, meas_b, tuple(unseen)  # eq. (6) overflowed
+    return bits, tuple(angles), twist, meas_b, tuple(unseen)
+
+
+def _steer_rate_ranges(
+    model: RobotModel, params: ControllerParams, state: ControllerState, anchor: Sequence[float]
+) -> tuple[list[float], list[float], int]:
+    """Each wheel's admissible steer-rate interval: eq. (12), narrowed by the enabled jerk and
+    range limits (:mod:`swmr.limits`). Returns (lo, hi, status bits)."""
+    dt = params.dt
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    jerk = params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)
+    ranged = params.enforce_steer_range and model.has_steer_range
+    jmax = model.steer_jerk_max if jerk else math.inf
+    accels = state.steer_accels if len(state.steer_accels) == len(anchor) else (0.0,) * len(anchor)
+    bits = 0
+    rate_lo, rate_hi = [], []
+    for i in range(len(anchor)):
+        rl, rh = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
+        if jerk or ranged:
+            bp = min(max(state.steer_rates[i], -vmax), vmax)
+            el, eh = rl, rh
+            if jerk:
+                jl, jh = jerk_rate_interval(bp, accels[i], vmax, amax, jmax, dt)
+                el, eh = max(el, jl), min(eh, jh)
+            if ranged and el <= eh:
+                el, eh = range_rate_interval(
+                    anchor[i], bp, el, eh, model.steer_angle_min, model.steer_angle_max,
+                    amax, jmax, dt,
+                )
+            if el <= eh:
+                rl, rh = el, eh
+            else:
+                # No command is viable for every limit (e.g. the state was corrupted from
+                # outside): brake as hard as the rate and acceleration limits allow.
+                bits |= _STEER_LIMITED | _STEER_CLAMPED
+                r = min(max(0.0, rl), rh)
+                rl = rh = r
+        rate_lo.append(rl)
+        rate_hi.append(rh)
+    return rate_lo, rate_hi, bits
+
+
+def _icr_reference(
+    params: ControllerParams,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    icr_curr: Point,
+    icr_des: Point,
+    icr_rate_des: Point,
+    near: Sequence[tuple[float, int]],
+) -> tuple[Point, int]:
+    """ICR_ref: eq. (10), or eq. (11) in a singular zone ("push"), or the settling rule.
+
+    ``singular_mode="settle"`` (beyond the paper): a desired ICR inside hip j's zone is moved
+    to the zone's boundary on the side of ICR_curr, and an ICR_curr inside a zone is moved
+    radially to the boundary. Rotation about a hip then settles 15 mm from it instead of being
+    thrown across the zone every few samples; an ICR passing a hip still crosses it by eq. (11).
+    """
+    dt = params.dt
+    rz = params.singular_zone_radius
+    lam = params.icr_gain
+    s_dist, s_idx = near[0]
+    if params.singular_mode == "settle":
+        for j, h in enumerate(hips):
+            dx, dy = icr_des[0] - h[0], icr_des[1] - h[1]
+            if dx * dx + dy * dy < rz * rz:
+                ux, uy = icr_curr[0] - h[0], icr_curr[1] - h[1]
+                norm = math.hypot(ux, uy)
+                if norm < 1e-12:  # on the hip: leave along its axle
+                    ux, uy, norm = -math.sin(anchor[j]), math.cos(anchor[j]), 1.0
+                icr_des = (h[0] + rz * ux / norm, h[1] + rz * uy / norm)
+                icr_rate_des = (0.0, 0.0)
+                if s_dist < rz:
+                    return icr_des, _SINGULAR_ZONE
+                break
+    if s_dist < rz:
+        return (
+            singularity_push(icr_curr, hips[s_idx], anchor[s_idx], rz),
+            _SINGULAR_ZONE,
+        )
+    vx = icr_rate_des[0] + lam * (icr_des[0] - icr_curr[0])
+    vy = icr_rate_des[1] + lam * (icr_des[1] - icr_curr[1])
+    if params.icr_saturation == "norm":
+        # Beyond the paper: the ICR velocity as a whole is bounded by V_dot_max and ICR_ref
+        # stays within R_inf of the base, so a high gain cannot throw the ICR through
+        # infinity (wheel lines crossing parallel) onto the opposite side.
+        speed = math.hypot(vx, vy)
+        if speed > params.icr_rate_max:
+            k = params.icr_rate_max / speed
+            vx, vy = vx * k, vy * k
+        x, y = icr_curr[0] + dt * vx, icr_curr[1] + dt * vy
+        r = math.hypot(x, y)
+        if r > params.icr_radius_max:
+            k = params.icr_radius_max / r
+            x, y = x * k, y * k
+        return (x, y), 0
+    return (icr_curr[0] + dt * vx, icr_curr[1] + dt * vy), 0
+
+
+def _limit_drives(
+    model: RobotModel,
+    params: ControllerParams,
+    state: ControllerState,
+    betas: Sequence[float],
+    rates: Sequence[float],
+    twist_ref: Vec3,
+) -> tuple[Vec3, list[float], int]:
+    """Eq. (5), then (beyond the paper) a uniform twist scale for the drive limits.
+
+    The largest s in [0, 1] keeping every drive within drive_rate_max and within
+    drive_accel_max t_s of its previous command (:func:`swmr.limits.drive_scale`) scales the
+    twist: the ICR and direction are kept. If no s works (the steering alone needs more),
+    each drive is clamped to its limits (``DRIVE_CLAMPED``; this breaks no-skid slightly).
+    """
+    drives = _drive_rates(model, betas, rates, twist_ref)
+    vd, ad = model.drive_rate_max, model.drive_accel_max
+    if not params.enforce_drive_limits or (vd == math.inf and ad == math.inf):
+        return twist_ref, drives, 0
+    n = len(betas)
+    prev = state.drive_rates if len(state.drive_rates) == n else (0.0,) * n
+    coupled = [model.steer_offset * r / model.wheel_radius for r in rates]
+    free = [dv - c for dv, c in zip(drives, coupled)]
+    s = drive_scale(free, coupled, prev, vd, ad, params.dt)
+    if s is not None and s >= 1.0:
+        return twist_ref, drives, 0
+    if s is not None:
+        bits = _DRIVE_SCALED
+    else:
+        # The acceleration limit cannot be met by any uniform scale (e.g. the steering term
+        # alone needs more): keep the rate limit by scaling, clamp each drive's acceleration
+        # below, and remember the scaled twist so eq. (15) does not wind up.
+        s = drive_scale(free, coupled, prev, vd, math.inf, params.dt) or 0.0
+        bits = _DRIVE_CLAMPED
+    twist_ref = (twist_ref[0] * s, twist_ref[1] * s, twist_ref[2] * s)
+    drives = [s * a + b for a, b in zip(free, coupled)]
+    step_ = ad * params.dt
+    out = []
+    for dv, p in zip(drives, prev):
+        lo, hi = max(-vd, p - step_), min(vd, p + step_)
+        if lo > hi:  # previous command beyond the rate limit (not ours): go toward the limit
+            lo = hi = min(max(p, -vd), vd)
+        c = min(max(dv, lo), hi)
+        if c != dv and abs(c - dv) > 1e-12 * max(1.0, abs(dv)):
+            bits |= _DRIVE_CLAMPED
+        out.append(c)
+    return twist_ref, out, bits
+
+
 def step(
     model: RobotModel,
     params: ControllerParams,
@@ -375,11 +698,14 @@ def step(
       commands zero twist (``COMMAND_STALE``) until a fresh command arrives;
     * a command faster than ``linear_speed_max``/``angular_speed_max`` is scaled down
       uniformly, keeping its ICR (``COMMAND_SATURATED``);
-    * a non-finite or malformed measurement is replaced by the controller's own reference
-      (``MEASUREMENT_FAULT``).
+    * a malformed, non-finite, inconsistent or frozen measurement is replaced by the
+      controller's own reference (``MEASUREMENT_FAULT`` / ``_INCONSISTENT`` /
+      ``ENCODER_FROZEN``); a fault lasting longer than ``measurement_timeout`` also commands
+      zero twist (``MEASUREMENT_TIMEOUT``) until the measurements are sane again.
 
     Whatever the inputs, the steer commands stay within the eq. (12) range (rate and
-    acceleration limits) because each increment is clamped to it last.
+    acceleration limits) because each increment is clamped to it last; the enabled jerk,
+    range and drive limits hold too.
     """
     hips = model.hip_positions
     n = len(hips)
@@ -399,20 +725,22 @@ def step(
             status |= _COMMAND_SATURATED
             cmd = (cmd[0] * scale, cmd[1] * scale, cmd[2] * scale)
             acc = (acc[0] * scale, acc[1] * scale, acc[2] * scale)
+    accepted = cmd if not status & (_COMMAND_REJECTED | _COMMAND_STALE) else (0.0, 0.0, 0.0)
 
-    meas_b = _as_floats(getattr(measured, "steer_angles", None), n)
-    meas_bd = _as_floats(getattr(measured, "steer_rates", None), n)
-    meas_pd = _as_floats(getattr(measured, "drive_rates", None), n)
-    if meas_b is None or meas_bd is None or meas_pd is None:
-        status |= _MEASUREMENT_FAULT
+    bits, meas_angles, twist_meas, raw, unseen = _check_measurement(
+        model, params, state, measured, n
+    )
+    status |= bits
+    fault_age = 0.0
+    if meas_angles is None:
         anchor = state.steer_angles
         twist_meas = state.twist
+        fault_age = state.fault_age + dt
+        if fault_age > params.measurement_timeout + 1e-9:
+            status |= _MEASUREMENT_TIMEOUT
+            cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     else:
-        anchor = meas_b
-        twist_meas = odometry(model, meas_b, meas_bd, meas_pd, params.odometry_damping)
-        if not math.isfinite(twist_meas[0] + twist_meas[1] + twist_meas[2]):
-            status |= _MEASUREMENT_FAULT  # finite but absurd joint rates overflowed eq. (6)
-            twist_meas = state.twist
+        anchor = state.steer_angles if params.anchor == "reference" else meas_angles
 
     # Eqs. (7), (8): desired ICR and its velocity.
     sat = params.icr_saturation
@@ -428,29 +756,15 @@ def step(
         (math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)
     )
 
-    # Eq. (10) or the singular-zone push of eq. (11).
-    s_dist, s_idx = near[0]
-    if s_dist < params.singular_zone_radius:
-        status |= _SINGULAR_ZONE
-        icr_ref = singularity_push(icr_curr, hips[s_idx], anchor[s_idx], params.singular_zone_radius)
-    else:
-        lam = params.icr_gain
-        icr_ref = (
-            icr_curr[0] + dt * (icr_rate_des[0] + lam * (icr_des[0] - icr_curr[0])),
-            icr_curr[1] + dt * (icr_rate_des[1] + lam * (icr_des[1] - icr_curr[1])),
-        )
+    # Eq. (10), or eq. (11) / the settling rule near a hip.
+    icr_ref, bits = _icr_reference(params, hips, anchor, icr_curr, icr_des, icr_rate_des, near)
+    status |= bits
 
-    # Eq. (12): reachable steer-rate range from the previous *command*.
-    vmax, amax = model.steer_rate_max, model.steer_accel_max
-    rate_lo, rate_hi, lo, hi = [], [], [], []
-    for i in range(n):
-        bp = min(max(state.steer_rates[i], -vmax), vmax)
-        rl = max(bp - amax * dt, -vmax)
-        rh = min(bp + amax * dt, vmax)
-        rate_lo.append(rl)
-        rate_hi.append(rh)
-        lo.append(anchor[i] + dt * rl)
-        hi.append(anchor[i] + dt * rh)
+    # Eq. (12), narrowed by the enabled jerk and range limits.
+    rate_lo, rate_hi, bits = _steer_rate_ranges(model, params, state, anchor)
+    status |= bits
+    lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
+    hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
 
     # Section III-C: the exact QP over the wedges, both sides for wheels near the ICR.
     sides = [side_of_axle(hips[i], anchor[i], icr_curr) for i in range(n)]
@@ -476,8 +790,12 @@ def step(
     if any(a != b for a, b in zip(used_sides, sides)):
         status |= _SIDE_SWITCHED
 
-    # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the eq. (12) range.
+    # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the admissible range.
     inv_dt = 1.0 / dt
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    limited = (params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)) or (
+        params.enforce_steer_range and model.has_steer_range
+    )
     rates = []
     betas = []
     for i in range(n):
@@ -491,32 +809,49 @@ def step(
             # Exceeds the range by more than round-off: report it (tolerance 1e-9 rad/s).
             if b_next is not None and (r < rate_lo[i] - 1e-9 or r > rate_hi[i] + 1e-9):
                 status |= _STEER_CLAMPED
+                lo12, hi12 = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
+                if not lo12 - 1e-9 <= r <= hi12 + 1e-9:
+                    pass  # eq. (12) itself binds: the paper's own saturation
+                elif limited:
+                    status |= _STEER_LIMITED  # a jerk or range limit made the difference
             r = min(max(r, rate_lo[i]), rate_hi[i])
         rates.append(r)
         betas.append(anchor[i] + dt * r)
 
-    # Eq. (15), integrated from the last projected command, and the projection of eq. (16).
+    # Eq. (15), integrated from the last projected command (plus xi_ddot* if fed forward),
+    # and the projection of eq. (16).
     kp = params.twist_gain
     prev = state.twist
-    xi_init = (
-        prev[0] + dt * kp * (cmd[0] - twist_meas[0]),
-        prev[1] + dt * kp * (cmd[1] - twist_meas[1]),
-        prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
-    )
+    if params.twist_feedforward:
+        xi_init = (
+            prev[0] + dt * (acc[0] + kp * (cmd[0] - twist_meas[0])),
+            prev[1] + dt * (acc[1] + kp * (cmd[1] - twist_meas[1])),
+            prev[2] + dt * (acc[2] + kp * (cmd[2] - twist_meas[2])),
+        )
+    else:
+        xi_init = (
+            prev[0] + dt * kp * (cmd[0] - twist_meas[0]),
+            prev[1] + dt * kp * (cmd[1] - twist_meas[1]),
+            prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
+        )
     g_rows = [g_row(h, b) for h, b in zip(hips, betas)]
     gx = [r[0] * xi_init[0] + r[1] * xi_init[1] + r[2] * xi_init[2] for r in g_rows]
     c = damped_least_squares(g_rows, gx, params.projection_damping)
     twist_ref = (xi_init[0] - c[0], xi_init[1] - c[1], xi_init[2] - c[2])
 
-    drives = _drive_rates(model, betas, rates, twist_ref)
-    if not math.isfinite(sum(drives) + twist_ref[0] + twist_ref[1] + twist_ref[2]):
+    if not math.isfinite(twist_ref[0] + twist_ref[1] + twist_ref[2]) or not math.isfinite(
+        sum(_drive_rates(model, betas, rates, twist_ref))
+    ):
         # Absurd finite commands or measurements (~1e300) overflowed: stop the drives.
         status |= _NUMERIC_OVERFLOW
         twist_ref = (0.0, 0.0, 0.0)
-        drives = _drive_rates(model, betas, rates, twist_ref)
+    # Eq. (5), and the drive limits when enabled.
+    twist_ref, drives, bits = _limit_drives(model, params, state, betas, rates, twist_ref)
+    status |= bits
 
     rates_t = tuple(rates)
     betas_t = tuple(betas)
+    bps = state.steer_rates
     out = StepOutput(
         steer_rates=rates_t,
         drive_rates=tuple(drives),
@@ -534,8 +869,12 @@ def step(
         steer_rates=rates_t,
         twist=twist_ref,
         drive_rates=out.drive_rates,
-        last_command=cmd if not status & (_COMMAND_REJECTED | _COMMAND_STALE) else (0.0, 0.0, 0.0),
+        last_command=accepted,
         command_age=age,
+        steer_accels=tuple((r - p) * inv_dt for r, p in zip(rates, bps)),
+        raw_steer_angles=raw,
+        unseen_travel=unseen,
+        fault_age=fault_age,
     )
 
 

@@ -10,10 +10,29 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ._validate import finite_float, non_negative, positive
+from ._validate import finite_float, non_negative, positive, positive_or_inf
 from .errors import ConfigError
 
 _OWNER = "RobotModel"
+_OPTIONAL_LIMITS = (
+    "drive_rate_max",
+    "drive_accel_max",
+    "steer_jerk_max",
+    "steer_angle_min",
+    "steer_angle_max",
+)
+
+
+def _angle_bound(name: str, value: object) -> float:
+    if isinstance(value, bool):
+        raise ConfigError(f"{_OWNER}.{name} = {value!r}: expected a number [rad]")
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ConfigError(f"{_OWNER}.{name} = {value!r}: expected a number [rad]") from None
+    if math.isnan(x):
+        raise ConfigError(f"{_OWNER}.{name} = nan: expected a number or +-inf (no stop) [rad]")
+    return x
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -29,6 +48,13 @@ class RobotModel:
     wheel_radius: float  # r_w [m]
     steer_rate_max: float  # beta_dot_max [rad/s]
     steer_accel_max: float  # beta_ddot_max [rad/s^2]
+    # Limits beyond the paper (its "future work"); inf = none. Enforced when the controller's
+    # parameters enable them (see ControllerParams.enforce_*).
+    drive_rate_max: float = math.inf  # phi_dot_max [rad/s]
+    drive_accel_max: float = math.inf  # phi_ddot_max [rad/s^2]
+    steer_jerk_max: float = math.inf  # beta_dddot_max [rad/s^3]
+    steer_angle_min: float = -math.inf  # lower mechanical steer stop [rad]
+    steer_angle_max: float = math.inf  # upper mechanical steer stop [rad]
     name: str = "robot"
     steer_joint_names: tuple[str, ...] = field(default=())  # default: steer_1..steer_N
     drive_joint_names: tuple[str, ...] = field(default=())  # default: drive_1..drive_N
@@ -46,6 +72,27 @@ class RobotModel:
             "steer_accel_max",
             positive(_OWNER, "steer_accel_max", self.steer_accel_max, " rad/s^2"),
         )
+        for attr, unit in (
+            ("drive_rate_max", " rad/s"),
+            ("drive_accel_max", " rad/s^2"),
+            ("steer_jerk_max", " rad/s^3"),
+        ):
+            set_(self, attr, positive_or_inf(_OWNER, attr, getattr(self, attr), unit))
+        lo = _angle_bound("steer_angle_min", self.steer_angle_min)
+        hi = _angle_bound("steer_angle_max", self.steer_angle_max)
+        if not hi - lo >= math.pi:
+            raise ConfigError(
+                f"{_OWNER}.steer_angle_min/max = ({lo!r}, {hi!r}) rad: the steer range must span at "
+                "least pi rad so every axle direction is reachable (valid: steer_angle_max - "
+                "steer_angle_min >= 3.14159)"
+            )
+        if not lo <= 0.0 <= hi:
+            raise ConfigError(
+                f"{_OWNER}.steer_angle_min/max = ({lo!r}, {hi!r}) rad: the range must contain the "
+                "zero angle (valid: steer_angle_min <= 0 <= steer_angle_max)"
+            )
+        set_(self, "steer_angle_min", lo)
+        set_(self, "steer_angle_max", hi)
         if not isinstance(self.name, str):
             raise ConfigError(f"{_OWNER}.name = {self.name!r}: expected a string")
         for attr, prefix in (("steer_joint_names", "steer"), ("drive_joint_names", "drive")):
@@ -57,6 +104,11 @@ class RobotModel:
             if len(set(names)) != n:
                 raise ConfigError(f"{_OWNER}.{attr} = {names!r}: joint names must be unique")
             set_(self, attr, names)
+
+    @property
+    def has_steer_range(self) -> bool:
+        """True if the steer joints have mechanical stops."""
+        return math.isfinite(self.steer_angle_min) or math.isfinite(self.steer_angle_max)
 
     @staticmethod
     def _validated_hips(value: object) -> tuple[tuple[float, float], ...]:
@@ -134,6 +186,11 @@ class RobotModel:
             "wheel_radius": self.wheel_radius,
             "steer_rate_max": self.steer_rate_max,
             "steer_accel_max": self.steer_accel_max,
+            **{
+                k: getattr(self, k)
+                for k in _OPTIONAL_LIMITS
+                if math.isfinite(getattr(self, k))  # TOML has no inf: absent means none
+            },
             "steer_joint_names": list(self.steer_joint_names),
             "drive_joint_names": list(self.drive_joint_names),
         }
