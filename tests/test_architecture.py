@@ -9,7 +9,7 @@ import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "robots", "kinematics", "icr", "qp", "limits", "controller",
-         "trajectories", "sim", "metrics", "io", "plots", "cli"]
+         "trajectories", "sim", "metrics", "compare", "io", "plots", "cli"]
 
 
 def test_import_swmr_loads_no_optional_extra():

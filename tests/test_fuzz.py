@@ -4,6 +4,7 @@ outputs are finite, and every steer command respects the rate and acceleration l
 CI runs the short profile below; SWMR_FUZZ_EXAMPLES=N raises the number of sequences.
 """
 
+import dataclasses
 import math
 import os
 
@@ -67,7 +68,19 @@ def corrupt(kind, js, prev, n, draw):
 def test_step_never_raises_never_nan_never_exceeds_limits(data):
     model = data.draw(robots())
     plant_kind = data.draw(st.sampled_from(["ideal", "lag"]))
-    params = swmr.ControllerParams(command_timeout=data.draw(st.sampled_from([0.05, 0.5, 5.0])))
+    timeout = data.draw(st.sampled_from([0.05, 0.5, 5.0]))
+    if data.draw(st.booleans()):
+        params = swmr.ControllerParams(command_timeout=timeout)
+    else:  # the robust preset, with every limit of the model enforced
+        params = swmr.ControllerParams.robust(command_timeout=timeout)
+        model = dataclasses.replace(
+            model,
+            drive_rate_max=data.draw(st.floats(1.0, 50.0)),
+            drive_accel_max=data.draw(st.floats(5.0, 200.0)),
+            steer_jerk_max=data.draw(st.sampled_from([math.inf, 40.0 * model.steer_accel_max])),
+            steer_angle_min=-data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+            steer_angle_max=data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+        )
     ctrl = swmr.Controller(model, params)
     ctrl.reset()
     plant = swmr.IdealPlant() if plant_kind == "ideal" else swmr.SteerLagPlant(0.05)
@@ -75,6 +88,9 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
     js = plant.reset(model, [0.0] * n)
     prev_js = js
     prev_rates = [0.0] * n
+    prev_accels = [0.0] * n
+    prev_drives = [0.0] * n
+    robust = params.enforce_drive_limits
     steps = data.draw(st.integers(1, 80))
     cmd = (0.1, 0.0, 0.0)
     for _ in range(steps):
@@ -85,9 +101,20 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
         values = out.steer_rates + out.drive_rates + out.steer_angles + out.twist + out.icr_ref + out.icr_next
         assert all(math.isfinite(v) for v in values), out
         assert len(out.steer_rates) == n and len(out.drive_rates) == n
-        for r, p in zip(out.steer_rates, prev_rates):
+        accels = []
+        for r, p, a0 in zip(out.steer_rates, prev_rates, prev_accels):
             assert abs(r) <= model.steer_rate_max + TOL
-            assert abs(r - p) / params.dt <= model.steer_accel_max + TOL
-        prev_rates = out.steer_rates
+            a = (r - p) / params.dt
+            assert abs(a) <= model.steer_accel_max + TOL
+            if robust:
+                assert abs(a - a0) / params.dt <= model.steer_jerk_max * (1 + 1e-9) + 1e-6
+            accels.append(a)
+        if robust:
+            for b in out.steer_angles:
+                assert model.steer_angle_min - TOL <= b <= model.steer_angle_max + TOL
+            for d, p in zip(out.drive_rates, prev_drives):
+                assert abs(d) <= model.drive_rate_max + TOL
+                assert abs(d - p) / params.dt <= model.drive_accel_max * (1 + 1e-12) + TOL
+        prev_rates, prev_accels, prev_drives = out.steer_rates, accels, out.drive_rates
         prev_js = js
         js = plant.step(out.steer_rates, out.drive_rates, params.dt)

@@ -10,8 +10,9 @@ from pathlib import Path
 
 from . import __version__
 from .controller import ControllerParams
-from .errors import MissingDependencyError, SwmrError
-from .io import load_robot, robot_to_toml
+from .compare import compare, format_table, preset
+from .errors import ConfigError, MissingDependencyError, SwmrError
+from .io import load_params, load_robot, params_to_toml, robot_to_toml
 from .metrics import compute_metrics, summary_rows
 from .robots import PRESETS
 from .sim import make_plant, simulate
@@ -37,6 +38,9 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    help="steer lag time constant of --plant lag [s] (default: 0.05)")
     p.add_argument("--dt", type=_positive_float, default=None, metavar="S",
                    help="control period t_s [s] (default: 0.025, Table I)")
+    p.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
+                   help="controller configuration: 'paper' (Table I, default), 'robust' "
+                   "(the improvements beyond the paper) or a TOML file (see `swmr config --dump`)")
     p.add_argument("--out", default=default_out, metavar="DIR",
                    help=f"output directory (default: {default_out})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures (no matplotlib needed)")
@@ -73,6 +77,36 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(s, "simulate_out")
     s.set_defaults(func=cmd_simulate)
 
+    c = sub.add_parser("compare", help="run configurations side by side (benchmark + stress)",
+                       description="Run controller configurations on the paper's benchmark and on a "
+                       "seeded random-command stress run, on each plant, and print and save "
+                       "(compare.json, compare.png) a table of the metrics.")
+    c.add_argument("configs", nargs="*", default=["paper", "robust"], metavar="CONFIG",
+                   help="'paper', 'robust' or TOML files (default: paper robust)")
+    g = c.add_mutually_exclusive_group()
+    g.add_argument("--robot", metavar="ROBOT.toml", help="robot model file")
+    g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
+    c.add_argument("--plants", default="ideal,lag", metavar="LIST",
+                   help="comma-separated plants: ideal, lag (default: ideal,lag)")
+    c.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
+                   help="steer lag time constant [s] (default: 0.05)")
+    c.add_argument("--stress-steps", type=int, default=10_000, metavar="N",
+                   help="control periods of the random stress run (default: 10000)")
+    c.add_argument("--seed", type=int, default=0, help="seed of the stress run (default: 0)")
+    c.add_argument("--out", default="compare_out", metavar="DIR", help="output directory (default: compare_out)")
+    c.add_argument("--no-plots", action="store_true", help="skip compare.png (no matplotlib needed)")
+    c.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
+    c.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
+    c.set_defaults(func=cmd_compare)
+
+    k = sub.add_parser("config", help="print the controller configuration as TOML",
+                       description="Print a controller configuration (defaults: the paper's Table I) "
+                       "as TOML with units, to edit and pass with --config.")
+    k.add_argument("--dump", action="store_true", help="print the configuration (the default action)")
+    k.add_argument("--preset", choices=("paper", "robust"), default="paper",
+                   help="configuration to print (default: paper)")
+    k.set_defaults(func=cmd_config)
+
     r = sub.add_parser("robot", help="export or check robot model files")
     rs = r.add_subparsers(dest="robot_command", metavar="ACTION")
     rs.required = True
@@ -86,8 +120,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _config(spec: str) -> ControllerParams:
+    if spec in ("paper", "robust"):
+        return preset(spec)
+    if spec.endswith(".toml") or Path(spec).exists():
+        return load_params(spec)
+    raise ConfigError(f"--config {spec!r}: expected 'paper', 'robust' or a TOML file")
+
+
 def _params(args) -> ControllerParams:
-    return ControllerParams(dt=args.dt) if args.dt is not None else ControllerParams()
+    params = _config(args.config)
+    return dataclasses.replace(params, dt=args.dt) if args.dt is not None else params
 
 
 def _run(args, model, trajectory, duration=None) -> int:
@@ -108,7 +151,8 @@ def _run(args, model, trajectory, duration=None) -> int:
     if not args.no_plots:
         from .plots import plot_fig8, plot_icr_path
 
-        title = f"{model.name}, {type(trajectory).__name__}, {args.plant} plant, t_s = {params.dt} s"
+        title = (f"{model.name}, {type(trajectory).__name__}, {args.plant} plant, "
+                 f"config {args.config}, t_s = {params.dt} s")
         plot_fig8(log, out / "fig8.png", title)
         plot_icr_path(log, out / "icr_path.png", title)
         written += ["fig8.png", "icr_path.png"]
@@ -136,6 +180,46 @@ def cmd_simulate(args) -> int:
     duration = args.duration or 250.0
     traj = RandomCommands(model, duration=duration, seed=args.seed)
     return _run(args, model, traj, duration)
+
+
+def cmd_compare(args) -> int:
+    if not args.no_plots:
+        from .plots import ensure_available
+
+        ensure_available()
+    model = load_robot(args.robot) if args.robot else PRESETS[args.preset or "mpo700"]()
+    plants = [p.strip() for p in args.plants.split(",") if p.strip()]
+    for p in plants:
+        if p not in ("ideal", "lag"):
+            raise ConfigError(f"--plants: unknown plant {p!r} (valid: ideal, lag)")
+    if args.stress_steps < 1:
+        raise ConfigError(f"--stress-steps = {args.stress_steps}: must be >= 1")
+    configs = {}
+    for spec in args.configs:
+        name = Path(spec).stem if spec.endswith(".toml") else spec
+        configs[name] = _config(spec)
+    rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
+                   seed=args.seed, lag_time_constant=args.lag_tau)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
+    written = ["compare.json"]
+    if not args.no_plots:
+        from .plots import plot_compare
+
+        plot_compare(rows, out / "compare.png", f"{model.name}: {', '.join(configs)}")
+        written.append("compare.png")
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    elif not args.quiet:
+        print(format_table(rows))
+        print(f"wrote {', '.join(written)} to {out}/")
+    return EXIT_OK
+
+
+def cmd_config(args) -> int:
+    sys.stdout.write(params_to_toml(preset(args.preset), header=f"preset: {args.preset}"))
+    return EXIT_OK
 
 
 def cmd_robot_export(args) -> int:

@@ -6,6 +6,9 @@ import math
 import tomllib
 from pathlib import Path
 
+import dataclasses
+
+from .controller import ControllerParams
 from .errors import ConfigError
 from .model import RobotModel
 
@@ -71,3 +74,60 @@ def save_robot(model: RobotModel, path: str | Path) -> Path:
     path = Path(path)
     path.write_text(robot_to_toml(model))
     return path
+
+
+_PARAM_UNITS = {
+    "dt": "[s] t_s, control period",
+    "icr_gain": "[1/s] lambda, eq. (10)",
+    "twist_gain": "[1/s] K_p, eq. (15)",
+    "icr_radius_max": "[m] R_inf, eqs. (7), (9)",
+    "icr_rate_max": "[m/s] V_dot_max, eq. (8)",
+    "icr_eps": "[-] delta_1, eqs. (7), (8)",
+    "parallel_threshold": "[rad] beta_th, eq. (9)",
+    "singular_zone_radius": "[m] R_zone, eq. (11)",
+    "odometry_damping": "[-] delta of F+, eq. (6)",
+    "projection_damping": "[-] delta of G+, eq. (16)",
+    "side_switch_radius": "[m] hips nearer to ICR_curr try both wedges",
+    "icr_saturation": '"component" (paper) | "norm"',
+    "command_timeout": "[s] hold a missing command this long, then stop",
+    "linear_speed_max": "[m/s] commands above are scaled down (ICR kept)",
+    "angular_speed_max": "[rad/s] commands above are scaled down (ICR kept)",
+    "measurement_tolerance": "[rad] |beta_hat - beta_ref(k-1)| above: fault",
+    "encoder_freeze_angle": "[rad] commanded travel with an unchanged reading: frozen",
+    "measurement_timeout": "[s] a longer measurement fault stops the base",
+    "anchor": '"measured" (paper) | "reference"',
+    "twist_feedforward": "add t_s xi_ddot* to eq. (15)",
+    "singular_mode": '"push" (paper eq. 11) | "settle"',
+    "enforce_drive_limits": "scale the twist to the robot's drive limits",
+    "enforce_steer_jerk": "respect the robot's steer jerk limit",
+    "enforce_steer_range": "respect the robot's steer stops",
+}
+
+
+def params_to_toml(params: ControllerParams, header: str = "") -> str:
+    """TOML text of controller parameters with units; ``inf`` fields are commented out
+    (TOML writes them as ``inf`` too, but absent means the default)."""
+    lines = ["# swmr controller configuration" + (f" ({header})" if header else "")]
+    for k, v in dataclasses.asdict(params).items():
+        unit = _PARAM_UNITS.get(k, "")
+        if isinstance(v, float) and math.isinf(v):
+            lines.append(f"# {k} = inf  # {unit}")
+        else:
+            lines.append(f"{k} = {_toml_value(v)}  # {unit}")
+    return "\n".join(lines) + "\n"
+
+
+def load_params(path: str | Path) -> ControllerParams:
+    """Read controller parameters from TOML (keys as in :func:`params_to_toml`, optional
+    ``preset = "paper" | "robust"`` as the base; a top-level ``[controller]`` table is also
+    accepted). Unknown keys are rejected with a "did you mean" suggestion."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"cannot read configuration file {str(path)!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    if set(data) == {"controller"} and isinstance(data["controller"], dict):
+        data = data["controller"]
+    return ControllerParams.from_dict(data, source=str(path))

@@ -19,6 +19,7 @@ import math
 from collections.abc import Sequence
 
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
+_SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
 _MAX_BRAKE_STEPS = 100_000  # a guard only; braking ends in vmax/(amax t_s) + amax/(J t_s) steps
 
 
@@ -79,9 +80,15 @@ def jerk_rate_interval(
 
 
 def _bisect_last(fn, bound: float, lo: float, hi: float) -> float:
-    """Largest x in [lo, hi] with fn(x) <= bound, for fn non-decreasing (lo if none)."""
-    if fn(lo) > bound:
-        return lo - 1.0  # none: a value below lo makes the caller's interval empty
+    """Largest x in [lo, hi] with fn(x) <= bound, for fn non-decreasing.
+
+    A state left exactly on a bound by the previous step is re-evaluated with different
+    round-off; ``_SLACK`` accepts it rather than declaring a dead end. Returns a value below
+    ``lo`` if even ``lo`` is infeasible.
+    """
+    f_lo = fn(lo)
+    if f_lo > bound:
+        return lo if f_lo <= bound + _SLACK * (1.0 + abs(bound)) else lo - 1.0
     for _ in range(_BISECT_ITERS):
         mid = 0.5 * (lo + hi)
         if fn(mid) <= bound:

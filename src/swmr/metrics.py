@@ -12,6 +12,7 @@ from .sim import SimLog
 
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump
+JUMP_MIN = 0.01  # a segment start with a smaller command change is not a jump [m/s, rad/s]
 
 
 def steer_accelerations(steer_rates: np.ndarray, dt: float) -> np.ndarray:
@@ -52,6 +53,7 @@ def segment_metrics(log: SimLog) -> list[dict]:
         k0 = idx[0]
         prev = ref[k0 - 1] if k0 > 0 else np.zeros(3)
         jump = float(np.linalg.norm(des[k0] - prev))
+        cmd_jump = float(np.linalg.norm(des[k0] - des[k0 - 1])) if k0 > 0 else float(np.linalg.norm(des[k0]))
         e = err[idx]
         thr = SETTLE_FRACTION * jump
         below = e < thr
@@ -66,6 +68,7 @@ def segment_metrics(log: SimLog) -> list[dict]:
                 "t_start": float(a),
                 "t_end": float(b),
                 "jump": _f(jump),
+                "command_jump": _f(cmd_jump),
                 "fall_time": fall,
                 "settle_time": settle,
                 "twist_error_end": _f(e[-1]),
@@ -78,6 +81,44 @@ def segment_metrics(log: SimLog) -> list[dict]:
     return out
 
 
+def settle_sum(segments: list[dict]) -> float:
+    """Sum over segments starting with a jump (>= JUMP_MIN; the benchmark's continuous
+    lead-in to the parabola is not one) of the settling time [s]; a segment that never settles
+    below 10 % counts as its whole length (so "never" is never better than "late")."""
+    total = 0.0
+    for g in segments:
+        if (g["command_jump"] or 0.0) < JUMP_MIN:
+            continue
+        total += g["settle_time"] if g["settle_time"] is not None else g["t_end"] - g["t_start"]
+    return total
+
+
+def _limit_report(model, jerk, angles, drives, drive_acc, tol) -> dict:
+    """Maxima and violations of the limits beyond the paper (counted where the model has
+    the limit: inf means none)."""
+
+    def count(values, limit):
+        return int(np.count_nonzero(~(np.abs(values) <= limit + tol))) if math.isfinite(limit) else 0
+
+    return {
+        "steer_jerk_limit": _f(model.steer_jerk_max),
+        "steer_jerk_max": _f(np.nanmax(np.abs(jerk))),
+        "steer_jerk_violations": count(jerk, model.steer_jerk_max),
+        "steer_angle_range": [_f(model.steer_angle_min), _f(model.steer_angle_max)],
+        "steer_angle_extent": [_f(np.nanmin(angles)), _f(np.nanmax(angles))],
+        "steer_range_violations": int(
+            np.count_nonzero(~(angles >= model.steer_angle_min - tol))
+            + np.count_nonzero(~(angles <= model.steer_angle_max + tol))
+        ),
+        "drive_rate_limit": _f(model.drive_rate_max),
+        "drive_accel_limit": _f(model.drive_accel_max),
+        "drive_rate_abs_max": _f(np.nanmax(np.abs(drives))),
+        "drive_accel_abs_max": _f(np.nanmax(np.abs(drive_acc))),
+        "drive_rate_violations": count(drives, model.drive_rate_max),
+        "drive_accel_violations": count(drive_acc, model.drive_accel_max),
+    }
+
+
 def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = LIMIT_TOL) -> dict:
     """The metrics of a log as a JSON-ready dict.
 
@@ -88,15 +129,32 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
     * ``segments``: per-segment error and time to fall / settle below 10 % of each jump;
     * ``nan_count``: non-finite values anywhere in the log;
     * ``status_counts``: steps per status flag; ``frozen_fraction``: share of steps whose
-      twist command is ~0 (< 1e-6) while a motion (> 1e-3) is desired.
+      twist command is ~0 (< 1e-6) while a motion (> 1e-3) is desired;
+    * ``steer_jerk_*``, ``steer_range_*``, ``drive_rate_*``, ``drive_accel_*``: the limits
+      beyond the paper (violations counted only where the model has the limit);
+    * ``steer_chatter``: sum over wheels and steps of |beta_dot_ref(k) - beta_dot_ref(k-1)|
+      [rad/s]; ``steer_chatter_windows`` the same within the trajectory's
+      ``chatter_windows`` (the benchmark's rotations about a hip: 6-8 s and 10-28 s);
+    * ``settle_time_sum``: :func:`settle_sum` of the segments.
     """
     if model is None:
         model = RobotModel.from_dict(log.meta["model"])
     dt = float(log.meta["params"]["dt"])
     rates = log["steer_rates_ref"]
     accel = steer_accelerations(rates, dt)
+    jerk = steer_accelerations(accel, dt)
     drives = log["drive_rates_ref"]
+    drive_acc = steer_accelerations(drives, dt)
+    angles = log["steer_angles_ref"]
     vmax, amax = model.steer_rate_max, model.steer_accel_max
+    limits = _limit_report(model, jerk, angles, drives, drive_acc, tol)
+    windows = log.meta.get("chatter_windows") or []
+    t1 = log.t[1:]
+    step_chatter = np.abs(np.diff(rates, axis=0)).sum(axis=1)
+    in_win = np.zeros(t1.shape, bool)
+    for a, b in windows:
+        in_win |= (t1 >= a - 1e-9) & (t1 < b - 1e-9)
+    segs = segment_metrics(log)
     with np.errstate(invalid="ignore"):
         resid = no_skid_residuals(model, log["steer_angles_ref"], log["twist_ref"])
     nan_count = int(sum(np.count_nonzero(~np.isfinite(a)) for a in log.data.values()))
@@ -121,10 +179,17 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
         "drive_rate_max": [_f(x) for x in np.nanmax(np.abs(drives), axis=0)],
         "no_skid_residual_max": _f(np.nanmax(resid)),
         "steer_chatter": _f(chatter),
+        "steer_chatter_windows": _f(step_chatter[in_win].sum()) if windows else None,
+        "chatter_windows": [list(w) for w in windows],
+        "settle_time_sum": _f(settle_sum(segs)),
+        "unsettled_segments": sum(
+            1 for g in segs if g["settle_time"] is None and (g["command_jump"] or 0) >= JUMP_MIN
+        ),
+        **limits,
         "nan_count": nan_count,
         "frozen_fraction": float(np.count_nonzero(moving_des & stopped)) / max(1, log.num_steps),
         "status_counts": counts,
-        "segments": segment_metrics(log),
+        "segments": segs,
     }
 
 

@@ -108,3 +108,29 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
             ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (box = ±R_inf)")
             fig.colorbar(sc, ax=ax, label="t [s]")
     return _save(plt, fig, path, title)
+
+
+def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
+    """Bars of the headline metrics of :func:`swmr.compare.compare`, one group per run."""
+    plt = _pyplot()
+    panels = (
+        ("settle_time_sum", "benchmark: settling time sum [s]", False),
+        ("steer_chatter_windows", "benchmark: steer chatter 6-8, 10-28 s [rad/s]", False),
+        ("translation_end_error", "benchmark: pure translation end error [m/s]", False),
+        ("frozen_fraction", "share of steps frozen while motion is desired", False),
+        ("drive_rate_abs_max", "max |drive rate command| [rad/s] (log)", True),
+        ("no_skid_residual_max", "max no-skid residual [m/s] (log)", True),
+    )
+    fig, axs = plt.subplots(2, 3, figsize=(16, 8.5))
+    for ax, (key, label, log_scale) in zip(axs.flat, panels):
+        sel = [r for r in rows if r.get(key) is not None]
+        names = [f"{r['config']}\n{r['scenario']}/{r['plant']}" for r in sel]
+        configs = sorted({r["config"] for r in rows}, key=[r["config"] for r in rows].index)
+        colors = [f"C{configs.index(r['config'])}" for r in sel]
+        ax.bar(range(len(sel)), [max(float(r[key]), 1e-16) for r in sel], color=colors)
+        ax.set_xticks(range(len(sel)), names, fontsize=7, rotation=30, ha="right")
+        if log_scale:
+            ax.set_yscale("log")
+        ax.set_title(label, fontsize=10)
+        ax.grid(alpha=0.3, axis="y")
+    return _save(plt, fig, path, title)

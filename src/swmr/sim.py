@@ -251,6 +251,7 @@ def simulate(
         "plant": plant.describe() if hasattr(plant, "describe") else {"plant": type(plant).__name__},
         "trajectory": type(trajectory).__name__,
         "segment_starts": list(getattr(trajectory, "segment_starts", (0.0,))),
+        "chatter_windows": [list(w) for w in getattr(trajectory, "chatter_windows", ())],
         "duration": steps * dt,
         "status_flags": {m.name: m.value for m in Status},
     }

@@ -69,6 +69,10 @@ class BenchmarkTrajectory:
     segment_starts: tuple[float, ...] = field(
         default=(0.0, 2.0, 6.0, 8.0) + tuple(float(t) for t in range(10, 30, 2)), init=False
     )
+    # The rotations about a hip, where eq. (11) makes the steering chatter [s].
+    chatter_windows: tuple[tuple[float, float], ...] = field(
+        default=((6.0, 8.0), (10.0, 28.0)), init=False
+    )
 
     def _hip(self, k: int) -> tuple[float, float]:
         h = self.model.hip_positions

@@ -1,0 +1,121 @@
+"""Side-by-side evaluation of controller configurations (``swmr compare``).
+
+Every configuration runs the paper's benchmark and a seeded random-command stress run on each
+plant; :func:`compare` returns one row of headline metrics per (configuration, scenario,
+plant), JSON-ready.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+from .controller import ControllerParams
+from .errors import ConfigError
+from .metrics import compute_metrics
+from .model import RobotModel
+from .sim import make_plant, simulate
+from .trajectories import BenchmarkTrajectory, RandomCommands
+
+SCENARIOS = ("benchmark", "stress")
+
+# (metric key, column title, number format) of the comparison table.
+COLUMNS = (
+    ("steer_rate_violations", "rate viol", "d"),
+    ("steer_accel_violations", "accel viol", "d"),
+    ("steer_jerk_violations", "jerk viol", "d"),
+    ("steer_range_violations", "range viol", "d"),
+    ("drive_rate_violations", "drive viol", "d"),
+    ("drive_accel_violations", "drive acc viol", "d"),
+    ("nan_count", "NaN", "d"),
+    ("drive_rate_abs_max", "max drive [rad/s]", ".3g"),
+    ("settle_time_sum", "settle sum [s]", ".3f"),
+    ("unsettled_segments", "unsettled", "d"),
+    ("translation_end_error", "transl. end err [m/s]", ".4f"),
+    ("steer_chatter_windows", "chatter 6-8,10-28 s", ".1f"),
+    ("frozen_fraction", "frozen", ".4f"),
+    ("relaxed_fraction", "QP relaxed", ".4f"),
+    ("no_skid_residual_max", "no-skid resid [m/s]", ".2g"),
+)
+
+
+def preset(name: str) -> ControllerParams:
+    """A named configuration: ``"paper"`` or ``"robust"``."""
+    if name == "paper":
+        return ControllerParams.paper()
+    if name == "robust":
+        return ControllerParams.robust()
+    raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
+
+
+def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
+    segs = m["segments"]
+    # The benchmark's pure translation is the segment starting at 8 s.
+    trans = [g for g in segs if abs(g["t_start"] - 8.0) < 1e-9] if scenario == "benchmark" else []
+    row = {
+        "config": config,
+        "scenario": scenario,
+        "plant": plant,
+        **{k: m.get(k) for k, _, _ in COLUMNS if k in m},
+        "translation_end_error": trans[0]["linear_error_end"] if trans else None,
+        "relaxed_fraction": m["status_counts"]["RELAXED"] / max(1, m["steps"]),
+        "settle_times": [g["settle_time"] for g in segs] if scenario == "benchmark" else None,
+        "steer_rate_max": max(m["steer_rate_max"]),
+        "steer_accel_max": max(m["steer_accel_max"]),
+        "steer_jerk_max": m["steer_jerk_max"],
+        "drive_accel_abs_max": m["drive_accel_abs_max"],
+    }
+    if scenario != "benchmark":
+        for k in ("settle_time_sum", "unsettled_segments", "steer_chatter_windows"):
+            row[k] = None
+    return row
+
+
+def compare(
+    model: RobotModel,
+    configs: Mapping[str, ControllerParams],
+    *,
+    plants: Sequence[str] = ("ideal", "lag"),
+    stress_steps: int = 10_000,
+    seed: int = 0,
+    lag_time_constant: float = 0.05,
+    scenarios: Sequence[str] = SCENARIOS,
+) -> list[dict]:
+    """Run every configuration on every scenario and plant; one metrics row per run.
+
+    The stress run is :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control
+    periods (seeded by ``seed``, the same for every configuration).
+    """
+    for s in scenarios:
+        if s not in SCENARIOS:
+            raise ConfigError(f"scenario {s!r}: expected one of {SCENARIOS}")
+    if not isinstance(stress_steps, int) or stress_steps < 1:
+        raise ConfigError(f"stress_steps = {stress_steps!r}: must be an integer >= 1")
+    rows = []
+    for name, params in configs.items():
+        params.check_against(model)
+        for scenario in scenarios:
+            if scenario == "benchmark":
+                traj = BenchmarkTrajectory(model)
+            else:
+                traj = RandomCommands(model, duration=stress_steps * params.dt, seed=seed)
+            for plant in plants:
+                log = simulate(
+                    model, traj, params=params, plant=make_plant(plant, lag_time_constant)
+                )
+                rows.append(_row(name, scenario, plant, compute_metrics(log, model)))
+    return rows
+
+
+def format_table(rows: Sequence[dict]) -> str:
+    """Plain-text table: one column per run, one line per metric."""
+    heads = [f"{r['config']}/{r['scenario']}/{r['plant']}" for r in rows]
+    width = max([12] + [len(h) for h in heads])
+    label_w = max(len(title) for _, title, _ in COLUMNS)
+    lines = [" " * label_w + "  " + "  ".join(h.rjust(width) for h in heads)]
+    for key, title, fmt in COLUMNS:
+        cells = []
+        for r in rows:
+            v = r.get(key)
+            cells.append(("-" if v is None else format(v, fmt)).rjust(width))
+        lines.append(title.ljust(label_w) + "  " + "  ".join(cells))
+    return "\n".join(lines)
