@@ -79,3 +79,45 @@ def test_console_script_help_and_version():
     assert out.stdout.strip() == f"swmr {swmr.__version__}"
     out = subprocess.run([sys.executable, "-m", "swmr", "benchmark", "--help"], capture_output=True, text=True)
     assert "--plant {ideal,lag}" in out.stdout and "--out DIR" in out.stdout
+
+
+def test_compare_prints_and_saves_table(tmp_path, capsys):
+    assert main(["compare", "--stress-steps", "300", "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert "paper/benchmark/ideal" in printed and "robust/stress/lag" in printed
+    data = json.loads((tmp_path / "compare.json").read_text())
+    rows = {(r["config"], r["scenario"], r["plant"]): r for r in data["rows"]}
+    assert len(rows) == 8
+    for r in rows.values():
+        assert r["steer_rate_violations"] == 0 and r["steer_accel_violations"] == 0 and r["nan_count"] == 0
+    robust, paper = rows[("robust", "benchmark", "ideal")], rows[("paper", "benchmark", "ideal")]
+    for k in ("steer_jerk_violations", "drive_rate_violations", "drive_accel_violations"):
+        assert robust[k] == 0
+    assert robust["settle_time_sum"] < 0.6 * paper["settle_time_sum"]
+    assert robust["translation_end_error"] <= 0.005 < paper["translation_end_error"]
+    assert (tmp_path / "compare.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_compare_config_file_and_bad_plant(tmp_path, capsys):
+    cfg = tmp_path / "mine.toml"
+    cfg.write_text('preset = "robust"\ntwist_gain = 5.0\n')
+    assert main(["compare", str(cfg), "--plants", "ideal", "--stress-steps", "50",
+                 "--out", str(tmp_path), "--no-plots", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {r["config"] for r in rows} == {"mine"} and {r["plant"] for r in rows} == {"ideal"}
+    assert main(["compare", "--plants", "mujoco", "--out", str(tmp_path)]) == 1
+    assert "unknown plant 'mujoco'" in capsys.readouterr().err
+
+
+def test_config_dump_round_trips(tmp_path, capsys):
+    assert main(["config", "--dump", "--preset", "robust"]) == 0
+    text = capsys.readouterr().out
+    assert "icr_gain = 20.0" in text and "[1/s]" in text
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    assert swmr.io.load_params(path) == swmr.ControllerParams.robust()
+    assert main(["benchmark", "--config", str(path), "--no-plots", "--json", "--out", str(tmp_path)]) == 0
+    met = json.loads(capsys.readouterr().out)
+    assert met["steer_jerk_violations"] == 0 and met["drive_accel_violations"] == 0
+    assert main(["benchmark", "--config", "fast", "--out", str(tmp_path)]) == 1
+    assert "--config 'fast'" in capsys.readouterr().err
