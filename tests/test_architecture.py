@@ -8,7 +8,7 @@ import sys
 import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
-ORDER = ["errors", "_validate", "geometry", "model", "robots", "kinematics", "icr", "qp", "limits", "controller",
+ORDER = ["errors", "_validate", "geometry", "model", "robots", "kinematics", "icr", "qp", "limits", "controller", "baselines",
          "trajectories", "sim", "metrics", "compare", "io", "plots", "cli"]
 
 

@@ -10,7 +10,8 @@ from pathlib import Path
 
 from . import __version__
 from .controller import ControllerParams
-from .compare import compare, format_table, preset
+from .baselines import BASELINES
+from .compare import CONFIG_NAMES, compare, format_table, preset
 from .errors import ConfigError, MissingDependencyError, SwmrError
 from .io import load_params, load_robot, params_to_toml, robot_to_toml
 from .metrics import compute_metrics, summary_rows
@@ -80,9 +81,11 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="run configurations side by side (benchmark + stress)",
                        description="Run controller configurations on the paper's benchmark and on a "
                        "seeded random-command stress run, on each plant, and print and save "
-                       "(compare.json, compare.png) a table of the metrics.")
+                       "(compare.json, compare.png, slip.png) a table of the metrics.")
     c.add_argument("configs", nargs="*", default=["paper", "robust"], metavar="CONFIG",
-                   help="'paper', 'robust' or TOML files (default: paper robust)")
+                   help="'paper', 'robust', a TOML file, or a baseline: 'wpilib' (per-wheel IK + "
+                   "optimize + desaturate), 'cosine' (+ cosine scaling), 'setpoint' (steer-rate-"
+                   "limited setpoint generator) (default: paper robust)")
     g = c.add_mutually_exclusive_group()
     g.add_argument("--robot", metavar="ROBOT.toml", help="robot model file")
     g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
@@ -120,12 +123,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _config(spec: str) -> ControllerParams:
+def _config(spec: str, baselines: bool = False):
     if spec in ("paper", "robust"):
         return preset(spec)
+    if baselines and spec in BASELINES:
+        return BASELINES[spec]
     if spec.endswith(".toml") or Path(spec).exists():
         return load_params(spec)
-    raise ConfigError(f"--config {spec!r}: expected 'paper', 'robust' or a TOML file")
+    names = "', '".join(CONFIG_NAMES if baselines else ("paper", "robust"))
+    raise ConfigError(f"--config {spec!r}: expected '{names}' or a TOML file")
 
 
 def _params(args) -> ControllerParams:
@@ -197,18 +203,22 @@ def cmd_compare(args) -> int:
     configs = {}
     for spec in args.configs:
         name = Path(spec).stem if spec.endswith(".toml") else spec
-        configs[name] = _config(spec)
+        configs[name] = _config(spec, baselines=True)
+    logs: dict = {}
     rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
-                   seed=args.seed, lag_time_constant=args.lag_tau)
+                   seed=args.seed, lag_time_constant=args.lag_tau, logs=logs)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
     written = ["compare.json"]
     if not args.no_plots:
-        from .plots import plot_compare
+        from .plots import plot_compare, plot_slip
 
         plot_compare(rows, out / "compare.png", f"{model.name}: {', '.join(configs)}")
         written.append("compare.png")
+        if logs:
+            plot_slip(logs, out / "slip.png", f"{model.name}, benchmark: wheel slip")
+            written.append("slip.png")
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not args.quiet:

@@ -7,9 +7,10 @@ plant), JSON-ready.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
-from .controller import ControllerParams
+from .baselines import BASELINES
+from .controller import Controller, ControllerParams
 from .errors import ConfigError
 from .metrics import compute_metrics
 from .model import RobotModel
@@ -35,16 +36,32 @@ COLUMNS = (
     ("frozen_fraction", "frozen", ".4f"),
     ("relaxed_fraction", "QP relaxed", ".4f"),
     ("no_skid_residual_max", "no-skid resid [m/s]", ".2g"),
+    ("lateral_slip_rms", "wheel slip RMS [m/s]", ".4f"),
+    ("lateral_slip_max", "wheel slip max [m/s]", ".4f"),
 )
+
+CONFIG_NAMES = ("paper", "robust", *BASELINES)
 
 
 def preset(name: str) -> ControllerParams:
-    """A named configuration: ``"paper"`` or ``"robust"``."""
+    """A named configuration of our controller: ``"paper"`` or ``"robust"``."""
     if name == "paper":
         return ControllerParams.paper()
     if name == "robust":
         return ControllerParams.robust()
     raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
+
+
+def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
+    """A configuration by name: our controller's presets, or a baseline class
+    (``wpilib``, ``cosine``, ``setpoint``; see :mod:`swmr.baselines`)."""
+    if name in BASELINES:
+        return BASELINES[name]
+    if name in ("paper", "robust"):
+        return preset(name)
+    raise ConfigError(
+        f"configuration {name!r}: expected one of {', '.join(CONFIG_NAMES)} or a TOML file"
+    )
 
 
 def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
@@ -72,18 +89,22 @@ def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
 
 def compare(
     model: RobotModel,
-    configs: Mapping[str, ControllerParams],
+    configs: Mapping[str, ControllerParams | Callable[[RobotModel], object]],
     *,
     plants: Sequence[str] = ("ideal", "lag"),
     stress_steps: int = 10_000,
     seed: int = 0,
     lag_time_constant: float = 0.05,
     scenarios: Sequence[str] = SCENARIOS,
+    logs: dict | None = None,
 ) -> list[dict]:
     """Run every configuration on every scenario and plant; one metrics row per run.
 
-    The stress run is :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control
-    periods (seeded by ``seed``, the same for every configuration).
+    A configuration is a :class:`ControllerParams` (our controller) or a factory
+    ``model -> controller`` (e.g. a class of :mod:`swmr.baselines`). The stress run is
+    :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control periods (seeded by
+    ``seed``, the same for every configuration). If ``logs`` is a dict, the benchmark logs
+    are stored in it by (config, plant).
     """
     for s in scenarios:
         if s not in SCENARIOS:
@@ -91,17 +112,24 @@ def compare(
     if not isinstance(stress_steps, int) or stress_steps < 1:
         raise ConfigError(f"stress_steps = {stress_steps!r}: must be an integer >= 1")
     rows = []
-    for name, params in configs.items():
-        params.check_against(model)
+    for name, config in configs.items():
+        if isinstance(config, ControllerParams):
+            config.check_against(model)
+            make = lambda p=config: Controller(model, p)  # noqa: E731
+        else:
+            make = lambda f=config: f(model)  # noqa: E731
+        dt = make().params.dt
         for scenario in scenarios:
             if scenario == "benchmark":
                 traj = BenchmarkTrajectory(model)
             else:
-                traj = RandomCommands(model, duration=stress_steps * params.dt, seed=seed)
+                traj = RandomCommands(model, duration=stress_steps * dt, seed=seed)
             for plant in plants:
                 log = simulate(
-                    model, traj, params=params, plant=make_plant(plant, lag_time_constant)
+                    model, traj, controller=make(), plant=make_plant(plant, lag_time_constant)
                 )
+                if logs is not None and scenario == "benchmark":
+                    logs[(name, plant)] = log
                 rows.append(_row(name, scenario, plant, compute_metrics(log, model)))
     return rows
 

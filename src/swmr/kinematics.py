@@ -188,3 +188,41 @@ def no_skid_residual(
 ) -> float:
     """||G(beta) xi_dot||_2 [m/s]: lateral contact velocity norm, zero for a consistent command."""
     return math.sqrt(sum(_dot3(r, twist) ** 2 for r in constraint_matrix(model, steer_angles)))
+
+
+def contact_twist(
+    model: RobotModel,
+    steer_angles: Sequence[float],
+    steer_rates: Sequence[float],
+    drive_rates_: Sequence[float],
+    damping: float = 1e-6,
+) -> Vec3:
+    """The rigid base twist that best explains the wheel motions when they may slip [m/s, rad/s].
+
+    Least squares over both the rolling equations (eq. 1, F xi = r_w phi_dot - d beta_dot)
+    and the no-skid equations (eq. 2, G xi = 0): 2N equations, rank 3 for any steer angles,
+    so unlike eq. (6) (F alone, rank-deficient in pure translation) it does not amplify
+    inconsistent wheel data. Equal to eq. (6) when the wheels are consistent.
+    """
+    d, rw = model.steer_offset, model.wheel_radius
+    rows = list(rolling_matrix(model, steer_angles)) + list(constraint_matrix(model, steer_angles))
+    rhs = [rw * p - d * bd for p, bd in zip(drive_rates_, steer_rates)] + [0.0] * model.num_wheels
+    return damped_least_squares(rows, rhs, damping)
+
+
+def contact_slip(
+    model: RobotModel,
+    steer_angles: Sequence[float],
+    steer_rates: Sequence[float],
+    drive_rates_: Sequence[float],
+    twist: Sequence[float],
+) -> tuple[list[float], list[float]]:
+    """(lateral, longitudinal) slip velocity of each wheel contact [m/s] for a base ``twist``:
+    lateral = g_i(beta) xi (eq. 2 residual), longitudinal = f_i(beta) xi - (r_w phi_dot - d
+    beta_dot) (eq. 1 residual)."""
+    d, rw = model.steer_offset, model.wheel_radius
+    lat, lon = [], []
+    for h, b, bd, p in zip(model.hip_positions, steer_angles, steer_rates, drive_rates_):
+        lat.append(_dot3(g_row(h, b), twist))
+        lon.append(_dot3(f_row(h, d, b), twist) - (rw * p - d * bd))
+    return lat, lon

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from .controller import Status
+from .kinematics import contact_slip, contact_twist
 from .model import RobotModel
 from .sim import SimLog
 
@@ -28,6 +29,23 @@ def no_skid_residuals(model: RobotModel, steer_angles: np.ndarray, twist: np.nda
     c, s = np.cos(steer_angles), np.sin(steer_angles)
     lateral = -s * twist[:, :1] + c * twist[:, 1:2] + (hx * c + hy * s) * twist[:, 2:3]
     return np.linalg.norm(lateral, axis=1)
+
+
+def wheel_slip(model: RobotModel, log: SimLog) -> tuple[np.ndarray, np.ndarray]:
+    """(lateral, longitudinal) slip velocity of every wheel contact at every logged
+    measurement [m/s], shape (K, N): the residuals of eqs. (1), (2) at the measured joint state
+    for the base twist that best explains it (:func:`swmr.kinematics.contact_twist`), or the
+    plant's ground-truth twist when the log has one (``twist_true``)."""
+    b, bd, pd = log["steer_angles_meas"], log["steer_rates_meas"], log["drive_rates_meas"]
+    truth = log.data.get("twist_true")
+    lat = np.zeros_like(b)
+    lon = np.zeros_like(b)
+    for k in range(b.shape[0]):
+        row_b, row_bd, row_pd = b[k].tolist(), bd[k].tolist(), pd[k].tolist()
+        tw = truth[k].tolist() if truth is not None else contact_twist(model, row_b, row_bd, row_pd)
+        la, lo = contact_slip(model, row_b, row_bd, row_pd, tw)
+        lat[k], lon[k] = la, lo
+    return lat, lon
 
 
 def _f(x: float) -> float | None:
@@ -135,7 +153,8 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
     * ``steer_chatter``: sum over wheels and steps of |beta_dot_ref(k) - beta_dot_ref(k-1)|
       [rad/s]; ``steer_chatter_windows`` the same within the trajectory's
       ``chatter_windows`` (the benchmark's rotations about a hip: 6-8 s and 10-28 s);
-    * ``settle_time_sum``: :func:`settle_sum` of the segments.
+    * ``settle_time_sum``: :func:`settle_sum` of the segments;
+    * ``lateral_slip_rms`` / ``_max``, ``longitudinal_slip_max``: :func:`wheel_slip` [m/s].
     """
     if model is None:
         model = RobotModel.from_dict(log.meta["model"])
@@ -155,6 +174,10 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
     for a, b in windows:
         in_win |= (t1 >= a - 1e-9) & (t1 < b - 1e-9)
     segs = segment_metrics(log)
+    with np.errstate(invalid="ignore", over="ignore"):
+        lat, lon = wheel_slip(model, log)
+    finite = np.isfinite(lat).all(axis=1)
+    lat_f = lat[finite] if finite.any() else np.zeros((1, model.num_wheels))
     with np.errstate(invalid="ignore"):
         resid = no_skid_residuals(model, log["steer_angles_ref"], log["twist_ref"])
     nan_count = int(sum(np.count_nonzero(~np.isfinite(a)) for a in log.data.values()))
@@ -186,6 +209,9 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
             1 for g in segs if g["settle_time"] is None and (g["command_jump"] or 0) >= JUMP_MIN
         ),
         **limits,
+        "lateral_slip_rms": _f(np.sqrt(np.mean(lat_f**2))),
+        "lateral_slip_max": _f(np.abs(lat_f).max()),
+        "longitudinal_slip_max": _f(np.abs(lon[finite]).max()) if finite.any() else None,
         "nan_count": nan_count,
         "frozen_fraction": float(np.count_nonzero(moving_des & stopped)) / max(1, log.num_steps),
         "status_counts": counts,

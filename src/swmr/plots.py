@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import require
-from .metrics import steer_accelerations
+from .metrics import steer_accelerations, wheel_slip
 from .model import RobotModel
 from .sim import SimLog
 
@@ -133,4 +133,28 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
             ax.set_yscale("log")
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3, axis="y")
+    return _save(plt, fig, path, title)
+
+
+def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
+    """Wheel slip over time for several runs: RMS over wheels of the lateral contact velocity
+    (:func:`swmr.metrics.wheel_slip`), one panel per plant, one line per configuration."""
+    plt = _pyplot()
+    plants = sorted({p for _, p in logs}, key=["ideal", "lag"].index if all(
+        p in ("ideal", "lag") for _, p in logs) else None)
+    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False)
+    for ax, plant in zip(axs[:, 0], plants):
+        names = list(dict.fromkeys(n for n, _ in logs))
+        for (name, p), log in logs.items():
+            k = names.index(name)
+            if p != plant:
+                continue
+            model = RobotModel.from_dict(log.meta["model"])
+            lat, _ = wheel_slip(model, log)
+            rms = np.sqrt(np.mean(lat**2, axis=1))
+            ax.plot(log.t, rms, lw=1, color=f"C{k % 10}", label=name)
+        ax.set(title=f"{plant} plant: lateral wheel slip, RMS over wheels", ylabel="m/s")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axs[-1, 0].set_xlabel("t [s]")
     return _save(plt, fig, path, title)
