@@ -9,7 +9,7 @@ import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "robots", "kinematics", "icr", "qp", "limits", "controller", "baselines",
-         "trajectories", "sim", "metrics", "compare", "io", "plots", "cli"]
+         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "plots", "cli"]
 
 
 def test_import_swmr_loads_no_optional_extra():
@@ -43,6 +43,6 @@ def test_matplotlib_only_in_plots():
 
 
 def test_control_step_modules_do_not_use_numpy():
-    for name in ("geometry", "kinematics", "icr", "qp", "controller"):
+    for name in ("geometry", "kinematics", "icr", "qp", "limits", "controller"):
         text = (SRC / f"{name}.py").read_text()
         assert "import numpy" not in text, name

@@ -16,7 +16,7 @@ from .errors import ConfigError, MissingDependencyError, SwmrError
 from .io import load_params, load_robot, params_to_toml, robot_to_toml
 from .metrics import compute_metrics, summary_rows
 from .robots import PRESETS
-from .sim import make_plant, simulate
+from .sim import PLANTS, SimLog, make_plant, simulate
 from .trajectories import BenchmarkTrajectory, RandomCommands
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA = 0, 1, 2, 3
@@ -33,8 +33,9 @@ def _positive_float(text: str) -> float:
 
 
 def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
-    p.add_argument("--plant", choices=("ideal", "lag"), default="ideal",
-                   help="joint plant: ideal tracking, or first-order steer lag (default: ideal)")
+    p.add_argument("--plant", choices=PLANTS, default="ideal",
+                   help="plant: ideal joint tracking, first-order steer lag, or MuJoCo physics "
+                   "(extra swmr[sim]) (default: ideal)")
     p.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
                    help="steer lag time constant of --plant lag [s] (default: 0.05)")
     p.add_argument("--dt", type=_positive_float, default=None, metavar="S",
@@ -90,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--robot", metavar="ROBOT.toml", help="robot model file")
     g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
     c.add_argument("--plants", default="ideal,lag", metavar="LIST",
-                   help="comma-separated plants: ideal, lag (default: ideal,lag)")
+                   help="comma-separated plants: ideal, lag, mujoco (default: ideal,lag)")
     c.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
                    help="steer lag time constant [s] (default: 0.05)")
     c.add_argument("--stress-steps", type=int, default=10_000, metavar="N",
@@ -109,6 +110,27 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--preset", choices=("paper", "robust"), default="paper",
                    help="configuration to print (default: paper)")
     k.set_defaults(func=cmd_config)
+
+    x = sub.add_parser("export-mjcf", help="write the MuJoCo model (MJCF) of a robot",
+                       description="Write the MJCF model swmr's MuJoCo plant uses for a robot "
+                       "(chassis, steer and drive hinges, velocity servos), for your own scenes.")
+    x.add_argument("robot", metavar="ROBOT.toml|PRESET", help="robot TOML file or preset name")
+    x.add_argument("-o", "--output", metavar="FILE", help="file to write (default: stdout)")
+    x.set_defaults(func=cmd_export_mjcf)
+
+    a = sub.add_parser("animate", help="top-view GIF of a log (robot, wheels, ICRs, singular zones)",
+                       description="Render a log written by benchmark/simulate (log.npz) as a "
+                       "top-view GIF: the robot and its wheels, ICR* and ICR_curr, the hips' "
+                       "singular zones. Needs matplotlib and Pillow (extra swmr[sim] or [plot] + pillow).")
+    a.add_argument("log", metavar="LOG.npz")
+    a.add_argument("-o", "--output", default="animation.gif", metavar="FILE.gif",
+                   help="GIF to write (default: animation.gif)")
+    a.add_argument("--fps", type=_positive_float, default=20.0, help="frames per second (default: 20)")
+    a.add_argument("--speed", type=_positive_float, default=1.0,
+                   help="playback speed, x real time (default: 1)")
+    a.add_argument("--start", type=float, default=0.0, metavar="S", help="first time [s] (default: 0)")
+    a.add_argument("--end", type=float, default=None, metavar="S", help="last time [s] (default: end)")
+    a.set_defaults(func=cmd_animate)
 
     r = sub.add_parser("robot", help="export or check robot model files")
     rs = r.add_subparsers(dest="robot_command", metavar="ACTION")
@@ -196,8 +218,8 @@ def cmd_compare(args) -> int:
     model = load_robot(args.robot) if args.robot else PRESETS[args.preset or "mpo700"]()
     plants = [p.strip() for p in args.plants.split(",") if p.strip()]
     for p in plants:
-        if p not in ("ideal", "lag"):
-            raise ConfigError(f"--plants: unknown plant {p!r} (valid: ideal, lag)")
+        if p not in PLANTS:
+            raise ConfigError(f"--plants: unknown plant {p!r} (valid: {', '.join(PLANTS)})")
     if args.stress_steps < 1:
         raise ConfigError(f"--stress-steps = {args.stress_steps}: must be >= 1")
     configs = {}
@@ -229,6 +251,39 @@ def cmd_compare(args) -> int:
 
 def cmd_config(args) -> int:
     sys.stdout.write(params_to_toml(preset(args.preset), header=f"preset: {args.preset}"))
+    return EXIT_OK
+
+
+def _robot_arg(spec: str):
+    if spec in PRESETS:
+        return PRESETS[spec]()
+    return load_robot(spec)
+
+
+def cmd_export_mjcf(args) -> int:
+    from .mjsim import robot_to_mjcf
+
+    text = robot_to_mjcf(_robot_arg(args.robot))
+    if args.output:
+        Path(args.output).write_text(text)
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+def cmd_animate(args) -> int:
+    from .plots import animate
+
+    path = Path(args.log)
+    if not path.exists():
+        raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)")
+    try:
+        log = SimLog.load(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise ConfigError(f"{path}: not a swmr log (.npz written by benchmark/simulate): {exc}") from None
+    out = animate(log, args.output, fps=args.fps, speed=args.speed, start=args.start, end=args.end)
+    if not getattr(args, "quiet", False):
+        print(f"wrote {out}")
     return EXIT_OK
 
 

@@ -83,6 +83,7 @@ class ControllerParams:
     measurement_timeout: float = 0.5  # a fault lasting longer stops the base [s]
     # Beyond the paper (all off in the paper's configuration; see ControllerParams.robust()).
     anchor: str = "measured"  # eqs. (9), (12), (13) anchored on "measured" (paper) or "reference"
+    reference_sync_time: float = math.inf  # with anchor="reference": pull toward measured [s]
     twist_feedforward: bool = False  # add t_s xi_ddot* to eq. (15)
     singular_mode: str = "push"  # eq. (11) "push" (paper) or "settle" on the zone boundary
     enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
@@ -111,6 +112,7 @@ class ControllerParams:
             "measurement_tolerance",
             "encoder_freeze_angle",
             "measurement_timeout",
+            "reference_sync_time",
         ):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
@@ -152,6 +154,11 @@ class ControllerParams:
                     f"{_OWNER}.{name} = {getattr(self, name)!r}: expected true or false"
                 )
 
+    @property
+    def sync_gain(self) -> float:
+        """Per-step weight of the measurement in the reference anchor: min(1, t_s / tau)."""
+        return min(1.0, self.dt / self.reference_sync_time)
+
     @classmethod
     def paper(cls, **overrides: object) -> "ControllerParams":
         """The paper's configuration (Table I, eqs. 7-16 as printed, resolved per PAPER_NOTES).
@@ -166,7 +173,9 @@ class ControllerParams:
 
         * ``anchor="reference"``: eqs. (9), (12), (13) use the controller's own reference
           angles, so the wheel lines are always concurrent and the QP never becomes infeasible
-          under joint lag; the measured angles detect divergence (``measurement_tolerance``);
+          under joint lag; the reference is pulled toward the measured angles with time
+          constant ``reference_sync_time`` = 2 s (so the position drift of velocity-controlled
+          joints does not accumulate) and they detect divergence (``measurement_tolerance``);
         * ``twist_feedforward``: xi_ddot* is fed forward in eq. (15), with ``twist_gain`` =
           10/s (the drive limits, enforced, bound how fast the twist may then change);
         * ``icr_saturation="norm"``: eq. (7) saturates the ICR's distance, keeping its
@@ -183,6 +192,7 @@ class ControllerParams:
         """
         values: dict[str, object] = dict(
             anchor="reference",
+            reference_sync_time=2.0,
             twist_feedforward=True,
             twist_gain=10.0,
             icr_gain=20.0,
@@ -739,8 +749,17 @@ def step(
         if fault_age > params.measurement_timeout + 1e-9:
             status |= _MEASUREMENT_TIMEOUT
             cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    elif params.anchor == "reference":
+        # Internal reference, pulled toward the measurement with time constant
+        # reference_sync_time: joint lag (short) is filtered out, drift of a velocity-controlled
+        # joint (which accumulates) is removed.
+        alpha = params.sync_gain
+        if alpha > 0.0:
+            anchor = tuple(r + alpha * (m - r) for r, m in zip(state.steer_angles, meas_angles))
+        else:
+            anchor = state.steer_angles
     else:
-        anchor = state.steer_angles if params.anchor == "reference" else meas_angles
+        anchor = meas_angles
 
     # Eqs. (7), (8): desired ICR and its velocity.
     sat = params.icr_saturation

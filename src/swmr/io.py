@@ -96,6 +96,7 @@ _PARAM_UNITS = {
     "encoder_freeze_angle": "[rad] commanded travel with an unchanged reading: frozen",
     "measurement_timeout": "[s] a longer measurement fault stops the base",
     "anchor": '"measured" (paper) | "reference"',
+    "reference_sync_time": "[s] anchor=reference: time constant pulling it to the measurement",
     "twist_feedforward": "add t_s xi_ddot* to eq. (15)",
     "singular_mode": '"push" (paper eq. 11) | "settle"',
     "enforce_drive_limits": "scale the twist to the robot's drive limits",

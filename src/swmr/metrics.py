@@ -36,6 +36,8 @@ def wheel_slip(model: RobotModel, log: SimLog) -> tuple[np.ndarray, np.ndarray]:
     measurement [m/s], shape (K, N): the residuals of eqs. (1), (2) at the measured joint state
     for the base twist that best explains it (:func:`swmr.kinematics.contact_twist`), or the
     plant's ground-truth twist when the log has one (``twist_true``)."""
+    if "slip_lateral_true" in log.data:  # a physics plant measured it
+        return log["slip_lateral_true"], log["slip_longitudinal_true"]
     b, bd, pd = log["steer_angles_meas"], log["steer_rates_meas"], log["drive_rates_meas"]
     truth = log.data.get("twist_true")
     lat = np.zeros_like(b)
@@ -137,6 +139,27 @@ def _limit_report(model, jerk, angles, drives, drive_acc, tol) -> dict:
     }
 
 
+def _truth_report(log: SimLog) -> dict:
+    """Ground-truth tracking and odometry drift, for plants that record the truth."""
+    if "twist_true" not in log.data:
+        return {}
+    des, true = log["twist_des"], log["twist_true"]
+    lin = np.linalg.norm(des[:, :2] - true[:, :2], axis=1)
+    ang = np.abs(des[:, 2] - true[:, 2])
+    # pose_odom[k] is after step k; pose_true[k + 1] is the truth at that time.
+    odo, pose = log["pose_odom"][:-1], log["pose_true"][1:]
+    drift = np.linalg.norm(odo[:, :2] - pose[:, :2], axis=1)
+    yaw = np.abs(np.remainder(odo[:, 2] - pose[:, 2] + np.pi, 2 * np.pi) - np.pi)
+    return {
+        "true_linear_error_rms": _f(np.sqrt(np.mean(lin**2))),
+        "true_angular_error_rms": _f(np.sqrt(np.mean(ang**2))),
+        "odometry_drift_end": _f(drift[-1]) if drift.size else None,
+        "odometry_drift_max": _f(drift.max()) if drift.size else None,
+        "odometry_yaw_drift_end": _f(yaw[-1]) if yaw.size else None,
+        "true_distance": _f(np.sum(np.linalg.norm(np.diff(log["pose_true"][:, :2], axis=0), axis=1))),
+    }
+
+
 def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = LIMIT_TOL) -> dict:
     """The metrics of a log as a JSON-ready dict.
 
@@ -154,7 +177,10 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
       [rad/s]; ``steer_chatter_windows`` the same within the trajectory's
       ``chatter_windows`` (the benchmark's rotations about a hip: 6-8 s and 10-28 s);
     * ``settle_time_sum``: :func:`settle_sum` of the segments;
-    * ``lateral_slip_rms`` / ``_max``, ``longitudinal_slip_max``: :func:`wheel_slip` [m/s].
+    * ``lateral_slip_rms`` / ``_max``, ``longitudinal_slip_max``: :func:`wheel_slip` [m/s];
+    * with a physics plant (``twist_true`` in the log): ``true_linear_error_rms`` /
+      ``true_angular_error_rms`` (desired vs ground-truth twist), ``odometry_drift_end`` /
+      ``_max`` (odometry vs ground-truth position [m]), ``odometry_yaw_drift_end`` [rad].
     """
     if model is None:
         model = RobotModel.from_dict(log.meta["model"])
@@ -212,6 +238,7 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
         "lateral_slip_rms": _f(np.sqrt(np.mean(lat_f**2))),
         "lateral_slip_max": _f(np.abs(lat_f).max()),
         "longitudinal_slip_max": _f(np.abs(lon[finite]).max()) if finite.any() else None,
+        **_truth_report(log),
         "nan_count": nan_count,
         "frozen_fraction": float(np.count_nonzero(moving_des & stopped)) / max(1, log.num_steps),
         "status_counts": counts,

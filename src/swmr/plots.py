@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .controller import Status
 from .errors import require
 from .metrics import steer_accelerations, wheel_slip
 from .model import RobotModel
@@ -158,3 +159,86 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
         ax.legend(fontsize=8)
     axs[-1, 0].set_xlabel("t [s]")
     return _save(plt, fig, path, title)
+
+
+def animate(
+    log: SimLog,
+    path: str | Path,
+    *,
+    fps: float = 20.0,
+    speed: float = 1.0,
+    start: float = 0.0,
+    end: float | None = None,
+) -> Path:
+    """Top-view GIF of a log in the world frame: chassis and hips, each wheel as a segment
+    along its heading (at the contact point h - d n(beta)), the path so far, ICR* (red cross)
+    and ICR_curr (blue dot) and the hips' singular zones. Uses the ground-truth pose when the
+    log has it (MuJoCo), else the odometry. Needs matplotlib and Pillow."""
+    plt = _pyplot()
+    require("PIL", "sim", "GIF animation (Pillow)")
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    model = RobotModel.from_dict(log.meta["model"])
+    params = log.meta["params"]
+    r_zone = float(params["singular_zone_radius"])
+    dt = float(params["dt"])
+    t = log.t
+    pose = log["pose_true"] if "pose_true" in log.data else log["pose_odom"]
+    betas = log["steer_angles_meas"]
+    icr_des, icr_cur = log["icr_desired"], log["icr_current"]
+    end = t[-1] if end is None else min(end, t[-1])
+    if not (0.0 <= start < end):
+        from .errors import ConfigError
+
+        raise ConfigError(f"animate: need 0 <= start < end (got start={start}, end={end}; log ends at {t[-1]:.3f} s)")
+    step = max(1, int(round(speed / (fps * dt))))
+    frames = list(range(int(round(start / dt)), int(round(end / dt)) + 1, step))
+    hips = np.array(model.hip_positions)
+    span = float(np.linalg.norm(hips, axis=1).max()) + model.wheel_radius
+    sel = pose[frames[0]: frames[-1] + 1]
+    lo, hi = sel[:, :2].min(axis=0) - 1.5 * span, sel[:, :2].max(axis=0) + 1.5 * span
+    size = float(max(hi - lo))
+    centre = 0.5 * (lo + hi)
+    fig, ax = plt.subplots(figsize=(7, 7))
+    ax.set_aspect("equal")
+    ax.set(xlim=(centre[0] - size / 2, centre[0] + size / 2), ylim=(centre[1] - size / 2, centre[1] + size / 2),
+           xlabel="x [m] (world)", ylabel="y [m]")
+    ax.grid(alpha=0.3)
+    (trail,) = ax.plot([], [], "k-", lw=0.6, alpha=0.5)
+    (body,) = ax.plot([], [], "-", color="0.3", lw=1.5)
+    wheels = [ax.plot([], [], "-", color="C1", lw=3)[0] for _ in model.hip_positions]
+    zones = [plt.Circle((0, 0), r_zone, color="r", fill=False, lw=0.8) for _ in model.hip_positions]
+    for z in zones:
+        ax.add_patch(z)
+    (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)")
+    (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)")
+    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
+    ax.legend(loc="lower right", fontsize=8)
+    order = np.vstack([hips, hips[:1]])
+
+    def to_world(k, pts):
+        x, y, th = pose[k]
+        c, s = np.cos(th), np.sin(th)
+        pts = np.atleast_2d(pts)
+        return np.column_stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]])
+
+    def draw(k):
+        trail.set_data(pose[frames[0]: k + 1, 0], pose[frames[0]: k + 1, 1])
+        body.set_data(*to_world(k, order).T)
+        for i, (line, zone) in enumerate(zip(wheels, zones)):
+            b = betas[k, i]
+            tb, nb = np.array([np.cos(b), np.sin(b)]), np.array([-np.sin(b), np.cos(b)])
+            c = hips[i] - model.steer_offset * nb
+            seg = to_world(k, np.vstack([c - model.wheel_radius * tb, c + model.wheel_radius * tb]))
+            line.set_data(seg[:, 0], seg[:, 1])
+            zone.center = tuple(to_world(k, hips[i])[0])
+        p_des.set_data(*to_world(k, icr_des[k]).T)
+        p_cur.set_data(*to_world(k, icr_cur[k]).T)
+        text.set_text(f"t = {t[k]:.2f} s   status: {Status(int(log['status'][k])).name}")
+        return [trail, body, p_des, p_cur, text, *wheels]
+
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    path = Path(path)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path

@@ -89,13 +89,20 @@ class SteerLagPlant:
         return {"plant": "lag", "time_constant": self.time_constant}
 
 
+PLANTS = ("ideal", "lag", "mujoco")
+
+
 def make_plant(name: str, lag_time_constant: float = 0.05) -> Plant:
-    """Plant by name: ``"ideal"`` or ``"lag"``."""
+    """Plant by name: ``"ideal"``, ``"lag"`` or ``"mujoco"`` (the ``sim`` extra)."""
     if name == "ideal":
         return IdealPlant()
     if name == "lag":
         return SteerLagPlant(lag_time_constant)
-    raise ConfigError(f"plant = {name!r}: expected one of 'ideal', 'lag'")
+    if name == "mujoco":
+        from .mjsim import MujocoPlant
+
+        return MujocoPlant()
+    raise ConfigError(f"plant = {name!r}: expected one of {', '.join(repr(p) for p in PLANTS)}")
 
 
 # Columns of a log: name -> width (N means one column per wheel).
@@ -109,6 +116,8 @@ _VEC_FIELDS = {
     "icr_ref": 2,
     "icr_next": 2,
     "pose_odom": 3,
+    "twist_true": 3,
+    "pose_true": 3,
 }
 _WHEEL_FIELDS = (
     "steer_angles_ref",
@@ -117,7 +126,14 @@ _WHEEL_FIELDS = (
     "steer_angles_meas",
     "steer_rates_meas",
     "drive_rates_meas",
+    "slip_lateral_true",
+    "slip_longitudinal_true",
 )
+
+
+# Recorded when the plant has ground_truth() (e.g. MuJoCo): the chassis twist in the base
+# frame and pose in the world at each measurement, and each wheel's contact slip [m/s].
+_TRUTH_FIELDS = ("twist_true", "pose_true", "slip_lateral_true", "slip_longitudinal_true")
 
 
 @dataclass
@@ -219,7 +235,10 @@ def simulate(
     betas0 = tuple(initial_steer_angles) if initial_steer_angles is not None else (0.0,) * n
     ctrl.reset(betas0)
     meas = plant.reset(model, betas0)
-    rows: dict[str, list] = {k: [] for k in (*_VEC_FIELDS, *_WHEEL_FIELDS, "status")}
+    truth = getattr(plant, "ground_truth", None)
+    extra = _TRUTH_FIELDS if truth else ()
+    base = [k for k in (*_VEC_FIELDS, *_WHEEL_FIELDS) if k not in _TRUTH_FIELDS]
+    rows: dict[str, list] = {k: [] for k in (*base, "status", *extra)}
     pose = (0.0, 0.0, 0.0)
     for k in range(steps):
         t = k * dt
@@ -240,6 +259,13 @@ def simulate(
         rows["steer_rates_meas"].append(meas.steer_rates)
         rows["drive_rates_meas"].append(meas.drive_rates)
         rows["status"].append(out.status.value)
+        if truth:
+            # Ground truth at the measurement of this row (before this step's commands).
+            gt = truth()
+            rows["twist_true"].append(gt["twist"])
+            rows["pose_true"].append(gt["pose"])
+            rows["slip_lateral_true"].append(gt["slip_lateral"])
+            rows["slip_longitudinal_true"].append(gt["slip_longitudinal"])
         meas = plant.step(out.steer_rates, out.drive_rates, dt)
         tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates, params.odometry_damping)
         pose = integrate_pose_se2(pose, tw, dt)
