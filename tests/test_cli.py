@@ -61,7 +61,7 @@ def test_usage_errors(capsys):
     assert e.value.code == 2
     assert "must be a finite number > 0" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:
-        main(["benchmark", "--plant", "mujoco"])
+        main(["benchmark", "--plant", "gazebo"])
     assert e.value.code == 2
 
 
@@ -78,7 +78,7 @@ def test_console_script_help_and_version():
     out = subprocess.run([sys.executable, "-m", "swmr", "--version"], capture_output=True, text=True)
     assert out.stdout.strip() == f"swmr {swmr.__version__}"
     out = subprocess.run([sys.executable, "-m", "swmr", "benchmark", "--help"], capture_output=True, text=True)
-    assert "--plant {ideal,lag}" in out.stdout and "--out DIR" in out.stdout
+    assert "--plant {ideal,lag,mujoco}" in out.stdout and "--out DIR" in out.stdout
 
 
 def test_compare_prints_and_saves_table(tmp_path, capsys):
@@ -105,8 +105,8 @@ def test_compare_config_file_and_bad_plant(tmp_path, capsys):
                  "--out", str(tmp_path), "--no-plots", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
     assert {r["config"] for r in rows} == {"mine"} and {r["plant"] for r in rows} == {"ideal"}
-    assert main(["compare", "--plants", "mujoco", "--out", str(tmp_path)]) == 1
-    assert "unknown plant 'mujoco'" in capsys.readouterr().err
+    assert main(["compare", "--plants", "gazebo", "--out", str(tmp_path)]) == 1
+    assert "unknown plant 'gazebo'" in capsys.readouterr().err
 
 
 def test_config_dump_round_trips(tmp_path, capsys):

@@ -136,4 +136,4 @@ def test_least_violation_matches_lp(case):
     p, s = least_violation_point(point, hps)
     # s is the true worst violation at p, and it is the LP optimum min_P max_k (a_k.P - b_k).
     assert s == pytest.approx(max(a * p[0] + b * p[1] - c for a, b, c in hps), abs=1e-12)
-    assert s == pytest.approx(-margin, abs=1e-7)
+    assert s == pytest.approx(-margin, abs=1e-6)  # the LP oracle (HiGHS) is accurate to ~1e-7 relative

@@ -546,10 +546,18 @@ def _check_measurement(
 
 
 def _steer_rate_ranges(
-    model: RobotModel, params: ControllerParams, state: ControllerState, anchor: Sequence[float]
-) -> tuple[list[float], list[float], int]:
+    model: RobotModel,
+    params: ControllerParams,
+    state: ControllerState,
+    anchor: Sequence[float],
+    fallback_anchor: Sequence[float] | None = None,
+) -> tuple[list[float], list[float], int, list[float]]:
     """Each wheel's admissible steer-rate interval: eq. (12), narrowed by the enabled jerk and
-    range limits (:mod:`swmr.limits`). Returns (lo, hi, status bits)."""
+    range limits (:mod:`swmr.limits`). Returns (lo, hi, status bits, anchors used).
+
+    If the range leaves no viable command from ``anchor[i]`` but does from
+    ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the fallback
+    anchor this step: the synchronisation never breaks a limit."""
     dt = params.dt
     vmax, amax = model.steer_rate_max, model.steer_accel_max
     jerk = params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)
@@ -558,6 +566,7 @@ def _steer_rate_ranges(
     accels = state.steer_accels if len(state.steer_accels) == len(anchor) else (0.0,) * len(anchor)
     bits = 0
     rate_lo, rate_hi = [], []
+    used = list(anchor)
     for i in range(len(anchor)):
         rl, rh = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
         if jerk or ranged:
@@ -567,10 +576,19 @@ def _steer_rate_ranges(
                 jl, jh = jerk_rate_interval(bp, accels[i], vmax, amax, jmax, dt)
                 el, eh = max(el, jl), min(eh, jh)
             if ranged and el <= eh:
+                ja, jb = el, eh
                 el, eh = range_rate_interval(
-                    anchor[i], bp, el, eh, model.steer_angle_min, model.steer_angle_max,
+                    anchor[i], bp, ja, jb, model.steer_angle_min, model.steer_angle_max,
                     amax, jmax, dt,
                 )
+                if el > eh and fallback_anchor is not None:
+                    fl, fh = range_rate_interval(
+                        fallback_anchor[i], bp, ja, jb, model.steer_angle_min,
+                        model.steer_angle_max, amax, jmax, dt,
+                    )
+                    if fl <= fh:
+                        el, eh = fl, fh
+                        used[i] = fallback_anchor[i]
             if el <= eh:
                 rl, rh = el, eh
             else:
@@ -581,7 +599,7 @@ def _steer_rate_ranges(
                 rl = rh = r
         rate_lo.append(rl)
         rate_hi.append(rh)
-    return rate_lo, rate_hi, bits
+    return rate_lo, rate_hi, bits, used
 
 
 def _icr_reference(
@@ -780,8 +798,12 @@ def step(
     status |= bits
 
     # Eq. (12), narrowed by the enabled jerk and range limits.
-    rate_lo, rate_hi, bits = _steer_rate_ranges(model, params, state, anchor)
+    synced = params.anchor == "reference" and anchor is not state.steer_angles
+    rate_lo, rate_hi, bits, used = _steer_rate_ranges(
+        model, params, state, anchor, state.steer_angles if synced else None
+    )
     status |= bits
+    anchor = used
     lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
     hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
 
