@@ -38,6 +38,9 @@ COLUMNS = (
     ("no_skid_residual_max", "no-skid resid [m/s]", ".2g"),
     ("lateral_slip_rms", "wheel slip RMS [m/s]", ".4f"),
     ("lateral_slip_max", "wheel slip max [m/s]", ".4f"),
+    ("true_linear_error_rms", "true lin. err RMS [m/s]", ".4f"),
+    ("true_angular_error_rms", "true ang. err RMS [rad/s]", ".4f"),
+    ("odometry_drift_max", "odometry drift max [m]", ".4f"),
 )
 
 CONFIG_NAMES = ("paper", "robust", *BASELINES)

@@ -38,6 +38,7 @@ class MujocoOptions:
     steer_torque_max: float = 60.0  # steer servo torque limit [N m]
     drive_kv: float = 30.0  # velocity servo gain of the drive joints [N m s/rad]
     drive_torque_max: float = 60.0  # drive servo torque limit [N m]
+    joint_rate_limit: float = 200.0  # set-points beyond are clipped, as a motor drive does [rad/s]
     timestep: float = 0.001  # physics step [s]
     settle_time: float = 0.3  # physics time at rest after reset, to land on the ground [s]
 
@@ -50,7 +51,7 @@ class MujocoOptions:
             tuple(positive(_OWNER, f"chassis_half_size[{i}]", v, " m") for i, v in enumerate(hs)),
         )
         for name in ("chassis_mass", "wheel_mass", "wheel_width", "friction", "steer_kv",
-                     "steer_torque_max", "drive_kv", "drive_torque_max", "timestep"):
+                     "steer_torque_max", "drive_kv", "drive_torque_max", "joint_rate_limit", "timestep"):
             object.__setattr__(self, name, positive(_OWNER, name, getattr(self, name)))
         if self.settle_time < 0 or not math.isfinite(self.settle_time):
             raise ConfigError(f"{_OWNER}.settle_time = {self.settle_time!r}: must be >= 0 s")
@@ -120,8 +121,8 @@ def _mujoco():
 class MujocoPlant:
     """Closed-loop physics plant (the :class:`~swmr.sim.Plant` protocol) on MuJoCo.
 
-    ``step`` applies the steer- and drive-rate commands as velocity-servo set-points for
-    ``dt`` seconds (``round(dt / timestep)`` physics steps) and returns the encoders. After
+    ``step`` applies the steer- and drive-rate commands as velocity-servo set-points (clipped
+    to ``joint_rate_limit``, as a motor drive saturates) for ``dt`` seconds (``round(dt / timestep)`` physics steps) and returns the encoders. After
     each step :meth:`ground_truth` gives the chassis pose (x, y, yaw) in the world, its twist
     in the base frame, and each wheel's lateral and longitudinal contact slip [m/s].
     """
@@ -182,9 +183,11 @@ class MujocoPlant:
         mj = self._mj
         n = len(self._steer_q)
         ctrl = self.d.ctrl
+        lim = self.options.joint_rate_limit
+        # A motor drive saturates its set-point (and MuJoCo would reset on a huge control).
         for i in range(n):
-            ctrl[i] = float(steer_rates[i])
-            ctrl[n + i] = float(drive_rates[i])
+            ctrl[i] = min(max(float(steer_rates[i]), -lim), lim)
+            ctrl[n + i] = min(max(float(drive_rates[i]), -lim), lim)
         for _ in range(max(1, int(round(dt / self.options.timestep)))):
             mj.mj_step(self.m, self.d)
         return self._measure(n)
