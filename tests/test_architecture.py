@@ -8,8 +8,8 @@ import sys
 import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
-ORDER = ["errors", "_validate", "geometry", "model", "robots", "kinematics", "icr", "qp", "limits", "controller", "baselines",
-         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "plots", "cli"]
+ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinematics", "icr", "qp", "limits", "controller", "baselines",
+         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "rosio", "plots", "cli"]
 
 
 def test_import_swmr_loads_no_optional_extra():

@@ -45,9 +45,76 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    "(the improvements beyond the paper) or a TOML file (see `swmr config --dump`)")
     p.add_argument("--out", default=default_out, metavar="DIR",
                    help=f"output directory (default: {default_out})")
+    p.add_argument("--log", metavar="FILE.mcap",
+                   help="also write the run as an MCAP file of ROS 2 messages (extra swmr[log]; "
+                   "opens in Foxglove / PlotJuggler)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures (no matplotlib needed)")
-    p.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
+    p.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON instead of the table")
+
+
+def _add_robot_options(p: argparse.ArgumentParser, with_preset: bool = True) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--robot", metavar="ROBOT.toml|ROBOT.urdf",
+                   help="robot model file: TOML (see `swmr robot export`) or URDF (extra swmr[urdf])")
+    if with_preset:
+        g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
+    _add_urdf_options(p)
+
+
+def _add_urdf_options(p: argparse.ArgumentParser) -> None:
+    u = p.add_argument_group("URDF robots")
+    u.add_argument("--steer-joints", metavar="J1,J2,...", help="steer joint names, one per wheel")
+    u.add_argument("--drive-joints", metavar="J1,J2,...", help="drive joint names, same order")
+    u.add_argument("--steer-accel-max", type=_positive_float, metavar="RAD/S2",
+                   help="steer acceleration limit (URDF has none) [rad/s^2]")
+    u.add_argument("--wheel-radius", type=_positive_float, metavar="M",
+                   help="wheel radius if the wheel links have no collision cylinder [m]")
+
+
+def _split(text):
+    return [x.strip() for x in text.split(",") if x.strip()] if text else None
+
+
+def _model_from(path: str, args):
+    return load_robot(
+        path,
+        steer_joints=_split(getattr(args, "steer_joints", None)),
+        drive_joints=_split(getattr(args, "drive_joints", None)),
+        steer_accel_max=getattr(args, "steer_accel_max", None),
+        wheel_radius=getattr(args, "wheel_radius", None),
+    )
+
+
+def _model(args):
+    if getattr(args, "robot", None):
+        return _model_from(args.robot, args)
+    return PRESETS[getattr(args, "preset", None) or "mpo700"]()
+
+
+class _Progress:
+    """A tqdm bar on stderr when it is a terminal and not --quiet; silent otherwise."""
+
+    def __init__(self, args, desc: str) -> None:
+        self.bar = None
+        self.enabled = not getattr(args, "quiet", False) and sys.stderr.isatty()
+        self.desc = desc
+
+    def __call__(self, k: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=self.desc, unit="step", file=sys.stderr, leave=False)
+        self.bar.update(k - self.bar.n)
+        if k >= total:
+            self.close()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -68,9 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("simulate", help="run any robot on the benchmark or random commands",
                        description="Simulate a robot (TOML file or preset) on a scenario.")
-    g = s.add_mutually_exclusive_group()
-    g.add_argument("--robot", metavar="ROBOT.toml", help="robot model file (see `swmr robot export`)")
-    g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
+    _add_robot_options(s)
     s.add_argument("--scenario", choices=("benchmark", "random"), default="benchmark",
                    help="benchmark trajectory, or seeded random discontinuous commands (default: benchmark)")
     s.add_argument("--duration", type=_positive_float, default=None, metavar="S",
@@ -87,9 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="'paper', 'robust', a TOML file, or a baseline: 'wpilib' (per-wheel IK + "
                    "optimize + desaturate), 'cosine' (+ cosine scaling), 'setpoint' (steer-rate-"
                    "limited setpoint generator) (default: paper robust)")
-    g = c.add_mutually_exclusive_group()
-    g.add_argument("--robot", metavar="ROBOT.toml", help="robot model file")
-    g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
+    _add_robot_options(c)
     c.add_argument("--plants", default="ideal,lag", metavar="LIST",
                    help="comma-separated plants: ideal, lag, mujoco (default: ideal,lag)")
     c.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
@@ -98,6 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="control periods of the random stress run (default: 10000)")
     c.add_argument("--seed", type=int, default=0, help="seed of the stress run (default: 0)")
     c.add_argument("--out", default="compare_out", metavar="DIR", help="output directory (default: compare_out)")
+    c.add_argument("--log", metavar="FILE.mcap",
+                   help="also write the benchmark runs as one MCAP file, topics prefixed "
+                   "/<config>/<plant> (extra swmr[log])")
     c.add_argument("--no-plots", action="store_true", help="skip compare.png (no matplotlib needed)")
     c.add_argument("--quiet", "-q", action="store_true", help="print nothing on success")
     c.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
@@ -111,11 +177,26 @@ def build_parser() -> argparse.ArgumentParser:
                    help="configuration to print (default: paper)")
     k.set_defaults(func=cmd_config)
 
+    rp = sub.add_parser("replay", help="run the controller on a recorded cmd_vel stream (bag or CSV)",
+                        description="Run the controller on the geometry_msgs/Twist stream of a "
+                        "recorded ROS 2 bag (MCAP file, or rosbag2 folder with sqlite3 or mcap "
+                        "storage) or a CSV (columns t, vx, vy, wz), at the controller rate "
+                        "(zero-order hold between messages), and write the same outputs as "
+                        "`simulate`. Needs the extra swmr[log] for bags.")
+    rp.add_argument("bag", metavar="BAG|FILE.csv")
+    rp.add_argument("--topic", default="/cmd_vel", help="Twist topic (default: /cmd_vel)")
+    rp.add_argument("--acceleration", choices=("zero", "fd"), default="zero",
+                    help="desired acceleration: zero, or finite difference of the messages (default: zero)")
+    _add_robot_options(rp)
+    _add_run_options(rp, "replay_out")
+    rp.set_defaults(func=cmd_replay)
+
     x = sub.add_parser("export-mjcf", help="write the MuJoCo model (MJCF) of a robot",
                        description="Write the MJCF model swmr's MuJoCo plant uses for a robot "
                        "(chassis, steer and drive hinges, velocity servos), for your own scenes.")
     x.add_argument("robot", metavar="ROBOT.toml|PRESET", help="robot TOML file or preset name")
     x.add_argument("-o", "--output", metavar="FILE", help="file to write (default: stdout)")
+    _add_urdf_options(x)
     x.set_defaults(func=cmd_export_mjcf)
 
     a = sub.add_parser("animate", help="top-view GIF of a log (robot, wheels, ICRs, singular zones)",
@@ -139,8 +220,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("preset", choices=sorted(PRESETS))
     e.add_argument("-o", "--output", metavar="FILE", help="file to write (default: stdout)")
     e.set_defaults(func=cmd_robot_export)
-    c = rs.add_parser("check", help="validate a robot TOML file and print its summary")
-    c.add_argument("file", metavar="ROBOT.toml")
+    c = rs.add_parser("check", help="validate a robot file (TOML or URDF) and print its summary")
+    c.add_argument("file", metavar="ROBOT.toml|ROBOT.urdf")
+    c.add_argument("--toml", action="store_true", help="print the model as TOML instead of JSON")
+    _add_urdf_options(c)
     c.set_defaults(func=cmd_robot_check)
     return parser
 
@@ -166,16 +249,32 @@ def _run(args, model, trajectory, duration=None) -> int:
         from .plots import ensure_available
 
         ensure_available()  # fail before the run, not after it
+    if args.log:
+        from .errors import require
+
+        require("mcap_ros2.writer", "log", "Writing MCAP logs")  # fail before the run
     params = _params(args)
     plant = make_plant(args.plant, args.lag_tau)
-    log = simulate(model, trajectory, params=params, plant=plant, duration=duration)
+    bar = _Progress(args, f"{args.command} ({args.plant})")
+    try:
+        log = simulate(model, trajectory, params=params, plant=plant, duration=duration, progress=bar)
+    finally:
+        bar.close()
     metrics = compute_metrics(log, model)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
     log.save(out / "log.npz")
     log.save(out / "log.csv")
-    written = ["metrics.json", "log.npz", "log.csv"]
+    # The two files that reproduce the run: `swmr simulate --robot robot.toml --config config.toml`.
+    (out / "robot.toml").write_text(robot_to_toml(model))
+    (out / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
+    written = ["metrics.json", "log.npz", "log.csv", "robot.toml", "config.toml"]
+    if args.log:
+        from .rosio import write_mcap
+
+        write_mcap(log, args.log)
+        written.append(str(args.log))
     if not args.no_plots:
         from .plots import plot_fig8, plot_icr_path
 
@@ -191,7 +290,7 @@ def _run(args, model, trajectory, duration=None) -> int:
         w = max(len(k) for k, _ in rows)
         for k, v in rows:
             print(f"{k:<{w}}  {v}")
-        print(f"wrote {', '.join(written)} to {out}/")
+        print(f"wrote {', '.join(written)} (in {out}/ unless a path)")
     return EXIT_OK
 
 
@@ -200,8 +299,17 @@ def cmd_benchmark(args) -> int:
     return _run(args, model, BenchmarkTrajectory(model))
 
 
+def cmd_replay(args) -> int:
+    from .rosio import ReplayTrajectory, read_twist_stream
+
+    model = _model(args)
+    times, twists = read_twist_stream(args.bag, args.topic)
+    traj = ReplayTrajectory(times, twists, acceleration=args.acceleration)
+    return _run(args, model, traj, traj.duration)
+
+
 def cmd_simulate(args) -> int:
-    model = load_robot(args.robot) if args.robot else PRESETS[args.preset or "mpo700"]()
+    model = _model(args)
     if args.scenario == "benchmark":
         traj = BenchmarkTrajectory(model)
         return _run(args, model, traj, args.duration)
@@ -215,7 +323,11 @@ def cmd_compare(args) -> int:
         from .plots import ensure_available
 
         ensure_available()
-    model = load_robot(args.robot) if args.robot else PRESETS[args.preset or "mpo700"]()
+    model = _model(args)
+    if args.log:
+        from .errors import require
+
+        require("mcap_ros2.writer", "log", "Writing MCAP logs")
     plants = [p.strip() for p in args.plants.split(",") if p.strip()]
     for p in plants:
         if p not in PLANTS:
@@ -227,8 +339,19 @@ def cmd_compare(args) -> int:
         name = Path(spec).stem if spec.endswith(".toml") else spec
         configs[name] = _config(spec, baselines=True)
     logs: dict = {}
-    rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
-                   seed=args.seed, lag_time_constant=args.lag_tau, logs=logs)
+    runs = len(configs) * len(plants) * 2
+    done = [0]
+    bar = _Progress(args, "compare")
+
+    def on_run(name, scenario, plant):
+        done[0] += 1
+        bar(done[0], runs)
+
+    try:
+        rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
+                       seed=args.seed, lag_time_constant=args.lag_tau, logs=logs, on_run=on_run)
+    finally:
+        bar.close()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
@@ -241,6 +364,11 @@ def cmd_compare(args) -> int:
         if logs:
             plot_slip(logs, out / "slip.png", f"{model.name}, benchmark: wheel slip")
             written.append("slip.png")
+    if args.log:
+        from .rosio import write_mcap
+
+        write_mcap({f"{c}/{p}": lg for (c, p), lg in logs.items()}, args.log)
+        written.append(str(args.log))
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not args.quiet:
@@ -254,16 +382,11 @@ def cmd_config(args) -> int:
     return EXIT_OK
 
 
-def _robot_arg(spec: str):
-    if spec in PRESETS:
-        return PRESETS[spec]()
-    return load_robot(spec)
-
 
 def cmd_export_mjcf(args) -> int:
     from .mjsim import robot_to_mjcf
 
-    text = robot_to_mjcf(_robot_arg(args.robot))
+    text = robot_to_mjcf(PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args))
     if args.output:
         Path(args.output).write_text(text)
     else:
@@ -297,7 +420,10 @@ def cmd_robot_export(args) -> int:
 
 
 def cmd_robot_check(args) -> int:
-    model = load_robot(args.file)
+    model = _model_from(args.file, args)
+    if args.toml:
+        sys.stdout.write(robot_to_toml(model))
+        return EXIT_OK
     d = dataclasses.asdict(model)
     d["min_hip_distance"] = model.min_hip_distance
     print(json.dumps(d, indent=2))

@@ -100,6 +100,7 @@ def compare(
     lag_time_constant: float = 0.05,
     scenarios: Sequence[str] = SCENARIOS,
     logs: dict | None = None,
+    on_run: Callable[[str, str, str], None] | None = None,
 ) -> list[dict]:
     """Run every configuration on every scenario and plant; one metrics row per run.
 
@@ -107,7 +108,8 @@ def compare(
     ``model -> controller`` (e.g. a class of :mod:`swmr.baselines`). The stress run is
     :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control periods (seeded by
     ``seed``, the same for every configuration). If ``logs`` is a dict, the benchmark logs
-    are stored in it by (config, plant).
+    are stored in it by (config, plant). ``on_run(config, scenario, plant)`` is called after
+    each run.
     """
     for s in scenarios:
         if s not in SCENARIOS:
@@ -134,6 +136,8 @@ def compare(
                 if logs is not None and scenario == "benchmark":
                     logs[(name, plant)] = log
                 rows.append(_row(name, scenario, plant, compute_metrics(log, model)))
+                if on_run is not None:
+                    on_run(name, scenario, plant)
     return rows
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 
 import dataclasses
@@ -13,15 +14,38 @@ from .errors import ConfigError
 from .model import RobotModel
 
 
-def load_robot(path: str | Path) -> RobotModel:
-    """Read a robot model from a TOML file (keys as in :meth:`RobotModel.to_dict`).
+def load_robot(
+    path: str | Path,
+    *,
+    steer_joints: Sequence[str] | None = None,
+    drive_joints: Sequence[str] | None = None,
+    steer_accel_max: float | None = None,
+    wheel_radius: float | None = None,
+    drive_accel_max: float = math.inf,
+    steer_jerk_max: float = math.inf,
+) -> RobotModel:
+    """Read a robot model from a TOML file (keys as in :meth:`RobotModel.to_dict`) or a URDF.
 
-    A top-level ``[robot]`` table is also accepted. Unknown keys are rejected with a
-    "did you mean" suggestion.
+    TOML: a top-level ``[robot]`` table is also accepted; unknown keys are rejected with a
+    "did you mean" suggestion. URDF (``.urdf``, the ``urdf`` extra): name the steer and drive
+    joints, one per wheel in order, and give ``steer_accel_max`` (URDF has no acceleration
+    limits); see :func:`swmr.urdf.load_urdf`.
     """
     path = Path(path)
-    if path.suffix.lower() in (".urdf", ".xacro"):
-        raise ConfigError(f"{path}: URDF robots are not supported yet; write a TOML robot file")
+    if path.suffix.lower() == ".xacro":
+        raise ConfigError(f"{path}: expand xacro first (`xacro {path.name} > robot.urdf`)")
+    if path.suffix.lower() == ".urdf":
+        from .urdf import load_urdf
+
+        return load_urdf(
+            path,
+            steer_joints=steer_joints or (),
+            drive_joints=drive_joints or (),
+            steer_accel_max=steer_accel_max,
+            wheel_radius=wheel_radius,
+            drive_accel_max=drive_accel_max,
+            steer_jerk_max=steer_jerk_max,
+        )
     try:
         text = path.read_text()
     except OSError as exc:

@@ -213,11 +213,13 @@ def simulate(
     duration: float | None = None,
     initial_steer_angles: Sequence[float] | None = None,
     controller: Controller | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> SimLog:
     """Run ``controller`` (default: the paper's ICR controller) against ``plant`` in closed loop.
 
     Steps k = 0 .. K-1 at t_k = k dt, K = round(duration / dt); ``duration`` defaults to the
-    trajectory's. Returns the time-major :class:`SimLog`.
+    trajectory's. Returns the time-major :class:`SimLog`. ``progress(k, K)`` is called
+    every 100 steps and at the end (e.g. to drive a progress bar).
     """
     params = params or (controller.params if controller is not None else ControllerParams())
     if isinstance(plant, str):
@@ -270,6 +272,8 @@ def simulate(
         tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates, params.odometry_damping)
         pose = integrate_pose_se2(pose, tw, dt)
         rows["pose_odom"].append(pose)
+        if progress is not None and (k % 100 == 99 or k == steps - 1):
+            progress(k + 1, steps)
     data = {k: np.asarray(v, dtype=np.int64 if k == "status" else float) for k, v in rows.items()}
     meta = {
         "model": model.to_dict(),

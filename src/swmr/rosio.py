@@ -1,0 +1,275 @@
+"""ROS 2 data without ROS (the ``log`` extra: ``pip install "swmr[log]"``).
+
+* :func:`write_mcap` writes a :class:`~swmr.SimLog` as an MCAP file of standard ROS 2
+  messages (CDR, ``ros2msg`` schemas) that Foxglove and PlotJuggler open, with ``mcap`` and
+  ``mcap-ros2-support``;
+* :func:`read_twist_stream` reads a ``geometry_msgs/msg/Twist`` (or ``TwistStamped``) topic
+  from a ROS 2 bag (MCAP file or rosbag2 folder, sqlite3 or mcap storage) with ``rosbags``, or
+  from a CSV file; :class:`ReplayTrajectory` turns it into a controller-rate command stream.
+
+Topics written (t = log time + ``start_time_ns``; frame ids ``odom`` and ``base_link``):
+
+====================  =============================  =========================================
+topic                 type                           content
+====================  =============================  =========================================
+/cmd_vel              geometry_msgs/msg/Twist        desired twist xi_dot* (base frame)
+/twist_ref            geometry_msgs/msg/Twist        reference twist xi_dot_ref (eq. 16)
+/joint_states         sensor_msgs/msg/JointState     measured steer angles/rates, drive rates
+/joint_commands       sensor_msgs/msg/JointState     commanded steer angles/rates, drive rates
+/odom                 nav_msgs/msg/Odometry          odometry pose (integrated eq. 6) and twist
+/ground_truth/odom    nav_msgs/msg/Odometry          physics plants only: true pose and twist
+/icr/desired ...      geometry_msgs/msg/PointStamped ICR*, ICR_curr, ICR_ref, ICR_next
+/controller_status    std_msgs/msg/String            status flags, e.g. "PROJECTED|SIDE_SWITCHED"
+====================  =============================  =========================================
+
+Drive joint positions are the integral of the drive rates from 0.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .controller import Status
+from .errors import ConfigError, require
+from .model import RobotModel
+from .sim import SimLog
+
+_SEP = "=" * 80 + "\n"
+_TIME = "int32 sec\nuint32 nanosec\n"
+_HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n"
+_VECTOR3 = "float64 x\nfloat64 y\nfloat64 z\n"
+_POINT = "float64 x\nfloat64 y\nfloat64 z\n"
+_QUAT = "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
+
+MSGDEFS = {
+    "geometry_msgs/msg/Twist": (
+        "Vector3 linear\nVector3 angular\n" + _SEP + "MSG: geometry_msgs/Vector3\n" + _VECTOR3
+    ),
+    "sensor_msgs/msg/JointState": (
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
+        "float64[] effort\n" + _SEP + "MSG: std_msgs/Header\n" + _HEADER
+        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
+    ),
+    "nav_msgs/msg/Odometry": (
+        "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+        "geometry_msgs/TwistWithCovariance twist\n"
+        + _SEP + "MSG: std_msgs/Header\n" + _HEADER
+        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
+        + _SEP + "MSG: geometry_msgs/PoseWithCovariance\nPose pose\nfloat64[36] covariance\n"
+        + _SEP + "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n"
+        + _SEP + "MSG: geometry_msgs/Point\n" + _POINT
+        + _SEP + "MSG: geometry_msgs/Quaternion\n" + _QUAT
+        + _SEP + "MSG: geometry_msgs/TwistWithCovariance\nTwist twist\nfloat64[36] covariance\n"
+        + _SEP + "MSG: geometry_msgs/Twist\nVector3 linear\nVector3 angular\n"
+        + _SEP + "MSG: geometry_msgs/Vector3\n" + _VECTOR3
+    ),
+    "geometry_msgs/msg/PointStamped": (
+        "std_msgs/Header header\nPoint point\n" + _SEP + "MSG: std_msgs/Header\n" + _HEADER
+        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
+        + _SEP + "MSG: geometry_msgs/Point\n" + _POINT
+    ),
+    "std_msgs/msg/String": "string data\n",
+}
+
+ICR_TOPICS = {
+    "icr_desired": "/icr/desired",
+    "icr_current": "/icr/current",
+    "icr_ref": "/icr/ref",
+    "icr_next": "/icr/next",
+}
+
+
+def _stamp(ns: int) -> dict:
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+def _twist(v) -> dict:
+    return {"linear": {"x": float(v[0]), "y": float(v[1]), "z": 0.0},
+            "angular": {"x": 0.0, "y": 0.0, "z": float(v[2])}}
+
+
+def _odometry(ns: int, pose, twist) -> dict:
+    half = 0.5 * float(pose[2])
+    return {
+        "header": {"stamp": _stamp(ns), "frame_id": "odom"},
+        "child_frame_id": "base_link",
+        "pose": {
+            "pose": {
+                "position": {"x": float(pose[0]), "y": float(pose[1]), "z": 0.0},
+                "orientation": {"x": 0.0, "y": 0.0, "z": math.sin(half), "w": math.cos(half)},
+            },
+            "covariance": [0.0] * 36,
+        },
+        "twist": {"twist": _twist(twist), "covariance": [0.0] * 36},
+    }
+
+
+def write_mcap(
+    logs: SimLog | Mapping[str, SimLog], path: str | Path, *, start_time_ns: int = 0
+) -> Path:
+    """Write a log as an MCAP file of ROS 2 messages (see the module docstring).
+
+    ``logs`` may map names to logs (e.g. one per configuration of ``swmr compare``): each
+    log's topics are then prefixed with ``/<name>``, all in one file.
+    """
+    require("mcap", "log", "Writing MCAP logs")
+    writer_mod = require("mcap_ros2.writer", "log", "Writing MCAP logs")
+    items = [("", logs)] if isinstance(logs, SimLog) else [(f"/{k}", v) for k, v in logs.items()]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("wb") as fh:
+        w = writer_mod.Writer(fh)
+        schema = {k: w.register_msgdef(k, v) for k, v in MSGDEFS.items()}
+        for prefix, log in items:
+            _write_log(w, schema, log, prefix, start_time_ns)
+        w.finish()
+    return path
+
+
+def _write_log(w, schema, log: SimLog, prefix: str, start_time_ns: int) -> None:
+    model = RobotModel.from_dict(log.meta["model"])
+    names = list(model.steer_joint_names) + list(model.drive_joint_names)
+    dt = float(log.meta["params"]["dt"])
+    drive_pos_meas = np.cumsum(log["drive_rates_meas"], axis=0) * dt
+    drive_pos_cmd = np.cumsum(log["drive_rates_ref"], axis=0) * dt
+    pose_prev = np.vstack([np.zeros((1, 3)), log["pose_odom"][:-1]])  # pose at each row's time
+    has_truth = "twist_true" in log.data
+    flags = [m for m in Status]
+    for k in range(log.num_steps):
+        ns = start_time_ns + int(round(float(log.t[k]) * 1e9))
+
+        def put(topic, kind, msg):
+            w.write_message(prefix + topic, schema[kind], msg, log_time=ns, publish_time=ns, sequence=k)
+
+        put("/cmd_vel", "geometry_msgs/msg/Twist", _twist(log["twist_des"][k]))
+        put("/twist_ref", "geometry_msgs/msg/Twist", _twist(log["twist_ref"][k]))
+        header = {"stamp": _stamp(ns), "frame_id": "base_link"}
+        put("/joint_states", "sensor_msgs/msg/JointState", {
+            "header": header, "name": names,
+            "position": [*map(float, log["steer_angles_meas"][k]), *map(float, drive_pos_meas[k])],
+            "velocity": [*map(float, log["steer_rates_meas"][k]), *map(float, log["drive_rates_meas"][k])],
+            "effort": [],
+        })
+        put("/joint_commands", "sensor_msgs/msg/JointState", {
+            "header": header, "name": names,
+            "position": [*map(float, log["steer_angles_ref"][k]), *map(float, drive_pos_cmd[k])],
+            "velocity": [*map(float, log["steer_rates_ref"][k]), *map(float, log["drive_rates_ref"][k])],
+            "effort": [],
+        })
+        put("/odom", "nav_msgs/msg/Odometry", _odometry(ns, pose_prev[k], log["twist_measured"][k]))
+        if has_truth:
+            put("/ground_truth/odom", "nav_msgs/msg/Odometry",
+                _odometry(ns, log["pose_true"][k], log["twist_true"][k]))
+        for key, topic in ICR_TOPICS.items():
+            p = log[key][k]
+            put(topic, "geometry_msgs/msg/PointStamped", {
+                "header": header, "point": {"x": float(p[0]), "y": float(p[1]), "z": 0.0}})
+        bits = int(log["status"][k])
+        put("/controller_status", "std_msgs/msg/String",
+            {"data": "|".join(m.name for m in flags if bits & m.value)})
+
+
+def read_twist_stream(path: str | Path, topic: str = "/cmd_vel") -> tuple[np.ndarray, np.ndarray]:
+    """(times [s] from the first message, twists (K, 3) = (v_x, v_y, omega_z)) of a Twist or
+    TwistStamped topic in a ROS 2 bag (MCAP file or rosbag2 folder), or of a CSV file with
+    columns ``t, vx, vy, wz`` (header row required; extra columns ignored)."""
+    path = Path(path)
+    if not path.exists():
+        raise ConfigError(f"{str(path)!r} does not exist")
+    if path.suffix.lower() == ".csv":
+        return _read_csv(path)
+    require("rosbags", "log", "Reading ROS 2 bags")
+    from rosbags.highlevel import AnyReader
+
+    times, values = [], []
+    try:
+        with AnyReader([path]) as reader:
+            conns = [c for c in reader.connections if c.topic == topic]
+            if not conns:
+                found = ", ".join(sorted(f"{c.topic} ({c.msgtype})" for c in reader.connections))
+                raise ConfigError(f"{path}: no topic {topic!r} (topics: {found})")
+            kind = conns[0].msgtype
+            if kind not in ("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped"):
+                raise ConfigError(f"{path}: topic {topic!r} is {kind}: expected geometry_msgs/msg/Twist")
+            for conn, stamp, raw in reader.messages(connections=conns):
+                msg = reader.deserialize(raw, conn.msgtype)
+                tw = msg.twist if kind.endswith("TwistStamped") else msg
+                times.append(stamp * 1e-9)
+                values.append((tw.linear.x, tw.linear.y, tw.angular.z))
+    except ConfigError:
+        raise
+    except Exception as exc:  # rosbags raises its own error types for unreadable bags
+        raise ConfigError(f"{path}: cannot read as a ROS 2 bag: {exc}") from None
+    if not times:
+        raise ConfigError(f"{path}: topic {topic!r} has no messages")
+    t = np.asarray(times)
+    order = np.argsort(t, kind="stable")
+    return t[order] - t[order][0], np.asarray(values, float)[order]
+
+
+def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ConfigError(f"{path}: empty CSV")
+    head = [h.strip() for h in rows[0]]
+    try:
+        idx = [head.index(c) for c in ("t", "vx", "vy", "wz")]
+    except ValueError:
+        raise ConfigError(f"{path}: CSV header {head} must name columns t, vx, vy, wz") from None
+    data = []
+    for n, row in enumerate(rows[1:], start=2):
+        try:
+            data.append([float(row[i]) for i in idx])
+        except (ValueError, IndexError):
+            raise ConfigError(f"{path}:{n}: expected numbers in columns t, vx, vy, wz: {row}") from None
+    if not data:
+        raise ConfigError(f"{path}: no data rows")
+    a = np.asarray(data)
+    order = np.argsort(a[:, 0], kind="stable")
+    a = a[order]
+    return a[:, 0] - a[0, 0], a[:, 1:]
+
+
+@dataclass(frozen=True)
+class ReplayTrajectory:
+    """A recorded twist stream as a trajectory: zero-order hold between messages; the
+    desired acceleration is the finite difference of successive messages spread over the
+    interval between them (``acceleration="fd"``) or zero (``"zero"``)."""
+
+    times: np.ndarray
+    twists: np.ndarray
+    acceleration: str = "zero"
+    duration: float = field(init=False)
+    segment_starts: tuple[float, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.acceleration not in ("zero", "fd"):
+            raise ConfigError(f"acceleration = {self.acceleration!r}: expected 'zero' or 'fd'")
+        t = np.asarray(self.times, float)
+        if t.ndim != 1 or t.size == 0 or np.asarray(self.twists).shape != (t.size, 3):
+            raise ConfigError("ReplayTrajectory: times (K,) and twists (K, 3) must match")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "twists", np.asarray(self.twists, float))
+        last = float(t[-1])
+        gaps = np.diff(t)
+        tail = float(np.median(gaps)) if gaps.size else 0.0
+        object.__setattr__(self, "duration", max(last + tail, 1e-3))
+        object.__setattr__(self, "segment_starts", (0.0,))
+
+    def __call__(self, t: float):
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        k = min(max(k, 0), len(self.times) - 1)
+        cmd = tuple(float(x) for x in self.twists[k])
+        if self.acceleration == "fd" and k + 1 < len(self.times):
+            span = float(self.times[k + 1] - self.times[k])
+            if span > 0:
+                acc = (self.twists[k + 1] - self.twists[k]) / span
+                return cmd, tuple(float(x) for x in acc)
+        return cmd, (0.0, 0.0, 0.0)
