@@ -106,7 +106,12 @@ class _Progress:
         if self.bar is None:
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, desc=self.desc, unit="step", file=sys.stderr, leave=False)
+            import shutil
+
+            size = shutil.get_terminal_size((80, 24))  # a pty may report 0 x 0: tqdm then
+            cols, rows = size.columns or 80, size.lines or 24  # prints nothing, so pass both
+            self.bar = tqdm(total=total, desc=self.desc, unit="step", file=sys.stderr,
+                            leave=False, ncols=min(cols, 100), nrows=max(rows, 2))
         self.bar.update(k - self.bar.n)
         if k >= total:
             self.close()
