@@ -9,7 +9,7 @@ import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinematics", "icr", "qp", "limits", "controller", "baselines",
-         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "rosio", "plots", "cli"]
+         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots", "cli"]
 
 
 def test_import_swmr_loads_no_optional_extra():

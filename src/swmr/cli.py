@@ -196,6 +196,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(rp, "replay_out")
     rp.set_defaults(func=cmd_replay)
 
+    w = sub.add_parser("sweep", help="evaluate a grid / random sample of parameters x robots x scenarios",
+                       description="Run the tasks of a sweep spec (TOML, see swmr.sweep) and write "
+                       "one row of metrics per run to CSV or Parquet. Uses all local cores by "
+                       "default, or an existing Dask cluster with --scheduler (extra swmr[sweep]).")
+    w.add_argument("spec", metavar="SPEC.toml")
+    w.add_argument("-o", "--output", default="sweep.csv", metavar="ROWS.csv|ROWS.parquet",
+                   help="rows file (default: sweep.csv)")
+    w.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: all cores; 1 = sequential)")
+    w.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask distributed scheduler")
+    w.add_argument("--dry-run", action="store_true", help="print the number of tasks and exit")
+    w.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
+    w.set_defaults(func=cmd_sweep)
+
     x = sub.add_parser("export-mjcf", help="write the MuJoCo model (MJCF) of a robot",
                        description="Write the MJCF model swmr's MuJoCo plant uses for a robot "
                        "(chassis, steer and drive hinges, velocity servos), for your own scenes.")
@@ -386,6 +400,28 @@ def cmd_config(args) -> int:
     sys.stdout.write(params_to_toml(preset(args.preset), header=f"preset: {args.preset}"))
     return EXIT_OK
 
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import expand, load_spec, run_sweep, write_rows
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers = {args.workers}: must be >= 1")
+    tasks = expand(load_spec(args.spec))
+    if args.dry_run:
+        print(f"{len(tasks)} tasks")
+        return EXIT_OK
+    if Path(args.output).suffix not in (".csv", ".parquet"):
+        raise ConfigError(f"--output {args.output!r}: suffix must be .csv or .parquet")
+    bar = _Progress(args, "sweep")
+    try:
+        rows = run_sweep(tasks, workers=args.workers, scheduler=args.scheduler, progress=bar)
+    finally:
+        bar.close()
+    write_rows(rows, args.output)
+    if not args.quiet:
+        print(f"{len(rows)} runs -> {args.output}")
+    return EXIT_OK
 
 
 def cmd_export_mjcf(args) -> int:

@@ -1,0 +1,216 @@
+"""swmr performance benchmarks (not part of the unit tests: this machine is shared and noisy).
+
+    python benchmarks/run.py [--repeat 5] [--json results.json]
+
+Measures, in one run, with ratios against baselines measured in the same run:
+
+* the controller step (paper and robust configurations) on the benchmark trajectory for
+  N = 3, 4, 6, 8, 12 wheels: median, p99, max [us];
+* the QP alone (the exact projection of ``swmr.qp``) on every QP of the N = 4 benchmark,
+  against ``quadprog`` and ``daqp`` on the same problems;
+* the N = 4 step with the QP solved by quadprog / daqp instead of the exact projection;
+* the whole 30 s benchmark at t_s = 25 ms (1,200 steps) and 2 ms (15,000 steps):
+  controller time (sum of step times) and total simulate() time;
+* a machine calibration, ``sum(range(1000))``, so figures can be compared across machines.
+
+No numpy implementation of the step exists in swmr (the step is plain floats by design), so
+none is timed. Requires the test extra (quadprog is installed by this script's caller:
+``pip install quadprog daqp``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+import timeit
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import swmr  # noqa: E402
+import swmr.controller as ctl  # noqa: E402
+from swmr.qp import project_onto_polygon  # noqa: E402
+
+
+def polygon_robot(n: int) -> swmr.RobotModel:
+    """n hips on a slightly irregular ellipse (no symmetry), MPO-700 wheels."""
+    hips = []
+    for i in range(n):
+        a = 2 * math.pi * i / n + 0.05 * math.sin(3 * i)
+        hips.append((0.45 * math.cos(a), 0.32 * math.sin(a)))
+    return swmr.RobotModel(name=f"poly{n}", hip_positions=hips, steer_offset=0.045, wheel_radius=0.09,
+                           steer_rate_max=2.0, steer_accel_max=25.0)
+
+
+def robots() -> dict[int, swmr.RobotModel]:
+    from conftest import six_wheel, three_wheel
+
+    return {3: three_wheel(), 4: swmr.robots.mpo700(), 6: six_wheel(), 8: polygon_robot(8), 12: polygon_robot(12)}
+
+
+def step_times(model, params, dt=0.025) -> list[float]:
+    """Per-step wall time [us] of Controller.step over the benchmark, ideal tracking."""
+    traj = swmr.BenchmarkTrajectory(model)
+    k_max = int(round(30.0 / dt))
+    cmds = [traj(k * dt) for k in range(k_max)]
+    ctrl = swmr.Controller(model, params)
+    ctrl.reset()
+    clock = time.perf_counter_ns
+    out = []
+    for cmd, acc in cmds:
+        t0 = clock()
+        ctrl.step(cmd, acc)
+        out.append((clock() - t0) / 1e3)
+    return out
+
+
+def summary(samples: list[float]) -> dict:
+    s = sorted(samples)
+    return {"median": statistics.median(s), "p99": s[int(0.99 * (len(s) - 1))], "max": s[-1]}
+
+
+def best_of(fn, repeat):
+    """Run fn() ``repeat`` times; keep the run with the smallest median (least disturbed)."""
+    runs = [summary(fn()) for _ in range(repeat)]
+    return min(runs, key=lambda r: r["median"])
+
+
+def collect_qps(model, params):
+    """Every (point, half-planes) the exact QP sees on the benchmark."""
+    seen = []
+    real = ctl.project_onto_polygon
+
+    def spy(point, hps, *a, **k):
+        seen.append((point, list(hps)))
+        return real(point, hps, *a, **k)
+
+    ctl.project_onto_polygon = spy
+    try:
+        step_times(model, params)
+    finally:
+        ctl.project_onto_polygon = real
+    return seen
+
+
+def quadprog_project(point, hps):
+    import numpy as np
+    import quadprog
+
+    # min 1/2 x'Gx - a'x  s.t.  C'x >= b ;  a.P <= b  <=>  -a.P >= -b
+    C = -np.array([[h[0], h[1]] for h in hps]).T
+    b = -np.array([h[2] for h in hps])
+    try:
+        x = quadprog.solve_qp(np.eye(2), np.asarray(point, float), C, b)[0]
+    except ValueError:  # "constraints are inconsistent, no solution"
+        return None
+    return (float(x[0]), float(x[1]))
+
+
+def daqp_project(point, hps):
+    import daqp
+    import numpy as np
+
+    A = np.array([[h[0], h[1]] for h in hps])
+    bu = np.array([h[2] for h in hps])
+    bl = np.full(len(hps), -1e30)
+    x, _, flag, _ = daqp.solve(np.eye(2), -np.asarray(point, float), A, bu, bl,
+                               np.zeros(len(hps), dtype=np.int32))
+    return (float(x[0]), float(x[1])) if flag == 1 else None
+
+
+def time_qp(fn, problems, repeat) -> float:
+    """Mean time per QP [us], best of ``repeat``."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for p, h in problems:
+            fn(p, h)
+        best = min(best, (time.perf_counter() - t0) / len(problems) * 1e6)
+    return best
+
+
+def with_solver(fn, thunk):
+    real = ctl.project_onto_polygon
+    ctl.project_onto_polygon = lambda p, h, *a, **k: fn(p, h)
+    try:
+        return thunk()
+    finally:
+        ctl.project_onto_polygon = real
+
+
+def whole_run(model, params, dt) -> dict:
+    p = swmr.ControllerParams(**{**{f: getattr(params, f) for f in params.__dataclass_fields__}, "dt": dt})
+    t0 = time.perf_counter()
+    ctrl_us = sum(step_times(model, p, dt))
+    t_steps = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    log = swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=p)
+    t_sim = time.perf_counter() - t0
+    return {"dt": dt, "steps": log.num_steps, "controller_s": ctrl_us / 1e6, "loop_s": t_steps,
+            "simulate_s": t_sim}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    rep = args.repeat
+    calib = min(timeit.repeat("sum(range(1000))", number=2000, repeat=7)) / 2000 * 1e6
+    res: dict = {"python": sys.version.split()[0], "calibration_sum_range_1000_us": calib, "steps": {}}
+    print(f"calibration: sum(range(1000)) = {calib:.2f} us   (Python {res['python']})\n")
+
+    print("controller step on the benchmark trajectory (ideal tracking), best of", rep)
+    print(f"{'N':>3} {'config':>7} {'median us':>10} {'p99 us':>8} {'max us':>8} {'median/calib':>13} {'median/N us':>12}")
+    for n, model in robots().items():
+        for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):
+            s = best_of(lambda: step_times(model, params), rep)
+            res["steps"][f"{name}_{n}"] = s
+            print(f"{n:>3} {name:>7} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
+                  f"{s['median'] / calib:>13.2f} {s['median'] / n:>12.2f}")
+    base = res["steps"]["paper_4"]["median"]
+    growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in robots()}
+    res["growth_vs_N4"] = growth
+    print("step cost relative to N = 4 (paper):", "  ".join(f"N={n}: {g:.2f}x" for n, g in growth.items()),
+          "  (linear would be N/4:", "  ".join(f"{n / 4:.2f}" for n in growth), ")\n")
+
+    mpo = swmr.robots.mpo700()
+    problems = collect_qps(mpo, swmr.ControllerParams())
+    ours = time_qp(lambda p, h: project_onto_polygon(p, h), problems, rep)
+    qp_res = {"problems": len(problems), "exact_us": ours}
+    line = f"QP alone ({len(problems)} benchmark QPs, 8 half-planes): exact {ours:.2f} us"
+    for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
+        try:
+            t = time_qp(fn, problems, rep)
+        except ImportError:
+            line += f"; {name} not installed"
+            continue
+        qp_res[f"{name}_us"] = t
+        line += f"; {name} {t:.2f} us ({t / ours:.1f}x slower)"
+    res["qp"] = qp_res
+    print(line)
+    for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
+        try:
+            s = best_of(lambda: with_solver(fn, lambda: step_times(mpo, swmr.ControllerParams())), rep)
+        except ImportError:
+            continue
+        res["steps"][f"paper_4_{name}"] = s
+        print(f"N = 4 step with the QP by {name}: median {s['median']:.1f} us "
+              f"({s['median'] / base:.2f}x the exact-QP step)")
+    print()
+    runs = [whole_run(mpo, swmr.ControllerParams(), dt) for dt in (0.025, 0.002)]
+    res["whole_benchmark"] = runs
+    for r in runs:
+        print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
+              f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
