@@ -296,6 +296,14 @@ _DRIVE_SCALED = Status.DRIVE_SCALED.value
 _DRIVE_CLAMPED = Status.DRIVE_CLAMPED.value
 _STEER_LIMITED = Status.STEER_LIMITED.value
 _ANY_FAULT = _MEASUREMENT_FAULT | _MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN
+_STATUS_CACHE: dict[int, Status] = {}  # Status(bits) is slow to build; a few dozen occur
+
+
+def _status(bits: int) -> Status:
+    st = _STATUS_CACHE.get(bits)
+    if st is None:
+        st = _STATUS_CACHE[bits] = Status(bits)
+    return st
 
 
 @dataclass(frozen=True, slots=True)
@@ -313,17 +321,21 @@ class JointState:
         drive_rates: Sequence[float] | None = None,
     ) -> None:
         n = len(steer_angles)
-        object.__setattr__(self, "steer_angles", tuple(float(x) for x in steer_angles))
-        object.__setattr__(
-            self,
-            "steer_rates",
-            tuple(float(x) for x in steer_rates) if steer_rates is not None else (0.0,) * n,
-        )
-        object.__setattr__(
-            self,
-            "drive_rates",
-            tuple(float(x) for x in drive_rates) if drive_rates is not None else (0.0,) * n,
-        )
+        set_ = object.__setattr__
+        set_(self, "steer_angles", _float_tuple(steer_angles))
+        set_(self, "steer_rates", _float_tuple(steer_rates) if steer_rates is not None else (0.0,) * n)
+        set_(self, "drive_rates", _float_tuple(drive_rates) if drive_rates is not None else (0.0,) * n)
+
+
+def _float_tuple(values: Sequence[float]) -> tuple[float, ...]:
+    """``values`` as a tuple of floats (a tuple of floats is returned as is: no copy)."""
+    if type(values) is tuple:
+        for x in values:
+            if type(x) is not float:
+                break
+        else:
+            return values  # type: ignore[return-value]
+    return tuple(float(x) for x in values)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -392,6 +404,12 @@ def _as_vec3(v: object) -> Vec3 | None:
 
 def _as_floats(v: object, n: int) -> tuple[float, ...] | None:
     """``n`` finite floats, or None for anything else (never raises)."""
+    if type(v) is tuple and len(v) == n:  # the common case: a tuple of finite floats
+        for x in v:
+            if type(x) is not float or x - x != 0.0:  # x - x is nan for nan and +-inf
+                break
+        else:
+            return v  # type: ignore[return-value]
     try:
         out = v if type(v) is tuple else tuple(v)  # type: ignore[arg-type]
         if len(out) != n:
@@ -454,9 +472,16 @@ def _solve_icr(
     Returns (solution or None, sides used). Wheel ``skip`` (or -1) is left out.
     """
     base = []
+    cos, sin = math.cos, math.sin
     for i in range(len(hips)):
         if i != skip and i not in switchable:
-            base.extend(wedge_halfplanes(hips[i], lo[i], hi[i], sides[i]))
+            # qp.wedge_halfplanes, inlined (the hot loop of the step).
+            hx, hy = hips[i]
+            e = sides[i]
+            chi, shi = cos(hi[i]), sin(hi[i])
+            clo, slo = cos(lo[i]), sin(lo[i])
+            base.append((-e * chi, -e * shi, -e * (chi * hx + shi * hy)))
+            base.append((e * clo, e * slo, e * (clo * hx + slo * hy)))
     if not switchable:
         return project_onto_polygon(icr_ref, base), tuple(sides)
     best, best_d, best_sides = None, math.inf, tuple(sides)
@@ -473,6 +498,12 @@ def _solve_icr(
             if d < best_d:
                 best, best_d, best_sides = p, d, tuple(trial)
     return best, best_sides
+
+
+def _drives_from_rows(f_rows, rates, twist, d, rw) -> list[float]:
+    """Eq. (5): phi_dot_i = (f_i . xi + d beta_dot_i) / r_w, from precomputed f rows."""
+    t0, t1, t2 = twist
+    return [(f0 * t0 + f1 * t1 + f2 * t2 + d * r) / rw for (f0, f1, f2), r in zip(f_rows, rates)]
 
 
 def _drive_rates(model, betas, rates, twist_ref) -> list[float]:
@@ -539,7 +570,14 @@ def _check_measurement(
     # ones: lagging measured angles are not concurrent and the damped pseudo-inverse amplifies
     # their inconsistency (PAPER_NOTES weakness 4). Measured rates are used either way.
     odo_angles = expected if params.anchor == "reference" else meas_b
-    twist = odometry(model, odo_angles, meas_bd, meas_pd, params.odometry_damping)
+    # Eq. (6) as kinematics.odometry, with the rows of F inlined (hot path).
+    d, rw = model.steer_offset, model.wheel_radius
+    rows = []
+    for (hx, hy), b in zip(model.hip_positions, odo_angles):
+        c, s_ = math.cos(b), math.sin(b)
+        rows.append((c, s_, d - hy * c + hx * s_))
+    rhs = [rw * p - d * bd for p, bd in zip(meas_pd, meas_bd)]
+    twist = damped_least_squares(rows, rhs, params.odometry_damping)
     if not math.isfinite(twist[0] + twist[1] + twist[2]):
         return bits | _MEASUREMENT_FAULT, None, None, meas_b, tuple(unseen)  # eq. (6) overflowed
     return bits, tuple(angles), twist, meas_b, tuple(unseen)
@@ -567,8 +605,17 @@ def _steer_rate_ranges(
     bits = 0
     rate_lo, rate_hi = [], []
     used = list(anchor)
+    adt = amax * dt
     for i in range(len(anchor)):
-        rl, rh = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
+        # Eq. (12), as limits.eq12_rate_interval (inlined: hot loop).
+        bp = state.steer_rates[i]
+        bp = -vmax if bp < -vmax else (vmax if bp > vmax else bp)
+        rl = bp - adt
+        rh = bp + adt
+        if rl < -vmax:
+            rl = -vmax
+        if rh > vmax:
+            rh = vmax
         if jerk or ranged:
             bp = min(max(state.steer_rates[i], -vmax), vmax)
             el, eh = rl, rh
@@ -663,22 +710,21 @@ def _limit_drives(
     model: RobotModel,
     params: ControllerParams,
     state: ControllerState,
-    betas: Sequence[float],
+    drives: list[float],
     rates: Sequence[float],
     twist_ref: Vec3,
 ) -> tuple[Vec3, list[float], int]:
-    """Eq. (5), then (beyond the paper) a uniform twist scale for the drive limits.
+    """Beyond the paper: a uniform twist scale for the drive limits, given eq. (5)'s drives.
 
     The largest s in [0, 1] keeping every drive within drive_rate_max and within
     drive_accel_max t_s of its previous command (:func:`swmr.limits.drive_scale`) scales the
     twist: the ICR and direction are kept. If no s works (the steering alone needs more),
     each drive is clamped to its limits (``DRIVE_CLAMPED``; this breaks no-skid slightly).
     """
-    drives = _drive_rates(model, betas, rates, twist_ref)
     vd, ad = model.drive_rate_max, model.drive_accel_max
     if not params.enforce_drive_limits or (vd == math.inf and ad == math.inf):
         return twist_ref, drives, 0
-    n = len(betas)
+    n = len(drives)
     prev = state.drive_rates if len(state.drive_rates) == n else (0.0,) * n
     coupled = [model.steer_offset * r / model.wheel_radius for r in rates]
     free = [dv - c for dv, c in zip(drives, coupled)]
@@ -790,7 +836,7 @@ def step(
 
     # Hips by distance to ICR_curr: the nearest decides eq. (11); the two nearest may switch side.
     near = sorted(
-        (math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)
+        [(math.hypot(icr_curr[0] - h[0], icr_curr[1] - h[1]), i) for i, h in enumerate(hips)]
     )
 
     # Eq. (10), or eq. (11) / the settling rule near a hip.
@@ -808,7 +854,12 @@ def step(
     hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
 
     # Section III-C: the exact QP over the wedges, both sides for wheels near the ICR.
-    sides = [side_of_axle(hips[i], anchor[i], icr_curr) for i in range(n)]
+    # epsilon_i = sign(n(beta_i) . (ICR_curr - h_i)), as icr.side_of_axle (inlined: hot loop).
+    icx, icy = icr_curr
+    sides = [
+        1.0 if -math.sin(b) * (icx - h[0]) + math.cos(b) * (icy - h[1]) >= 0.0 else -1.0
+        for h, b in zip(hips, anchor)
+    ]
     switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius]
     icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, -1)
     if icr_next is not None:
@@ -828,7 +879,7 @@ def step(
             icr_next, _ = least_violation_point(icr_ref, hps)
             used_sides = tuple(sides)
             status |= _RELAXED
-    if any(a != b for a, b in zip(used_sides, sides)):
+    if tuple(used_sides) != tuple(sides):
         status |= _SIDE_SWITCHED
 
     # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the admissible range.
@@ -839,13 +890,21 @@ def step(
     )
     rates = []
     betas = []
+    nx, ny = icr_next
+    half_pi = 0.5 * math.pi
+    pi = math.pi
     for i in range(n):
-        b_next = steer_angle_to_icr(hips[i], icr_next)
-        if b_next is None:
+        # Eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi (inlined).
+        hx, hy = hips[i]
+        dx, dy = nx - hx, ny - hy
+        if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
+            b_next = None
             status |= _ICR_AT_HIP
             r = 0.0
         else:
-            r = reduce_mod_pi(b_next - anchor[i]) * inv_dt
+            b_next = math.atan2(dy, dx) - half_pi
+            delta = b_next - anchor[i]
+            r = (delta - pi * round(delta / pi)) * inv_dt
         if r < rate_lo[i] or r > rate_hi[i]:
             # Exceeds the range by more than round-off: report it (tolerance 1e-9 rad/s).
             if b_next is not None and (r < rate_lo[i] - 1e-9 or r > rate_hi[i] + 1e-9):
@@ -875,19 +934,28 @@ def step(
             prev[1] + dt * kp * (cmd[1] - twist_meas[1]),
             prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
         )
-    g_rows = [g_row(h, b) for h, b in zip(hips, betas)]
-    gx = [r[0] * xi_init[0] + r[1] * xi_init[1] + r[2] * xi_init[2] for r in g_rows]
+    # G(beta_ref) (eq. 2) and F(beta_ref) (eq. 1) rows share the trigonometry.
+    d_off = model.steer_offset
+    g_rows = []
+    f_rows = []
+    for (hx, hy), b in zip(hips, betas):
+        cb, sb = math.cos(b), math.sin(b)
+        g_rows.append((-sb, cb, hx * cb + hy * sb))
+        f_rows.append((cb, sb, d_off - hy * cb + hx * sb))
+    x0, x1, x2 = xi_init
+    gx = [r0 * x0 + r1 * x1 + r2 * x2 for r0, r1, r2 in g_rows]
     c = damped_least_squares(g_rows, gx, params.projection_damping)
-    twist_ref = (xi_init[0] - c[0], xi_init[1] - c[1], xi_init[2] - c[2])
+    twist_ref = (x0 - c[0], x1 - c[1], x2 - c[2])
 
-    if not math.isfinite(twist_ref[0] + twist_ref[1] + twist_ref[2]) or not math.isfinite(
-        sum(_drive_rates(model, betas, rates, twist_ref))
-    ):
+    # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.
+    drives = _drives_from_rows(f_rows, rates, twist_ref, d_off, model.wheel_radius)
+    if not math.isfinite(twist_ref[0] + twist_ref[1] + twist_ref[2] + sum(drives)):
         # Absurd finite commands or measurements (~1e300) overflowed: stop the drives.
         status |= _NUMERIC_OVERFLOW
         twist_ref = (0.0, 0.0, 0.0)
-    # Eq. (5), and the drive limits when enabled.
-    twist_ref, drives, bits = _limit_drives(model, params, state, betas, rates, twist_ref)
+        drives = _drives_from_rows(f_rows, rates, twist_ref, d_off, model.wheel_radius)
+    # The drive limits when enabled.
+    twist_ref, drives, bits = _limit_drives(model, params, state, drives, rates, twist_ref)
     status |= bits
 
     rates_t = tuple(rates)
@@ -900,7 +968,7 @@ def step(
         twist=twist_ref,
         icr_ref=icr_ref,
         icr_next=icr_next,
-        status=Status(status),
+        status=_status(status),
         icr_desired=icr_des,
         icr_current=icr_curr,
         twist_measured=twist_meas,
@@ -912,7 +980,7 @@ def step(
         drive_rates=out.drive_rates,
         last_command=accepted,
         command_age=age,
-        steer_accels=tuple((r - p) * inv_dt for r, p in zip(rates, bps)),
+        steer_accels=tuple([(r - p) * inv_dt for r, p in zip(rates, bps)]),
         raw_steer_angles=raw,
         unseen_travel=unseen,
         fault_age=fault_age,

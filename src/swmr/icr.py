@@ -107,9 +107,12 @@ def current_icr(
     """
     n = len(steer_angles)
     best, bi, bj = -1.0, 0, 1
+    pi = math.pi
     for i in range(n):
+        bi_ = steer_angles[i]
         for j in range(i + 1, n):
-            diff = abs(reduce_mod_pi(steer_angles[i] - steer_angles[j]))
+            x = bi_ - steer_angles[j]
+            diff = abs(x - pi * round(x / pi))  # |reduce_mod_pi(x)|, inlined (N^2 loop)
             if diff > best:
                 best, bi, bj = diff, i, j
     r = icr_radius_max
