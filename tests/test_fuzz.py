@@ -12,6 +12,7 @@ from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 import swmr
 from conftest import ROBOTS
+from fuzzkit import FAULTS, corrupt
 
 EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
 TOL = 1e-9
@@ -26,7 +27,7 @@ commands = st.one_of(
     st.lists(st.floats(-1, 1), min_size=0, max_size=5),
     st.sampled_from(["abc", 3.0, b"xyz", (1, 2, "x")]),
 )
-faults = st.sampled_from(["ok", "ok", "ok", "nan", "frozen", "jump2pi", "jumppi", "random", "short", "huge"])
+faults = st.sampled_from(FAULTS)
 
 
 @st.composite
@@ -43,24 +44,6 @@ def robots(draw):
         )
     except swmr.ConfigError:
         assume(False)
-
-
-def corrupt(kind, js, prev, n, draw):
-    if kind == "ok":
-        return js
-    if kind == "nan":
-        return swmr.JointState([math.nan] * n, js.steer_rates, js.drive_rates)
-    if kind == "frozen":
-        return prev
-    if kind == "jump2pi":
-        return swmr.JointState([b + 2 * math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
-    if kind == "jumppi":
-        return swmr.JointState([b + math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
-    if kind == "random":
-        return swmr.JointState([draw(st.floats(-10, 10)) for _ in range(n)], js.steer_rates, js.drive_rates)
-    if kind == "short":
-        return swmr.JointState(js.steer_angles[:-1])
-    return swmr.JointState([1e300] * n, [1e300] * n, [-1e300] * n)
 
 
 @settings(max_examples=EXAMPLES, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -96,7 +79,7 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
     for _ in range(steps):
         if data.draw(st.integers(0, 4)) == 0:  # piecewise constant, with jumps
             cmd = data.draw(commands)
-        meas = corrupt(data.draw(faults), js, prev_js, n, data.draw)
+        meas = corrupt(data.draw(faults), js, prev_js, n, lambda: data.draw(st.floats(-10, 10)))
         out = ctrl.step(cmd, None, meas)
         values = out.steer_rates + out.drive_rates + out.steer_angles + out.twist + out.icr_ref + out.icr_next
         assert all(math.isfinite(v) for v in values), out

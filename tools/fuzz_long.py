@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import swmr  # noqa: E402
 from conftest import ROBOTS  # noqa: E402
+from fuzzkit import corrupt  # noqa: E402
 
 TOL = 1e-9
 SPECIAL = [0.0, 1e-300, 1e-10, 1.0, -1.0, 1e12, -1e12, 1e300, -1e300, math.nan, math.inf, -math.inf]
@@ -71,24 +72,6 @@ def command(rng):
     return rng.choice(["abc", 3.0, b"xyz", (1, 2, "x")])
 
 
-def corrupt(rng, kind, js, prev, n):
-    if kind == "ok":
-        return js
-    if kind == "nan":
-        return swmr.JointState([math.nan] * n, js.steer_rates, js.drive_rates)
-    if kind == "frozen":
-        return prev
-    if kind == "jump2pi":
-        return swmr.JointState([b + 2 * math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
-    if kind == "jumppi":
-        return swmr.JointState([b + math.pi for b in js.steer_angles], js.steer_rates, js.drive_rates)
-    if kind == "random":
-        return swmr.JointState([rng.uniform(-10, 10) for _ in range(n)], js.steer_rates, js.drive_rates)
-    if kind == "short":
-        return swmr.JointState(js.steer_angles[:-1])
-    return swmr.JointState([1e300] * n, [1e300] * n, [-1e300] * n)
-
-
 def one_sequence(rng: random.Random, counts: Counter) -> int:
     model = random_robot(rng)
     robust = rng.random() < 0.5
@@ -117,7 +100,7 @@ def one_sequence(rng: random.Random, counts: Counter) -> int:
         if rng.random() < 0.2:
             cmd = command(rng)
         kind = rng.choice(FAULTS) if rng.random() < fault_rate else "ok"
-        meas = corrupt(rng, kind, js, prev_js, n)
+        meas = corrupt(kind, js, prev_js, n, lambda: rng.uniform(-10, 10))
         out = ctrl.step(cmd, None, meas)
         for flag in swmr.Status:
             if flag in out.status:

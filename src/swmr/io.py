@@ -14,6 +14,17 @@ from .errors import ConfigError
 from .model import RobotModel
 
 
+def read_toml(path: str | Path, what: str) -> dict:
+    """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+
+
 def load_robot(
     path: str | Path,
     *,
@@ -46,14 +57,7 @@ def load_robot(
             drive_accel_max=drive_accel_max,
             steer_jerk_max=steer_jerk_max,
         )
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read robot file {str(path)!r}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, "robot file")
     if set(data) == {"robot"} and isinstance(data["robot"], dict):
         data = data["robot"]
     return RobotModel.from_dict(data, source=str(path))
@@ -147,12 +151,7 @@ def load_params(path: str | Path) -> ControllerParams:
     ``preset = "paper" | "robust"`` as the base; a top-level ``[controller]`` table is also
     accepted). Unknown keys are rejected with a "did you mean" suggestion."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read configuration file {str(path)!r}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, "configuration file")
     if set(data) == {"controller"} and isinstance(data["controller"], dict):
         data = data["controller"]
     return ControllerParams.from_dict(data, source=str(path))

@@ -30,7 +30,6 @@ import itertools
 import math
 import os
 import random
-import tomllib
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -38,6 +37,7 @@ from pathlib import Path
 from ._validate import check_keys
 from .controller import ControllerParams
 from .errors import ConfigError, require
+from .io import load_robot, read_toml
 from .metrics import compute_metrics
 from .model import RobotModel
 from .robots import PRESETS
@@ -58,12 +58,7 @@ ROW_METRICS = (
 def load_spec(path: str | Path) -> dict:
     """Read and validate a sweep spec (TOML, a ``[sweep]`` table)."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read sweep spec {str(path)!r}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, "sweep spec")
     spec = data.get("sweep")
     if not isinstance(spec, dict):
         raise ConfigError(f"{path}: expected a [sweep] table")
@@ -115,8 +110,6 @@ def validate_spec(spec: dict, *, source: str = "sweep", base: Path | None = None
         if r in PRESETS:
             robots.append(PRESETS[r]().to_dict())
         else:
-            from .io import load_robot
-
             p = Path(r) if base is None or Path(r).is_absolute() else base / r
             robots.append(load_robot(p).to_dict())
     out["robot_models"] = robots
