@@ -289,11 +289,12 @@ def _run(args, model, trajectory, duration=None) -> int:
     (out / "robot.toml").write_text(robot_to_toml(model))
     (out / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
     written = ["metrics.json", "log.npz", "log.csv", "robot.toml", "config.toml"]
+    elsewhere = []
     if args.log:
         from .rosio import write_mcap
 
         write_mcap(log, args.log)
-        written.append(str(args.log))
+        elsewhere.append(str(args.log))
     if not args.no_plots:
         from .plots import plot_fig8, plot_icr_path
 
@@ -309,7 +310,7 @@ def _run(args, model, trajectory, duration=None) -> int:
         w = max(len(k) for k, _ in rows)
         for k, v in rows:
             print(f"{k:<{w}}  {v}")
-        print(f"wrote {', '.join(written)} (in {out}/ unless a path)")
+        print(f"wrote {', '.join(written)} to {out}/" + "".join(f"; wrote {p}" for p in elsewhere))
     return EXIT_OK
 
 
@@ -387,12 +388,11 @@ def cmd_compare(args) -> int:
         from .rosio import write_mcap
 
         write_mcap({f"{c}/{p}": lg for (c, p), lg in logs.items()}, args.log)
-        written.append(str(args.log))
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not args.quiet:
         print(format_table(rows))
-        print(f"wrote {', '.join(written)} to {out}/")
+        print(f"wrote {', '.join(written)} to {out}/" + (f"; wrote {args.log}" if args.log else ""))
     return EXIT_OK
 
 
