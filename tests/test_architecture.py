@@ -13,7 +13,7 @@ ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinemati
 
 
 def test_import_swmr_loads_no_optional_extra():
-    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco') if m in sys.modules))"
+    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco', 'yourdfpy', 'mcap', 'mcap_ros2', 'rosbags', 'dask', 'distributed', 'pyarrow', 'tqdm', 'PIL') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
 

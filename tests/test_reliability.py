@@ -152,3 +152,28 @@ def test_params_toml_round_trip_and_did_you_mean(tmp_path):
     path.write_text('twist_gain = -1.0\n')
     with pytest.raises(swmr.ConfigError, match="twist_gain = -1.0"):
         swmr.io.load_params(path)
+
+
+@pytest.mark.parametrize("cmd", [(0.2, 0.1, 0.0), (0.0, -0.3, 0.0), (-0.25, 0.05, 0.0)])
+def test_robust_pure_translation_is_straight(mpo700, cmd):
+    """Paper mode drives a translation as an arc of radius R_inf (theta_dot = v / 10 m);
+    robust steers the wheels parallel once they are far, so theta_dot is exactly 0."""
+    outs = {}
+    for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):
+        ctrl = swmr.Controller(mpo700, params)
+        ctrl.reset()
+        for _ in range(200):
+            outs[name] = ctrl.step(cmd)
+    v = math.hypot(cmd[0], cmd[1])
+    assert abs(outs["paper"].twist[2]) > 0.5 * v / 10.0
+    assert outs["robust"].twist == pytest.approx(cmd, abs=1e-6)
+    assert Status.TRANSLATION in outs["robust"].status
+
+
+def test_robust_never_freezes_on_the_lag_stress_run(mpo700):
+    traj = RandomCommands(mpo700, duration=250.0, seed=0)
+    paper = compute_metrics(swmr.simulate(mpo700, traj, plant="lag"), mpo700)
+    robust = compute_metrics(swmr.simulate(mpo700, traj, params=swmr.ControllerParams.robust(), plant="lag"),
+                             mpo700)
+    assert paper["frozen_fraction"] > 0.01
+    assert robust["frozen_fraction"] == 0.0

@@ -85,6 +85,8 @@ class ControllerParams:
     anchor: str = "measured"  # eqs. (9), (12), (13) anchored on "measured" (paper) or "reference"
     reference_sync_time: float = math.inf  # with anchor="reference": pull toward measured [s]
     twist_feedforward: bool = False  # add t_s xi_ddot* to eq. (15)
+    exact_translation: bool = False  # steer parallel for a pure translation at R_inf
+    project_without_dropped: bool = False  # eq. (16) without the wheel the QP dropped
     singular_mode: str = "push"  # eq. (11) "push" (paper) or "settle" on the zone boundary
     enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
     enforce_steer_jerk: bool = False  # narrow eq. (12) to the model's steer jerk limit
@@ -145,6 +147,8 @@ class ControllerParams:
                 )
         for name in (
             "twist_feedforward",
+            "exact_translation",
+            "project_without_dropped",
             "enforce_drive_limits",
             "enforce_steer_jerk",
             "enforce_steer_range",
@@ -183,6 +187,11 @@ class ControllerParams:
           bounded as a whole by ``icr_rate_max`` and ICR_ref kept within ``icr_radius_max``,
           which lets ``icr_gain`` be 20/s (paper 3.7/s) without the ICR jumping through
           infinity;
+        * ``exact_translation``: a pure translation, once its ICR reaches R_inf, is driven
+          with parallel wheels, so it is a straight line and not an arc of radius R_inf;
+        * ``project_without_dropped``: when the QP had to drop the wheel nearest the ICR,
+          eq. (16) projects on the other wheels' constraints, so the base keeps moving (that
+          wheel, the slowest contact, slips slightly) instead of freezing;
         * ``singular_mode="settle"``: rotation about a hip settles on the singular zone's
           boundary instead of being thrown across it every few samples;
         * every limit of the model is enforced (drive rate and acceleration, steer jerk and
@@ -194,6 +203,8 @@ class ControllerParams:
             anchor="reference",
             reference_sync_time=2.0,
             twist_feedforward=True,
+            exact_translation=True,
+            project_without_dropped=True,
             twist_gain=10.0,
             icr_gain=20.0,
             icr_rate_max=30.0,
@@ -266,6 +277,7 @@ class Status(enum.Flag):
     DRIVE_SCALED = enum.auto()  # twist scaled down uniformly to respect the drive limits
     DRIVE_CLAMPED = enum.auto()  # no uniform scale sufficed: drive commands clamped per wheel
     STEER_LIMITED = enum.auto()  # a steer command was held back by the jerk or range limit
+    TRANSLATION = enum.auto()  # pure translation, wheels parallel: steered as one (robust)
 
     @property
     def qp_level(self) -> "Status":
@@ -295,6 +307,7 @@ _MEASUREMENT_TIMEOUT = Status.MEASUREMENT_TIMEOUT.value
 _DRIVE_SCALED = Status.DRIVE_SCALED.value
 _DRIVE_CLAMPED = Status.DRIVE_CLAMPED.value
 _STEER_LIMITED = Status.STEER_LIMITED.value
+_TRANSLATION = Status.TRANSLATION.value
 _ANY_FAULT = _MEASUREMENT_FAULT | _MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN
 _STATUS_CACHE: dict[int, Status] = {}  # Status(bits) is slow to build; a few dozen occur
 
@@ -893,9 +906,22 @@ def step(
     nx, ny = icr_next
     half_pi = 0.5 * math.pi
     pi = math.pi
+    # Beyond the paper: a pure translation, once the wheels are (nearly) parallel (ICR_curr
+    # at the R_inf bound), is driven with parallel wheels turning toward the commanded
+    # heading (the ICR "at infinity" in the direction of ICR*), so it is a straight line and
+    # not an arc of radius R_inf. Eq. (13) then aims every axle along ICR*'s direction.
+    parallel = (
+        params.exact_translation
+        and cmd[2] == 0.0
+        and (cmd[0] != 0.0 or cmd[1] != 0.0)
+        and icr_curr[0] ** 2 + icr_curr[1] ** 2 >= (0.999 * params.icr_radius_max) ** 2
+    )
+    if parallel:
+        status |= _TRANSLATION
+        nx, ny = icr_des
     for i in range(n):
         # Eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi (inlined).
-        hx, hy = hips[i]
+        hx, hy = (0.0, 0.0) if parallel else hips[i]
         dx, dy = nx - hx, ny - hy
         if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
             b_next = None
@@ -943,8 +969,16 @@ def step(
         g_rows.append((-sb, cb, hx * cb + hy * sb))
         f_rows.append((cb, sb, d_off - hy * cb + hx * sb))
     x0, x1, x2 = xi_init
-    gx = [r0 * x0 + r1 * x1 + r2 * x2 for r0, r1, r2 in g_rows]
-    c = damped_least_squares(g_rows, gx, params.projection_damping)
+    proj_rows = g_rows
+    if params.project_without_dropped and status & _DROPPED_WHEEL:
+        # Beyond the paper: the dropped wheel (the one nearest the ICR, so the slowest
+        # contact) is still turning toward ICR_next; the other wheels agree on an ICR, so
+        # project on their constraints only instead of freezing the base (the null space of
+        # all N non-concurrent lines is {0}). That wheel slips ~ omega * its line's distance
+        # to ICR_next meanwhile.
+        proj_rows = [r for i, r in enumerate(g_rows) if i != near[0][1]]
+    gx = [r0 * x0 + r1 * x1 + r2 * x2 for r0, r1, r2 in proj_rows]
+    c = damped_least_squares(proj_rows, gx, params.projection_damping)
     twist_ref = (x0 - c[0], x1 - c[1], x2 - c[2])
 
     # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.

@@ -126,6 +126,8 @@ _PARAM_UNITS = {
     "anchor": '"measured" (paper) | "reference"',
     "reference_sync_time": "[s] anchor=reference: time constant pulling it to the measurement",
     "twist_feedforward": "add t_s xi_ddot* to eq. (15)",
+    "exact_translation": "steer the wheels parallel for a pure translation at R_inf",
+    "project_without_dropped": "eq. (16) without the wheel the QP had to drop",
     "singular_mode": '"push" (paper eq. 11) | "settle"',
     "enforce_drive_limits": "scale the twist to the robot's drive limits",
     "enforce_steer_jerk": "respect the robot's steer jerk limit",
