@@ -164,14 +164,22 @@ def main(argv=None) -> int:
     res: dict = {"python": sys.version.split()[0], "calibration_sum_range_1000_us": calib, "steps": {}}
     print(f"calibration: sum(range(1000)) = {calib:.2f} us   (Python {res['python']})\n")
 
-    print("controller step on the benchmark trajectory (ideal tracking), best of", rep)
+    print("controller step on the benchmark trajectory (ideal tracking), best of", rep,
+          "(runs interleaved across N and configurations, so load changes hit all alike)")
     print(f"{'N':>3} {'config':>7} {'median us':>10} {'p99 us':>8} {'max us':>8} {'median/calib':>13} {'median/N us':>12}")
-    for n, model in robots().items():
-        for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):
-            s = best_of(lambda: step_times(model, params), rep)
-            res["steps"][f"{name}_{n}"] = s
-            print(f"{n:>3} {name:>7} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
-                  f"{s['median'] / calib:>13.2f} {s['median'] / n:>12.2f}")
+    cases = [(n, name, model, params) for n, model in robots().items()
+             for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust()))]
+    best: dict = {}
+    for _ in range(rep):
+        for n, name, model, params in cases:
+            s = summary(step_times(model, params))
+            key = f"{name}_{n}"
+            if key not in best or s["median"] < best[key]["median"]:
+                best[key] = s
+    for n, name, _, _ in cases:
+        s = res["steps"][f"{name}_{n}"] = best[f"{name}_{n}"]
+        print(f"{n:>3} {name:>7} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
+              f"{s['median'] / calib:>13.2f} {s['median'] / n:>12.2f}")
     base = res["steps"]["paper_4"]["median"]
     growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in robots()}
     res["growth_vs_N4"] = growth

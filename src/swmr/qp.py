@@ -118,8 +118,20 @@ def least_violation_point(
                     if s < best_s - 1e-15:
                         best, best_s = cand, s
                 continue
+            c12 = a1x * a2y - a1y * a2x
             for k in range(j + 1, m):
                 a3x, a3y, b3 = halfplanes[k]
+                # KKT: at the optimum the active normals hold 0 in their convex hull (the
+                # multipliers mu >= 0, sum mu = 1, sum mu a = 0). For three unit vectors that
+                # is: the cross products a1 x a2, a2 x a3, a3 x a1 share one sign. Other
+                # triples cannot be optimal; skipping them makes this O(M^3) loop cheap.
+                c23 = a2x * a3y - a2y * a3x
+                c31 = a3x * a1y - a3y * a1x
+                if not (
+                    (c12 >= -1e-12 and c23 >= -1e-12 and c31 >= -1e-12)
+                    or (c12 <= 1e-12 and c23 <= 1e-12 and c31 <= 1e-12)
+                ):
+                    continue
                 # Solve a_l . P - s = b_l for l = 1, 2, 3 (subtract rows to eliminate s).
                 ux, uy, ub = a1x - a2x, a1y - a2y, b1 - b2
                 wx, wy, wb = a1x - a3x, a1y - a3y, b1 - b3
