@@ -14,8 +14,7 @@ Measures, in one run, with ratios against baselines measured in the same run:
 * a machine calibration, ``sum(range(1000))``, so figures can be compared across machines.
 
 No numpy implementation of the step exists in swmr (the step is plain floats by design), so
-none is timed. Requires the test extra (quadprog is installed by this script's caller:
-``pip install quadprog daqp``).
+none is timed. Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
 """
 
 from __future__ import annotations
