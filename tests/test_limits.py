@@ -159,3 +159,22 @@ def test_steer_range_uses_the_flip_to_stay_inside(mpo700):
         speeds.append(math.hypot(out.twist[0], out.twist[1]))
     assert max(angles) <= 1.5 * math.pi + TOL and min(angles) >= -1.5 * math.pi - TOL
     assert sum(speeds) / len(speeds) > 0.05
+
+
+def test_a_wheel_at_its_stop_unwinds_by_the_pi_flip(mpo700):
+    """Stops at +-1.67 rad; the commanded heading turns slowly to 170 deg. The wheels reach the
+    stop, turn the long way to the flipped angle while the base stops, and then drive the
+    170 deg heading with reversed drives: every angle stays inside, the twist is tracked."""
+    model = dataclasses.replace(mpo700, steer_angle_min=-1.67, steer_angle_max=1.67)
+    ctrl = swmr.Controller(model, swmr.ControllerParams.robust())
+    ctrl.reset()
+    unwinding = 0
+    for k in range(600):
+        a = min(2.97, 0.5 * k * DT)
+        cmd = (0.2 * math.cos(a), 0.2 * math.sin(a), 0.0)
+        out = ctrl.step(cmd)
+        unwinding += swmr.Status.STEER_UNWINDING in out.status
+        assert all(-1.67 - TOL <= b <= 1.67 + TOL for b in out.steer_angles)
+    assert unwinding > 0
+    assert out.twist == pytest.approx(cmd, abs=1e-4)
+    assert all(abs(b - (2.97 - math.pi)) < 1e-3 for b in out.steer_angles)  # flipped, inside

@@ -24,7 +24,7 @@ from __future__ import annotations
 import enum
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 
 from ._validate import finite_float, positive
@@ -278,6 +278,7 @@ class Status(enum.Flag):
     DRIVE_CLAMPED = enum.auto()  # no uniform scale sufficed: drive commands clamped per wheel
     STEER_LIMITED = enum.auto()  # a steer command was held back by the jerk or range limit
     TRANSLATION = enum.auto()  # pure translation, wheels parallel: steered as one (robust)
+    STEER_UNWINDING = enum.auto()  # a wheel at its stop turns the long way (pi-flip); base stops
 
     @property
     def qp_level(self) -> "Status":
@@ -308,6 +309,7 @@ _DRIVE_SCALED = Status.DRIVE_SCALED.value
 _DRIVE_CLAMPED = Status.DRIVE_CLAMPED.value
 _STEER_LIMITED = Status.STEER_LIMITED.value
 _TRANSLATION = Status.TRANSLATION.value
+_STEER_UNWINDING = Status.STEER_UNWINDING.value
 _ANY_FAULT = _MEASUREMENT_FAULT | _MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN
 _STATUS_CACHE: dict[int, Status] = {}  # Status(bits) is slow to build; a few dozen occur
 
@@ -478,16 +480,16 @@ def _solve_icr(
     hi: Sequence[float],
     sides: Sequence[float],
     switchable: Sequence[int],
-    skip: int,
+    skip: Collection[int],
 ) -> tuple[Point | None, tuple[float, ...]]:
     """Best ICR over the wedge combinations; wheels in ``switchable`` try both sides.
 
-    Returns (solution or None, sides used). Wheel ``skip`` (or -1) is left out.
+    Returns (solution or None, sides used). The wheels in ``skip`` are left out.
     """
     base = []
     cos, sin = math.cos, math.sin
     for i in range(len(hips)):
-        if i != skip and i not in switchable:
+        if i not in skip and i not in switchable:
             # qp.wedge_halfplanes, inlined (the hot loop of the step).
             hx, hy = hips[i]
             e = sides[i]
@@ -660,6 +662,30 @@ def _steer_rate_ranges(
         rate_lo.append(rl)
         rate_hi.append(rh)
     return rate_lo, rate_hi, bits, used
+
+
+def _unwinding_targets(
+    model: RobotModel, params: ControllerParams, anchor: Sequence[float], icr_des: Point
+) -> dict[int, float]:
+    """Wheels that must unwind to follow ICR*: {wheel: flipped target angle [rad]}.
+
+    The shortest turn toward ICR* (eq. 14's reduction) would end beyond a steer stop, while
+    the same axle line reached the other way (the angle -/+ pi) is inside the stops.
+    """
+    lo_b, hi_b = model.steer_angle_min, model.steer_angle_max
+    out = {}
+    for i, ((hx, hy), b) in enumerate(zip(model.hip_positions, anchor)):
+        dx, dy = icr_des[0] - hx, icr_des[1] - hy
+        if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
+            continue
+        delta = reduce_mod_pi(math.atan2(dy, dx) - 0.5 * math.pi - b)
+        target = b + delta
+        if lo_b <= target <= hi_b:
+            continue
+        alt = target - math.copysign(math.pi, delta)
+        if lo_b <= alt <= hi_b:
+            out[i] = alt
+    return out
 
 
 def _icr_reference(
@@ -873,15 +899,23 @@ def step(
         1.0 if -math.sin(b) * (icx - h[0]) + math.cos(b) * (icy - h[1]) >= 0.0 else -1.0
         for h, b in zip(hips, anchor)
     ]
-    switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius]
-    icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, -1)
+    # Steer stops (beyond the paper): a wheel whose angle for ICR* lies beyond its stop while
+    # the pi-flipped angle is inside must unwind the long way round. It leaves the QP, turns
+    # toward the flipped angle, and the base is brought to rest meanwhile (no wheel can turn
+    # by ~pi under a moving base without skidding); then it rejoins with its drive reversed.
+    unwind = _unwinding_targets(model, params, anchor, icr_des) if params.enforce_steer_range and model.has_steer_range else {}
+    if unwind:
+        status |= _STEER_UNWINDING
+    skip = unwind.keys()
+    switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius and i not in unwind]
+    icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, skip)
     if icr_next is not None:
         unconstrained = icr_next[0] == icr_ref[0] and icr_next[1] == icr_ref[1]
         status |= _UNCONSTRAINED if unconstrained else _PROJECTED
     else:
         drop = near[0][1]
         icr_next, used_sides = _solve_icr(
-            icr_ref, hips, lo, hi, sides, [i for i in switchable if i != drop], drop
+            icr_ref, hips, lo, hi, sides, [i for i in switchable if i != drop], {drop, *skip}
         )
         if icr_next is not None:
             status |= _DROPPED_WHEEL
@@ -927,6 +961,9 @@ def step(
             b_next = None
             status |= _ICR_AT_HIP
             r = 0.0
+        elif i in unwind:
+            b_next = unwind[i]  # the flipped angle, inside the stops: turn the long way
+            r = (b_next - anchor[i]) * inv_dt
         else:
             b_next = math.atan2(dy, dx) - half_pi
             delta = b_next - anchor[i]
@@ -948,6 +985,8 @@ def step(
     # and the projection of eq. (16).
     kp = params.twist_gain
     prev = state.twist
+    if unwind:
+        cmd, acc = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)  # bring the base to rest while unwinding
     if params.twist_feedforward:
         xi_init = (
             prev[0] + dt * (acc[0] + kp * (cmd[0] - twist_meas[0])),
