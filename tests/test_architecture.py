@@ -46,3 +46,10 @@ def test_control_step_modules_do_not_use_numpy():
     for name in ("geometry", "kinematics", "icr", "qp", "limits", "controller"):
         text = (SRC / f"{name}.py").read_text()
         assert "import numpy" not in text, name
+
+
+def test_submodules_load_on_first_access():
+    code = ("import sys, swmr; assert 'swmr.rosio' not in sys.modules; swmr.rosio.write_mcap; "
+            "swmr.baselines.PerWheelIK; swmr.sweep.run_sweep; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "ok"

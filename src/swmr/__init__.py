@@ -34,6 +34,19 @@ from .trajectories import BenchmarkTrajectory, RandomCommands
 
 __version__ = "0.1.0"
 
+# Submodules loaded on first attribute access (PEP 562), so `import swmr` stays light and
+# loads no optional extra: swmr.baselines, swmr.compare, swmr.mjsim (MuJoCo), swmr.plots
+# (matplotlib), swmr.rosio (mcap / rosbags), swmr.sweep (Dask), swmr.urdf (yourdfpy).
+_LAZY = ("baselines", "compare", "mjsim", "plots", "rosio", "sweep", "urdf")
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module 'swmr' has no attribute {name!r}")
+
 __all__ = [
     "BenchmarkTrajectory",
     "ConfigError",
