@@ -1,6 +1,5 @@
 """Measurement faults, their reporting and recovery; the robust preset; configuration files."""
 
-import dataclasses
 import math
 
 import pytest

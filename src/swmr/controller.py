@@ -14,6 +14,14 @@ The pipeline of one step, in the paper's equation numbers:
 7. the twist controller (eq. 15) projected on the null space of G(beta_ref) (eq. 16), then the
    drive rates (eq. 5).
 
+Around it (beyond the paper, each a :class:`ControllerParams` field, all off in the paper's
+configuration except the steer stops): command checks, timeout and saturation; measurement
+checks (2 pi unwrap, inconsistency, frozen encoder, fault timeout); anchoring on the internal
+reference; the jerk and range limits that narrow step 4 (:mod:`swmr.limits`), with a pi-flip
+unwind at a steer stop; the settling singular rule in step 3; parallel steering for exact
+translations in step 6; eq. (16) without a dropped wheel; a uniform twist scale for the drive
+limits after step 7.
+
 :func:`step` is pure: ``step(model, params, state, twist_des, twist_acc_des, measured) ->
 (StepOutput, ControllerState)``. :class:`Controller` only holds the state between calls.
 All arithmetic is on plain floats (a numpy version is ~5x slower on 4-element vectors).
@@ -34,11 +42,9 @@ from .icr import (
     current_icr,
     desired_icr,
     desired_icr_rate,
-    side_of_axle,
     singularity_push,
-    steer_angle_to_icr,
 )
-from .kinematics import damped_least_squares, f_row, g_row, odometry
+from .kinematics import damped_least_squares
 from .limits import drive_scale, eq12_rate_interval, jerk_rate_interval, range_rate_interval
 from .model import RobotModel
 from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
@@ -310,7 +316,6 @@ _DRIVE_CLAMPED = Status.DRIVE_CLAMPED.value
 _STEER_LIMITED = Status.STEER_LIMITED.value
 _TRANSLATION = Status.TRANSLATION.value
 _STEER_UNWINDING = Status.STEER_UNWINDING.value
-_ANY_FAULT = _MEASUREMENT_FAULT | _MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN
 _STATUS_CACHE: dict[int, Status] = {}  # Status(bits) is slow to build; a few dozen occur
 
 
@@ -519,16 +524,6 @@ def _drives_from_rows(f_rows, rates, twist, d, rw) -> list[float]:
     """Eq. (5): phi_dot_i = (f_i . xi + d beta_dot_i) / r_w, from precomputed f rows."""
     t0, t1, t2 = twist
     return [(f0 * t0 + f1 * t1 + f2 * t2 + d * r) / rw for (f0, f1, f2), r in zip(f_rows, rates)]
-
-
-def _drive_rates(model, betas, rates, twist_ref) -> list[float]:
-    """Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself."""
-    d, rw = model.steer_offset, model.wheel_radius
-    out = []
-    for h, b, r in zip(model.hip_positions, betas, rates):
-        f = f_row(h, d, b)
-        out.append((f[0] * twist_ref[0] + f[1] * twist_ref[1] + f[2] * twist_ref[2] + d * r) / rw)
-    return out
 
 
 def _check_measurement(

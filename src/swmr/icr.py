@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .geometry import reduce_mod_pi, sign
+from .geometry import sign
 
 Point = tuple[float, float]
 
