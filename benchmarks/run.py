@@ -11,7 +11,9 @@ Measures, in one run, with ratios against baselines measured in the same run:
 * the N = 4 step with the QP solved by quadprog / daqp instead of the exact projection;
 * the whole 30 s benchmark at t_s = 25 ms (1,200 steps) and 2 ms (15,000 steps):
   controller time (sum of step times) and total simulate() time;
-* a machine calibration, ``sum(range(1000))``, so figures can be compared across machines.
+* a machine calibration, ``sum(range(1000))``, so figures can be compared across machines;
+* with ``--instructions`` (valgrind installed), instructions per step counted by callgrind:
+  deterministic, so progress can be tracked on this shared machine.
 
 No numpy implementation of the step exists in swmr (the step is plain floats by design), so
 none is timed. Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
@@ -153,10 +155,47 @@ def whole_run(model, params, dt) -> dict:
             "simulate_s": t_sim}
 
 
+_CG_STEPS = """
+import sys, swmr
+m = swmr.robots.mpo700()
+tr = swmr.BenchmarkTrajectory(m)
+cmds = [tr(k * 0.025) for k in range(1200)]
+p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
+ctrl = swmr.Controller(m, p); ctrl.reset()
+for c, a in cmds[: int(sys.argv[1])]:
+    ctrl.step(c, a)
+"""
+_CG_CALIB = "import sys\nfor _ in range(int(sys.argv[1])): sum(range(1000))\n"
+
+
+def _callgrind(code: str, *args: str) -> int:
+    """Instructions executed by ``python -c code args`` under valgrind's callgrind."""
+    import re
+    import subprocess
+
+    out = subprocess.run(
+        ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable, "-c", code, *args],
+        capture_output=True, text=True, check=True,
+    ).stderr
+    return int(re.search(r"Collected : (\d+)", out).group(1))
+
+
+def instruction_counts(steps: int = 600) -> dict:
+    """Instructions per N = 4 benchmark step (paper, robust) and per sum(range(1000)):
+    deterministic, so comparable across runs and sessions on this noisy machine."""
+    res = {}
+    for cfg in ("paper", "robust"):
+        res[cfg] = (_callgrind(_CG_STEPS, str(steps), cfg) - _callgrind(_CG_STEPS, "0", cfg)) / steps
+    res["calibration"] = (_callgrind(_CG_CALIB, "1000") - _callgrind(_CG_CALIB, "0")) / 1000
+    return res
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--json", metavar="FILE")
+    ap.add_argument("--instructions", action="store_true",
+                    help="also count instructions per step with valgrind's callgrind (deterministic; slow)")
     args = ap.parse_args(argv)
     rep = args.repeat
     calib = min(timeit.repeat("sum(range(1000))", number=2000, repeat=7)) / 2000 * 1e6
@@ -214,6 +253,12 @@ def main(argv=None) -> int:
     for r in runs:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
               f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
+    if args.instructions:
+        ic = instruction_counts()
+        res["instructions_per_step"] = ic
+        print(f"\ninstructions per N = 4 step (callgrind): paper {ic['paper']:,.0f}, robust "
+              f"{ic['robust']:,.0f}; sum(range(1000)) {ic['calibration']:,.0f} "
+              f"(ratios {ic['paper'] / ic['calibration']:.2f}, {ic['robust'] / ic['calibration']:.2f})")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     return 0
