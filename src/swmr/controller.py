@@ -504,19 +504,26 @@ def _solve_icr(
             base.append((e * clo, e * slo, e * (clo * hx + slo * hy)))
     if not switchable:
         return project_onto_polygon(icr_ref, base), tuple(sides)
+    # Each switchable wheel's two wedges, built once (not once per combination).
+    wedges = {
+        (i, sgn): wedge_halfplanes(hips[i], lo[i], hi[i], sides[i] * sgn)
+        for i in switchable
+        for sgn in (1.0, -1.0)
+    }
     best, best_d, best_sides = None, math.inf, tuple(sides)
     for combo in itertools.product((1.0, -1.0), repeat=len(switchable)):
         hps = list(base)
         trial = list(sides)
         for i, sgn in zip(switchable, combo):
-            s = sides[i] * sgn
-            trial[i] = s
-            hps.extend(wedge_halfplanes(hips[i], lo[i], hi[i], s))
+            trial[i] = sides[i] * sgn
+            hps.extend(wedges[i, sgn])
         p = project_onto_polygon(icr_ref, hps)
         if p is not None:
             d = (p[0] - icr_ref[0]) ** 2 + (p[1] - icr_ref[1]) ** 2
             if d < best_d:
                 best, best_d, best_sides = p, d, tuple(trial)
+                if d == 0.0:
+                    break  # ICR_ref itself is feasible: no combination can do better
     return best, best_sides
 
 
