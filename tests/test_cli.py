@@ -121,3 +121,19 @@ def test_config_dump_round_trips(tmp_path, capsys):
     assert met["steer_jerk_violations"] == 0 and met["drive_accel_violations"] == 0
     assert main(["benchmark", "--config", "fast", "--out", str(tmp_path)]) == 1
     assert "--config 'fast'" in capsys.readouterr().err
+
+
+def test_missing_extras_name_their_extra_before_running(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    monkeypatch.setitem(sys.modules, "mcap_ros2.writer", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    assert main(["benchmark", "--plant", "mujoco", "--no-plots", "--out", str(tmp_path)]) == 3
+    err = capsys.readouterr().err
+    assert 'pip install "swmr[sim]"' in err and "--no-plots" not in err
+    assert main(["benchmark", "--no-plots", "--log", str(tmp_path / "r.mcap"), "--out", str(tmp_path)]) == 3
+    assert 'pip install "swmr[log]"' in capsys.readouterr().err
+    assert not (tmp_path / "metrics.json").exists()  # failed before the run
+    spec = tmp_path / "s.toml"
+    spec.write_text('[sweep]\nconfigs = ["paper"]\nscenarios = ["stress"]\nstress_steps = 20\n')
+    assert main(["sweep", str(spec), "-o", str(tmp_path / "r.parquet"), "--workers", "1", "-q"]) == 3
+    assert 'pip install "swmr[sweep]"' in capsys.readouterr().err

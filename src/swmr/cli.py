@@ -413,6 +413,13 @@ def cmd_sweep(args) -> int:
         return EXIT_OK
     if Path(args.output).suffix not in (".csv", ".parquet"):
         raise ConfigError(f"--output {args.output!r}: suffix must be .csv or .parquet")
+    from .errors import require
+
+    # Fail before hours of runs, not after them.
+    if Path(args.output).suffix == ".parquet":
+        require("pyarrow.parquet", "sweep", "Writing Parquet")
+    if args.scheduler:
+        require("dask.distributed", "sweep", "Sweeps on a Dask cluster")
     bar = _Progress(args, "sweep")
     try:
         rows = run_sweep(tasks, workers=args.workers, scheduler=args.scheduler, progress=bar)
@@ -477,7 +484,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except MissingDependencyError as exc:
-        print(f"swmr: error: {exc} (or pass --no-plots)", file=sys.stderr)
+        hint = " (or pass --no-plots)" if exc.extra == "plot" and hasattr(args, "no_plots") else ""
+        print(f"swmr: error: {exc}{hint}", file=sys.stderr)
         return EXIT_MISSING_EXTRA
     except SwmrError as exc:
         print(f"swmr: error: {exc}", file=sys.stderr)

@@ -15,7 +15,12 @@ class ConfigError(SwmrError, ValueError):
 
 
 class MissingDependencyError(SwmrError, ImportError):
-    """An optional extra is not installed; the message says what to install."""
+    """An optional extra is not installed; the message says what to install.
+
+    ``extra`` is the name of the swmr extra that provides the package (e.g. ``"plot"``).
+    """
+
+    extra: str = ""
 
 
 def require(module: str, extra: str, purpose: str):
@@ -28,7 +33,9 @@ def require(module: str, extra: str, purpose: str):
     try:
         return importlib.import_module(module)
     except ImportError as exc:  # pragma: no cover - exercised by monkeypatching in tests
-        raise MissingDependencyError(
+        err = MissingDependencyError(
             f"{purpose} needs the optional package '{module.split('.')[0]}'. "
             f'Install it with: pip install "swmr[{extra}]"'
-        ) from exc
+        )
+        err.extra = extra
+        raise err from exc
