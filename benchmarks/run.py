@@ -196,7 +196,11 @@ def main(argv=None) -> int:
     ap.add_argument("--json", metavar="FILE")
     ap.add_argument("--instructions", action="store_true",
                     help="also count instructions per step with valgrind's callgrind (deterministic; slow)")
+    ap.add_argument("--quick", action="store_true",
+                    help="one repeat, N = 3 and 4 only, no 2 ms run: checks the script, not the speed")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.repeat = 1
     rep = args.repeat
     calib = min(timeit.repeat("sum(range(1000))", number=2000, repeat=7)) / 2000 * 1e6
     res: dict = {"python": sys.version.split()[0], "calibration_sum_range_1000_us": calib, "steps": {}}
@@ -205,7 +209,8 @@ def main(argv=None) -> int:
     print("controller step on the benchmark trajectory (ideal tracking), best of", rep,
           "(runs interleaved across N and configurations, so load changes hit all alike)")
     print(f"{'N':>3} {'config':>7} {'median us':>10} {'p99 us':>8} {'max us':>8} {'median/calib':>13} {'median/N us':>12}")
-    cases = [(n, name, model, params) for n, model in robots().items()
+    fleet = {n: m for n, m in robots().items() if not args.quick or n <= 4}
+    cases = [(n, name, model, params) for n, model in fleet.items()
              for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust()))]
     best: dict = {}
     for _ in range(rep):
@@ -219,13 +224,15 @@ def main(argv=None) -> int:
         print(f"{n:>3} {name:>7} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
               f"{s['median'] / calib:>13.2f} {s['median'] / n:>12.2f}")
     base = res["steps"]["paper_4"]["median"]
-    growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in robots()}
+    growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in fleet}
     res["growth_vs_N4"] = growth
     print("step cost relative to N = 4 (paper):", "  ".join(f"N={n}: {g:.2f}x" for n, g in growth.items()),
           "  (linear would be N/4:", "  ".join(f"{n / 4:.2f}" for n in growth), ")\n")
 
     mpo = swmr.robots.mpo700()
     problems = collect_qps(mpo, swmr.ControllerParams())
+    if args.quick:
+        problems = problems[:200]
     ours = time_qp(lambda p, h: project_onto_polygon(p, h), problems, rep)
     qp_res = {"problems": len(problems), "exact_us": ours}
     line = f"QP alone ({len(problems)} benchmark QPs, 8 half-planes): exact {ours:.2f} us"
@@ -248,7 +255,7 @@ def main(argv=None) -> int:
         print(f"N = 4 step with the QP by {name}: median {s['median']:.1f} us "
               f"({s['median'] / base:.2f}x the exact-QP step)")
     print()
-    runs = [whole_run(mpo, swmr.ControllerParams(), dt) for dt in (0.025, 0.002)]
+    runs = [whole_run(mpo, swmr.ControllerParams(), dt) for dt in ((0.025,) if args.quick else (0.025, 0.002))]
     res["whole_benchmark"] = runs
     for r in runs:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "

@@ -1,0 +1,20 @@
+"""benchmarks/run.py keeps working (its figures are not asserted: timing belongs to benchmarks)."""
+
+import json
+import pathlib
+import subprocess
+import sys
+
+SCRIPT = pathlib.Path(__file__).parent.parent / "benchmarks" / "run.py"
+
+
+def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
+    out = tmp_path / "r.json"
+    proc = subprocess.run([sys.executable, str(SCRIPT), "--quick", "--json", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads(out.read_text())
+    assert {"paper_3", "paper_4", "robust_4", "paper_4_quadprog", "paper_4_daqp"} <= set(res["steps"])
+    assert res["qp"]["exact_us"] > 0 and res["qp"]["quadprog_us"] > 0
+    assert res["whole_benchmark"][0]["steps"] == 1200
+    assert "x slower" in proc.stdout and "calibration" in proc.stdout
