@@ -144,7 +144,7 @@ class _Baseline:
             twist_measured=implied,
         )
 
-    def _drives(self, targets, speeds_sign, rates, twist, scale=None) -> list[float]:
+    def _drives(self, targets, rates, twist, scale=None) -> list[float]:
         """Eq. (5) at each target angle (the flip reverses the drive by itself), times the
         per-module scale (cosine scaling / desaturation)."""
         model = self.model
@@ -199,7 +199,7 @@ class PerWheelIK(_Baseline):
             servo_rate(t - b, p, model.steer_rate_max, model.steer_accel_max, dt)
             for t, b, p in zip(targets, betas_hat, self._rates)
         ]
-        drives = self._drives(targets, signs, rates, cmd, scale)
+        drives = self._drives(targets, rates, cmd, scale)
         return self._finish(betas_hat, rates, drives, cmd, status | Status.UNCONSTRAINED.value)
 
 
@@ -299,7 +299,7 @@ class SetpointGenerator(_Baseline):
             servo_rate(t - b, p, model.steer_rate_max, model.steer_accel_max, dt)
             for t, b, p in zip(targets, betas_hat, self._rates)
         ]
-        drives = self._drives(targets, None, rates, setpoint, scale)
+        drives = self._drives(targets, rates, setpoint, scale)
         return self._finish(betas_hat, rates, drives, setpoint, status | Status.UNCONSTRAINED.value)
 
 

@@ -17,6 +17,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from ._validate import positive
 from .controller import JointState
 from .errors import ConfigError, require
@@ -155,7 +157,6 @@ class MujocoPlant:
         for adr, b in zip(self._steer_q, steer_angles):
             self.d.qpos[adr] = float(b)
         mj.mj_forward(self.m, self.d)
-        n = model.num_wheels
         settle = int(round(self.options.settle_time / self.options.timestep))
         self.d.ctrl[:] = 0.0
         for _ in range(settle):
@@ -163,7 +164,7 @@ class MujocoPlant:
         self.d.time = 0.0
         # Start the world frame at the settled chassis pose.
         self._origin = self._pose_raw()
-        return self._measure(n)
+        return self._measure()
 
     def _pose_raw(self) -> tuple[float, float, float]:
         q = self.d.qpos
@@ -171,7 +172,7 @@ class MujocoPlant:
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         return (float(q[0]), float(q[1]), yaw)
 
-    def _measure(self, n: int) -> JointState:
+    def _measure(self) -> JointState:
         q, v = self.d.qpos, self.d.qvel
         return JointState(
             tuple(float(q[a]) for a in self._steer_q),
@@ -190,7 +191,7 @@ class MujocoPlant:
             ctrl[n + i] = min(max(float(drive_rates[i]), -lim), lim)
         for _ in range(max(1, int(round(dt / self.options.timestep)))):
             mj.mj_step(self.m, self.d)
-        return self._measure(n)
+        return self._measure()
 
     def ground_truth(self) -> dict:
         """Chassis pose in the world frame of the reset pose, twist in the base frame, and per
@@ -202,9 +203,6 @@ class MujocoPlant:
         c0, s0 = math.cos(yaw0), math.sin(yaw0)
         dx, dy = x - x0, y - y0
         pose = (c0 * dx + s0 * dy, -s0 * dx + c0 * dy, math.remainder(yaw - yaw0, 2 * math.pi))
-        vel = [0.0] * 6
-        import numpy as np
-
         buf = np.zeros(6)
         mj.mj_objectVelocity(self.m, self.d, mj.mjtObj.mjOBJ_BODY, self._chassis, buf, 1)  # local frame
         vel = buf.tolist()  # [angular(3), linear(3)] in the chassis frame
@@ -214,11 +212,9 @@ class MujocoPlant:
         for wb, sb in zip(self._wheel_body, self._steer_body):
             mj.mj_objectVelocity(self.m, self.d, mj.mjtObj.mjOBJ_BODY, wb, buf, 0)  # world frame
             w_ang, v_lin = buf[:3], buf[3:]
-            centre = self.d.xpos[wb]
             r = np.array([0.0, 0.0, -rw])  # contact point relative to the wheel centre (flat floor)
             v_contact = v_lin + np.cross(w_ang, r)
             rot = self.d.xmat[sb].reshape(3, 3)  # steer frame: x = heading t, y = axle n
             lat.append(float(rot[:, 1] @ v_contact))
             lon.append(float(rot[:, 0] @ v_contact))
-            del centre
         return {"pose": pose, "twist": twist, "slip_lateral": lat, "slip_longitudinal": lon}

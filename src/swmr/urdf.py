@@ -124,7 +124,7 @@ def load_urdf(
                 under = True
                 break
             link = by_child[link].parent
-        if not under and dj.parent != sj.child:
+        if not under:
             raise ConfigError(f"{path}: drive joint {dn!r} is not under steer joint {sn!r}")
         rel = np.linalg.inv(t_steer) @ t_drive
         daxis = rel[:3, :3] @ np.asarray(dj.axis if dj.axis is not None else (1.0, 0.0, 0.0), float)
