@@ -168,3 +168,52 @@ def test_saturation_scales_uniformly_and_keeps_the_icr(mpo700):
 def test_invalid_boundary_params(field):
     with pytest.raises(swmr.ConfigError, match=rf"{field} = 0: must be a number > 0"):
         swmr.ControllerParams(**{field: 0})
+
+
+def test_reachable_fast_path_is_the_qp_answer(mpo700):
+    """The step skips the QP when ICR_ref lies in every wedge (``_rates_toward``): wherever it
+    answers, the exact QP over the same wedges returns ICR_ref itself with the same sides, and
+    the rates are eqs. (13)-(14) toward it. Where it declines but the QP finds ICR_ref
+    feasible, ICR_ref is within the QP's 1e-9 m tolerance of a wedge edge."""
+    import random
+
+    from swmr.controller import _rates_toward, _solve_icr
+    from swmr.geometry import reduce_mod_pi
+    from swmr.icr import side_of_axle, steer_angle_to_icr
+    from swmr.limits import eq12_rate_interval
+    from swmr.qp import wedge_halfplanes
+
+    rng = random.Random(3)
+    hips = mpo700.hip_positions
+    dt = 0.025
+    answered = declined = 0
+    for _ in range(3000):
+        icr = (rng.uniform(-3, 3), rng.uniform(-3, 3))
+        anchor, ranges = [], []
+        for h in hips:
+            need = rng.uniform(-0.05, 0.05)  # the turn to ICR_ref, ~ what one sample allows
+            b = (steer_angle_to_icr(h, icr) or 0.0) + rng.choice([0.0, math.pi, -math.pi])
+            anchor.append(b - need)
+            ranges.append(eq12_rate_interval(need / dt + rng.uniform(-0.8, 0.8), 2.0, 25.0, dt))
+        curr = (icr[0] + rng.uniform(-0.2, 0.2), icr[1] + rng.uniform(-0.2, 0.2))
+        sides = [side_of_axle(h, b, curr) for h, b in zip(hips, anchor)]
+        lo_r, hi_r = [r[0] for r in ranges], [r[1] for r in ranges]
+        lo = [a + dt * r for a, r in zip(anchor, lo_r)]
+        hi = [a + dt * r for a, r in zip(anchor, hi_r)]
+        switchable = rng.sample(range(4), rng.randint(0, 2))
+        fast = _rates_toward(icr, hips, anchor, lo_r, hi_r, sides, switchable, 1.0 / dt)
+        qp, qp_sides = _solve_icr(icr, hips, lo, hi, sides, switchable, ())
+        if fast is not None:
+            answered += 1
+            assert qp == icr and tuple(qp_sides) == fast[1]
+            for h, a, r in zip(hips, anchor, fast[0]):
+                assert r == pytest.approx(reduce_mod_pi(steer_angle_to_icr(h, icr) - a) / dt, rel=1e-12)
+        elif qp == icr:
+            declined += 1
+            # Within tolerance of some wedge edge (the half-planes admit 1e-9 m more).
+            slack = min(
+                max(ax * icr[0] + ay * icr[1] - b for ax, ay, b in wedge_halfplanes(h, l_, u_, e))
+                for h, l_, u_, e in zip(hips, lo, hi, sides)
+            )
+            assert slack > -1e-8
+    assert answered > 1000

@@ -137,3 +137,53 @@ def test_least_violation_matches_lp(case):
     # s is the true worst violation at p, and it is the LP optimum min_P max_k (a_k.P - b_k).
     assert s == pytest.approx(max(a * p[0] + b * p[1] - c for a, b, c in hps), abs=1e-12)
     assert s == pytest.approx(-margin, abs=1e-6)  # the LP oracle (HiGHS) is accurate to ~1e-7 relative
+
+
+def _enumeration_oracle(point, hps, tol=1e-9):
+    """Brute force: the nearest tol-feasible point among the point, the foot points and every
+    vertex (O(M^3)); None if none is feasible."""
+    cands = [point]
+    for ax, ay, b in hps:
+        r = ax * point[0] + ay * point[1] - b
+        cands.append((point[0] - r * ax, point[1] - r * ay))
+    for i, (ax, ay, bi) in enumerate(hps):
+        for cx, cy, bj in hps[i + 1:]:
+            det = ax * cy - ay * cx
+            if abs(det) >= 1e-12:
+                cands.append(((bi * cy - ay * bj) / det, (ax * bj - bi * cx) / det))
+    ok = [c for c in cands if all(a * c[0] + b * c[1] - d <= tol for a, b, d in hps)]
+    return min(ok, key=lambda c: math.dist(c, point)) if ok else None
+
+
+def test_degenerate_fans_match_the_enumeration(monkeypatch):
+    """Lines through (nearly) one point, offsets at the 1e-9 m tolerance: slivers decided by
+    round-off. The O(V M) clipping must still return a tol-feasible optimum, and fall back
+    to the exhaustive KKT enumeration where round-off leaves its own candidate in doubt."""
+    import random
+
+    import swmr.qp as qp
+
+    fallbacks = []
+    real = qp._nearest_feasible_vertex
+    monkeypatch.setattr(qp, "_nearest_feasible_vertex", lambda *a: fallbacks.append(1) or real(*a))
+    rng = random.Random(7)
+    for _ in range(4000):
+        cx, cy = rng.uniform(-2, 2), rng.uniform(-2, 2)
+        hps = []
+        for _ in range(rng.randint(2, 7)):
+            a = rng.uniform(-math.pi, math.pi)
+            n = (math.cos(a), math.sin(a))
+            off = rng.choice([0.0, 0.0, 1e-10, -1e-10, -1e-9, 2e-9, rng.uniform(0.0, 1.0)])
+            hps.append((n[0], n[1], n[0] * cx + n[1] * cy + off))
+        point = (rng.uniform(-5, 5), rng.uniform(-5, 5))
+        ours = project_onto_polygon(point, hps)
+        ref = _enumeration_oracle(point, hps)
+        if ours is not None:
+            assert max(a * ours[0] + b * ours[1] - c for a, b, c in hps) <= 1e-9
+            # Within the tolerance band a sliver stretches along its lines by tol / sin(angle):
+            # candidates may differ by more than tol, not by a gross amount.
+            assert ref is not None and math.dist(ours, point) <= math.dist(ref, point) + 1e-6
+        elif ref is not None:
+            # Only a sliver (every candidate at the tolerance's edge) may be called empty.
+            assert max(a * ref[0] + b * ref[1] - c for a, b, c in hps) > 0.5e-9
+    assert fallbacks, "the degenerate cases should exercise the exhaustive fallback"

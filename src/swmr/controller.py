@@ -527,6 +527,50 @@ def _solve_icr(
     return best, best_sides
 
 
+def _rates_toward(
+    icr: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    rate_lo: Sequence[float],
+    rate_hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Collection[int],
+    inv_dt: float,
+) -> tuple[list[float], tuple[float, ...]] | None:
+    """The steer rates of eqs. (13), (14) toward ``icr`` if it lies in every wheel's wedge
+    (section III-C), with the sides used; None otherwise.
+
+    ``icr`` is in W_i(eps) exactly when the rate toward it, reduced modulo pi (eq. 14), is in
+    [rate_lo_i, rate_hi_i] and the reduction keeps it on side eps (an even multiple of pi);
+    a switchable wheel may take either side. The half-planes of :func:`swmr.qp.wedge_halfplanes`
+    admit points up to 1e-9 m outside as well: those, and ICRs within 1 um of a hip, are left
+    to the QP, so the answer is the QP's (ICR_next = ``icr``).
+    """
+    px, py = icr
+    half_pi, pi = 0.5 * math.pi, math.pi
+    rates = []
+    used = None
+    for i in range(len(hips)):
+        hx, hy = hips[i]
+        dx, dy = px - hx, py - hy
+        if abs(dx) <= 1e-6 and abs(dy) <= 1e-6:
+            return None
+        # As in step(): eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi.
+        delta = math.atan2(dy, dx) - half_pi - anchor[i]
+        k = round(delta / pi)
+        r = (delta - pi * k) * inv_dt
+        if not rate_lo[i] <= r <= rate_hi[i]:
+            return None
+        if (k & 1) == (sides[i] > 0.0):  # odd k: the negative ray (eps = -1)
+            if i not in switchable:
+                return None
+            if used is None:
+                used = list(sides)
+            used[i] = -sides[i]
+        rates.append(r)
+    return rates, tuple(sides) if used is None else tuple(used)
+
+
 def _drives_from_rows(f_rows, rates, twist, d, rw) -> list[float]:
     """Eq. (5): phi_dot_i = (f_i . xi + d beta_dot_i) / r_w, from precomputed f rows."""
     t0, t1, t2 = twist
@@ -910,7 +954,14 @@ def step(
         status |= _STEER_UNWINDING
     skip = unwind.keys()
     switchable = [i for d_, i in near[:2] if d_ < params.side_switch_radius and i not in unwind]
-    icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, skip)
+    inv_dt = 1.0 / dt
+    # The QP's common case without building it: ICR_ref inside every wedge (then ICR_next =
+    # ICR_ref, and eqs. 13-14 toward it are already computed).
+    reach = None if unwind else _rates_toward(icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, inv_dt)
+    if reach is not None:
+        icr_next, used_sides = icr_ref, reach[1]
+    else:
+        icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, skip)
     if icr_next is not None:
         unconstrained = icr_next[0] == icr_ref[0] and icr_next[1] == icr_ref[1]
         status |= _UNCONSTRAINED if unconstrained else _PROJECTED
@@ -932,7 +983,6 @@ def step(
         status |= _SIDE_SWITCHED
 
     # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the admissible range.
-    inv_dt = 1.0 / dt
     vmax, amax = model.steer_rate_max, model.steer_accel_max
     limited = (params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)) or (
         params.enforce_steer_range and model.has_steer_range
@@ -956,6 +1006,11 @@ def step(
         status |= _TRANSLATION
         nx, ny = icr_des
     for i in range(n):
+        if reach is not None and not parallel:
+            r = reach[0][i]  # eqs. (13), (14) toward ICR_next = ICR_ref, inside the range
+            rates.append(r)
+            betas.append(anchor[i] + dt * r)
+            continue
         # Eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi (inlined).
         hx, hy = (0.0, 0.0) if parallel else hips[i]
         dx, dy = nx - hx, ny - hy
@@ -1111,6 +1166,6 @@ class Controller:
                 self.reset()
         state = self.state
         if measured is None:
-            measured = JointState(state.steer_angles, state.steer_rates, state.drive_rates)
+            measured = state  # perfect tracking: the state has the JointState fields
         out, self.state = step(self.model, self.params, state, twist_des, twist_acc_des, measured)
         return out

@@ -52,43 +52,93 @@ def project_onto_polygon(
     """Exact Euclidean projection of ``point`` onto the intersection of ``halfplanes``.
 
     Returns None when the intersection is empty (up to ``tol``). Unit normals are assumed.
-    Candidates, in order: ``point`` itself; its projection on each violated line (feasible
-    means optimal: it minimises over a superset); the vertices of two lines satisfying KKT.
-    At such a vertex at least one of the two lines is violated by ``point`` — were both
-    satisfied, p - v = li a_i + lj a_j with li, lj >= 0 would give (1 + a_i.a_j)(li + lj) <= 0,
-    i.e. p = v — so pairs of two satisfied lines are skipped; and by convexity the first
-    feasible KKT vertex is the optimum.
+    The optimum is ``point`` itself, or lies on a line that ``point`` violates — were all
+    active lines satisfied, p - v = sum l_k a_k with l_k >= 0 and a_k . (p - v) <= 0 would
+    give |p - v|^2 <= 0 — at the nearest point of that line's feasible segment. Each violated
+    line is clipped by the others (O(M)), in order: if the segment holds the line's foot
+    point, that is the optimum (it minimises over a superset); if its nearest end, the vertex
+    with the clipping line, meets the KKT conditions, it is the optimum too (convexity);
+    otherwise the nearest such vertex over all violated lines is. O(V M) for V violated lines.
     """
     px, py = point
     violated = [k for k, (ax, ay, b) in enumerate(halfplanes) if ax * px + ay * py - b > tol]
     if not violated:
         return (px, py)
-    for k in violated:
-        ax, ay, b = halfplanes[k]
-        r = ax * px + ay * py - b
-        qx, qy = px - r * ax, py - r * ay
-        if _feasible(qx, qy, halfplanes, tol):
-            return (qx, qy)
-    is_violated = [False] * len(halfplanes)
-    for k in violated:
-        is_violated[k] = True
+    best: Point | None = None
+    best_d = math.inf
     for i in violated:
         ax, ay, bi = halfplanes[i]
+        r = ax * px + ay * py - bi
+        qx, qy = px - r * ax, py - r * ay  # the foot point; the line is q + t (-ay, ax)
+        # Clip the line by every other half-plane: t in [t_lo, t_hi] (with tol, as _feasible;
+        # an interval empty by less than 1e-12 m is kept and decided by _feasible below).
+        t_lo, t_hi = -math.inf, math.inf
+        j_lo = j_hi = -1
         for j, (cx, cy, bj) in enumerate(halfplanes):
-            if j == i or (is_violated[j] and j < i):  # each pair once
+            if j == i:
                 continue
+            slope = cy * ax - cx * ay
+            room = tol - (cx * qx + cy * qy - bj)  # < 0 exactly when q violates j by > tol
+            if abs(slope) < 1e-12:
+                if room < 0.0:
+                    break  # a parallel line cuts all of line i away
+            elif slope > 0.0:
+                t = room / slope
+                if t < t_hi:
+                    t_hi, j_hi = t, j
+                    if t_hi < t_lo - 1e-12:
+                        break
+            else:
+                t = room / slope
+                if t > t_lo:
+                    t_lo, j_lo = t, j
+                    if t_hi < t_lo - 1e-12:
+                        break
+        else:
+            if t_lo <= 0.0 <= t_hi:
+                return (qx, qy)  # the foot point is feasible
+            j = j_lo if t_lo > 0.0 else j_hi
+            cx, cy, bj = halfplanes[j]
+            det = ax * cy - ay * cx
+            vx = (bi * cy - ay * bj) / det
+            vy = (ax * bj - bi * cx) / det
+            # KKT: P_ref - v = li a_i + lj a_j with li, lj >= 0.
+            dx, dy = px - vx, py - vy
+            if (dx * cy - dy * cx) / det >= -1e-12 and (ax * dy - ay * dx) / det >= -1e-12:
+                if _feasible(vx, vy, halfplanes, tol):
+                    return (vx, vy)
+            d = dx * dx + dy * dy
+            if d < best_d:
+                best, best_d = (vx, vy), d
+    if best is None:
+        return None  # every violated line's segment is empty, even with tol: so is the polygon
+    if _feasible(best[0], best[1], halfplanes, tol):
+        return best
+    # Round-off at a degenerate vertex (three lines through one point, a sliver polygon):
+    # decide by exhaustive enumeration.
+    return _nearest_feasible_vertex(point, halfplanes, tol)
+
+
+def _nearest_feasible_vertex(
+    point: Point, halfplanes: Sequence[HalfPlane], tol: float
+) -> Point | None:
+    """The nearest tol-feasible vertex of any two lines, or None. Exhaustive, O(M^3): the
+    fallback for slivers, where round-off decides which candidates are feasible."""
+    px, py = point
+    best: Point | None = None
+    best_d = math.inf
+    for i, (ax, ay, bi) in enumerate(halfplanes):
+        for j in range(i + 1, len(halfplanes)):
+            cx, cy, bj = halfplanes[j]
             det = ax * cy - ay * cx
             if abs(det) < 1e-12:
                 continue
             vx = (bi * cy - ay * bj) / det
             vy = (ax * bj - bi * cx) / det
-            # KKT: P_ref - v = li a_i + lj a_j with li, lj >= 0.
-            dx, dy = px - vx, py - vy
-            if (dx * cy - dy * cx) / det < -1e-12 or (ax * dy - ay * dx) / det < -1e-12:
-                continue
-            if _feasible(vx, vy, halfplanes, tol):
-                return (vx, vy)
-    return None
+            d = (vx - px) ** 2 + (vy - py) ** 2
+            if d < best_d and _feasible(vx, vy, halfplanes, tol):
+                best, best_d = (vx, vy), d
+    return best
 
 
 def least_violation_point(
