@@ -44,7 +44,7 @@ from .icr import (
     desired_icr_rate,
     singularity_push,
 )
-from .kinematics import damped_least_squares
+from .kinematics import solve_spd3
 from .limits import drive_scale, eq12_rate_interval, jerk_rate_interval, range_rate_interval
 from .model import RobotModel
 from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
@@ -631,14 +631,25 @@ def _check_measurement(
     # ones: lagging measured angles are not concurrent and the damped pseudo-inverse amplifies
     # their inconsistency (PAPER_NOTES weakness 4). Measured rates are used either way.
     odo_angles = expected if params.anchor == "reference" else meas_b
-    # Eq. (6) as kinematics.odometry, with the rows of F inlined (hot path).
+    # Eq. (6) as kinematics.odometry: rows of F and the normal equations of
+    # damped_least_squares accumulated in one loop (hot path).
     d, rw = model.steer_offset, model.wheel_radius
-    rows = []
-    for (hx, hy), b in zip(model.hip_positions, odo_angles):
-        c, s_ = math.cos(b), math.sin(b)
-        rows.append((c, s_, d - hy * c + hx * s_))
-    rhs = [rw * p - d * bd for p, bd in zip(meas_pd, meas_bd)]
-    twist = damped_least_squares(rows, rhs, params.odometry_damping)
+    a00 = a01 = a02 = a11 = a12 = a22 = b0 = b1 = b2 = 0.0
+    for (hx, hy), b, p, bd in zip(model.hip_positions, odo_angles, meas_pd, meas_bd):
+        r0, r1 = math.cos(b), math.sin(b)
+        r2 = d - hy * r0 + hx * r1
+        y = rw * p - d * bd
+        a00 += r0 * r0
+        a01 += r0 * r1
+        a02 += r0 * r2
+        a11 += r1 * r1
+        a12 += r1 * r2
+        a22 += r2 * r2
+        b0 += r0 * y
+        b1 += r1 * y
+        b2 += r2 * y
+    reg = params.odometry_damping
+    twist = solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg * reg)
     if not math.isfinite(twist[0] + twist[1] + twist[2]):
         return bits | _MEASUREMENT_FAULT, None, None, meas_b, tuple(unseen)  # eq. (6) overflowed
     return bits, tuple(angles), twist, meas_b, tuple(unseen)
@@ -935,8 +946,6 @@ def step(
     )
     status |= bits
     anchor = used
-    lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
-    hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
 
     # Section III-C: the exact QP over the wedges, both sides for wheels near the ICR.
     # epsilon_i = sign(n(beta_i) . (ICR_curr - h_i)), as icr.side_of_axle (inlined: hot loop).
@@ -960,35 +969,33 @@ def step(
     reach = None if unwind else _rates_toward(icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, inv_dt)
     if reach is not None:
         icr_next, used_sides = icr_ref, reach[1]
+        status |= _UNCONSTRAINED
     else:
+        lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
+        hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
         icr_next, used_sides = _solve_icr(icr_ref, hips, lo, hi, sides, switchable, skip)
-    if icr_next is not None:
-        unconstrained = icr_next[0] == icr_ref[0] and icr_next[1] == icr_ref[1]
-        status |= _UNCONSTRAINED if unconstrained else _PROJECTED
-    else:
-        drop = near[0][1]
-        icr_next, used_sides = _solve_icr(
-            icr_ref, hips, lo, hi, sides, [i for i in switchable if i != drop], {drop, *skip}
-        )
         if icr_next is not None:
-            status |= _DROPPED_WHEEL
+            unconstrained = icr_next[0] == icr_ref[0] and icr_next[1] == icr_ref[1]
+            status |= _UNCONSTRAINED if unconstrained else _PROJECTED
         else:
-            hps = []
-            for i in range(n):
-                hps.extend(wedge_halfplanes(hips[i], lo[i], hi[i], sides[i]))
-            icr_next, _ = least_violation_point(icr_ref, hps)
-            used_sides = tuple(sides)
-            status |= _RELAXED
+            drop = near[0][1]
+            icr_next, used_sides = _solve_icr(
+                icr_ref, hips, lo, hi, sides, [i for i in switchable if i != drop], {drop, *skip}
+            )
+            if icr_next is not None:
+                status |= _DROPPED_WHEEL
+            else:
+                hps = []
+                for i in range(n):
+                    hps.extend(wedge_halfplanes(hips[i], lo[i], hi[i], sides[i]))
+                icr_next, _ = least_violation_point(icr_ref, hps)
+                used_sides = tuple(sides)
+                status |= _RELAXED
     if tuple(used_sides) != tuple(sides):
         status |= _SIDE_SWITCHED
 
     # Eqs. (13), (14): steer angles from ICR_next, pi-flip rule, clamp to the admissible range.
     vmax, amax = model.steer_rate_max, model.steer_accel_max
-    limited = (params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)) or (
-        params.enforce_steer_range and model.has_steer_range
-    )
-    rates = []
-    betas = []
     nx, ny = icr_next
     half_pi = 0.5 * math.pi
     pi = math.pi
@@ -1005,38 +1012,39 @@ def step(
     if parallel:
         status |= _TRANSLATION
         nx, ny = icr_des
-    for i in range(n):
-        if reach is not None and not parallel:
-            r = reach[0][i]  # eqs. (13), (14) toward ICR_next = ICR_ref, inside the range
+    if reach is not None and not parallel:
+        rates = reach[0]  # eqs. (13), (14) toward ICR_next = ICR_ref, inside the range
+    else:
+        rates = []
+        for i in range(n):
+            # Eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi (inlined).
+            hx, hy = (0.0, 0.0) if parallel else hips[i]
+            dx, dy = nx - hx, ny - hy
+            if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
+                b_next = None
+                status |= _ICR_AT_HIP
+                r = 0.0
+            elif i in unwind:
+                b_next = unwind[i]  # the flipped angle, inside the stops: turn the long way
+                r = (b_next - anchor[i]) * inv_dt
+            else:
+                b_next = math.atan2(dy, dx) - half_pi
+                delta = b_next - anchor[i]
+                r = (delta - pi * round(delta / pi)) * inv_dt
+            if r < rate_lo[i] or r > rate_hi[i]:
+                # Exceeds the range by more than round-off: report it (tolerance 1e-9 rad/s).
+                if b_next is not None and (r < rate_lo[i] - 1e-9 or r > rate_hi[i] + 1e-9):
+                    status |= _STEER_CLAMPED
+                    lo12, hi12 = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
+                    if not lo12 - 1e-9 <= r <= hi12 + 1e-9:
+                        pass  # eq. (12) itself binds: the paper's own saturation
+                    elif (params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)) or (
+                        params.enforce_steer_range and model.has_steer_range
+                    ):
+                        status |= _STEER_LIMITED  # a jerk or range limit made the difference
+                r = min(max(r, rate_lo[i]), rate_hi[i])
             rates.append(r)
-            betas.append(anchor[i] + dt * r)
-            continue
-        # Eq. (13) as icr.steer_angle_to_icr, eq. (14) as geometry.reduce_mod_pi (inlined).
-        hx, hy = (0.0, 0.0) if parallel else hips[i]
-        dx, dy = nx - hx, ny - hy
-        if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
-            b_next = None
-            status |= _ICR_AT_HIP
-            r = 0.0
-        elif i in unwind:
-            b_next = unwind[i]  # the flipped angle, inside the stops: turn the long way
-            r = (b_next - anchor[i]) * inv_dt
-        else:
-            b_next = math.atan2(dy, dx) - half_pi
-            delta = b_next - anchor[i]
-            r = (delta - pi * round(delta / pi)) * inv_dt
-        if r < rate_lo[i] or r > rate_hi[i]:
-            # Exceeds the range by more than round-off: report it (tolerance 1e-9 rad/s).
-            if b_next is not None and (r < rate_lo[i] - 1e-9 or r > rate_hi[i] + 1e-9):
-                status |= _STEER_CLAMPED
-                lo12, hi12 = eq12_rate_interval(state.steer_rates[i], vmax, amax, dt)
-                if not lo12 - 1e-9 <= r <= hi12 + 1e-9:
-                    pass  # eq. (12) itself binds: the paper's own saturation
-                elif limited:
-                    status |= _STEER_LIMITED  # a jerk or range limit made the difference
-            r = min(max(r, rate_lo[i]), rate_hi[i])
-        rates.append(r)
-        betas.append(anchor[i] + dt * r)
+    betas = [a + dt * r for a, r in zip(anchor, rates)]
 
     # Eq. (15), integrated from the last projected command (plus xi_ddot* if fed forward),
     # and the projection of eq. (16).
@@ -1056,25 +1064,36 @@ def step(
             prev[1] + dt * kp * (cmd[1] - twist_meas[1]),
             prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
         )
-    # G(beta_ref) (eq. 2) and F(beta_ref) (eq. 1) rows share the trigonometry.
+    # G(beta_ref) (eq. 2) and F(beta_ref) (eq. 1) rows share the trigonometry. Eq. (16),
+    # xi_ref = xi_init - G_(d)^+ G xi_init, as kinematics.project_to_null_space with the
+    # normal equations of damped_least_squares accumulated in the same loop (hot path).
     d_off = model.steer_offset
-    g_rows = []
-    f_rows = []
-    for (hx, hy), b in zip(hips, betas):
-        cb, sb = math.cos(b), math.sin(b)
-        g_rows.append((-sb, cb, hx * cb + hy * sb))
-        f_rows.append((cb, sb, d_off - hy * cb + hx * sb))
     x0, x1, x2 = xi_init
-    proj_rows = g_rows
-    if params.project_without_dropped and status & _DROPPED_WHEEL:
-        # Beyond the paper: the dropped wheel (the one nearest the ICR, so the slowest
-        # contact) is still turning toward ICR_next; the other wheels agree on an ICR, so
-        # project on their constraints only instead of freezing the base (the null space of
-        # all N non-concurrent lines is {0}). That wheel slips ~ omega * its line's distance
-        # to ICR_next meanwhile.
-        proj_rows = [r for i, r in enumerate(g_rows) if i != near[0][1]]
-    gx = [r0 * x0 + r1 * x1 + r2 * x2 for r0, r1, r2 in proj_rows]
-    c = damped_least_squares(proj_rows, gx, params.projection_damping)
+    # Beyond the paper: the dropped wheel (the one nearest the ICR, so the slowest contact)
+    # is still turning toward ICR_next; the other wheels agree on an ICR, so project on their
+    # constraints only instead of freezing the base (the null space of all N non-concurrent
+    # lines is {0}). That wheel slips ~ omega * its line's distance to ICR_next meanwhile.
+    dropped = near[0][1] if params.project_without_dropped and status & _DROPPED_WHEEL else -1
+    f_rows = []
+    a00 = a01 = a02 = a11 = a12 = a22 = b0 = b1 = b2 = 0.0
+    for i, ((hx, hy), b) in enumerate(zip(hips, betas)):
+        cb, sb = math.cos(b), math.sin(b)
+        f_rows.append((cb, sb, d_off - hy * cb + hx * sb))
+        if i == dropped:
+            continue
+        r0, r1, r2 = -sb, cb, hx * cb + hy * sb
+        y = r0 * x0 + r1 * x1 + r2 * x2
+        a00 += r0 * r0
+        a01 += r0 * r1
+        a02 += r0 * r2
+        a11 += r1 * r1
+        a12 += r1 * r2
+        a22 += r2 * r2
+        b0 += r0 * y
+        b1 += r1 * y
+        b2 += r2 * y
+    reg = params.projection_damping
+    c = solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg * reg)
     twist_ref = (x0 - c[0], x1 - c[1], x2 - c[2])
 
     # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.

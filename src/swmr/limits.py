@@ -66,16 +66,15 @@ def jerk_rate_interval(
     lo = max(prev_rate + dt * a_lo, -rate_max)
     hi = min(prev_rate + dt * a_hi, rate_max)
 
-    def top(r: float) -> float:  # highest rate reached when braking from command r
-        return r + dt * _rise_after((r - prev_rate) / dt, js)
-
-    def bottom(r: float) -> float:
-        return r - dt * _rise_after((prev_rate - r) / dt, js)
-
-    if hi >= lo and top(hi) > rate_max:
-        hi = _bisect_last(top, rate_max, lo, hi)
-    if hi >= lo and bottom(lo) < -rate_max:
-        lo = -_bisect_last(lambda r: -bottom(-r), rate_max, -hi, -lo)
+    # The rate reached when braking from command r is r + t_s rise(r) (top) or, mirrored,
+    # r - t_s rise(-r) (bottom); bisected only when a bound binds (rare).
+    if hi >= lo and hi + dt * _rise_after((hi - prev_rate) / dt, js) > rate_max:
+        hi = _bisect_last(lambda r: r + dt * _rise_after((r - prev_rate) / dt, js), rate_max, lo, hi)
+    if hi >= lo and lo - dt * _rise_after((prev_rate - lo) / dt, js) < -rate_max:
+        # -bottom(-r) = r + t_s rise((r + prev_rate) / t_s)
+        lo = -_bisect_last(
+            lambda r: r + dt * _rise_after((r + prev_rate) / dt, js), rate_max, -hi, -lo
+        )
     return lo, hi
 
 
@@ -168,16 +167,30 @@ def drive_scale(
     s_lo, s_hi = 0.0, 1.0
     step = accel_max * dt
     for a, b, p in zip(free, coupled, prev):
-        for lo, hi in ((-rate_max, rate_max), (p - step, p + step)):
-            # lo <= a s + b <= hi
-            if a > 0.0:
-                s_lo = max(s_lo, (lo - b) / a)
-                s_hi = min(s_hi, (hi - b) / a)
-            elif a < 0.0:
-                s_lo = max(s_lo, (hi - b) / a)
-                s_hi = min(s_hi, (lo - b) / a)
-            elif not lo <= b <= hi:
-                return None
+        # lo <= a s + b <= hi on the intersection of the rate and the acceleration intervals
+        # (the same s-bounds as each interval on its own: (x - b) / a is monotone in x).
+        lo = p - step
+        if lo < -rate_max:
+            lo = -rate_max
+        hi = p + step
+        if hi > rate_max:
+            hi = rate_max
+        if a > 0.0:
+            t = (lo - b) / a
+            if t > s_lo:
+                s_lo = t
+            t = (hi - b) / a
+            if t < s_hi:
+                s_hi = t
+        elif a < 0.0:
+            t = (hi - b) / a
+            if t > s_lo:
+                s_lo = t
+            t = (lo - b) / a
+            if t < s_hi:
+                s_hi = t
+        elif not lo <= b <= hi:
+            return None
     if s_hi < s_lo:
         return None
     return s_hi

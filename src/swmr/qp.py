@@ -61,14 +61,23 @@ def project_onto_polygon(
     otherwise the nearest such vertex over all violated lines is. O(V M) for V violated lines.
     """
     px, py = point
-    violated = [k for k, (ax, ay, b) in enumerate(halfplanes) if ax * px + ay * py - b > tol]
+    violated = []
+    for k, (ax, ay, b) in enumerate(halfplanes):
+        r = ax * px + ay * py - b
+        if r > tol:
+            violated.append((r, k))
     if not violated:
         return (px, py)
+    if len(violated) > 2:
+        # The most violated line most likely holds the optimum: try it first.
+        top = max(violated)
+        if top is not violated[0]:
+            violated.remove(top)
+            violated.insert(0, top)
     best: Point | None = None
     best_d = math.inf
-    for i in violated:
+    for r, i in violated:
         ax, ay, bi = halfplanes[i]
-        r = ax * px + ay * py - bi
         qx, qy = px - r * ax, py - r * ay  # the foot point; the line is q + t (-ay, ax)
         # Clip the line by every other half-plane: t in [t_lo, t_hi] (with tol, as _feasible;
         # an interval empty by less than 1e-12 m is kept and decided by _feasible below).
