@@ -12,8 +12,9 @@ Measures, in one run, with ratios against baselines measured in the same run:
 * the whole 30 s benchmark at t_s = 25 ms (1,200 steps) and 2 ms (15,000 steps):
   controller time (sum of step times) and total simulate() time;
 * a machine calibration, ``sum(range(1000))``, so figures can be compared across machines;
-* with ``--instructions`` (valgrind installed), instructions per step counted by callgrind:
-  deterministic, so progress can be tracked on this shared machine.
+* with ``--instructions`` (valgrind installed), instructions per step counted by callgrind
+  for every N: deterministic, so progress and the growth in N can be tracked on this shared
+  machine.
 
 No numpy implementation of the step exists in swmr (the step is plain floats by design), so
 none is timed. Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
@@ -80,20 +81,24 @@ def best_of(fn, repeat):
     return min(runs, key=lambda r: r["median"])
 
 
-def collect_qps(model, params):
-    """Every (point, half-planes) the exact QP sees on the benchmark."""
+def collect_qps(model, params, every_step=True):
+    """Every (point, half-planes) the exact QP sees on the benchmark. With ``every_step`` the
+    step's shortcut for a reachable ICR_ref (``_rates_toward``) is off, so the QP of every
+    step is collected, the ones the shortcut would answer included."""
     seen = []
-    real = ctl.project_onto_polygon
+    real, real_fast = ctl.project_onto_polygon, ctl._rates_toward
 
     def spy(point, hps, *a, **k):
         seen.append((point, list(hps)))
         return real(point, hps, *a, **k)
 
     ctl.project_onto_polygon = spy
+    if every_step:
+        ctl._rates_toward = lambda *a, **k: None
     try:
         step_times(model, params)
     finally:
-        ctl.project_onto_polygon = real
+        ctl.project_onto_polygon, ctl._rates_toward = real, real_fast
     return seen
 
 
@@ -156,8 +161,10 @@ def whole_run(model, params, dt) -> dict:
 
 
 _CG_STEPS = """
-import sys, swmr
-m = swmr.robots.mpo700()
+import sys
+sys.path.insert(0, sys.argv[4])
+import run, swmr
+m = run.robots()[int(sys.argv[3])]
 tr = swmr.BenchmarkTrajectory(m)
 cmds = [tr(k * 0.025) for k in range(1200)]
 p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
@@ -180,12 +187,18 @@ def _callgrind(code: str, *args: str) -> int:
     return int(re.search(r"Collected : (\d+)", out).group(1))
 
 
-def instruction_counts(steps: int = 600) -> dict:
-    """Instructions per N = 4 benchmark step (paper, robust) and per sum(range(1000)):
-    deterministic, so comparable across runs and sessions on this noisy machine."""
-    res = {}
-    for cfg in ("paper", "robust"):
-        res[cfg] = (_callgrind(_CG_STEPS, str(steps), cfg) - _callgrind(_CG_STEPS, "0", cfg)) / steps
+def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 600) -> dict:
+    """Instructions per benchmark step (paper for every N in ``wheels``, robust for N = 4) and
+    per sum(range(1000)): deterministic, so comparable across runs and sessions on this
+    noisy machine."""
+    here = str(Path(__file__).resolve().parent)
+
+    def per_step(cfg: str, n: int) -> float:
+        run_ = _callgrind(_CG_STEPS, str(steps), cfg, str(n), here)
+        setup = _callgrind(_CG_STEPS, "0", cfg, str(n), here)
+        return (run_ - setup) / steps
+
+    res: dict = {"paper": {n: per_step("paper", n) for n in wheels}, "robust": {4: per_step("robust", 4)}}
     res["calibration"] = (_callgrind(_CG_CALIB, "1000") - _callgrind(_CG_CALIB, "0")) / 1000
     return res
 
@@ -230,22 +243,25 @@ def main(argv=None) -> int:
           "  (linear would be N/4:", "  ".join(f"{n / 4:.2f}" for n in growth), ")\n")
 
     mpo = swmr.robots.mpo700()
-    problems = collect_qps(mpo, swmr.ControllerParams())
-    if args.quick:
-        problems = problems[:200]
-    ours = time_qp(lambda p, h: project_onto_polygon(p, h), problems, rep)
-    qp_res = {"problems": len(problems), "exact_us": ours}
-    line = f"QP alone ({len(problems)} benchmark QPs, 8 half-planes): exact {ours:.2f} us"
-    for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
-        try:
-            t = time_qp(fn, problems, rep)
-        except ImportError:
-            line += f"; {name} not installed"
-            continue
-        qp_res[f"{name}_us"] = t
-        line += f"; {name} {t:.2f} us ({t / ours:.1f}x slower)"
+    qp_res = {}
+    for label, every in (("every step's QP", True), ("QPs the shortcut leaves", False)):
+        problems = collect_qps(mpo, swmr.ControllerParams(), every_step=every)
+        key = "all" if every else "hard"
+        qp_res[key] = {"problems": len(problems)}
+        if args.quick:
+            problems = problems[:200]
+        ours = qp_res[key]["exact_us"] = time_qp(lambda p, h: project_onto_polygon(p, h), problems, rep)
+        line = f"QP alone, {label} ({len(problems)} benchmark QPs, 8 half-planes): exact {ours:.2f} us"
+        for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
+            try:
+                t = time_qp(fn, problems, rep)
+            except ImportError:
+                line += f"; {name} not installed"
+                continue
+            qp_res[key][f"{name}_us"] = t
+            line += f"; {name} {t:.2f} us ({t / ours:.1f}x slower)"
+        print(line)
     res["qp"] = qp_res
-    print(line)
     for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
         try:
             s = best_of(lambda: with_solver(fn, lambda: step_times(mpo, swmr.ControllerParams())), rep)
@@ -261,11 +277,15 @@ def main(argv=None) -> int:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
               f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
     if args.instructions:
-        ic = instruction_counts()
+        ic = instruction_counts(wheels=tuple(fleet))
         res["instructions_per_step"] = ic
-        print(f"\ninstructions per N = 4 step (callgrind): paper {ic['paper']:,.0f}, robust "
-              f"{ic['robust']:,.0f}; sum(range(1000)) {ic['calibration']:,.0f} "
-              f"(ratios {ic['paper'] / ic['calibration']:.2f}, {ic['robust'] / ic['calibration']:.2f})")
+        cal = ic["calibration"]
+        p4 = ic["paper"][4]
+        print(f"\ninstructions per step (callgrind; sum(range(1000)) = {cal:,.0f}):")
+        print(f"  N = 4: paper {p4:,.0f} ({p4 / cal:.2f} calib), robust {ic['robust'][4]:,.0f} "
+              f"({ic['robust'][4] / cal:.2f} calib)")
+        print("  paper, relative to N = 4:", "  ".join(
+            f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     return 0

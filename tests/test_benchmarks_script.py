@@ -15,6 +15,8 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
     assert proc.returncode == 0, proc.stderr
     res = json.loads(out.read_text())
     assert {"paper_3", "paper_4", "robust_4", "paper_4_quadprog", "paper_4_daqp"} <= set(res["steps"])
-    assert res["qp"]["exact_us"] > 0 and res["qp"]["quadprog_us"] > 0
+    for key in ("all", "hard"):
+        assert res["qp"][key]["exact_us"] > 0 and res["qp"][key]["quadprog_us"] > 0
+    assert res["qp"]["all"]["problems"] > res["qp"]["hard"]["problems"] > 0
     assert res["whole_benchmark"][0]["steps"] == 1200
     assert "x slower" in proc.stdout and "calibration" in proc.stdout

@@ -601,30 +601,28 @@ def _check_measurement(
     bits = 0
     expected = state.steer_angles
     tol = params.measurement_tolerance
-    two_pi = 2.0 * math.pi
+    pi, two_pi = math.pi, 2.0 * math.pi
+    prev_raw = state.raw_steer_angles
+    travel = state.unseen_travel
+    tracked = len(prev_raw) == n and len(travel) == n  # False on the first step
+    freeze = params.encoder_freeze_angle
     angles = []
+    unseen = []
     for i in range(n):
-        d = meas_b[i] - expected[i]
-        if abs(d) > math.pi:
+        b = meas_b[i]
+        d = b - expected[i]
+        if abs(d) > pi:
             d = math.remainder(d, two_pi)
             bits |= _MEASUREMENT_WRAPPED
         if not abs(d) <= tol:
             bits |= _MEASUREMENT_INCONSISTENT
         angles.append(expected[i] + d)
-    prev_raw = state.raw_steer_angles
-    unseen = []
-    if len(prev_raw) == n and len(state.unseen_travel) == n:
-        freeze = params.encoder_freeze_angle
-        for i in range(n):
-            if meas_b[i] == prev_raw[i]:
-                u = state.unseen_travel[i] + abs(state.steer_rates[i]) * params.dt
-                if u > freeze:
-                    bits |= _ENCODER_FROZEN
-            else:
-                u = 0.0
-            unseen.append(u)
-    else:
-        unseen = [0.0] * n
+        u = 0.0
+        if tracked and b == prev_raw[i]:
+            u = travel[i] + abs(state.steer_rates[i]) * params.dt
+            if u > freeze:
+                bits |= _ENCODER_FROZEN
+        unseen.append(u)
     if bits & (_MEASUREMENT_INCONSISTENT | _ENCODER_FROZEN):
         return bits, None, None, meas_b, tuple(unseen)
     # With anchor="reference" the angles in eq. (6) are the controller's own (concurrent)

@@ -5,7 +5,8 @@ a . P <= b with a unit normal a. Plain floats only (the solver runs every contro
 
 The problem  min ||P - P_ref||^2  s.t.  a_k . P <= b_k  has its optimum (KKT) at P_ref itself,
 at the projection of P_ref on one violated line, or at a vertex of two lines whose multipliers
-are non-negative. Enumerating these candidates is exact and needs no QP library.
+are non-negative, one of them violated by P_ref. Clipping each violated line by the others
+finds it exactly in O(V M) for V violated of M lines, with no QP library.
 """
 
 from __future__ import annotations
@@ -83,26 +84,24 @@ def project_onto_polygon(
         # an interval empty by less than 1e-12 m is kept and decided by _feasible below).
         t_lo, t_hi = -math.inf, math.inf
         j_lo = j_hi = -1
+        # Line i itself has slope exactly 0 (a_x a_y - a_y a_x): it lands in the parallel case.
         for j, (cx, cy, bj) in enumerate(halfplanes):
-            if j == i:
-                continue
             slope = cy * ax - cx * ay
             room = tol - (cx * qx + cy * qy - bj)  # < 0 exactly when q violates j by > tol
-            if abs(slope) < 1e-12:
-                if room < 0.0:
-                    break  # a parallel line cuts all of line i away
-            elif slope > 0.0:
+            if slope >= 1e-12:
                 t = room / slope
                 if t < t_hi:
                     t_hi, j_hi = t, j
                     if t_hi < t_lo - 1e-12:
                         break
-            else:
+            elif slope <= -1e-12:
                 t = room / slope
                 if t > t_lo:
                     t_lo, j_lo = t, j
                     if t_hi < t_lo - 1e-12:
                         break
+            elif room < 0.0 and j != i:
+                break  # a parallel line cuts all of line i away
         else:
             if t_lo <= 0.0 <= t_hi:
                 return (qx, qy)  # the foot point is feasible
