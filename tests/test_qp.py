@@ -161,7 +161,7 @@ def test_degenerate_fans_match_the_enumeration(monkeypatch):
     to the exhaustive KKT enumeration where round-off leaves its own candidate in doubt."""
     import random
 
-    import swmr.qp as qp
+    from swmr import qp
 
     fallbacks = []
     real = qp._nearest_feasible_vertex

@@ -112,9 +112,12 @@ def project_onto_polygon(
             vy = (ax * bj - bi * cx) / det
             # KKT: P_ref - v = li a_i + lj a_j with li, lj >= 0.
             dx, dy = px - vx, py - vy
-            if (dx * cy - dy * cx) / det >= -1e-12 and (ax * dy - ay * dx) / det >= -1e-12:
-                if _feasible(vx, vy, halfplanes, tol):
-                    return (vx, vy)
+            if (
+                (dx * cy - dy * cx) / det >= -1e-12
+                and (ax * dy - ay * dx) / det >= -1e-12
+                and _feasible(vx, vy, halfplanes, tol)
+            ):
+                return (vx, vy)
             d = dx * dx + dy * dy
             if d < best_d:
                 best, best_d = (vx, vy), d
