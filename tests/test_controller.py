@@ -217,3 +217,12 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
             )
             assert slack > -1e-8
     assert answered > 1000
+
+
+@pytest.mark.parametrize("icr", [(math.inf, 0.0), (0.0, math.nan), (1e308, 1e308)])
+def test_reachable_fast_path_declines_non_finite_icrs(mpo700, icr):
+    from swmr.controller import _rates_toward
+
+    n = mpo700.num_wheels
+    assert _rates_toward(icr, mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,
+                         [1.0] * n, [], 40.0) is None

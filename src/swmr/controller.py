@@ -547,6 +547,8 @@ def _rates_toward(
     to the QP, so the answer is the QP's (ICR_next = ``icr``).
     """
     px, py = icr
+    if not math.isfinite(px + py):
+        return None  # never raise on round(); the QP path handles the rest
     half_pi, pi = 0.5 * math.pi, math.pi
     rates = []
     used = None
