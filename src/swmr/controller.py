@@ -8,7 +8,8 @@ The pipeline of one step, in the paper's equation numbers:
    the current ICR is inside a hip's singular zone;
 4. each wheel's reachable steer range over one sample (eq. 12);
 5. the exact QP (section III-C): ICR_next, the point nearest ICR_ref inside all wheels' wedges,
-   with both wedges tried for wheels whose hip is near the ICR, and a fallback when empty;
+   with both wedges tried for wheels whose hip is near the ICR, and a fallback when empty
+   (when ICR_ref is inside every wedge, ICR_next = ICR_ref without building the QP);
 6. steer angles and rates from ICR_next (eqs. 13, 14), clamped to the eq. (12) range so the
    limits hold by construction;
 7. the twist controller (eq. 15) projected on the null space of G(beta_ref) (eq. 16), then the
