@@ -916,7 +916,7 @@ def step(
         # joint (which accumulates) is removed.
         alpha = params.sync_gain
         if alpha > 0.0:
-            anchor = tuple(r + alpha * (m - r) for r, m in zip(state.steer_angles, meas_angles))
+            anchor = tuple([r + alpha * (m - r) for r, m in zip(state.steer_angles, meas_angles)])
         else:
             anchor = state.steer_angles
     else:
