@@ -70,6 +70,40 @@ def step_times(model, params, dt=0.025) -> list[float]:
     return out
 
 
+def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
+    """Per-step time grouped by how many QPs the step solved (0: the reachable-ICR_ref
+    shortcut; 2+: side switching near a hip): where a step's time goes. Each step's time is
+    the best over ``repeat`` runs."""
+    calls = [0]
+    real = ctl.project_onto_polygon
+
+    def counting(*a, **k):
+        calls[0] += 1
+        return real(*a, **k)
+
+    traj = swmr.BenchmarkTrajectory(model)
+    cmds = [traj(k * params.dt) for k in range(int(round(30.0 / params.dt)))]
+    best = [math.inf] * len(cmds)
+    qps = [0] * len(cmds)
+    ctl.project_onto_polygon = counting
+    try:
+        for _ in range(repeat):
+            ctrl = swmr.Controller(model, params)
+            ctrl.reset()
+            for k, (cmd, acc) in enumerate(cmds):
+                calls[0] = 0
+                t0 = time.perf_counter_ns()
+                ctrl.step(cmd, acc)
+                best[k] = min(best[k], (time.perf_counter_ns() - t0) / 1e3)
+                qps[k] = calls[0]
+    finally:
+        ctl.project_onto_polygon = real
+    groups: dict[int, list[float]] = {}
+    for q, t in zip(qps, best):
+        groups.setdefault(min(q, 3), []).append(t)
+    return {q: {"steps": len(g), "median": statistics.median(g)} for q, g in sorted(groups.items())}
+
+
 def summary(samples: list[float]) -> dict:
     s = sorted(samples)
     return {"median": statistics.median(s), "p99": s[int(0.99 * (len(s) - 1))], "max": s[-1]}
@@ -240,7 +274,12 @@ def main(argv=None) -> int:
     growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in fleet}
     res["growth_vs_N4"] = growth
     print("step cost relative to N = 4 (paper):", "  ".join(f"N={n}: {g:.2f}x" for n, g in growth.items()),
-          "  (linear would be N/4:", "  ".join(f"{n / 4:.2f}" for n in growth), ")\n")
+          "  (linear would be N/4:", "  ".join(f"{n / 4:.2f}" for n in growth), ")")
+    by_qp = step_cost_by_qp_calls(swmr.robots.mpo700(), swmr.ControllerParams(), rep)
+    res["paper_4_by_qp_calls"] = by_qp
+    print("N = 4 paper step by QPs solved:", "  ".join(
+        f"{q}{'+' if q == 3 else ''} QP: {g['steps']} steps, median {g['median']:.1f} us"
+        for q, g in by_qp.items()), "\n")
 
     mpo = swmr.robots.mpo700()
     qp_res = {}

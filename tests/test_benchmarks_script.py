@@ -19,4 +19,6 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
         assert res["qp"][key]["exact_us"] > 0 and res["qp"][key]["quadprog_us"] > 0
     assert res["qp"]["all"]["problems"] > res["qp"]["hard"]["problems"] > 0
     assert res["whole_benchmark"][0]["steps"] == 1200
+    by_qp = res["paper_4_by_qp_calls"]
+    assert "0" in by_qp and sum(g["steps"] for g in by_qp.values()) == 1200
     assert "x slower" in proc.stdout and "calibration" in proc.stdout
