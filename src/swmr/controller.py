@@ -45,7 +45,7 @@ from .icr import (
     desired_icr_rate,
     singularity_push,
 )
-from .kinematics import solve_spd3
+from .kinematics import odometry, solve_spd3
 from .limits import drive_scale, eq12_rate_interval, jerk_rate_interval, range_rate_interval
 from .model import RobotModel
 from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
@@ -632,25 +632,7 @@ def _check_measurement(
     # ones: lagging measured angles are not concurrent and the damped pseudo-inverse amplifies
     # their inconsistency (PAPER_NOTES weakness 4). Measured rates are used either way.
     odo_angles = expected if params.anchor == "reference" else meas_b
-    # Eq. (6) as kinematics.odometry: rows of F and the normal equations of
-    # damped_least_squares accumulated in one loop (hot path).
-    d, rw = model.steer_offset, model.wheel_radius
-    a00 = a01 = a02 = a11 = a12 = a22 = b0 = b1 = b2 = 0.0
-    for (hx, hy), b, p, bd in zip(model.hip_positions, odo_angles, meas_pd, meas_bd):
-        r0, r1 = math.cos(b), math.sin(b)
-        r2 = d - hy * r0 + hx * r1
-        y = rw * p - d * bd
-        a00 += r0 * r0
-        a01 += r0 * r1
-        a02 += r0 * r2
-        a11 += r1 * r1
-        a12 += r1 * r2
-        a22 += r2 * r2
-        b0 += r0 * y
-        b1 += r1 * y
-        b2 += r2 * y
-    reg = params.odometry_damping
-    twist = solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg * reg)
+    twist = odometry(model, odo_angles, meas_bd, meas_pd, params.odometry_damping)  # eq. (6)
     if not math.isfinite(twist[0] + twist[1] + twist[2]):
         return bits | _MEASUREMENT_FAULT, None, None, meas_b, tuple(unseen)  # eq. (6) overflowed
     return bits, tuple(angles), twist, meas_b, tuple(unseen)
