@@ -949,7 +949,9 @@ def step(
     inv_dt = 1.0 / dt
     # The QP's common case without building it: ICR_ref inside every wedge (then ICR_next =
     # ICR_ref, and eqs. 13-14 toward it are already computed).
-    reach = None if unwind else _rates_toward(icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, inv_dt)
+    reach = None
+    if not unwind:
+        reach = _rates_toward(icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, inv_dt)
     if reach is not None:
         icr_next, used_sides = icr_ref, reach[1]
         status |= _UNCONSTRAINED
