@@ -203,28 +203,34 @@ tr = swmr.BenchmarkTrajectory(m)
 cmds = [tr(k * 0.025) for k in range(1200)]
 p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
 ctrl = swmr.Controller(m, p); ctrl.reset()
-for c, a in cmds[: int(sys.argv[1])]:
+for c, a in (cmds * 3)[: int(sys.argv[1])]:
     ctrl.step(c, a)
 """
 _CG_CALIB = "import sys\nfor _ in range(int(sys.argv[1])): sum(range(1000))\n"
 
 
 def _callgrind(code: str, *args: str) -> int:
-    """Instructions executed by ``python -c code args`` under valgrind's callgrind."""
+    """Instructions executed by ``python -c code args`` under valgrind's callgrind.
+
+    PYTHONHASHSEED is fixed: with random string hashing the import and set-up alone vary by
+    millions of instructions between two runs, which would show as noise per step."""
+    import os
     import re
     import subprocess
 
     out = subprocess.run(
         ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable, "-c", code, *args],
-        capture_output=True, text=True, check=True,
+        capture_output=True, text=True, check=True, env={**os.environ, "PYTHONHASHSEED": "0"},
     ).stderr
     return int(re.search(r"Collected : (\d+)", out).group(1))
 
 
-def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 600) -> dict:
+def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 3600) -> dict:
     """Instructions per benchmark step (paper for every N in ``wheels``, robust for N = 4) and
-    per sum(range(1000)): deterministic, so comparable across runs and sessions on this
-    noisy machine."""
+    per sum(range(1000)): independent of the machine's load, so comparable across runs and
+    sessions on this noisy machine. ``steps`` (the benchmark three times over) spread the
+    interpreter's start-up, which varies by a few million instructions between runs, to
+    ~1 % of a step."""
     here = str(Path(__file__).resolve().parent)
 
     def per_step(cfg: str, n: int) -> float:
