@@ -187,3 +187,32 @@ def test_degenerate_fans_match_the_enumeration(monkeypatch):
             # Only a sliver (every candidate at the tolerance's edge) may be called empty.
             assert max(a * ref[0] + b * ref[1] - c for a, b, c in hps) > 0.5e-9
     assert fallbacks, "the degenerate cases should exercise the exhaustive fallback"
+
+
+def test_skipping_segments_emptied_by_the_last_killers_changes_nothing(monkeypatch):
+    """A violated line cut away by the two lines that emptied the previous one is skipped
+    (``_empties``); the full clip would have stopped there too, so the answer is identical,
+    bit for bit, to clipping every line in full."""
+    import random
+
+    from swmr import qp
+
+    rng = random.Random(11)
+    cases = []
+    for _ in range(3000):
+        icr = (rng.uniform(-3, 3), rng.uniform(-3, 3))
+        hps = []
+        for k in range(rng.randint(3, 12)):
+            hip = (0.45 * math.cos(2 * math.pi * k / 12), 0.32 * math.sin(2 * math.pi * k / 12))
+            beta = math.atan2(icr[1] - hip[1], icr[0] - hip[0]) - math.pi / 2 + rng.uniform(-0.05, 0.05)
+            width = rng.uniform(0.0, 0.03)
+            hps.extend(wedge_halfplanes(hip, beta - width, beta + width, rng.choice((1.0, -1.0))))
+        cases.append(((icr[0] + rng.uniform(-0.5, 0.5), icr[1] + rng.uniform(-0.5, 0.5)), hps))
+    real = qp._empties
+    skips = []
+    monkeypatch.setattr(qp, "_empties", lambda *a: skips.append(real(*a)) or skips[-1])
+    fast = [project_onto_polygon(p, h) for p, h in cases]
+    monkeypatch.setattr(qp, "_empties", lambda *a: False)
+    full = [project_onto_polygon(p, h) for p, h in cases]
+    assert fast == full
+    assert sum(r is None for r in fast) > 100 and sum(skips) > 100  # the skip is exercised

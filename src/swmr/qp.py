@@ -77,9 +77,12 @@ def project_onto_polygon(
             violated.insert(0, top)
     best: Point | None = None
     best_d = math.inf
+    killers: tuple[int, ...] = ()  # the lines that emptied the last segment
     for r, i in violated:
         ax, ay, bi = halfplanes[i]
         qx, qy = px - r * ax, py - r * ay  # the foot point; the line is q + t (-ay, ax)
+        if killers and _empties(halfplanes, killers, i, ax, ay, qx, qy, tol):
+            continue  # the full clip below would find the segment empty too, at these lines
         # Clip the line by every other half-plane: t in [t_lo, t_hi] (with tol, as _feasible;
         # an interval empty by less than 1e-12 m is kept and decided by _feasible below).
         t_lo, t_hi = -math.inf, math.inf
@@ -93,14 +96,17 @@ def project_onto_polygon(
                 if t < t_hi:
                     t_hi, j_hi = t, j
                     if t_hi < t_lo - 1e-12:
+                        killers = (j_lo, j_hi)
                         break
             elif slope <= -1e-12:
                 t = room / slope
                 if t > t_lo:
                     t_lo, j_lo = t, j
                     if t_hi < t_lo - 1e-12:
+                        killers = (j_lo, j_hi)
                         break
             elif room < 0.0 and j != i:
+                killers = (j,)
                 break  # a parallel line cuts all of line i away
         else:
             if t_lo <= 0.0 <= t_hi:
@@ -128,6 +134,39 @@ def project_onto_polygon(
     # Round-off at a degenerate vertex (three lines through one point, a sliver polygon):
     # decide by exhaustive enumeration.
     return _nearest_feasible_vertex(point, halfplanes, tol)
+
+
+def _empties(
+    halfplanes: Sequence[HalfPlane],
+    lines: Sequence[int],
+    i: int,
+    ax: float,
+    ay: float,
+    qx: float,
+    qy: float,
+    tol: float,
+) -> bool:
+    """Whether ``lines`` alone clip line i (through q, normal a) to nothing, with the same
+    arithmetic as the clipping loop of :func:`project_onto_polygon` (so exactly when that loop
+    would stop there). Empty polygons come in runs of violated lines cut by the same pair."""
+    t_lo, t_hi = -math.inf, math.inf
+    for j in lines:
+        if j == i:
+            continue
+        cx, cy, bj = halfplanes[j]
+        slope = cy * ax - cx * ay
+        room = tol - (cx * qx + cy * qy - bj)
+        if slope >= 1e-12:
+            t = room / slope
+            if t < t_hi:
+                t_hi = t
+        elif slope <= -1e-12:
+            t = room / slope
+            if t > t_lo:
+                t_lo = t
+        elif room < 0.0:
+            return True
+    return t_hi < t_lo - 1e-12
 
 
 def _nearest_feasible_vertex(
