@@ -108,11 +108,16 @@ def current_icr(
     n = len(steer_angles)
     best, bi, bj = -1.0, 0, 1
     pi = math.pi
+    half_pi = 0.5 * pi
     for i in range(n):
         bi_ = steer_angles[i]
         for j in range(i + 1, n):
             x = bi_ - steer_angles[j]
-            diff = abs(x - pi * round(x / pi))  # |reduce_mod_pi(x)|, inlined (N^2 loop)
+            # |reduce_mod_pi(x)|, inlined (N^2 loop); within +-pi/2 round(x / pi) is 0.
+            if -half_pi < x < half_pi:
+                diff = x if x >= 0.0 else -x
+            else:
+                diff = abs(x - pi * round(x / pi))
             if diff > best:
                 best, bi, bj = diff, i, j
     r = icr_radius_max
