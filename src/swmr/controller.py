@@ -45,7 +45,7 @@ from .icr import (
     desired_icr_rate,
     singularity_push,
 )
-from .kinematics import odometry, solve_spd3
+from .kinematics import damped_least_squares, odometry
 from .limits import drive_scale, eq12_rate_interval, jerk_rate_interval, range_rate_interval
 from .model import RobotModel
 from .qp import least_violation_point, project_onto_polygon, wedge_halfplanes
@@ -1050,8 +1050,8 @@ def step(
             prev[2] + dt * kp * (cmd[2] - twist_meas[2]),
         )
     # G(beta_ref) (eq. 2) and F(beta_ref) (eq. 1) rows share the trigonometry. Eq. (16),
-    # xi_ref = xi_init - G_(d)^+ G xi_init, as kinematics.project_to_null_space with the
-    # normal equations of damped_least_squares accumulated in the same loop (hot path).
+    # xi_ref = xi_init - G_(d)^+ G xi_init, as kinematics.project_to_null_space (inlined: the
+    # rows are built here anyway).
     d_off = model.steer_offset
     x0, x1, x2 = xi_init
     # Beyond the paper: the dropped wheel (the one nearest the ICR, so the slowest contact)
@@ -1059,26 +1059,15 @@ def step(
     # constraints only instead of freezing the base (the null space of all N non-concurrent
     # lines is {0}). That wheel slips ~ omega * its line's distance to ICR_next meanwhile.
     dropped = near[0][1] if params.project_without_dropped and status & _DROPPED_WHEEL else -1
-    f_rows = []
-    a00 = a01 = a02 = a11 = a12 = a22 = b0 = b1 = b2 = 0.0
+    f_rows, g_rows, gx = [], [], []
     for i, ((hx, hy), b) in enumerate(zip(hips, betas)):
         cb, sb = math.cos(b), math.sin(b)
         f_rows.append((cb, sb, d_off - hy * cb + hx * sb))
-        if i == dropped:
-            continue
-        r0, r1, r2 = -sb, cb, hx * cb + hy * sb
-        y = r0 * x0 + r1 * x1 + r2 * x2
-        a00 += r0 * r0
-        a01 += r0 * r1
-        a02 += r0 * r2
-        a11 += r1 * r1
-        a12 += r1 * r2
-        a22 += r2 * r2
-        b0 += r0 * y
-        b1 += r1 * y
-        b2 += r2 * y
-    reg = params.projection_damping
-    c = solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg * reg)
+        if i != dropped:
+            r0, r1, r2 = -sb, cb, hx * cb + hy * sb
+            g_rows.append((r0, r1, r2))
+            gx.append(r0 * x0 + r1 * x1 + r2 * x2)
+    c = damped_least_squares(g_rows, gx, params.projection_damping)
     twist_ref = (x0 - c[0], x1 - c[1], x2 - c[2])
 
     # Eq. (5) at beta_ref: f(beta + pi) = -f(beta) + [0, 0, 2d] reverses the drive by itself.

@@ -178,23 +178,14 @@ def odometry(
     translation.
     """
     d, rw = model.steer_offset, model.wheel_radius
-    # damped_least_squares(rolling_matrix(...), rhs), with the rows (f_row) and the normal
-    # equations built in one loop: this runs every control step.
-    a00 = a01 = a02 = a11 = a12 = a22 = b0 = b1 = b2 = 0.0
+    # rolling_matrix and the right-hand side built in one loop (f_row inlined): this runs
+    # every control step.
+    rows, rhs = [], []
     for (hx, hy), b, p, bd in zip(model.hip_positions, steer_angles, drive_rates_, steer_rates):
-        r0, r1 = math.cos(b), math.sin(b)
-        r2 = d - hy * r0 + hx * r1
-        y = rw * p - d * bd
-        a00 += r0 * r0
-        a01 += r0 * r1
-        a02 += r0 * r2
-        a11 += r1 * r1
-        a12 += r1 * r2
-        a22 += r2 * r2
-        b0 += r0 * y
-        b1 += r1 * y
-        b2 += r2 * y
-    return solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, damping * damping)
+        c, s = math.cos(b), math.sin(b)
+        rows.append((c, s, d - hy * c + hx * s))
+        rhs.append(rw * p - d * bd)
+    return damped_least_squares(rows, rhs, damping)
 
 
 def no_skid_residual(
