@@ -73,10 +73,10 @@ def damped_least_squares(
         b0 += r0 * y
         b1 += r1 * y
         b2 += r2 * y
-    return solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, damping * damping)
+    return _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, damping * damping)
 
 
-def solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg):
+def _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg):
     """Solve (A + reg I) x = b for symmetric positive semi-definite A, reg > 0 (Cholesky)."""
     l00 = math.sqrt(a00 + reg)
     l10 = a01 / l00
