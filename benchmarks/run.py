@@ -116,9 +116,9 @@ def best_of(fn, repeat):
 
 
 def collect_qps(model, params, every_step=True):
-    """Every (point, half-planes) the exact QP sees on the benchmark. With ``every_step`` the
-    step's shortcut for a reachable ICR_ref (``_rates_toward``) is off, so the QP of every
-    step is collected, the ones the shortcut would answer included."""
+    """Every (point, half-planes) the exact QP sees on the benchmark (at ``params.dt``). With
+    ``every_step`` the step's shortcut for a reachable ICR_ref (``_rates_toward``) is off, so
+    the QP of every step is collected, the ones the shortcut would answer included."""
     seen = []
     real, real_fast = ctl.project_onto_polygon, ctl._rates_toward
 
@@ -130,10 +130,37 @@ def collect_qps(model, params, every_step=True):
     if every_step:
         ctl._rates_toward = lambda *a, **k: None
     try:
-        step_times(model, params)
+        step_times(model, params, params.dt)
     finally:
         ctl.project_onto_polygon, ctl._rates_toward = real, real_fast
     return seen
+
+
+def floor_comparison(model, params, repeat) -> dict:
+    """The unrolled floor kernel (``floor.py``) against ``swmr.controller.step`` on the steps
+    the kernel answers (checked equal, bit for bit), each timed in sequence as in
+    ``step_times``; per step the best of ``repeat``."""
+    import floor
+
+    traj = swmr.BenchmarkTrajectory(model)
+    cmds = [traj(k * params.dt) for k in range(int(round(30.0 / params.dt)))]
+    covered = floor.covered_steps(model, params, cmds)
+    kernel = floor.make_floor_step(model, params)
+    clock = time.perf_counter_ns
+    best = {"floor": [math.inf] * len(covered), "step": [math.inf] * len(covered)}
+    for _ in range(repeat):
+        for name, fn in (("floor", lambda s, c, a: kernel(s, c, a)),
+                         ("step", lambda s, c, a: ctl.step(model, params, s, c, a, s))):
+            times = best[name]
+            for k, (s, c, a) in enumerate(covered):
+                t0 = clock()
+                fn(s, c, a)
+                t = (clock() - t0) / 1e3
+                if t < times[k]:
+                    times[k] = t
+    return {"covered": len(covered), "steps": len(cmds),
+            "floor_median": statistics.median(best["floor"]),
+            "step_median": statistics.median(best["step"])}
 
 
 def quadprog_project(point, hps):
@@ -182,8 +209,12 @@ def with_solver(fn, thunk):
         ctl.project_onto_polygon = real
 
 
+def with_dt(params, dt):
+    return swmr.ControllerParams(**{**{f: getattr(params, f) for f in params.__dataclass_fields__}, "dt": dt})
+
+
 def whole_run(model, params, dt) -> dict:
-    p = swmr.ControllerParams(**{**{f: getattr(params, f) for f in params.__dataclass_fields__}, "dt": dt})
+    p = with_dt(params, dt)
     t0 = time.perf_counter()
     ctrl_us = sum(step_times(model, p, dt))
     t_steps = time.perf_counter() - t0
@@ -321,6 +352,25 @@ def main(argv=None) -> int:
     for r in runs:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
               f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
+    print("\nlower bound in CPython (benchmarks/floor.py: the paper's arithmetic for N = 4 unrolled, no checks, "
+          "no QP; equal to the step bit for bit where it answers):")
+    floor_res = {}
+    for r in runs:
+        p = with_dt(swmr.ControllerParams(), r["dt"])
+        f = floor_res[f"{r['dt'] * 1e3:g}ms"] = floor_comparison(mpo, p, rep)
+        line = (f"  t_s = {r['dt'] * 1e3:g} ms, the {f['covered']} of {f['steps']} steps it answers: floor median "
+                f"{f['floor_median']:.1f} us ({f['floor_median'] / calib:.2f} calib), the step on the same steps "
+                f"{f['step_median']:.1f} us ({f['step_median'] / f['floor_median']:.2f}x the floor)")
+        print(line)
+        if r["dt"] < 0.025:
+            problems = collect_qps(mpo, p, every_step=False)
+            qp_us = time_qp(lambda q, h: project_onto_polygon(q, h), problems, rep)
+            bound = (f["floor_median"] * r["steps"] + qp_us * len(problems)) / 1e6
+            f.update(qps=len(problems), qp_us=qp_us, run_bound_s=bound)
+            print(f"  t_s = {r['dt'] * 1e3:g} ms run: {len(problems)} QPs ({len(problems) / r['steps']:.2f} per step, "
+                  f"{qp_us:.2f} us each alone); floor x steps + QPs = {bound:.3f} s of controller time "
+                  f"(measured {r['controller_s']:.3f} s)")
+    res["floor"] = floor_res
     if args.instructions:
         ic = instruction_counts(wheels=tuple(fleet))
         res["instructions_per_step"] = ic

@@ -22,3 +22,33 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
     by_qp = res["paper_4_by_qp_calls"]
     assert "0" in by_qp and sum(g["steps"] for g in by_qp.values()) == 1200
     assert "x slower" in proc.stdout and "calibration" in proc.stdout
+    floor = res["floor"]["25ms"]
+    assert 0 < floor["covered"] < floor["steps"] == 1200
+
+
+def test_floor_kernel_equals_the_step_where_it_answers():
+    """The floor kernel of benchmarks/floor.py is only a lower bound if it computes the same
+    step: bit for bit on every step it answers (covered_steps raises otherwise), and it must
+    answer a good share of the benchmark and also decline (the QP steps)."""
+    sys.path.insert(0, str(SCRIPT.parent))
+    try:
+        import floor
+    finally:
+        sys.path.remove(str(SCRIPT.parent))
+    import pytest
+
+    import swmr
+
+    model = swmr.robots.mpo700()
+    for dt in (0.025, 0.01):
+        params = swmr.ControllerParams(dt=dt)
+        traj = swmr.BenchmarkTrajectory(model)
+        cmds = [traj(k * dt) for k in range(int(round(30.0 / dt)))]
+        covered = floor.covered_steps(model, params, cmds)
+        assert 0.1 * len(cmds) < len(covered) < len(cmds)
+    with pytest.raises(ValueError, match="paper's configuration"):
+        floor.make_floor_step(model, swmr.ControllerParams.robust())
+    from conftest import six_wheel
+
+    with pytest.raises(ValueError, match="4 wheels"):
+        floor.make_floor_step(six_wheel(), swmr.ControllerParams())
