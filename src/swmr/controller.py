@@ -505,12 +505,14 @@ def _solve_icr(
             base.append((e * clo, e * slo, e * (clo * hx + slo * hy)))
     if not switchable:
         return project_onto_polygon(icr_ref, base), tuple(sides)
-    # Each switchable wheel's two wedges, built once (not once per combination).
-    wedges = {
-        (i, sgn): wedge_halfplanes(hips[i], lo[i], hi[i], sides[i] * sgn)
-        for i in switchable
-        for sgn in (1.0, -1.0)
-    }
+    # Each switchable wheel's two wedges, built once (not once per combination). The flipped
+    # wedge W_i(-eps) has every half-plane coefficient negated (they are all linear in eps),
+    # exactly, as negation rounds nothing.
+    wedges = {}
+    for i in switchable:
+        w = wedge_halfplanes(hips[i], lo[i], hi[i], sides[i])
+        wedges[i, 1.0] = w
+        wedges[i, -1.0] = tuple([(-a, -b, -c) for a, b, c in w])
     best, best_d, best_sides = None, math.inf, tuple(sides)
     for combo in itertools.product((1.0, -1.0), repeat=len(switchable)):
         hps = list(base)
