@@ -237,6 +237,21 @@ ctrl = swmr.Controller(m, p); ctrl.reset()
 for c, a in (cmds * 3)[: int(sys.argv[1])]:
     ctrl.step(c, a)
 """
+_CG_FLOOR = """
+import sys
+sys.path.insert(0, sys.argv[3])
+import floor, swmr
+from swmr import controller as ctl
+m, p = swmr.robots.mpo700(), swmr.ControllerParams()
+tr = swmr.BenchmarkTrajectory(m)
+covered = floor.covered_steps(m, p, [tr(k * 0.025) for k in range(1200)])
+kernel = floor.make_floor_step(m, p)
+for s, c, a in covered * int(sys.argv[1]):
+    if sys.argv[2] == "floor":
+        kernel(s, c, a)
+    else:
+        ctl.step(m, p, s, c, a, s)
+"""
 _CG_CALIB = "import sys\nfor _ in range(int(sys.argv[1])): sum(range(1000))\n"
 
 
@@ -270,6 +285,14 @@ def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 3600) -> dict:
         return (run_ - setup) / steps
 
     res: dict = {"paper": {n: per_step("paper", n) for n in wheels}, "robust": {4: per_step("robust", 4)}}
+    # The floor kernel and the step on the steps the kernel answers (N = 4, paper, 25 ms).
+    none = _callgrind(_CG_FLOOR, "0", "floor", here)
+    import floor
+
+    traj = swmr.BenchmarkTrajectory(swmr.robots.mpo700())
+    calls = 3 * len(floor.covered_steps(swmr.robots.mpo700(), swmr.ControllerParams(),
+                                        [traj(k * 0.025) for k in range(1200)]))
+    res["floor"] = {kind: (_callgrind(_CG_FLOOR, "3", kind, here) - none) / calls for kind in ("floor", "step")}
     res["calibration"] = (_callgrind(_CG_CALIB, "1000") - _callgrind(_CG_CALIB, "0")) / 1000
     return res
 
@@ -381,6 +404,9 @@ def main(argv=None) -> int:
               f"({ic['robust'][4] / cal:.2f} calib)")
         print("  paper, relative to N = 4:", "  ".join(
             f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
+        fl = ic["floor"]
+        print(f"  floor kernel {fl['floor']:,.0f} ({fl['floor'] / cal:.2f} calib), the step on the same steps "
+              f"{fl['step']:,.0f} ({fl['step'] / fl['floor']:.2f}x the floor)")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     return 0
