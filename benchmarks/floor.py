@@ -244,3 +244,101 @@ def covered_steps(model: swmr.RobotModel, params: swmr.ControllerParams, command
             covered.append((state, cmd, acc))
         state = nxt
     return covered
+
+
+def make_numpy_floor_step(model: swmr.RobotModel, params: swmr.ControllerParams):
+    """The same arithmetic as :func:`make_floor_step` vectorised with numpy, for any N: the
+    numpy implementation of the step's cheapest path, as a baseline for plain floats. It
+    declines the same steps; its sums run in numpy's order, so it agrees with the controller
+    to round-off (checked in ``covered_steps_numpy``), not bit for bit. Returns
+    ``(steer_rates, drive_rates, twist)`` as tuples of floats, or None."""
+    import numpy as np
+
+    if params != swmr.ControllerParams(dt=params.dt) or model.has_steer_range:
+        raise ValueError("the floor kernel implements the paper's configuration only")
+    hips = np.array(model.hip_positions, dtype=float)
+    hx, hy = hips[:, 0].copy(), hips[:, 1].copy()
+    n = model.num_wheels
+    pi_ = np.triu_indices(n, 1)  # the pairs (i, j), i < j, in the loop order of eq. (9)
+    d, rw, dt = model.steer_offset, model.wheel_radius, params.dt
+    pi, half_pi = math.pi, 0.5 * math.pi
+    r_inf, eps, v_max = params.icr_radius_max, params.icr_eps, params.icr_rate_max
+    lam, kp = params.icr_gain, params.twist_gain
+    vmax, adt = model.steer_rate_max, model.steer_accel_max * dt
+    eye = np.eye(3)
+    reg_odo, reg_proj = params.odometry_damping ** 2 * eye, params.projection_damping ** 2 * eye
+
+    def numpy_floor_step(state, twist_des, twist_acc_des):
+        vx, vy, w = twist_des
+        ax, ay, aw = twist_acc_des
+        b = np.array(state.steer_angles)
+        q = np.array(state.steer_rates)
+        c, s = np.cos(b), np.sin(b)
+        f_mat = np.stack((c, s, d - hy * c + hx * s), axis=1)  # F(beta), eq. (1)
+        y = rw * np.array(state.drive_rates) - d * q
+        m = np.linalg.solve(f_mat.T @ f_mat + reg_odo, f_mat.T @ y)  # eq. (6)
+        den = w + (eps if w >= 0.0 else -eps)  # eqs. (7), (8)
+        ix, iy = r_inf * math.tanh(-vy / den / r_inf), r_inf * math.tanh(vx / den / r_inf)
+        den = w * w + eps
+        rx = v_max * math.tanh(((-ay * w + vy * aw) / den) / v_max)
+        ry = v_max * math.tanh(((ax * w - vx * aw) / den) / v_max)
+        x = b[pi_[0]] - b[pi_[1]]  # eq. (9)
+        diff = np.abs(x - pi * np.round(x / pi))
+        k = int(np.argmax(diff))
+        if diff[k] < params.parallel_threshold:
+            return None
+        i, j = pi_[0][k], pi_[1][k]
+        det = c[i] * s[j] - s[i] * c[j]
+        if det == 0.0:
+            return None
+        ui, uj = c[i] * hx[i] + s[i] * hy[i], c[j] * hx[j] + s[j] * hy[j]
+        cx = min(max((ui * s[j] - s[i] * uj) / det, -r_inf), r_inf)
+        cy = min(max((c[i] * uj - c[j] * ui) / det, -r_inf), r_inf)
+        if np.any(np.hypot(cx - hx, cy - hy) < params.side_switch_radius):
+            return None
+        ex = cx + dt * (rx + lam * (ix - cx))  # eq. (10)
+        ey = cy + dt * (ry + lam * (iy - cy))
+        if not math.isfinite(ex + ey):
+            return None
+        side = -s * (cx - hx) + c * (cy - hy) >= 0.0
+        qc = np.clip(q, -vmax, vmax)  # eq. (12)
+        t = np.arctan2(ey - hy, ex - hx) - half_pi - b  # eqs. (13), (14)
+        kk = np.round(t / pi)
+        r = (t - pi * kk) / dt
+        odd = (kk.astype(np.int64) & 1) == 1
+        if np.any(r < np.maximum(qc - adt, -vmax)) or np.any(r > np.minimum(qc + adt, vmax)) \
+                or np.any(odd == side):
+            return None
+        beta = b + dt * r
+        xi = np.array(state.twist) + dt * kp * (np.array((vx, vy, w)) - m)  # eq. (15)
+        c, s = np.cos(beta), np.sin(beta)
+        g_mat = np.stack((-s, c, hx * c + hy * s), axis=1)  # G(beta_ref), eq. (2)
+        gx = g_mat @ xi
+        twist = xi - np.linalg.solve(g_mat.T @ g_mat + reg_proj, g_mat.T @ gx)  # eq. (16)
+        f_mat = np.stack((c, s, d - hy * c + hx * s), axis=1)
+        drives = (f_mat @ twist + d * r) / rw  # eq. (5)
+        if not np.all(np.isfinite(drives)) or not np.all(np.isfinite(twist)):
+            return None
+        return tuple(r.tolist()), tuple(drives.tolist()), tuple(twist.tolist())
+
+    return numpy_floor_step
+
+
+def covered_steps_numpy(model: swmr.RobotModel, params: swmr.ControllerParams, commands,
+                        tol: float = 1e-9):
+    """As :func:`covered_steps` for the numpy kernel (any N): the steps it answers, each
+    checked against the controller to ``tol`` [rad/s, m/s]. Raises AssertionError otherwise."""
+    kernel = make_numpy_floor_step(model, params)
+    state = ctl.initial_state(model)
+    covered = []
+    for k, (cmd, acc) in enumerate(commands):
+        out, nxt = ctl.step(model, params, state, cmd, acc, state)
+        got = kernel(state, cmd, acc)
+        if got is not None:
+            ref = (out.steer_rates, out.drive_rates, out.twist)
+            err = max(abs(a - b) for g, e in zip(got, ref) for a, b in zip(g, e))
+            if err > tol or out.status.qp_level != swmr.Status.UNCONSTRAINED:
+                raise AssertionError(f"numpy floor kernel differs from the step at step {k} ({err:.3g})")
+            covered.append((state, cmd, acc))
+        state = nxt
+    return covered

@@ -16,8 +16,11 @@ Measures, in one run, with ratios against baselines measured in the same run:
   for every N: deterministic, so progress and the growth in N can be tracked on this shared
   machine.
 
-No numpy implementation of the step exists in swmr (the step is plain floats by design), so
-none is timed. Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
+* a lower bound (``floor.py``): the paper's arithmetic for N = 4 unrolled into straight-line
+  code with no checks and no QP, bit-identical to the step on the steps it answers, timed on
+  those steps beside the step; and the same arithmetic with numpy (any N), the numpy
+  implementation of the step's cheapest path (swmr's step itself is plain floats by design).
+ Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
 """
 
 from __future__ import annotations
@@ -136,21 +139,26 @@ def collect_qps(model, params, every_step=True):
     return seen
 
 
-def floor_comparison(model, params, repeat) -> dict:
-    """The unrolled floor kernel (``floor.py``) against ``swmr.controller.step`` on the steps
-    the kernel answers (checked equal, bit for bit), each timed in sequence as in
-    ``step_times``; per step the best of ``repeat``."""
+def floor_comparison(model, params, repeat, with_float=True) -> dict:
+    """The floor kernels (``floor.py``) against ``swmr.controller.step`` on the steps they
+    answer, each timed in sequence as in ``step_times``; per step the best of ``repeat``.
+    The plain-float kernel (N = 4 only) is checked equal to the step bit for bit, the numpy
+    kernel to round-off; both answer the same steps."""
     import floor
 
     traj = swmr.BenchmarkTrajectory(model)
     cmds = [traj(k * params.dt) for k in range(int(round(30.0 / params.dt)))]
-    covered = floor.covered_steps(model, params, cmds)
-    kernel = floor.make_floor_step(model, params)
+    covered = floor.covered_steps_numpy(model, params, cmds)
+    kernels = {"numpy": floor.make_numpy_floor_step(model, params),
+               "step": lambda s, c, a: ctl.step(model, params, s, c, a, s)}
+    if with_float:
+        if floor.covered_steps(model, params, cmds) != covered:
+            raise AssertionError("the float and numpy floor kernels answer different steps")
+        kernels["floor"] = floor.make_floor_step(model, params)
     clock = time.perf_counter_ns
-    best = {"floor": [math.inf] * len(covered), "step": [math.inf] * len(covered)}
+    best = {name: [math.inf] * len(covered) for name in kernels}
     for _ in range(repeat):
-        for name, fn in (("floor", lambda s, c, a: kernel(s, c, a)),
-                         ("step", lambda s, c, a: ctl.step(model, params, s, c, a, s))):
+        for name, fn in kernels.items():
             times = best[name]
             for k, (s, c, a) in enumerate(covered):
                 t0 = clock()
@@ -158,9 +166,9 @@ def floor_comparison(model, params, repeat) -> dict:
                 t = (clock() - t0) / 1e3
                 if t < times[k]:
                     times[k] = t
-    return {"covered": len(covered), "steps": len(cmds),
-            "floor_median": statistics.median(best["floor"]),
-            "step_median": statistics.median(best["step"])}
+    res = {"covered": len(covered), "steps": len(cmds)}
+    res.update({f"{name}_median": statistics.median(t) for name, t in best.items()})
+    return res
 
 
 def quadprog_project(point, hps):
@@ -376,15 +384,15 @@ def main(argv=None) -> int:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
               f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
     print("\nlower bound in CPython (benchmarks/floor.py: the paper's arithmetic for N = 4 unrolled, no checks, "
-          "no QP; equal to the step bit for bit where it answers):")
+          "no QP; equal to the step bit for bit where it answers), and the same arithmetic with numpy:")
     floor_res = {}
     for r in runs:
         p = with_dt(swmr.ControllerParams(), r["dt"])
         f = floor_res[f"{r['dt'] * 1e3:g}ms"] = floor_comparison(mpo, p, rep)
-        line = (f"  t_s = {r['dt'] * 1e3:g} ms, the {f['covered']} of {f['steps']} steps it answers: floor median "
-                f"{f['floor_median']:.1f} us ({f['floor_median'] / calib:.2f} calib), the step on the same steps "
-                f"{f['step_median']:.1f} us ({f['step_median'] / f['floor_median']:.2f}x the floor)")
-        print(line)
+        print(f"  t_s = {r['dt'] * 1e3:g} ms, the {f['covered']} of {f['steps']} steps it answers: floor median "
+              f"{f['floor_median']:.1f} us ({f['floor_median'] / calib:.2f} calib); the step on the same steps "
+              f"{f['step_median']:.1f} us ({f['step_median'] / f['floor_median']:.2f}x the floor); numpy "
+              f"{f['numpy_median']:.1f} us ({f['numpy_median'] / f['floor_median']:.2f}x the floor)")
         if r["dt"] < 0.025:
             problems = collect_qps(mpo, p, every_step=False)
             qp_us = time_qp(lambda q, h: project_onto_polygon(q, h), problems, rep)
@@ -393,6 +401,11 @@ def main(argv=None) -> int:
             print(f"  t_s = {r['dt'] * 1e3:g} ms run: {len(problems)} QPs ({len(problems) / r['steps']:.2f} per step, "
                   f"{qp_us:.2f} us each alone); floor x steps + QPs = {bound:.3f} s of controller time "
                   f"(measured {r['controller_s']:.3f} s)")
+    big = max(fleet)
+    if big > 4:
+        f = floor_res[f"numpy_N{big}"] = floor_comparison(fleet[big], swmr.ControllerParams(), rep, with_float=False)
+        print(f"  N = {big}, the {f['covered']} steps the numpy kernel answers: numpy {f['numpy_median']:.1f} us, "
+              f"the step {f['step_median']:.1f} us ({f['numpy_median'] / f['step_median']:.2f}x the step)")
     res["floor"] = floor_res
     if args.instructions:
         ic = instruction_counts(wheels=tuple(fleet))

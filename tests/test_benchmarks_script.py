@@ -5,6 +5,11 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+from conftest import six_wheel
+
+import swmr
+
 SCRIPT = pathlib.Path(__file__).parent.parent / "benchmarks" / "run.py"
 
 
@@ -24,6 +29,7 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
     assert "x slower" in proc.stdout and "calibration" in proc.stdout
     floor = res["floor"]["25ms"]
     assert 0 < floor["covered"] < floor["steps"] == 1200
+    assert floor["floor_median"] > 0 and floor["numpy_median"] > 0 and floor["step_median"] > 0
 
 
 def test_floor_kernel_equals_the_step_where_it_answers():
@@ -35,10 +41,6 @@ def test_floor_kernel_equals_the_step_where_it_answers():
         import floor
     finally:
         sys.path.remove(str(SCRIPT.parent))
-    import pytest
-
-    import swmr
-
     model = swmr.robots.mpo700()
     for dt in (0.025, 0.01):
         params = swmr.ControllerParams(dt=dt)
@@ -46,9 +48,12 @@ def test_floor_kernel_equals_the_step_where_it_answers():
         cmds = [traj(k * dt) for k in range(int(round(30.0 / dt)))]
         covered = floor.covered_steps(model, params, cmds)
         assert 0.1 * len(cmds) < len(covered) < len(cmds)
+        assert floor.covered_steps_numpy(model, params, cmds) == covered
+    hexa = six_wheel()
+    traj = swmr.BenchmarkTrajectory(hexa)
+    covered = floor.covered_steps_numpy(hexa, swmr.ControllerParams(), [traj(k * 0.025) for k in range(1200)])
+    assert 100 < len(covered) < 1200
     with pytest.raises(ValueError, match="paper's configuration"):
         floor.make_floor_step(model, swmr.ControllerParams.robust())
-    from conftest import six_wheel
-
     with pytest.raises(ValueError, match="4 wheels"):
         floor.make_floor_step(six_wheel(), swmr.ControllerParams())
