@@ -20,7 +20,10 @@ implementation of the full step can take on the same steps; ``run.py`` reports i
 the step.
 
 Benchmark code, not part of the package: readable for what it measures, not a second
-implementation to maintain (nothing in ``swmr`` calls it).
+implementation to maintain (nothing in ``swmr`` calls it). It repeats inline, on purpose, the
+3x3 Cholesky solve of ``kinematics.damped_least_squares`` (twice: eqs. 6 and 16) and the pair
+search of ``icr.current_icr``: the absence of those calls and loops is what it measures. The
+bit-for-bit check against the step (and its test) catches any drift from them.
 """
 
 from __future__ import annotations
@@ -254,8 +257,10 @@ def make_numpy_floor_step(model: swmr.RobotModel, params: swmr.ControllerParams)
     ``(steer_rates, drive_rates, twist)`` as tuples of floats, or None."""
     import numpy as np
 
-    if params != swmr.ControllerParams(dt=params.dt) or model.has_steer_range:
+    if params != swmr.ControllerParams(dt=params.dt):
         raise ValueError("the floor kernel implements the paper's configuration only")
+    if model.has_steer_range:
+        raise ValueError("the floor kernel has no steer stops")
     hips = np.array(model.hip_positions, dtype=float)
     hx, hy = hips[:, 0].copy(), hips[:, 1].copy()
     n = model.num_wheels
