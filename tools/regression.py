@@ -1,0 +1,118 @@
+"""Bit-for-bit regression of the control step: record every step's output and state, compare.
+
+    python tools/regression.py capture DIR [--quick]   # write DIR/<run>.txt.gz
+    python tools/regression.py compare DIR [--quick]   # exit 1 at the first differing step
+
+Runs: the paper benchmark and a seeded 10,000-step random stress run on the MPO-700 and the
+3- and 6-wheel test robots, paper and robust configurations, ideal and 50 ms lag plants (24
+runs), the benchmark at t_s = 2 ms (paper, robust), and seeded fuzz sequences (the fault model
+of tools/fuzz_long.py: arbitrary commands, faulty measurements, random robots). Each step is
+recorded as ``repr`` of (StepOutput, ControllerState): float reprs round-trip exactly, so equal
+text means equal bits (and -0.0 is told from 0.0). ``--quick`` keeps 2,000 stress steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import random
+import sys
+from collections import Counter
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import swmr  # noqa: E402
+import swmr.controller as ctl  # noqa: E402
+from conftest import ROBOTS  # noqa: E402
+
+
+def _recording(lines: list[str]):
+    inner = ctl.step
+
+    def step(*args):
+        out, state = inner(*args)
+        lines.append(repr((out, state)))
+        return out, state
+
+    return inner, step
+
+
+def runs(quick: bool):
+    """(name, callable running it) for every regression run."""
+    stress = 2000 if quick else 10_000
+    for robot in sorted(ROBOTS):
+        for config in ("paper", "robust"):
+            for plant in ("ideal", "lag"):
+                for scenario in ("benchmark", "stress"):
+
+                    def run(robot=robot, config=config, plant=plant, scenario=scenario):
+                        model = ROBOTS[robot]()
+                        params = swmr.ControllerParams.robust() if config == "robust" else swmr.ControllerParams()
+                        traj = (swmr.BenchmarkTrajectory(model) if scenario == "benchmark"
+                                else swmr.RandomCommands(model, duration=stress * params.dt, seed=0))
+                        swmr.simulate(model, traj, params=params, plant=plant)
+
+                    yield f"{robot}-{config}-{plant}-{scenario}", run
+    for config in ("paper", "robust"):
+
+        def run2(config=config):
+            model = swmr.robots.mpo700()
+            base = swmr.ControllerParams.robust if config == "robust" else swmr.ControllerParams
+            swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=base(dt=0.002))
+
+        yield f"mpo700-{config}-ideal-benchmark-2ms", run2
+
+    def fuzz():
+        import fuzz_long
+
+        rng = random.Random(12345)
+        total = 0
+        while total < (5000 if quick else 40_000):
+            total += fuzz_long.one_sequence(rng, Counter())
+
+    yield "fuzz", fuzz
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("mode", choices=("capture", "compare"))
+    ap.add_argument("dir", type=Path)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", help="run only names containing this text")
+    args = ap.parse_args(argv)
+    args.dir.mkdir(parents=True, exist_ok=True)
+    failed = 0
+    for name, run in runs(args.quick):
+        if args.only and args.only not in name:
+            continue
+        lines: list[str] = []
+        inner, rec = _recording(lines)
+        ctl.step = rec
+        try:
+            run()
+        finally:
+            ctl.step = inner
+        path = args.dir / f"{name}.txt.gz"
+        if args.mode == "capture":
+            with gzip.open(path, "wt") as f:
+                f.write("\n".join(lines))
+            print(f"{name}: {len(lines)} steps")
+            continue
+        with gzip.open(path, "rt") as f:
+            ref = f.read().split("\n")
+        first = next((k for k, (a, b) in enumerate(zip(ref, lines)) if a != b), None)
+        if first is None and len(ref) == len(lines):
+            print(f"{name}: {len(lines)} steps identical")
+            continue
+        failed += 1
+        if first is None:
+            print(f"{name}: {len(lines)} steps, reference has {len(ref)}")
+        else:
+            print(f"{name}: differs at step {first} of {len(lines)}\n  ref: {ref[first][:2000]}\n  now: {lines[first][:2000]}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
