@@ -1,0 +1,23 @@
+// Planar geometry helpers (mirror of src/swmr/geometry.py).
+#pragma once
+
+#include "swmr/pymath.hpp"
+
+namespace swmr {
+namespace geometry {
+
+inline constexpr double PI = 3.141592653589793;  // math.pi
+inline constexpr double TWO_PI = 2.0 * PI;
+
+/// Wrap an angle [rad] to the interval (-pi, pi].
+double wrap_to_pi(double angle) noexcept;
+
+/// Reduce an angle [rad] modulo pi to [-pi/2, pi/2] (the pi-flip rule, corrected eq. 14):
+/// angle - pi round(angle / pi), round half to even as Python's round().
+double reduce_mod_pi(double angle) noexcept;
+
+/// Sign with sign(0) = +1, as in the paper's eq. (7) (and -1 for nan, as the Python).
+inline double sign(double x) noexcept { return x >= 0.0 ? 1.0 : -1.0; }
+
+}  // namespace geometry
+}  // namespace swmr

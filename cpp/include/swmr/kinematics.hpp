@@ -1,0 +1,41 @@
+// Cartesian-space kinematics of an SWMR (paper section II); mirror of src/swmr/kinematics.py.
+// Twists are twist_base_in_base = (x_dot [m/s], y_dot [m/s], theta_dot [rad/s]); one row per
+// wheel, in model order. Sequences of per-wheel values are zipped: the shortest one decides.
+#pragma once
+
+#include "swmr/types.hpp"
+
+namespace swmr {
+namespace kinematics {
+
+/// f(beta_i) of eq. (1): [cos beta, sin beta, d - h_y cos beta + h_x sin beta].
+Vec3 f_row(Point hip, double steer_offset, double beta) noexcept;
+
+/// g(beta_i) of eq. (2): [-sin beta, cos beta, h_x cos beta + h_y sin beta].
+Vec3 g_row(Point hip, double beta) noexcept;
+
+/// x = (A^T A + delta^2 I)^-1 A^T b for the N x 3 matrix A given by rows (damped
+/// pseudo-inverse, eq. 6), by Cholesky of the 3 x 3 normal matrix.
+Vec3 damped_least_squares(Span<const Vec3> rows, Span<const double> rhs, double damping) noexcept;
+
+/// Solve (A + reg I) x = b for symmetric positive semi-definite A (upper triangle), reg > 0.
+Vec3 _solve_spd3(double a00, double a01, double a02, double a11, double a12, double a22,
+                 double b0, double b1, double b2, double reg) noexcept;
+
+/// Eq. (16): xi_ref = (I - G_(d)^+ G) xi_init, with the damped pseudo-inverse of G.
+Vec3 project_to_null_space(Span<const Vec3> constraint_rows, const Vec3& twist,
+                           double damping) noexcept;
+
+/// Drive rates phi_dot [rad/s] of eq. (5): (f(beta_i) xi_dot + d beta_dot_i) / r_w, written to
+/// out[0 .. n) for n = min of the input sizes (out must hold n).
+void drive_rates(Span<const Point> hips, double steer_offset, double wheel_radius,
+                 Span<const double> steer_angles, Span<const double> steer_rates,
+                 const Vec3& twist, Span<double> out) noexcept;
+
+/// Base twist from measured joints (eq. 6): F_(d)^+(beta) (r_w phi_dot - d beta_dot).
+Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
+              Span<const double> steer_angles, Span<const double> steer_rates,
+              Span<const double> drive_rates, double damping = 1e-3) noexcept;
+
+}  // namespace kinematics
+}  // namespace swmr

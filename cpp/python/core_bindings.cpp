@@ -1,0 +1,212 @@
+// swmr._core: the C++17 core's leaf functions, one submodule per Python module
+// (swmr._core.geometry.wrap_to_pi mirrors swmr.geometry.wrap_to_pi, ...). Points are (x, y)
+// tuples, half-planes (a_x, a_y, b) tuples, None where the Python returns None. These
+// bindings exist so tests/test_native.py can check each leaf bit for bit against the Python.
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/array.h>
+#include <nanobind/stl/function.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/kinematics.hpp"
+#include "swmr/limits.hpp"
+#include "swmr/pymath.hpp"
+#include "swmr/qp.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using swmr::HalfPlane;
+using swmr::Point;
+using swmr::Span;
+using swmr::Vec3;
+using Pair = std::tuple<double, double>;
+using Triple = std::tuple<double, double, double>;
+
+Point pt(const Pair& p) { return {std::get<0>(p), std::get<1>(p)}; }
+Pair tup(const Point& p) { return {p.x, p.y}; }
+Vec3 v3(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
+Triple tup3(const Vec3& v) { return {v[0], v[1], v[2]}; }
+std::optional<Pair> opt(const std::optional<Point>& p) {
+  if (!p) return std::nullopt;
+  return tup(*p);
+}
+std::vector<Point> points(const std::vector<Pair>& ps) {
+  std::vector<Point> out;
+  out.reserve(ps.size());
+  for (const Pair& p : ps) out.push_back(pt(p));
+  return out;
+}
+std::vector<Vec3> rows3(const std::vector<Triple>& rs) {
+  std::vector<Vec3> out;
+  out.reserve(rs.size());
+  for (const Triple& r : rs) out.push_back(v3(r));
+  return out;
+}
+std::vector<HalfPlane> halfplanes(const std::vector<Triple>& hs) {
+  std::vector<HalfPlane> out;
+  out.reserve(hs.size());
+  for (const Triple& h : hs) out.push_back({std::get<0>(h), std::get<1>(h), std::get<2>(h)});
+  return out;
+}
+Triple htup(const HalfPlane& h) { return {h.ax, h.ay, h.b}; }
+swmr::icr::Saturation saturation(const std::string& s) {
+  // The Python tests `saturation == "component"` and takes the norm otherwise.
+  return s == "component" ? swmr::icr::Saturation::component : swmr::icr::Saturation::norm;
+}
+template <class T>
+Span<const T> cspan(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "The compiled core of swmr (C++17), mirroring the Python modules one to one.";
+  m.attr("CPYTHON_HYPOT") = SWMR_CPYTHON_HYPOT;
+
+  nb::module_ pm = m.def_submodule("pymath", "CPython float semantics used by the core.");
+  pm.def("hypot", &swmr::pymath::py_hypot, "x"_a, "y"_a);
+  pm.def("remainder", &swmr::pymath::py_remainder, "x"_a, "y"_a);
+  pm.def("atan2", &swmr::pymath::py_atan2, "y"_a, "x"_a);
+  pm.def("square", &swmr::pymath::py_square, "x"_a);
+  pm.def("round", &swmr::pymath::py_round, "x"_a);
+  pm.def("fmod", &swmr::pymath::py_fmod, "x"_a, "y"_a);
+  pm.def("max", &swmr::pymath::py_max, "a"_a, "b"_a);
+  pm.def("min", &swmr::pymath::py_min, "a"_a, "b"_a);
+
+  nb::module_ ge = m.def_submodule("geometry");
+  ge.def("wrap_to_pi", &swmr::geometry::wrap_to_pi, "angle"_a);
+  ge.def("reduce_mod_pi", &swmr::geometry::reduce_mod_pi, "angle"_a);
+  ge.def("sign", &swmr::geometry::sign, "x"_a);
+
+  nb::module_ ki = m.def_submodule("kinematics");
+  ki.def("f_row", [](const Pair& hip, double d, double beta) {
+    return tup3(swmr::kinematics::f_row(pt(hip), d, beta));
+  });
+  ki.def("g_row", [](const Pair& hip, double beta) {
+    return tup3(swmr::kinematics::g_row(pt(hip), beta));
+  });
+  ki.def("damped_least_squares",
+         [](const std::vector<Triple>& rows, const std::vector<double>& rhs, double damping) {
+           const std::vector<Vec3> r = rows3(rows);
+           return tup3(swmr::kinematics::damped_least_squares(cspan(r), cspan(rhs), damping));
+         });
+  ki.def("_solve_spd3", [](double a00, double a01, double a02, double a11, double a12,
+                           double a22, double b0, double b1, double b2, double reg) {
+    return tup3(swmr::kinematics::_solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg));
+  });
+  ki.def("project_to_null_space",
+         [](const std::vector<Triple>& rows, const Triple& twist, double damping) {
+           const std::vector<Vec3> r = rows3(rows);
+           return tup3(swmr::kinematics::project_to_null_space(cspan(r), v3(twist), damping));
+         });
+  ki.def("drive_rates", [](const std::vector<Pair>& hips, double d, double rw,
+                           const std::vector<double>& angles, const std::vector<double>& rates,
+                           const Triple& twist) {
+    const std::vector<Point> h = points(hips);
+    std::vector<double> out(std::min({h.size(), angles.size(), rates.size()}));
+    swmr::kinematics::drive_rates(cspan(h), d, rw, cspan(angles), cspan(rates), v3(twist),
+                                  {out.data(), out.size()});
+    return out;
+  });
+  ki.def("odometry", [](const std::vector<Pair>& hips, double d, double rw,
+                        const std::vector<double>& angles, const std::vector<double>& rates,
+                        const std::vector<double>& drive, double damping) {
+    const std::vector<Point> h = points(hips);
+    return tup3(swmr::kinematics::odometry(cspan(h), d, rw, cspan(angles), cspan(rates),
+                                           cspan(drive), damping));
+  });
+
+  nb::module_ ic = m.def_submodule("icr");
+  ic.def("_saturate", &swmr::icr::_saturate);
+  ic.def("_saturate_norm", [](double x, double y, double limit) {
+    return tup(swmr::icr::_saturate_norm(x, y, limit));
+  });
+  ic.def("desired_icr", [](const Triple& twist, double r, double eps, const std::string& s) {
+    return tup(swmr::icr::desired_icr(v3(twist), r, eps, saturation(s)));
+  }, "twist"_a, "icr_radius_max"_a, "icr_eps"_a, "saturation"_a = "component");
+  ic.def("desired_icr_rate", [](const Triple& twist, const Triple& acc, double vmax, double eps,
+                                const std::string& s) {
+    return tup(swmr::icr::desired_icr_rate(v3(twist), v3(acc), vmax, eps, saturation(s)));
+  }, "twist"_a, "twist_acc"_a, "icr_rate_max"_a, "icr_eps"_a, "saturation"_a = "component");
+  ic.def("axle_intersection", [](const Pair& hi, double bi, const Pair& hj, double bj) {
+    return opt(swmr::icr::axle_intersection(pt(hi), bi, pt(hj), bj));
+  });
+  ic.def("current_icr", [](const std::vector<Pair>& hips, const std::vector<double>& angles,
+                           double threshold, double rmax) {
+    const std::vector<Point> h = points(hips);
+    return tup(swmr::icr::current_icr(cspan(h), cspan(angles), threshold, rmax));
+  });
+  ic.def("side_of_axle", [](const Pair& hip, double beta, const Pair& p) {
+    return swmr::icr::side_of_axle(pt(hip), beta, pt(p));
+  });
+  ic.def("nearest_hip", [](const std::vector<Pair>& hips, const Pair& p) {
+    const std::vector<Point> h = points(hips);
+    return swmr::icr::nearest_hip(cspan(h), pt(p));
+  });
+  ic.def("singularity_push", [](const Pair& c, const Pair& hip, double beta, double zone) {
+    return tup(swmr::icr::singularity_push(pt(c), pt(hip), beta, zone));
+  });
+  ic.def("steer_angle_to_icr", [](const Pair& hip, const Pair& p) {
+    return swmr::icr::steer_angle_to_icr(pt(hip), pt(p));
+  });
+
+  nb::module_ q = m.def_submodule("qp");
+  q.attr("FEASIBILITY_TOL") = swmr::qp::FEASIBILITY_TOL;
+  q.def("wedge_halfplanes", [](const Pair& hip, double lo, double hi, double side) {
+    const auto w = swmr::qp::wedge_halfplanes(pt(hip), lo, hi, side);
+    return std::make_tuple(htup(w[0]), htup(w[1]));
+  });
+  q.def("project_onto_polygon", [](const Pair& p, const std::vector<Triple>& hps, double tol) {
+    const std::vector<HalfPlane> h = halfplanes(hps);
+    std::vector<swmr::qp::Violation> scratch(h.size());
+    return opt(swmr::qp::project_onto_polygon(pt(p), cspan(h), tol,
+                                              {scratch.data(), scratch.size()}));
+  }, "point"_a, "halfplanes"_a, "tol"_a = swmr::qp::FEASIBILITY_TOL);
+  q.def("_empties", [](const std::vector<Triple>& hps, const std::vector<int>& lines, int i,
+                       double ax, double ay, double qx, double qy, double tol) {
+    const std::vector<HalfPlane> h = halfplanes(hps);
+    return swmr::qp::_empties(cspan(h), lines.data(), static_cast<int>(lines.size()), i, ax, ay,
+                              qx, qy, tol);
+  });
+  q.def("_nearest_feasible_vertex", [](const Pair& p, const std::vector<Triple>& hps, double tol) {
+    const std::vector<HalfPlane> h = halfplanes(hps);
+    return opt(swmr::qp::_nearest_feasible_vertex(pt(p), cspan(h), tol));
+  });
+  q.def("least_violation_point", [](const Pair& p, const std::vector<Triple>& hps) {
+    const std::vector<HalfPlane> h = halfplanes(hps);
+    const auto r = swmr::qp::least_violation_point(pt(p), cspan(h));
+    return std::make_tuple(tup(r.first), r.second);
+  });
+  q.def("_midline_candidate", [](const Pair& p, const std::vector<Triple>& hps, int i, int j) {
+    const std::vector<HalfPlane> h = halfplanes(hps);
+    return opt(swmr::qp::_midline_candidate(pt(p), cspan(h), i, j));
+  });
+
+  nb::module_ li = m.def_submodule("limits");
+  li.def("eq12_rate_interval", &swmr::limits::eq12_rate_interval);
+  li.def("_rise_after", &swmr::limits::_rise_after);
+  li.def("jerk_rate_interval", &swmr::limits::jerk_rate_interval);
+  li.def("_bisect_last", [](const std::function<double(double)>& fn, double bound, double lo,
+                            double hi) { return swmr::limits::_bisect_last(fn, bound, lo, hi); });
+  li.def("braking_travel", &swmr::limits::braking_travel);
+  li.def("range_rate_interval", &swmr::limits::range_rate_interval);
+  li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,
+                           const std::vector<double>& p, double vmax, double amax, double dt) {
+    return swmr::limits::drive_scale(cspan(f), cspan(c), cspan(p), vmax, amax, dt);
+  });
+}

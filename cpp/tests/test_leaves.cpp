@@ -1,0 +1,159 @@
+// Canonical cases of the C++ leaf functions (their bit-identity with the Python reference on
+// random inputs is tests/test_native.py; these hold without Python).
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "check.hpp"
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/kinematics.hpp"
+#include "swmr/limits.hpp"
+#include "swmr/pymath.hpp"
+#include "swmr/qp.hpp"
+
+using namespace swmr;
+
+static void test_pymath() {
+  using namespace swmr::pymath;
+  CHECK_BITS(py_round(0.5), 0.0);
+  CHECK_BITS(py_round(1.5), 2.0);
+  CHECK_BITS(py_round(2.5), 2.0);
+  CHECK_BITS(py_round(-0.5), -0.0);
+  CHECK_BITS(py_hypot(3.0, 4.0), 5.0);
+  CHECK_BITS(py_hypot(-0.0, 0.0), 0.0);
+  CHECK_BITS(py_hypot(qnan, inf), inf);
+  CHECK(std::isnan(py_hypot(qnan, 1.0)));
+  CHECK_BITS(py_hypot(1e300, 1e300), 1.4142135623730952e300);  // no overflow (scaled)
+  CHECK_BITS(py_hypot(3e-320, 4e-320), 5e-320);                 // subnormals
+  CHECK_BITS(py_remainder(5.0, 2.0), 1.0);  // 5 = 2*2 + 1
+  CHECK_BITS(py_remainder(3.0, 2.0), -1.0);  // tie 1.5 -> n = 2 (even)
+  CHECK_BITS(py_remainder(-3.0, 2.0), 1.0);
+  CHECK_BITS(py_max(-0.0, 0.0), -0.0);  // the first of equals
+  CHECK_BITS(py_max(0.0, -0.0), 0.0);
+  CHECK(std::isnan(py_max(qnan, 1.0)));
+  CHECK_BITS(py_max(1.0, qnan), 1.0);
+  CHECK_BITS(py_min(1.0, qnan), 1.0);
+  CHECK_BITS(py_atan2(0.0, -0.0), 3.141592653589793);
+  CHECK_BITS(py_atan2(-0.0, -1.0), -3.141592653589793);
+  CHECK_BITS(py_square(-3.0), 9.0);
+  CHECK_BITS(py_fmod(1.5, inf), 1.5);
+}
+
+static void test_geometry() {
+  using geometry::PI;
+  CHECK_BITS(geometry::wrap_to_pi(PI), PI);        // (-pi, pi]
+  CHECK_BITS(geometry::wrap_to_pi(-PI), PI);
+  CHECK_NEAR(geometry::wrap_to_pi(3.0 * PI + 0.25), -PI + 0.25, 1e-12);
+  CHECK_BITS(geometry::reduce_mod_pi(0.0), 0.0);
+  CHECK_NEAR(geometry::reduce_mod_pi(PI - 0.1), -0.1, 1e-15);
+  CHECK_BITS(geometry::sign(0.0), 1.0);
+  CHECK_BITS(geometry::sign(-0.0), 1.0);
+  CHECK_BITS(geometry::sign(-1e-300), -1.0);
+}
+
+static void test_kinematics() {
+  // Spin in place of a square robot, wheels tangent: odometry recovers the twist.
+  const std::array<Point, 4> hips{{{0.2, 0.2}, {-0.2, 0.2}, {-0.2, -0.2}, {0.2, -0.2}}};
+  const double d = 0.05, rw = 0.1;
+  const Vec3 twist{0.0, 0.0, 1.0};
+  std::array<double, 4> beta{}, rates{}, drive{};
+  for (int i = 0; i < 4; ++i) beta[i] = std::atan2(hips[i].x, -hips[i].y);  // along the hip velocity
+  kinematics::drive_rates(hips, d, rw, beta, rates, twist, drive);
+  const Vec3 est = kinematics::odometry(hips, d, rw, beta, rates, drive, 1e-6);
+  CHECK_NEAR(est[0], 0.0, 1e-9);
+  CHECK_NEAR(est[1], 0.0, 1e-9);
+  CHECK_NEAR(est[2], 1.0, 1e-9);
+  // No-skid: the twist is already in the null space of G(beta).
+  std::array<Vec3, 4> g{};
+  for (int i = 0; i < 4; ++i) g[i] = kinematics::g_row(hips[i], beta[i]);
+  const Vec3 proj = kinematics::project_to_null_space(g, twist, 1e-3);
+  CHECK_NEAR(proj[2], 1.0, 1e-12);
+  // A lateral twist is removed entirely by wheels all heading along x.
+  std::array<Vec3, 4> gx{};
+  for (int i = 0; i < 4; ++i) gx[i] = kinematics::g_row(hips[i], 0.0);
+  const Vec3 lat = kinematics::project_to_null_space(gx, Vec3{0.0, 1.0, 0.0}, 1e-3);
+  CHECK_NEAR(lat[1], 0.0, 1e-5);
+}
+
+static void test_icr() {
+  // Two wheels at +-pi/2 around hips (0, +-1): their axles are the lines y = +-1, parallel;
+  // a pair at 0 and pi/2 on hips (1, 0), (0, 1) meets at the origin.
+  const std::array<Point, 2> hips{{{1.0, 0.0}, {0.0, 1.0}}};
+  const std::array<double, 2> beta{{0.0, 0.5 * geometry::PI}};
+  const auto p = icr::axle_intersection(hips[0], beta[0], hips[1], beta[1]);
+  CHECK(p.has_value());
+  CHECK_NEAR(p->x, 1.0, 1e-15);
+  CHECK_NEAR(p->y, 1.0, 1e-15);
+  const Point c = icr::current_icr(hips, beta, 0.005, 10.0);
+  CHECK_NEAR(c.x, 1.0, 1e-15);
+  CHECK(!icr::axle_intersection(hips[0], 0.0, hips[1], 0.0).has_value());
+  CHECK(!icr::steer_angle_to_icr({1.0, 1.0}, {1.0, 1.0}).has_value());
+  CHECK_NEAR(*icr::steer_angle_to_icr({0.0, 0.0}, {0.0, 1.0}), 0.0, 1e-15);
+  const Point ic = icr::desired_icr(Vec3{0.0, 0.0, 1.0}, 10.0, 1e-9);
+  CHECK_BITS(ic.x, -0.0);
+  CHECK_BITS(ic.y, 0.0);
+  const Point far = icr::desired_icr(Vec3{1.0, 0.0, 0.0}, 10.0, 1e-9);
+  CHECK_NEAR(far.y, 10.0, 1e-12);  // pure translation: the corner R_inf (eq. 7)
+  const Point n = icr::_saturate_norm(pymath::inf, -pymath::inf, 10.0);
+  CHECK_NEAR(n.x, 10.0 / std::sqrt(2.0), 1e-12);
+  CHECK_BITS(icr::side_of_axle({0.0, 0.0}, 0.0, {0.0, 2.0}), 1.0);
+  const Point pushed = icr::singularity_push({0.01, 0.0}, {0.0, 0.0}, 0.5 * geometry::PI, 0.015);
+  CHECK_NEAR(pushed.x, -0.02, 1e-15);
+}
+
+static void test_qp() {
+  // The unit square [0, 1]^2.
+  const std::array<HalfPlane, 4> sq{{{1, 0, 1}, {-1, 0, 0}, {0, 1, 1}, {0, -1, 0}}};
+  std::array<qp::Violation, 4> scratch{};
+  auto p = qp::project_onto_polygon({2.0, 0.5}, sq, qp::FEASIBILITY_TOL, scratch);
+  CHECK(p.has_value());
+  CHECK_BITS(p->x, 1.0);
+  CHECK_BITS(p->y, 0.5);
+  p = qp::project_onto_polygon({2.0, 3.0}, sq, qp::FEASIBILITY_TOL, scratch);
+  CHECK_BITS(p->x, 1.0);
+  CHECK_BITS(p->y, 1.0);
+  p = qp::project_onto_polygon({0.25, 0.75}, sq, qp::FEASIBILITY_TOL, scratch);
+  CHECK_BITS(p->x, 0.25);
+  // An empty strip: x <= 0 and x >= 1; its least violation is the midline x = 0.5 (s = 0.5).
+  const std::array<HalfPlane, 2> empty{{{1, 0, 0}, {-1, 0, -1}}};
+  std::array<qp::Violation, 2> s2{};
+  CHECK(!qp::project_onto_polygon({0.5, 0.0}, empty, qp::FEASIBILITY_TOL, s2).has_value());
+  const auto lv = qp::least_violation_point({3.0, 2.0}, empty);
+  CHECK_NEAR(lv.first.x, 0.5, 1e-15);
+  CHECK_BITS(lv.first.y, 2.0);
+  CHECK_NEAR(lv.second, 0.5, 1e-15);
+  const auto w = qp::wedge_halfplanes({0.0, 0.0}, -0.1, 0.1, 1.0);
+  // The wedge of ICRs on the positive axle ray for beta in [-0.1, 0.1] holds (0, 1).
+  CHECK(w[0].ax * 0.0 + w[0].ay * 1.0 <= w[0].b);
+  CHECK(w[1].ax * 0.0 + w[1].ay * 1.0 <= w[1].b);
+}
+
+static void test_limits() {
+  const auto iv = limits::eq12_rate_interval(1.9, 2.0, 25.0, 0.025);
+  CHECK_NEAR(iv.first, 1.9 - 0.625, 1e-15);
+  CHECK_BITS(iv.second, 2.0);
+  CHECK_BITS(limits::_rise_after(1.0, 2.0), 0.0);
+  CHECK_NEAR(limits::_rise_after(3.0, 1.0), 2.0 + 1.0, 1e-15);  // (3-1) + (3-2)
+  const auto j = limits::jerk_rate_interval(0.0, 0.0, 2.0, 25.0, 1000.0, 0.025);
+  CHECK_NEAR(j.second, 0.025 * 25.0, 1e-12);
+  CHECK_BITS(limits::braking_travel(-1.0, 0.0, 25.0, pymath::inf, 0.025), 0.0);
+  CHECK_NEAR(limits::braking_travel(1.0, 0.0, 25.0, pymath::inf, 0.025),
+             0.025 * 0.375, 1e-15);  // one sample at 0.375 rad/s, then <= 0
+  const auto r = limits::range_rate_interval(0.0, 0.0, -2.0, 2.0, -0.01, 0.01, 25.0,
+                                             pymath::inf, 0.025);
+  CHECK(r.second < 2.0 && r.first > -2.0);
+  const std::array<double, 2> fr{{10.0, -10.0}}, co{{0.0, 0.0}}, pr{{0.0, 0.0}};
+  const auto s = limits::drive_scale(fr, co, pr, 5.0, 1000.0, 0.025);
+  CHECK_BITS(*s, 0.5);
+}
+
+int main() {
+  test_pymath();
+  test_geometry();
+  test_kinematics();
+  test_icr();
+  test_qp();
+  test_limits();
+  return TEST_MAIN_RESULT();
+}

@@ -1,0 +1,102 @@
+// Real-time properties of the core: no heap allocation once the caller's buffers exist (a
+// counting global operator new), and no exception can escape (every entry point noexcept).
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "check.hpp"
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/kinematics.hpp"
+#include "swmr/limits.hpp"
+#include "swmr/qp.hpp"
+
+namespace {
+long g_allocations = 0;
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace swmr;
+
+// Every leaf is declared noexcept: an exception cannot leave the core.
+static_assert(noexcept(geometry::wrap_to_pi(0.0)));
+static_assert(noexcept(kinematics::odometry({}, 0.0, 0.0, {}, {}, {}, 0.0)));
+static_assert(noexcept(icr::current_icr({}, {}, 0.0, 0.0)));
+static_assert(noexcept(qp::project_onto_polygon({}, {}, 0.0, {})));
+static_assert(noexcept(qp::least_violation_point({}, {})));
+static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
+static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
+static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
+
+int main() {
+  constexpr std::size_t N = 12;
+  // Buffers sized once for N wheels (2 half-planes per wheel), before counting starts.
+  std::vector<Point> hips(N);
+  std::vector<double> beta(N), rates(N), drive(N), out(N), coupled(N), prev(N);
+  std::vector<Vec3> rows(N);
+  std::vector<HalfPlane> hps(2 * N);
+  std::vector<qp::Violation> scratch(2 * N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const double a = 6.283185307179586 * static_cast<double>(i) / N;
+    hips[i] = {0.3 * std::cos(a), 0.3 * std::sin(a)};
+    beta[i] = 0.1 * static_cast<double>(i) - 0.5;
+    rates[i] = 0.2;
+    drive[i] = 3.0;
+  }
+  const long before = g_allocations;
+  double sink = 0.0;
+  for (int rep = 0; rep < 1000; ++rep) {
+    const double k = 1e-3 * rep;
+    const Vec3 twist{0.2 + k, -0.1, 0.3 - k};
+    const Point want = icr::desired_icr(twist, 10.0, 1e-9, icr::Saturation::norm);
+    const Point rate = icr::desired_icr_rate(twist, Vec3{0.1, 0.0, -0.2}, 10.0, 1e-9);
+    const Point cur = icr::current_icr(hips, beta, 0.005, 10.0);
+    const auto nh = icr::nearest_hip(hips, cur);
+    const Point ref{cur.x + 0.025 * rate.x, cur.y + 0.025 * rate.y};
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto iv = limits::eq12_rate_interval(rates[i], 2.0, 25.0, 0.025);
+      const auto jv = limits::jerk_rate_interval(rates[i], 0.0, 2.0, 25.0, 500.0, 0.025);
+      const auto rv = limits::range_rate_interval(beta[i], rates[i], jv.first, jv.second, -3.0,
+                                                  3.0, 25.0, 500.0, 0.025);
+      const auto w = qp::wedge_halfplanes(hips[i], beta[i] + 0.025 * iv.first,
+                                          beta[i] + 0.025 * iv.second,
+                                          icr::side_of_axle(hips[i], beta[i], cur));
+      hps[2 * i] = w[0];
+      hps[2 * i + 1] = w[1];
+      rows[i] = kinematics::g_row(hips[i], beta[i]);
+      sink += rv.first + geometry::reduce_mod_pi(beta[i] + k) +
+              icr::steer_angle_to_icr(hips[i], want).value_or(0.0);
+    }
+    const auto p = qp::project_onto_polygon(ref, hps, qp::FEASIBILITY_TOL, scratch);
+    const auto lv = qp::least_violation_point(ref, hps);
+    const Vec3 proj = kinematics::project_to_null_space(rows, twist, 1e-3);
+    kinematics::drive_rates(hips, 0.05, 0.1, beta, rates, proj, out);
+    const Vec3 odo = kinematics::odometry(hips, 0.05, 0.1, beta, rates, drive, 1e-3);
+    const auto s = limits::drive_scale(out, coupled, prev, 50.0, 100.0, 0.025);
+    sink += (p ? p->x : 0.0) + lv.second + odo[0] + s.value_or(0.0) + nh.second + want.x;
+  }
+  const long allocated = g_allocations - before;
+  std::printf("allocations during 1000 x (N = %zu leaves): %ld (sink %g)\n", N, allocated, sink);
+  CHECK(allocated == 0);
+  // The counter counts: a std::vector does allocate.
+  const long probe = g_allocations;
+  std::vector<double> v(3);
+  CHECK(g_allocations == probe + 1);
+  return TEST_MAIN_RESULT();
+}
