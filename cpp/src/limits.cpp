@@ -20,7 +20,7 @@ double _rise_after(double accel, double jerk_step) noexcept {
   if (accel <= jerk_step) return 0.0;
   // Python: m = math.ceil(a / j) - 1, an exact int; m * accel and jerk_step * m * (m + 1)
   // convert m and m + 1 = ceil(a / j) to float, correctly rounded: that is c - 1.0 and c.
-  const double c = std::ceil(accel / jerk_step);
+  const double c = pymath::py_ceil(accel / jerk_step);
   const double m = c - 1.0;
   return m * accel - jerk_step * m * c * 0.5;
 }

@@ -7,7 +7,8 @@
 //
 //  * py_max / py_min: the builtins keep the *first* of equal arguments and compare with > / <
 //    (so max(-0.0, 0.0) is -0.0 and max(nan, 1.0) is nan, max(1.0, nan) is 1.0);
-//  * py_round: round() of a float is round-half-even (nearbyint in the default rounding mode);
+//  * py_round / py_ceil: round() is round-half-even (nearbyint in the default rounding mode),
+//    and both return ints in Python, so never -0.0;
 //  * py_hypot: math.hypot is CPython's own vector_norm (lossless power-of-two scaling, an exact
 //    squaring, compensated summation and one correction step of the square root), not libm's
 //    hypot; its squaring step changed in CPython 3.12 (SWMR_CPYTHON_HYPOT selects the variant);
@@ -44,8 +45,12 @@ inline double py_min(double a, double b) noexcept { return b < a ? b : a; }
 /// abs(x) of a float.
 inline double py_abs(double x) noexcept { return std::fabs(x); }
 
-/// round(x) of a float, as a float: half to even (the default rounding mode is assumed).
-inline double py_round(double x) noexcept { return std::nearbyint(x); }
+/// round(x) of a float, as a float: half to even (the default rounding mode is assumed). The
+/// Python returns an int, which has no signed zero: -0.4 rounds to +0.0 here (+ 0.0 does it).
+inline double py_round(double x) noexcept { return std::nearbyint(x) + 0.0; }
+
+/// math.ceil(x) of a float, as a float (an int in Python: no signed zero either).
+inline double py_ceil(double x) noexcept { return std::ceil(x) + 0.0; }
 
 /// math.fmod(x, y).
 inline double py_fmod(double x, double y) noexcept {

@@ -1,0 +1,443 @@
+"""The compiled core (swmr._core) against the Python reference, leaf by leaf, bit for bit.
+
+Every leaf function of the C++ core is called on many seeded random inputs (typical values,
+zeros of both signs, huge and tiny magnitudes, exact ties of round()) and compared with the
+Python function by ``==`` on every float *and* its sign (so 0.0 vs -0.0 is a difference); nan
+must meet nan. Inputs on which the Python raises (math.sin(inf), round(nan), x / 0.0,
+1e200 ** 2 ...) are outside the functions' domain: they are counted, not compared, and each
+test checks that almost all of its inputs were compared.
+
+The module is skipped, with the reason, only when swmr was deliberately installed without the
+core (``pip install . -C cmake.define.SWMR_NATIVE=OFF``); a core that fails to import otherwise
+is a failure, and in CI (CI=true) the core must be importable.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+from types import SimpleNamespace
+
+import pytest
+
+from swmr import geometry, icr, kinematics, limits, native, qp
+
+try:
+    from swmr import _core
+except ImportError as exc:  # pragma: no cover - depends on how swmr was installed
+    _core = None
+    _IMPORT_ERROR = repr(exc)
+else:
+    _IMPORT_ERROR = ""
+
+PY_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
+
+
+def test_core_importable_unless_disabled_at_install():
+    if _core is None:
+        assert native.disabled_at_install(), (
+            f"swmr._core does not import ({_IMPORT_ERROR}) although swmr was not installed "
+            "with SWMR_NATIVE=OFF"
+        )
+
+
+@pytest.mark.skipif(os.environ.get("CI") != "true", reason="only in CI (CI=true)")
+def test_core_importable_in_ci():
+    assert _core is not None, f"CI must build the compiled core: {_IMPORT_ERROR}"
+    assert native.available()
+
+
+needs_core = pytest.mark.skipif(
+    _core is None, reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare"
+)
+
+
+# --- comparison -------------------------------------------------------------------------------
+
+
+def same(a, b) -> bool:
+    """Equal as the Python reference's outputs: floats by == and sign, nan meets nan."""
+    if isinstance(a, (tuple, list)) or isinstance(b, (tuple, list)):
+        return (
+            isinstance(a, (tuple, list))
+            and isinstance(b, (tuple, list))
+            and len(a) == len(b)
+            and all(same(x, y) for x, y in zip(a, b))
+        )
+    if a is None or b is None:
+        return a is b
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, int) and isinstance(b, int):
+        return a == b
+    if not (isinstance(a, float) and isinstance(b, float)):
+        return False
+    if math.isnan(a) or math.isnan(b):
+        return math.isnan(a) and math.isnan(b)
+    return a == b and math.copysign(1.0, a) == math.copysign(1.0, b)
+
+
+class Tally:
+    """Compares one leaf on many inputs; counts the inputs outside the Python's domain."""
+
+    def __init__(self, name: str):
+        self.name, self.compared, self.outside, self.mismatches = name, 0, 0, []
+
+    def check(self, py_fn, c_fn, *args):
+        try:
+            want = py_fn(*args)
+        except PY_ERRORS:
+            self.outside += 1
+            return
+        got = c_fn(*args)
+        self.compared += 1
+        if not same(want, got) and len(self.mismatches) < 5:
+            self.mismatches.append((args, want, got))
+
+    def done(self, min_compared: int):
+        assert not self.mismatches, f"{self.name}: C++ != Python on {self.mismatches}"
+        assert self.compared >= min_compared, (self.name, self.compared, self.outside)
+        return self.compared
+
+
+# --- inputs -----------------------------------------------------------------------------------
+
+SPECIAL = [0.0, -0.0, 1.0, -1.0, 0.5, -0.5, 1e-300, -1e-300, 5e-324, -5e-324, 1e300, -1e300,
+           2.2250738585072014e-308, math.pi, -math.pi, 0.5 * math.pi, -0.5 * math.pi,
+           2 * math.pi, 1e-9, -1e-9, 1e-12, 1e15, 2.0**53, -(2.0**53)]
+
+
+def rnd_float(rng: random.Random, scale: float = 1.0) -> float:
+    """Typical, log-uniform (tiny .. huge) or special values."""
+    u = rng.random()
+    if u < 0.5:
+        return rng.uniform(-scale, scale)
+    if u < 0.8:
+        return rng.choice((-1.0, 1.0)) * 10.0 ** rng.uniform(-320, 300)
+    if u < 0.9:
+        return rng.choice(SPECIAL)
+    return float(rng.randint(-20, 20)) * rng.choice((0.25, 0.5, 1.0))
+
+
+def pi_tie(rng: random.Random) -> float:
+    """An angle a with a / math.pi exactly k + 0.5: round() meets a tie (half to even)."""
+    k = rng.randint(-200, 200)
+    target = k + 0.5
+    a = target * math.pi
+    for _ in range(64):
+        q = a / math.pi
+        if q == target:
+            return a
+        a = math.nextafter(a, math.inf if q < target else -math.inf)
+    return target * math.pi
+
+
+def angle(rng: random.Random) -> float:
+    u = rng.random()
+    if u < 0.1:
+        return pi_tie(rng)
+    if u < 0.7:
+        return rng.uniform(-math.pi, math.pi)
+    if u < 0.9:
+        return rng.uniform(-50.0, 50.0)
+    return rnd_float(rng, 10.0)
+
+
+def point(rng: random.Random, scale: float = 1.0) -> tuple[float, float]:
+    return (rnd_float(rng, scale), rnd_float(rng, scale)) if rng.random() < 0.3 else (
+        rng.uniform(-scale, scale), rng.uniform(-scale, scale))
+
+
+def vec3(rng: random.Random, scale: float = 1.0) -> tuple[float, float, float]:
+    if rng.random() < 0.3:
+        return (rnd_float(rng, scale), rnd_float(rng, scale), rnd_float(rng, scale))
+    v = [rng.uniform(-scale, scale) for _ in range(3)]
+    for k in range(3):
+        if rng.random() < 0.15:
+            v[k] = rng.choice((0.0, -0.0))
+    return tuple(v)
+
+
+def robot(rng: random.Random):
+    """A random N >= 3 wheel layout (the leaves read only these three fields)."""
+    n = rng.randint(3, 12)
+    hips = tuple((rng.uniform(-1, 1), rng.uniform(-1, 1)) for _ in range(n))
+    return SimpleNamespace(hip_positions=hips, steer_offset=rng.choice((0.0, rng.uniform(0, 0.1))),
+                           wheel_radius=rng.uniform(0.03, 0.3))
+
+
+def halfplanes(rng: random.Random, target: tuple[float, float]) -> list[tuple[float, float, float]]:
+    """Wedges as the controller builds them (narrow, around one ICR ``target``, some flipped or
+    missing it), or random unit-normal lines with duplicates, antiparallel pairs and concurrent
+    triples."""
+    hps: list[tuple[float, float, float]] = []
+    if rng.random() < 0.6:
+        spread = rng.choice((0.9, 1.5, 3.0))
+        for _ in range(rng.randint(1, 8)):
+            hip = (rng.uniform(-1, 1), rng.uniform(-1, 1))
+            beta = math.atan2(target[1] - hip[1], target[0] - hip[0]) - 0.5 * math.pi
+            width = 10.0 ** rng.uniform(-6, -0.5)
+            off = rng.uniform(-spread, spread) * width
+            side = 1.0 if rng.random() < 0.9 else -1.0
+            hps.extend(qp.wedge_halfplanes(hip, beta + off - width, beta + off + width, side))
+    else:
+        for _ in range(rng.randint(1, 12)):
+            t = rng.uniform(-math.pi, math.pi)
+            hps.append((math.cos(t), math.sin(t), rng.uniform(-1, 1)))
+        for _ in range(rng.randint(0, 3)):
+            ax, ay, b = rng.choice(hps)
+            kind = rng.random()
+            if kind < 0.3:
+                hps.append((ax, ay, b))
+            elif kind < 0.7:
+                hps.append((-ax, -ay, rng.uniform(-1, 1)))
+            else:  # a third line through a vertex of two others
+                bx, by, c = rng.choice(hps)
+                det = ax * by - ay * bx
+                if abs(det) > 1e-9:
+                    vx, vy = (b * by - ay * c) / det, (ax * c - b * bx) / det
+                    t = rng.uniform(-math.pi, math.pi)
+                    hps.append((math.cos(t), math.sin(t), math.cos(t) * vx + math.sin(t) * vy))
+    rng.shuffle(hps)
+    return hps
+
+
+# --- pymath: CPython's own float functions ----------------------------------------------------
+
+
+@needs_core
+def test_cpython_float_semantics():
+    rng = random.Random(1)
+    pm = _core.pymath
+    t = {name: Tally(name) for name in ("hypot", "remainder", "atan2", "square", "round", "fmod",
+                                        "max", "min")}
+    for _ in range(40000):
+        x, y = rnd_float(rng, 10.0), rnd_float(rng, 10.0)
+        if rng.random() < 0.05:
+            x = rng.choice((math.inf, -math.inf, math.nan))
+        t["hypot"].check(math.hypot, pm.hypot, x, y)
+        t["remainder"].check(math.remainder, pm.remainder, x, y)
+        t["atan2"].check(math.atan2, pm.atan2, x, y)
+        t["square"].check(lambda v: v**2, pm.square, x)
+        t["round"].check(lambda v: float(round(v)), pm.round, x)
+        t["fmod"].check(math.fmod, pm.fmod, x, y)
+        t["max"].check(max, pm.max, x, y)
+        t["min"].check(min, pm.min, x, y)
+    for _ in range(5000):
+        tie = float(rng.randint(-10**6, 10**6)) + 0.5
+        t["round"].check(lambda v: float(round(v)), pm.round, tie)
+        a = float(rng.randint(1, 100)) * 0.5
+        t["remainder"].check(math.remainder, pm.remainder, a, 1.0)  # ties of the remainder
+    for name, tally in t.items():
+        tally.done(30000)
+
+
+# --- geometry ---------------------------------------------------------------------------------
+
+
+@needs_core
+def test_geometry_leaves():
+    rng = random.Random(2)
+    tw, tr = Tally("wrap_to_pi"), Tally("reduce_mod_pi")
+    for _ in range(20000):
+        a = angle(rng)
+        tw.check(geometry.wrap_to_pi, _core.geometry.wrap_to_pi, a)
+        tr.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
+    ties = Tally("reduce_mod_pi ties")
+    for _ in range(2000):
+        a = pi_tie(rng)
+        ties.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
+    tw.done(19000), tr.done(19000), ties.done(2000)
+
+
+# --- kinematics -------------------------------------------------------------------------------
+
+
+@needs_core
+def test_kinematics_leaves():
+    rng = random.Random(3)
+    ck = _core.kinematics
+    names = ("f_row", "g_row", "damped_least_squares", "_solve_spd3", "project_to_null_space",
+             "drive_rates", "odometry")
+    t = {n: Tally(n) for n in names}
+    for _ in range(3000):
+        m = robot(rng)
+        n = len(m.hip_positions)
+        beta = [angle(rng) for _ in range(n)]
+        rates = [rnd_float(rng, 2.0) for _ in range(n)]
+        drive = [rnd_float(rng, 30.0) for _ in range(n)]
+        twist = vec3(rng)
+        damping = rng.choice((1e-3, 1e-6, rng.uniform(1e-4, 1.0)))
+        i = rng.randrange(n)
+        hip = m.hip_positions[i]
+        t["f_row"].check(kinematics.f_row, ck.f_row, hip, m.steer_offset, beta[i])
+        t["g_row"].check(kinematics.g_row, ck.g_row, hip, beta[i])
+        try:
+            rows = [kinematics.g_row(h, b) for h, b in zip(m.hip_positions, beta)]
+        except PY_ERRORS:
+            continue
+        rhs = [rnd_float(rng) for _ in range(n)]
+        t["damped_least_squares"].check(kinematics.damped_least_squares, ck.damped_least_squares,
+                                        rows, rhs, damping)
+        spd = [rng.uniform(0, 2) for _ in range(6)] + [rnd_float(rng) for _ in range(3)]
+        t["_solve_spd3"].check(kinematics._solve_spd3, ck._solve_spd3, *spd, damping**2)
+        t["project_to_null_space"].check(kinematics.project_to_null_space,
+                                         ck.project_to_null_space, rows, twist, damping)
+        t["drive_rates"].check(
+            lambda *a: kinematics.drive_rates(m, *a), 
+            lambda *a: tuple(ck.drive_rates(m.hip_positions, m.steer_offset, m.wheel_radius, *a)),
+            beta, rates, twist)
+        t["odometry"].check(
+            lambda *a: kinematics.odometry(m, *a),
+            lambda *a: ck.odometry(m.hip_positions, m.steer_offset, m.wheel_radius, *a),
+            beta, rates, drive, damping)
+    for tally in t.values():
+        tally.done(2500)
+
+
+# --- icr --------------------------------------------------------------------------------------
+
+
+@needs_core
+def test_icr_leaves():
+    rng = random.Random(4)
+    ci = _core.icr
+    names = ("desired_icr", "desired_icr_rate", "axle_intersection", "current_icr",
+             "side_of_axle", "nearest_hip", "singularity_push", "steer_angle_to_icr")
+    t = {n: Tally(n) for n in names}
+    for _ in range(6000):
+        twist, acc = vec3(rng), vec3(rng, 5.0)
+        sat = rng.choice(("component", "norm"))
+        r_inf, eps = rng.choice((10.0, rng.uniform(0.5, 100.0))), rng.choice((1e-9, 1e-3))
+        t["desired_icr"].check(icr.desired_icr, ci.desired_icr, twist, r_inf, eps, sat)
+        t["desired_icr_rate"].check(icr.desired_icr_rate, ci.desired_icr_rate, twist, acc,
+                                    r_inf, eps, sat)
+        hi, hj, p = point(rng), point(rng), point(rng, 3.0)
+        bi, bj = angle(rng), angle(rng)
+        if rng.random() < 0.2:
+            bj = bi + rng.choice((0.0, math.pi, 1e-12))  # parallel or nearly
+        t["axle_intersection"].check(icr.axle_intersection, ci.axle_intersection, hi, bi, hj, bj)
+        m = robot(rng)
+        betas = [angle(rng) for _ in m.hip_positions]
+        if rng.random() < 0.3:  # nearly parallel wheels: the R_inf fallback of eq. (9)
+            b0 = betas[0]
+            betas = [b0 + rng.uniform(-1e-3, 1e-3) + rng.choice((0.0, math.pi)) for _ in betas]
+        thr = rng.choice((0.005, rng.uniform(1e-4, 1.5)))
+        t["current_icr"].check(icr.current_icr, ci.current_icr, m.hip_positions, betas, thr, r_inf)
+        t["side_of_axle"].check(icr.side_of_axle, ci.side_of_axle, hi, bi, p)
+        t["nearest_hip"].check(icr.nearest_hip, ci.nearest_hip, m.hip_positions, p)
+        t["singularity_push"].check(icr.singularity_push, ci.singularity_push, p, hi, bi,
+                                    rng.choice((0.015, rng.uniform(0.0, 0.2))))
+        q = p if rng.random() > 0.1 else (hi[0] + rng.choice((0.0, 1e-9, -1e-9, 2e-9)),
+                                          hi[1] + rng.choice((0.0, -0.0, 1e-9, 1e-10)))
+        t["steer_angle_to_icr"].check(icr.steer_angle_to_icr, ci.steer_angle_to_icr, hi, q)
+    for tally in t.values():
+        tally.done(5000)
+
+
+# --- qp ---------------------------------------------------------------------------------------
+
+
+@needs_core
+def test_qp_leaves():
+    rng = random.Random(5)
+    cq = _core.qp
+    names = ("wedge_halfplanes", "project_onto_polygon", "_empties", "_nearest_feasible_vertex",
+             "least_violation_point", "_midline_candidate")
+    t = {n: Tally(n) for n in names}
+    outcomes = {"inside": 0, "projected": 0, "empty": 0}
+    for _ in range(4000):
+        hip, side = point(rng), rng.choice((1.0, -1.0))
+        lo = angle(rng)
+        t["wedge_halfplanes"].check(qp.wedge_halfplanes, cq.wedge_halfplanes, hip, lo,
+                                    lo + rng.uniform(0, 3), side)
+        target = point(rng, 3.0) if rng.random() < 0.2 else (rng.uniform(-3, 3), rng.uniform(-3, 3))
+        hps = halfplanes(rng, target)
+        p = point(rng, 3.0)
+        if rng.random() < 0.5:  # ICR_ref near the wedges' common ICR
+            k = 10.0 ** rng.uniform(-5, 0)
+            p = (target[0] + k * rng.uniform(-1, 1), target[1] + k * rng.uniform(-1, 1))
+        tol = rng.choice((qp.FEASIBILITY_TOL, 0.0, 1e-6))
+        t["project_onto_polygon"].check(qp.project_onto_polygon, cq.project_onto_polygon, p, hps,
+                                        tol)
+        try:
+            res = qp.project_onto_polygon(p, hps, tol)
+        except PY_ERRORS:  # (v - p) ** 2 overflows for |p| ~ 1e155 and more
+            res = math.nan
+        if res is not math.nan:
+            outcomes["empty" if res is None else "inside" if res == p else "projected"] += 1
+        t["_nearest_feasible_vertex"].check(qp._nearest_feasible_vertex,
+                                            cq._nearest_feasible_vertex, p, hps, tol)
+        t["least_violation_point"].check(qp.least_violation_point, cq.least_violation_point, p,
+                                         hps)
+        m = len(hps)
+        i = rng.randrange(m)
+        lines = [rng.randrange(-1, m) for _ in range(rng.randint(1, 2))]
+        ax, ay, b = hps[i]
+        r = ax * p[0] + ay * p[1] - b
+        t["_empties"].check(qp._empties, cq._empties, hps, lines, i, ax, ay, p[0] - r * ax,
+                            p[1] - r * ay, tol)
+        if m >= 2:
+            j = rng.randrange(m)
+            if j != i:
+                hps2 = list(hps)
+                hps2[j] = (-ax, -ay, rng.uniform(-1, 1))  # an antiparallel pair (i, j)
+                t["_midline_candidate"].check(qp._midline_candidate, cq._midline_candidate, p,
+                                              hps2, i, j)
+    for tally in t.values():
+        tally.done(1500)
+    assert min(outcomes.values()) > 100, outcomes  # inside, projected and empty all exercised
+
+
+# --- limits -----------------------------------------------------------------------------------
+
+
+def _limit_args(rng: random.Random):
+    vmax = rng.choice((2.0, rng.uniform(0.1, 10.0)))
+    amax = rng.choice((25.0, rng.uniform(1.0, 100.0)))
+    jmax = rng.choice((math.inf, 500.0, rng.uniform(10.0, 5000.0)))
+    dt = rng.choice((0.025, 0.002, rng.uniform(1e-4, 0.1)))
+    prev = rng.choice((rng.uniform(-1.2 * vmax, 1.2 * vmax), vmax, -vmax, 0.0, -0.0))
+    acc = rng.choice((rng.uniform(-amax, amax), amax, -amax, 0.0))
+    return vmax, amax, jmax, dt, prev, acc
+
+
+@needs_core
+def test_limits_leaves():
+    rng = random.Random(6)
+    cl = _core.limits
+    names = ("eq12_rate_interval", "_rise_after", "jerk_rate_interval", "braking_travel",
+             "range_rate_interval", "drive_scale", "_bisect_last")
+    t = {n: Tally(n) for n in names}
+    for _ in range(3000):
+        vmax, amax, jmax, dt, prev, acc = _limit_args(rng)
+        t["eq12_rate_interval"].check(limits.eq12_rate_interval, cl.eq12_rate_interval,
+                                      rnd_float(rng, 3.0) if rng.random() < 0.3 else prev,
+                                      vmax, amax, dt)
+        a = rng.choice((rng.uniform(0, 1e3), rnd_float(rng, 100.0), 2.0**53 * rng.uniform(0.5, 4)))
+        t["_rise_after"].check(limits._rise_after, cl._rise_after, a,
+                               rng.choice((rng.uniform(1e-3, 50.0), 1.0, a / 3.0)))
+        t["jerk_rate_interval"].check(limits.jerk_rate_interval, cl.jerk_rate_interval, prev, acc,
+                                      vmax, amax, jmax if math.isfinite(jmax) else 1e4, dt)
+        t["braking_travel"].check(limits.braking_travel, cl.braking_travel,
+                                  rng.uniform(-0.5, vmax), acc, amax, jmax, dt)
+        lo, hi = limits.eq12_rate_interval(prev, vmax, amax, dt)
+        beta = rng.uniform(-3.0, 3.0)
+        amin_, amax_ = rng.choice(((-math.inf, math.inf), (-math.pi, math.pi),
+                                   (beta - rng.uniform(0, 0.05), beta + rng.uniform(0, 0.05))))
+        t["range_rate_interval"].check(limits.range_rate_interval, cl.range_rate_interval, beta,
+                                       prev, lo, hi, amin_, amax_, amax, jmax, dt)
+        n = rng.randint(3, 12)
+        free = [rng.choice((rng.uniform(-40, 40), 0.0, -0.0)) for _ in range(n)]
+        coupled = [rng.uniform(-2, 2) for _ in range(n)]
+        prev_d = [rng.uniform(-30, 30) for _ in range(n)]
+        t["drive_scale"].check(limits.drive_scale, cl.drive_scale, free, coupled, prev_d,
+                               rng.uniform(5, 40), rng.choice((math.inf, rng.uniform(10, 500))), dt)
+        k = rng.uniform(0.1, 10.0)
+        fn = rng.choice((lambda x: k * x, lambda x: x**3, lambda x: math.floor(k * x) / k))
+        b = rng.uniform(-2, 2)
+        t["_bisect_last"].check(limits._bisect_last, cl._bisect_last, fn, b, b - rng.uniform(0, 3),
+                                b + rng.uniform(0, 3))
+    for tally in t.values():
+        tally.done(2500)
