@@ -57,7 +57,7 @@ def make_floor_step(model: swmr.RobotModel, params: swmr.ControllerParams):
     vmax, amax = model.steer_rate_max, model.steer_accel_max
     adt = amax * dt
     reg_odo, reg_proj = params.odometry_damping ** 2, params.projection_damping ** 2
-    unconstrained = ctl._status(ctl._UNCONSTRAINED)
+    unconstrained = swmr.Status.UNCONSTRAINED
     StepOutput, ControllerState = ctl.StepOutput, ctl.ControllerState
 
     def floor_step(state, twist_des, twist_acc_des):

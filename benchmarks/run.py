@@ -39,6 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import swmr  # noqa: E402
 import swmr.controller as ctl  # noqa: E402
 from swmr.qp import project_onto_polygon  # noqa: E402
+from swmr import wedges  # noqa: E402
 
 
 def polygon_robot(n: int) -> swmr.RobotModel:
@@ -78,7 +79,7 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
     shortcut; 2+: side switching near a hip): where a step's time goes. Each step's time is
     the best over ``repeat`` runs."""
     calls = [0]
-    real = ctl.project_onto_polygon
+    real = wedges.project_onto_polygon
 
     def counting(*a, **k):
         calls[0] += 1
@@ -88,7 +89,7 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
     cmds = [traj(k * params.dt) for k in range(int(round(30.0 / params.dt)))]
     best = [math.inf] * len(cmds)
     qps = [0] * len(cmds)
-    ctl.project_onto_polygon = counting
+    wedges.project_onto_polygon = counting
     try:
         for _ in range(repeat):
             ctrl = swmr.Controller(model, params)
@@ -100,7 +101,7 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
                 best[k] = min(best[k], (time.perf_counter_ns() - t0) / 1e3)
                 qps[k] = calls[0]
     finally:
-        ctl.project_onto_polygon = real
+        wedges.project_onto_polygon = real
     groups: dict[int, list[float]] = {}
     for q, t in zip(qps, best):
         groups.setdefault(min(q, 3), []).append(t)
@@ -120,22 +121,24 @@ def best_of(fn, repeat):
 
 def collect_qps(model, params, every_step=True):
     """Every (point, half-planes) the exact QP sees on the benchmark (at ``params.dt``). With
-    ``every_step`` the step's shortcut for a reachable ICR_ref (``_rates_toward``) is off, so
+    ``every_step`` the step's shortcut for a reachable ICR_ref (``wedges.reachable_rates``) is off, so
     the QP of every step is collected, the ones the shortcut would answer included."""
     seen = []
-    real, real_fast = ctl.project_onto_polygon, ctl._rates_toward
+
+
+    real, real_fast = wedges.project_onto_polygon, wedges.reachable_rates
 
     def spy(point, hps, *a, **k):
         seen.append((point, list(hps)))
         return real(point, hps, *a, **k)
 
-    ctl.project_onto_polygon = spy
+    wedges.project_onto_polygon = spy
     if every_step:
-        ctl._rates_toward = lambda *a, **k: None
+        wedges.reachable_rates = lambda *a, **k: None
     try:
         step_times(model, params, params.dt)
     finally:
-        ctl.project_onto_polygon, ctl._rates_toward = real, real_fast
+        wedges.project_onto_polygon, wedges.reachable_rates = real, real_fast
     return seen
 
 
@@ -209,12 +212,12 @@ def time_qp(fn, problems, repeat) -> float:
 
 
 def with_solver(fn, thunk):
-    real = ctl.project_onto_polygon
-    ctl.project_onto_polygon = lambda p, h, *a, **k: fn(p, h)
+    real = wedges.project_onto_polygon
+    wedges.project_onto_polygon = lambda p, h, *a, **k: fn(p, h)
     try:
         return thunk()
     finally:
-        ctl.project_onto_polygon = real
+        wedges.project_onto_polygon = real
 
 
 def with_dt(params, dt):

@@ -1,33 +1,114 @@
-"""Tests about the package's shape: lazy extras and the one-way module graph of STYLE.md."""
+"""Tests about the package's shape: lazy extras, the one-way module graph and its layers (STYLE.md).
+
+Imports are read from the source with ``ast`` in every form: ``import swmr.x``, ``from swmr
+import x``, ``from swmr.x import y``, ``from . import x``, ``from .x import y``, at module level
+or inside functions.
+"""
 
 import ast
 import pathlib
 import subprocess
 import sys
 
+import pytest
+
 import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
-ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinematics", "icr", "qp", "limits", "controller", "baselines",
-         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots", "cli"]
+ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
+         "kinematics", "icr", "qp", "limits", "guards", "wedges", "controller", "baselines",
+         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots",
+         "frc", "native", "cli"]
+MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
+
+
+def package_imports(name: str) -> set[str]:
+    """The package modules that module ``name`` imports directly, in any import form."""
+    found = set()
+    for node in ast.walk(ast.parse((SRC / f"{name}.py").read_text())):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                parts = alias.name.split(".")
+                if parts[0] == "swmr" and len(parts) > 1:
+                    found.add(parts[1])
+        elif isinstance(node, ast.ImportFrom):
+            relative = node.level >= 1
+            module = node.module or ""
+            if not relative and module.split(".")[0] != "swmr":
+                continue
+            inner = module.split(".")[1:] if not relative else module.split(".")
+            inner = [p for p in inner if p]
+            if inner:
+                found.add(inner[0])
+            else:  # from . import x, y  /  from swmr import x
+                found.update(a.name for a in node.names if a.name in MODULES)
+    return found - {name}
+
+
+def closure(name: str) -> set[str]:
+    """Every package module ``name`` imports, directly or through others."""
+    seen, todo = set(), [name]
+    while todo:
+        for dep in package_imports(todo.pop()):
+            if dep not in seen:
+                seen.add(dep)
+                todo.append(dep)
+    return seen - {name}
+
+
+def test_the_import_reader_sees_every_form(tmp_path, monkeypatch):
+    code = ("import swmr.geometry\nfrom swmr import icr\nfrom swmr.qp import x\nfrom . import model\n"
+            "from .limits import y\ndef f():\n    from .kinematics import z\n")
+    (tmp_path / "probe.py").write_text(code)
+    monkeypatch.setattr(sys.modules[__name__], "SRC", tmp_path)
+    assert package_imports("probe") == {"geometry", "icr", "qp", "model", "limits", "kinematics"}
 
 
 def test_import_swmr_loads_no_optional_extra():
-    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco', 'yourdfpy', 'mcap', 'mcap_ros2', 'rosbags', 'dask', 'distributed', 'pyarrow', 'tqdm', 'PIL') if m in sys.modules))"
+    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco', 'yourdfpy', 'mcap', 'mcap_ros2', 'rosbags', 'dask', 'distributed', 'pyarrow', 'tqdm', 'PIL', 'wpimath', 'pathplannerlib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
 
 
-def test_modules_import_only_earlier_modules():
-    for path in SRC.glob("*.py"):
-        name = path.stem
-        if name in ("__init__", "__main__"):
-            continue
-        rank = ORDER.index(name)
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
-                dep = node.module.split(".")[0]
-                assert ORDER.index(dep) < rank, f"{name} imports later module {dep}"
+def test_every_module_is_placed_in_the_order():
+    assert set(MODULES) <= set(ORDER), set(MODULES) - set(ORDER)
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_modules_import_only_earlier_modules(name):
+    rank = ORDER.index(name)
+    for dep in package_imports(name):
+        assert ORDER.index(dep) < rank, f"{name} imports later module {dep}"
+
+
+# Layers, as sets: what each group may reach, directly or through other modules.
+LEAVES = {"errors": set(), "geometry": set(), "qp": set()}  # qp: half-planes in, point out
+CORE = {"errors", "_validate", "geometry", "model", "types", "params", "kinematics", "icr", "qp",
+        "limits", "guards", "wedges"}  # what the control step is made of
+
+
+@pytest.mark.parametrize("name", sorted(LEAVES))
+def test_leaves_import_nothing_of_the_package(name):
+    assert closure(name) == LEAVES[name]
+
+
+def test_the_qp_knows_nothing_of_robots():
+    assert not {"model", "kinematics", "icr", "wedges", "types"} & closure("qp")
+
+
+@pytest.mark.parametrize("name", sorted(CORE))
+def test_the_step_stages_stay_inside_the_core(name):
+    assert closure(name) <= CORE, closure(name) - CORE
+
+
+@pytest.mark.parametrize("name", ["types", "params", "model", "guards"])
+def test_data_types_and_guards_do_not_depend_on_the_controller(name):
+    assert "controller" not in closure(name)
+
+
+@pytest.mark.parametrize("name", ["mjsim", "io", "rosio", "urdf", "metrics", "plots", "baselines"])
+def test_plants_io_metrics_and_baselines_do_not_import_the_controller(name):
+    assert "controller" not in package_imports(name)
 
 
 def test_matplotlib_only_in_plots():
@@ -42,10 +123,23 @@ def test_matplotlib_only_in_plots():
                 assert not node.module.startswith("matplotlib"), path.name
 
 
-def test_control_step_modules_do_not_use_numpy():
-    for name in ("geometry", "kinematics", "icr", "qp", "limits", "controller"):
-        text = (SRC / f"{name}.py").read_text()
-        assert "import numpy" not in text, name
+@pytest.mark.parametrize("name", sorted(CORE | {"controller"}))
+def test_control_step_modules_do_not_use_numpy(name):
+    for node in ast.walk(ast.parse((SRC / f"{name}.py").read_text())):
+        if isinstance(node, ast.Import):
+            assert not any(a.name.split(".")[0] == "numpy" for a in node.names), name
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            assert node.module.split(".")[0] != "numpy", name
+
+
+def test_step_reads_as_a_short_sequence_of_stages():
+    from swmr import controller
+
+    tree = ast.parse((SRC / "controller.py").read_text())
+    (fn,) = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "step"]
+    body = fn.body[1:]  # without the docstring
+    assert body[-1].end_lineno - body[0].lineno + 1 <= 90  # comments and wrapped arguments included
+    assert controller.step.__doc__.startswith("One control period")
 
 
 def test_submodules_load_on_first_access():

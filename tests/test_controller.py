@@ -171,17 +171,16 @@ def test_invalid_boundary_params(field):
 
 
 def test_reachable_fast_path_is_the_qp_answer(mpo700):
-    """The step skips the QP when ICR_ref lies in every wedge (``_rates_toward``): wherever it
+    """The step skips the QP when ICR_ref lies in every wedge (``wedges.reachable_rates``): wherever it
     answers, the exact QP over the same wedges returns ICR_ref itself with the same sides, and
     the rates are eqs. (13)-(14) toward it. Where it declines but the QP finds ICR_ref
     feasible, ICR_ref is within the QP's 1e-9 m tolerance of a wedge edge."""
     import random
 
-    from swmr.controller import _rates_toward, _solve_icr
     from swmr.geometry import reduce_mod_pi
     from swmr.icr import side_of_axle, steer_angle_to_icr
     from swmr.limits import eq12_rate_interval
-    from swmr.qp import wedge_halfplanes
+    from swmr.wedges import best_over_sides, reachable_rates, wedge_halfplanes
 
     rng = random.Random(3)
     hips = mpo700.hip_positions
@@ -201,8 +200,8 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
         lo = [a + dt * r for a, r in zip(anchor, lo_r)]
         hi = [a + dt * r for a, r in zip(anchor, hi_r)]
         switchable = rng.sample(range(4), rng.randint(0, 2))
-        fast = _rates_toward(icr, hips, anchor, lo_r, hi_r, sides, switchable, 1.0 / dt)
-        qp, qp_sides = _solve_icr(icr, hips, lo, hi, sides, switchable, ())
+        fast = reachable_rates(icr, hips, anchor, lo_r, hi_r, sides, switchable, 1.0 / dt)
+        qp, qp_sides = best_over_sides(icr, hips, lo, hi, sides, switchable, ())
         if fast is not None:
             answered += 1
             assert qp == icr and tuple(qp_sides) == fast[1]
@@ -221,8 +220,8 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
 
 @pytest.mark.parametrize("icr", [(math.inf, 0.0), (0.0, math.nan), (1e308, 1e308)])
 def test_reachable_fast_path_declines_non_finite_icrs(mpo700, icr):
-    from swmr.controller import _rates_toward
+    from swmr.wedges import reachable_rates
 
     n = mpo700.num_wheels
-    assert _rates_toward(icr, mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,
+    assert reachable_rates(icr, mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,
                          [1.0] * n, [], 40.0) is None

@@ -7,7 +7,8 @@ from hypothesis import given, settings, strategies as st
 daqp = pytest.importorskip("daqp", reason="the QP oracle is a test dependency: pip install daqp")
 from scipy.optimize import linprog  # noqa: E402
 
-from swmr.qp import least_violation_point, project_onto_polygon, wedge_halfplanes  # noqa: E402
+from swmr.qp import least_violation_point, project_onto_polygon  # noqa: E402
+from swmr.wedges import wedge_halfplanes  # noqa: E402
 
 
 def daqp_project(point, hps):

@@ -102,6 +102,8 @@ def main(argv=None) -> int:
             continue
         with gzip.open(path, "rt") as f:
             ref = f.read().split("\n")
+        if args.quick:
+            ref = ref[: len(lines)]  # a quick run is a prefix of the full one
         first = next((k for k, (a, b) in enumerate(zip(ref, lines)) if a != b), None)
         if first is None and len(ref) == len(lines):
             print(f"{name}: {len(lines)} steps identical")

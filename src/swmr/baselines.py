@@ -27,14 +27,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .controller import (
-    ControllerParams,
-    JointState,
-    Status,
-    StepOutput,
-    _as_floats,
-    _as_vec3,
-)
+from .guards import as_floats, as_vec3
+from .params import ControllerParams
+from .types import JointState, Status, StepOutput
 from .errors import ConfigError
 from .geometry import reduce_mod_pi, wrap_to_pi
 from .icr import current_icr, icr_of_twist
@@ -113,7 +108,7 @@ class _Baseline:
 
     def _measure(self, measured: object) -> tuple[list[float], int]:
         n = self.model.num_wheels
-        b = _as_floats(getattr(measured, "steer_angles", None), n)
+        b = as_floats(getattr(measured, "steer_angles", None), n)
         if b is None:
             return [a + self.params.dt * r for a, r in zip(self._angles, self._rates)], Status.MEASUREMENT_FAULT.value
         return list(b), 0
@@ -158,7 +153,7 @@ class _Baseline:
         return out
 
     def _command(self, twist_des) -> tuple[Vec3, int]:
-        cmd = _as_vec3(twist_des)
+        cmd = as_vec3(twist_des)
         if cmd is None:
             return (0.0, 0.0, 0.0), Status.COMMAND_REJECTED.value
         return cmd, 0

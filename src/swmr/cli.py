@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .controller import ControllerParams
+from .params import ControllerParams
 from .baselines import BASELINES
 from .compare import CONFIG_NAMES, compare, format_table, preset
 from .errors import ConfigError, MissingDependencyError, SwmrError

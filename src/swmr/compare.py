@@ -10,7 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 
 from .baselines import BASELINES
-from .controller import Controller, ControllerParams
+from .controller import Controller
+from .params import ControllerParams
 from .errors import ConfigError
 from .metrics import compute_metrics
 from .model import RobotModel

@@ -19,14 +19,22 @@ def wrap_to_pi(angle: float) -> float:
     return a - math.pi
 
 
-def reduce_mod_pi(angle: float) -> float:
+def pi_turns(angle: float) -> int:
+    """The number k of half turns that :func:`reduce_mod_pi` removes: round(angle / pi).
+
+    An odd k means the reduced angle points the wheel the other way (drive reversed)."""
+    return round(angle / math.pi)
+
+
+def reduce_mod_pi(angle: float, turns: int | None = None) -> float:
     """Reduce an angle [rad] modulo pi to [-pi/2, pi/2] (the pi-flip rule, corrected eq. 14).
 
     A steerable wheel at beta and at beta + pi lies on the same axle line; driving it in
     reverse gives the same contact velocity. ``delta - pi*round(delta/pi)`` covers the cases
-    l = 1 and l = 2 of the paper's eq. (14) and any multi-turn angle.
+    l = 1 and l = 2 of the paper's eq. (14) and any multi-turn angle. ``turns`` is
+    :func:`pi_turns` of ``angle`` when the caller has it already.
     """
-    return angle - math.pi * round(angle / math.pi)
+    return angle - math.pi * (pi_turns(angle) if turns is None else turns)
 
 
 def heading(beta: float) -> tuple[float, float]:

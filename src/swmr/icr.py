@@ -10,9 +10,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from .geometry import sign
+from .geometry import reduce_mod_pi, sign
 
 Point = tuple[float, float]
+
+ICR_AT_HIP_TOL = 1e-9  # [m] an ICR this close to a hip (per coordinate) is on it (eq. 13)
 
 
 def _saturate(x: float, limit: float) -> float:
@@ -107,17 +109,10 @@ def current_icr(
     """
     n = len(steer_angles)
     best, bi, bj = -1.0, 0, 1
-    pi = math.pi
-    half_pi = 0.5 * pi
     for i in range(n):
         bi_ = steer_angles[i]
         for j in range(i + 1, n):
-            x = bi_ - steer_angles[j]
-            # |reduce_mod_pi(x)|, inlined (N^2 loop); within +-pi/2 round(x / pi) is 0.
-            if -half_pi < x < half_pi:
-                diff = x if x >= 0.0 else -x
-            else:
-                diff = abs(x - pi * round(x / pi))
+            diff = abs(reduce_mod_pi(bi_ - steer_angles[j]))  # angle between the axle lines
             if diff > best:
                 best, bi, bj = diff, i, j
     r = icr_radius_max
@@ -135,14 +130,15 @@ def side_of_axle(hip: Point, beta: float, icr: Point) -> float:
     return sign(-math.sin(beta) * (icr[0] - hip[0]) + math.cos(beta) * (icr[1] - hip[1]))
 
 
+def hips_by_distance(hips: Sequence[Point], icr: Point) -> list[tuple[float, int]]:
+    """(distance [m], index) of every hip from ``icr``, nearest first (ties: lower index)."""
+    return sorted([(math.hypot(icr[0] - h[0], icr[1] - h[1]), i) for i, h in enumerate(hips)])
+
+
 def nearest_hip(hips: Sequence[Point], icr: Point) -> tuple[int, float]:
     """Index of the hip nearest to ``icr`` and its distance [m]."""
-    best_i, best_d = 0, math.inf
-    for i, h in enumerate(hips):
-        dd = math.hypot(icr[0] - h[0], icr[1] - h[1])
-        if dd < best_d:
-            best_i, best_d = i, dd
-    return best_i, best_d
+    d, i = hips_by_distance(hips, icr)[0]
+    return i, d
 
 
 def singularity_push(icr_curr: Point, hip: Point, beta_s: float, zone_radius: float) -> Point:
@@ -158,14 +154,14 @@ def singularity_push(icr_curr: Point, hip: Point, beta_s: float, zone_radius: fl
     return (icr_curr[0] + k * nx, icr_curr[1] + k * ny)
 
 
-def steer_angle_to_icr(hip: Point, icr: Point) -> float | None:
+def steer_angle_to_icr(hip: Point, icr: Point, tol: float = ICR_AT_HIP_TOL) -> float | None:
     """Steer angle putting ``icr`` on the positive axle ray (eq. 13).
 
     beta = atan2(Y - h_y, X - h_x) - pi/2. Returns None when the ICR is on the hip itself
-    (within 1e-9 m), where the angle is undefined.
+    (within ``tol`` per coordinate, 1e-9 m by default), where the angle is undefined.
     """
     dx, dy = icr[0] - hip[0], icr[1] - hip[1]
-    if abs(dx) <= 1e-9 and abs(dy) <= 1e-9:
+    if abs(dx) <= tol and abs(dy) <= tol:
         return None
     return math.atan2(dy, dx) - 0.5 * math.pi
 
@@ -176,3 +172,144 @@ def icr_of_twist(twist: Sequence[float]) -> Point | None:
     if w == 0.0:
         return None
     return (-vy / w, vx / w)
+
+
+SETTLE_ON_HIP_TOL = 1e-12  # [m] ICR_curr this close to a hip has no direction from it
+
+
+def settle_target(
+    icr_desired: Point,
+    icr_current: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    zone_radius: float,
+) -> Point | None:
+    """The settling rule (beyond the paper): where ICR* moves when it lies in a singular zone.
+
+    A desired ICR inside hip j's zone (radius R_zone) is moved to the zone's boundary on the
+    side of ICR_curr (along wheel j's axle when ICR_curr is on the hip). None when ICR* is in
+    no zone. Rotation about a hip then settles R_zone from it instead of being thrown across
+    the zone by eq. (11) every few samples.
+    """
+    for j, h in enumerate(hips):
+        dx, dy = icr_desired[0] - h[0], icr_desired[1] - h[1]
+        if dx * dx + dy * dy < zone_radius * zone_radius:
+            ux, uy = icr_current[0] - h[0], icr_current[1] - h[1]
+            norm = math.hypot(ux, uy)
+            if norm < SETTLE_ON_HIP_TOL:  # on the hip: leave along its axle
+                ux, uy, norm = -math.sin(anchor[j]), math.cos(anchor[j]), 1.0
+            return (h[0] + zone_radius * ux / norm, h[1] + zone_radius * uy / norm)
+    return None
+
+
+def icr_velocity_step(
+    icr_current: Point,
+    icr_desired: Point,
+    icr_rate_desired: Point,
+    gain: float,
+    dt: float,
+    rate_max: float | None = None,
+    radius_max: float | None = None,
+) -> Point:
+    """ICR_ref of the ICR velocity controller (eq. 10, integrated from ICR_curr).
+
+    ICR_dot_ref = ICR_dot* + lambda (ICR* - ICR_curr); ICR_ref = ICR_curr + t_s ICR_dot_ref.
+    With ``rate_max`` and ``radius_max`` (beyond the paper, ``icr_saturation="norm"``) the ICR
+    velocity is bounded as a whole by V_dot_max and ICR_ref kept within R_inf of the base, so a
+    high gain cannot throw the ICR through infinity (wheel lines crossing parallel) onto the
+    opposite side.
+    """
+    vx = icr_rate_desired[0] + gain * (icr_desired[0] - icr_current[0])
+    vy = icr_rate_desired[1] + gain * (icr_desired[1] - icr_current[1])
+    if rate_max is None or radius_max is None:
+        return (icr_current[0] + dt * vx, icr_current[1] + dt * vy)
+    speed = math.hypot(vx, vy)
+    if speed > rate_max:
+        k = rate_max / speed
+        vx, vy = vx * k, vy * k
+    x, y = icr_current[0] + dt * vx, icr_current[1] + dt * vy
+    r = math.hypot(x, y)
+    if r > radius_max:
+        k = radius_max / r
+        x, y = x * k, y * k
+    return (x, y)
+
+
+def icr_reference(
+    icr_current: Point,
+    icr_desired: Point,
+    icr_rate_desired: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    nearest: tuple[float, int],
+    *,
+    gain: float,
+    dt: float,
+    zone_radius: float,
+    settle: bool = False,
+    rate_max: float | None = None,
+    radius_max: float | None = None,
+) -> tuple[Point, bool]:
+    """ICR_ref: eq. (10), or eq. (11) when ICR_curr is in a singular zone. Returns (ICR_ref,
+    whether a singular zone decided it).
+
+    ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``settle`` (beyond the
+    paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
+    with zero velocity; if ICR_curr is in a zone too, that boundary point is ICR_ref. An ICR
+    passing a hip still crosses it by eq. (11). ``rate_max``/``radius_max``: see
+    :func:`icr_velocity_step`.
+    """
+    s_dist, s_idx = nearest
+    if settle:
+        target = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
+        if target is not None:
+            if s_dist < zone_radius:
+                return target, True
+            icr_desired, icr_rate_desired = target, (0.0, 0.0)
+    if s_dist < zone_radius:
+        return singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), True
+    icr_ref = icr_velocity_step(
+        icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max, radius_max
+    )
+    return icr_ref, False
+
+
+def steer_rates_toward(
+    icr: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    inv_dt: float,
+    targets: dict[int, float] | None = None,
+) -> list[float | None]:
+    """Steer rates [rad/s] turning each wheel from ``anchor`` toward ``icr`` in one sample
+    (eq. 13, then the pi-flip rule of eq. 14): (reduce_mod_pi(beta_i - anchor_i)) / t_s.
+
+    None for a wheel whose hip is on ``icr`` (eq. 13 undefined). ``targets`` {wheel: angle}
+    replaces eq. (13)'s angle for those wheels, without the pi-flip (a wheel unwinding the
+    long way at a steer stop).
+    """
+    out: list[float | None] = []
+    for i, hip in enumerate(hips):
+        beta = steer_angle_to_icr(hip, icr)
+        if beta is None:
+            out.append(None)
+        elif targets and i in targets:
+            out.append((targets[i] - anchor[i]) * inv_dt)
+        else:
+            out.append(reduce_mod_pi(beta - anchor[i]) * inv_dt)
+    return out
+
+
+TRANSLATION_RADIUS_FRACTION = 0.999  # ICR_curr beyond this fraction of R_inf: wheels parallel
+
+
+def is_exact_translation(twist_des: Sequence[float], icr_current: Point, icr_radius_max: float) -> bool:
+    """Whether a pure translation is commanded while the wheels are (nearly) parallel: ICR_curr
+    at the R_inf bound (beyond the paper: then steered with exactly parallel wheels)."""
+    vx, vy, w = twist_des
+    r = TRANSLATION_RADIUS_FRACTION * icr_radius_max
+    return (
+        w == 0.0
+        and (vx != 0.0 or vy != 0.0)
+        and icr_current[0] ** 2 + icr_current[1] ** 2 >= r ** 2
+    )

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import dataclasses
 
-from .controller import ControllerParams
+from .params import ControllerParams
 from .errors import ConfigError
 from .model import RobotModel
 

@@ -106,6 +106,33 @@ def project_to_null_space(
     return (twist[0] - c[0], twist[1] - c[1], twist[2] - c[2])
 
 
+def wheel_rows(
+    model: RobotModel, steer_angles: Sequence[float]
+) -> tuple[list[Vec3], list[Vec3]]:
+    """(F rows, G rows): f(beta_i) of eq. (1) and g(beta_i) of eq. (2) for every wheel, sharing
+    each wheel's cos and sin (the values of :func:`f_row` and :func:`g_row`)."""
+    d = model.steer_offset
+    f_rows, g_rows = [], []
+    for (hx, hy), b in zip(model.hip_positions, steer_angles):
+        c, s = math.cos(b), math.sin(b)
+        f_rows.append((c, s, d - hy * c + hx * s))
+        g_rows.append((-s, c, hx * c + hy * s))
+    return f_rows, g_rows
+
+
+def drive_rates_from_rows(
+    rolling_rows: Sequence[Sequence[float]],
+    steer_rates: Sequence[float],
+    twist: Sequence[float],
+    steer_offset: float,
+    wheel_radius: float,
+) -> list[float]:
+    """Drive rates phi_dot [rad/s] of eq. (5), phi_dot_i = (f_i xi_dot + d beta_dot_i) / r_w,
+    given the rows f_i of F (:func:`wheel_rows`)."""
+    d, rw = steer_offset, wheel_radius
+    return [(_dot3(f, twist) + d * bd) / rw for f, bd in zip(rolling_rows, steer_rates)]
+
+
 def drive_rates(
     model: RobotModel,
     steer_angles: Sequence[float],
@@ -113,10 +140,38 @@ def drive_rates(
     twist: Sequence[float],
 ) -> tuple[float, ...]:
     """Drive rates phi_dot [rad/s] of eq. (5): phi_dot_i = (f(beta_i) xi_dot + d beta_dot_i) / r_w."""
-    d, rw = model.steer_offset, model.wheel_radius
+    rows = rolling_matrix(model, steer_angles)
     return tuple(
-        (_dot3(f_row(h, d, b), twist) + d * bd) / rw
-        for h, b, bd in zip(model.hip_positions, steer_angles, steer_rates)
+        drive_rates_from_rows(rows, steer_rates, twist, model.steer_offset, model.wheel_radius)
+    )
+
+
+def twist_init(
+    twist_prev: Vec3,
+    twist_des: Vec3,
+    twist_measured: Vec3,
+    gain: float,
+    dt: float,
+    twist_acc_des: Vec3 | None = None,
+) -> Vec3:
+    """The twist controller before projection (eq. 15, integrated from the last projected
+    command): xi_ref,init(k) = xi_ref(k-1) + t_s K_p (xi_dot* - xi_dot).
+
+    With ``twist_acc_des`` (beyond the paper, feed-forward) xi_ddot* is added:
+    xi_ref,init(k) = xi_ref(k-1) + t_s (xi_ddot* + K_p (xi_dot* - xi_dot)).
+    """
+    p, c, m = twist_prev, twist_des, twist_measured
+    if twist_acc_des is None:
+        return (
+            p[0] + dt * gain * (c[0] - m[0]),
+            p[1] + dt * gain * (c[1] - m[1]),
+            p[2] + dt * gain * (c[2] - m[2]),
+        )
+    a = twist_acc_des
+    return (
+        p[0] + dt * (a[0] + gain * (c[0] - m[0])),
+        p[1] + dt * (a[1] + gain * (c[1] - m[1])),
+        p[2] + dt * (a[2] + gain * (c[2] - m[2])),
     )
 
 

@@ -17,6 +17,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
+
+from .geometry import reduce_mod_pi
+from .icr import steer_angle_to_icr
 
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
 _SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
@@ -194,3 +198,202 @@ def drive_scale(
     if s_hi < s_lo:
         return None
     return s_hi
+
+
+class SteerRateBounds(NamedTuple):
+    """Each wheel's admissible steer-rate interval for this step (:func:`steer_rate_bounds`)."""
+
+    lo: list[float]  # [rad/s]
+    hi: list[float]  # [rad/s]
+    anchor: list[float]  # the angle each interval starts from [rad]
+    dead_end: bool  # some wheel had no viable command: it brakes within eq. (12) instead
+
+
+def steer_rate_bounds(
+    anchor: Sequence[float],
+    prev_rates: Sequence[float],
+    prev_accels: Sequence[float],
+    *,
+    rate_max: float,
+    accel_max: float,
+    dt: float,
+    jerk_max: float = math.inf,
+    angle_min: float = -math.inf,
+    angle_max: float = math.inf,
+    fallback_anchor: Sequence[float] | None = None,
+) -> SteerRateBounds:
+    """Each wheel's steer-rate interval: eq. (12), narrowed by a finite ``jerk_max``
+    (:func:`jerk_rate_interval`) and finite stops ``angle_min``/``angle_max``
+    (:func:`range_rate_interval`).
+
+    If the stops leave no viable command from ``anchor[i]`` but do from
+    ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the fallback
+    anchor this step: the synchronisation never breaks a limit. If no command is viable at
+    all (e.g. the state was corrupted from outside), the wheel brakes as hard as eq. (12)
+    allows (``dead_end``).
+    """
+    n = len(anchor)
+    jerk = math.isfinite(jerk_max)
+    ranged = math.isfinite(angle_min) or math.isfinite(angle_max)
+    accels = prev_accels if len(prev_accels) == n else (0.0,) * n
+    dead_end = False
+    rate_lo, rate_hi = [], []
+    used = list(anchor)
+    for i in range(n):
+        rl, rh = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt)
+        if jerk or ranged:
+            prev = min(max(prev_rates[i], -rate_max), rate_max)
+            lo, hi = rl, rh
+            if jerk:
+                jlo, jhi = jerk_rate_interval(prev, accels[i], rate_max, accel_max, jerk_max, dt)
+                lo, hi = max(lo, jlo), min(hi, jhi)
+            if ranged and lo <= hi:
+                narrowed = range_rate_interval(
+                    anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt
+                )
+                if narrowed[0] > narrowed[1] and fallback_anchor is not None:
+                    from_fallback = range_rate_interval(
+                        fallback_anchor[i], prev, lo, hi, angle_min, angle_max,
+                        accel_max, jerk_max, dt,
+                    )
+                    if from_fallback[0] <= from_fallback[1]:
+                        narrowed = from_fallback
+                        used[i] = fallback_anchor[i]
+                lo, hi = narrowed
+            if lo <= hi:
+                rl, rh = lo, hi
+            else:
+                dead_end = True
+                rl = rh = min(max(0.0, rl), rh)
+        rate_lo.append(rl)
+        rate_hi.append(rh)
+    return SteerRateBounds(rate_lo, rate_hi, used, dead_end)
+
+
+CLAMP_REPORT_TOL = 1e-9  # [rad/s] a steer rate beyond its interval by more is reported clamped
+
+
+class ClampedRates(NamedTuple):
+    """Steer rates clamped to their intervals (:func:`clamp_steer_rates`)."""
+
+    rates: list[float]  # [rad/s]
+    clamped: bool  # some rate was beyond its interval by more than round-off
+    limited: bool  # ... and within eq. (12): a jerk or range limit made the difference
+
+
+def clamp_steer_rates(
+    rates: Sequence[float | None],
+    rate_lo: Sequence[float],
+    rate_hi: Sequence[float],
+    prev_rates: Sequence[float],
+    *,
+    rate_max: float,
+    accel_max: float,
+    dt: float,
+    narrowed: bool,
+) -> ClampedRates:
+    """Clamp each steer rate to its interval, last, so every limit holds by construction.
+
+    A rate of None (the ICR on that wheel's hip, eq. 13 undefined) becomes the admissible
+    rate nearest 0, silently. ``narrowed``: the intervals include jerk or range limits, so a
+    clamp inside eq. (12) is reported as ``limited``.
+    """
+    clamped = limited = False
+    out = []
+    for r, lo, hi, prev in zip(rates, rate_lo, rate_hi, prev_rates):
+        if r is None:
+            out.append(min(max(0.0, lo), hi))
+            continue
+        if r < lo or r > hi:
+            if r < lo - CLAMP_REPORT_TOL or r > hi + CLAMP_REPORT_TOL:
+                clamped = True
+                lo12, hi12 = eq12_rate_interval(prev, rate_max, accel_max, dt)
+                if narrowed and lo12 - CLAMP_REPORT_TOL <= r <= hi12 + CLAMP_REPORT_TOL:
+                    limited = True  # eq. (12) alone would have allowed it
+            r = min(max(r, lo), hi)
+        out.append(r)
+    return ClampedRates(out, clamped, limited)
+
+
+def unwinding_targets(
+    hips: Sequence[tuple[float, float]],
+    anchor: Sequence[float],
+    icr_desired: tuple[float, float],
+    angle_min: float,
+    angle_max: float,
+) -> dict[int, float]:
+    """Wheels that must unwind to follow ICR*: {wheel: flipped target angle [rad]}.
+
+    The shortest turn toward ICR* (eqs. 13, 14) would end beyond a steer stop, while the same
+    axle line reached the other way (the angle -/+ pi) is inside the stops.
+    """
+    out = {}
+    for i, (hip, b) in enumerate(zip(hips, anchor)):
+        beta = steer_angle_to_icr(hip, icr_desired)
+        if beta is None:
+            continue
+        delta = reduce_mod_pi(beta - b)
+        target = b + delta
+        if angle_min <= target <= angle_max:
+            continue
+        alt = target - math.copysign(math.pi, delta)
+        if angle_min <= alt <= angle_max:
+            out[i] = alt
+    return out
+
+
+DRIVE_CLAMP_REPORT_TOL = 1e-12  # relative: a drive clamped by more is reported DRIVE_CLAMPED
+
+
+class LimitedDrives(NamedTuple):
+    """The twist and drive commands within the drive limits (:func:`limit_drive_rates`)."""
+
+    twist: tuple[float, float, float]
+    drive_rates: list[float]  # [rad/s]
+    scaled: bool  # the twist was scaled down uniformly
+    clamped: bool  # no uniform scale sufficed: some drive was clamped (no-skid broken)
+
+
+def limit_drive_rates(
+    drive_rates: Sequence[float],
+    steer_rates: Sequence[float],
+    twist: tuple[float, float, float],
+    prev_drive_rates: Sequence[float],
+    *,
+    steer_offset: float,
+    wheel_radius: float,
+    rate_max: float,
+    accel_max: float,
+    dt: float,
+) -> LimitedDrives:
+    """A uniform twist scale for the drive limits, given eq. (5)'s drive commands.
+
+    The largest s in [0, 1] keeping every drive within ``rate_max`` and within
+    ``accel_max`` t_s of its previous command (:func:`drive_scale`) scales the twist: the ICR
+    and direction are kept. If no s works (the steering alone needs more), the rate limit is
+    kept by scaling and each drive is clamped to its acceleration limit (``clamped``; this
+    breaks no-skid slightly), and the scaled twist is returned so eq. (15) does not wind up.
+    """
+    n = len(drive_rates)
+    prev = prev_drive_rates if len(prev_drive_rates) == n else (0.0,) * n
+    coupled = [steer_offset * r / wheel_radius for r in steer_rates]
+    free = [dv - c for dv, c in zip(drive_rates, coupled)]
+    s = drive_scale(free, coupled, prev, rate_max, accel_max, dt)
+    if s is not None and s >= 1.0:
+        return LimitedDrives(twist, list(drive_rates), False, False)
+    scaled, clamped = s is not None, s is None
+    if s is None:
+        s = drive_scale(free, coupled, prev, rate_max, math.inf, dt) or 0.0
+    twist = (twist[0] * s, twist[1] * s, twist[2] * s)
+    drives = [s * a + b for a, b in zip(free, coupled)]
+    step = accel_max * dt
+    out = []
+    for dv, p in zip(drives, prev):
+        lo, hi = max(-rate_max, p - step), min(rate_max, p + step)
+        if lo > hi:  # previous command beyond the rate limit (not ours): go toward the limit
+            lo = hi = min(max(p, -rate_max), rate_max)
+        c = min(max(dv, lo), hi)
+        if c != dv and abs(c - dv) > DRIVE_CLAMP_REPORT_TOL * max(1.0, abs(dv)):
+            clamped = True
+        out.append(c)
+    return LimitedDrives(twist, out, scaled, clamped)

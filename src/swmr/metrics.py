@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .controller import Status
+from .types import Status
 from .kinematics import contact_slip, contact_twist
 from .model import RobotModel
 from .sim import SimLog

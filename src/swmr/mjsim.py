@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ._validate import positive
-from .controller import JointState
+from .types import JointState
 from .errors import ConfigError, require
 from .model import RobotModel
 

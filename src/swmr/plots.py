@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller import Status
+from .types import Status
 from .errors import require
 from .metrics import steer_accelerations, wheel_slip
 from .model import RobotModel

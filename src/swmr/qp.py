@@ -20,26 +20,6 @@ Point = tuple[float, float]
 FEASIBILITY_TOL = 1e-9  # [m] slack allowed on a . P <= b when accepting a candidate
 
 
-def wedge_halfplanes(
-    hip: Point, beta_lo: float, beta_hi: float, side: float
-) -> tuple[HalfPlane, HalfPlane]:
-    """The wedge W_i(eps) of ICRs reachable by wheel i with beta in [beta_lo, beta_hi].
-
-    W_i(eps) = { P : eps t(beta_hi) . (P - h_i) >= 0  and  eps t(beta_lo) . (P - h_i) <= 0 },
-    t(beta) = (cos beta, sin beta); eps = +1 for ICRs on the positive axle ray h + rho n(beta),
-    -1 for the negative ray (the same wheel flipped by pi). Requires beta_hi - beta_lo < pi.
-    This is the normal form of the paper's constraint with A = [cot beta, 1] and quadrant q.
-    """
-    hx, hy = hip
-    chi, shi = math.cos(beta_hi), math.sin(beta_hi)
-    clo, slo = math.cos(beta_lo), math.sin(beta_lo)
-    # -eps t_hi . P <= -eps t_hi . h ;  eps t_lo . P <= eps t_lo . h
-    return (
-        (-side * chi, -side * shi, -side * (chi * hx + shi * hy)),
-        (side * clo, side * slo, side * (clo * hx + slo * hy)),
-    )
-
-
 def _feasible(x: float, y: float, hps: Sequence[HalfPlane], tol: float) -> bool:
     for ax, ay, b in hps:
         if ax * x + ay * y - b > tol:

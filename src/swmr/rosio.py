@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .controller import Status
+from .types import Status
 from .errors import ConfigError, require
 from .model import RobotModel
 from .sim import SimLog

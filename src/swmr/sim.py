@@ -18,7 +18,9 @@ from typing import Protocol
 
 import numpy as np
 
-from .controller import Controller, ControllerParams, JointState, Status
+from .controller import Controller
+from .params import ControllerParams
+from .types import JointState, Status
 from .errors import ConfigError
 from .geometry import integrate_pose_se2
 from .kinematics import odometry

@@ -35,7 +35,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ._validate import check_keys
-from .controller import ControllerParams
+from .params import ControllerParams
 from .errors import ConfigError, require
 from .io import load_robot, read_toml
 from .metrics import compute_metrics

@@ -1,0 +1,195 @@
+"""The guards at the control step's boundary: commands and measurements (beyond the paper).
+
+Every function here takes anything at all and never raises: a malformed or non-finite input
+is reported, and the step replaces it by a safe value (zero twist, the internal reference).
+The baselines use the same guards.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from .types import NO_STATUS, Status, Vec3
+
+ZERO_TWIST: Vec3 = (0.0, 0.0, 0.0)
+TIME_ROUNDOFF = 1e-9  # [s] round-off of k * dt accepted when comparing an age with a timeout
+
+
+def as_vec3(v: object) -> Vec3 | None:
+    """Three finite floats, or None for anything else (never raises)."""
+    try:
+        x, y, z = v  # type: ignore[misc]
+        out = (float(x), float(y), float(z))
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[2]):
+        return out
+    return None
+
+
+def as_floats(v: object, n: int) -> tuple[float, ...] | None:
+    """``n`` finite floats, or None for anything else (never raises)."""
+    if type(v) is tuple and len(v) == n:  # the common case: a tuple of finite floats
+        for x in v:
+            if type(x) is not float or x - x != 0.0:  # x - x is nan for nan and +-inf
+                break
+        else:
+            return v  # type: ignore[return-value]
+    try:
+        out = v if type(v) is tuple else tuple(v)  # type: ignore[arg-type]
+        if len(out) != n:
+            return None
+        total = math.fsum(out)  # raises TypeError for non-numbers; nan/inf propagate
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if not math.isfinite(total) or any(type(x) is not float for x in out):
+        # Slow path: ints and numpy scalars are fine, but each must be finite.
+        try:
+            out = tuple(float(x) for x in out)
+        except (TypeError, ValueError, OverflowError):
+            return None
+        for x in out:
+            if not math.isfinite(x):
+                return None
+    return out
+
+
+def saturation_scale(twist: Vec3, linear_speed_max: float, angular_speed_max: float) -> float:
+    """Uniform scale <= 1 bringing |v| and |omega| within their maxima (keeps the ICR)."""
+    v = math.hypot(twist[0], twist[1])
+    w = abs(twist[2])
+    scale = 1.0
+    if v > linear_speed_max:
+        scale = linear_speed_max / v
+    if w * scale > angular_speed_max:
+        scale = angular_speed_max / w
+    return scale
+
+
+class CommandCheck(NamedTuple):
+    """What :func:`check_command` made of a command."""
+
+    twist: Vec3  # xi_dot* to follow [m/s, m/s, rad/s]
+    twist_acc: Vec3  # xi_ddot* to follow
+    accepted: Vec3  # the command to remember (held when none is given)
+    age: float  # time since ``accepted`` was given [s]
+    status: Status  # COMMAND_REJECTED, COMMAND_STALE or COMMAND_SATURATED, or none
+
+
+def check_command(
+    twist_des: object,
+    twist_acc_des: object,
+    last_command: Vec3,
+    command_age: float,
+    *,
+    dt: float,
+    command_timeout: float,
+    linear_speed_max: float,
+    angular_speed_max: float,
+) -> CommandCheck:
+    """The command to follow this step; never raises.
+
+    * malformed or non-finite -> zero twist (``COMMAND_REJECTED``): the robot brakes;
+    * ``twist_des=None`` holds ``last_command`` (zero derivative) for ``command_timeout``,
+      then zero twist (``COMMAND_STALE``); ``twist_acc_des=None`` means zero;
+    * above ``linear_speed_max``/``angular_speed_max`` -> scaled uniformly, ICR kept
+      (``COMMAND_SATURATED``).
+    """
+    if twist_des is None:
+        cmd, acc, age = last_command, ZERO_TWIST, command_age + dt
+    else:
+        cmd = as_vec3(twist_des)
+        acc = ZERO_TWIST if twist_acc_des is None else as_vec3(twist_acc_des)
+        age = 0.0
+        if cmd is None or acc is None:
+            return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, 0.0, Status.COMMAND_REJECTED)
+    if age > command_timeout + TIME_ROUNDOFF:
+        return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, Status.COMMAND_STALE)
+    scale = saturation_scale(cmd, linear_speed_max, angular_speed_max)
+    if scale < 1.0:
+        cmd = (cmd[0] * scale, cmd[1] * scale, cmd[2] * scale)
+        acc = (acc[0] * scale, acc[1] * scale, acc[2] * scale)
+        return CommandCheck(cmd, acc, cmd, age, Status.COMMAND_SATURATED)
+    return CommandCheck(cmd, acc, cmd, age, NO_STATUS)
+
+
+class MeasurementCheck(NamedTuple):
+    """What :func:`check_measurement` made of a measurement."""
+
+    steer_angles: tuple[float, ...] | None  # unwrapped onto beta_ref(k-1); None on a fault [rad]
+    raw: "tuple[float, ...] | None"  # the well-formed reading (angles, rates, drives), or None
+    raw_steer_angles: tuple[float, ...]  # the last well-formed steer reading, as given [rad]
+    unseen_travel: tuple[float, ...]  # commanded |travel| since the reading last changed [rad]
+    status: Status
+
+
+def check_measurement(
+    measured: object,
+    reference_angles: Sequence[float],
+    reference_rates: Sequence[float],
+    raw_steer_angles: Sequence[float],
+    unseen_travel: Sequence[float],
+    *,
+    tolerance: float,
+    freeze_angle: float,
+    dt: float,
+) -> MeasurementCheck:
+    """Validate one measurement against the controller's own reference; never raises.
+
+    ``reference_angles`` and ``reference_rates`` are beta_ref(k-1) and the last steer
+    commands; ``raw_steer_angles`` and ``unseen_travel`` the previous step's results.
+
+    * malformed or non-finite values -> ``MEASUREMENT_FAULT``;
+    * a reading differing from beta_ref(k-1) by 2 pi k is unwrapped (``MEASUREMENT_WRAPPED``),
+      so encoders reporting angles modulo 2 pi are fine;
+    * a reading farther than ``tolerance`` from beta_ref(k-1) after unwrapping (a pi jump, a
+      stuck or runaway joint) -> ``MEASUREMENT_INCONSISTENT``;
+    * a reading bit-identical while the joint was commanded to travel more than
+      ``freeze_angle`` -> ``ENCODER_FROZEN``.
+
+    ``raw`` is (steer angles, steer rates, drive rates) as read, for odometry (eq. 6).
+    """
+    n = len(reference_angles)
+    meas_b = as_floats(getattr(measured, "steer_angles", None), n)
+    meas_bd = as_floats(getattr(measured, "steer_rates", None), n)
+    meas_pd = as_floats(getattr(measured, "drive_rates", None), n)
+    if meas_b is None or meas_bd is None or meas_pd is None:
+        return MeasurementCheck(
+            None, None, tuple(raw_steer_angles), tuple(unseen_travel), Status.MEASUREMENT_FAULT
+        )
+    wrapped = inconsistent = frozen = False
+    pi, two_pi = math.pi, 2.0 * math.pi
+    tracked = len(raw_steer_angles) == n and len(unseen_travel) == n  # False on the first step
+    angles = []
+    unseen = []
+    for i in range(n):
+        b = meas_b[i]
+        d = b - reference_angles[i]
+        if abs(d) > pi:
+            d = math.remainder(d, two_pi)
+            wrapped = True
+        if not abs(d) <= tolerance:
+            inconsistent = True
+        angles.append(reference_angles[i] + d)
+        u = 0.0
+        if tracked and b == raw_steer_angles[i]:
+            u = unseen_travel[i] + abs(reference_rates[i]) * dt
+            if u > freeze_angle:
+                frozen = True
+        unseen.append(u)
+    status = NO_STATUS
+    if wrapped:
+        status |= Status.MEASUREMENT_WRAPPED
+    if inconsistent:
+        status |= Status.MEASUREMENT_INCONSISTENT
+    if frozen:
+        status |= Status.ENCODER_FROZEN
+    good = None if inconsistent or frozen else tuple(angles)
+    return MeasurementCheck(good, (meas_b, meas_bd, meas_pd), meas_b, tuple(unseen), status)
+
+
+def overflowed(twist: Vec3, drive_rates: Sequence[float]) -> bool:
+    """Whether absurd finite inputs (~1e300) overflowed the twist or the drive commands."""
+    return not math.isfinite(twist[0] + twist[1] + twist[2] + sum(drive_rates))

@@ -1,0 +1,216 @@
+"""Controller parameters (the paper's Table I, and the fields beyond the paper).
+
+:class:`ControllerParams` validates every field at construction: an error names the field,
+the value and its valid range. ``ControllerParams()`` is the paper's configuration;
+``ControllerParams.robust()`` turns on every improvement beyond it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ._validate import check_keys, finite_float, positive
+from .errors import ConfigError
+from .model import RobotModel
+
+_OWNER = "ControllerParams"
+_SATURATIONS = ("component", "norm")
+_ANCHORS = ("measured", "reference")
+_SINGULAR_MODES = ("push", "settle")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ControllerParams:
+    """Controller parameters; the defaults are the paper's Table I.
+
+    Paper symbol -> field: t_s -> ``dt``, lambda -> ``icr_gain``, K_p -> ``twist_gain``,
+    R_inf -> ``icr_radius_max``, V_dot_max -> ``icr_rate_max``, delta_1 -> ``icr_eps``,
+    beta_th -> ``parallel_threshold``, R_zone -> ``singular_zone_radius``,
+    delta -> ``odometry_damping`` (and ``projection_damping`` for G^+ in eq. 16).
+    """
+
+    dt: float = 0.025  # t_s, control period [s]
+    icr_gain: float = 3.7  # lambda, ICR velocity controller gain [1/s] (eq. 10)
+    twist_gain: float = 2.0  # K_p, twist controller gain [1/s] (eq. 15)
+    icr_radius_max: float = 10.0  # R_inf, bound on |X|, |Y| of the ICR [m] (eqs. 7, 9)
+    icr_rate_max: float = 10.0  # V_dot_max, bound on the desired ICR velocity [m/s] (eq. 8)
+    icr_eps: float = 1e-9  # delta_1, regulariser of 1/theta_dot (eqs. 7, 8)
+    parallel_threshold: float = 0.005  # beta_th, axle lines closer than this are parallel [rad]
+    singular_zone_radius: float = 0.015  # R_zone, singular zone around each hip [m] (eq. 11)
+    odometry_damping: float = 1e-3  # delta of F_(d)^+ (eq. 6)
+    projection_damping: float = 1e-3  # delta of G_(d)^+ (eq. 16)
+    side_switch_radius: float = 0.1  # hips nearer than this to ICR_curr try both wedges [m]
+    icr_saturation: str = "component"  # eq. (7)/(8) saturation: "component" (paper) or "norm"
+    command_timeout: float = 0.5  # hold a command this long when step() gets none, then stop [s]
+    linear_speed_max: float = math.inf  # commands above are scaled down, ICR kept [m/s]
+    angular_speed_max: float = math.inf  # commands above are scaled down, ICR kept [rad/s]
+    # Measurement checks (section "reliability" of the README); inf disables a check.
+    measurement_tolerance: float = 0.3  # |beta_hat - beta_ref(k-1)| (mod 2 pi) above: fault [rad]
+    encoder_freeze_angle: float = 0.05  # commanded travel with an unchanged reading: frozen [rad]
+    measurement_timeout: float = 0.5  # a fault lasting longer stops the base [s]
+    # Beyond the paper (all off in the paper's configuration; see ControllerParams.robust()).
+    anchor: str = "measured"  # eqs. (9), (12), (13) anchored on "measured" (paper) or "reference"
+    reference_sync_time: float = math.inf  # with anchor="reference": pull toward measured [s]
+    twist_feedforward: bool = False  # add t_s xi_ddot* to eq. (15)
+    exact_translation: bool = False  # steer parallel for a pure translation at R_inf
+    project_without_dropped: bool = False  # eq. (16) without the wheel the QP dropped
+    singular_mode: str = "push"  # eq. (11) "push" (paper) or "settle" on the zone boundary
+    enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
+    enforce_steer_jerk: bool = False  # narrow eq. (12) to the model's steer jerk limit
+    enforce_steer_range: bool = True  # keep steer angles within the model's stops (if any)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for name in (
+            "dt",
+            "icr_gain",
+            "twist_gain",
+            "icr_radius_max",
+            "icr_rate_max",
+            "icr_eps",
+            "parallel_threshold",
+            "singular_zone_radius",
+            "odometry_damping",
+            "projection_damping",
+        ):
+            set_(self, name, positive(_OWNER, name, getattr(self, name)))
+        for name in (
+            "command_timeout",
+            "linear_speed_max",
+            "angular_speed_max",
+            "measurement_tolerance",
+            "encoder_freeze_angle",
+            "measurement_timeout",
+            "reference_sync_time",
+        ):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {v!r}: must be a number > 0 (valid range: (0, inf])"
+                )
+            set_(self, name, float(v))
+        set_(
+            self,
+            "side_switch_radius",
+            finite_float(_OWNER, "side_switch_radius", self.side_switch_radius),
+        )
+        if self.side_switch_radius < 0.0:
+            raise ConfigError(
+                f"{_OWNER}.side_switch_radius = {self.side_switch_radius!r}: must be >= 0 m"
+            )
+        if self.parallel_threshold >= 0.5 * math.pi:
+            raise ConfigError(
+                f"{_OWNER}.parallel_threshold = {self.parallel_threshold!r}: must be < pi/2 rad "
+                "(valid range: (0, 1.5708))"
+            )
+        for name, allowed in (
+            ("icr_saturation", _SATURATIONS),
+            ("anchor", _ANCHORS),
+            ("singular_mode", _SINGULAR_MODES),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {getattr(self, name)!r}: expected one of {allowed}"
+                )
+        for name in (
+            "twist_feedforward",
+            "exact_translation",
+            "project_without_dropped",
+            "enforce_drive_limits",
+            "enforce_steer_jerk",
+            "enforce_steer_range",
+        ):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {getattr(self, name)!r}: expected true or false"
+                )
+
+    @property
+    def sync_gain(self) -> float:
+        """Per-step weight of the measurement in the reference anchor: min(1, t_s / tau)."""
+        return min(1.0, self.dt / self.reference_sync_time)
+
+    @classmethod
+    def paper(cls, **overrides: object) -> "ControllerParams":
+        """The paper's configuration (Table I, eqs. 7-16 as printed, resolved per PAPER_NOTES).
+
+        Same as ``ControllerParams()``; ``overrides`` replace fields by name.
+        """
+        return cls(**overrides)  # type: ignore[arg-type]
+
+    @classmethod
+    def robust(cls, **overrides: object) -> "ControllerParams":
+        """The improvements beyond the paper, all on:
+
+        * ``anchor="reference"``: eqs. (9), (12), (13) use the controller's own reference
+          angles, so the wheel lines are always concurrent and the QP never becomes infeasible
+          under joint lag; the reference is pulled toward the measured angles with time
+          constant ``reference_sync_time`` = 2 s (so the position drift of velocity-controlled
+          joints does not accumulate) and they detect divergence (``measurement_tolerance``);
+        * ``twist_feedforward``: xi_ddot* is fed forward in eq. (15), with ``twist_gain`` =
+          10/s (the drive limits, enforced, bound how fast the twist may then change);
+        * ``icr_saturation="norm"``: eq. (7) saturates the ICR's distance, keeping its
+          direction, so a pure translation keeps its heading; the ICR velocity of eq. (10) is
+          bounded as a whole by ``icr_rate_max`` and ICR_ref kept within ``icr_radius_max``,
+          which lets ``icr_gain`` be 20/s (paper 3.7/s) without the ICR jumping through
+          infinity;
+        * ``exact_translation``: a pure translation, once its ICR reaches R_inf, is driven
+          with parallel wheels, so it is a straight line and not an arc of radius R_inf;
+        * ``project_without_dropped``: when the QP had to drop the wheel nearest the ICR,
+          eq. (16) projects on the other wheels' constraints, so the base keeps moving (that
+          wheel, the slowest contact, slips slightly) instead of freezing;
+        * ``singular_mode="settle"``: rotation about a hip settles on the singular zone's
+          boundary instead of being thrown across it every few samples;
+        * every limit of the model is enforced (drive rate and acceleration, steer jerk and
+          range).
+
+        ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
+        """
+        values: dict[str, object] = dict(
+            anchor="reference",
+            reference_sync_time=2.0,
+            twist_feedforward=True,
+            exact_translation=True,
+            project_without_dropped=True,
+            twist_gain=10.0,
+            icr_gain=20.0,
+            icr_rate_max=30.0,
+            icr_saturation="norm",
+            singular_mode="settle",
+            enforce_drive_limits=True,
+            enforce_steer_jerk=True,
+            enforce_steer_range=True,
+        )
+        values.update(overrides)
+        return cls(**values)  # type: ignore[arg-type]
+
+    @classmethod
+    def from_dict(cls, data: dict, *, source: str = "params") -> "ControllerParams":
+        """Build from plain data (e.g. a TOML table); unknown keys get a "did you mean".
+
+        A key ``preset = "paper" | "robust"`` selects the base configuration.
+        """
+        data = dict(data)
+        preset = data.pop("preset", "paper")
+        check_keys(source, data.keys(), list(cls.__dataclass_fields__))
+        if preset not in ("paper", "robust"):
+            raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
+        return cls.robust(**data) if preset == "robust" else cls.paper(**data)
+
+    def check_against(self, model: RobotModel) -> None:
+        """Raise :class:`ConfigError` if these parameters cannot control ``model``."""
+        half = 0.5 * model.min_hip_distance
+        if self.singular_zone_radius >= half:
+            raise ConfigError(
+                f"{_OWNER}.singular_zone_radius = {self.singular_zone_radius!r} m: must be smaller "
+                f"than half the minimum hip distance of robot '{model.name}' "
+                f"(valid range: (0, {half:.6g}) m)"
+            )
+        width = 2.0 * model.steer_rate_max * self.dt
+        if width >= math.pi:
+            raise ConfigError(
+                f"{_OWNER}.dt = {self.dt!r} s: with steer_rate_max = {model.steer_rate_max} rad/s "
+                f"a wheel could turn {width:.3g} rad >= pi in one step, which the wedge "
+                f"constraints cannot represent (valid range: (0, {math.pi / (2 * model.steer_rate_max):.6g}) s)"
+            )

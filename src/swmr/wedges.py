@@ -1,0 +1,188 @@
+"""The ICR-space QP of section III-C: wedges of reachable ICRs, and the fallback ladder.
+
+Wheel i can reach, within one sample, the steer angles [beta_lo_i, beta_hi_i] of eq. (12);
+the ICRs it can then serve form the wedge W_i(eps) (apex at its hip, eps the side of the axle
+ray). ICR_next is the point nearest ICR_ref in the intersection of all wedges, found by the
+exact projection of :mod:`swmr.qp`. The ladder when that intersection is empty: try both
+sides for the wheels whose hip is near the ICR (the ICR may cross a steer axis), drop the
+wheel nearest ICR_curr, then the minimal uniform relaxation (:func:`next_icr`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Collection, Sequence
+from typing import NamedTuple
+
+from .geometry import pi_turns, reduce_mod_pi
+from .icr import steer_angle_to_icr
+from .qp import HalfPlane, least_violation_point, project_onto_polygon
+from .types import Point, Status
+
+# ICRs this close to a hip (per coordinate) are left to the QP by the reachability shortcut:
+# its half-planes admit points up to qp.FEASIBILITY_TOL outside, which near the apex is a
+# wider angle than the shortcut's rate test sees. Wider than icr.ICR_AT_HIP_TOL on purpose.
+SHORTCUT_HIP_TOL = 1e-6  # [m]
+
+
+def wedge_halfplanes(
+    hip: Point, beta_lo: float, beta_hi: float, side: float
+) -> tuple[HalfPlane, HalfPlane]:
+    """The wedge W_i(eps) of ICRs reachable by wheel i with beta in [beta_lo, beta_hi].
+
+    W_i(eps) = { P : eps t(beta_hi) . (P - h_i) >= 0  and  eps t(beta_lo) . (P - h_i) <= 0 },
+    t(beta) = (cos beta, sin beta); eps = +1 for ICRs on the positive axle ray h + rho n(beta),
+    -1 for the negative ray (the same wheel flipped by pi). Requires beta_hi - beta_lo < pi.
+    This is the normal form of the paper's constraint with A = [cot beta, 1] and quadrant q.
+    """
+    hx, hy = hip
+    chi, shi = math.cos(beta_hi), math.sin(beta_hi)
+    clo, slo = math.cos(beta_lo), math.sin(beta_lo)
+    # -eps t_hi . P <= -eps t_hi . h ;  eps t_lo . P <= eps t_lo . h
+    return (
+        (-side * chi, -side * shi, -side * (chi * hx + shi * hy)),
+        (side * clo, side * slo, side * (clo * hx + slo * hy)),
+    )
+
+
+def reachable_rates(
+    icr: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    rate_lo: Sequence[float],
+    rate_hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Collection[int],
+    inv_dt: float,
+) -> tuple[list[float], tuple[float, ...]] | None:
+    """The steer rates of eqs. (13), (14) toward ``icr`` if it lies in every wheel's wedge,
+    with the sides used; None otherwise (then the QP decides).
+
+    ``icr`` is in W_i(eps) exactly when the rate toward it, reduced modulo pi (eq. 14), is in
+    [rate_lo_i, rate_hi_i] and the reduction keeps it on side eps (an even number of half
+    turns); a wheel in ``switchable`` may take either side. Points the QP's tolerance admits
+    just outside an edge, and ICRs within :data:`SHORTCUT_HIP_TOL` of a hip, are left to the
+    QP, so whenever this answers, the QP's answer is the same (ICR_next = ``icr``).
+    """
+    if not math.isfinite(icr[0] + icr[1]):
+        return None  # never raise in round(); the QP path handles the rest
+    rates = []
+    used = None
+    for i in range(len(hips)):
+        beta = steer_angle_to_icr(hips[i], icr, SHORTCUT_HIP_TOL)
+        if beta is None:
+            return None
+        delta = beta - anchor[i]
+        turns = pi_turns(delta)
+        r = reduce_mod_pi(delta, turns) * inv_dt
+        if not rate_lo[i] <= r <= rate_hi[i]:
+            return None
+        if (turns & 1) == (sides[i] > 0.0):  # odd turns: the negative ray (eps = -1)
+            if i not in switchable:
+                return None
+            if used is None:
+                used = list(sides)
+            used[i] = -sides[i]
+        rates.append(r)
+    return rates, tuple(sides) if used is None else tuple(used)
+
+
+def best_over_sides(
+    icr_ref: Point,
+    hips: Sequence[Point],
+    beta_lo: Sequence[float],
+    beta_hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    skip: Collection[int] = (),
+) -> tuple[Point | None, tuple[float, ...]]:
+    """The QP over the wedges, each wheel in ``switchable`` trying both sides: the nearest
+    solution over the side combinations, or None if every one is empty; and the sides used.
+    The wheels in ``skip`` are left out."""
+    base = []
+    for i in range(len(hips)):
+        if i not in skip and i not in switchable:
+            base.extend(wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]))
+    if not switchable:
+        return project_onto_polygon(icr_ref, base), tuple(sides)
+    # Each switchable wheel's two wedges, built once (not once per combination). The flipped
+    # wedge W_i(-eps) has every half-plane coefficient negated (they are all linear in eps),
+    # exactly, as negation rounds nothing.
+    wedges = {}
+    for i in switchable:
+        w = wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i])
+        wedges[i, 1.0] = w
+        wedges[i, -1.0] = tuple([(-a, -b, -c) for a, b, c in w])
+    best, best_d, best_sides = None, math.inf, tuple(sides)
+    for combo in itertools.product((1.0, -1.0), repeat=len(switchable)):
+        hps = list(base)
+        trial = list(sides)
+        for i, sgn in zip(switchable, combo):
+            trial[i] = sides[i] * sgn
+            hps.extend(wedges[i, sgn])
+        p = project_onto_polygon(icr_ref, hps)
+        if p is not None:
+            d = (p[0] - icr_ref[0]) ** 2 + (p[1] - icr_ref[1]) ** 2
+            if d < best_d:
+                best, best_d, best_sides = p, d, tuple(trial)
+                if d == 0.0:
+                    break  # ICR_ref itself is feasible: no combination can do better
+    return best, best_sides
+
+
+class NextIcr(NamedTuple):
+    """The result of :func:`next_icr`."""
+
+    icr: Point  # ICR_next [m]
+    sides: tuple[float, ...]  # the wedge side of each wheel
+    level: Status  # UNCONSTRAINED, PROJECTED, DROPPED_WHEEL or RELAXED
+    rates: list[float] | None  # eqs. (13), (14) toward ICR_next, when the shortcut found them
+
+
+def next_icr(
+    icr_ref: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    rate_lo: Sequence[float],
+    rate_hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    drop: int,
+    dt: float,
+    skip: Collection[int] = (),
+) -> NextIcr:
+    """ICR_next: the QP of section III-C with its fallback ladder; never fails.
+
+    1. ICR_ref inside every wedge (checked through the rates of eqs. 13-14, no QP built):
+       ICR_next = ICR_ref (``UNCONSTRAINED``); not tried while wheels are ``skip``-ped;
+    2. the exact projection over the wedges, both sides for the ``switchable`` wheels
+       (``UNCONSTRAINED`` or ``PROJECTED``);
+    3. empty: the same without wheel ``drop``, the one nearest ICR_curr (``DROPPED_WHEEL``);
+    4. still empty: the minimal uniform relaxation of every wheel's wedge (``RELAXED``).
+
+    The wedges are those of the steer-rate intervals [rate_lo, rate_hi] from ``anchor``.
+    """
+    if not skip:
+        reach = reachable_rates(
+            icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, 1.0 / dt
+        )
+        if reach is not None:
+            return NextIcr(icr_ref, reach[1], Status.UNCONSTRAINED, reach[0])
+    beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
+    beta_hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
+    p, used = best_over_sides(icr_ref, hips, beta_lo, beta_hi, sides, switchable, skip)
+    if p is not None:
+        unconstrained = p[0] == icr_ref[0] and p[1] == icr_ref[1]
+        return NextIcr(p, used, Status.UNCONSTRAINED if unconstrained else Status.PROJECTED, None)
+    p, used = best_over_sides(
+        icr_ref, hips, beta_lo, beta_hi, sides, [i for i in switchable if i != drop],
+        {drop, *skip},
+    )
+    if p is not None:
+        return NextIcr(p, used, Status.DROPPED_WHEEL, None)
+    hps = []
+    for i in range(len(hips)):
+        hps.extend(wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]))
+    p, _ = least_violation_point(icr_ref, hps)
+    return NextIcr(p, tuple(sides), Status.RELAXED, None)
