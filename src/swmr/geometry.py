@@ -12,11 +12,11 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_to_pi(angle: float) -> float:
-    """Wrap an angle [rad] to the interval (-pi, pi]."""
-    a = math.fmod(angle + math.pi, TWO_PI)
-    if a <= 0.0:
-        a += TWO_PI
-    return a - math.pi
+    """Wrap an angle [rad] to the interval (-pi, pi]: angle - 2 pi k for the nearest k.
+
+    Exact (IEEE remainder, no rounding); -pi is returned as pi."""
+    a = math.remainder(angle, TWO_PI)
+    return math.pi if a == -math.pi else a
 
 
 def pi_turns(angle: float) -> int:

@@ -11,6 +11,7 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from .geometry import wrap_to_pi
 from .types import NO_STATUS, Status, Vec3
 
 ZERO_TWIST: Vec3 = (0.0, 0.0, 0.0)
@@ -160,7 +161,7 @@ def check_measurement(
             None, None, tuple(raw_steer_angles), tuple(unseen_travel), Status.MEASUREMENT_FAULT
         )
     wrapped = inconsistent = frozen = False
-    pi, two_pi = math.pi, 2.0 * math.pi
+    pi = math.pi
     tracked = len(raw_steer_angles) == n and len(unseen_travel) == n  # False on the first step
     angles = []
     unseen = []
@@ -168,7 +169,7 @@ def check_measurement(
         b = meas_b[i]
         d = b - reference_angles[i]
         if abs(d) > pi:
-            d = math.remainder(d, two_pi)
+            d = wrap_to_pi(d)
             wrapped = True
         if not abs(d) <= tolerance:
             inconsistent = True

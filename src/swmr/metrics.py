@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from .types import Status
+from .geometry import wrap_to_pi
 from .kinematics import contact_slip, contact_twist
 from .model import RobotModel
 from .sim import SimLog
@@ -149,7 +150,7 @@ def _truth_report(log: SimLog) -> dict:
     # pose_odom[k] is after step k; pose_true[k + 1] is the truth at that time.
     odo, pose = log["pose_odom"][:-1], log["pose_true"][1:]
     drift = np.linalg.norm(odo[:, :2] - pose[:, :2], axis=1)
-    yaw = np.abs(np.remainder(odo[:, 2] - pose[:, 2] + np.pi, 2 * np.pi) - np.pi)
+    yaw = np.abs([wrap_to_pi(float(e)) for e in odo[:, 2] - pose[:, 2]])
     return {
         "true_linear_error_rms": _f(np.sqrt(np.mean(lin**2))),
         "true_angular_error_rms": _f(np.sqrt(np.mean(ang**2))),

@@ -22,6 +22,7 @@ import numpy as np
 from ._validate import positive
 from .types import JointState
 from .errors import ConfigError, require
+from .geometry import wrap_to_pi
 from .model import RobotModel
 
 _OWNER = "MujocoOptions"
@@ -202,7 +203,7 @@ class MujocoPlant:
         x, y, yaw = self._pose_raw()
         c0, s0 = math.cos(yaw0), math.sin(yaw0)
         dx, dy = x - x0, y - y0
-        pose = (c0 * dx + s0 * dy, -s0 * dx + c0 * dy, math.remainder(yaw - yaw0, 2 * math.pi))
+        pose = (c0 * dx + s0 * dy, -s0 * dx + c0 * dy, wrap_to_pi(yaw - yaw0))
         buf = np.zeros(6)
         mj.mj_objectVelocity(self.m, self.d, mj.mjtObj.mjOBJ_BODY, self._chassis, buf, 1)  # local frame
         vel = buf.tolist()  # [angular(3), linear(3)] in the chassis frame
