@@ -21,7 +21,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from swmr import geometry, icr, kinematics, limits, native, qp
+from swmr import geometry, icr, kinematics, limits, native, qp, wedges
 
 try:
     from swmr import _core
@@ -180,7 +180,7 @@ def halfplanes(rng: random.Random, target: tuple[float, float]) -> list[tuple[fl
             width = 10.0 ** rng.uniform(-6, -0.5)
             off = rng.uniform(-spread, spread) * width
             side = 1.0 if rng.random() < 0.9 else -1.0
-            hps.extend(qp.wedge_halfplanes(hip, beta + off - width, beta + off + width, side))
+            hps.extend(wedges.wedge_halfplanes(hip, beta + off - width, beta + off + width, side))
     else:
         for _ in range(rng.randint(1, 12)):
             t = rng.uniform(-math.pi, math.pi)
@@ -240,15 +240,19 @@ def test_cpython_float_semantics():
 def test_geometry_leaves():
     rng = random.Random(2)
     tw, tr = Tally("wrap_to_pi"), Tally("reduce_mod_pi")
+    tp, tt = Tally("pi_turns"), Tally("reduce_mod_pi(turns)")
     for _ in range(20000):
-        a = angle(rng)
+        a = angle(rng) if rng.random() < 0.8 else rng.choice((-1, 1)) * rng.uniform(1e6, 1e15)
         tw.check(geometry.wrap_to_pi, _core.geometry.wrap_to_pi, a)
         tr.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
+        tp.check(geometry.pi_turns, _core.geometry.pi_turns, a)
+        k = rng.randint(-5, 5)
+        tt.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a, k)
     ties = Tally("reduce_mod_pi ties")
     for _ in range(2000):
         a = pi_tie(rng)
         ties.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
-    tw.done(19000), tr.done(19000), ties.done(2000)
+    tw.done(19000), tr.done(19000), tp.done(19000), tt.done(19000), ties.done(2000)
 
 
 # --- kinematics -------------------------------------------------------------------------------
@@ -350,7 +354,7 @@ def test_qp_leaves():
     for _ in range(4000):
         hip, side = point(rng), rng.choice((1.0, -1.0))
         lo = angle(rng)
-        t["wedge_halfplanes"].check(qp.wedge_halfplanes, cq.wedge_halfplanes, hip, lo,
+        t["wedge_halfplanes"].check(wedges.wedge_halfplanes, cq.wedge_halfplanes, hip, lo,
                                     lo + rng.uniform(0, 3), side)
         target = point(rng, 3.0) if rng.random() < 0.2 else (rng.uniform(-3, 3), rng.uniform(-3, 3))
         hps = halfplanes(rng, target)

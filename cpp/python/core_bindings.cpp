@@ -90,7 +90,14 @@ NB_MODULE(_core, m) {
 
   nb::module_ ge = m.def_submodule("geometry");
   ge.def("wrap_to_pi", &swmr::geometry::wrap_to_pi, "angle"_a);
-  ge.def("reduce_mod_pi", &swmr::geometry::reduce_mod_pi, "angle"_a);
+  ge.def("pi_turns", [](double a) -> nb::object {
+    const double k = swmr::geometry::pi_turns(a);  // an int in Python (a float if not finite)
+    if (!std::isfinite(k)) return nb::float_(k);
+    return nb::steal(PyLong_FromDouble(k));
+  }, "angle"_a);
+  ge.def("reduce_mod_pi", [](double a, std::optional<double> turns) {
+    return turns ? swmr::geometry::reduce_mod_pi(a, *turns) : swmr::geometry::reduce_mod_pi(a);
+  }, "angle"_a, "turns"_a = nb::none());
   ge.def("sign", &swmr::geometry::sign, "x"_a);
 
   nb::module_ ki = m.def_submodule("kinematics");

@@ -5,12 +5,15 @@ namespace swmr {
 namespace geometry {
 
 double wrap_to_pi(double angle) noexcept {
-  double a = pymath::py_fmod(angle + PI, TWO_PI);
-  if (a <= 0.0) a += TWO_PI;
-  return a - PI;
+  const double a = pymath::py_remainder(angle, TWO_PI);
+  return a == -PI ? PI : a;
 }
 
-double reduce_mod_pi(double angle) noexcept { return angle - PI * pymath::py_round(angle / PI); }
+double pi_turns(double angle) noexcept { return pymath::py_round(angle / PI); }
+
+double reduce_mod_pi(double angle) noexcept { return angle - PI * pi_turns(angle); }
+
+double reduce_mod_pi(double angle, double turns) noexcept { return angle - PI * turns; }
 
 }  // namespace geometry
 }  // namespace swmr
