@@ -55,6 +55,9 @@ add_library(swmr_core STATIC
   cpp/src/icr.cpp
   cpp/src/qp.cpp
   cpp/src/limits.cpp
+  cpp/src/guards.cpp
+  cpp/src/wedges.cpp
+  cpp/src/controller.cpp
 )
 add_library(swmr::core ALIAS swmr_core)
 set_target_properties(swmr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME swmr_core
@@ -72,7 +75,8 @@ if(SWMR_PYTHON)
     COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp)
+  nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp
+                      cpp/python/controller_bindings.cpp)
   target_link_libraries(_core PRIVATE swmr_core)
   target_compile_options(_core PRIVATE ${SWMR_OPT_FLAGS})
   install(TARGETS _core LIBRARY DESTINATION swmr)

@@ -354,7 +354,7 @@ def test_qp_leaves():
     for _ in range(4000):
         hip, side = point(rng), rng.choice((1.0, -1.0))
         lo = angle(rng)
-        t["wedge_halfplanes"].check(wedges.wedge_halfplanes, cq.wedge_halfplanes, hip, lo,
+        t["wedge_halfplanes"].check(wedges.wedge_halfplanes, _core.wedges.wedge_halfplanes, hip, lo,
                                     lo + rng.uniform(0, 3), side)
         target = point(rng, 3.0) if rng.random() < 0.2 else (rng.uniform(-3, 3), rng.uniform(-3, 3))
         hps = halfplanes(rng, target)

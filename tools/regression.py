@@ -2,6 +2,7 @@
 
     python tools/regression.py capture DIR [--quick]   # write DIR/<run>.txt.gz
     python tools/regression.py compare DIR [--quick]   # exit 1 at the first differing step
+    python tools/regression.py compare DIR --backend native   # the compiled core against DIR
 
 Runs: the paper benchmark and a seeded 10,000-step random stress run on the MPO-700 and the
 3- and 6-wheel test robots, paper and robust configurations, ideal and 50 ms lag plants (24
@@ -9,12 +10,16 @@ runs), the benchmark at t_s = 2 ms (paper, robust), and seeded fuzz sequences (t
 of tools/fuzz_long.py: arbitrary commands, faulty measurements, random robots). Each step is
 recorded as ``repr`` of (StepOutput, ControllerState): float reprs round-trip exactly, so equal
 text means equal bits (and -0.0 is told from 0.0). ``--quick`` keeps 2,000 stress steps.
+``--backend native`` runs every swmr.Controller on the compiled core (swmr._core) and records
+what its step returns and the state it then holds; the default, ``python``, records the Python
+reference's pure step function.
 """
 
 from __future__ import annotations
 
 import argparse
 import gzip
+import os
 import random
 import sys
 from collections import Counter
@@ -35,6 +40,19 @@ def _recording(lines: list[str]):
         out, state = inner(*args)
         lines.append(repr((out, state)))
         return out, state
+
+    return inner, step
+
+
+def _recording_native(lines: list[str]):
+    inner = swmr.Controller.step
+
+    def step(self, *args, **kwargs):
+        if not self.native:
+            raise RuntimeError("--backend native: a Controller runs the Python step")
+        out = inner(self, *args, **kwargs)
+        lines.append(repr((out, self.state)))
+        return out
 
     return inner, step
 
@@ -81,19 +99,30 @@ def main(argv=None) -> int:
     ap.add_argument("dir", type=Path)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--only", help="run only names containing this text")
+    ap.add_argument("--backend", choices=("python", "native"), default="python",
+                    help="the step to record: the Python reference (default) or the compiled core")
     args = ap.parse_args(argv)
+    os.environ["SWMR_BACKEND"] = args.backend
     args.dir.mkdir(parents=True, exist_ok=True)
     failed = 0
     for name, run in runs(args.quick):
         if args.only and args.only not in name:
             continue
         lines: list[str] = []
-        inner, rec = _recording(lines)
-        ctl.step = rec
-        try:
-            run()
-        finally:
-            ctl.step = inner
+        if args.backend == "native":
+            inner, rec = _recording_native(lines)
+            swmr.Controller.step = rec
+            try:
+                run()
+            finally:
+                swmr.Controller.step = inner
+        else:
+            inner, rec = _recording(lines)
+            ctl.step = rec
+            try:
+                run()
+            finally:
+                ctl.step = inner
         path = args.dir / f"{name}.txt.gz"
         if args.mode == "capture":
             with gzip.open(path, "wt") as f:

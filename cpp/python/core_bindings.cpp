@@ -23,6 +23,7 @@
 #include "swmr/limits.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/qp.hpp"
+#include "swmr/wedges.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -73,6 +74,8 @@ Span<const T> cspan(const std::vector<T>& v) {
 }
 
 }  // namespace
+
+void bind_controller(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "The compiled core of swmr (C++17), mirroring the Python modules one to one.";
@@ -174,10 +177,6 @@ NB_MODULE(_core, m) {
 
   nb::module_ q = m.def_submodule("qp");
   q.attr("FEASIBILITY_TOL") = swmr::qp::FEASIBILITY_TOL;
-  q.def("wedge_halfplanes", [](const Pair& hip, double lo, double hi, double side) {
-    const auto w = swmr::qp::wedge_halfplanes(pt(hip), lo, hi, side);
-    return std::make_tuple(htup(w[0]), htup(w[1]));
-  });
   q.def("project_onto_polygon", [](const Pair& p, const std::vector<Triple>& hps, double tol) {
     const std::vector<HalfPlane> h = halfplanes(hps);
     std::vector<swmr::qp::Violation> scratch(h.size());
@@ -204,6 +203,12 @@ NB_MODULE(_core, m) {
     return opt(swmr::qp::_midline_candidate(pt(p), cspan(h), i, j));
   });
 
+  nb::module_ we = m.def_submodule("wedges");
+  we.def("wedge_halfplanes", [](const Pair& hip, double lo, double hi, double side) {
+    const auto w = swmr::wedges::wedge_halfplanes(pt(hip), lo, hi, side);
+    return std::make_tuple(htup(w[0]), htup(w[1]));
+  });
+
   nb::module_ li = m.def_submodule("limits");
   li.def("eq12_rate_interval", &swmr::limits::eq12_rate_interval);
   li.def("_rise_after", &swmr::limits::_rise_after);
@@ -212,6 +217,8 @@ NB_MODULE(_core, m) {
                             double hi) { return swmr::limits::_bisect_last(fn, bound, lo, hi); });
   li.def("braking_travel", &swmr::limits::braking_travel);
   li.def("range_rate_interval", &swmr::limits::range_rate_interval);
+  bind_controller(m);
+
   li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,
                            const std::vector<double>& p, double vmax, double amax, double dt) {
     return swmr::limits::drive_scale(cspan(f), cspan(c), cspan(p), vmax, amax, dt);

@@ -69,19 +69,11 @@ Point current_icr(Span<const Point> hips, Span<const double> steer_angles,
   const std::size_t n = steer_angles.size();
   double best = -1.0;
   std::size_t bi = 0, bj = 1;
-  constexpr double pi = geometry::PI;
-  constexpr double half_pi = 0.5 * pi;
   for (std::size_t i = 0; i < n; ++i) {
     const double bi_ = steer_angles[i];
     for (std::size_t j = i + 1; j < n; ++j) {
-      const double x = bi_ - steer_angles[j];
-      // |reduce_mod_pi(x)|, as the Python inlines it: within +-pi/2 round(x / pi) is 0.
-      double diff;
-      if (-half_pi < x && x < half_pi) {
-        diff = x >= 0.0 ? x : -x;
-      } else {
-        diff = std::fabs(x - pi * pymath::py_round(x / pi));
-      }
+      // the angle between the axle lines
+      const double diff = std::fabs(geometry::reduce_mod_pi(bi_ - steer_angles[j]));
       if (diff > best) {
         best = diff;
         bi = i;
@@ -127,10 +119,119 @@ Point singularity_push(Point icr_curr, Point hip, double beta_s, double zone_rad
   return {icr_curr.x + k * nx, icr_curr.y + k * ny};
 }
 
-std::optional<double> steer_angle_to_icr(Point hip, Point icr) noexcept {
+std::optional<double> steer_angle_to_icr(Point hip, Point icr, double tol) noexcept {
   const double dx = icr.x - hip.x, dy = icr.y - hip.y;
-  if (std::fabs(dx) <= 1e-9 && std::fabs(dy) <= 1e-9) return std::nullopt;
+  if (std::fabs(dx) <= tol && std::fabs(dy) <= tol) return std::nullopt;
   return pymath::py_atan2(dy, dx) - 0.5 * geometry::PI;
+}
+
+void hips_by_distance(Span<const Point> hips, Point icr, Span<HipDistance> out) noexcept {
+  const std::size_t n = hips.size();
+  // sorted() of (distance, index) tuples: by distance, then index; insertion sort (N small).
+  for (std::size_t i = 0; i < n; ++i) {
+    const HipDistance e{py_hypot(icr.x - hips[i].x, icr.y - hips[i].y), static_cast<int>(i)};
+    std::size_t k = i;
+    while (k > 0 && (e.distance < out[k - 1].distance ||
+                     (e.distance == out[k - 1].distance && e.index < out[k - 1].index))) {
+      out[k] = out[k - 1];
+      --k;
+    }
+    out[k] = e;
+  }
+}
+
+std::optional<Point> settle_target(Point icr_desired, Point icr_current, Span<const Point> hips,
+                                   Span<const double> anchor, double zone_radius) noexcept {
+  for (std::size_t j = 0; j < hips.size(); ++j) {
+    const Point h = hips[j];
+    const double dx = icr_desired.x - h.x, dy = icr_desired.y - h.y;
+    if (dx * dx + dy * dy < zone_radius * zone_radius) {
+      double ux = icr_current.x - h.x, uy = icr_current.y - h.y;
+      double norm = py_hypot(ux, uy);
+      if (norm < SETTLE_ON_HIP_TOL) {  // on the hip: leave along its axle
+        ux = -std::sin(anchor[j]);
+        uy = std::cos(anchor[j]);
+        norm = 1.0;
+      }
+      return Point{h.x + zone_radius * ux / norm, h.y + zone_radius * uy / norm};
+    }
+  }
+  return std::nullopt;
+}
+
+Point icr_velocity_step(Point icr_current, Point icr_desired, Point icr_rate_desired,
+                        double gain, double dt, const double* rate_max,
+                        const double* radius_max) noexcept {
+  double vx = icr_rate_desired.x + gain * (icr_desired.x - icr_current.x);
+  double vy = icr_rate_desired.y + gain * (icr_desired.y - icr_current.y);
+  if (rate_max == nullptr || radius_max == nullptr) {
+    return {icr_current.x + dt * vx, icr_current.y + dt * vy};
+  }
+  const double speed = py_hypot(vx, vy);
+  if (speed > *rate_max) {
+    const double k = *rate_max / speed;
+    vx = vx * k;
+    vy = vy * k;
+  }
+  double x = icr_current.x + dt * vx, y = icr_current.y + dt * vy;
+  const double r = py_hypot(x, y);
+  if (r > *radius_max) {
+    const double k = *radius_max / r;
+    x = x * k;
+    y = y * k;
+  }
+  return {x, y};
+}
+
+std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point icr_rate_desired,
+                                     Span<const Point> hips, Span<const double> anchor,
+                                     HipDistance nearest, double gain, double dt,
+                                     double zone_radius, bool settle, const double* rate_max,
+                                     const double* radius_max) noexcept {
+  const double s_dist = nearest.distance;
+  const int s_idx = nearest.index;
+  if (settle) {
+    const std::optional<Point> target =
+        settle_target(icr_desired, icr_current, hips, anchor, zone_radius);
+    if (target) {
+      if (s_dist < zone_radius) return {*target, true};
+      icr_desired = *target;
+      icr_rate_desired = Point{0.0, 0.0};
+    }
+  }
+  if (s_dist < zone_radius) {
+    return {singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), true};
+  }
+  return {icr_velocity_step(icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max,
+                            radius_max),
+          false};
+}
+
+void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> anchor,
+                        double inv_dt, Span<const bool> has_target, Span<const double> target,
+                        Span<double> out, Span<bool> valid) noexcept {
+  for (std::size_t i = 0; i < hips.size(); ++i) {
+    const std::optional<double> beta = steer_angle_to_icr(hips[i], icr);
+    if (!beta) {
+      valid[i] = false;
+      out[i] = 0.0;
+    } else if (!has_target.empty() && has_target[i]) {
+      valid[i] = true;
+      out[i] = (target[i] - anchor[i]) * inv_dt;
+    } else {
+      valid[i] = true;
+      out[i] = geometry::reduce_mod_pi(*beta - anchor[i]) * inv_dt;
+    }
+  }
+}
+
+bool is_exact_translation(const Vec3& twist_des, Point icr_current,
+                          double icr_radius_max) noexcept {
+  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
+  const double r = TRANSLATION_RADIUS_FRACTION * icr_radius_max;
+  using pymath::py_square;
+  return w == 0.0 && (vx != 0.0 || vy != 0.0) &&
+         py_square(icr_current.x) + py_square(icr_current.y) >= py_square(r);
 }
 
 }  // namespace icr

@@ -101,3 +101,44 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
 
 }  // namespace kinematics
 }  // namespace swmr
+
+namespace swmr {
+namespace kinematics {
+
+void wheel_rows(Span<const Point> hips, double steer_offset, Span<const double> steer_angles,
+                Span<Vec3> f_rows, Span<Vec3> g_rows) noexcept {
+  const std::size_t n = std::min(hips.size(), steer_angles.size());
+  const double d = steer_offset;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double hx = hips[i].x, hy = hips[i].y;
+    const double c = std::cos(steer_angles[i]), s = std::sin(steer_angles[i]);
+    f_rows[i] = Vec3{c, s, d - hy * c + hx * s};
+    g_rows[i] = Vec3{-s, c, hx * c + hy * s};
+  }
+}
+
+void drive_rates_from_rows(Span<const Vec3> rolling_rows, Span<const double> steer_rates,
+                           const Vec3& twist, double steer_offset, double wheel_radius,
+                           Span<double> out) noexcept {
+  const std::size_t n = std::min(rolling_rows.size(), steer_rates.size());
+  const double d = steer_offset, rw = wheel_radius;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& f = rolling_rows[i];
+    out[i] = (f[0] * twist[0] + f[1] * twist[1] + f[2] * twist[2] + d * steer_rates[i]) / rw;
+  }
+}
+
+Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist_measured,
+                double gain, double dt, const Vec3* twist_acc_des) noexcept {
+  const Vec3 &p = twist_prev, &c = twist_des, &m = twist_measured;
+  if (twist_acc_des == nullptr) {
+    return {p[0] + dt * gain * (c[0] - m[0]), p[1] + dt * gain * (c[1] - m[1]),
+            p[2] + dt * gain * (c[2] - m[2])};
+  }
+  const Vec3& a = *twist_acc_des;
+  return {p[0] + dt * (a[0] + gain * (c[0] - m[0])), p[1] + dt * (a[1] + gain * (c[1] - m[1])),
+          p[2] + dt * (a[2] + gain * (c[2] - m[2]))};
+}
+
+}  // namespace kinematics
+}  // namespace swmr

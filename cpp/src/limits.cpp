@@ -114,3 +114,156 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
 
 }  // namespace limits
 }  // namespace swmr
+
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+
+namespace swmr {
+namespace limits {
+
+bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
+                       Span<const double> prev_accels, double rate_max, double accel_max,
+                       double dt, double jerk_max, double angle_min, double angle_max,
+                       Span<const double> fallback_anchor, Span<double> rate_lo,
+                       Span<double> rate_hi, Span<double> anchor_used) noexcept {
+  const std::size_t n = anchor.size();
+  const bool jerk = std::isfinite(jerk_max);
+  const bool ranged = std::isfinite(angle_min) || std::isfinite(angle_max);
+  const bool accels_given = prev_accels.size() == n;
+  bool dead_end = false;
+  for (std::size_t i = 0; i < n; ++i) anchor_used[i] = anchor[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    auto [rl, rh] = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt);
+    if (jerk || ranged) {
+      const double prev = py_min(py_max(prev_rates[i], -rate_max), rate_max);
+      double lo = rl, hi = rh;
+      if (jerk) {
+        const auto j = jerk_rate_interval(prev, accels_given ? prev_accels[i] : 0.0, rate_max,
+                                          accel_max, jerk_max, dt);
+        lo = py_max(lo, j.first);
+        hi = py_min(hi, j.second);
+      }
+      if (ranged && lo <= hi) {
+        std::pair<double, double> narrowed = range_rate_interval(
+            anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt);
+        if (narrowed.first > narrowed.second && !fallback_anchor.empty()) {
+          const auto from_fallback = range_rate_interval(fallback_anchor[i], prev, lo, hi,
+                                                         angle_min, angle_max, accel_max,
+                                                         jerk_max, dt);
+          if (from_fallback.first <= from_fallback.second) {
+            narrowed = from_fallback;
+            anchor_used[i] = fallback_anchor[i];
+          }
+        }
+        lo = narrowed.first;
+        hi = narrowed.second;
+      }
+      if (lo <= hi) {
+        rl = lo;
+        rh = hi;
+      } else {
+        dead_end = true;
+        rl = rh = py_min(py_max(0.0, rl), rh);
+      }
+    }
+    rate_lo[i] = rl;
+    rate_hi[i] = rh;
+  }
+  return dead_end;
+}
+
+ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
+                              Span<const double> rate_lo, Span<const double> rate_hi,
+                              Span<const double> prev_rates, double rate_max, double accel_max,
+                              double dt, bool narrowed) noexcept {
+  ClampReport rep;
+  const std::size_t n = std::min({rates.size(), rate_lo.size(), rate_hi.size(), prev_rates.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    const double lo = rate_lo[i], hi = rate_hi[i];
+    if (!valid[i]) {
+      rates[i] = py_min(py_max(0.0, lo), hi);
+      continue;
+    }
+    double r = rates[i];
+    if (r < lo || r > hi) {
+      if (r < lo - CLAMP_REPORT_TOL || r > hi + CLAMP_REPORT_TOL) {
+        rep.clamped = true;
+        const auto e = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt);
+        if (narrowed && e.first - CLAMP_REPORT_TOL <= r && r <= e.second + CLAMP_REPORT_TOL) {
+          rep.limited = true;  // eq. (12) alone would have allowed it
+        }
+      }
+      r = py_min(py_max(r, lo), hi);
+    }
+    rates[i] = r;
+  }
+  return rep;
+}
+
+int unwinding_targets(Span<const Point> hips, Span<const double> anchor, Point icr_desired,
+                      double angle_min, double angle_max, Span<bool> has_target,
+                      Span<double> target) noexcept {
+  int count = 0;
+  const std::size_t n = std::min(hips.size(), anchor.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    has_target[i] = false;
+    const double b = anchor[i];
+    const std::optional<double> beta = icr::steer_angle_to_icr(hips[i], icr_desired);
+    if (!beta) continue;
+    const double delta = geometry::reduce_mod_pi(*beta - b);
+    const double t = b + delta;
+    if (angle_min <= t && t <= angle_max) continue;
+    const double alt = t - std::copysign(geometry::PI, delta);
+    if (angle_min <= alt && alt <= angle_max) {
+      has_target[i] = true;
+      target[i] = alt;
+      ++count;
+    }
+  }
+  return count;
+}
+
+DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer_rates,
+                              Vec3& twist, Span<const double> prev_drive_rates,
+                              double steer_offset, double wheel_radius, double rate_max,
+                              double accel_max, double dt, Span<double> coupled,
+                              Span<double> free) noexcept {
+  const std::size_t n = drive_rates.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    coupled[i] = steer_offset * steer_rates[i] / wheel_radius;
+    free[i] = drive_rates[i] - coupled[i];
+  }
+  const Span<const double> fr(free.data(), n), co(coupled.data(), n);
+  auto scale = [&](double amax) {
+    return drive_scale(fr, co, prev_drive_rates, rate_max, amax, dt);
+  };
+  std::optional<double> s = scale(accel_max);
+  if (s && *s >= 1.0) return {};
+  DriveReport rep;
+  rep.scaled = s.has_value();
+  rep.clamped = !s.has_value();
+  double k;
+  if (s) {
+    k = *s;
+  } else {
+    const std::optional<double> s2 = scale(pymath::inf);
+    k = (s2 && *s2 != 0.0) ? *s2 : 0.0;  // `drive_scale(...) or 0.0`: None and -0.0 give 0.0
+  }
+  twist = Vec3{twist[0] * k, twist[1] * k, twist[2] * k};
+  const double step = accel_max * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dv = k * free[i] + coupled[i];
+    const double p = prev_drive_rates[i];
+    double lo = py_max(-rate_max, p - step), hi = py_min(rate_max, p + step);
+    if (lo > hi) lo = hi = py_min(py_max(p, -rate_max), rate_max);
+    const double c = py_min(py_max(dv, lo), hi);
+    if (c != dv && std::fabs(c - dv) > DRIVE_CLAMP_REPORT_TOL * py_max(1.0, std::fabs(dv))) {
+      rep.clamped = true;
+    }
+    drive_rates[i] = c;
+  }
+  return rep;
+}
+
+}  // namespace limits
+}  // namespace swmr

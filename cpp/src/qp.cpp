@@ -35,16 +35,6 @@ const HalfPlane& at(Span<const HalfPlane> hps, int j) noexcept {
 
 }  // namespace
 
-std::array<HalfPlane, 2> wedge_halfplanes(Point hip, double beta_lo, double beta_hi,
-                                          double side) noexcept {
-  const double hx = hip.x, hy = hip.y;
-  const double chi = std::cos(beta_hi), shi = std::sin(beta_hi);
-  const double clo = std::cos(beta_lo), slo = std::sin(beta_lo);
-  // -eps t_hi . P <= -eps t_hi . h ;  eps t_lo . P <= eps t_lo . h
-  return {HalfPlane{-side * chi, -side * shi, -side * (chi * hx + shi * hy)},
-          HalfPlane{side * clo, side * slo, side * (clo * hx + slo * hy)}};
-}
-
 std::optional<Point> project_onto_polygon(Point point, Span<const HalfPlane> halfplanes,
                                           double tol, Span<Violation> scratch) noexcept {
   const double px = point.x, py = point.y;

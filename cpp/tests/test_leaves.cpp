@@ -11,6 +11,7 @@
 #include "swmr/limits.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/qp.hpp"
+#include "swmr/wedges.hpp"
 
 using namespace swmr;
 
@@ -19,7 +20,7 @@ static void test_pymath() {
   CHECK_BITS(py_round(0.5), 0.0);
   CHECK_BITS(py_round(1.5), 2.0);
   CHECK_BITS(py_round(2.5), 2.0);
-  CHECK_BITS(py_round(-0.5), -0.0);
+  CHECK_BITS(py_round(-0.5), 0.0);  // Python: round(-0.5) is the int 0 (no -0.0)
   CHECK_BITS(py_hypot(3.0, 4.0), 5.0);
   CHECK_BITS(py_hypot(-0.0, 0.0), 0.0);
   CHECK_BITS(py_hypot(qnan, inf), inf);
@@ -123,7 +124,7 @@ static void test_qp() {
   CHECK_NEAR(lv.first.x, 0.5, 1e-15);
   CHECK_BITS(lv.first.y, 2.0);
   CHECK_NEAR(lv.second, 0.5, 1e-15);
-  const auto w = qp::wedge_halfplanes({0.0, 0.0}, -0.1, 0.1, 1.0);
+  const auto w = wedges::wedge_halfplanes({0.0, 0.0}, -0.1, 0.1, 1.0);
   // The wedge of ICRs on the positive axle ray for beta in [-0.1, 0.1] holds (0, 1).
   CHECK(w[0].ax * 0.0 + w[0].ay * 1.0 <= w[0].b);
   CHECK(w[1].ax * 0.0 + w[1].ay * 1.0 <= w[1].b);

@@ -12,6 +12,7 @@
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
 #include "swmr/qp.hpp"
+#include "swmr/wedges.hpp"
 
 namespace {
 long g_allocations = 0;
@@ -74,7 +75,7 @@ int main() {
       const auto jv = limits::jerk_rate_interval(rates[i], 0.0, 2.0, 25.0, 500.0, 0.025);
       const auto rv = limits::range_rate_interval(beta[i], rates[i], jv.first, jv.second, -3.0,
                                                   3.0, 25.0, 500.0, 0.025);
-      const auto w = qp::wedge_halfplanes(hips[i], beta[i] + 0.025 * iv.first,
+      const auto w = wedges::wedge_halfplanes(hips[i], beta[i] + 0.025 * iv.first,
                                           beta[i] + 0.025 * iv.second,
                                           icr::side_of_axle(hips[i], beta[i], cur));
       hps[2 * i] = w[0];

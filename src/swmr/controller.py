@@ -69,6 +69,7 @@ from .limits import (
     unwinding_targets,
 )
 from .model import RobotModel
+from .native import compiled_controller, resolve_backend
 from .params import ControllerParams
 from .types import (
     ControllerState,
@@ -415,6 +416,11 @@ def _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next, status,
 class Controller:
     """Stateful holder around :func:`step` (like ruckig's online object).
 
+    ``backend="auto"`` runs the step in the compiled core (``swmr._core``, C++17, the same
+    stages, bit-identical outputs) when it is built, else in Python; ``"native"`` requires the
+    core, ``"python"`` runs :func:`step`; ``SWMR_BACKEND=python`` in the environment forces
+    the Python reference. ``state`` is the same :class:`ControllerState` either way.
+
     >>> import swmr
     >>> ctrl = swmr.Controller(swmr.robots.mpo700())
     >>> ctrl.reset(steer_angles=[0.0] * 4)
@@ -426,6 +432,7 @@ class Controller:
     model: RobotModel
     params: ControllerParams = field(default_factory=ControllerParams)
     state: ControllerState | None = None
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, RobotModel):
@@ -435,6 +442,16 @@ class Controller:
                 f"Controller.params = {self.params!r}: expected a swmr.ControllerParams"
             )
         self.params.check_against(self.model)
+        state = self._state
+        self._native = None
+        if resolve_backend(self.backend) == "native":
+            self._native = compiled_controller(self.model, self.params)
+        self.state = state  # into the compiled core, if any
+
+    @property
+    def native(self) -> bool:
+        """Whether the step runs in the compiled core."""
+        return self._native is not None
 
     def reset(self, steer_angles: Sequence[float] | None = None) -> ControllerState:
         """Start at rest with the given measured steer angles [rad] (zeros by default)."""
@@ -452,14 +469,36 @@ class Controller:
         Call :meth:`reset` first; without it the controller starts from the measured angles
         (or zeros).
         """
-        if self.state is None:
+        if self._state is None and not self._started:
             angles = getattr(measured, "steer_angles", None)
             try:
                 self.reset(angles)
             except (ConfigError, TypeError, ValueError):
                 self.reset()
-        state = self.state
+        if self._native is not None:
+            self._state = None  # read from the core on demand
+            return self._native.step(twist_des, twist_acc_des, measured)
+        state = self._state
         if measured is None:
             measured = state  # perfect tracking: the state has the JointState fields
-        out, self.state = step(self.model, self.params, state, twist_des, twist_acc_des, measured)
+        out, self._state = step(self.model, self.params, state, twist_des, twist_acc_des, measured)
         return out
+
+
+def _get_state(self: Controller) -> ControllerState | None:
+    if self.__dict__.get("_native") is not None and self._started and self._state is None:
+        self._state = self._native.state  # built once per step, when read
+    return self._state
+
+
+def _set_state(self: Controller, state: ControllerState | None) -> None:
+    self._state = state
+    self._started = state is not None
+    native = self.__dict__.get("_native")
+    if native is not None and state is not None:
+        native.state = state
+
+
+# ``state`` is a dataclass field (constructor argument, repr, eq) whose value lives in the
+# compiled core with the native backend: a property over ``_state``.
+Controller.state = property(_get_state, _set_state)  # type: ignore[assignment]

@@ -45,3 +45,36 @@ def available() -> bool:
     except SwmrError:
         return False
     return True
+
+
+BACKENDS = ("auto", "native", "python")
+BACKEND_ENV = "SWMR_BACKEND"  # SWMR_BACKEND=python forces the Python reference everywhere
+
+
+def resolve_backend(backend: str) -> str:
+    """The backend a :class:`swmr.Controller` uses: ``"native"`` or ``"python"``.
+
+    ``"auto"`` takes the compiled core when it is built; ``"native"`` requires it (raises
+    :class:`SwmrError` saying how to build it); the environment variable ``SWMR_BACKEND=python``
+    forces the Python reference whatever is asked (``SWMR_BACKEND=native`` makes ``"auto"``
+    require the core)."""
+    import os
+
+    from .errors import ConfigError
+
+    if backend not in BACKENDS:
+        raise ConfigError(f"Controller.backend = {backend!r}: expected one of {BACKENDS}")
+    forced = os.environ.get(BACKEND_ENV, "")
+    if forced not in ("", *BACKENDS):
+        raise ConfigError(f"{BACKEND_ENV} = {forced!r}: expected one of {BACKENDS}")
+    if forced == "python" or backend == "python":
+        return "python"
+    if backend == "native" or forced == "native":
+        load()
+        return "native"
+    return "native" if available() else "python"
+
+
+def compiled_controller(model, params):
+    """The C++ controller (``swmr._core.Controller``) for ``model`` with ``params``."""
+    return load().Controller(model, params)

@@ -46,8 +46,54 @@ std::pair<int, double> nearest_hip(Span<const Point> hips, Point icr) noexcept;
 /// ICR_ref when ICR_curr is inside a hip's singular zone (eq. 11, corrected).
 Point singularity_push(Point icr_curr, Point hip, double beta_s, double zone_radius) noexcept;
 
-/// Steer angle putting icr on the positive axle ray (eq. 13); nullopt on the hip (1e-9 m).
-std::optional<double> steer_angle_to_icr(Point hip, Point icr) noexcept;
+inline constexpr double ICR_AT_HIP_TOL = 1e-9;  // [m] an ICR this close to a hip is on it (eq. 13)
+inline constexpr double SETTLE_ON_HIP_TOL = 1e-12;  // [m] ICR_curr this close has no direction
+inline constexpr double TRANSLATION_RADIUS_FRACTION = 0.999;  // ICR_curr beyond: wheels parallel
+
+/// Steer angle putting icr on the positive axle ray (eq. 13); nullopt on the hip (within tol
+/// per coordinate).
+std::optional<double> steer_angle_to_icr(Point hip, Point icr,
+                                         double tol = ICR_AT_HIP_TOL) noexcept;
+
+/// One (distance [m], index) entry of hips_by_distance.
+struct HipDistance {
+  double distance = 0.0;
+  int index = 0;
+};
+
+/// (distance, index) of every hip from icr, nearest first (ties: lower index), into out.
+void hips_by_distance(Span<const Point> hips, Point icr, Span<HipDistance> out) noexcept;
+
+/// The settling rule (beyond the paper): ICR* inside a singular zone moved to the zone's
+/// boundary on the side of ICR_curr; nullopt when ICR* is in no zone.
+std::optional<Point> settle_target(Point icr_desired, Point icr_current, Span<const Point> hips,
+                                   Span<const double> anchor, double zone_radius) noexcept;
+
+/// ICR_ref of the ICR velocity controller (eq. 10, integrated from ICR_curr); bounded (both
+/// pointers given) by rate_max as a whole and kept within radius_max of the base.
+Point icr_velocity_step(Point icr_current, Point icr_desired, Point icr_rate_desired,
+                        double gain, double dt, const double* rate_max = nullptr,
+                        const double* radius_max = nullptr) noexcept;
+
+/// ICR_ref and whether a singular zone decided it: eq. (10), or eq. (11) when ICR_curr is in
+/// a zone; with settle, the settling rule first.
+std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point icr_rate_desired,
+                                     Span<const Point> hips, Span<const double> anchor,
+                                     HipDistance nearest, double gain, double dt,
+                                     double zone_radius, bool settle = false,
+                                     const double* rate_max = nullptr,
+                                     const double* radius_max = nullptr) noexcept;
+
+/// Steer rates toward icr (eqs. 13, 14): reduce_mod_pi(beta_i - anchor_i) / t_s into out[i],
+/// valid[i] = false where the hip is on icr (eq. 13 undefined). A wheel with has_target[i]
+/// (may be empty: none) aims at target[i] without the pi-flip.
+void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> anchor,
+                        double inv_dt, Span<const bool> has_target, Span<const double> target,
+                        Span<double> out, Span<bool> valid) noexcept;
+
+/// Whether a pure translation is commanded while ICR_curr is at the R_inf bound.
+bool is_exact_translation(const Vec3& twist_des, Point icr_current,
+                          double icr_radius_max) noexcept;
 
 }  // namespace icr
 }  // namespace swmr

@@ -39,3 +39,24 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
 
 }  // namespace kinematics
 }  // namespace swmr
+
+namespace swmr {
+namespace kinematics {
+
+/// (F rows, G rows) of eqs. (1), (2) for every wheel, sharing each wheel's cos and sin; written
+/// to f_rows[0 .. n), g_rows[0 .. n), n = min(hips, steer_angles).
+void wheel_rows(Span<const Point> hips, double steer_offset, Span<const double> steer_angles,
+                Span<Vec3> f_rows, Span<Vec3> g_rows) noexcept;
+
+/// Drive rates of eq. (5) from the rows f_i of F: (f_i xi_dot + d beta_dot_i) / r_w.
+void drive_rates_from_rows(Span<const Vec3> rolling_rows, Span<const double> steer_rates,
+                           const Vec3& twist, double steer_offset, double wheel_radius,
+                           Span<double> out) noexcept;
+
+/// The twist controller before projection (eq. 15): xi_ref(k-1) + t_s K_p (xi_dot* - xi_dot),
+/// with feed-forward (beyond the paper) xi_ref(k-1) + t_s (xi_ddot* + K_p (xi_dot* - xi_dot)).
+Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist_measured,
+                double gain, double dt, const Vec3* twist_acc_des = nullptr) noexcept;
+
+}  // namespace kinematics
+}  // namespace swmr

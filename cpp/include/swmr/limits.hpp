@@ -68,3 +68,56 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
 
 }  // namespace limits
 }  // namespace swmr
+
+namespace swmr {
+namespace limits {
+
+inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
+inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
+
+/// Each wheel's steer-rate interval: eq. (12), narrowed by a finite jerk_max and finite stops;
+/// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); returns
+/// dead_end (some wheel had no viable command and brakes within eq. (12) instead).
+/// prev_accels may be empty (zeros).
+bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
+                       Span<const double> prev_accels, double rate_max, double accel_max,
+                       double dt, double jerk_max, double angle_min, double angle_max,
+                       Span<const double> fallback_anchor, Span<double> rate_lo,
+                       Span<double> rate_hi, Span<double> anchor_used) noexcept;
+
+/// What clamp_steer_rates reports.
+struct ClampReport {
+  bool clamped = false;  // some rate was beyond its interval by more than round-off
+  bool limited = false;  // ... and within eq. (12): a jerk or range limit made the difference
+};
+
+/// Clamp each steer rate to its interval, last (in place); an invalid rate (ICR on the hip)
+/// becomes the admissible rate nearest 0.
+ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
+                              Span<const double> rate_lo, Span<const double> rate_hi,
+                              Span<const double> prev_rates, double rate_max, double accel_max,
+                              double dt, bool narrowed) noexcept;
+
+/// Wheels that must unwind to follow ICR*: has_target[i] and target[i] (the flipped angle);
+/// returns how many.
+int unwinding_targets(Span<const Point> hips, Span<const double> anchor, Point icr_desired,
+                      double angle_min, double angle_max, Span<bool> has_target,
+                      Span<double> target) noexcept;
+
+/// What limit_drive_rates reports (the twist and drives are written in place).
+struct DriveReport {
+  bool scaled = false;
+  bool clamped = false;
+};
+
+/// A uniform twist scale for the drive limits, given eq. (5)'s drive commands drive_rates
+/// (in place) and twist (in place). prev_drive_rates holds N values (the caller passes zeros
+/// where the Python has none). coupled and free are N-sized scratch buffers.
+DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer_rates,
+                              Vec3& twist, Span<const double> prev_drive_rates,
+                              double steer_offset, double wheel_radius, double rate_max,
+                              double accel_max, double dt, Span<double> coupled,
+                              Span<double> free) noexcept;
+
+}  // namespace limits
+}  // namespace swmr

@@ -19,10 +19,6 @@ struct Violation {
   int k = 0;
 };
 
-/// The wedge W_i(eps) of ICRs reachable by wheel i with beta in [beta_lo, beta_hi].
-std::array<HalfPlane, 2> wedge_halfplanes(Point hip, double beta_lo, double beta_hi,
-                                          double side) noexcept;
-
 /// Exact Euclidean projection of point onto the intersection of halfplanes; nullopt when it
 /// is empty (up to tol). scratch must hold halfplanes.size() entries (the violated lines).
 std::optional<Point> project_onto_polygon(Point point, Span<const HalfPlane> halfplanes,

@@ -1,0 +1,118 @@
+// The motion-discontinuity-robust ICR controller (paper section III, Fig. 2); mirror of
+// src/swmr/controller.py. Controller::step runs the same stages, in the same order, with the
+// same names; every buffer is allocated once, at construction, for the model's N wheels, so
+// step() allocates nothing and (noexcept) throws nothing.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "swmr/guards.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/limits.hpp"
+#include "swmr/model.hpp"
+#include "swmr/status.hpp"
+#include "swmr/types.hpp"
+#include "swmr/wedges.hpp"
+
+namespace swmr {
+
+/// A per-wheel array of the state whose Python tuple may be empty (size 0) or hold N values.
+struct WheelValues {
+  std::vector<double> values;  // capacity N, allocated once
+  std::size_t size = 0;        // 0 or N
+  Span<const double> view() const noexcept { return {values.data(), size}; }
+};
+
+/// Everything the controller remembers between steps (swmr.ControllerState).
+struct ControllerState {
+  std::vector<double> steer_angles;  // beta_ref(k-1) [rad], N
+  std::vector<double> steer_rates;   // beta_dot_ref(k-1) [rad/s], N
+  Vec3 twist{0.0, 0.0, 0.0};         // xi_dot_ref(k-1)
+  WheelValues drive_rates;           // phi_dot_ref(k-1) [rad/s]
+  Vec3 last_command{0.0, 0.0, 0.0};  // the last accepted xi_dot*
+  double command_age = 0.0;          // [s]
+  WheelValues steer_accels;          // [rad/s^2]
+  WheelValues raw_steer_angles;      // the last well-formed steer reading [rad]
+  WheelValues unseen_travel;         // [rad]
+  double fault_age = 0.0;            // [s]
+};
+
+/// The measurement given to a step: N finite floats per field, or malformed (as_floats gave
+/// None for some field), or "the state itself" (perfect tracking: Controller.step(measured=None)).
+struct Measurement {
+  enum class Kind { given, malformed, from_state } kind = Kind::from_state;
+  const double* steer_angles = nullptr;  // N each when given
+  const double* steer_rates = nullptr;
+  const double* drive_rates = nullptr;
+};
+
+/// The step's outputs besides the new state (swmr.StepOutput: steer_rates, drive_rates and
+/// steer_angles are the new state's).
+struct StepResult {
+  Vec3 twist{0.0, 0.0, 0.0};
+  Point icr_ref, icr_next;
+  Status status = status::NONE;
+  Point icr_desired, icr_current;
+  Vec3 twist_measured{0.0, 0.0, 0.0};
+};
+
+/// The model's limits beyond eq. (12) that params enforces (inf where none).
+struct EnforcedLimits {
+  double steer_jerk_max, steer_angle_min, steer_angle_max;
+  bool drive_limited;
+  bool steer_ranged() const noexcept;
+  bool steer_narrowed() const noexcept;
+};
+EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept;
+
+class Controller {
+ public:
+  /// Allocates every buffer for model's N wheels; the state starts at rest at zero angles.
+  Controller(RobotModel model, ControllerParams params);
+
+  /// Start at rest at the given steer angles (N values).
+  void reset(Span<const double> steer_angles) noexcept;
+
+  /// One control period (controller.step). Allocates nothing, never throws.
+  const StepResult& step(guards::Command command, const Vec3& twist_des,
+                         const Vec3& twist_acc_des, const Measurement& measured) noexcept;
+
+  std::size_t num_wheels() const noexcept { return n_; }
+  const RobotModel& model() const noexcept { return model_; }
+  const ControllerParams& params() const noexcept { return params_; }
+  const ControllerState& state() const noexcept { return state_; }
+  ControllerState& mutable_state() noexcept { return state_; }
+  const StepResult& result() const noexcept { return result_; }
+
+ private:
+  struct GuardedInputs;
+  void _guarded_inputs(guards::Command command, const Vec3& twist_des, const Vec3& twist_acc_des,
+                       const Measurement& measured, GuardedInputs& inp) noexcept;
+  bool _measured_twist(bool good, Vec3& out) noexcept;
+  bool _anchor_angles() noexcept;
+  struct SteerRates;
+  void _steer_rates(const wedges::NextIcr& icr_next, Point icr_desired, bool translation,
+                    bool narrowed, bool any_unwind, SteerRates& out) noexcept;
+  void _results(const GuardedInputs& inp, double inv_dt) noexcept;
+
+  RobotModel model_;
+  ControllerParams params_;
+  std::size_t n_;
+  ControllerState state_;
+  StepResult result_;
+  // The workspace, sized once for N.
+  std::vector<double> meas_b_, meas_bd_, meas_pd_;  // the measurement (copied from the state)
+  std::vector<double> meas_angles_, unseen_new_, raw_new_;
+  std::vector<double> anchor_, anchor_used_, rate_lo_, rate_hi_, sides_, sides_used_;
+  std::vector<icr::HipDistance> near_;
+  std::unique_ptr<bool[]> unwind_has_, toward_valid_;  // N each (std::vector<bool> is packed)
+  std::vector<double> unwind_target_;
+  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_;
+  std::vector<Point> origin_hips_;
+  std::vector<Vec3> f_rows_, g_rows_, g_proj_;
+  wedges::WedgeWorkspace wedge_ws_;
+};
+
+}  // namespace swmr

@@ -1,0 +1,67 @@
+// The robot and the controller parameters (mirrors of swmr.RobotModel and
+// swmr.ControllerParams; validation is the Python's, at the boundary).
+#pragma once
+
+#include <limits>
+#include <vector>
+
+#include "swmr/icr.hpp"
+#include "swmr/types.hpp"
+
+namespace swmr {
+
+/// The fields of swmr.RobotModel the step reads. SI units.
+struct RobotModel {
+  std::vector<Point> hip_positions;  // h_i in the base frame [m], N >= 3
+  double steer_offset = 0.0;         // d [m]
+  double wheel_radius = 0.1;         // r_w [m]
+  double steer_rate_max = 2.0;       // [rad/s]
+  double steer_accel_max = 25.0;     // [rad/s^2]
+  double drive_rate_max = std::numeric_limits<double>::infinity();   // [rad/s]
+  double drive_accel_max = std::numeric_limits<double>::infinity();  // [rad/s^2]
+  double steer_jerk_max = std::numeric_limits<double>::infinity();   // [rad/s^3]
+  double steer_angle_min = -std::numeric_limits<double>::infinity();  // [rad]
+  double steer_angle_max = std::numeric_limits<double>::infinity();   // [rad]
+};
+
+enum class Anchor { measured, reference };
+enum class SingularMode { push, settle };
+
+/// swmr.ControllerParams; the defaults are the paper's Table I.
+struct ControllerParams {
+  double dt = 0.025;
+  double icr_gain = 3.7;
+  double twist_gain = 2.0;
+  double icr_radius_max = 10.0;
+  double icr_rate_max = 10.0;
+  double icr_eps = 1e-9;
+  double parallel_threshold = 0.005;
+  double singular_zone_radius = 0.015;
+  double odometry_damping = 1e-3;
+  double projection_damping = 1e-3;
+  double side_switch_radius = 0.1;
+  icr::Saturation icr_saturation = icr::Saturation::component;
+  double command_timeout = 0.5;
+  double linear_speed_max = std::numeric_limits<double>::infinity();
+  double angular_speed_max = std::numeric_limits<double>::infinity();
+  double measurement_tolerance = 0.3;
+  double encoder_freeze_angle = 0.05;
+  double measurement_timeout = 0.5;
+  Anchor anchor = Anchor::measured;
+  double reference_sync_time = std::numeric_limits<double>::infinity();
+  bool twist_feedforward = false;
+  bool exact_translation = false;
+  bool project_without_dropped = false;
+  SingularMode singular_mode = SingularMode::push;
+  bool enforce_drive_limits = false;
+  bool enforce_steer_jerk = false;
+  bool enforce_steer_range = true;
+
+  /// Per-step weight of the measurement in the reference anchor: min(1, t_s / tau).
+  double sync_gain() const noexcept {
+    const double g = dt / reference_sync_time;
+    return g < 1.0 ? g : 1.0;
+  }
+};
+
+}  // namespace swmr

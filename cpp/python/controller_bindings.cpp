@@ -1,0 +1,311 @@
+// swmr._core.Controller: the C++ Controller behind swmr.Controller(backend="native").
+//
+// Input: the command and measurement as the Python step receives them. Three (or N) exact
+// finite Python floats are read directly (what guards.as_vec3 / as_floats would return
+// unchanged); anything else is handed to those Python functions, so every object the Python
+// accepts (ints, numpy scalars, lists) is converted by the same code.
+// Output: the same swmr.StepOutput and swmr.ControllerState types as the Python step. Both are
+// frozen slots dataclasses without __post_init__; they are filled through their slot
+// descriptors (what object.__setattr__ in their __init__ ends up doing), which costs a
+// fraction of calling __init__. The state is built only when read.
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "swmr/controller.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using swmr::Point;
+using swmr::Vec3;
+
+double attr_float(nb::handle obj, const char* name) {
+  return nb::cast<double>(nb::getattr(obj, name));
+}
+
+swmr::RobotModel model_from(nb::handle m) {
+  swmr::RobotModel out;
+  for (nb::handle h : nb::getattr(m, "hip_positions")) {
+    nb::tuple t = nb::borrow<nb::tuple>(nb::tuple(h));
+    out.hip_positions.push_back(Point{nb::cast<double>(t[0]), nb::cast<double>(t[1])});
+  }
+  out.steer_offset = attr_float(m, "steer_offset");
+  out.wheel_radius = attr_float(m, "wheel_radius");
+  out.steer_rate_max = attr_float(m, "steer_rate_max");
+  out.steer_accel_max = attr_float(m, "steer_accel_max");
+  out.drive_rate_max = attr_float(m, "drive_rate_max");
+  out.drive_accel_max = attr_float(m, "drive_accel_max");
+  out.steer_jerk_max = attr_float(m, "steer_jerk_max");
+  out.steer_angle_min = attr_float(m, "steer_angle_min");
+  out.steer_angle_max = attr_float(m, "steer_angle_max");
+  return out;
+}
+
+swmr::ControllerParams params_from(nb::handle p) {
+  swmr::ControllerParams o;
+  o.dt = attr_float(p, "dt");
+  o.icr_gain = attr_float(p, "icr_gain");
+  o.twist_gain = attr_float(p, "twist_gain");
+  o.icr_radius_max = attr_float(p, "icr_radius_max");
+  o.icr_rate_max = attr_float(p, "icr_rate_max");
+  o.icr_eps = attr_float(p, "icr_eps");
+  o.parallel_threshold = attr_float(p, "parallel_threshold");
+  o.singular_zone_radius = attr_float(p, "singular_zone_radius");
+  o.odometry_damping = attr_float(p, "odometry_damping");
+  o.projection_damping = attr_float(p, "projection_damping");
+  o.side_switch_radius = attr_float(p, "side_switch_radius");
+  o.icr_saturation = nb::cast<std::string>(nb::getattr(p, "icr_saturation")) == "norm"
+                         ? swmr::icr::Saturation::norm
+                         : swmr::icr::Saturation::component;
+  o.command_timeout = attr_float(p, "command_timeout");
+  o.linear_speed_max = attr_float(p, "linear_speed_max");
+  o.angular_speed_max = attr_float(p, "angular_speed_max");
+  o.measurement_tolerance = attr_float(p, "measurement_tolerance");
+  o.encoder_freeze_angle = attr_float(p, "encoder_freeze_angle");
+  o.measurement_timeout = attr_float(p, "measurement_timeout");
+  o.anchor = nb::cast<std::string>(nb::getattr(p, "anchor")) == "reference"
+                 ? swmr::Anchor::reference
+                 : swmr::Anchor::measured;
+  o.reference_sync_time = attr_float(p, "reference_sync_time");
+  o.twist_feedforward = nb::cast<bool>(nb::getattr(p, "twist_feedforward"));
+  o.exact_translation = nb::cast<bool>(nb::getattr(p, "exact_translation"));
+  o.project_without_dropped = nb::cast<bool>(nb::getattr(p, "project_without_dropped"));
+  o.singular_mode = nb::cast<std::string>(nb::getattr(p, "singular_mode")) == "settle"
+                        ? swmr::SingularMode::settle
+                        : swmr::SingularMode::push;
+  o.enforce_drive_limits = nb::cast<bool>(nb::getattr(p, "enforce_drive_limits"));
+  o.enforce_steer_jerk = nb::cast<bool>(nb::getattr(p, "enforce_steer_jerk"));
+  o.enforce_steer_range = nb::cast<bool>(nb::getattr(p, "enforce_steer_range"));
+  return o;
+}
+
+PyObject* float_tuple(const double* v, std::size_t n) {
+  PyObject* t = PyTuple_New(static_cast<Py_ssize_t>(n));
+  for (std::size_t i = 0; i < n; ++i) PyTuple_SET_ITEM(t, i, PyFloat_FromDouble(v[i]));
+  return t;
+}
+PyObject* pair_tuple(Point p) {
+  PyObject* t = PyTuple_New(2);
+  PyTuple_SET_ITEM(t, 0, PyFloat_FromDouble(p.x));
+  PyTuple_SET_ITEM(t, 1, PyFloat_FromDouble(p.y));
+  return t;
+}
+PyObject* vec3_tuple(const Vec3& v) { return float_tuple(v.data(), 3); }
+
+// n exact finite floats read from a tuple or list without conversion: true on success.
+bool read_exact_floats(PyObject* o, std::size_t n, double* out) {
+  PyObject** items;
+  Py_ssize_t len;
+  if (PyTuple_CheckExact(o)) {
+    items = &PyTuple_GET_ITEM(o, 0);
+    len = PyTuple_GET_SIZE(o);
+  } else if (PyList_CheckExact(o)) {
+    items = reinterpret_cast<PyListObject*>(o)->ob_item;
+    len = PyList_GET_SIZE(o);
+  } else {
+    return false;
+  }
+  if (len != static_cast<Py_ssize_t>(n) || n == 0) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!PyFloat_CheckExact(items[i])) return false;
+    out[i] = PyFloat_AS_DOUBLE(items[i]);
+    if (!std::isfinite(out[i])) return false;  // the slow path decides (it rejects)
+  }
+  return true;
+}
+
+class PyController {
+ public:
+  PyController(nb::handle model, nb::handle params)
+      : ctrl_(model_from(model), params_from(params)), n_(ctrl_.num_wheels()) {
+    nb::module_ types = nb::module_::import_("swmr.types");
+    nb::module_ guards = nb::module_::import_("swmr.guards");
+    step_output_ = types.attr("StepOutput");
+    state_type_ = types.attr("ControllerState");
+    status_type_ = types.attr("Status");
+    as_vec3_ = guards.attr("as_vec3");
+    as_floats_ = guards.attr("as_floats");
+    for (const char* f : {"steer_rates", "drive_rates", "steer_angles", "twist", "icr_ref",
+                          "icr_next", "status", "icr_desired", "icr_current", "twist_measured"}) {
+      out_slots_.push_back(step_output_.attr(f));
+    }
+    for (const char* f : {"steer_angles", "steer_rates", "twist", "drive_rates", "last_command",
+                          "command_age", "steer_accels", "raw_steer_angles", "unseen_travel",
+                          "fault_age"}) {
+      state_slots_.push_back(state_type_.attr(f));
+    }
+    buf_.assign(3 * n_, 0.0);
+  }
+
+  void reset(const std::vector<double>& angles) {
+    if (angles.size() != n_) throw nb::value_error("reset: one steer angle per wheel");
+    ctrl_.reset({angles.data(), angles.size()});
+  }
+
+  nb::object step(nb::handle twist_des, nb::handle twist_acc_des, nb::handle measured) {
+    swmr::guards::Command kind = swmr::guards::Command::given;
+    Vec3 cmd{0.0, 0.0, 0.0}, acc{0.0, 0.0, 0.0};
+    if (twist_des.is_none()) {
+      kind = swmr::guards::Command::none;
+    } else if (!vec3(twist_des, cmd) ||
+               (!twist_acc_des.is_none() && !vec3(twist_acc_des, acc))) {
+      kind = swmr::guards::Command::rejected;
+    }
+    swmr::Measurement meas;
+    if (!measured.is_none()) {
+      meas.kind = swmr::Measurement::Kind::given;
+      const char* fields[3] = {"steer_angles", "steer_rates", "drive_rates"};
+      for (int f = 0; f < 3; ++f) {
+        nb::object v = nb::getattr(measured, fields[f], nb::none());
+        if (!floats(v, buf_.data() + f * n_)) meas.kind = swmr::Measurement::Kind::malformed;
+      }
+      meas.steer_angles = buf_.data();
+      meas.steer_rates = buf_.data() + n_;
+      meas.drive_rates = buf_.data() + 2 * n_;
+    }
+    const swmr::StepResult& r = ctrl_.step(kind, cmd, acc, meas);
+    return output(r);
+  }
+
+  nb::object state() const {
+    const swmr::ControllerState& s = ctrl_.state();
+    PyObject* obj = reinterpret_cast<PyTypeObject*>(state_type_.ptr())
+                        ->tp_alloc(reinterpret_cast<PyTypeObject*>(state_type_.ptr()), 0);
+    if (obj == nullptr) throw nb::python_error();
+    nb::object o = nb::steal(obj);
+    auto w = [](const swmr::WheelValues& v) { return float_tuple(v.values.data(), v.size); };
+    PyObject* values[10] = {float_tuple(s.steer_angles.data(), n_),
+                            float_tuple(s.steer_rates.data(), n_),
+                            vec3_tuple(s.twist),
+                            w(s.drive_rates),
+                            vec3_tuple(s.last_command),
+                            PyFloat_FromDouble(s.command_age),
+                            w(s.steer_accels),
+                            w(s.raw_steer_angles),
+                            w(s.unseen_travel),
+                            PyFloat_FromDouble(s.fault_age)};
+    fill(o, state_slots_, values);
+    return o;
+  }
+
+  void set_state(nb::handle st) {
+    swmr::ControllerState& s = ctrl_.mutable_state();
+    auto read = [&](const char* name, double* out, bool allow_empty) -> std::size_t {
+      std::vector<double> v = nb::cast<std::vector<double>>(nb::getattr(st, name));
+      if (v.size() != n_ && !(allow_empty && v.empty())) {
+        throw nb::value_error(("ControllerState." + std::string(name) + " has " +
+                               std::to_string(v.size()) + " entries: the robot has " +
+                               std::to_string(n_) + " wheels")
+                                  .c_str());
+      }
+      for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i];
+      return v.size();
+    };
+    auto vec = [&](const char* name) {
+      std::vector<double> v = nb::cast<std::vector<double>>(nb::getattr(st, name));
+      if (v.size() != 3) throw nb::value_error("ControllerState twist fields hold 3 values");
+      return Vec3{v[0], v[1], v[2]};
+    };
+    read("steer_angles", s.steer_angles.data(), false);
+    read("steer_rates", s.steer_rates.data(), false);
+    s.twist = vec("twist");
+    s.drive_rates.size = read("drive_rates", s.drive_rates.values.data(), true);
+    s.last_command = vec("last_command");
+    s.command_age = attr_float(st, "command_age");
+    s.steer_accels.size = read("steer_accels", s.steer_accels.values.data(), true);
+    s.raw_steer_angles.size = read("raw_steer_angles", s.raw_steer_angles.values.data(), true);
+    s.unseen_travel.size = read("unseen_travel", s.unseen_travel.values.data(), true);
+    s.fault_age = attr_float(st, "fault_age");
+  }
+
+  std::size_t num_wheels() const { return n_; }
+
+ private:
+  bool vec3(nb::handle o, Vec3& out) {
+    if (read_exact_floats(o.ptr(), 3, out.data())) return true;
+    nb::object v = as_vec3_(o);
+    if (v.is_none()) return false;
+    nb::tuple t = nb::borrow<nb::tuple>(v);
+    for (int k = 0; k < 3; ++k) out[k] = PyFloat_AS_DOUBLE(t[k].ptr());
+    return true;
+  }
+
+  bool floats(nb::handle o, double* out) {
+    if (read_exact_floats(o.ptr(), n_, out)) return true;
+    nb::object v = as_floats_(o, n_);
+    if (v.is_none()) return false;
+    nb::tuple t = nb::borrow<nb::tuple>(v);
+    for (std::size_t k = 0; k < n_; ++k) out[k] = PyFloat_AS_DOUBLE(t[k].ptr());
+    return true;
+  }
+
+  nb::object status(swmr::Status bits) {
+    PyObject* key = PyLong_FromUnsignedLong(bits);
+    PyObject* hit = PyDict_GetItem(status_cache_.ptr(), key);  // borrowed
+    if (hit != nullptr) {
+      Py_DECREF(key);
+      return nb::borrow(hit);
+    }
+    nb::object s = status_type_(nb::steal(key));
+    status_cache_[nb::int_(bits)] = s;
+    return s;
+  }
+
+  // Fill a frozen slots dataclass instance through its slot descriptors (steals values).
+  static void fill(nb::handle obj, const std::vector<nb::object>& slots, PyObject** values) {
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+      PyObject* d = slots[k].ptr();
+      const int rc = Py_TYPE(d)->tp_descr_set(d, obj.ptr(), values[k]);
+      Py_DECREF(values[k]);
+      if (rc != 0) throw nb::python_error();
+    }
+  }
+
+  nb::object output(const swmr::StepResult& r) {
+    const swmr::ControllerState& s = ctrl_.state();
+    PyTypeObject* tp = reinterpret_cast<PyTypeObject*>(step_output_.ptr());
+    PyObject* obj = tp->tp_alloc(tp, 0);
+    if (obj == nullptr) throw nb::python_error();
+    nb::object o = nb::steal(obj);
+    PyObject* values[10] = {float_tuple(s.steer_rates.data(), n_),
+                            float_tuple(s.drive_rates.values.data(), n_),
+                            float_tuple(s.steer_angles.data(), n_),
+                            vec3_tuple(r.twist),
+                            pair_tuple(r.icr_ref),
+                            pair_tuple(r.icr_next),
+                            status(r.status).release().ptr(),
+                            pair_tuple(r.icr_desired),
+                            pair_tuple(r.icr_current),
+                            vec3_tuple(r.twist_measured)};
+    fill(o, out_slots_, values);
+    return o;
+  }
+
+  swmr::Controller ctrl_;
+  std::size_t n_;
+  nb::object step_output_, state_type_, status_type_, as_vec3_, as_floats_;
+  std::vector<nb::object> out_slots_, state_slots_;
+  nb::dict status_cache_;
+  std::vector<double> buf_;
+};
+
+}  // namespace
+
+void bind_controller(nb::module_& m) {
+  nb::class_<PyController>(m, "Controller",
+                           "The compiled control step for one robot (see swmr.native).")
+      .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)
+      .def("reset", &PyController::reset, "steer_angles"_a)
+      .def("step", &PyController::step, "twist_des"_a.none(), "twist_acc_des"_a.none(),
+           "measured"_a.none())
+      .def_prop_rw("state", &PyController::state, &PyController::set_state)
+      .def_prop_ro("num_wheels", &PyController::num_wheels);
+}
