@@ -445,3 +445,106 @@ def test_limits_leaves():
                                 b + rng.uniform(0, 3))
     for tally in t.values():
         tally.done(2500)
+
+
+# --- the whole step: swmr.Controller(backend="native") against backend="python" --------------
+
+from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+
+import swmr  # noqa: E402
+from fuzzkit import FAULTS, corrupt  # noqa: E402
+from test_fuzz import commands, robots  # noqa: E402
+
+NATIVE_EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
+
+
+def _pair(model, params):
+    ref = swmr.Controller(model, params, backend="python")
+    core = swmr.Controller(model, params, backend="native")
+    assert core.native and not ref.native
+    return ref, core
+
+
+@needs_core
+@settings(max_examples=NATIVE_EXAMPLES,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(data=st.data())
+def test_native_step_is_the_python_step_on_fuzz_sequences(data):
+    """Every fault class, paper and robust (every model limit enforced), ideal and lag plants,
+    random robots: every StepOutput and ControllerState identical (repr: exact floats)."""
+    import dataclasses
+
+    model = data.draw(robots())
+    if data.draw(st.booleans()):
+        params = swmr.ControllerParams(command_timeout=data.draw(st.sampled_from([0.05, 0.5])))
+    else:
+        params = swmr.ControllerParams.robust(
+            icr_saturation=data.draw(st.sampled_from(["norm", "component"])),
+            singular_mode=data.draw(st.sampled_from(["settle", "push"])),
+            anchor=data.draw(st.sampled_from(["reference", "measured"])),
+        )
+        model = dataclasses.replace(
+            model,
+            drive_rate_max=data.draw(st.floats(1.0, 50.0)),
+            drive_accel_max=data.draw(st.floats(5.0, 200.0)),
+            steer_jerk_max=data.draw(st.sampled_from([math.inf, 40.0 * model.steer_accel_max])),
+            steer_angle_min=-data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+            steer_angle_max=data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+        )
+    ref, core = _pair(model, params)
+    n = model.num_wheels
+    start = [data.draw(st.floats(-1, 1)) for _ in range(n)]
+    ref.reset(start)
+    core.reset(start)
+    plant = swmr.IdealPlant() if data.draw(st.booleans()) else swmr.SteerLagPlant(0.05)
+    js = prev_js = plant.reset(model, start)
+    cmd = (0.1, 0.0, 0.0)
+    for k in range(data.draw(st.integers(1, 60))):
+        if data.draw(st.integers(0, 4)) == 0:
+            cmd = data.draw(commands)
+        acc = data.draw(st.sampled_from([None, (0.0, 0.0, 0.0), (0.3, -0.2, 1.0)]))
+        meas = corrupt(data.draw(st.sampled_from(FAULTS)), js, prev_js, n,
+                       lambda: data.draw(st.floats(-10, 10)))
+        if data.draw(st.integers(0, 9)) == 0:
+            meas = None  # perfect tracking: the state is the measurement
+        want = repr((ref.step(cmd, acc, meas), ref.state))
+        got = repr((core.step(cmd, acc, meas), core.state))
+        assert got == want, f"step {k}"
+        prev_js = js
+        js = plant.step(ref.state.steer_rates, ref.state.drive_rates, params.dt)
+
+
+@needs_core
+def test_native_backend_selection(monkeypatch):
+    model = swmr.robots.mpo700()
+    assert swmr.Controller(model).native  # auto takes the core when it is built
+    assert not swmr.Controller(model, backend="python").native
+    monkeypatch.setenv("SWMR_BACKEND", "python")
+    assert not swmr.Controller(model).native
+    assert not swmr.Controller(model, backend="native").native  # the variable forces Python
+    monkeypatch.setenv("SWMR_BACKEND", "fast")
+    with pytest.raises(swmr.ConfigError, match="SWMR_BACKEND"):
+        swmr.Controller(model)
+    monkeypatch.delenv("SWMR_BACKEND")
+    with pytest.raises(swmr.ConfigError, match="backend"):
+        swmr.Controller(model, backend="c++")
+
+
+@needs_core
+def test_native_state_round_trips_and_can_be_set():
+    model = swmr.robots.mpo700()
+    ref, core = _pair(model, swmr.ControllerParams.robust())
+    for ctrl in (ref, core):
+        ctrl.reset([0.1, -0.2, 0.3, 0.0])
+        for _ in range(5):
+            ctrl.step((0.3, 0.1, 0.5), (0.0, 0.0, 0.0))
+    assert repr(core.state) == repr(ref.state)
+    # A state set from outside (e.g. restored) continues identically on both.
+    restored = ref.state
+    ref2, core2 = _pair(model, swmr.ControllerParams.robust())
+    ref2.state, core2.state = restored, restored
+    for ctrl in (ref, ref2, core2):
+        ctrl.step((-0.2, 0.0, 1.0), None)
+    assert repr(core2.state) == repr(ref2.state) == repr(ref.state)
+    with pytest.raises(ValueError, match="steer_angles"):
+        core2.state = swmr.ControllerState(steer_angles=(0.0,) * 3, steer_rates=(0.0,) * 3)
