@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "check.hpp"
+#include "swmr/controller.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
@@ -44,6 +46,66 @@ static_assert(noexcept(qp::least_violation_point({}, {})));
 static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
+static_assert(noexcept(std::declval<Controller&>().step(guards::Command::given, Vec3{}, Vec3{},
+                                                       Measurement{})));
+
+// The whole step, N wheels on a circle, every limit enforced or the paper's configuration:
+// the number of allocations during `steps` steps after construction.
+static long controller_allocations(std::size_t n, bool robust, int steps) {
+  RobotModel model;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = 6.283185307179586 * static_cast<double>(i) / static_cast<double>(n) + 0.3;
+    model.hip_positions.push_back({0.35 * std::cos(a), 0.25 * std::sin(a)});
+  }
+  model.steer_offset = 0.045;
+  model.wheel_radius = 0.09;
+  ControllerParams params;
+  if (robust) {  // ControllerParams.robust() with every limit of the model
+    params.anchor = Anchor::reference;
+    params.reference_sync_time = 2.0;
+    params.twist_feedforward = params.exact_translation = params.project_without_dropped = true;
+    params.twist_gain = 10.0;
+    params.icr_gain = 20.0;
+    params.icr_rate_max = 30.0;
+    params.icr_saturation = icr::Saturation::norm;
+    params.singular_mode = SingularMode::settle;
+    params.enforce_drive_limits = params.enforce_steer_jerk = true;
+    model.drive_rate_max = 10.0;
+    model.drive_accel_max = 30.0;
+    model.steer_jerk_max = 1000.0;
+    model.steer_angle_min = -3.0;
+    model.steer_angle_max = 3.0;
+  }
+  Controller ctrl(model, params);
+  std::vector<double> angles(n), rates(n), drives(n);
+  const long before = g_allocations;
+  for (int k = 0; k < steps; ++k) {
+    // Piecewise-constant commands with jumps, spins about a hip, pure translations, stale
+    // commands and measurement faults: every stage and fallback of the step.
+    const int phase = (k / 40) % 8;
+    const Vec3 cmds[8] = {{0.3, 0.0, 0.0}, {0.0, 0.3, 0.8}, {-0.2, 0.1, -1.5}, {0.0, 0.0, 2.0},
+                          {0.35 * 2.0 * std::sin(0.3), -0.35 * 2.0 * std::cos(0.3), 2.0},
+                          {1e12, -1e12, 3.0}, {0.2, 0.2, 0.0}, {0.0, 0.0, 0.0}};
+    guards::Command kind = phase == 7 ? guards::Command::none : guards::Command::given;
+    Measurement meas;  // perfect tracking, or a fault every 13 steps
+    if (k % 13 == 5) {
+      meas.kind = Measurement::Kind::malformed;
+    } else if (k % 17 == 3) {
+      for (std::size_t i = 0; i < n; ++i) {
+        angles[i] = ctrl.state().steer_angles[i] + 3.141592653589793;  // a pi jump
+        rates[i] = 0.0;
+        drives[i] = 0.0;
+      }
+      meas.kind = Measurement::Kind::given;
+      meas.steer_angles = angles.data();
+      meas.steer_rates = rates.data();
+      meas.drive_rates = drives.data();
+    }
+    const StepResult& r = ctrl.step(kind, cmds[phase], Vec3{0.0, 0.0, 0.0}, meas);
+    CHECK(std::isfinite(r.twist[0] + r.twist[1] + r.twist[2]));
+  }
+  return g_allocations - before;
+}
 
 int main() {
   constexpr std::size_t N = 12;
@@ -92,9 +154,17 @@ int main() {
     const auto s = limits::drive_scale(out, coupled, prev, 50.0, 100.0, 0.025);
     sink += (p ? p->x : 0.0) + lv.second + odo[0] + s.value_or(0.0) + nh.second + want.x;
   }
-  const long allocated = g_allocations - before;
+  long allocated = g_allocations - before;
   std::printf("allocations during 1000 x (N = %zu leaves): %ld (sink %g)\n", N, allocated, sink);
   CHECK(allocated == 0);
+  for (std::size_t n : {3u, 4u, 6u, 8u, 12u}) {
+    for (bool robust : {false, true}) {
+      allocated = controller_allocations(n, robust, 2000);
+      std::printf("allocations during 2000 Controller steps (N = %zu, %s): %ld\n", n,
+                  robust ? "robust" : "paper", allocated);
+      CHECK(allocated == 0);
+    }
+  }
   // The counter counts: a std::vector does allocate.
   const long probe = g_allocations;
   std::vector<double> v(3);
