@@ -16,6 +16,9 @@ Measures, in one run, with ratios against baselines measured in the same run:
   for every N: deterministic, so progress and the growth in N can be tracked on this shared
   machine.
 
+* the compiled core (``swmr._core``): the step from Python and the C++ step alone for every
+  N, with the ratios of issue 16 (against the Python step, one quadprog solve, the floor), the
+  whole benchmark and ``swmr benchmark --dt 0.002`` end to end, native against Python;
 * a lower bound (``floor.py``): the paper's arithmetic for N = 4 unrolled into straight-line
   code with no checks and no QP, bit-identical to the step on the steps it answers, timed on
   those steps beside the step; and the same arithmetic with numpy (any N), the numpy
@@ -58,12 +61,14 @@ def robots() -> dict[int, swmr.RobotModel]:
     return {3: three_wheel(), 4: swmr.robots.mpo700(), 6: six_wheel(), 8: polygon_robot(8), 12: polygon_robot(12)}
 
 
-def step_times(model, params, dt=0.025) -> list[float]:
-    """Per-step wall time [us] of Controller.step over the benchmark, ideal tracking."""
+def step_times(model, params, dt=0.025, backend="python") -> list[float]:
+    """Per-step wall time [us] of Controller.step over the benchmark, ideal tracking.
+    ``backend="native"``: the compiled core called from Python (swmr.Controller's default
+    when it is built); the other measurements are of the Python reference."""
     traj = swmr.BenchmarkTrajectory(model)
     k_max = int(round(30.0 / dt))
     cmds = [traj(k * dt) for k in range(k_max)]
-    ctrl = swmr.Controller(model, params)
+    ctrl = swmr.Controller(model, params, backend=backend)
     ctrl.reset()
     clock = time.perf_counter_ns
     out = []
@@ -92,7 +97,7 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
     wedges.project_onto_polygon = counting
     try:
         for _ in range(repeat):
-            ctrl = swmr.Controller(model, params)
+            ctrl = swmr.Controller(model, params, backend="python")
             ctrl.reset()
             for k, (cmd, acc) in enumerate(cmds):
                 calls[0] = 0
@@ -224,13 +229,14 @@ def with_dt(params, dt):
     return swmr.ControllerParams(**{**{f: getattr(params, f) for f in params.__dataclass_fields__}, "dt": dt})
 
 
-def whole_run(model, params, dt) -> dict:
+def whole_run(model, params, dt, backend="python") -> dict:
     p = with_dt(params, dt)
     t0 = time.perf_counter()
-    ctrl_us = sum(step_times(model, p, dt))
+    ctrl_us = sum(step_times(model, p, dt, backend))
     t_steps = time.perf_counter() - t0
     t0 = time.perf_counter()
-    log = swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=p)
+    log = swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=p,
+                        controller=swmr.Controller(model, p, backend=backend))
     t_sim = time.perf_counter() - t0
     return {"dt": dt, "steps": log.num_steps, "controller_s": ctrl_us / 1e6, "loop_s": t_steps,
             "simulate_s": t_sim}
@@ -244,7 +250,7 @@ m = run.robots()[int(sys.argv[3])]
 tr = swmr.BenchmarkTrajectory(m)
 cmds = [tr(k * 0.025) for k in range(1200)]
 p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
-ctrl = swmr.Controller(m, p); ctrl.reset()
+ctrl = swmr.Controller(m, p, backend="python"); ctrl.reset()
 for c, a in (cmds * 3)[: int(sys.argv[1])]:
     ctrl.step(c, a)
 """
@@ -264,6 +270,94 @@ for s, c, a in covered * int(sys.argv[1]):
         ctl.step(m, p, s, c, a, s)
 """
 _CG_CALIB = "import sys\nfor _ in range(int(sys.argv[1])): sum(range(1000))\n"
+
+
+def cpp_step_times(model, params, dt=0.025) -> list[float]:
+    """Per-step wall time [us] of the C++ Controller::step alone over the benchmark (ideal
+    tracking), timed in C++ (swmr._core.Controller.time_steps)."""
+    traj = swmr.BenchmarkTrajectory(model)
+    cmds = [traj(k * dt) for k in range(int(round(30.0 / dt)))]
+    ctrl = swmr.Controller(model, params, backend="native")
+    ctrl.reset()
+    return ctrl._native.time_steps(cmds)
+
+
+def cli_benchmark_seconds(backend: str, dt: float, out_dir: Path) -> float:
+    """Wall time [s] of ``swmr benchmark --dt DT`` end to end (process start, simulate, metrics,
+    log and figures), with SWMR_BACKEND forcing the backend."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, SWMR_BACKEND=backend)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "swmr", "benchmark", "--dt", str(dt), "--quiet",
+                    "--out", str(out_dir / backend)], check=True, env=env, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def native_figures(fleet, res, rep, calib, quick) -> dict:
+    """The compiled core (issue 16's targets), ratios measured in this run: the N = 4 step from
+    Python against the Python step and one quadprog solve; p99/median; the C++ step alone
+    against the CPython floor; growth in N; the whole benchmark at 2 ms and the CLI end to end."""
+    if not swmr.native.available():
+        print("\ncompiled core: not built (pip install . without SWMR_NATIVE=OFF)")
+        return {}
+    out: dict = {"steps": {}, "cpp": {}}
+    print("\ncompiled core (swmr._core), best of", rep, "runs, same steps as above:")
+    print(f"{'N':>3} {'config':>7} {'from Python median us':>22} {'p99 us':>8} {'p99/median':>10} "
+          f"{'C++ alone median us':>20} {'python/native':>13}")
+    for n, model in fleet.items():
+        for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):
+            if name == "robust" and n != 4:
+                continue
+            s = best_of(lambda: step_times(model, params, backend="native"), rep)
+            c = best_of(lambda: cpp_step_times(model, params), rep)
+            key = f"{name}_{n}"
+            out["steps"][key], out["cpp"][key] = s, c
+            py = res["steps"][key]["median"]
+            print(f"{n:>3} {name:>7} {s['median']:>22.2f} {s['p99']:>8.2f} {s['p99'] / s['median']:>10.2f} "
+                  f"{c['median']:>20.3f} {py / s['median']:>12.1f}x")
+    s4, c4 = out["steps"]["paper_4"], out["cpp"]["paper_4"]
+    ratios = {
+        "native_over_python_step": s4["median"] / res["steps"]["paper_4"]["median"],
+        "p99_over_median": s4["p99"] / s4["median"],
+    }
+    if "quadprog_us" in res["qp"]["all"]:
+        ratios["native_over_one_quadprog_solve"] = s4["median"] / res["qp"]["all"]["quadprog_us"]
+    ratios["cpp_over_cpython_floor"] = c4["median"] / res["floor"]["25ms"]["floor_median"]
+    out["ratios"] = ratios
+    out["growth_vs_N4"] = {n: out["steps"][f"paper_{n}"]["median"] / s4["median"] for n in fleet}
+    out["cpp_growth_vs_N4"] = {n: out["cpp"][f"paper_{n}"]["median"] / c4["median"] for n in fleet}
+    print(f"  N = 4 paper: step from Python {ratios['native_over_python_step']:.3f} x the Python step "
+          f"(target <= 0.1)" + (f"; {ratios['native_over_one_quadprog_solve']:.2f} x one quadprog solve "
+                                "(target <= 0.5)" if "native_over_one_quadprog_solve" in ratios else "")
+          + f"; p99/median {ratios['p99_over_median']:.2f} (target <= 3); C++ step alone "
+          f"{ratios['cpp_over_cpython_floor']:.3f} x the CPython floor (target <= 0.05)")
+    print("  growth relative to N = 4, from Python:", "  ".join(
+        f"N={n}: {g:.2f}x" for n, g in out["growth_vs_N4"].items()), "; C++ alone:", "  ".join(
+        f"N={n}: {g:.2f}x" for n, g in out["cpp_growth_vs_N4"].items()), " (linear: N/4)")
+    mpo = swmr.robots.mpo700()
+    runs = []
+    for dt in ((0.025,) if quick else (0.025, 0.002)):
+        py = next(r for r in res["whole_benchmark"] if r["dt"] == dt)
+        nat = whole_run(mpo, swmr.ControllerParams(), dt, backend="native")
+        nat["simulate_speedup"] = py["simulate_s"] / nat["simulate_s"]
+        nat["controller_speedup"] = py["controller_s"] / nat["controller_s"]
+        runs.append(nat)
+        print(f"  30 s benchmark at t_s = {dt * 1e3:g} ms: controller {nat['controller_s']:.3f} s "
+              f"({nat['controller_speedup']:.1f}x faster than Python), simulate() {nat['simulate_s']:.3f} s "
+              f"({nat['simulate_speedup']:.2f}x faster)")
+    out["whole_benchmark"] = runs
+    if not quick:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            cli = {b: cli_benchmark_seconds(b, 0.002, Path(tmp)) for b in ("python", "native")}
+        cli["speedup"] = cli["python"] / cli["native"]
+        out["cli_benchmark_2ms_s"] = cli
+        print(f"  `swmr benchmark --dt 0.002` end to end: Python {cli['python']:.2f} s, native "
+              f"{cli['native']:.2f} s ({cli['speedup']:.2f}x; target >= 5x)")
+    return out
 
 
 def _callgrind(code: str, *args: str) -> int:
@@ -410,6 +504,7 @@ def main(argv=None) -> int:
         print(f"  N = {big}, the {f['covered']} steps the numpy kernel answers: numpy {f['numpy_median']:.1f} us, "
               f"the step {f['step_median']:.1f} us ({f['numpy_median'] / f['step_median']:.2f}x the step)")
     res["floor"] = floor_res
+    res["native"] = native_figures(fleet, res, rep, calib, args.quick)
     if args.instructions:
         ic = instruction_counts(wheels=tuple(fleet))
         res["instructions_per_step"] = ic

@@ -9,9 +9,11 @@
 // descriptors (what object.__setattr__ in their __init__ ends up doing), which costs a
 // fraction of calling __init__. The state is built only when read.
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -228,6 +230,28 @@ class PyController {
 
   std::size_t num_wheels() const { return n_; }
 
+  // The C++ step alone, for benchmarks/run.py: run (twist_des, twist_acc_des) pairs with
+  // perfect tracking from the current state; per-step wall time [us] (steady_clock around
+  // each Controller::step; the commands are converted before timing).
+  std::vector<double> time_steps(const std::vector<std::pair<std::vector<double>, std::vector<double>>>& cmds) {
+    std::vector<Vec3> c(cmds.size()), a(cmds.size());
+    for (std::size_t k = 0; k < cmds.size(); ++k) {
+      for (int j = 0; j < 3; ++j) {
+        c[k][j] = cmds[k].first.at(j);
+        a[k][j] = cmds[k].second.at(j);
+      }
+    }
+    std::vector<double> out(cmds.size());
+    const swmr::Measurement from_state;
+    for (std::size_t k = 0; k < cmds.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ctrl_.step(swmr::guards::Command::given, c[k], a[k], from_state);
+      const auto t1 = std::chrono::steady_clock::now();
+      out[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    }
+    return out;
+  }
+
  private:
   bool vec3(nb::handle o, Vec3& out) {
     if (read_exact_floats(o.ptr(), 3, out.data())) return true;
@@ -307,5 +331,6 @@ void bind_controller(nb::module_& m) {
       .def("step", &PyController::step, "twist_des"_a.none(), "twist_acc_des"_a.none(),
            "measured"_a.none())
       .def_prop_rw("state", &PyController::state, &PyController::set_state)
-      .def_prop_ro("num_wheels", &PyController::num_wheels);
+      .def_prop_ro("num_wheels", &PyController::num_wheels)
+      .def("time_steps", &PyController::time_steps, "commands"_a);
 }
