@@ -52,7 +52,7 @@ def test_errors_go_to_stderr_with_exit_code(tmp_path, capsys):
     )
     assert main(["simulate", "--robot", str(tmp_path / "bad.toml"), "--out", str(tmp_path), "--no-plots"]) == 1
     err = capsys.readouterr().err
-    assert "swmr: error:" in err and "wheel_radius = -1.0 m: must be > 0" in err
+    assert "swmr: error:" in err and "wheel_radius = -1.0 m: out of range" in err
 
 
 def test_usage_errors(capsys):

@@ -92,13 +92,18 @@ def test_malformed_measurement_uses_internal_reference(mpo700):
 @pytest.mark.parametrize(
     "field, value, match",
     [
-        ("dt", 0.0, r"ControllerParams.dt = 0.0: must be > 0"),
-        ("icr_gain", -1.0, r"icr_gain = -1.0: must be > 0"),
+        ("dt", 0.0, r"ControllerParams.dt = 0.0 s: out of range \(valid range: \[0.0001, 1\] s\)"),
+        ("dt", 1e-9, r"ControllerParams.dt = 1e-09 s: out of range \(valid range: \[0.0001, 1\] s\)"),
+        ("icr_gain", -1.0, r"icr_gain = -1.0 1/s: out of range \(valid range: \(0, 10000\] 1/s\)"),
+        ("icr_gain", "3.7", r"icr_gain = '3.7': expected a finite real number, got a string"),
         ("twist_gain", math.nan, r"twist_gain = nan: expected a finite"),
-        ("singular_zone_radius", 0.0, r"singular_zone_radius = 0.0: must be > 0"),
-        ("parallel_threshold", 2.0, r"parallel_threshold = 2.0: must be < pi/2"),
+        ("singular_zone_radius", 0.0, r"singular_zone_radius = 0.0 m: out of range \(valid range: \(0, 1000\] m\)"),
+        ("parallel_threshold", 2.0, r"parallel_threshold = 2.0 rad: out of range"),
         ("icr_saturation", "tanh", r"icr_saturation = 'tanh': expected one of"),
-        ("side_switch_radius", -0.1, r"side_switch_radius = -0.1: must be >= 0"),
+        ("side_switch_radius", -0.1, r"side_switch_radius = -0.1 m: out of range \(valid range: \[0, 1e\+06\] m\)"),
+        ("odometry_damping", 1e-320, r"odometry_damping = 1e-320: out of range \(valid range: \[1e-12, 1000\]\)"),
+        ("projection_damping", 1e-200, r"projection_damping = 1e-200: out of range"),
+        ("icr_radius_max", 1e155, r"icr_radius_max = 1e\+155 m: out of range \(valid range: \[0.001, 1e\+06\] m\)"),
     ],
 )
 def test_invalid_params(field, value, match):
@@ -166,7 +171,7 @@ def test_saturation_scales_uniformly_and_keeps_the_icr(mpo700):
 
 @pytest.mark.parametrize("field", ["command_timeout", "linear_speed_max", "angular_speed_max"])
 def test_invalid_boundary_params(field):
-    with pytest.raises(swmr.ConfigError, match=rf"{field} = 0: must be a number > 0"):
+    with pytest.raises(swmr.ConfigError, match=rf"{field} = 0.0 .*: out of range \(valid range: \(0, inf\]"):
         swmr.ControllerParams(**{field: 0})
 
 

@@ -7,7 +7,9 @@ CI runs the short profile below; SWMR_FUZZ_EXAMPLES=N raises the number of seque
 import dataclasses
 import math
 import os
+import re
 
+import pytest
 from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 import swmr
@@ -27,7 +29,19 @@ commands = st.one_of(
     st.lists(st.floats(-1, 1), min_size=0, max_size=5),
     st.sampled_from(["abc", 3.0, b"xyz", (1, 2, "x")]),
 )
-faults = st.sampled_from(FAULTS)
+faults = st.sampled_from(FAULTS + ["wild"])
+# Any double at all, subnormals to the largest finite, +-0, +-inf and nan.
+any_double = st.one_of(st.floats(allow_subnormal=True), st.sampled_from(
+    [5e-324, -5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, -1.7976931348623157e308,
+     1e100, -1e100, 1.0000000000000002e100, 1e155, -0.0]))
+derivatives = st.one_of(st.none(), st.tuples(any_double, any_double, any_double), commands)
+
+
+def wild(data, js, n):
+    """A measurement whose entries are replaced, each with some probability, by any double."""
+    def field(values):
+        return [data.draw(any_double) if data.draw(st.integers(0, 3)) == 0 else v for v in values]
+    return swmr.JointState(field(js.steer_angles), field(js.steer_rates), field(js.drive_rates))
 
 
 @st.composite
@@ -75,12 +89,17 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
     prev_drives = [0.0] * n
     robust = params.enforce_drive_limits
     steps = data.draw(st.integers(1, 80))
-    cmd = (0.1, 0.0, 0.0)
+    cmd, acc = (0.1, 0.0, 0.0), None
     for _ in range(steps):
         if data.draw(st.integers(0, 4)) == 0:  # piecewise constant, with jumps
-            cmd = data.draw(commands)
-        meas = corrupt(data.draw(faults), js, prev_js, n, lambda: data.draw(st.floats(-10, 10)))
-        out = ctrl.step(cmd, None, meas)
+            cmd = data.draw(st.one_of(commands, st.tuples(any_double, any_double, any_double)))
+            acc = data.draw(derivatives)
+        kind = data.draw(faults)
+        if kind == "wild":
+            meas = wild(data, js, n)
+        else:
+            meas = corrupt(kind, js, prev_js, n, lambda: data.draw(st.floats(-10, 10)))
+        out = ctrl.step(cmd, acc, meas)
         values = out.steer_rates + out.drive_rates + out.steer_angles + out.twist + out.icr_ref + out.icr_next
         assert all(math.isfinite(v) for v in values), out
         assert len(out.steer_rates) == n and len(out.drive_rates) == n
@@ -101,3 +120,104 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
         prev_rates, prev_accels, prev_drives = out.steer_rates, accels, out.drive_rates
         prev_js = js
         js = plant.step(out.steer_rates, out.drive_rates, params.dt)
+
+
+def _edges(lo, hi, lo_open, inf_ok):
+    low = math.nextafter(lo, math.inf) if lo_open else lo
+    return [low, math.inf if inf_ok else hi] + ([hi] if inf_ok and hi != math.inf else [])
+
+
+def _param_edges(name, spec):
+    if name == "parallel_threshold":  # (0, pi/2): open at both ends
+        return [math.nextafter(0.0, 1.0), math.nextafter(0.5 * math.pi, 0.0)]
+    return _edges(*spec[:2], *spec[3:])
+
+
+def _edge_cases():
+    from swmr.model import MODEL_RANGES
+    from swmr.params import PARAM_RANGES
+
+    for name, spec in sorted(PARAM_RANGES.items()):
+        for value in _param_edges(name, spec):
+            yield "params", name, value
+    for name, spec in sorted(MODEL_RANGES.items()):
+        for value in _edges(*spec[:2], *spec[3:]):
+            yield "model", name, value
+    for value in (-1e3, 1e3):
+        yield "model", "hip_positions", value
+
+
+def _fuzzed_run(model, params, seed, steps):
+    """``steps`` steps of commands, derivatives and measurements drawn from the whole double
+    range (and plausible values), checking the step's promises."""
+    import random
+    import struct
+
+    rng = random.Random(seed)
+
+    def anything():
+        r = rng.random()
+        if r < 0.15:
+            while True:  # uniform over the bit patterns of finite doubles
+                x = struct.unpack("<d", struct.pack("<Q", rng.getrandbits(64)))[0]
+                if math.isfinite(x):
+                    return x
+        if r < 0.25:
+            return rng.choice([5e-324, 1.7976931348623157e308, -1.7976931348623157e308, 1e100,
+                               math.nan, math.inf, -0.0])
+        return rng.uniform(-2.0, 2.0)
+
+    ctrl = swmr.Controller(model, params)
+    ctrl.reset()
+    n = model.num_wheels
+    cmd, acc = (0.2, 0.0, 0.3), (0.0, 0.0, 0.0)
+    prev = [0.0] * n
+    for k in range(steps):
+        if rng.random() < 0.1:
+            cmd = tuple(anything() for _ in range(3))
+            acc = tuple(anything() for _ in range(3)) if rng.random() < 0.5 else None
+        s = ctrl.state
+        meas = None
+        if rng.random() < 0.3:
+            meas = swmr.JointState(
+                [b + (anything() if rng.random() < 0.1 else 0.0) for b in s.steer_angles],
+                [anything() if rng.random() < 0.1 else r for r in s.steer_rates],
+                [anything() if rng.random() < 0.1 else d for d in s.drive_rates])
+        out = ctrl.step(cmd, acc, meas)
+        values = out.steer_rates + out.drive_rates + out.steer_angles + out.twist + out.icr_ref + out.icr_next
+        assert all(math.isfinite(v) for v in values), (k, out)
+        for r, p in zip(out.steer_rates, prev):
+            assert abs(r) <= model.steer_rate_max * (1 + 1e-12) + TOL
+            assert abs(r - p) <= (model.steer_accel_max * params.dt) * (1 + 1e-9) + TOL
+        prev = out.steer_rates
+
+
+@pytest.mark.parametrize("owner, name, value", list(_edge_cases()))
+def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
+    """Each numeric field of ControllerParams and RobotModel at either end of its validated
+    range (the others at their defaults; the robust configuration, every limit of the model
+    enforced): 1,000 steps of whole-range inputs without an exception, a non-finite output or
+    a steer limit exceeded. A combination that validation rejects (a cross-field check such as
+    ``check_against``) is not run: validation must then say why."""
+    stops = dict(steer_angle_min=-math.pi, steer_angle_max=math.pi)
+    ran = 0
+    for base in (dataclasses.replace(swmr.robots.mpo700(), **stops), swmr.robots.mpo700()):
+        params_kw, model = {}, base
+        if owner == "params":
+            params_kw[name] = value
+        elif name == "hip_positions":
+            model = dataclasses.replace(base, hip_positions=[(value, 0.5), (0.0, value), (-0.5, -0.5), (0.5, -0.5)])
+        else:
+            model = dataclasses.replace(base, **{name: value})
+        params = swmr.ControllerParams.robust(**params_kw)
+        try:
+            params.check_against(model)
+        except swmr.ConfigError as exc:  # a cross-field check: it must say which and why
+            assert re.search(r"(dt|singular_zone_radius) = .*(valid range|at most)", str(exc)), exc
+            continue
+        _fuzzed_run(model, params, 7, 1000)
+        _fuzzed_run(model, swmr.ControllerParams(**params_kw), 1, 300)
+        ran += 1
+    if name in ("dt", "singular_zone_radius", "steer_rate_max") and value > 0.5:
+        return  # the large end of these is only valid for other robots (check_against)
+    assert ran, "the edge is rejected for both robots"

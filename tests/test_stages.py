@@ -304,3 +304,22 @@ def test_pi_turns_parity_matches_reduce_mod_pi():
     for a in (0.0, 1.0, 2.0, -2.0, 3.5, -3.5, 10.0):
         k = pi_turns(a)
         assert reduce_mod_pi(a) == reduce_mod_pi(a, k) == a - math.pi * k
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(steer_angles=["abc"] * 4), r"JointState.steer_angles\[0\] = 'abc': expected a real number"),
+    (dict(steer_angles=None), r"JointState.steer_angles = None: expected a sequence of real numbers"),
+    (dict(steer_angles=[0.0] * 4, steer_rates="fast"), r"JointState.steer_rates = 'fast': expected a sequence"),
+    (dict(steer_angles=[0.0] * 4, drive_rates=[0, 0, None, 0]), r"JointState.drive_rates\[2\] = None"),
+])
+def test_joint_state_names_the_bad_field(kwargs, match):
+    with pytest.raises(swmr.ConfigError, match=match):
+        swmr.JointState(**kwargs)
+
+
+def test_commands_beyond_the_magnitude_bound_brake_with_numeric_overflow():
+    c = _command((1e101, 0.0, 0.0))
+    assert c.status == Status.NUMERIC_OVERFLOW and c.twist == ZERO and c.accepted == ZERO
+    c = _command((0.1, 0.0, 0.0), (0.0, 0.0, -1.7976931348623157e308))
+    assert c.status == Status.NUMERIC_OVERFLOW
+    assert _command((1e100, 0.0, 0.0)).status == Status(0)

@@ -13,6 +13,11 @@ def finite_float(owner: str, field: str, value: object) -> float:
     """Convert ``value`` to a finite float or raise :class:`ConfigError`."""
     if isinstance(value, bool):
         raise ConfigError(f"{owner}.{field} = {value!r}: expected a finite real number, got a bool")
+    if isinstance(value, (str, bytes)):
+        raise ConfigError(
+            f"{owner}.{field} = {value!r}: expected a finite real number, got a string "
+            "(write the number without quotes)"
+        )
     try:
         x = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -26,6 +31,40 @@ def positive(owner: str, field: str, value: object, unit: str = "") -> float:
     x = finite_float(owner, field, value)
     if x <= 0.0:
         raise ConfigError(f"{owner}.{field} = {x!r}{unit}: must be > 0 (valid range: (0, inf))")
+    return x
+
+
+def _fmt(x: float) -> str:
+    return "inf" if x == math.inf else f"{x:g}"
+
+
+def in_range(
+    owner: str,
+    field: str,
+    value: object,
+    lo: float,
+    hi: float,
+    unit: str = "",
+    *,
+    lo_open: bool = False,
+    inf_ok: bool = False,
+) -> float:
+    """A finite number in [lo, hi] (or (lo, hi] with ``lo_open``); +inf too with ``inf_ok``.
+
+    The ranges are where the control step is proven not to overflow, divide by zero or loop
+    without end (README, "Validated ranges")."""
+    if inf_ok and isinstance(value, (int, float)) and not isinstance(value, bool) and value == math.inf:
+        return math.inf
+    x = finite_float(owner, field, value)
+    above = x > lo if lo_open else x >= lo
+    if not (above and x <= hi):
+        left = "(" if lo_open else "["
+        right = "inf]" if inf_ok and hi == math.inf else f"{_fmt(hi)}]"
+        extra = ", or inf for none" if inf_ok and hi != math.inf else ""
+        raise ConfigError(
+            f"{owner}.{field} = {x!r}{unit}: out of range (valid range: {left}{_fmt(lo)}, "
+            f"{right}{unit}{extra})"
+        )
     return x
 
 

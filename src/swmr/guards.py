@@ -16,6 +16,10 @@ from .types import NO_STATUS, Status, Vec3
 
 ZERO_TWIST: Vec3 = (0.0, 0.0, 0.0)
 TIME_ROUNDOFF = 1e-9  # [s] round-off of k * dt accepted when comparing an age with a timeout
+# A command (or derivative) component beyond this [m/s, rad/s, m/s^2, rad/s^2] is absurd: it
+# is replaced by zero twist (NUMERIC_OVERFLOW). Below it, eqs. (7)-(8) stay finite for every
+# validated parameter (|xi_dot|^2 / delta_1 <= 1e200 / 1e-15), so the step cannot overflow.
+COMMAND_MAGNITUDE_MAX = 1e100
 
 
 def as_vec3(v: object) -> Vec3 | None:
@@ -93,6 +97,7 @@ def check_command(
     """The command to follow this step; never raises.
 
     * malformed or non-finite -> zero twist (``COMMAND_REJECTED``): the robot brakes;
+    * a component beyond :data:`COMMAND_MAGNITUDE_MAX` -> zero twist (``NUMERIC_OVERFLOW``);
     * ``twist_des=None`` holds ``last_command`` (zero derivative) for ``command_timeout``,
       then zero twist (``COMMAND_STALE``); ``twist_acc_des=None`` means zero;
     * above ``linear_speed_max``/``angular_speed_max`` -> scaled uniformly, ICR kept
@@ -106,6 +111,9 @@ def check_command(
         age = 0.0
         if cmd is None or acc is None:
             return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, 0.0, Status.COMMAND_REJECTED)
+        big = COMMAND_MAGNITUDE_MAX
+        if not all(-big <= x <= big for x in cmd + acc):
+            return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, 0.0, Status.NUMERIC_OVERFLOW)
     if age > command_timeout + TIME_ROUNDOFF:
         return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, Status.COMMAND_STALE)
     scale = saturation_scale(cmd, linear_speed_max, angular_speed_max)

@@ -10,10 +10,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ._validate import finite_float, non_negative, positive, positive_or_inf
+from ._validate import in_range
 from .errors import ConfigError
 
 _OWNER = "RobotModel"
+HIP_MAX = 1e3  # [m] |h_x|, |h_y| at most
+# Validated range of each numeric field: (low, high, unit, low end open, inf allowed for
+# "no limit"). Generous for any real robot; within them the control step provably stays
+# finite (README, "Validated ranges").
+MODEL_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
+    "steer_offset": (0.0, 1e3, " m", False, False),
+    "wheel_radius": (1e-4, 1e3, " m", False, False),
+    "steer_rate_max": (1e-3, 1e3, " rad/s", False, False),
+    "steer_accel_max": (1e-3, 1e6, " rad/s^2", False, False),
+    "drive_rate_max": (0.0, 1e9, " rad/s", True, True),
+    "drive_accel_max": (0.0, 1e12, " rad/s^2", True, True),
+    "steer_jerk_max": (1e-3, 1e12, " rad/s^3", False, True),
+}
 _OPTIONAL_LIMITS = (
     "drive_rate_max",
     "drive_accel_max",
@@ -64,20 +77,10 @@ class RobotModel:
         n = len(hips)
         set_ = object.__setattr__
         set_(self, "hip_positions", hips)
-        set_(self, "steer_offset", non_negative(_OWNER, "steer_offset", self.steer_offset, " m"))
-        set_(self, "wheel_radius", positive(_OWNER, "wheel_radius", self.wheel_radius, " m"))
-        set_(self, "steer_rate_max", positive(_OWNER, "steer_rate_max", self.steer_rate_max, " rad/s"))
-        set_(
-            self,
-            "steer_accel_max",
-            positive(_OWNER, "steer_accel_max", self.steer_accel_max, " rad/s^2"),
-        )
-        for attr, unit in (
-            ("drive_rate_max", " rad/s"),
-            ("drive_accel_max", " rad/s^2"),
-            ("steer_jerk_max", " rad/s^3"),
-        ):
-            set_(self, attr, positive_or_inf(_OWNER, attr, getattr(self, attr), unit))
+        for attr, (lo_, hi_, unit, lo_open, inf_ok) in MODEL_RANGES.items():
+            value = in_range(_OWNER, attr, getattr(self, attr), lo_, hi_, unit,
+                             lo_open=lo_open, inf_ok=inf_ok)
+            set_(self, attr, value)
         lo = _angle_bound("steer_angle_min", self.steer_angle_min)
         hi = _angle_bound("steer_angle_max", self.steer_angle_max)
         if not hi - lo >= math.pi:
@@ -133,8 +136,8 @@ class RobotModel:
                 ) from None
             hips.append(
                 (
-                    finite_float(_OWNER, f"hip_positions[{i}][0]", x),
-                    finite_float(_OWNER, f"hip_positions[{i}][1]", y),
+                    in_range(_OWNER, f"hip_positions[{i}][0]", x, -HIP_MAX, HIP_MAX, " m"),
+                    in_range(_OWNER, f"hip_positions[{i}][1]", y, -HIP_MAX, HIP_MAX, " m"),
                 )
             )
         n = len(hips)

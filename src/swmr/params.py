@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ._validate import check_keys, finite_float, positive
+from ._validate import check_keys, in_range
 from .errors import ConfigError
 from .model import RobotModel
 
@@ -18,6 +18,34 @@ _OWNER = "ControllerParams"
 _SATURATIONS = ("component", "norm")
 _ANCHORS = ("measured", "reference")
 _SINGULAR_MODES = ("push", "settle")
+_INF = math.inf
+MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this
+
+# Validated range of every numeric field: (low, high, unit, low end open, inf allowed).
+# Within them the step cannot overflow, divide by zero or loop without end: commands are
+# bounded by guards.COMMAND_MAGNITUDE_MAX, so every ICR stays within a few R_inf (lambda t_s
+# R_inf <= 1e10 m), the damping squared stays a normal float (> 1e-300), and so on. The
+# bounds are generous: a real robot's values lie far inside (README, "Validated ranges").
+PARAM_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
+    "dt": (1e-4, 1.0, " s", False, False),
+    "icr_gain": (0.0, 1e4, " 1/s", True, False),
+    "twist_gain": (0.0, 1e4, " 1/s", True, False),
+    "icr_radius_max": (1e-3, 1e6, " m", False, False),
+    "icr_rate_max": (0.0, 1e9, " m/s", True, False),
+    "icr_eps": (1e-15, 1.0, "", False, False),
+    "parallel_threshold": (0.0, 0.5 * math.pi, " rad", True, False),
+    "singular_zone_radius": (0.0, 1e3, " m", True, False),
+    "odometry_damping": (1e-12, 1e3, "", False, False),
+    "projection_damping": (1e-12, 1e3, "", False, False),
+    "side_switch_radius": (0.0, 1e6, " m", False, False),
+    "command_timeout": (0.0, _INF, " s", True, True),
+    "linear_speed_max": (0.0, _INF, " m/s", True, True),
+    "angular_speed_max": (0.0, _INF, " rad/s", True, True),
+    "measurement_tolerance": (0.0, _INF, " rad", True, True),
+    "encoder_freeze_angle": (0.0, _INF, " rad", True, True),
+    "measurement_timeout": (0.0, _INF, " s", True, True),
+    "reference_sync_time": (0.0, _INF, " s", True, True),
+}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -62,43 +90,10 @@ class ControllerParams:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        for name in (
-            "dt",
-            "icr_gain",
-            "twist_gain",
-            "icr_radius_max",
-            "icr_rate_max",
-            "icr_eps",
-            "parallel_threshold",
-            "singular_zone_radius",
-            "odometry_damping",
-            "projection_damping",
-        ):
-            set_(self, name, positive(_OWNER, name, getattr(self, name)))
-        for name in (
-            "command_timeout",
-            "linear_speed_max",
-            "angular_speed_max",
-            "measurement_tolerance",
-            "encoder_freeze_angle",
-            "measurement_timeout",
-            "reference_sync_time",
-        ):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
-                raise ConfigError(
-                    f"{_OWNER}.{name} = {v!r}: must be a number > 0 (valid range: (0, inf])"
-                )
-            set_(self, name, float(v))
-        set_(
-            self,
-            "side_switch_radius",
-            finite_float(_OWNER, "side_switch_radius", self.side_switch_radius),
-        )
-        if self.side_switch_radius < 0.0:
-            raise ConfigError(
-                f"{_OWNER}.side_switch_radius = {self.side_switch_radius!r}: must be >= 0 m"
-            )
+        for name, (lo, hi, unit, lo_open, inf_ok) in PARAM_RANGES.items():
+            value = in_range(_OWNER, name, getattr(self, name), lo, hi, unit,
+                             lo_open=lo_open, inf_ok=inf_ok)
+            set_(self, name, value)
         if self.parallel_threshold >= 0.5 * math.pi:
             raise ConfigError(
                 f"{_OWNER}.parallel_threshold = {self.parallel_threshold!r}: must be < pi/2 rad "
@@ -207,6 +202,18 @@ class ControllerParams:
                 f"than half the minimum hip distance of robot '{model.name}' "
                 f"(valid range: (0, {half:.6g}) m)"
             )
+        if self.enforce_steer_range and model.has_steer_range:
+            # Viability at a stop simulates braking (limits.braking_travel): bound its length.
+            steps = model.steer_rate_max / (model.steer_accel_max * self.dt)
+            if self.enforce_steer_jerk and math.isfinite(model.steer_jerk_max):
+                steps += model.steer_accel_max / (model.steer_jerk_max * self.dt)
+            if steps > MAX_BRAKING_PERIODS:
+                raise ConfigError(
+                    f"{_OWNER}.dt = {self.dt!r} s: braking a steer joint of robot '{model.name}' "
+                    f"from steer_rate_max would take {steps:.3g} control periods; with steer stops "
+                    f"it must take at most {MAX_BRAKING_PERIODS:,} (raise steer_accel_max or "
+                    "steer_jerk_max, or lengthen dt)"
+                )
         width = 2.0 * model.steer_rate_max * self.dt
         if width >= math.pi:
             raise ConfigError(
