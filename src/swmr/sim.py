@@ -11,6 +11,7 @@ import csv
 import dataclasses
 import json
 import math
+from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -105,35 +106,130 @@ def make_plant(name: str, lag_time_constant: float = 0.05) -> Plant:
     raise ConfigError(f"plant = {name!r}: expected one of {', '.join(repr(p) for p in PLANTS)}")
 
 
-# Columns of a log: name -> width (N means one column per wheel).
-_VEC_FIELDS = {
-    "twist_des": 3,
-    "twist_acc_des": 3,
-    "twist_ref": 3,
-    "twist_measured": 3,
-    "icr_desired": 2,
-    "icr_current": 2,
-    "icr_ref": 2,
-    "icr_next": 2,
-    "pose_odom": 3,
-    "twist_true": 3,
-    "pose_true": 3,
-}
-_WHEEL_FIELDS = (
-    "steer_angles_ref",
-    "steer_rates_ref",
-    "drive_rates_ref",
-    "steer_angles_meas",
-    "steer_rates_meas",
-    "drive_rates_meas",
-    "slip_lateral_true",
-    "slip_longitudinal_true",
+# The log schema, defined once: every column group of a :class:`SimLog`, in file order, with
+# its CSV column suffixes (``WHEELS``: one column per wheel, ``_1`` .. ``_N``; ``()``: a single
+# column) and the value it records at each step, read from a :class:`_StepRecord`. The
+# ``truth`` groups are recorded only when the plant has ``ground_truth()`` (e.g. MuJoCo): the
+# chassis twist in the base frame and pose in the world at each measurement, and each wheel's
+# contact slip [m/s].
+WHEELS = "wheels"
+_XYT = ("x", "y", "theta")
+_XY = ("x", "y")
+
+
+@dataclass(frozen=True, slots=True)
+class LogField:
+    """One column group of a log: its key, CSV column suffixes and where its value comes from."""
+
+    key: str
+    columns: tuple[str, ...] | str  # suffixes, WHEELS, or () for one column named `key`
+    value: Callable[["_StepRecord"], object]
+    truth: bool = False  # recorded only with a ground-truth plant
+    integer: bool = False  # int64 (status bits) instead of float64
+
+    def width(self, num_wheels: int) -> int:
+        if self.columns == WHEELS:
+            return num_wheels
+        return len(self.columns) or 1
+
+
+@dataclass(frozen=True, slots=True)
+class _StepRecord:
+    """What one row of a log is made of: the command, the controller's output, the measurement
+    it was fed, the plant's ground truth at that measurement, the odometry pose after the step."""
+
+    twist_des: Sequence[float]
+    twist_acc_des: Sequence[float]
+    out: object  # StepOutput
+    meas: JointState
+    truth: dict | None
+    pose_odom: tuple[float, float, float]
+
+
+LOG_SCHEMA: tuple[LogField, ...] = (
+    LogField("twist_des", _XYT, lambda r: r.twist_des),
+    LogField("twist_acc_des", _XYT, lambda r: r.twist_acc_des),
+    LogField("twist_ref", _XYT, lambda r: r.out.twist),
+    LogField("twist_measured", _XYT, lambda r: r.out.twist_measured),
+    LogField("icr_desired", _XY, lambda r: r.out.icr_desired),
+    LogField("icr_current", _XY, lambda r: r.out.icr_current),
+    LogField("icr_ref", _XY, lambda r: r.out.icr_ref),
+    LogField("icr_next", _XY, lambda r: r.out.icr_next),
+    LogField("pose_odom", _XYT, lambda r: r.pose_odom),
+    LogField("steer_angles_ref", WHEELS, lambda r: r.out.steer_angles),
+    LogField("steer_rates_ref", WHEELS, lambda r: r.out.steer_rates),
+    LogField("drive_rates_ref", WHEELS, lambda r: r.out.drive_rates),
+    LogField("steer_angles_meas", WHEELS, lambda r: r.meas.steer_angles),
+    LogField("steer_rates_meas", WHEELS, lambda r: r.meas.steer_rates),
+    LogField("drive_rates_meas", WHEELS, lambda r: r.meas.drive_rates),
+    LogField("status", (), lambda r: (r.out.status.value,), integer=True),
+    LogField("twist_true", _XYT, lambda r: r.truth["twist"], truth=True),
+    LogField("pose_true", _XYT, lambda r: r.truth["pose"], truth=True),
+    LogField("slip_lateral_true", WHEELS, lambda r: r.truth["slip_lateral"], truth=True),
+    LogField("slip_longitudinal_true", WHEELS, lambda r: r.truth["slip_longitudinal"], truth=True),
 )
+_SCHEMA_BY_KEY = {f.key: f for f in LOG_SCHEMA}
+
+# Largest log simulate() builds in memory by default [bytes]: 8 bytes per logged value. At
+# 1 GiB that is 2.8 million steps of an N = 4 robot (19 h at t_s = 25 ms, 1.5 h at 2 ms); the
+# CSV a CLI run also writes is about 2.5 x larger. Longer runs: pass max_log_bytes= or split.
+LOG_BYTES_MAX = 1 << 30
 
 
-# Recorded when the plant has ground_truth() (e.g. MuJoCo): the chassis twist in the base
-# frame and pose in the world at each measurement, and each wheel's contact slip [m/s].
-_TRUTH_FIELDS = ("twist_true", "pose_true", "slip_lateral_true", "slip_longitudinal_true")
+def log_bytes_per_step(num_wheels: int, truth: bool = False) -> int:
+    """Memory of one logged step [bytes]: 8 per value of every :data:`LOG_SCHEMA` group
+    (the truth groups only with a ground-truth plant)."""
+    return 8 * sum(f.width(num_wheels) for f in LOG_SCHEMA if truth or not f.truth)
+
+
+def _format_bytes(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} PB"  # pragma: no cover
+
+
+def check_log_size(
+    num_wheels: int, dt: float, duration: float, *, truth: bool = False, max_log_bytes: float = LOG_BYTES_MAX
+) -> int:
+    """Number of steps round(duration / dt) of a run, after checking that its log fits in
+    ``max_log_bytes``; else :class:`ConfigError` with the figure (steps x bytes per step)."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ConfigError(f"simulate: duration = {duration!r} s: must be a finite number > 0")
+    per_step = log_bytes_per_step(num_wheels, truth)
+    steps = duration / dt  # may be inf for absurd ratios: checked before int()
+    if not steps * per_step <= max_log_bytes:
+        raise ConfigError(
+            f"simulate: duration = {duration!r} s at dt = {dt!r} s is {steps:.3g} steps x "
+            f"{per_step} B per step = {_format_bytes(steps * per_step)} of log, above the limit of "
+            f"{_format_bytes(max_log_bytes)} (valid: duration / dt <= {int(max_log_bytes // per_step)} "
+            "steps; shorten the run, raise dt or pass max_log_bytes=)"
+        )
+    if round(steps) < 1:
+        raise ConfigError(
+            f"simulate: duration = {duration!r} s is shorter than one control period "
+            f"(dt = {dt!r} s): valid range [{dt / 2:.6g}, {max_log_bytes // per_step * dt:.6g}] s"
+        )
+    return int(round(steps))
+
+
+def _meta_to_json(meta: dict) -> dict:
+    """Meta as strict JSON: a parameter without limit (inf) is written as null."""
+    params = {k: (None if isinstance(v, float) and math.isinf(v) and v > 0 else v)
+              for k, v in meta.get("params", {}).items()}
+    return {**meta, "params": params} if "params" in meta else meta
+
+
+def _meta_from_json(meta: dict) -> dict:
+    if "params" not in meta:
+        return meta
+    params = {k: (math.inf if v is None else v) for k, v in meta["params"].items()}
+    return {**meta, "params": params}
+
+
+def _strict_dumps(obj, **kw) -> str:
+    return json.dumps(obj, allow_nan=False, **kw)
 
 
 @dataclass
@@ -143,7 +239,9 @@ class SimLog:
     Row k holds the measurement fed to the controller at time ``t[k]`` (``*_meas``), the
     desired command at ``t[k]``, and the controller outputs of that step (``*_ref``,
     ``icr_*``, ``status``). ``pose_odom`` is the base pose in the world after the step,
-    integrated (exact SE(2)) from the odometry of the plant's joints.
+    integrated (exact SE(2)) from the odometry of the plant's joints. The keys and CSV
+    columns are :data:`LOG_SCHEMA`'s. The metadata is strict JSON (no ``Infinity``): a
+    parameter without limit (``inf``) is written as ``null`` and read back as ``inf``.
     """
 
     t: np.ndarray
@@ -161,47 +259,57 @@ class SimLog:
 
     def columns(self) -> list[tuple[str, np.ndarray]]:
         """Flat (column name, 1-D array) pairs, as in the CSV."""
-        n = self.meta["model"]["hip_positions"].__len__()
-        names = {3: ("x", "y", "theta"), 2: ("x", "y")}
+        n = len(self.meta["model"]["hip_positions"])
         cols = [("t", self.t)]
         for key, arr in self.data.items():
+            f = _SCHEMA_BY_KEY.get(key)
             if arr.ndim == 1:
                 cols.append((key, arr))
-            elif key in _VEC_FIELDS:
-                w = _VEC_FIELDS[key]
-                for j in range(w):
-                    cols.append((f"{key}_{names[w][j]}", arr[:, j]))
+            elif f is not None and f.columns == ():
+                cols.append((key, arr[:, 0]))
             else:
-                for j in range(n):
-                    cols.append((f"{key}_{j + 1}", arr[:, j]))
+                suffixes = [str(j + 1) for j in range(n)] if f is None or f.columns == WHEELS else f.columns
+                cols.extend((f"{key}_{s}", arr[:, j]) for j, s in enumerate(suffixes))
         return cols
 
     def save(self, path: str | Path) -> Path:
         """Write ``.npz`` or ``.csv`` (chosen by the suffix); the metadata goes in the file
         (npz key ``meta``) or beside it (``<name>.meta.json``)."""
         path = Path(path)
+        if path.suffix not in (".npz", ".csv"):
+            raise ConfigError(f"log path {str(path)!r}: suffix must be .npz or .csv")
         path.parent.mkdir(parents=True, exist_ok=True)
+        meta = _meta_to_json(self.meta)
         if path.suffix == ".npz":
-            np.savez_compressed(path, t=self.t, meta=np.array(json.dumps(self.meta)), **self.data)
-        elif path.suffix == ".csv":
+            np.savez_compressed(path, t=self.t, meta=np.array(_strict_dumps(meta)), **self.data)
+        else:
             cols = self.columns()
             with path.open("w", newline="") as fh:
                 w = csv.writer(fh)
                 w.writerow([c for c, _ in cols])
                 for row in zip(*(a.tolist() for _, a in cols)):
                     w.writerow([repr(v) for v in row])
-            path.with_suffix(".meta.json").write_text(json.dumps(self.meta, indent=2))
-        else:
-            raise ConfigError(f"log path {str(path)!r}: suffix must be .npz or .csv")
+            path.with_suffix(".meta.json").write_text(_strict_dumps(meta, indent=2))
         return path
 
     @classmethod
     def load(cls, path: str | Path) -> "SimLog":
         """Read a log written by :meth:`save` as ``.npz``."""
-        with np.load(Path(path), allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            data = {k: z[k] for k in z.files if k not in ("t", "meta")}
-            return cls(t=z["t"], data=data, meta=meta)
+        path = Path(path)
+        if path.suffix != ".npz":
+            raise ConfigError(
+                f"{str(path)!r}: a swmr log to read must be the .npz written by benchmark/simulate "
+                f"(got a {path.suffix or 'suffix-less'} file; the .csv is for other tools)"
+            )
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = _meta_from_json(json.loads(str(z["meta"])))
+                data = {k: z[k] for k in z.files if k not in ("t", "meta")}
+                return cls(t=z["t"], data=data, meta=meta)
+        except FileNotFoundError:
+            raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)") from None
+        except (OSError, ValueError, KeyError, EOFError) as exc:
+            raise ConfigError(f"{path}: not a swmr log (.npz written by benchmark/simulate): {exc}") from None
 
 
 def simulate(
@@ -214,12 +322,15 @@ def simulate(
     initial_steer_angles: Sequence[float] | None = None,
     controller: Controller | None = None,
     progress: Callable[[int, int], None] | None = None,
+    max_log_bytes: float = LOG_BYTES_MAX,
 ) -> SimLog:
     """Run ``controller`` (default: the paper's ICR controller) against ``plant`` in closed loop.
 
     Steps k = 0 .. K-1 at t_k = k dt, K = round(duration / dt); ``duration`` defaults to the
     trajectory's. Returns the time-major :class:`SimLog`. ``progress(k, K)`` is called
-    every 100 steps and at the end (e.g. to drive a progress bar).
+    every 100 steps and at the end (e.g. to drive a progress bar). A run whose log would
+    exceed ``max_log_bytes`` (:func:`log_bytes_per_step` x K; default :data:`LOG_BYTES_MAX`,
+    1 GiB) is refused up front with :class:`ConfigError` giving the figure.
     """
     params = params or (controller.params if controller is not None else ControllerParams())
     if isinstance(plant, str):
@@ -229,52 +340,35 @@ def simulate(
         if duration is None:
             raise ConfigError("simulate: give duration= (the trajectory has no .duration)")
     dt = params.dt
-    if not (math.isfinite(duration) and duration > 0):
-        raise ConfigError(f"simulate: duration = {duration!r} s must be > 0")
-    steps = int(round(duration / dt))
-    ctrl = controller or Controller(model, params)
     n = model.num_wheels
+    truth = getattr(plant, "ground_truth", None)
+    steps = check_log_size(n, dt, duration, truth=truth is not None, max_log_bytes=max_log_bytes)
+    ctrl = controller or Controller(model, params)
     betas0 = tuple(initial_steer_angles) if initial_steer_angles is not None else (0.0,) * n
     ctrl.reset(betas0)
     meas = plant.reset(model, betas0)
-    truth = getattr(plant, "ground_truth", None)
-    extra = _TRUTH_FIELDS if truth else ()
-    base = [k for k in (*_VEC_FIELDS, *_WHEEL_FIELDS) if k not in _TRUTH_FIELDS]
-    rows: dict[str, list] = {k: [] for k in (*base, "status", *extra)}
+    fields = [f for f in LOG_SCHEMA if truth or not f.truth]
+    # Flat typed buffers: 8 bytes per value, as check_log_size assumed.
+    buffers = {f.key: array("q" if f.integer else "d") for f in fields}
+    appends = [(buffers[f.key].extend, f.value) for f in fields]
     pose = (0.0, 0.0, 0.0)
     for k in range(steps):
-        t = k * dt
-        twist_des, acc_des = trajectory(t)
+        twist_des, acc_des = trajectory(k * dt)
         out = ctrl.step(twist_des, acc_des, meas)
-        rows["twist_des"].append(tuple(twist_des))
-        rows["twist_acc_des"].append(tuple(acc_des))
-        rows["twist_ref"].append(out.twist)
-        rows["twist_measured"].append(out.twist_measured)
-        rows["icr_desired"].append(out.icr_desired)
-        rows["icr_current"].append(out.icr_current)
-        rows["icr_ref"].append(out.icr_ref)
-        rows["icr_next"].append(out.icr_next)
-        rows["steer_angles_ref"].append(out.steer_angles)
-        rows["steer_rates_ref"].append(out.steer_rates)
-        rows["drive_rates_ref"].append(out.drive_rates)
-        rows["steer_angles_meas"].append(meas.steer_angles)
-        rows["steer_rates_meas"].append(meas.steer_rates)
-        rows["drive_rates_meas"].append(meas.drive_rates)
-        rows["status"].append(out.status.value)
-        if truth:
-            # Ground truth at the measurement of this row (before this step's commands).
-            gt = truth()
-            rows["twist_true"].append(gt["twist"])
-            rows["pose_true"].append(gt["pose"])
-            rows["slip_lateral_true"].append(gt["slip_lateral"])
-            rows["slip_longitudinal_true"].append(gt["slip_longitudinal"])
+        gt = truth() if truth else None  # ground truth at this row's measurement
+        measured = meas
         meas = plant.step(out.steer_rates, out.drive_rates, dt)
         tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates, params.odometry_damping)
         pose = integrate_pose_se2(pose, tw, dt)
-        rows["pose_odom"].append(pose)
+        record = _StepRecord(twist_des, acc_des, out, measured, gt, pose)
+        for extend, value in appends:
+            extend(value(record))
         if progress is not None and (k % 100 == 99 or k == steps - 1):
             progress(k + 1, steps)
-    data = {k: np.asarray(v, dtype=np.int64 if k == "status" else float) for k, v in rows.items()}
+    data = {}
+    for f in fields:
+        a = np.frombuffer(buffers[f.key], dtype=np.int64 if f.integer else np.float64)
+        data[f.key] = a if f.columns == () else a.reshape(steps, f.width(n))  # no copy: a view
     meta = {
         "model": model.to_dict(),
         "params": dataclasses.asdict(params),
