@@ -9,7 +9,7 @@ import numpy as np
 from .controller import Status
 from .kinematics import contact_slip, contact_twist
 from .model import RobotModel
-from .sim import SimLog
+from .sim import LOG_SCHEMA, SimLog
 
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump
@@ -168,7 +168,9 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
     * ``*_violations``: samples exceeding the model's limits by more than ``tol``;
     * ``no_skid_residual_max``: max_k ||G(beta_ref) xi_dot_ref|| [m/s];
     * ``segments``: per-segment error and time to fall / settle below 10 % of each jump;
-    * ``nan_count``: non-finite values anywhere in the log;
+    * ``nan_count``: non-finite values anywhere in the log; ``nan_count_outputs`` those in the
+      controller's outputs (commands, ICRs, its odometry twist: the step's promise is 0),
+      ``nan_count_inputs`` those in its inputs (desired twists, measurements: what it rejected);
     * ``status_counts``: steps per status flag; ``frozen_fraction``: share of steps whose
       twist command is ~0 (< 1e-6) while a motion (> 1e-3) is desired;
     * ``steer_jerk_*``, ``steer_range_*``, ``drive_rate_*``, ``drive_accel_*``: the limits
@@ -206,7 +208,8 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
     lat_f = lat[finite] if finite.any() else np.zeros((1, model.num_wheels))
     with np.errstate(invalid="ignore"):
         resid = no_skid_residuals(model, log["steer_angles_ref"], log["twist_ref"])
-    nan_count = int(sum(np.count_nonzero(~np.isfinite(a)) for a in log.data.values()))
+    nonfinite = {k: int(np.count_nonzero(~np.isfinite(a))) for k, a in log.data.items()}
+    roles = {f.key: f.role for f in LOG_SCHEMA}
     status = log["status"]
     counts = {m.name: int(np.count_nonzero(status & m.value)) for m in Status}
     moving_des = np.linalg.norm(log["twist_des"], axis=1) > 1e-3
@@ -239,18 +242,38 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
         "lateral_slip_max": _f(np.abs(lat_f).max()),
         "longitudinal_slip_max": _f(np.abs(lon[finite]).max()) if finite.any() else None,
         **_truth_report(log),
-        "nan_count": nan_count,
+        "nan_count": sum(nonfinite.values()),
+        "nan_count_outputs": sum(v for k, v in nonfinite.items() if roles.get(k) == "output"),
+        "nan_count_inputs": sum(v for k, v in nonfinite.items() if roles.get(k) == "input"),
         "frozen_fraction": float(np.count_nonzero(moving_des & stopped)) / max(1, log.num_steps),
         "status_counts": counts,
         "segments": segs,
     }
 
 
+def settle_report(segments: list[dict]) -> tuple[list[float | None], int]:
+    """Settling times of the segments starting with a jump (as :func:`settle_sum`), in
+    order, ``None`` for a jump that never settles below 10 %; and how many never do."""
+    times = [g["settle_time"] for g in segments if (g["command_jump"] or 0.0) >= JUMP_MIN]
+    return times, sum(1 for x in times if x is None)
+
+
+def _num(x, fmt: str) -> str:
+    return "non-finite" if x is None else format(x, fmt)
+
+
 def summary_rows(metrics: dict) -> list[tuple[str, str]]:
-    """Human-readable (name, value) rows of the headline metrics."""
-    seg = metrics["segments"]
-    settle = [s["settle_time"] for s in seg if s["settle_time"] is not None and (s["jump"] or 0) > 1e-6]
-    fmt = lambda xs: " ".join(f"{x:.3f}" for x in xs)  # noqa: E731
+    """Human-readable (name, value) rows of the headline metrics (a non-finite value, stored
+    as ``None``, prints as "non-finite"; a jump that never settles prints as "never")."""
+    settle, never = settle_report(metrics["segments"])
+    fmt = lambda xs: " ".join(_num(x, ".3f") for x in xs)  # noqa: E731
+    settled = [x for x in settle if x is not None]
+    if len(settle) > 16:  # a long random run: the range, not hundreds of numbers
+        settle_text = (f"{min(settled):.3f}-{max(settled):.3f} over {len(settled)} jumps" if settled else "-")
+    else:
+        settle_text = " ".join("never" if x is None else f"{x:.3f}" for x in settle) if settle else "-"
+    if never:
+        settle_text += f"; {never} of {len(settle)} jumps never settle"
     return [
         ("robot / plant", f"{metrics['robot']} / {metrics['plant'].get('plant', '?')}"),
         ("steps (dt)", f"{metrics['steps']} ({metrics['dt']} s)"),
@@ -258,9 +281,10 @@ def summary_rows(metrics: dict) -> list[tuple[str, str]]:
         ("max |steer accel| per wheel [rad/s^2]", fmt(metrics["steer_accel_max"])),
         ("steer rate / accel violations", f"{metrics['steer_rate_violations']} / {metrics['steer_accel_violations']}"),
         ("max |drive rate| per wheel [rad/s]", fmt(metrics["drive_rate_max"])),
-        ("max no-skid residual [m/s]", f"{metrics['no_skid_residual_max']:.3g}"),
-        ("NaN count", str(metrics["nan_count"])),
-        ("settling time to 10% per jump [s]", fmt(settle) if settle else "-"),
+        ("max no-skid residual [m/s]", _num(metrics["no_skid_residual_max"], ".3g")),
+        ("NaN/inf: controller outputs / rejected inputs",
+         f"{metrics['nan_count_outputs']} / {metrics['nan_count_inputs']}"),
+        ("settling time to 10% per jump [s]", settle_text),
         ("QP levels (unconstr./proj./drop/relax)", "/".join(
             str(metrics["status_counts"][k]) for k in ("UNCONSTRAINED", "PROJECTED", "DROPPED_WHEEL", "RELAXED")
         )),

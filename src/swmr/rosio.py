@@ -178,7 +178,9 @@ def _write_log(w, schema, log: SimLog, prefix: str, start_time_ns: int) -> None:
 def read_twist_stream(path: str | Path, topic: str = "/cmd_vel") -> tuple[np.ndarray, np.ndarray]:
     """(times [s] from the first message, twists (K, 3) = (v_x, v_y, omega_z)) of a Twist or
     TwistStamped topic in a ROS 2 bag (MCAP file or rosbag2 folder), or of a CSV file with
-    columns ``t, vx, vy, wz`` (header row required; extra columns ignored)."""
+    columns ``t, vx, vy, wz`` (header row required; extra columns ignored; times must increase
+    strictly, rows are never reordered). At least two messages at different times are needed,
+    and every value must be finite with magnitude <= :data:`REPLAY_VALUE_MAX`."""
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"{str(path)!r} does not exist")
@@ -209,8 +211,32 @@ def read_twist_stream(path: str | Path, topic: str = "/cmd_vel") -> tuple[np.nda
     if not times:
         raise ConfigError(f"{path}: topic {topic!r} has no messages")
     t = np.asarray(times)
-    order = np.argsort(t, kind="stable")
-    return t[order] - t[order][0], np.asarray(values, float)[order]
+    order = np.argsort(t, kind="stable")  # a bag's log times; equal stamps keep their order
+    t, v = t[order] - t[order][0], np.asarray(values, float)[order]
+    _check_stream(path, t, v, lambda k: f"message {int(order[k]) + 1} on {topic}")
+    return t, v
+
+
+# Largest |v_x|, |v_y| [m/s] or |omega_z| [rad/s] accepted from a recording: anything larger
+# is a corrupt file, not a command for a wheeled robot.
+REPLAY_VALUE_MAX = 1e3
+
+
+def _check_stream(path: Path, t: np.ndarray, v: np.ndarray, where) -> None:
+    """A replayable stream: at least two messages spanning a positive time, and every value
+    finite within :data:`REPLAY_VALUE_MAX`."""
+    bad = np.nonzero(~(np.abs(v) <= REPLAY_VALUE_MAX))
+    if bad[0].size:
+        k, j = int(bad[0][0]), int(bad[1][0])
+        raise ConfigError(
+            f"{path}: {where(k)}: {('vx', 'vy', 'wz')[j]} = {float(v[k, j])!r}: must be finite with "
+            f"|value| <= {REPLAY_VALUE_MAX:g} (m/s, rad/s)"
+        )
+    if t.size < 2 or not t[-1] > 0:
+        raise ConfigError(
+            f"{path}: {t.size} message(s) spanning {float(t[-1]) if t.size else 0.0:g} s: a replay "
+            "needs at least two messages at different times (it runs from the first to the last)"
+        )
 
 
 def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -223,18 +249,28 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
         idx = [head.index(c) for c in ("t", "vx", "vy", "wz")]
     except ValueError:
         raise ConfigError(f"{path}: CSV header {head} must name columns t, vx, vy, wz") from None
-    data = []
+    data, lines = [], []
     for n, row in enumerate(rows[1:], start=2):
+        if not any(c.strip() for c in row):
+            continue  # blank line
         try:
             data.append([float(row[i]) for i in idx])
         except (ValueError, IndexError):
             raise ConfigError(f"{path}:{n}: expected numbers in columns t, vx, vy, wz: {row}") from None
+        lines.append(n)
+        if not math.isfinite(data[-1][0]):
+            raise ConfigError(f"{path}:{n}: t = {data[-1][0]!r}: must be a finite time [s]")
+        if len(data) > 1 and not data[-1][0] > data[-2][0]:
+            raise ConfigError(
+                f"{path}:{n}: t = {data[-1][0]!r} s is not after the previous row's "
+                f"t = {data[-2][0]!r} s: times must increase strictly (rows are not reordered)"
+            )
     if not data:
         raise ConfigError(f"{path}: no data rows")
     a = np.asarray(data)
-    order = np.argsort(a[:, 0], kind="stable")
-    a = a[order]
-    return a[:, 0] - a[0, 0], a[:, 1:]
+    t, v = a[:, 0] - a[0, 0], a[:, 1:]
+    _check_stream(path, t, v, lambda k: f"line {lines[k]}")
+    return t, v
 
 
 @dataclass(frozen=True)

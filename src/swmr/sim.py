@@ -124,6 +124,8 @@ class LogField:
     key: str
     columns: tuple[str, ...] | str  # suffixes, WHEELS, or () for one column named `key`
     value: Callable[["_StepRecord"], object]
+    role: str  # "input" (command, measurement fed to the controller), "output" (the
+    #            controller's), "plant" (the simulation's: odometry pose, ground truth)
     truth: bool = False  # recorded only with a ground-truth plant
     integer: bool = False  # int64 (status bits) instead of float64
 
@@ -147,26 +149,26 @@ class _StepRecord:
 
 
 LOG_SCHEMA: tuple[LogField, ...] = (
-    LogField("twist_des", _XYT, lambda r: r.twist_des),
-    LogField("twist_acc_des", _XYT, lambda r: r.twist_acc_des),
-    LogField("twist_ref", _XYT, lambda r: r.out.twist),
-    LogField("twist_measured", _XYT, lambda r: r.out.twist_measured),
-    LogField("icr_desired", _XY, lambda r: r.out.icr_desired),
-    LogField("icr_current", _XY, lambda r: r.out.icr_current),
-    LogField("icr_ref", _XY, lambda r: r.out.icr_ref),
-    LogField("icr_next", _XY, lambda r: r.out.icr_next),
-    LogField("pose_odom", _XYT, lambda r: r.pose_odom),
-    LogField("steer_angles_ref", WHEELS, lambda r: r.out.steer_angles),
-    LogField("steer_rates_ref", WHEELS, lambda r: r.out.steer_rates),
-    LogField("drive_rates_ref", WHEELS, lambda r: r.out.drive_rates),
-    LogField("steer_angles_meas", WHEELS, lambda r: r.meas.steer_angles),
-    LogField("steer_rates_meas", WHEELS, lambda r: r.meas.steer_rates),
-    LogField("drive_rates_meas", WHEELS, lambda r: r.meas.drive_rates),
-    LogField("status", (), lambda r: (r.out.status.value,), integer=True),
-    LogField("twist_true", _XYT, lambda r: r.truth["twist"], truth=True),
-    LogField("pose_true", _XYT, lambda r: r.truth["pose"], truth=True),
-    LogField("slip_lateral_true", WHEELS, lambda r: r.truth["slip_lateral"], truth=True),
-    LogField("slip_longitudinal_true", WHEELS, lambda r: r.truth["slip_longitudinal"], truth=True),
+    LogField("twist_des", _XYT, lambda r: r.twist_des, "input"),
+    LogField("twist_acc_des", _XYT, lambda r: r.twist_acc_des, "input"),
+    LogField("twist_ref", _XYT, lambda r: r.out.twist, "output"),
+    LogField("twist_measured", _XYT, lambda r: r.out.twist_measured, "output"),
+    LogField("icr_desired", _XY, lambda r: r.out.icr_desired, "output"),
+    LogField("icr_current", _XY, lambda r: r.out.icr_current, "output"),
+    LogField("icr_ref", _XY, lambda r: r.out.icr_ref, "output"),
+    LogField("icr_next", _XY, lambda r: r.out.icr_next, "output"),
+    LogField("pose_odom", _XYT, lambda r: r.pose_odom, "plant"),
+    LogField("steer_angles_ref", WHEELS, lambda r: r.out.steer_angles, "output"),
+    LogField("steer_rates_ref", WHEELS, lambda r: r.out.steer_rates, "output"),
+    LogField("drive_rates_ref", WHEELS, lambda r: r.out.drive_rates, "output"),
+    LogField("steer_angles_meas", WHEELS, lambda r: r.meas.steer_angles, "input"),
+    LogField("steer_rates_meas", WHEELS, lambda r: r.meas.steer_rates, "input"),
+    LogField("drive_rates_meas", WHEELS, lambda r: r.meas.drive_rates, "input"),
+    LogField("status", (), lambda r: (r.out.status.value,), "output", integer=True),
+    LogField("twist_true", _XYT, lambda r: r.truth["twist"], "plant", truth=True),
+    LogField("pose_true", _XYT, lambda r: r.truth["pose"], "plant", truth=True),
+    LogField("slip_lateral_true", WHEELS, lambda r: r.truth["slip_lateral"], "plant", truth=True),
+    LogField("slip_longitudinal_true", WHEELS, lambda r: r.truth["slip_longitudinal"], "plant", truth=True),
 )
 _SCHEMA_BY_KEY = {f.key: f for f in LOG_SCHEMA}
 
