@@ -16,7 +16,7 @@ from .errors import ConfigError, MissingDependencyError, SwmrError
 from .io import load_params, load_robot, params_to_toml, robot_to_toml
 from .metrics import compute_metrics, summary_rows
 from .robots import PRESETS
-from .sim import PLANTS, SimLog, make_plant, simulate
+from .sim import PLANTS, SimLog, check_log_size, make_plant, simulate
 from .trajectories import BenchmarkTrajectory, RandomCommands
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA = 0, 1, 2, 3
@@ -70,6 +70,10 @@ def _add_urdf_options(p: argparse.ArgumentParser) -> None:
                    help="steer acceleration limit (URDF has none) [rad/s^2]")
     u.add_argument("--wheel-radius", type=_positive_float, metavar="M",
                    help="wheel radius if the wheel links have no collision cylinder [m]")
+    u.add_argument("--drive-accel-max", type=_positive_float, metavar="RAD/S2",
+                   help="drive acceleration limit (URDF has none; default: no limit) [rad/s^2]")
+    u.add_argument("--steer-jerk-max", type=_positive_float, metavar="RAD/S3",
+                   help="steer jerk limit (URDF has none; default: no limit) [rad/s^3]")
 
 
 def _split(text):
@@ -77,13 +81,67 @@ def _split(text):
 
 
 def _model_from(path: str, args):
+    limits = {k: getattr(args, k) for k in ("drive_accel_max", "steer_jerk_max")
+              if getattr(args, k, None) is not None}
     return load_robot(
         path,
         steer_joints=_split(getattr(args, "steer_joints", None)),
         drive_joints=_split(getattr(args, "drive_joints", None)),
         steer_accel_max=getattr(args, "steer_accel_max", None),
         wheel_radius=getattr(args, "wheel_radius", None),
+        **limits,
     )
+
+
+def _plant_list(text: str) -> list[str]:
+    plants = [p.strip() for p in text.split(",") if p.strip()]
+    if not plants:
+        raise argparse.ArgumentTypeError(f"{text!r}: give at least one plant ({', '.join(PLANTS)})")
+    return plants
+
+
+def _out_dir(path: str, option: str = "--out") -> Path:
+    """The output directory, created with its parents; an existing file there is an error."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{option} {path!r} is an existing file: give a directory (it is created if missing)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"{option} {path!r}: cannot create the directory: {exc.strerror}") from None
+    return out
+
+
+def _out_file(path: str, option: str) -> Path:
+    """An output file whose missing parent directories are created (as --out does)."""
+    out = Path(path)
+    if out.is_dir():
+        raise ConfigError(f"{option} {path!r} is a directory: give a file name")
+    _out_dir(str(out.parent) if str(out.parent) else ".", f"{option}'s directory")
+    return out
+
+
+def _check_scheduler(address: str) -> None:
+    """Fail in seconds, not after Dask's 30 s connect timeout, when nothing listens there."""
+    import socket
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(address if "://" in address else f"tcp://{address}")
+    if parts.scheme != "tcp":
+        return  # tls://, inproc://, ...: Dask's own checks
+    try:
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or port is None:
+        raise ConfigError(f"--scheduler {address!r}: expected tcp://HOST:PORT")
+    try:
+        socket.create_connection((host, port), timeout=5.0).close()
+    except OSError as exc:
+        raise ConfigError(
+            f"--scheduler {address!r}: no Dask scheduler reachable there ({exc.strerror or exc}); "
+            "start one with `dask scheduler` or drop --scheduler to use the local cores"
+        ) from None
 
 
 def _model(args):
@@ -95,10 +153,11 @@ def _model(args):
 class _Progress:
     """A tqdm bar on stderr when it is a terminal and not --quiet; silent otherwise."""
 
-    def __init__(self, args, desc: str) -> None:
+    def __init__(self, args, desc: str, unit: str = "step") -> None:
         self.bar = None
         self.enabled = not getattr(args, "quiet", False) and sys.stderr.isatty()
         self.desc = desc
+        self.unit = unit
 
     def __call__(self, k: int, total: int) -> None:
         if not self.enabled:
@@ -110,7 +169,7 @@ class _Progress:
 
             size = shutil.get_terminal_size((80, 24))  # a pty may report 0 x 0: tqdm then
             cols, rows = size.columns or 80, size.lines or 24  # prints nothing, so pass both
-            self.bar = tqdm(total=total, desc=self.desc, unit="step", file=sys.stderr,
+            self.bar = tqdm(total=total, desc=self.desc, unit=self.unit, file=sys.stderr,
                             leave=False, ncols=min(cols, 100), nrows=max(rows, 2))
         self.bar.update(k - self.bar.n)
         if k >= total:
@@ -141,10 +200,13 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="run any robot on the benchmark or random commands",
                        description="Simulate a robot (TOML file or preset) on a scenario.")
     _add_robot_options(s)
-    s.add_argument("--scenario", choices=("benchmark", "random"), default="benchmark",
-                   help="benchmark trajectory, or seeded random discontinuous commands (default: benchmark)")
+    s.add_argument("--scenario", choices=("benchmark", "random", "stress"), default="benchmark",
+                   help="benchmark trajectory; 'random': seeded random discontinuous commands the "
+                   "robot can follow (wheel speeds within its drive limit); 'stress': the same with "
+                   "tiny (1e-10) and huge (1e12) twists, as `swmr compare` runs (default: benchmark)")
     s.add_argument("--duration", type=_positive_float, default=None, metavar="S",
-                   help="simulated time [s] (default: 30 for benchmark, 250 for random)")
+                   help="simulated time [s] (default: 30 for benchmark, 250 for random/stress); "
+                   "a run whose log would exceed 1 GiB is refused")
     s.add_argument("--seed", type=int, default=0, help="seed of --scenario random (default: 0)")
     _add_run_options(s, "simulate_out")
     s.set_defaults(func=cmd_simulate)
@@ -158,7 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "optimize + desaturate), 'cosine' (+ cosine scaling), 'setpoint' (steer-rate-"
                    "limited setpoint generator) (default: paper robust)")
     _add_robot_options(c)
-    c.add_argument("--plants", default="ideal,lag", metavar="LIST",
+    c.add_argument("--plants", type=_plant_list, default=["ideal", "lag"], metavar="LIST",
                    help="comma-separated plants: ideal, lag, mujoco (default: ideal,lag)")
     c.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
                    help="steer lag time constant [s] (default: 0.05)")
@@ -230,6 +292,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="playback speed, x real time (default: 1)")
     a.add_argument("--start", type=float, default=0.0, metavar="S", help="first time [s] (default: 0)")
     a.add_argument("--end", type=float, default=None, metavar="S", help="last time [s] (default: end)")
+    a.add_argument("--dpi", type=_positive_float, default=100.0,
+                   help="resolution: the GIF is 7 in x DPI pixels square (default: 100, 700 px)")
+    a.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     a.set_defaults(func=cmd_animate)
 
     r = sub.add_parser("robot", help="export or check robot model files")
@@ -274,21 +339,22 @@ def _run(args, model, trajectory, duration=None) -> int:
         require("mcap_ros2.writer", "log", "Writing MCAP logs")  # fail before the run
     params = _params(args)
     plant = make_plant(args.plant, args.lag_tau)
+    check_log_size(model.num_wheels, params.dt, duration or trajectory.duration,
+                   truth=hasattr(plant, "ground_truth"))
+    out = _out_dir(args.out)  # before the run: a bad --out fails in no time
     bar = _Progress(args, f"{args.command} ({args.plant})")
     try:
         log = simulate(model, trajectory, params=params, plant=plant, duration=duration, progress=bar)
     finally:
         bar.close()
     metrics = compute_metrics(log, model)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))
     log.save(out / "log.npz")
     log.save(out / "log.csv")
     # The two files that reproduce the run: `swmr simulate --robot robot.toml --config config.toml`.
     (out / "robot.toml").write_text(robot_to_toml(model))
     (out / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
-    written = ["metrics.json", "log.npz", "log.csv", "robot.toml", "config.toml"]
+    written = ["metrics.json", "log.npz", "log.csv", "log.meta.json", "robot.toml", "config.toml"]
     elsewhere = []
     if args.log:
         from .rosio import write_mcap
@@ -334,7 +400,12 @@ def cmd_simulate(args) -> int:
         traj = BenchmarkTrajectory(model)
         return _run(args, model, traj, args.duration)
     duration = args.duration or 250.0
-    traj = RandomCommands(model, duration=duration, seed=args.seed)
+    params = _params(args)
+    check_log_size(model.num_wheels, params.dt, duration)  # before drawing the segments
+    if args.scenario == "random":
+        traj = RandomCommands.plausible(model, duration=duration, seed=args.seed)
+    else:
+        traj = RandomCommands(model, duration=duration, seed=args.seed)
     return _run(args, model, traj, duration)
 
 
@@ -348,7 +419,7 @@ def cmd_compare(args) -> int:
         from .errors import require
 
         require("mcap_ros2.writer", "log", "Writing MCAP logs")
-    plants = [p.strip() for p in args.plants.split(",") if p.strip()]
+    plants = args.plants
     for p in plants:
         if p not in PLANTS:
             raise ConfigError(f"--plants: unknown plant {p!r} (valid: {', '.join(PLANTS)})")
@@ -358,6 +429,10 @@ def cmd_compare(args) -> int:
     for spec in args.configs:
         name = Path(spec).stem if spec.endswith(".toml") else spec
         configs[name] = _config(spec, baselines=True)
+    for name, config in configs.items():
+        if isinstance(config, ControllerParams):
+            check_log_size(model.num_wheels, config.dt, args.stress_steps * config.dt)
+    out = _out_dir(args.out)
     logs: dict = {}
     runs = len(configs) * len(plants) * 2
     done = [0]
@@ -372,8 +447,6 @@ def cmd_compare(args) -> int:
                        seed=args.seed, lag_time_constant=args.lag_tau, logs=logs, on_run=on_run)
     finally:
         bar.close()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
     written = ["compare.json"]
     if not args.no_plots:
@@ -420,6 +493,8 @@ def cmd_sweep(args) -> int:
         require("pyarrow.parquet", "sweep", "Writing Parquet")
     if args.scheduler:
         require("dask.distributed", "sweep", "Sweeps on a Dask cluster")
+        _check_scheduler(args.scheduler)
+    _out_file(args.output, "--output")
     bar = _Progress(args, "sweep")
     try:
         rows = run_sweep(tasks, workers=args.workers, scheduler=args.scheduler, progress=bar)
@@ -436,7 +511,7 @@ def cmd_export_mjcf(args) -> int:
 
     text = robot_to_mjcf(PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args))
     if args.output:
-        Path(args.output).write_text(text)
+        _out_file(args.output, "--output").write_text(text)
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -448,12 +523,17 @@ def cmd_animate(args) -> int:
     path = Path(args.log)
     if not path.exists():
         raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)")
+    log = SimLog.load(path)  # ConfigError naming the file if it is not a swmr .npz log
+    if Path(args.output).suffix.lower() != ".gif":
+        raise ConfigError(f"-o {args.output!r}: the animation is a GIF: give a .gif file name")
+    target = _out_file(args.output, "-o")
+    bar = _Progress(args, "animate", unit="frame")
     try:
-        log = SimLog.load(path)
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError(f"{path}: not a swmr log (.npz written by benchmark/simulate): {exc}") from None
-    out = animate(log, args.output, fps=args.fps, speed=args.speed, start=args.start, end=args.end)
-    if not getattr(args, "quiet", False):
+        out = animate(log, target, fps=args.fps, speed=args.speed, start=args.start, end=args.end,
+                      dpi=args.dpi, progress=bar)
+    finally:
+        bar.close()
+    if not args.quiet:
         print(f"wrote {out}")
     return EXIT_OK
 
@@ -461,7 +541,7 @@ def cmd_animate(args) -> int:
 def cmd_robot_export(args) -> int:
     text = robot_to_toml(PRESETS[args.preset]())
     if args.output:
-        Path(args.output).write_text(text)
+        _out_file(args.output, "--output").write_text(text)
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -472,9 +552,10 @@ def cmd_robot_check(args) -> int:
     if args.toml:
         sys.stdout.write(robot_to_toml(model))
         return EXIT_OK
-    d = dataclasses.asdict(model)
-    d["min_hip_distance"] = model.min_hip_distance
-    print(json.dumps(d, indent=2))
+    # Strict JSON: a limit the robot does not have (inf) is omitted, as in the TOML file, so
+    # RobotModel.from_dict(d without "min_hip_distance") gives the model back.
+    d = {**model.to_dict(), "min_hip_distance": model.min_hip_distance}
+    print(json.dumps(d, indent=2, allow_nan=False))
     return EXIT_OK
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -169,14 +170,22 @@ def animate(
     speed: float = 1.0,
     start: float = 0.0,
     end: float | None = None,
+    dpi: float = 100.0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Top-view GIF of a log in the world frame: chassis and hips, each wheel as a segment
     along its heading (at the contact point h - d n(beta)), the path so far, ICR* (red cross)
     and ICR_curr (blue dot) and the hips' singular zones. Uses the ground-truth pose when the
-    log has it (MuJoCo), else the odometry. Needs matplotlib and Pillow."""
+    log has it (MuJoCo), else the odometry. Needs matplotlib and Pillow.
+
+    One frame every ``speed / fps`` seconds of log (fewer frames: lower ``fps`` or higher
+    ``speed``); the figure is 7 in x ``dpi`` square. The static parts (axes, grid, legend) are
+    drawn once and each frame redraws only the moving artists onto a copy of them (blitting);
+    frames are mapped onto one palette taken from a few sample frames and written by Pillow.
+    ``progress(i, n)`` is called after each frame.
+    """
     plt = _pyplot()
-    require("PIL", "sim", "GIF animation (Pillow)")
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    pil = require("PIL.Image", "sim", "GIF animation (Pillow)")
 
     model = RobotModel.from_dict(log.meta["model"])
     params = log.meta["params"]
@@ -193,28 +202,34 @@ def animate(
         raise ConfigError(f"animate: need 0 <= start < end (got start={start}, end={end}; log ends at {t[-1]:.3f} s)")
     step = max(1, int(round(speed / (fps * dt))))
     frames = list(range(int(round(start / dt)), int(round(end / dt)) + 1, step))
+    frames = [k for k in frames if k < len(t)]
     hips = np.array(model.hip_positions)
     span = float(np.linalg.norm(hips, axis=1).max()) + model.wheel_radius
     sel = pose[frames[0]: frames[-1] + 1]
     lo, hi = sel[:, :2].min(axis=0) - 1.5 * span, sel[:, :2].max(axis=0) + 1.5 * span
     size = float(max(hi - lo))
     centre = 0.5 * (lo + hi)
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = plt.subplots(figsize=(7, 7), dpi=dpi)
     ax.set_aspect("equal")
     ax.set(xlim=(centre[0] - size / 2, centre[0] + size / 2), ylim=(centre[1] - size / 2, centre[1] + size / 2),
            xlabel="x [m] (world)", ylabel="y [m]")
     ax.grid(alpha=0.3)
-    (trail,) = ax.plot([], [], "k-", lw=0.6, alpha=0.5)
-    (body,) = ax.plot([], [], "-", color="0.3", lw=1.5)
-    wheels = [ax.plot([], [], "-", color="C1", lw=3)[0] for _ in model.hip_positions]
-    zones = [plt.Circle((0, 0), r_zone, color="r", fill=False, lw=0.8) for _ in model.hip_positions]
+    (trail,) = ax.plot([], [], "k-", lw=0.6, alpha=0.5, animated=True)
+    (body,) = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
+    wheels = [ax.plot([], [], "-", color="C1", lw=3, animated=True)[0] for _ in model.hip_positions]
+    # The zones are drawn after the body and the wheels so that no marker hides them.
+    zones = [plt.Circle((0, 0), r_zone, color="r", fill=False, lw=0.8, animated=True, zorder=3)
+             for _ in model.hip_positions]
     for z in zones:
         ax.add_patch(z)
-    (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)")
-    (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)")
-    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
-    ax.legend(loc="lower right", fontsize=8)
+    (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)", animated=True)
+    (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)", animated=True)
+    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9, animated=True)
+    ax.legend(handles=[p_des, p_cur], loc="lower right", fontsize=8)
+    moving = [trail, body, *wheels, *zones, p_des, p_cur, text]
     order = np.vstack([hips, hips[:1]])
+    status = log["status"]
+    steer_offset, wheel_radius = model.steer_offset, model.wheel_radius
 
     def to_world(k, pts):
         x, y, th = pose[k]
@@ -222,23 +237,46 @@ def animate(
         pts = np.atleast_2d(pts)
         return np.column_stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]])
 
-    def draw(k):
+    def update(k):
         trail.set_data(pose[frames[0]: k + 1, 0], pose[frames[0]: k + 1, 1])
         body.set_data(*to_world(k, order).T)
+        b = betas[k]
+        tb = np.column_stack([np.cos(b), np.sin(b)])
+        nb = np.column_stack([-np.sin(b), np.cos(b)])
+        contact = hips - steer_offset * nb
+        ends = to_world(k, np.vstack([contact - wheel_radius * tb, contact + wheel_radius * tb]))
+        n = len(hips)
+        hips_w = to_world(k, hips)
         for i, (line, zone) in enumerate(zip(wheels, zones)):
-            b = betas[k, i]
-            tb, nb = np.array([np.cos(b), np.sin(b)]), np.array([-np.sin(b), np.cos(b)])
-            c = hips[i] - model.steer_offset * nb
-            seg = to_world(k, np.vstack([c - model.wheel_radius * tb, c + model.wheel_radius * tb]))
-            line.set_data(seg[:, 0], seg[:, 1])
-            zone.center = tuple(to_world(k, hips[i])[0])
+            line.set_data(ends[[i, n + i], 0], ends[[i, n + i], 1])
+            zone.center = (hips_w[i, 0], hips_w[i, 1])
         p_des.set_data(*to_world(k, icr_des[k]).T)
         p_cur.set_data(*to_world(k, icr_cur[k]).T)
-        text.set_text(f"t = {t[k]:.2f} s   status: {Status(int(log['status'][k])).name}")
-        return [trail, body, p_des, p_cur, text, *wheels]
+        text.set_text(f"t = {t[k]:.2f} s   status: {Status(int(status[k])).name}")
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    path = Path(path)
-    anim.save(path, writer=PillowWriter(fps=fps))
+    canvas = fig.canvas
+    canvas.draw()  # the static background, once
+    background = canvas.copy_from_bbox(fig.bbox)
+
+    def render(k):
+        canvas.restore_region(background)
+        update(k)
+        for a in moving:
+            ax.draw_artist(a)
+        return pil.fromarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+
+    # One palette for every frame, from a few frames spread over the run.
+    samples = [render(frames[j]) for j in sorted({0, len(frames) // 3, 2 * len(frames) // 3, len(frames) - 1})]
+    montage = pil.new("RGB", (samples[0].width, samples[0].height * len(samples)))
+    for j, im in enumerate(samples):
+        montage.paste(im, (0, j * im.height))
+    palette = montage.quantize(colors=255, method=pil.Quantize.MEDIANCUT)
+    images = []
+    for j, k in enumerate(frames):
+        images.append(render(k).quantize(palette=palette, dither=pil.Dither.NONE))
+        if progress is not None:
+            progress(j + 1, len(frames))
     plt.close(fig)
+    path = Path(path)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
     return path

@@ -11,6 +11,7 @@ import math
 import random
 from dataclasses import dataclass, field
 
+from .errors import ConfigError
 from .model import RobotModel
 
 Vec3 = tuple[float, float, float]
@@ -100,13 +101,23 @@ class BenchmarkTrajectory:
         return ZERO, ZERO
 
 
+STRESS_KINDS = ("hip", "translation", "zero", "general", "tiny", "huge")
+PLAUSIBLE_KINDS = ("hip", "translation", "zero", "general")
+
+
 @dataclass(frozen=True)
 class RandomCommands:
-    """Seeded random piecewise-constant (discontinuous) twist commands, for stress runs.
+    """Seeded random piecewise-constant (discontinuous) twist commands.
 
-    Each segment lasts ``segment_min``..``segment_max`` seconds and is one of: pure rotation
-    about a hip (either sense), pure translation, zero, a general twist, a tiny twist
-    (|.| ~ 1e-10) or a huge twist (|.| ~ 1e12). The desired acceleration is zero.
+    Each segment lasts ``segment_min``..``segment_max`` seconds and is one of ``kinds``: pure
+    rotation about a hip (either sense, |omega| in [0.2, 1] ``angular_speed``), pure
+    translation (|v| in [0.05, 1] ``speed``), zero, a general twist (|v_x|, |v_y| <= ``speed``,
+    |omega| <= ``angular_speed``), a tiny twist (|.| ~ 1e-10) or a huge twist (|.| ~ 1e12).
+    The desired acceleration is zero.
+
+    The defaults are the **stress** profile (every kind, tiny and huge included: what
+    ``swmr compare`` and the sweeps' "stress" scenario run); :meth:`plausible` gives commands
+    a real robot could follow.
     """
 
     model: RobotModel
@@ -115,17 +126,41 @@ class RandomCommands:
     segment_min: float = 0.1  # [s]
     segment_max: float = 1.5  # [s]
     speed: float = 0.5  # typical linear speed [m/s]
+    angular_speed: float = 1.0  # typical angular speed [rad/s]
+    kinds: tuple[str, ...] = STRESS_KINDS
     segments: tuple[tuple[float, Vec3, str], ...] = field(init=False)
     segment_starts: tuple[float, ...] = field(init=False)
 
-    KINDS = ("hip", "translation", "zero", "general", "tiny", "huge")
+    KINDS = STRESS_KINDS
+
+    @classmethod
+    def plausible(cls, model: RobotModel, duration: float, seed: int = 0, **kw) -> "RandomCommands":
+        """Random commands physically plausible for ``model``: no tiny or huge twists, and
+        speeds such that no wheel is asked to roll faster than 0.9 x its drive limit.
+
+        With w = r_w phi_dot_max (1 m/s if the model has no drive limit) and R the largest
+        hip distance from the base origin: ``speed`` = 0.3 w, ``angular_speed`` = 0.3 w / R.
+        A contact point is at most 2R from a hip and R + d from the origin, so a rotation about
+        a hip rolls a wheel at <= 0.6 w (+ d omega) and a general twist at <= (0.3 sqrt 2 + 0.3) w.
+        """
+        wheel_speed = model.wheel_radius * model.drive_rate_max if math.isfinite(model.drive_rate_max) else 1.0
+        reach = max(math.hypot(*h) for h in model.hip_positions)
+        kw.setdefault("speed", 0.3 * wheel_speed)
+        kw.setdefault("angular_speed", 0.3 * wheel_speed / reach)
+        kw.setdefault("kinds", PLAUSIBLE_KINDS)
+        return cls(model=model, duration=duration, seed=seed, **kw)
 
     def __post_init__(self) -> None:
+        unknown = [k for k in self.kinds if k not in STRESS_KINDS]
+        if not self.kinds or unknown:
+            raise ConfigError(
+                f"RandomCommands.kinds = {self.kinds!r}: expected a non-empty subset of {STRESS_KINDS}"
+            )
         rng = random.Random(self.seed)
         segs = []
         t = 0.0
         while t < self.duration:
-            kind = rng.choice(self.KINDS)
+            kind = rng.choice(self.kinds)
             segs.append((t, self._draw(rng, kind), kind))
             t += rng.uniform(self.segment_min, self.segment_max)
         object.__setattr__(self, "segments", tuple(segs))
@@ -135,7 +170,7 @@ class RandomCommands:
         v = self.speed
         if kind == "hip":
             hx, hy = rng.choice(self.model.hip_positions)
-            w = rng.choice((-1.0, 1.0)) * rng.uniform(0.2, 1.0)
+            w = rng.choice((-1.0, 1.0)) * rng.uniform(0.2, 1.0) * self.angular_speed
             return (w * hy, -w * hx, w)
         if kind == "translation":
             a = rng.uniform(-math.pi, math.pi)
@@ -144,7 +179,7 @@ class RandomCommands:
         if kind == "zero":
             return ZERO
         if kind == "general":
-            return (rng.uniform(-v, v), rng.uniform(-v, v), rng.uniform(-1.0, 1.0))
+            return (rng.uniform(-v, v), rng.uniform(-v, v), rng.uniform(-1.0, 1.0) * self.angular_speed)
         scale = 1e-10 if kind == "tiny" else 1e12
         return tuple(scale * rng.uniform(-1.0, 1.0) for _ in range(3))  # type: ignore[return-value]
 

@@ -54,6 +54,20 @@ def _cylinder_radius(link) -> float | None:
     return None
 
 
+def _check_xml(path: Path) -> None:
+    """A URDF must be XML with a <robot> root: say so before yourdfpy tries other parsers."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ConfigError(f"{path}: not a URDF (invalid XML: {exc})") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read URDF {str(path)!r}: {exc.strerror}") from None
+    if root.tag != "robot":
+        raise ConfigError(f"{path}: not a URDF (the root element is <{root.tag}>, expected <robot>)")
+
+
 def load_urdf(
     path: str | Path,
     *,
@@ -72,6 +86,7 @@ def load_urdf(
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"URDF file {str(path)!r} does not exist")
+    _check_xml(path)
     steer_joints, drive_joints = list(steer_joints or []), list(drive_joints or [])
     if not steer_joints or len(steer_joints) != len(drive_joints):
         raise ConfigError(
