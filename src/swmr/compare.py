@@ -27,7 +27,7 @@ COLUMNS = (
     ("steer_range_violations", "range viol", "d"),
     ("drive_rate_violations", "drive viol", "d"),
     ("drive_accel_violations", "drive acc viol", "d"),
-    ("nan_count", "NaN", "d"),
+    ("nan_count_outputs", "NaN outputs", "d"),  # non-finite controller outputs (inputs: nan_count_inputs)
     ("drive_rate_abs_max", "max drive [rad/s]", ".3g"),
     ("settle_time_sum", "settle sum [s]", ".3f"),
     ("unsettled_segments", "unsettled", "d"),
@@ -78,6 +78,8 @@ def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
         **{k: m.get(k) for k, _, _ in COLUMNS if k in m},
         "translation_end_error": trans[0]["linear_error_end"] if trans else None,
         "relaxed_fraction": m["status_counts"]["RELAXED"] / max(1, m["steps"]),
+        "nan_count": m["nan_count"],
+        "nan_count_inputs": m["nan_count_inputs"],
         "settle_times": [g["settle_time"] for g in segs] if scenario == "benchmark" else None,
         "steer_rate_max": max(m["steer_rate_max"]),
         "steer_accel_max": max(m["steer_accel_max"]),
@@ -141,16 +143,54 @@ def compare(
     return rows
 
 
-def format_table(rows: Sequence[dict]) -> str:
-    """Plain-text table: one column per run, one line per metric."""
-    heads = [f"{r['config']}/{r['scenario']}/{r['plant']}" for r in rows]
-    width = max([12] + [len(h) for h in heads])
-    label_w = max(len(title) for _, title, _ in COLUMNS)
-    lines = [" " * label_w + "  " + "  ".join(h.rjust(width) for h in heads)]
-    for key, title, fmt in COLUMNS:
-        cells = []
-        for r in rows:
-            v = r.get(key)
-            cells.append(("-" if v is None else format(v, fmt)).rjust(width))
-        lines.append(title.ljust(label_w) + "  " + "  ".join(cells))
-    return "\n".join(lines)
+def _cell(row: dict, key: str, fmt: str) -> str:
+    v = row.get(key)
+    if v is None:
+        return "-"
+    text = format(v, fmt)
+    if key == "settle_time_sum" and row.get("unsettled_segments"):
+        text += f" ({row['unsettled_segments']} never)"  # a jump that never settles counts its segment
+    return text
+
+
+def format_table(rows: Sequence[dict], width: int | None = None) -> str:
+    """Plain-text tables, readable for any number of configurations: one block per
+    (scenario, plant), one line per configuration, one column per metric (columns empty in a
+    block are left out), wrapped to ``width`` characters (default: the terminal's, else 100)
+    by repeating the configuration column. A settling-time sum with jumps that never settle
+    says so: ``16.45 (1 never)``."""
+    if width is None:
+        import shutil
+
+        width = shutil.get_terminal_size((100, 24)).columns or 100
+    width = max(width, 40)
+    columns = [c for c in COLUMNS if c[0] != "unsettled_segments"]  # shown in the settle cell
+    groups = list(dict.fromkeys((r["scenario"], r["plant"]) for r in rows))
+    blocks = []
+    for scenario, plant in groups:
+        sel = [r for r in rows if (r["scenario"], r["plant"]) == (scenario, plant)]
+        names = [str(r["config"]) for r in sel]
+        name_w = max(len("config"), *(len(n) for n in names))
+        cols = []
+        for key, title, fmt in columns:
+            cells = [_cell(r, key, fmt) for r in sel]
+            if all(c == "-" for c in cells):
+                continue
+            w = max(len(title), *(len(c) for c in cells))
+            cols.append((title.rjust(w), [c.rjust(w) for c in cells]))
+        lines = [f"{scenario} / {plant}"]
+        chunk: list = []
+        used = name_w
+        for col in cols + [None]:
+            if col is not None and (not chunk or used + 2 + len(col[0]) <= width):
+                chunk.append(col)
+                used += 2 + len(col[0])
+                continue
+            lines.append("  ".join(["config".ljust(name_w)] + [h for h, _ in chunk]))
+            for i, n in enumerate(names):
+                lines.append("  ".join([n.ljust(name_w)] + [c[i] for _, c in chunk]))
+            if col is not None:
+                lines.append("")
+                chunk, used = [col], name_w + 2 + len(col[0])
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)

@@ -112,8 +112,20 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
     return _save(plt, fig, path, title)
 
 
+def _config_colors(names: list[str]) -> dict[str, object]:
+    """One colour per configuration, distinct for any number of them."""
+    plt = _pyplot()
+    if len(names) <= 10:
+        return {n: f"C{k}" for k, n in enumerate(names)}
+    cmap = plt.get_cmap("tab20" if len(names) <= 20 else "turbo")
+    return {n: cmap(k / max(1, len(names) - 1)) if len(names) > 20 else cmap(k) for k, n in enumerate(names)}
+
+
 def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
-    """Bars of the headline metrics of :func:`swmr.compare.compare`, one group per run."""
+    """Bars of the headline metrics of :func:`swmr.compare.compare`: in each panel one group
+    of bars per run (scenario / plant), one bar per configuration, coloured as in the legend
+    (so the labels do not grow with the number of configurations). A settling-time bar with
+    jumps that never settle is hatched and labelled with their count."""
     plt = _pyplot()
     panels = (
         ("settle_time_sum", "benchmark: settling time sum [s]", False),
@@ -123,19 +135,42 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
         ("drive_rate_abs_max", "max |drive rate command| [rad/s] (log)", True),
         ("no_skid_residual_max", "max no-skid residual [m/s] (log)", True),
     )
-    fig, axs = plt.subplots(2, 3, figsize=(16, 8.5))
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    colors = _config_colors(configs)
+    width = 0.8 / len(configs)
+    fig, axs = plt.subplots(2, 3, figsize=(16, 9), layout="constrained")
     for ax, (key, label, log_scale) in zip(axs.flat, panels):
-        sel = [r for r in rows if r.get(key) is not None]
-        names = [f"{r['config']}\n{r['scenario']}/{r['plant']}" for r in sel]
-        configs = sorted({r["config"] for r in rows}, key=[r["config"] for r in rows].index)
-        colors = [f"C{configs.index(r['config'])}" for r in sel]
-        ax.bar(range(len(sel)), [max(float(r[key]), 1e-16) for r in sel], color=colors)
-        ax.set_xticks(range(len(sel)), names, fontsize=7, rotation=30, ha="right")
+        groups = list(dict.fromkeys((r["scenario"], r["plant"]) for r in rows if r.get(key) is not None))
+        for g, (scenario, plant) in enumerate(groups):
+            for j, name in enumerate(configs):
+                r = next((r for r in rows if (r["config"], r["scenario"], r["plant"]) == (name, scenario, plant)
+                          and r.get(key) is not None), None)
+                if r is None:
+                    continue
+                x = g + (j - (len(configs) - 1) / 2) * width
+                value = max(float(r[key]), 1e-16)
+                never = key == "settle_time_sum" and r.get("unsettled_segments")
+                ax.bar(x, value, width * 0.9, color=colors[name], hatch="//" if never else None,
+                       edgecolor="k" if never else None, linewidth=0.5)
+                if never:
+                    ax.annotate(f"{r['unsettled_segments']} never", (x, value), xytext=(0, 2),
+                                textcoords="offset points", ha="center", va="bottom", fontsize=7, rotation=90)
+        ax.set_xticks(range(len(groups)), [f"{s}\n{p}" for s, p in groups], fontsize=8)
         if log_scale:
             ax.set_yscale("log")
+        else:
+            ax.margins(y=0.15)  # room for the "never" labels
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3, axis="y")
-    return _save(plt, fig, path, title)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[n]) for n in configs]
+    fig.legend(handles, configs, loc="outside lower center", ncol=min(len(configs), 8), fontsize=9,
+               title="configuration")
+    if title:
+        fig.suptitle(title)
+    path = Path(path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
