@@ -21,9 +21,10 @@ def _pyplot():
 
 
 def _save(plt, fig, path: str | Path, title: str) -> Path:
+    """Save a figure made with ``layout="constrained"`` (which keeps the suptitle, the panel
+    titles and outside legends apart)."""
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -35,9 +36,16 @@ def ensure_available() -> None:
     _pyplot()
 
 
+def _legend_outside(ax, **kw):
+    """Legend to the right of the panel, where it cannot cover a trace or a limit line."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
+
+
 def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
     """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
-    (d) steer accelerations of the commands, (e) drive rates; limits dashed."""
+    (d) steer accelerations of the commands, (e) drive rates; limits dashed, legends beside
+    the panels. The odometry twist (eq. 6) is drawn dashed on top of the reference it should
+    match, and its largest deviation from it is in the legend."""
     plt = _pyplot()
     model = RobotModel.from_dict(log.meta["model"])
     dt = float(log.meta["params"]["dt"])
@@ -47,39 +55,41 @@ def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
     acc = steer_accelerations(rates, dt)
     drives = log["drive_rates_ref"]
     n = model.num_wheels
-    fig, ax = plt.subplots(5, 1, figsize=(12, 16), sharex=True)
-    ax[0].plot(t, des[:, 0], "k--", label=r"$\dot x^*$")
-    ax[0].plot(t, des[:, 1], "k:", label=r"$\dot y^*$")
-    ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$")
-    ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$")
-    ax[0].plot(t, odo[:, 0], "C0--", lw=0.7, alpha=0.5, label=r"$\dot x$ (odometry)")
-    ax[0].plot(t, odo[:, 1], "C1--", lw=0.7, alpha=0.5, label=r"$\dot y$ (odometry)")
-    ax[0].set(title="(a) linear velocity: desired vs reference", ylabel="m/s")
-    ax[0].legend(ncol=3, fontsize=8)
-    ax[1].plot(t, des[:, 2], "k--", label=r"$\dot\theta^*$")
-    ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$")
-    ax[1].plot(t, odo[:, 2], "C2--", lw=0.7, alpha=0.5, label=r"$\dot\theta$ (odometry)")
+    with np.errstate(invalid="ignore"):
+        dev = np.nanmax(np.abs(odo - ref), axis=0) if len(t) else np.zeros(3)
+    fig, ax = plt.subplots(5, 1, figsize=(13, 16), sharex=True, layout="constrained")
+    ref_style = dict(lw=2.4, alpha=0.45)
+    odo_style = dict(lw=1.0, ls=(0, (3, 2)), zorder=3)
+    ax[0].plot(t, des[:, 0], "k--", lw=1, label=r"$\dot x^*$ (desired)")
+    ax[0].plot(t, des[:, 1], "k:", lw=1, label=r"$\dot y^*$ (desired)")
+    ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$", **ref_style)
+    ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$", **ref_style)
+    ax[0].plot(t, odo[:, 0], color="navy", label=rf"$\dot x$ odometry (max |odo - ref| = {dev[0]:.2g})", **odo_style)
+    ax[0].plot(t, odo[:, 1], color="saddlebrown", label=rf"$\dot y$ odometry (max |odo - ref| = {dev[1]:.2g})", **odo_style)
+    ax[0].set(title="(a) linear velocity: desired, reference and odometry", ylabel="m/s")
+    ax[1].plot(t, des[:, 2], "k--", lw=1, label=r"$\dot\theta^*$ (desired)")
+    ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$", **ref_style)
+    ax[1].plot(t, odo[:, 2], color="darkgreen", label=rf"$\dot\theta$ odometry (max |odo - ref| = {dev[2]:.2g})", **odo_style)
     ax[1].set(title="(b) angular velocity", ylabel="rad/s")
-    ax[1].legend(fontsize=8)
     for i in range(n):
         ax[2].plot(t, rates[:, i], lw=1, label=rf"$\dot\beta_{{{i + 1},ref}}$")
         ax[3].plot(t, acc[:, i], lw=1, label=rf"$\ddot\beta_{{{i + 1},ref}}$")
         ax[4].plot(t, drives[:, i], lw=1, label=rf"$\dot\varphi_{{{i + 1},ref}}$")
-    for a, lim in ((ax[2], model.steer_rate_max), (ax[3], model.steer_accel_max)):
-        a.axhline(lim, color="k", ls="--", lw=0.8)
+    for a, lim, unit in ((ax[2], model.steer_rate_max, "rad/s"), (ax[3], model.steer_accel_max, "rad/s²")):
+        a.axhline(lim, color="k", ls="--", lw=0.8, label=f"limit ±{lim:g} {unit}")
         a.axhline(-lim, color="k", ls="--", lw=0.8)
     ax[2].set(title="(c) steer rate commands (limits dashed)", ylabel="rad/s")
-    ax[3].set(title="(d) steer acceleration of the commands (finite difference)", ylabel="rad/s²")
+    ax[3].set(title="(d) steer acceleration of the commands (finite difference; limits dashed)", ylabel="rad/s²")
     ax[4].set(title="(e) drive rate commands", ylabel="rad/s", xlabel="t [s]")
     for a in ax:
         a.grid(alpha=0.3)
-    for a in ax[2:]:
-        a.legend(ncol=min(n, 6), fontsize=8)
+        _legend_outside(a)
     return _save(plt, fig, path, title)
 
 
 def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
-    """ICR_curr over time with the hips and their singular zones (zoom and full range)."""
+    """ICR_curr over time with the hips and their singular zones (zoom and full range, the
+    latter with the box |X|, |Y| <= R_inf that bounds the ICR, eqs. 7 and 9)."""
     plt = _pyplot()
     model = RobotModel.from_dict(log.meta["model"])
     params = log.meta["params"]
@@ -88,26 +98,31 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
     t = log.t
     hips = np.array(model.hip_positions)
     span = float(np.abs(hips).max())
-    fig, axs = plt.subplots(1, 2, figsize=(16, 7.5))
+    fig, axs = plt.subplots(1, 2, figsize=(16, 7.5), layout="constrained")
     for k, ax in enumerate(axs):
-        sc = ax.scatter(icr[:, 0], icr[:, 1], c=t, s=5, cmap="viridis", label="ICR_curr (from steer angles)")
-        ax.scatter(icr_des[:, 0], icr_des[:, 1], c="r", s=2, label="ICR* (desired)")
-        ax.plot(*np.vstack([hips, hips[:1]]).T, "k-", lw=0.6)
-        ax.plot(hips[:, 0], hips[:, 1], "ks", ms=6)
+        sc = ax.scatter(icr[:, 0], icr[:, 1], c=t, s=5, cmap="viridis", label="ICR_curr (from steer angles)", zorder=2)
+        ax.scatter(icr_des[:, 0], icr_des[:, 1], c="r", s=2, label="ICR* (desired)", zorder=2)
+        ax.plot(*np.vstack([hips, hips[:1]]).T, "k-", lw=0.6, zorder=1)
+        # Hips as thin crosses under the zone circles, so the 15 mm circles stay visible.
+        ax.plot(hips[:, 0], hips[:, 1], "k+", ms=6, mew=0.8, zorder=3, label="hips")
         for i, (hx, hy) in enumerate(model.hip_positions):
-            ax.add_patch(plt.Circle((hx, hy), r_zone, color="r", fill=False))
+            ax.add_patch(plt.Circle((hx, hy), r_zone, color="r", fill=False, lw=1.2, zorder=4))
             if k == 0:
-                ax.annotate(f"hip {i + 1}", (hx, hy), xytext=(4, 4), textcoords="offset points")
+                ax.annotate(f"hip {i + 1}", (hx, hy), xytext=(6, 6), textcoords="offset points")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
         ax.set(xlabel="X [m] (base frame)", ylabel="Y [m]")
         if k == 0:
             lim = 3.0 * span
-            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, zoom (red circles: singular zones R_zone)")
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim),
+                   title=f"ICR path, zoom (red circles: singular zones, R_zone = {r_zone:g} m)")
             ax.legend(loc="lower left", fontsize=8)
         else:
-            lim = 1.05 * r_inf
-            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (box = ±R_inf)")
+            ax.add_patch(plt.Rectangle((-r_inf, -r_inf), 2 * r_inf, 2 * r_inf, fill=False, ls="--",
+                                       lw=1.0, ec="0.3", zorder=1, label=f"|X|, |Y| <= R_inf = {r_inf:g} m"))
+            lim = 1.08 * r_inf
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (dashed box: ±R_inf)")
+            ax.legend(handles=[h for h in ax.patches if h.get_label().startswith("|X|")], loc="lower left", fontsize=8)
             fig.colorbar(sc, ax=ax, label="t [s]")
     return _save(plt, fig, path, title)
 
@@ -179,7 +194,8 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
     plt = _pyplot()
     plants = sorted({p for _, p in logs}, key=["ideal", "lag"].index if all(
         p in ("ideal", "lag") for _, p in logs) else None)
-    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False)
+    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False,
+                            layout="constrained")
     for ax, plant in zip(axs[:, 0], plants):
         names = list(dict.fromkeys(n for n, _ in logs))
         for (name, p), log in logs.items():
