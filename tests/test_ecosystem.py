@@ -27,6 +27,15 @@ def test_shipped_urdf_is_the_mpo700(mpo700):
     assert m == mpo700
 
 
+def test_cli_urdf_with_the_limits_urdf_lacks_gives_exactly_the_mpo700(tmp_path, capsys, mpo700):
+    assert main(["robot", "check", str(mpo700_urdf_path()), *URDF_ARGS, "--drive-accel-max", "30",
+                 "--steer-jerk-max", "1000", "--toml"]) == 0
+    (tmp_path / "m.toml").write_text(capsys.readouterr().out)
+    assert swmr.load_robot(tmp_path / "m.toml") == mpo700
+    assert main(["robot", "check", str(mpo700_urdf_path()), *URDF_ARGS, "--toml"]) == 0
+    assert "drive_accel_max" not in capsys.readouterr().out  # without them: no such limits
+
+
 def _edit(tmp_path, old, new, count=1):
     text = mpo700_urdf_path().read_text()
     assert old in text

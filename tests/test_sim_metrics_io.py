@@ -1,4 +1,5 @@
 import csv
+import json
 import math
 
 import numpy as np
@@ -75,3 +76,88 @@ def test_pose_integration_straight_line(mpo700):
     assert th / x == pytest.approx(1 / 10.0, rel=0.05)
     assert y == pytest.approx(10.0 * (1 - math.cos(th)), rel=0.05)
     assert log["twist_ref"][-1] == pytest.approx((0.2, 0.0, 0.02), abs=3e-3)
+
+
+# The npz keys and CSV columns other tools (rosio, the tests, users' scripts) read.
+LOG_KEYS = [
+    "twist_des", "twist_acc_des", "twist_ref", "twist_measured", "icr_desired", "icr_current", "icr_ref",
+    "icr_next", "pose_odom", "steer_angles_ref", "steer_rates_ref", "drive_rates_ref", "steer_angles_meas",
+    "steer_rates_meas", "drive_rates_meas", "status",
+]
+
+
+def test_log_keys_and_columns_come_from_the_one_schema(tmp_path, mpo700):
+    from swmr.sim import LOG_SCHEMA, log_bytes_per_step
+
+    log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=0.5)
+    assert list(log.data) == LOG_KEYS == [f.key for f in LOG_SCHEMA if not f.truth]
+    assert log["status"].dtype == np.int64 and log["status"].shape == (20,)
+    assert log["icr_next"].shape == (20, 2) and log["drive_rates_meas"].shape == (20, 4)
+    names = [c for c, _ in log.columns()]
+    assert names[:4] == ["t", "twist_des_x", "twist_des_y", "twist_des_theta"]
+    assert "icr_next_y" in names and "drive_rates_meas_4" in names and "status" in names
+    assert len(names) == 1 + sum(f.width(4) for f in LOG_SCHEMA if not f.truth)
+    # The memory estimate is exact: 8 bytes per logged value.
+    assert sum(a.nbytes for a in log.data.values()) == 20 * log_bytes_per_step(4)
+    # Each schema entry records what it names.
+    ctrl = swmr.Controller(mpo700)
+    ctrl.reset([0.0] * 4)
+    js = swmr.JointState(steer_angles=(0.0,) * 4, steer_rates=(0.0,) * 4, drive_rates=(0.0,) * 4)
+    first = ctrl.step(*swmr.BenchmarkTrajectory(mpo700)(0.0), js)
+    assert tuple(log["steer_rates_ref"][0]) == first.steer_rates and tuple(log["icr_ref"][0]) == first.icr_ref
+    assert int(log["status"][0]) == first.status.value
+
+
+def test_run_too_large_for_memory_is_refused_up_front(mpo700):
+    from swmr.sim import LOG_BYTES_MAX, check_log_size
+
+    with pytest.raises(swmr.ConfigError, match=r"is 4e\+10 steps x 384 B per step = 15.4 TB of log"):
+        swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=1e9)
+    with pytest.raises(swmr.ConfigError, match="above the limit of 1 kB"):
+        swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=1.0, max_log_bytes=1000)
+    with pytest.raises(swmr.ConfigError, match="shorter than one control period"):
+        swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=0.001)
+    with pytest.raises(swmr.ConfigError, match="inf steps"):  # duration / dt overflows
+        check_log_size(4, 1e-300, 1e10)
+    assert check_log_size(4, 0.025, 30.0) == 1200
+    assert check_log_size(4, 0.025, LOG_BYTES_MAX // 384 * 0.025) == LOG_BYTES_MAX // 384
+
+
+def test_log_metadata_is_strict_json_and_round_trips_inf(tmp_path, mpo700):
+    params = swmr.ControllerParams(measurement_tolerance=math.inf)  # also inf: linear_speed_max, ...
+    log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=0.5, params=params)
+    log.save(tmp_path / "run.csv")
+
+    def reject(name):
+        raise ValueError(name)
+
+    meta = json.loads((tmp_path / "run.meta.json").read_text(), parse_constant=reject)
+    assert meta["params"]["measurement_tolerance"] is None and meta["params"]["dt"] == 0.025
+    back = swmr.SimLog.load(log.save(tmp_path / "run.npz"))
+    assert back.meta == log.meta and back.meta["params"]["linear_speed_max"] == math.inf
+    with np.load(tmp_path / "run.npz") as z:
+        json.loads(str(z["meta"]), parse_constant=reject)
+
+
+def test_nan_counts_separate_rejected_inputs_from_outputs(mpo700):
+    def traj(t):
+        return ((math.nan, 0.0, 0.0) if 0.2 <= t < 0.4 else (0.1, 0.0, 0.0)), (0.0, 0.0, 0.0)
+
+    log = swmr.simulate(mpo700, traj, duration=1.0)
+    met = compute_metrics(log)
+    assert met["nan_count_inputs"] == 8 and met["nan_count_outputs"] == 0 and met["nan_count"] == 8
+    assert met["status_counts"]["COMMAND_REJECTED"] == 8
+    rows = dict(swmr.metrics.summary_rows(met))
+    assert rows["NaN/inf: controller outputs / rejected inputs"] == "0 / 8"
+
+
+def test_summary_names_non_finite_and_never_settling_values(mpo700):
+    log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=9.0)
+    met = compute_metrics(log)
+    met["no_skid_residual_max"] = None  # what an overflowing run stores
+    rows = dict(swmr.metrics.summary_rows(met))
+    assert rows["max no-skid residual [m/s]"] == "non-finite"
+    times, never = swmr.metrics.settle_report(met["segments"])
+    assert never == 1 and None in times  # the pure translation at 8 s: cut at 9 s, not settled
+    assert rows["settling time to 10% per jump [s]"].split()[times.index(None)] == "never"
+    assert rows["settling time to 10% per jump [s]"].endswith(f"(1 of {len(times)} jumps never settle)")

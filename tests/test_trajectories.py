@@ -70,3 +70,21 @@ def test_random_commands_seeded_and_complete(mpo700):
             assert swmr.icr.icr_of_twist(tw) in [pytest.approx(h) for h in mpo700.hip_positions]
         if kind == "translation":
             assert tw[2] == 0.0 and math.hypot(*tw[:2]) > 0
+
+
+def test_plausible_random_commands_stay_within_the_wheels_drive_limit(robot):
+    """No tiny or huge twists, and no wheel contact asked to move faster than 0.9 r_w phi_max
+    (1 m/s without a drive limit): the rim speed |v + omega x (h - d n)| bounded over any beta
+    by |v + omega x h| + |omega| d."""
+    traj = swmr.RandomCommands.plausible(robot, duration=300.0, seed=5)
+    assert {k for _, _, k in traj.segments} == {"hip", "translation", "zero", "general"}
+    limit = 0.9 * (robot.wheel_radius * robot.drive_rate_max if math.isfinite(robot.drive_rate_max) else 1.0)
+    for _, (vx, vy, w), _ in traj.segments:
+        for hx, hy in robot.hip_positions:
+            assert math.hypot(vx - w * hy, vy + w * hx) + abs(w) * robot.steer_offset <= limit
+    # The stress profile is the unchanged default: same segments as before the profiles existed.
+    stress = swmr.RandomCommands(robot, duration=300.0, seed=5)
+    assert stress.kinds == swmr.RandomCommands.KINDS and {k for _, _, k in stress.segments} == set(stress.kinds)
+    with pytest.raises(swmr.ConfigError, match="RandomCommands.kinds"):
+        swmr.RandomCommands(robot, duration=1.0, kinds=("huge", "warp"))
+

@@ -273,7 +273,7 @@ def summary_rows(metrics: dict) -> list[tuple[str, str]]:
     else:
         settle_text = " ".join("never" if x is None else f"{x:.3f}" for x in settle) if settle else "-"
     if never:
-        settle_text += f"; {never} of {len(settle)} jumps never settle"
+        settle_text += f"  ({never} of {len(settle)} jumps never settle)"
     return [
         ("robot / plant", f"{metrics['robot']} / {metrics['plant'].get('plant', '?')}"),
         ("steps (dt)", f"{metrics['steps']} ({metrics['dt']} s)"),

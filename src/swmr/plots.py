@@ -20,14 +20,18 @@ def _pyplot():
     return require("matplotlib.pyplot", "plot", "Plotting")
 
 
-def _save(plt, fig, path: str | Path, title: str) -> Path:
-    """Save a figure made with ``layout="constrained"`` (which keeps the suptitle, the panel
-    titles and outside legends apart)."""
+def _titled(fig, title: str):
+    """A figure made with ``layout="constrained"`` (which keeps the suptitle, the panel titles
+    and the outside legends apart), with its title."""
     if title:
         fig.suptitle(title)
+    return fig
+
+
+def _save(fig, path: str | Path) -> Path:
     path = Path(path)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _pyplot().close(fig)
     return path
 
 
@@ -41,7 +45,7 @@ def _legend_outside(ax, **kw):
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
 
 
-def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
+def figure_fig8(log: SimLog, title: str = ""):
     """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
     (d) steer accelerations of the commands, (e) drive rates; limits dashed, legends beside
     the panels. The odometry twist (eq. 6) is drawn dashed on top of the reference it should
@@ -84,10 +88,15 @@ def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
     for a in ax:
         a.grid(alpha=0.3)
         _legend_outside(a)
-    return _save(plt, fig, path, title)
+    return _titled(fig, title)
 
 
-def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
+def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_fig8` as a PNG."""
+    return _save(figure_fig8(log, title), path)
+
+
+def figure_icr_path(log: SimLog, title: str = ""):
     """ICR_curr over time with the hips and their singular zones (zoom and full range, the
     latter with the box |X|, |Y| <= R_inf that bounds the ICR, eqs. 7 and 9)."""
     plt = _pyplot()
@@ -124,7 +133,12 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
             ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (dashed box: ±R_inf)")
             ax.legend(handles=[h for h in ax.patches if h.get_label().startswith("|X|")], loc="lower left", fontsize=8)
             fig.colorbar(sc, ax=ax, label="t [s]")
-    return _save(plt, fig, path, title)
+    return _titled(fig, title)
+
+
+def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_icr_path` as a PNG."""
+    return _save(figure_icr_path(log, title), path)
 
 
 def _config_colors(names: list[str]) -> dict[str, object]:
@@ -136,7 +150,7 @@ def _config_colors(names: list[str]) -> dict[str, object]:
     return {n: cmap(k / max(1, len(names) - 1)) if len(names) > 20 else cmap(k) for k, n in enumerate(names)}
 
 
-def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
+def figure_compare(rows: list[dict], title: str = ""):
     """Bars of the headline metrics of :func:`swmr.compare.compare`: in each panel one group
     of bars per run (scenario / plant), one bar per configuration, coloured as in the legend
     (so the labels do not grow with the number of configurations). A settling-time bar with
@@ -163,7 +177,7 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
                 if r is None:
                     continue
                 x = g + (j - (len(configs) - 1) / 2) * width
-                value = max(float(r[key]), 1e-16)
+                value = max(float(r[key]), 1e-16) if log_scale else float(r[key])  # log: 0 at the floor
                 never = key == "settle_time_sum" and r.get("unsettled_segments")
                 ax.bar(x, value, width * 0.9, color=colors[name], hatch="//" if never else None,
                        edgecolor="k" if never else None, linewidth=0.5)
@@ -180,12 +194,12 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
     handles = [plt.Rectangle((0, 0), 1, 1, color=colors[n]) for n in configs]
     fig.legend(handles, configs, loc="outside lower center", ncol=min(len(configs), 8), fontsize=9,
                title="configuration")
-    if title:
-        fig.suptitle(title)
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _titled(fig, title)
+
+
+def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_compare` as a PNG."""
+    return _save(figure_compare(rows, title), path)
 
 
 def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
@@ -210,7 +224,7 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axs[-1, 0].set_xlabel("t [s]")
-    return _save(plt, fig, path, title)
+    return _save(_titled(fig, title), path)
 
 
 def animate(
