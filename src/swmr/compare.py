@@ -147,7 +147,7 @@ def _cell(row: dict, key: str, fmt: str) -> str:
     v = row.get(key)
     if v is None:
         return "-"
-    text = format(v, fmt)
+    text = format(v, ".3g" if fmt.endswith("f") and abs(v) >= 1e5 else fmt)  # 2.14e+08, not 214196823.3966
     if key == "settle_time_sum" and row.get("unsettled_segments"):
         text += f" ({row['unsettled_segments']} never)"  # a jump that never settles counts its segment
     return text
