@@ -297,3 +297,35 @@ def test_compare_of_five_configurations_is_readable(tmp_path, capsys):
     assert "benchmark / ideal" in printed and "stress / lag" in printed
     paper_rows = [line for line in printed.splitlines() if line.startswith("paper ")]
     assert any("(1 never)" in line for line in paper_rows)  # the benchmark's unsettled jump
+
+
+def test_animate_shows_a_progress_bar_on_a_terminal_only(tmp_path):
+    import os
+    import pty
+
+    assert main(["simulate", "--duration", "2", "--out", str(tmp_path), "--no-plots", "--quiet"]) == 0
+
+    def stderr_on_a_tty(*extra):
+        master, slave = pty.openpty()
+        try:
+            r = subprocess.run([sys.executable, "-m", "swmr", "animate", str(tmp_path / "log.npz"), "-o",
+                                str(tmp_path / "a.gif"), "--fps", "5", "--dpi", "30", *extra],
+                               stdout=subprocess.DEVNULL, stderr=slave, timeout=120)
+            os.close(slave)
+            chunks = []
+            while True:
+                try:
+                    data = os.read(master, 4096)
+                except OSError:  # EIO once the pty is closed and drained
+                    break
+                if not data:
+                    break
+                chunks.append(data)
+            assert r.returncode == 0
+            return b"".join(chunks).decode(errors="replace")
+        finally:
+            os.close(master)
+
+    err = stderr_on_a_tty()
+    assert "animate" in err and "frame" in err
+    assert stderr_on_a_tty("--quiet") == ""
