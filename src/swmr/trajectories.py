@@ -135,8 +135,9 @@ class RandomCommands:
 
     @classmethod
     def plausible(cls, model: RobotModel, duration: float, seed: int = 0, **kw) -> "RandomCommands":
-        """Random commands physically plausible for ``model``: no tiny or huge twists, and
-        speeds such that no wheel is asked to roll faster than 0.9 x its drive limit.
+        """Random commands physically plausible for ``model``: no tiny or huge twists, each
+        held 1-4 s, and speeds such that no wheel is asked to roll faster than 0.9 x its drive
+        limit.
 
         With w = r_w phi_dot_max (1 m/s if the model has no drive limit) and R the largest
         hip distance from the base origin: ``speed`` = 0.3 w, ``angular_speed`` = 0.3 w / R.
@@ -148,6 +149,8 @@ class RandomCommands:
         kw.setdefault("speed", 0.3 * wheel_speed)
         kw.setdefault("angular_speed", 0.3 * wheel_speed / reach)
         kw.setdefault("kinds", PLAUSIBLE_KINDS)
+        kw.setdefault("segment_min", 1.0)  # commands held long enough to be reached (~1-2 s)
+        kw.setdefault("segment_max", 4.0)
         return cls(model=model, duration=duration, seed=seed, **kw)
 
     def __post_init__(self) -> None:
