@@ -2,7 +2,9 @@
 
 A plant implements :class:`Plant`: ``reset(model, steer_angles) -> JointState`` and
 ``step(steer_rates, drive_rates, dt) -> JointState`` (the measured state after applying the
-commands for ``dt`` seconds). :func:`simulate` returns a time-major :class:`SimLog`.
+commands for ``dt`` seconds). :func:`simulate` returns a time-major :class:`SimLog` whose
+keys, CSV columns and per-step values are defined once, in :data:`LOG_SCHEMA`; its size is
+checked before the run (:func:`check_log_size`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .controller import Controller, ControllerParams, JointState, Status
+from .controller import Controller, ControllerParams, JointState, Status, StepOutput
 from .errors import ConfigError
 from .geometry import integrate_pose_se2
 from .kinematics import odometry
@@ -142,7 +144,7 @@ class _StepRecord:
 
     twist_des: Sequence[float]
     twist_acc_des: Sequence[float]
-    out: object  # StepOutput
+    out: StepOutput
     meas: JointState
     truth: dict | None
     pose_odom: tuple[float, float, float]
