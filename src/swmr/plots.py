@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,13 +20,18 @@ def _pyplot():
     return require("matplotlib.pyplot", "plot", "Plotting")
 
 
-def _save(plt, fig, path: str | Path, title: str) -> Path:
+def _titled(fig, title: str):
+    """A figure made with ``layout="constrained"`` (which keeps the suptitle, the panel titles
+    and the outside legends apart), with its title."""
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    return fig
+
+
+def _save(fig, path: str | Path) -> Path:
     path = Path(path)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _pyplot().close(fig)
     return path
 
 
@@ -34,9 +40,16 @@ def ensure_available() -> None:
     _pyplot()
 
 
-def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
+def _legend_outside(ax, **kw):
+    """Legend to the right of the panel, where it cannot cover a trace or a limit line."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
+
+
+def figure_fig8(log: SimLog, title: str = ""):
     """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
-    (d) steer accelerations of the commands, (e) drive rates; limits dashed."""
+    (d) steer accelerations of the commands, (e) drive rates; limits dashed, legends beside
+    the panels. The odometry twist (eq. 6) is drawn dashed on top of the reference it should
+    match, and its largest deviation from it is in the legend."""
     plt = _pyplot()
     model = RobotModel.from_dict(log.meta["model"])
     dt = float(log.meta["params"]["dt"])
@@ -46,39 +59,46 @@ def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
     acc = steer_accelerations(rates, dt)
     drives = log["drive_rates_ref"]
     n = model.num_wheels
-    fig, ax = plt.subplots(5, 1, figsize=(12, 16), sharex=True)
-    ax[0].plot(t, des[:, 0], "k--", label=r"$\dot x^*$")
-    ax[0].plot(t, des[:, 1], "k:", label=r"$\dot y^*$")
-    ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$")
-    ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$")
-    ax[0].plot(t, odo[:, 0], "C0--", lw=0.7, alpha=0.5, label=r"$\dot x$ (odometry)")
-    ax[0].plot(t, odo[:, 1], "C1--", lw=0.7, alpha=0.5, label=r"$\dot y$ (odometry)")
-    ax[0].set(title="(a) linear velocity: desired vs reference", ylabel="m/s")
-    ax[0].legend(ncol=3, fontsize=8)
-    ax[1].plot(t, des[:, 2], "k--", label=r"$\dot\theta^*$")
-    ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$")
-    ax[1].plot(t, odo[:, 2], "C2--", lw=0.7, alpha=0.5, label=r"$\dot\theta$ (odometry)")
+    with np.errstate(invalid="ignore"):
+        dev = np.nanmax(np.abs(odo - ref), axis=0) if len(t) else np.zeros(3)
+    fig, ax = plt.subplots(5, 1, figsize=(13, 16), sharex=True, layout="constrained")
+    ref_style = dict(lw=2.4, alpha=0.45)
+    odo_style = dict(lw=1.0, ls=(0, (3, 2)), zorder=3)
+    ax[0].plot(t, des[:, 0], "k--", lw=1, label=r"$\dot x^*$ (desired)")
+    ax[0].plot(t, des[:, 1], "k:", lw=1, label=r"$\dot y^*$ (desired)")
+    ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$", **ref_style)
+    ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$", **ref_style)
+    ax[0].plot(t, odo[:, 0], color="navy", label=rf"$\dot x$ odometry (max |odo - ref| = {dev[0]:.2g})", **odo_style)
+    ax[0].plot(t, odo[:, 1], color="saddlebrown", label=rf"$\dot y$ odometry (max |odo - ref| = {dev[1]:.2g})", **odo_style)
+    ax[0].set(title="(a) linear velocity: desired, reference and odometry", ylabel="m/s")
+    ax[1].plot(t, des[:, 2], "k--", lw=1, label=r"$\dot\theta^*$ (desired)")
+    ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$", **ref_style)
+    ax[1].plot(t, odo[:, 2], color="darkgreen", label=rf"$\dot\theta$ odometry (max |odo - ref| = {dev[2]:.2g})", **odo_style)
     ax[1].set(title="(b) angular velocity", ylabel="rad/s")
-    ax[1].legend(fontsize=8)
     for i in range(n):
         ax[2].plot(t, rates[:, i], lw=1, label=rf"$\dot\beta_{{{i + 1},ref}}$")
         ax[3].plot(t, acc[:, i], lw=1, label=rf"$\ddot\beta_{{{i + 1},ref}}$")
         ax[4].plot(t, drives[:, i], lw=1, label=rf"$\dot\varphi_{{{i + 1},ref}}$")
-    for a, lim in ((ax[2], model.steer_rate_max), (ax[3], model.steer_accel_max)):
-        a.axhline(lim, color="k", ls="--", lw=0.8)
+    for a, lim, unit in ((ax[2], model.steer_rate_max, "rad/s"), (ax[3], model.steer_accel_max, "rad/s²")):
+        a.axhline(lim, color="k", ls="--", lw=0.8, label=f"limit ±{lim:g} {unit}")
         a.axhline(-lim, color="k", ls="--", lw=0.8)
     ax[2].set(title="(c) steer rate commands (limits dashed)", ylabel="rad/s")
-    ax[3].set(title="(d) steer acceleration of the commands (finite difference)", ylabel="rad/s²")
+    ax[3].set(title="(d) steer acceleration of the commands (finite difference; limits dashed)", ylabel="rad/s²")
     ax[4].set(title="(e) drive rate commands", ylabel="rad/s", xlabel="t [s]")
     for a in ax:
         a.grid(alpha=0.3)
-    for a in ax[2:]:
-        a.legend(ncol=min(n, 6), fontsize=8)
-    return _save(plt, fig, path, title)
+        _legend_outside(a)
+    return _titled(fig, title)
 
 
-def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
-    """ICR_curr over time with the hips and their singular zones (zoom and full range)."""
+def plot_fig8(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_fig8` as a PNG."""
+    return _save(figure_fig8(log, title), path)
+
+
+def figure_icr_path(log: SimLog, title: str = ""):
+    """ICR_curr over time with the hips and their singular zones (zoom and full range, the
+    latter with the box |X|, |Y| <= R_inf that bounds the ICR, eqs. 7 and 9)."""
     plt = _pyplot()
     model = RobotModel.from_dict(log.meta["model"])
     params = log.meta["params"]
@@ -87,32 +107,54 @@ def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
     t = log.t
     hips = np.array(model.hip_positions)
     span = float(np.abs(hips).max())
-    fig, axs = plt.subplots(1, 2, figsize=(16, 7.5))
+    fig, axs = plt.subplots(1, 2, figsize=(16, 7.5), layout="constrained")
     for k, ax in enumerate(axs):
-        sc = ax.scatter(icr[:, 0], icr[:, 1], c=t, s=5, cmap="viridis", label="ICR_curr (from steer angles)")
-        ax.scatter(icr_des[:, 0], icr_des[:, 1], c="r", s=2, label="ICR* (desired)")
-        ax.plot(*np.vstack([hips, hips[:1]]).T, "k-", lw=0.6)
-        ax.plot(hips[:, 0], hips[:, 1], "ks", ms=6)
+        sc = ax.scatter(icr[:, 0], icr[:, 1], c=t, s=5, cmap="viridis", label="ICR_curr (from steer angles)", zorder=2)
+        ax.scatter(icr_des[:, 0], icr_des[:, 1], c="r", s=2, label="ICR* (desired)", zorder=2)
+        ax.plot(*np.vstack([hips, hips[:1]]).T, "k-", lw=0.6, zorder=1)
+        # Hips as thin crosses under the zone circles, so the 15 mm circles stay visible.
+        ax.plot(hips[:, 0], hips[:, 1], "k+", ms=6, mew=0.8, zorder=3, label="hips")
         for i, (hx, hy) in enumerate(model.hip_positions):
-            ax.add_patch(plt.Circle((hx, hy), r_zone, color="r", fill=False))
+            ax.add_patch(plt.Circle((hx, hy), r_zone, color="r", fill=False, lw=1.2, zorder=4))
             if k == 0:
-                ax.annotate(f"hip {i + 1}", (hx, hy), xytext=(4, 4), textcoords="offset points")
+                ax.annotate(f"hip {i + 1}", (hx, hy), xytext=(6, 6), textcoords="offset points")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
         ax.set(xlabel="X [m] (base frame)", ylabel="Y [m]")
         if k == 0:
             lim = 3.0 * span
-            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, zoom (red circles: singular zones R_zone)")
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim),
+                   title=f"ICR path, zoom (red circles: singular zones, R_zone = {r_zone:g} m)")
             ax.legend(loc="lower left", fontsize=8)
         else:
-            lim = 1.05 * r_inf
-            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (box = ±R_inf)")
+            ax.add_patch(plt.Rectangle((-r_inf, -r_inf), 2 * r_inf, 2 * r_inf, fill=False, ls="--",
+                                       lw=1.0, ec="0.3", zorder=1, label=f"|X|, |Y| <= R_inf = {r_inf:g} m"))
+            lim = 1.08 * r_inf
+            ax.set(xlim=(-lim, lim), ylim=(-lim, lim), title="ICR path, full range (dashed box: ±R_inf)")
+            ax.legend(handles=[h for h in ax.patches if h.get_label().startswith("|X|")], loc="lower left", fontsize=8)
             fig.colorbar(sc, ax=ax, label="t [s]")
-    return _save(plt, fig, path, title)
+    return _titled(fig, title)
 
 
-def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
-    """Bars of the headline metrics of :func:`swmr.compare.compare`, one group per run."""
+def plot_icr_path(log: SimLog, path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_icr_path` as a PNG."""
+    return _save(figure_icr_path(log, title), path)
+
+
+def _config_colors(names: list[str]) -> dict[str, object]:
+    """One colour per configuration, distinct for any number of them."""
+    plt = _pyplot()
+    if len(names) <= 10:
+        return {n: f"C{k}" for k, n in enumerate(names)}
+    cmap = plt.get_cmap("tab20" if len(names) <= 20 else "turbo")
+    return {n: cmap(k / max(1, len(names) - 1)) if len(names) > 20 else cmap(k) for k, n in enumerate(names)}
+
+
+def figure_compare(rows: list[dict], title: str = ""):
+    """Bars of the headline metrics of :func:`swmr.compare.compare`: in each panel one group
+    of bars per run (scenario / plant), one bar per configuration, coloured as in the legend
+    (so the labels do not grow with the number of configurations). A settling-time bar with
+    jumps that never settle is hatched and labelled with their count."""
     plt = _pyplot()
     panels = (
         ("settle_time_sum", "benchmark: settling time sum [s]", False),
@@ -122,19 +164,42 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
         ("drive_rate_abs_max", "max |drive rate command| [rad/s] (log)", True),
         ("no_skid_residual_max", "max no-skid residual [m/s] (log)", True),
     )
-    fig, axs = plt.subplots(2, 3, figsize=(16, 8.5))
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    colors = _config_colors(configs)
+    width = 0.8 / len(configs)
+    fig, axs = plt.subplots(2, 3, figsize=(16, 9), layout="constrained")
     for ax, (key, label, log_scale) in zip(axs.flat, panels):
-        sel = [r for r in rows if r.get(key) is not None]
-        names = [f"{r['config']}\n{r['scenario']}/{r['plant']}" for r in sel]
-        configs = sorted({r["config"] for r in rows}, key=[r["config"] for r in rows].index)
-        colors = [f"C{configs.index(r['config'])}" for r in sel]
-        ax.bar(range(len(sel)), [max(float(r[key]), 1e-16) for r in sel], color=colors)
-        ax.set_xticks(range(len(sel)), names, fontsize=7, rotation=30, ha="right")
+        groups = list(dict.fromkeys((r["scenario"], r["plant"]) for r in rows if r.get(key) is not None))
+        for g, (scenario, plant) in enumerate(groups):
+            for j, name in enumerate(configs):
+                r = next((r for r in rows if (r["config"], r["scenario"], r["plant"]) == (name, scenario, plant)
+                          and r.get(key) is not None), None)
+                if r is None:
+                    continue
+                x = g + (j - (len(configs) - 1) / 2) * width
+                value = max(float(r[key]), 1e-16) if log_scale else float(r[key])  # log: 0 at the floor
+                never = key == "settle_time_sum" and r.get("unsettled_segments")
+                ax.bar(x, value, width * 0.9, color=colors[name], hatch="//" if never else None,
+                       edgecolor="k" if never else None, linewidth=0.5)
+                if never:
+                    ax.annotate(f"{r['unsettled_segments']} never", (x, value), xytext=(0, 2),
+                                textcoords="offset points", ha="center", va="bottom", fontsize=7, rotation=90)
+        ax.set_xticks(range(len(groups)), [f"{s}\n{p}" for s, p in groups], fontsize=8)
         if log_scale:
             ax.set_yscale("log")
+        else:
+            ax.margins(y=0.15)  # room for the "never" labels
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3, axis="y")
-    return _save(plt, fig, path, title)
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[n]) for n in configs]
+    fig.legend(handles, configs, loc="outside lower center", ncol=min(len(configs), 8), fontsize=9,
+               title="configuration")
+    return _titled(fig, title)
+
+
+def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_compare` as a PNG."""
+    return _save(figure_compare(rows, title), path)
 
 
 def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
@@ -143,7 +208,8 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
     plt = _pyplot()
     plants = sorted({p for _, p in logs}, key=["ideal", "lag"].index if all(
         p in ("ideal", "lag") for _, p in logs) else None)
-    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False)
+    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False,
+                            layout="constrained")
     for ax, plant in zip(axs[:, 0], plants):
         names = list(dict.fromkeys(n for n, _ in logs))
         for (name, p), log in logs.items():
@@ -158,7 +224,7 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axs[-1, 0].set_xlabel("t [s]")
-    return _save(plt, fig, path, title)
+    return _save(_titled(fig, title), path)
 
 
 def animate(
@@ -169,14 +235,22 @@ def animate(
     speed: float = 1.0,
     start: float = 0.0,
     end: float | None = None,
+    dpi: float = 100.0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Top-view GIF of a log in the world frame: chassis and hips, each wheel as a segment
     along its heading (at the contact point h - d n(beta)), the path so far, ICR* (red cross)
     and ICR_curr (blue dot) and the hips' singular zones. Uses the ground-truth pose when the
-    log has it (MuJoCo), else the odometry. Needs matplotlib and Pillow."""
+    log has it (MuJoCo), else the odometry. Needs matplotlib and Pillow.
+
+    One frame every ``speed / fps`` seconds of log (fewer frames: lower ``fps`` or higher
+    ``speed``); the figure is 7 in x ``dpi`` square. The static parts (axes, grid, legend) are
+    drawn once and each frame redraws only the moving artists onto a copy of them (blitting);
+    frames are mapped onto one palette taken from a few sample frames and written by Pillow.
+    ``progress(i, n)`` is called after each frame.
+    """
     plt = _pyplot()
-    require("PIL", "sim", "GIF animation (Pillow)")
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    pil = require("PIL.Image", "sim", "GIF animation (Pillow)")
 
     model = RobotModel.from_dict(log.meta["model"])
     params = log.meta["params"]
@@ -193,28 +267,34 @@ def animate(
         raise ConfigError(f"animate: need 0 <= start < end (got start={start}, end={end}; log ends at {t[-1]:.3f} s)")
     step = max(1, int(round(speed / (fps * dt))))
     frames = list(range(int(round(start / dt)), int(round(end / dt)) + 1, step))
+    frames = [k for k in frames if k < len(t)]
     hips = np.array(model.hip_positions)
     span = float(np.linalg.norm(hips, axis=1).max()) + model.wheel_radius
     sel = pose[frames[0]: frames[-1] + 1]
     lo, hi = sel[:, :2].min(axis=0) - 1.5 * span, sel[:, :2].max(axis=0) + 1.5 * span
     size = float(max(hi - lo))
     centre = 0.5 * (lo + hi)
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, ax = plt.subplots(figsize=(7, 7), dpi=dpi)
     ax.set_aspect("equal")
     ax.set(xlim=(centre[0] - size / 2, centre[0] + size / 2), ylim=(centre[1] - size / 2, centre[1] + size / 2),
            xlabel="x [m] (world)", ylabel="y [m]")
     ax.grid(alpha=0.3)
-    (trail,) = ax.plot([], [], "k-", lw=0.6, alpha=0.5)
-    (body,) = ax.plot([], [], "-", color="0.3", lw=1.5)
-    wheels = [ax.plot([], [], "-", color="C1", lw=3)[0] for _ in model.hip_positions]
-    zones = [plt.Circle((0, 0), r_zone, color="r", fill=False, lw=0.8) for _ in model.hip_positions]
+    (trail,) = ax.plot([], [], "k-", lw=0.6, alpha=0.5, animated=True)
+    (body,) = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
+    wheels = [ax.plot([], [], "-", color="C1", lw=3, animated=True)[0] for _ in model.hip_positions]
+    # The zones are drawn after the body and the wheels so that no marker hides them.
+    zones = [plt.Circle((0, 0), r_zone, color="r", fill=False, lw=0.8, animated=True, zorder=3)
+             for _ in model.hip_positions]
     for z in zones:
         ax.add_patch(z)
-    (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)")
-    (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)")
-    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
-    ax.legend(loc="lower right", fontsize=8)
+    (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)", animated=True)
+    (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)", animated=True)
+    text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9, animated=True)
+    ax.legend(handles=[p_des, p_cur], loc="lower right", fontsize=8)
+    moving = [trail, body, *wheels, *zones, p_des, p_cur, text]
     order = np.vstack([hips, hips[:1]])
+    status = log["status"]
+    steer_offset, wheel_radius = model.steer_offset, model.wheel_radius
 
     def to_world(k, pts):
         x, y, th = pose[k]
@@ -222,23 +302,46 @@ def animate(
         pts = np.atleast_2d(pts)
         return np.column_stack([x + c * pts[:, 0] - s * pts[:, 1], y + s * pts[:, 0] + c * pts[:, 1]])
 
-    def draw(k):
+    def update(k):
         trail.set_data(pose[frames[0]: k + 1, 0], pose[frames[0]: k + 1, 1])
         body.set_data(*to_world(k, order).T)
+        b = betas[k]
+        tb = np.column_stack([np.cos(b), np.sin(b)])
+        nb = np.column_stack([-np.sin(b), np.cos(b)])
+        contact = hips - steer_offset * nb
+        ends = to_world(k, np.vstack([contact - wheel_radius * tb, contact + wheel_radius * tb]))
+        n = len(hips)
+        hips_w = to_world(k, hips)
         for i, (line, zone) in enumerate(zip(wheels, zones)):
-            b = betas[k, i]
-            tb, nb = np.array([np.cos(b), np.sin(b)]), np.array([-np.sin(b), np.cos(b)])
-            c = hips[i] - model.steer_offset * nb
-            seg = to_world(k, np.vstack([c - model.wheel_radius * tb, c + model.wheel_radius * tb]))
-            line.set_data(seg[:, 0], seg[:, 1])
-            zone.center = tuple(to_world(k, hips[i])[0])
+            line.set_data(ends[[i, n + i], 0], ends[[i, n + i], 1])
+            zone.center = (hips_w[i, 0], hips_w[i, 1])
         p_des.set_data(*to_world(k, icr_des[k]).T)
         p_cur.set_data(*to_world(k, icr_cur[k]).T)
-        text.set_text(f"t = {t[k]:.2f} s   status: {Status(int(log['status'][k])).name}")
-        return [trail, body, p_des, p_cur, text, *wheels]
+        text.set_text(f"t = {t[k]:.2f} s   status: {Status(int(status[k])).name}")
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    path = Path(path)
-    anim.save(path, writer=PillowWriter(fps=fps))
+    canvas = fig.canvas
+    canvas.draw()  # the static background, once
+    background = canvas.copy_from_bbox(fig.bbox)
+
+    def render(k):
+        canvas.restore_region(background)
+        update(k)
+        for a in moving:
+            ax.draw_artist(a)
+        return pil.fromarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
+
+    # One palette for every frame, from a few frames spread over the run.
+    samples = [render(frames[j]) for j in sorted({0, len(frames) // 3, 2 * len(frames) // 3, len(frames) - 1})]
+    montage = pil.new("RGB", (samples[0].width, samples[0].height * len(samples)))
+    for j, im in enumerate(samples):
+        montage.paste(im, (0, j * im.height))
+    palette = montage.quantize(colors=255, method=pil.Quantize.MEDIANCUT)
+    images = []
+    for j, k in enumerate(frames):
+        images.append(render(k).quantize(palette=palette, dither=pil.Dither.NONE))
+        if progress is not None:
+            progress(j + 1, len(frames))
     plt.close(fig)
+    path = Path(path)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
     return path
