@@ -132,6 +132,21 @@ def test_control_step_modules_do_not_use_numpy(name):
             assert node.module.split(".")[0] != "numpy", name
 
 
+def test_no_function_in_the_package_is_longer_than_100_lines():
+    """Docstrings excluded: a function's statements span at most 100 lines."""
+    long = []
+    for path in SRC.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                body = node.body
+                if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                    body = body[1:] or body
+                length = body[-1].end_lineno - body[0].lineno + 1
+                if length > 100:
+                    long.append(f"{path.stem}.{node.name}: {length} lines")
+    assert not long, long
+
+
 def test_step_reads_as_a_short_sequence_of_stages():
     from swmr import controller
 

@@ -181,22 +181,15 @@ class _Progress:
             self.bar = None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="swmr",
-        description="Motion-discontinuity-robust ICR control of steerable wheeled mobile robots "
-        "(Sorour et al., RA-L 2017).",
-    )
-    parser.add_argument("--version", action="version", version=f"swmr {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    sub.required = True
-
+def _add_benchmark_command(sub) -> None:
     b = sub.add_parser("benchmark", help="run the paper's 30 s benchmark on the MPO-700",
                        description="Run the paper's 5-part benchmark (section IV-A) on the built-in "
                        "MPO-700 and write metrics.json, the log (npz + csv) and Fig. 8-style PNGs.")
     _add_run_options(b, "benchmark_out")
     b.set_defaults(func=cmd_benchmark)
 
+
+def _add_simulate_command(sub) -> None:
     s = sub.add_parser("simulate", help="run any robot on the benchmark or random commands",
                        description="Simulate a robot (TOML file or preset) on a scenario.")
     _add_robot_options(s)
@@ -211,6 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(s, "simulate_out")
     s.set_defaults(func=cmd_simulate)
 
+
+def _add_compare_command(sub) -> None:
     c = sub.add_parser("compare", help="run configurations side by side (benchmark + stress)",
                        description="Run controller configurations on the paper's benchmark and on a "
                        "seeded random-command stress run, on each plant, and print and save "
@@ -236,6 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print the rows as JSON instead of the table")
     c.set_defaults(func=cmd_compare)
 
+
+def _add_config_command(sub) -> None:
     k = sub.add_parser("config", help="print the controller configuration as TOML",
                        description="Print a controller configuration (defaults: the paper's Table I) "
                        "as TOML with units, to edit and pass with --config.")
@@ -244,6 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="configuration to print (default: paper)")
     k.set_defaults(func=cmd_config)
 
+
+def _add_replay_command(sub) -> None:
     rp = sub.add_parser("replay", help="run the controller on a recorded cmd_vel stream (bag or CSV)",
                         description="Run the controller on the geometry_msgs/Twist stream of a "
                         "recorded ROS 2 bag (MCAP file, or rosbag2 folder with sqlite3 or mcap "
@@ -258,6 +257,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(rp, "replay_out")
     rp.set_defaults(func=cmd_replay)
 
+
+def _add_sweep_command(sub) -> None:
     w = sub.add_parser("sweep", help="evaluate a grid / random sample of parameters x robots x scenarios",
                        description="Run the tasks of a sweep spec (TOML, see swmr.sweep) and write "
                        "one row of metrics per run to CSV or Parquet. Uses all local cores by "
@@ -272,6 +273,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     w.set_defaults(func=cmd_sweep)
 
+
+def _add_export_mjcf_command(sub) -> None:
     x = sub.add_parser("export-mjcf", help="write the MuJoCo model (MJCF) of a robot",
                        description="Write the MJCF model swmr's MuJoCo plant uses for a robot "
                        "(chassis, steer and drive hinges, velocity servos), for your own scenes.")
@@ -280,6 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_urdf_options(x)
     x.set_defaults(func=cmd_export_mjcf)
 
+
+def _add_animate_command(sub) -> None:
     a = sub.add_parser("animate", help="top-view GIF of a log (robot, wheels, ICRs, singular zones)",
                        description="Render a log written by benchmark/simulate (log.npz) as a "
                        "top-view GIF: the robot and its wheels, ICR* and ICR_curr, the hips' "
@@ -297,6 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     a.set_defaults(func=cmd_animate)
 
+
+def _add_robot_command(sub) -> None:
     r = sub.add_parser("robot", help="export or check robot model files")
     rs = r.add_subparsers(dest="robot_command", metavar="ACTION")
     rs.required = True
@@ -309,6 +316,26 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--toml", action="store_true", help="print the model as TOML instead of JSON")
     _add_urdf_options(c)
     c.set_defaults(func=cmd_robot_check)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="swmr",
+        description="Motion-discontinuity-robust ICR control of steerable wheeled mobile robots "
+        "(Sorour et al., RA-L 2017).",
+    )
+    parser.add_argument("--version", action="version", version=f"swmr {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    _add_benchmark_command(sub)
+    _add_simulate_command(sub)
+    _add_compare_command(sub)
+    _add_config_command(sub)
+    _add_replay_command(sub)
+    _add_sweep_command(sub)
+    _add_export_mjcf_command(sub)
+    _add_animate_command(sub)
+    _add_robot_command(sub)
     return parser
 
 

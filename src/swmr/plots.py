@@ -330,7 +330,15 @@ def animate(
             ax.draw_artist(a)
         return pil.fromarray(np.asarray(canvas.buffer_rgba())[:, :, :3])
 
-    # One palette for every frame, from a few frames spread over the run.
+    try:
+        return _write_gif(pil, render, frames, Path(path), fps, progress)
+    finally:
+        plt.close(fig)
+
+
+def _write_gif(pil, render, frames, path: Path, fps: float, progress) -> Path:
+    """Render ``frames`` with ``render(k) -> RGB image`` onto one palette (from a few frames
+    spread over the run) and write them as a looping GIF at ``fps``."""
     samples = [render(frames[j]) for j in sorted({0, len(frames) // 3, 2 * len(frames) // 3, len(frames) - 1})]
     montage = pil.new("RGB", (samples[0].width, samples[0].height * len(samples)))
     for j, im in enumerate(samples):
@@ -341,7 +349,5 @@ def animate(
         images.append(render(k).quantize(palette=palette, dither=pil.Dither.NONE))
         if progress is not None:
             progress(j + 1, len(frames))
-    plt.close(fig)
-    path = Path(path)
     images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
     return path

@@ -68,6 +68,69 @@ def _check_xml(path: Path) -> None:
         raise ConfigError(f"{path}: not a URDF (the root element is <{root.tag}>, expected <robot>)")
 
 
+def _wheel(path, urdf, by_child, sn: str, dn: str, wheel_radius: float | None):
+    """One wheel from its steer joint ``sn`` and drive joint ``dn``: (hip [m], lateral offset d
+    [m], wheel radius [m], steer and drive velocity limits or None, steer stops or None)."""
+    import numpy as np
+
+    joints = urdf.joint_map
+    sj, dj = joints[sn], joints[dn]
+    if sj.type not in ("revolute", "continuous"):
+        raise ConfigError(f"{path}: steer joint {sn!r} is {sj.type}: expected revolute or continuous")
+    if dj.type not in ("revolute", "continuous"):
+        raise ConfigError(f"{path}: drive joint {dn!r} is {dj.type}: expected continuous")
+    t_steer = _chain_transform(by_child, sj.parent) @ (sj.origin if sj.origin is not None else np.eye(4))
+    rot = t_steer[:3, :3]
+    axis = rot @ np.asarray(sj.axis if sj.axis is not None else (1.0, 0.0, 0.0), float)
+    if not np.allclose(axis, (0.0, 0.0, 1.0), atol=_TOL):
+        raise ConfigError(
+            f"{path}: steer joint {sn!r} turns about {np.round(axis, 6).tolist()} in the base "
+            "frame: the model needs a vertical (+z) steer axis"
+        )
+    if not np.allclose(rot, np.eye(3), atol=_TOL):
+        raise ConfigError(
+            f"{path}: steer joint {sn!r}'s frame is rotated relative to the base: at zero "
+            "angle the wheel must head along base +x (set the joint origin rpy to 0 0 0)"
+        )
+    # The drive joint must hang under the steer joint's child link (possibly via fixed joints).
+    t_drive = _chain_transform(by_child, dj.parent) @ (dj.origin if dj.origin is not None else np.eye(4))
+    link, under = dj.parent, False
+    while link in by_child:
+        if link == sj.child:
+            under = True
+            break
+        link = by_child[link].parent
+    if not under:
+        raise ConfigError(f"{path}: drive joint {dn!r} is not under steer joint {sn!r}")
+    rel = np.linalg.inv(t_steer) @ t_drive
+    daxis = rel[:3, :3] @ np.asarray(dj.axis if dj.axis is not None else (1.0, 0.0, 0.0), float)
+    if not np.allclose(daxis, (0.0, 1.0, 0.0), atol=_TOL):
+        raise ConfigError(
+            f"{path}: drive joint {dn!r} turns about {np.round(daxis, 6).tolist()} in the steer "
+            "frame: expected the axle +y (a positive drive rate rolls the wheel forward)"
+        )
+    if abs(rel[0, 3]) > _TOL:
+        raise ConfigError(
+            f"{path}: wheel of {dn!r} is {rel[0, 3]:.4g} m ahead of its steer axis (caster "
+            "trail): the model supports a lateral offset only"
+        )
+    # Round off the 4x4 products' ~1e-17 residue so a file's "0.045" reads as 0.045.
+    hip = (round(float(t_steer[0, 3]), 12), round(float(t_steer[1, 3]), 12))
+    offset = round(float(-rel[1, 3]), 12)
+    r = wheel_radius if wheel_radius is not None else _cylinder_radius(urdf.link_map[dj.child])
+    if r is None:
+        raise ConfigError(
+            f"{path}: link {dj.child!r} has no collision cylinder or sphere to read the wheel "
+            "radius from; pass wheel_radius= [m] (CLI: --wheel-radius)"
+        )
+    steer_v = sj.limit.velocity if sj.limit is not None and sj.limit.velocity else None
+    drive_v = dj.limit.velocity if dj.limit is not None and dj.limit.velocity else None
+    stops = None
+    if sj.type == "revolute" and sj.limit is not None:
+        stops = (float(sj.limit.lower), float(sj.limit.upper))
+    return hip, offset, float(r), steer_v, drive_v, stops
+
+
 def load_urdf(
     path: str | Path,
     *,
@@ -113,61 +176,15 @@ def load_urdf(
             raise ConfigError(f"{path}: no joint named {jn!r} (joints: {known})")
     hips, offsets, radii, steer_v, drive_v, lowers, uppers = [], [], [], [], [], [], []
     for sn, dn in zip(steer_joints, drive_joints):
-        sj, dj = joints[sn], joints[dn]
-        if sj.type not in ("revolute", "continuous"):
-            raise ConfigError(f"{path}: steer joint {sn!r} is {sj.type}: expected revolute or continuous")
-        if dj.type not in ("revolute", "continuous"):
-            raise ConfigError(f"{path}: drive joint {dn!r} is {dj.type}: expected continuous")
-        t_steer = _chain_transform(by_child, sj.parent) @ (sj.origin if sj.origin is not None else np.eye(4))
-        rot = t_steer[:3, :3]
-        axis = rot @ np.asarray(sj.axis if sj.axis is not None else (1.0, 0.0, 0.0), float)
-        if not np.allclose(axis, (0.0, 0.0, 1.0), atol=_TOL):
-            raise ConfigError(
-                f"{path}: steer joint {sn!r} turns about {np.round(axis, 6).tolist()} in the base "
-                "frame: the model needs a vertical (+z) steer axis"
-            )
-        if not np.allclose(rot, np.eye(3), atol=_TOL):
-            raise ConfigError(
-                f"{path}: steer joint {sn!r}'s frame is rotated relative to the base: at zero "
-                "angle the wheel must head along base +x (set the joint origin rpy to 0 0 0)"
-            )
-        # The drive joint must hang under the steer joint's child link (possibly via fixed joints).
-        t_drive = _chain_transform(by_child, dj.parent) @ (dj.origin if dj.origin is not None else np.eye(4))
-        link, under = dj.parent, False
-        while link in by_child:
-            if link == sj.child:
-                under = True
-                break
-            link = by_child[link].parent
-        if not under:
-            raise ConfigError(f"{path}: drive joint {dn!r} is not under steer joint {sn!r}")
-        rel = np.linalg.inv(t_steer) @ t_drive
-        daxis = rel[:3, :3] @ np.asarray(dj.axis if dj.axis is not None else (1.0, 0.0, 0.0), float)
-        if not np.allclose(daxis, (0.0, 1.0, 0.0), atol=_TOL):
-            raise ConfigError(
-                f"{path}: drive joint {dn!r} turns about {np.round(daxis, 6).tolist()} in the steer "
-                "frame: expected the axle +y (a positive drive rate rolls the wheel forward)"
-            )
-        if abs(rel[0, 3]) > _TOL:
-            raise ConfigError(
-                f"{path}: wheel of {dn!r} is {rel[0, 3]:.4g} m ahead of its steer axis (caster "
-                "trail): the model supports a lateral offset only"
-            )
-        # Round off the 4x4 products' ~1e-17 residue so a file's "0.045" reads as 0.045.
-        hips.append((round(float(t_steer[0, 3]), 12), round(float(t_steer[1, 3]), 12)))
-        offsets.append(round(float(-rel[1, 3]), 12))
-        r = wheel_radius if wheel_radius is not None else _cylinder_radius(urdf.link_map[dj.child])
-        if r is None:
-            raise ConfigError(
-                f"{path}: link {dj.child!r} has no collision cylinder or sphere to read the wheel "
-                "radius from; pass wheel_radius= [m] (CLI: --wheel-radius)"
-            )
-        radii.append(float(r))
-        steer_v.append(sj.limit.velocity if sj.limit is not None and sj.limit.velocity else None)
-        drive_v.append(dj.limit.velocity if dj.limit is not None and dj.limit.velocity else None)
-        if sj.type == "revolute" and sj.limit is not None:
-            lowers.append(float(sj.limit.lower))
-            uppers.append(float(sj.limit.upper))
+        hip, offset, r, sv, dv, stops = _wheel(path, urdf, by_child, sn, dn, wheel_radius)
+        hips.append(hip)
+        offsets.append(offset)
+        radii.append(r)
+        steer_v.append(sv)
+        drive_v.append(dv)
+        if stops is not None:
+            lowers.append(stops[0])
+            uppers.append(stops[1])
     for label, values in (("steer offset", offsets), ("wheel radius", radii)):
         if max(values) - min(values) > _TOL:
             raise ConfigError(
