@@ -35,9 +35,10 @@ from .trajectories import BenchmarkTrajectory, RandomCommands
 __version__ = "0.1.0"
 
 # Submodules loaded on first attribute access (PEP 562), so `import swmr` stays light and
-# loads no optional extra: swmr.baselines, swmr.compare, swmr.mjsim (MuJoCo), swmr.plots
-# (matplotlib), swmr.rosio (mcap / rosbags), swmr.sweep (Dask), swmr.urdf (yourdfpy).
-_LAZY = ("baselines", "compare", "mjsim", "plots", "rosio", "sweep", "urdf")
+# loads no optional extra: swmr.baselines, swmr.compare, swmr.frc (wpimath), swmr.mjsim
+# (MuJoCo), swmr.plots (matplotlib), swmr.rosio (mcap / rosbags), swmr.sweep (Dask),
+# swmr.urdf (yourdfpy).
+_LAZY = ("baselines", "compare", "frc", "mjsim", "plots", "rosio", "sweep", "urdf")
 
 
 def __getattr__(name: str):
