@@ -67,6 +67,14 @@ def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
     )
 
 
+def backend_of(controller: object) -> str:
+    """The library that computed a controller's commands: a baseline's ``backend``
+    (e.g. ``"robotpy-wpimath 2026.2.2"``, ``"swmr (hand-written)"``), else ``"swmr <version>"``."""
+    from . import __version__
+
+    return getattr(controller, "backend", None) or f"swmr {__version__}"
+
+
 def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
     segs = m["segments"]
     # The benchmark's pure translation is the segment starting at 8 s.
@@ -123,7 +131,8 @@ def compare(
             make = lambda p=config: Controller(model, p)  # noqa: E731
         else:
             make = lambda f=config: f(model)  # noqa: E731
-        dt = make().params.dt
+        first = make()
+        dt, backend = first.params.dt, backend_of(first)
         for scenario in scenarios:
             if scenario == "benchmark":
                 traj = BenchmarkTrajectory(model)
@@ -135,7 +144,7 @@ def compare(
                 )
                 if logs is not None and scenario == "benchmark":
                     logs[(name, plant)] = log
-                rows.append(_row(name, scenario, plant, compute_metrics(log, model)))
+                rows.append({**_row(name, scenario, plant, compute_metrics(log, model)), "backend": backend})
                 if on_run is not None:
                     on_run(name, scenario, plant)
     return rows
