@@ -53,10 +53,16 @@ __all__ = ["SwerveController", "default_params"]
 
 
 def default_params(dt: float = 0.02) -> ControllerParams:
-    """``ControllerParams.robust()`` at period ``dt`` [s], with eq. (16) always projected on
-    every wheel's no-skid constraint (``project_without_dropped=False``), so the module states
-    are one rigid twist on every step."""
-    return ControllerParams.robust(dt=dt, project_without_dropped=False)
+    """``ControllerParams.robust()`` at period ``dt`` [s], with two changes for a module whose
+    steer motor runs a position loop on the returned angle:
+
+    * ``reference_sync_time=inf``: the reference angles move exactly by dt x the returned
+      steer rate (eq. 12's limits hold on the angle sequence itself; the robust default
+      pulls the reference toward the encoders, which a position loop makes unnecessary);
+    * ``project_without_dropped=False``: eq. (16) always projects on every wheel's no-skid
+      constraint, so no module is left to slip when the QP drops one.
+    """
+    return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf)
 
 
 class SwerveController:
