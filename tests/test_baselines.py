@@ -263,3 +263,13 @@ def test_compare_records_each_controllers_backend(mpo700):
     assert backends["setpoint"] == HANDWRITTEN
     assert backends["paper"] == f"swmr {swmr.__version__}"
     assert backends["wpilib"] == PerWheelIK(mpo700).backend
+
+
+def test_cli_pathplanner_without_the_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
+    from swmr.cli import main
+
+    monkeypatch.setitem(sys.modules, "pathplannerlib", None)
+    code = main(["compare", "pathplanner", "--plants", "ideal", "--stress-steps", "10", "--no-plots",
+                 "--quiet", "--out", str(tmp_path)])
+    assert code == 3
+    assert 'pip install "swmr[frc]"' in capsys.readouterr().err

@@ -121,3 +121,17 @@ def test_example_robot_runs_headless_in_robotpy_simulation():
                          timeout=120)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     assert "1 passed" in out.stdout
+
+
+def test_frc_comparison_script_measures_what_the_readme_says():
+    """examples/frc/compare_frc.py on the ideal plant: on driver-like full-stick steps the
+    modules driven by swmr.frc do not slip; WPILib's per-wheel kinematics does."""
+    pytest.importorskip("pathplannerlib")
+    out = subprocess.run([sys.executable, str(EXAMPLE / "compare_frc.py"), "--plants", "ideal", "--stress-steps", "200"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    rows = {tuple(line.split()[:3]): line.split() for line in out.stdout.splitlines()[1:]}
+    assert len(rows) == 4 * 3  # 4 controllers x (benchmark, stress, sticks)
+    assert float(rows[("swmr.frc", "sticks", "ideal")][3]) < 1e-3
+    assert float(rows[("wpilib", "sticks", "ideal")][3]) > 0.05
+    assert "robotpy-pathplannerlib" in " ".join(rows[("pathplanner", "sticks", "ideal")])
