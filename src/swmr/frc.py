@@ -101,15 +101,19 @@ class SwerveController:
         for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max)):
             if not (isinstance(value, (int, float)) and value > 0):
                 raise ConfigError(f"SwerveController.{name} = {value!r}: must be > 0 (inf for no limit)")
-        self.model = RobotModel(
+        model = RobotModel(
             name="frc_swerve",
             hip_positions=tuple(hips),
             steer_offset=0.0,
             wheel_radius=wheel_radius,
             steer_rate_max=steer_rate_max,
             steer_accel_max=steer_accel_max,
-            drive_rate_max=drive_speed_max / wheel_radius if wheel_radius > 0 else math.inf,
-            drive_accel_max=drive_accel_max / wheel_radius if wheel_radius > 0 else math.inf,
+        )
+        # Module speed limits [m/s, m/s^2] as the model's drive limits [rad/s, rad/s^2].
+        self.model = dataclasses.replace(
+            model,
+            drive_rate_max=drive_speed_max / model.wheel_radius,
+            drive_accel_max=drive_accel_max / model.wheel_radius,
         )
         self.params = dataclasses.replace(params, dt=dt) if params is not None else default_params(dt)
         self.controller = Controller(self.model, self.params)

@@ -11,7 +11,7 @@ import random
 
 import ntcore
 from wpilib.simulation import DriverStationSim, XboxControllerSim, stepTiming
-from wpimath.kinematics import SwerveModuleState
+from wpimath.kinematics import SwerveDrive4Kinematics, SwerveModuleState
 
 import drivetrain
 
@@ -23,8 +23,6 @@ STICKS = [(1.0, 0.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (
 def _twist_residual(states):
     """Largest distance [m/s] between the module velocities and those of the one rigid twist
     fitting them best (least squares, wpimath's toChassisSpeeds)."""
-    from wpimath.kinematics import SwerveDrive4Kinematics
-
     kin = SwerveDrive4Kinematics(*drivetrain.LOCATIONS)
     c = kin.toChassisSpeeds(tuple(states))
     worst = 0.0
@@ -50,10 +48,10 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
         previous, worst_rigid, worst_step, n = None, 0.0, 0.0, 0
         for k in range(400):  # 8 s
             if k % 10 == 0:  # a new stick position every 0.2 s, a step each time
-                lx_neg_y, lx, rx = rng.choice(STICKS)
-                stick.setLeftY(-lx_neg_y)
-                stick.setLeftX(-lx)
-                stick.setRightX(-rx)
+                forward, left, ccw = rng.choice(STICKS)
+                stick.setLeftY(-forward)  # stick up is negative Y
+                stick.setLeftX(-left)
+                stick.setRightX(-ccw)
                 DriverStationSim.notifyNewData()
             stepTiming(PERIOD)
             states = setpoints.get()
@@ -64,7 +62,7 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
                     worst_step = max(worst_step, abs(math.remainder(a.angle.radians() - b.angle.radians(), 2 * math.pi)))
             previous, n = states, n + 1
         pose = robot.drive.odometry.getPose()
-        assert topic_type(nt) == "struct:SwerveModuleState[]"
+        assert nt.getTopic("/swerve/setpoints").getTypeString() == "struct:SwerveModuleState[]"
         assert len(measured.get()) == 4
     assert n == 400
     # One rigid twist on every period, to within the controller's no-skid residual (steps
@@ -72,7 +70,3 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
     assert worst_rigid < 1e-3
     assert worst_step <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9  # the steer-rate limit
     assert math.hypot(pose.x, pose.y) > 0.5  # it drove
-
-
-def topic_type(nt):
-    return nt.getTopic("/swerve/setpoints").getTypeString()
