@@ -8,7 +8,7 @@ import sys
 import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
-ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinematics", "icr", "qp", "limits", "controller", "baselines",
+ORDER = ["errors", "_validate", "geometry", "model", "robots", "urdf", "kinematics", "icr", "qp", "limits", "controller", "baselines", "frc",
          "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots", "cli"]
 
 

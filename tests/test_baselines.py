@@ -245,8 +245,14 @@ def test_pathplanner_config_maps_the_model(mpo700):
     pytest.importorskip("pathplannerlib")
     from swmr.baselines import pathplanner_config
 
+    from swmr.mjsim import MujocoOptions
+
     cfg = pathplanner_config(mpo700)
-    assert cfg.massKG == pytest.approx(60.0 + 4 * 3.0)
+    o = MujocoOptions()  # the defaults are the MuJoCo plant's body
+    assert cfg.massKG == pytest.approx(o.chassis_mass + 4 * (o.wheel_mass + 1.0))
+    a, b, _ = o.chassis_half_size
+    moi = o.chassis_mass * (a * a + b * b) / 3 + sum((o.wheel_mass + 1.0) * (x * x + y * y) for x, y in mpo700.hip_positions)
+    assert cfg.MOI == pytest.approx(moi) and cfg.moduleConfig.wheelCOF == o.friction
     assert cfg.moduleConfig.maxDriveVelocityMPS == pytest.approx(mpo700.drive_rate_max * mpo700.wheel_radius)
     # At the current limit the four modules accelerate the robot at drive_accel_max * r_w.
     torque = cfg.moduleConfig.driveMotor.torque(cfg.moduleConfig.driveCurrentLimit)

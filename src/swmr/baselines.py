@@ -477,29 +477,37 @@ class SetpointGenerator(_SetpointBaseline):
         return twist, states
 
 
-def pathplanner_config(model: RobotModel, *, drive_current_limit: float = 40.0):
+def pathplanner_config(
+    model: RobotModel,
+    *,
+    chassis_mass: float = 60.0,
+    module_mass: float = 3.0,
+    chassis_half_size: tuple[float, float] = (0.24, 0.19),
+    wheel_cof: float = 1.0,
+    drive_current_limit: float = 40.0,
+):
     """PathPlannerLib's ``RobotConfig`` for ``model`` (N = 4; needs ``swmr[frc]``).
 
-    The mapping (the body is the MuJoCo plant's, :class:`swmr.mjsim.MujocoOptions` defaults):
+    The defaults are the MuJoCo plant's body (:class:`swmr.mjsim.MujocoOptions`: a 60 kg
+    chassis box of half-extents 0.24 x 0.19 m, 2 kg wheel + 1 kg steer housing per module,
+    friction 1.0; a test checks they agree). The mapping:
 
-    * mass = chassis_mass + N (wheel_mass + 1 kg steer housing) [kg];
-    * MOI = chassis_mass (a^2 + b^2) / 3 + sum_i (wheel_mass + 1) |h_i|^2 [kg m^2] (a, b the
+    * massKG = chassis_mass + N module_mass [kg];
+    * MOI = chassis_mass (a^2 + b^2) / 3 + sum_i module_mass |h_i|^2 [kg m^2] (a, b the
       chassis half-extents, the modules as point masses at the hips);
-    * wheelCOF = MujocoOptions.friction; wheelRadiusMeters = r_w;
+    * wheelCOF = wheel_cof; wheelRadiusMeters = r_w;
     * maxDriveVelocityMPS = drive_rate_max r_w (the motor's free speed at the wheel is
       drive_rate_max);
-    * the drive motor (one per module) is a DCMotor whose torque at the wheel is limited by
-      ``drive_current_limit`` to (mass / N) drive_accel_max r_w^2, so that at the current
-      limit the modules together accelerate the robot at drive_accel_max r_w [m/s^2]; its
-      stall current is 10 x the limit (the current limit binds up to 90 % of free speed) and
-      its free current negligible (PathPlannerLib's torque loss ~ 0).
+    * the drive motor (one per module) is a DCMotor whose torque at the wheel at
+      ``drive_current_limit`` [A] is (massKG / N) drive_accel_max r_w^2, so that at the
+      current limit the modules together accelerate the robot at drive_accel_max r_w
+      [m/s^2]; its stall current is 10 x the limit (the current limit binds up to 90 % of
+      free speed) and its free current negligible (PathPlannerLib's torque loss ~ 0).
     """
     require("pathplannerlib", "frc", "the pathplanner baseline")
     from pathplannerlib.config import ModuleConfig, RobotConfig
     from wpimath.geometry import Translation2d
     from wpimath.system.plant import DCMotor
-
-    from .mjsim import MujocoOptions
 
     if model.num_wheels != 4:
         raise ConfigError(
@@ -512,17 +520,15 @@ def pathplanner_config(model: RobotModel, *, drive_current_limit: float = 40.0):
                 f"pathplanner baseline: RobotModel.{name} = inf; PathPlannerLib's motor model "
                 "needs finite drive limits (set drive_rate_max and drive_accel_max)"
             )
-    o = MujocoOptions()
     n, rw = model.num_wheels, model.wheel_radius
-    module_mass = o.wheel_mass + 1.0
-    mass = o.chassis_mass + n * module_mass
-    a, b, _ = o.chassis_half_size
-    moi = o.chassis_mass * (a * a + b * b) / 3.0 + sum(module_mass * (x * x + y * y) for x, y in model.hip_positions)
+    mass = chassis_mass + n * module_mass
+    a, b = chassis_half_size
+    moi = chassis_mass * (a * a + b * b) / 3.0 + sum(module_mass * (x * x + y * y) for x, y in model.hip_positions)
     torque = (mass / n) * model.drive_accel_max * rw * rw  # [N m] at the wheel
     kt = torque / drive_current_limit  # [N m / A]
     stall_current = 10.0 * drive_current_limit
     motor = DCMotor(12.0, kt * stall_current, stall_current, 1e-6 * drive_current_limit, model.drive_rate_max, 1)
-    module = ModuleConfig(rw, model.drive_rate_max * rw, o.friction, motor, drive_current_limit, 1)
+    module = ModuleConfig(rw, model.drive_rate_max * rw, wheel_cof, motor, drive_current_limit, 1)
     return RobotConfig(mass, moi, module, [Translation2d(x, y) for x, y in model.hip_positions])
 
 
