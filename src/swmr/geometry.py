@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 TWO_PI = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
 
 
 def wrap_to_pi(angle: float) -> float:
@@ -23,6 +24,8 @@ def pi_turns(angle: float) -> int:
     """The number k of half turns that :func:`reduce_mod_pi` removes: round(angle / pi).
 
     An odd k means the reduced angle points the wheel the other way (drive reversed)."""
+    if -HALF_PI < angle < HALF_PI:
+        return 0  # what round() gives there (|angle / pi| <= 0.49999999999999994), cheaper
     return round(angle / math.pi)
 
 
@@ -34,7 +37,9 @@ def reduce_mod_pi(angle: float, turns: int | None = None) -> float:
     l = 1 and l = 2 of the paper's eq. (14) and any multi-turn angle. ``turns`` is
     :func:`pi_turns` of ``angle`` when the caller has it already.
     """
-    return angle - math.pi * (pi_turns(angle) if turns is None else turns)
+    if turns is None:
+        turns = pi_turns(angle)
+    return angle - math.pi * turns if turns else angle  # angle - 0.0 is angle, bit for bit
 
 
 def heading(beta: float) -> tuple[float, float]:
