@@ -17,7 +17,7 @@ import swmr
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
          "kinematics", "icr", "qp", "limits", "guards", "wedges", "controller", "baselines",
-         "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots",
+         "trajectories", "mjsim", "plants", "log", "sim", "metrics", "compare", "io", "sweep", "rosio", "plots",
          "frc", "native", "cli"]
 MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
 
@@ -106,9 +106,10 @@ def test_data_types_and_guards_do_not_depend_on_the_controller(name):
     assert "controller" not in closure(name)
 
 
-@pytest.mark.parametrize("name", ["mjsim", "io", "rosio", "urdf", "metrics", "plots", "baselines"])
-def test_plants_io_metrics_and_baselines_do_not_import_the_controller(name):
-    assert "controller" not in package_imports(name)
+@pytest.mark.parametrize("name", ["plants", "mjsim", "log", "io", "rosio", "urdf", "metrics",
+                                  "plots", "baselines"])
+def test_plants_io_metrics_and_baselines_do_not_reach_the_controller(name):
+    assert "controller" not in closure(name), closure(name)
 
 
 def test_matplotlib_only_in_plots():

@@ -10,7 +10,7 @@ from .types import Status
 from .geometry import wrap_to_pi
 from .kinematics import contact_slip, contact_twist
 from .model import RobotModel
-from .sim import LOG_SCHEMA, SimLog
+from .log import LOG_SCHEMA, SimLog
 
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump

@@ -11,7 +11,7 @@ from .types import Status
 from .errors import require
 from .metrics import steer_accelerations, wheel_slip
 from .model import RobotModel
-from .sim import SimLog
+from .log import SimLog
 
 
 def _pyplot():

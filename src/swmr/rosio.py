@@ -38,7 +38,7 @@ import numpy as np
 from .types import Status
 from .errors import ConfigError, require
 from .model import RobotModel
-from .sim import SimLog
+from .log import SimLog
 
 _SEP = "=" * 80 + "\n"
 _TIME = "int32 sec\nuint32 nanosec\n"

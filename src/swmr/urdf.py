@@ -144,8 +144,6 @@ def load_urdf(
 ) -> RobotModel:
     """Read a :class:`RobotModel` from a URDF file (see the module docstring)."""
     yourdfpy = require("yourdfpy", "urdf", "Reading URDF robots")
-    import numpy as np
-
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"URDF file {str(path)!r} does not exist")

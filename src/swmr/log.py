@@ -1,0 +1,225 @@
+"""The log of a closed-loop run (:class:`SimLog`), its schema defined once (:data:`LOG_SCHEMA`),
+and its size check. Knows nothing of the controller: it records its outputs.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ConfigError
+from .types import JointState, StepOutput
+
+
+# The log schema, defined once: every column group of a :class:`SimLog`, in file order, with
+# its CSV column suffixes (``WHEELS``: one column per wheel, ``_1`` .. ``_N``; ``()``: a single
+# column) and the value it records at each step, read from a :class:`_StepRecord`. The
+# ``truth`` groups are recorded only when the plant has ``ground_truth()`` (e.g. MuJoCo): the
+# chassis twist in the base frame and pose in the world at each measurement, and each wheel's
+# contact slip [m/s].
+WHEELS = "wheels"
+_XYT = ("x", "y", "theta")
+_XY = ("x", "y")
+
+
+@dataclass(frozen=True, slots=True)
+class LogField:
+    """One column group of a log: its key, CSV column suffixes and where its value comes from."""
+
+    key: str
+    columns: tuple[str, ...] | str  # suffixes, WHEELS, or () for one column named `key`
+    value: Callable[["_StepRecord"], object]
+    role: str  # "input" (command, measurement fed to the controller), "output" (the
+    #            controller's), "plant" (the simulation's: odometry pose, ground truth)
+    truth: bool = False  # recorded only with a ground-truth plant
+    integer: bool = False  # int64 (status bits) instead of float64
+
+    def width(self, num_wheels: int) -> int:
+        if self.columns == WHEELS:
+            return num_wheels
+        return len(self.columns) or 1
+
+
+@dataclass(frozen=True, slots=True)
+class _StepRecord:
+    """What one row of a log is made of: the command, the controller's output, the measurement
+    it was fed, the plant's ground truth at that measurement, the odometry pose after the step."""
+
+    twist_des: Sequence[float]
+    twist_acc_des: Sequence[float]
+    out: StepOutput
+    meas: JointState
+    truth: dict | None
+    pose_odom: tuple[float, float, float]
+
+
+LOG_SCHEMA: tuple[LogField, ...] = (
+    LogField("twist_des", _XYT, lambda r: r.twist_des, "input"),
+    LogField("twist_acc_des", _XYT, lambda r: r.twist_acc_des, "input"),
+    LogField("twist_ref", _XYT, lambda r: r.out.twist, "output"),
+    LogField("twist_measured", _XYT, lambda r: r.out.twist_measured, "output"),
+    LogField("icr_desired", _XY, lambda r: r.out.icr_desired, "output"),
+    LogField("icr_current", _XY, lambda r: r.out.icr_current, "output"),
+    LogField("icr_ref", _XY, lambda r: r.out.icr_ref, "output"),
+    LogField("icr_next", _XY, lambda r: r.out.icr_next, "output"),
+    LogField("pose_odom", _XYT, lambda r: r.pose_odom, "plant"),
+    LogField("steer_angles_ref", WHEELS, lambda r: r.out.steer_angles, "output"),
+    LogField("steer_rates_ref", WHEELS, lambda r: r.out.steer_rates, "output"),
+    LogField("drive_rates_ref", WHEELS, lambda r: r.out.drive_rates, "output"),
+    LogField("steer_angles_meas", WHEELS, lambda r: r.meas.steer_angles, "input"),
+    LogField("steer_rates_meas", WHEELS, lambda r: r.meas.steer_rates, "input"),
+    LogField("drive_rates_meas", WHEELS, lambda r: r.meas.drive_rates, "input"),
+    LogField("status", (), lambda r: (r.out.status.value,), "output", integer=True),
+    LogField("twist_true", _XYT, lambda r: r.truth["twist"], "plant", truth=True),
+    LogField("pose_true", _XYT, lambda r: r.truth["pose"], "plant", truth=True),
+    LogField("slip_lateral_true", WHEELS, lambda r: r.truth["slip_lateral"], "plant", truth=True),
+    LogField("slip_longitudinal_true", WHEELS, lambda r: r.truth["slip_longitudinal"], "plant", truth=True),
+)
+_SCHEMA_BY_KEY = {f.key: f for f in LOG_SCHEMA}
+
+# Largest log simulate() builds in memory by default [bytes]: 8 bytes per logged value. At
+# 1 GiB that is 2.8 million steps of an N = 4 robot (19 h at t_s = 25 ms, 1.5 h at 2 ms); the
+# CSV a CLI run also writes is about 2.5 x larger. Longer runs: pass max_log_bytes= or split.
+LOG_BYTES_MAX = 1 << 30
+
+
+def log_bytes_per_step(num_wheels: int, truth: bool = False) -> int:
+    """Memory of one logged step [bytes]: 8 per value of every :data:`LOG_SCHEMA` group
+    (the truth groups only with a ground-truth plant)."""
+    return 8 * sum(f.width(num_wheels) for f in LOG_SCHEMA if truth or not f.truth)
+
+
+def _format_bytes(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if n < 1000 or unit == "PB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} PB"  # pragma: no cover
+
+
+def check_log_size(
+    num_wheels: int, dt: float, duration: float, *, truth: bool = False, max_log_bytes: float = LOG_BYTES_MAX
+) -> int:
+    """Number of steps round(duration / dt) of a run, after checking that its log fits in
+    ``max_log_bytes``; else :class:`ConfigError` with the figure (steps x bytes per step)."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ConfigError(f"simulate: duration = {duration!r} s: must be a finite number > 0")
+    per_step = log_bytes_per_step(num_wheels, truth)
+    steps = duration / dt  # may be inf for absurd ratios: checked before int()
+    if not steps * per_step <= max_log_bytes:
+        raise ConfigError(
+            f"simulate: duration = {duration!r} s at dt = {dt!r} s is {steps:.3g} steps x "
+            f"{per_step} B per step = {_format_bytes(steps * per_step)} of log, above the limit of "
+            f"{_format_bytes(max_log_bytes)} (valid: duration / dt <= {int(max_log_bytes // per_step)} "
+            "steps; shorten the run, raise dt or pass max_log_bytes=)"
+        )
+    if round(steps) < 1:
+        raise ConfigError(
+            f"simulate: duration = {duration!r} s is shorter than one control period "
+            f"(dt = {dt!r} s): valid range [{dt / 2:.6g}, {max_log_bytes // per_step * dt:.6g}] s"
+        )
+    return int(round(steps))
+
+
+def _meta_to_json(meta: dict) -> dict:
+    """Meta as strict JSON: a parameter without limit (inf) is written as null."""
+    params = {k: (None if isinstance(v, float) and math.isinf(v) and v > 0 else v)
+              for k, v in meta.get("params", {}).items()}
+    return {**meta, "params": params} if "params" in meta else meta
+
+
+def _meta_from_json(meta: dict) -> dict:
+    if "params" not in meta:
+        return meta
+    params = {k: (math.inf if v is None else v) for k, v in meta["params"].items()}
+    return {**meta, "params": params}
+
+
+def _strict_dumps(obj, **kw) -> str:
+    return json.dumps(obj, allow_nan=False, **kw)
+
+
+@dataclass
+class SimLog:
+    """Time-major simulation log: every array has one row per control step.
+
+    Row k holds the measurement fed to the controller at time ``t[k]`` (``*_meas``), the
+    desired command at ``t[k]``, and the controller outputs of that step (``*_ref``,
+    ``icr_*``, ``status``). ``pose_odom`` is the base pose in the world after the step,
+    integrated (exact SE(2)) from the odometry of the plant's joints. The keys and CSV
+    columns are :data:`LOG_SCHEMA`'s. The metadata is strict JSON (no ``Infinity``): a
+    parameter without limit (``inf``) is written as ``null`` and read back as ``inf``.
+    """
+
+    t: np.ndarray
+    data: dict[str, np.ndarray]
+    meta: dict
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        if key == "t":
+            return self.t
+        return self.data[key]
+
+    @property
+    def num_steps(self) -> int:
+        return int(self.t.shape[0])
+
+    def columns(self) -> list[tuple[str, np.ndarray]]:
+        """Flat (column name, 1-D array) pairs, as in the CSV."""
+        n = len(self.meta["model"]["hip_positions"])
+        cols = [("t", self.t)]
+        for key, arr in self.data.items():
+            f = _SCHEMA_BY_KEY.get(key)
+            if arr.ndim == 1:
+                cols.append((key, arr))
+            elif f is not None and f.columns == ():
+                cols.append((key, arr[:, 0]))
+            else:
+                suffixes = [str(j + 1) for j in range(n)] if f is None or f.columns == WHEELS else f.columns
+                cols.extend((f"{key}_{s}", arr[:, j]) for j, s in enumerate(suffixes))
+        return cols
+
+    def save(self, path: str | Path) -> Path:
+        """Write ``.npz`` or ``.csv`` (chosen by the suffix); the metadata goes in the file
+        (npz key ``meta``) or beside it (``<name>.meta.json``)."""
+        path = Path(path)
+        if path.suffix not in (".npz", ".csv"):
+            raise ConfigError(f"log path {str(path)!r}: suffix must be .npz or .csv")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        meta = _meta_to_json(self.meta)
+        if path.suffix == ".npz":
+            np.savez_compressed(path, t=self.t, meta=np.array(_strict_dumps(meta)), **self.data)
+        else:
+            cols = self.columns()
+            with path.open("w", newline="") as fh:
+                w = csv.writer(fh)
+                w.writerow([c for c, _ in cols])
+                for row in zip(*(a.tolist() for _, a in cols)):
+                    w.writerow([repr(v) for v in row])
+            path.with_suffix(".meta.json").write_text(_strict_dumps(meta, indent=2))
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "SimLog":
+        """Read a log written by :meth:`save` as ``.npz``."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            raise ConfigError(
+                f"{str(path)!r}: a swmr log to read must be the .npz written by benchmark/simulate "
+                f"(got a {path.suffix or 'suffix-less'} file; the .csv is for other tools)"
+            )
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = _meta_from_json(json.loads(str(z["meta"])))
+                data = {k: z[k] for k in z.files if k not in ("t", "meta")}
+                return cls(t=z["t"], data=data, meta=meta)
+        except FileNotFoundError:
+            raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)") from None
+        except (OSError, ValueError, KeyError, EOFError) as exc:
+            raise ConfigError(f"{path}: not a swmr log (.npz written by benchmark/simulate): {exc}") from None
