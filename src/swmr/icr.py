@@ -141,7 +141,7 @@ def nearest_hip(hips: Sequence[Point], icr: Point) -> tuple[int, float]:
     return i, d
 
 
-def singularity_push(icr_curr: Point, hip: Point, beta_s: float, zone_radius: float) -> Point:
+def singularity_push(icr_current: Point, hip: Point, beta_s: float, zone_radius: float) -> Point:
     """ICR_ref when ICR_curr is inside a hip's singular zone (eq. 11, corrected).
 
     ICR_ref = ICR_curr + 2 R_zone sigma n(beta_s), with sigma = sign(n(beta_s) . (h_s - ICR_curr)):
@@ -149,9 +149,9 @@ def singularity_push(icr_curr: Point, hip: Point, beta_s: float, zone_radius: fl
     zone, so the singular steer joint barely moves.
     """
     nx, ny = -math.sin(beta_s), math.cos(beta_s)
-    sgm = sign(nx * (hip[0] - icr_curr[0]) + ny * (hip[1] - icr_curr[1]))
+    sgm = sign(nx * (hip[0] - icr_current[0]) + ny * (hip[1] - icr_current[1]))
     k = 2.0 * zone_radius * sgm
-    return (icr_curr[0] + k * nx, icr_curr[1] + k * ny)
+    return (icr_current[0] + k * nx, icr_current[1] + k * ny)
 
 
 def steer_angle_to_icr(hip: Point, icr: Point, tol: float = ICR_AT_HIP_TOL) -> float | None:
