@@ -17,8 +17,8 @@ import swmr
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
          "kinematics", "icr", "qp", "limits", "guards", "wedges", "native", "controller",
-         "baselines", "trajectories", "mjsim", "sim", "metrics", "compare", "io", "sweep", "rosio",
-         "plots", "frc", "cli"]
+         "baselines", "trajectories", "mjsim", "plants", "log", "sim", "metrics", "compare", "io",
+         "sweep", "rosio", "plots", "frc", "cli"]
 MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
 
 
@@ -106,9 +106,10 @@ def test_data_types_and_guards_do_not_depend_on_the_controller(name):
     assert "controller" not in closure(name)
 
 
-@pytest.mark.parametrize("name", ["mjsim", "io", "rosio", "urdf", "metrics", "plots", "baselines"])
-def test_plants_io_metrics_and_baselines_do_not_import_the_controller(name):
-    assert "controller" not in package_imports(name)
+@pytest.mark.parametrize("name", ["plants", "mjsim", "log", "io", "rosio", "urdf", "metrics",
+                                  "plots", "baselines"])
+def test_plants_io_metrics_and_baselines_do_not_reach_the_controller(name):
+    assert "controller" not in closure(name), closure(name)
 
 
 def test_matplotlib_only_in_plots():
@@ -130,6 +131,21 @@ def test_control_step_modules_do_not_use_numpy(name):
             assert not any(a.name.split(".")[0] == "numpy" for a in node.names), name
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             assert node.module.split(".")[0] != "numpy", name
+
+
+def test_no_function_in_the_package_is_longer_than_100_lines():
+    """Docstrings excluded: a function's statements span at most 100 lines."""
+    long = []
+    for path in SRC.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                body = node.body
+                if isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                    body = body[1:] or body
+                length = body[-1].end_lineno - body[0].lineno + 1
+                if length > 100:
+                    long.append(f"{path.stem}.{node.name}: {length} lines")
+    assert not long, long
 
 
 def test_step_reads_as_a_short_sequence_of_stages():
