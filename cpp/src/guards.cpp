@@ -35,6 +35,14 @@ CommandCheck check_command(Command kind, const Vec3& twist_des, const Vec3& twis
     cmd = twist_des;
     acc = twist_acc_des;
     age = 0.0;
+    const double big = COMMAND_MAGNITUDE_MAX;
+    for (const Vec3* v : {&cmd, &acc}) {
+      for (const double x : *v) {
+        if (!(-big <= x && x <= big)) {
+          return {ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, 0.0, status::NUMERIC_OVERFLOW};
+        }
+      }
+    }
   }
   if (age > command_timeout + TIME_ROUNDOFF) {
     return {ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, status::COMMAND_STALE};

@@ -8,6 +8,7 @@ namespace geometry {
 
 inline constexpr double PI = 3.141592653589793;  // math.pi
 inline constexpr double TWO_PI = 2.0 * PI;
+inline constexpr double HALF_PI = 0.5 * PI;
 
 /// Wrap an angle [rad] to the interval (-pi, pi]: angle - 2 pi k for the nearest k (exact IEEE
 /// remainder); -pi is returned as pi.

@@ -11,6 +11,8 @@ namespace guards {
 
 inline constexpr Vec3 ZERO_TWIST{0.0, 0.0, 0.0};
 inline constexpr double TIME_ROUNDOFF = 1e-9;  // [s]
+// A command (or derivative) component beyond this is absurd: zero twist (NUMERIC_OVERFLOW).
+inline constexpr double COMMAND_MAGNITUDE_MAX = 1e100;
 
 /// Uniform scale <= 1 bringing |v| and |omega| within their maxima (keeps the ICR).
 double saturation_scale(const Vec3& twist, double linear_speed_max,
@@ -29,7 +31,8 @@ struct CommandCheck {
   Status status;
 };
 
-/// The command to follow this step (timeout, saturation).
+/// The command to follow this step (magnitude bound, timeout, saturation). twist_acc_des is
+/// zero when the Python gets None.
 CommandCheck check_command(Command kind, const Vec3& twist_des, const Vec3& twist_acc_des,
                            const Vec3& last_command, double command_age, double dt,
                            double command_timeout, double linear_speed_max,
