@@ -1,24 +1,3 @@
-// Mirror of src/swmr/geometry.py.
+// Mirror of src/swmr/geometry.py: the functions are inline in swmr/geometry.hpp (they run in
+// the O(N^2) pair loop of eq. 9); this unit checks the header compiles on its own.
 #include "swmr/geometry.hpp"
-
-namespace swmr {
-namespace geometry {
-
-double wrap_to_pi(double angle) noexcept {
-  const double a = pymath::py_remainder(angle, TWO_PI);
-  return a == -PI ? PI : a;
-}
-
-double pi_turns(double angle) noexcept {
-  if (-HALF_PI < angle && angle < HALF_PI) return 0.0;  // what round() gives there, cheaper
-  return pymath::py_round(angle / PI);
-}
-
-double reduce_mod_pi(double angle) noexcept { return reduce_mod_pi(angle, pi_turns(angle)); }
-
-double reduce_mod_pi(double angle, double turns) noexcept {
-  return turns != 0.0 ? angle - PI * turns : angle;  // angle - 0.0 is angle, bit for bit
-}
-
-}  // namespace geometry
-}  // namespace swmr

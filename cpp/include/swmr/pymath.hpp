@@ -25,6 +25,8 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 
@@ -134,15 +136,36 @@ inline DoubleLength split(double x) noexcept {
   return {hi, x - hi};
 }
 
+// frexp(m, &e)'s exponent for m > 0 finite, read from the bits for normal m (no libm call).
+inline int frexp_exponent(double m) noexcept {
+  std::uint64_t bits;
+  std::memcpy(&bits, &m, sizeof bits);
+  const int field = static_cast<int>((bits >> 52) & 0x7ff);
+  if (field == 0) {  // subnormal
+    int e = 0;
+    std::frexp(m, &e);
+    return e;
+  }
+  return field - 1022;
+}
+
+// ldexp(1.0, k) exactly, built from the bits when 2**k is a normal double.
+inline double pow2(int k) noexcept {
+  if (k < -1022 || k > 1023) return std::ldexp(1.0, k);
+  const std::uint64_t bits = static_cast<std::uint64_t>(k + 1023) << 52;
+  double out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
 // Norm of (a, b), a, b >= 0 finite, m = max(a, b) > 0: CPython's vector_norm for n = 2.
 inline double norm2(double a, double b, double m) noexcept {
-  int max_e = 0;
-  std::frexp(m, &max_e);
+  const int max_e = frexp_exponent(m);
 #if SWMR_CPYTHON_HYPOT >= 312
   if (max_e < -1023) {  // subnormal: 2**-max_e would overflow; rescale to normals first
     return DBL_MIN * norm2(a / DBL_MIN, b / DBL_MIN, m / DBL_MIN);
   }
-  const double scale = std::ldexp(1.0, -max_e);
+  const double scale = pow2(-max_e);
   double csum = 1.0, frac1 = 0.0, frac2 = 0.0;
   for (double x : {a, b}) {
     x *= scale;
@@ -173,7 +196,7 @@ inline double norm2(double a, double b, double m) noexcept {
     }
     return m * std::sqrt(csum - 1.0 + frac1);
   }
-  const double scale = std::ldexp(1.0, -max_e);
+  const double scale = pow2(-max_e);
   // Neumaier-style accumulation of x**2 = hi**2 + 2 hi lo + lo**2, with 1.0 kept in csum so
   // that |csum| >= every addend.
   auto add = [&csum](double x, double& frac) {
