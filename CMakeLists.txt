@@ -76,7 +76,7 @@ if(SWMR_PYTHON)
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
   nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp
-                      cpp/python/controller_bindings.cpp)
+                      cpp/python/controller_bindings.cpp cpp/python/stage_bindings.cpp)
   target_link_libraries(_core PRIVATE swmr_core)
   target_compile_options(_core PRIVATE ${SWMR_OPT_FLAGS})
   install(TARGETS _core LIBRARY DESTINATION swmr)

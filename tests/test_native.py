@@ -548,3 +548,149 @@ def test_native_state_round_trips_and_can_be_set():
     assert repr(core2.state) == repr(ref2.state) == repr(ref.state)
     with pytest.raises(ValueError, match="steer_angles"):
         core2.state = swmr.ControllerState(steer_angles=(0.0,) * 3, steer_rates=(0.0,) * 3)
+
+
+# --- every stage of the step, on the inputs real steps give it --------------------------------
+
+
+def _normal(v):
+    """A stage's result in comparable form: NamedTuples as tuples, Status as its bits."""
+    if isinstance(v, swmr.Status):
+        return v.value
+    if isinstance(v, dict):
+        return sorted(v.items())
+    if isinstance(v, tuple | list):
+        return [_normal(x) for x in v]
+    return v
+
+
+def _stage_calls(per_stage: int = 400):
+    """(stage name, args, kwargs) recorded from Python steps: the benchmark and stress runs on
+    three robots, paper and robust (every model limit enforced), ideal and lag plants, and
+    fuzz sequences with faulty measurements; a uniform sample of ``per_stage`` calls each.
+    The arguments are tuples and floats the stages do not mutate, so they can be replayed."""
+    import dataclasses
+
+    from swmr import controller as ctl
+    from swmr import guards
+    from conftest import ROBOTS
+    from fuzzkit import corrupt
+
+    modules = {"hips_by_distance": ctl, "icr_reference": ctl, "steer_rate_bounds": ctl,
+               "unwinding_targets": ctl, "next_icr": ctl, "steer_rates_toward": ctl,
+               "clamp_steer_rates": ctl, "twist_init": ctl, "wheel_rows": ctl,
+               "drive_rates_from_rows": ctl, "limit_drive_rates": ctl, "check_command": ctl,
+               "is_exact_translation": ctl, "overflowed": ctl, "settle_target": icr,
+               "icr_velocity_step": icr, "reachable_rates": wedges,
+               "saturation_scale": guards}
+    calls: dict[str, list] = {name: [] for name in modules}
+    seen: dict[str, int] = {name: 0 for name in modules}
+    originals = {name: getattr(mod, name) for name, mod in modules.items()}
+
+    pick = random.Random(0)
+
+    def recorder(name, fn):
+        def wrapped(*args, **kwargs):  # a uniform sample of every call (reservoir sampling)
+            seen[name] += 1
+            if len(calls[name]) < per_stage:
+                calls[name].append((args, dict(kwargs)))
+            else:
+                j = pick.randrange(seen[name])
+                if j < per_stage:
+                    calls[name][j] = (args, dict(kwargs))
+            return fn(*args, **kwargs)
+        return wrapped
+
+    for name, mod in modules.items():
+        setattr(mod, name, recorder(name, originals[name]))
+    try:
+        for robot in sorted(ROBOTS):
+            for robust in (False, True):
+                model = ROBOTS[robot]()
+                params = swmr.ControllerParams.robust() if robust else swmr.ControllerParams()
+                if robust:
+                    model = dataclasses.replace(model, drive_rate_max=12.0, drive_accel_max=40.0,
+                                                steer_jerk_max=40.0 * model.steer_accel_max,
+                                                steer_angle_min=-math.pi, steer_angle_max=math.pi)
+                for traj in (swmr.BenchmarkTrajectory(model),
+                             swmr.RandomCommands(model, duration=400 * params.dt, seed=1)):
+                    for plant in ("ideal", "lag"):
+                        swmr.simulate(model, traj, params=params, plant=plant,
+                                      controller=swmr.Controller(model, params, backend="python"))
+                ctrl = swmr.Controller(model, params, backend="python")
+                ctrl.reset()
+                rng = random.Random(7)
+                n = model.num_wheels
+                js = prev = swmr.JointState([0.0] * n)
+                for k in range(300):
+                    cmd = rng.choice([(0.3, 0.1, 0.8), (1e12, 0.0, 1.0), None, (0.0, 0.0, 0.0),
+                                      (math.nan, 0.0, 0.0), (0.2, 0.0, 0.0)])
+                    meas = corrupt(rng.choice(FAULTS), js, prev, n, lambda: rng.uniform(-5, 5))
+                    out = ctrl.step(cmd, None, meas)
+                    prev, js = js, swmr.JointState(out.steer_angles, out.steer_rates,
+                                                   out.drive_rates)
+    finally:
+        for name, mod in modules.items():
+            setattr(mod, name, originals[name])
+    return calls
+
+
+def _cpp_stage(name, args, kw):
+    """The C++ stage called with the Python stage's arguments."""
+    cs = _core.stages
+    from swmr import guards
+
+    if name == "icr_reference":
+        return cs.icr_reference(*args, kw["gain"], kw["dt"], kw["zone_radius"],
+                                kw.get("settle", False), kw.get("rate_max"), kw.get("radius_max"))
+    if name == "steer_rate_bounds":
+        return cs.steer_rate_bounds(*args, kw["rate_max"], kw["accel_max"], kw["dt"],
+                                    kw.get("jerk_max", math.inf), kw.get("angle_min", -math.inf),
+                                    kw.get("angle_max", math.inf), kw.get("fallback_anchor"))
+    if name == "next_icr":
+        skip = kw.get("skip", args[10] if len(args) > 10 else ())
+        return cs.next_icr(*args[:9], {i: 0.0 for i in skip})
+    if name == "steer_rates_toward":
+        targets = args[4] if len(args) > 4 else kw.get("targets")
+        return cs.steer_rates_toward(*args[:4], targets or {})
+    if name == "clamp_steer_rates":
+        return cs.clamp_steer_rates(*args, kw["rate_max"], kw["accel_max"], kw["dt"], kw["narrowed"])
+    if name == "wheel_rows":
+        model, betas = args
+        return cs.wheel_rows(model.hip_positions, model.steer_offset, betas)
+    if name == "limit_drive_rates":
+        return cs.limit_drive_rates(*args, kw["steer_offset"], kw["wheel_radius"], kw["rate_max"],
+                                    kw["accel_max"], kw["dt"])
+    if name == "check_command":
+        twist_des, acc_des, last, age = args
+        cmd = None if twist_des is None else guards.as_vec3(twist_des)
+        acc = (0.0, 0.0, 0.0) if acc_des is None else guards.as_vec3(acc_des)
+        return cs.check_command(cmd, acc, twist_des is not None, last, age, kw["dt"],
+                                kw["command_timeout"], kw["linear_speed_max"],
+                                kw["angular_speed_max"])
+    if name == "twist_init":
+        return cs.twist_init(*args, **kw)
+    if name in ("icr_velocity_step",):
+        return cs.icr_velocity_step(*args, **kw)
+    return getattr(cs, name)(*args, **kw)
+
+
+@needs_core
+def test_every_stage_matches_its_python_function():
+    calls = _stage_calls()
+    compared = {}
+    for name, recorded in calls.items():
+        py_fn = getattr({"settle_target": icr, "icr_velocity_step": icr,
+                         "reachable_rates": wedges}.get(name, swmr.controller), name, None)
+        if py_fn is None:
+            from swmr import guards
+            py_fn = getattr(guards, name)
+        for args, kw in recorded:
+            want = _normal(py_fn(*args, **kw))
+            got = _normal(_cpp_stage(name, args, kw))
+            if name == "check_command":
+                want = [want[0], want[1], want[2], want[3], want[4]]
+            assert same(want, got), (name, args, kw, want, got)
+        compared[name] = len(recorded)
+    # Every stage was reached, the rare ones too (robust limits, faults, the settling rule).
+    assert min(compared.values()) >= 20, compared

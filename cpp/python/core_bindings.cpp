@@ -76,6 +76,7 @@ Span<const T> cspan(const std::vector<T>& v) {
 }  // namespace
 
 void bind_controller(nb::module_& m);
+void bind_stages(nb::module_& m);
 
 NB_MODULE(_core, m) {
   m.doc() = "The compiled core of swmr (C++17), mirroring the Python modules one to one.";
@@ -218,6 +219,7 @@ NB_MODULE(_core, m) {
   li.def("braking_travel", &swmr::limits::braking_travel);
   li.def("range_rate_interval", &swmr::limits::range_rate_interval);
   bind_controller(m);
+  bind_stages(m);
 
   li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,
                            const std::vector<double>& p, double vmax, double amax, double dt) {

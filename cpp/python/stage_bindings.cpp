@@ -1,0 +1,242 @@
+// swmr._core.stages: the step's stage functions (beyond the leaves), with the Python
+// signatures' argument order, so tests/test_native.py can compare each stage with its Python
+// function directly (the whole step is compared through swmr.Controller(backend="native")).
+// Python None for an optional argument or result; per-wheel lists; NamedTuples as tuples.
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/map.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <optional>
+#include <tuple>
+#include <vector>
+
+#include "swmr/guards.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/kinematics.hpp"
+#include "swmr/limits.hpp"
+#include "swmr/wedges.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using swmr::Point;
+using swmr::Span;
+using swmr::Vec3;
+using Pair = std::tuple<double, double>;
+using Triple = std::tuple<double, double, double>;
+using Floats = std::vector<double>;
+
+Point pt(const Pair& p) { return {std::get<0>(p), std::get<1>(p)}; }
+Pair tup(const Point& p) { return {p.x, p.y}; }
+Vec3 v3(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
+Triple tup3(const Vec3& v) { return {v[0], v[1], v[2]}; }
+std::vector<Point> points(const std::vector<Pair>& ps) {
+  std::vector<Point> out;
+  for (const Pair& p : ps) out.push_back(pt(p));
+  return out;
+}
+template <class T>
+Span<const T> cs(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+Span<T> ms(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+swmr::wedges::Switchable switchable(const std::vector<int>& s) {
+  swmr::wedges::Switchable out;
+  for (int i : s) {
+    if (out.count < 2) out.index[out.count++] = i;
+  }
+  return out;
+}
+std::unique_ptr<bool[]> bools(std::size_t n, const std::map<int, double>& m) {
+  std::unique_ptr<bool[]> b(new bool[n]());
+  for (const auto& kv : m) b[static_cast<std::size_t>(kv.first)] = true;
+  return b;
+}
+
+}  // namespace
+
+void bind_stages(nb::module_& m) {
+  nb::module_ s = m.def_submodule("stages", "The step's stage functions, for the tests.");
+
+  s.def("hips_by_distance", [](const std::vector<Pair>& hips, const Pair& p) {
+    const std::vector<Point> h = points(hips);
+    std::vector<swmr::icr::HipDistance> out(h.size());
+    swmr::icr::hips_by_distance(cs(h), pt(p), ms(out));
+    std::vector<std::pair<double, int>> r;
+    for (const auto& e : out) r.emplace_back(e.distance, e.index);
+    return r;
+  });
+  s.def("settle_target", [](const Pair& want, const Pair& cur, const std::vector<Pair>& hips,
+                            const Floats& anchor, double zone) -> std::optional<Pair> {
+    const std::vector<Point> h = points(hips);
+    const auto t = swmr::icr::settle_target(pt(want), pt(cur), cs(h), cs(anchor), zone);
+    if (!t) return std::nullopt;
+    return tup(*t);
+  });
+  s.def("icr_velocity_step", [](const Pair& cur, const Pair& want, const Pair& rate, double gain,
+                                double dt, std::optional<double> vmax, std::optional<double> rmax) {
+    return tup(swmr::icr::icr_velocity_step(pt(cur), pt(want), pt(rate), gain, dt,
+                                            vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr));
+  }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "gain"_a, "dt"_a,
+     "rate_max"_a = nb::none(), "radius_max"_a = nb::none());
+  s.def("icr_reference", [](const Pair& cur, const Pair& want, const Pair& rate,
+                            const std::vector<Pair>& hips, const Floats& anchor,
+                            const std::pair<double, int>& nearest, double gain, double dt,
+                            double zone, bool settle, std::optional<double> vmax,
+                            std::optional<double> rmax) {
+    const std::vector<Point> h = points(hips);
+    const auto r = swmr::icr::icr_reference(
+        pt(cur), pt(want), pt(rate), cs(h), cs(anchor), {nearest.first, nearest.second}, gain,
+        dt, zone, settle, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr);
+    return std::make_tuple(tup(r.first), r.second);
+  });
+  s.def("steer_rates_toward", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
+                                 double inv_dt, const std::map<int, double>& targets) {
+    const std::vector<Point> h = points(hips);
+    const std::size_t n = h.size();
+    const auto has = bools(n, targets);
+    Floats target(n, 0.0), out(n, 0.0);
+    for (const auto& kv : targets) target[static_cast<std::size_t>(kv.first)] = kv.second;
+    std::unique_ptr<bool[]> valid(new bool[n]());
+    swmr::icr::steer_rates_toward(pt(p), cs(h), cs(anchor), inv_dt,
+                                  targets.empty() ? Span<const bool>() : Span<const bool>(has.get(), n),
+                                  cs(target), ms(out), Span<bool>(valid.get(), n));
+    std::vector<std::optional<double>> r;
+    for (std::size_t i = 0; i < n; ++i) r.push_back(valid[i] ? std::optional<double>(out[i]) : std::nullopt);
+    return r;
+  });
+  s.def("is_exact_translation", [](const Triple& t, const Pair& c, double r) {
+    return swmr::icr::is_exact_translation(v3(t), pt(c), r);
+  });
+  s.def("steer_rate_bounds", [](const Floats& anchor, const Floats& prev, const Floats& accels,
+                                double vmax, double amax, double dt, double jmax, double amin_,
+                                double amax_, std::optional<Floats> fallback) {
+    const std::size_t n = anchor.size();
+    Floats lo(n), hi(n), used(n);
+    const bool dead = swmr::limits::steer_rate_bounds(
+        cs(anchor), cs(prev), cs(accels), vmax, amax, dt, jmax, amin_, amax_,
+        fallback ? cs(*fallback) : Span<const double>(), ms(lo), ms(hi), ms(used));
+    return std::make_tuple(lo, hi, used, dead);
+  });
+  s.def("clamp_steer_rates", [](const std::vector<std::optional<double>>& rates, const Floats& lo,
+                                const Floats& hi, const Floats& prev, double vmax, double amax,
+                                double dt, bool narrowed) {
+    const std::size_t n = rates.size();
+    Floats r(n);
+    std::unique_ptr<bool[]> valid(new bool[n]());
+    for (std::size_t i = 0; i < n; ++i) {
+      valid[i] = rates[i].has_value();
+      r[i] = rates[i].value_or(0.0);
+    }
+    const auto rep = swmr::limits::clamp_steer_rates(ms(r), Span<const bool>(valid.get(), n), cs(lo),
+                                                     cs(hi), cs(prev), vmax, amax, dt, narrowed);
+    return std::make_tuple(r, rep.clamped, rep.limited);
+  });
+  s.def("unwinding_targets", [](const std::vector<Pair>& hips, const Floats& anchor, const Pair& want,
+                                double amin_, double amax_) {
+    const std::vector<Point> h = points(hips);
+    const std::size_t n = h.size();
+    std::unique_ptr<bool[]> has(new bool[n]());
+    Floats target(n);
+    swmr::limits::unwinding_targets(cs(h), cs(anchor), pt(want), amin_, amax_,
+                                    Span<bool>(has.get(), n), ms(target));
+    std::map<int, double> out;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (has[i]) out[static_cast<int>(i)] = target[i];
+    }
+    return out;
+  });
+  s.def("limit_drive_rates", [](Floats drives, const Floats& steer_rates, const Triple& twist,
+                                const Floats& prev, double d, double rw, double vmax, double amax,
+                                double dt) {
+    const std::size_t n = drives.size();
+    Floats coupled(n), free(n), p = prev.size() == n ? prev : Floats(n, 0.0);
+    Vec3 t = v3(twist);
+    const auto rep = swmr::limits::limit_drive_rates(ms(drives), cs(steer_rates), t, cs(p), d, rw,
+                                                     vmax, amax, dt, ms(coupled), ms(free));
+    return std::make_tuple(tup3(t), drives, rep.scaled, rep.clamped);
+  });
+  s.def("twist_init", [](const Triple& prev, const Triple& des, const Triple& meas, double gain,
+                         double dt, std::optional<Triple> acc) {
+    const Vec3 a = acc ? v3(*acc) : Vec3{};
+    return tup3(swmr::kinematics::twist_init(v3(prev), v3(des), v3(meas), gain, dt,
+                                             acc ? &a : nullptr));
+  }, "twist_prev"_a, "twist_des"_a, "twist_measured"_a, "gain"_a, "dt"_a,
+     "twist_acc_des"_a = nb::none());
+  s.def("wheel_rows", [](const std::vector<Pair>& hips, double d, const Floats& betas) {
+    const std::vector<Point> h = points(hips);
+    const std::size_t n = std::min(h.size(), betas.size());
+    std::vector<Vec3> f(n), g(n);
+    swmr::kinematics::wheel_rows(cs(h), d, cs(betas), ms(f), ms(g));
+    std::vector<Triple> ft, gt;
+    for (std::size_t i = 0; i < n; ++i) {
+      ft.push_back(tup3(f[i]));
+      gt.push_back(tup3(g[i]));
+    }
+    return std::make_tuple(ft, gt);
+  });
+  s.def("drive_rates_from_rows", [](const std::vector<Triple>& rows, const Floats& rates,
+                                    const Triple& twist, double d, double rw) {
+    std::vector<Vec3> r;
+    for (const Triple& t : rows) r.push_back(v3(t));
+    Floats out(std::min(r.size(), rates.size()));
+    swmr::kinematics::drive_rates_from_rows(cs(r), cs(rates), v3(twist), d, rw, ms(out));
+    return out;
+  });
+  s.def("reachable_rates", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
+                              const Floats& lo, const Floats& hi, const Floats& sides,
+                              const std::vector<int>& sw, double inv_dt)
+            -> std::optional<std::tuple<Floats, Floats>> {
+    const std::vector<Point> h = points(hips);
+    Floats rates(h.size()), used(h.size());
+    if (!swmr::wedges::reachable_rates(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
+                                       switchable(sw), inv_dt, ms(rates), ms(used))) {
+      return std::nullopt;
+    }
+    return std::make_tuple(rates, used);
+  });
+  s.def("next_icr", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
+                       const Floats& lo, const Floats& hi, const Floats& sides,
+                       const std::vector<int>& sw, int drop, double dt,
+                       const std::map<int, double>& skip) {
+    const std::vector<Point> h = points(hips);
+    const std::size_t n = h.size();
+    swmr::wedges::WedgeWorkspace ws(n);
+    const auto has = bools(n, skip);
+    Floats used(n), rates(n);
+    const auto r = swmr::wedges::next_icr(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
+                                          switchable(sw), drop, dt, Span<const bool>(has.get(), n),
+                                          !skip.empty(), ws, ms(used), ms(rates));
+    return std::make_tuple(tup(r.icr), used, static_cast<unsigned>(r.level),
+                           r.has_rates ? std::optional<Floats>(rates) : std::nullopt);
+  });
+  s.def("check_command", [](std::optional<Triple> cmd, std::optional<Triple> acc, bool given,
+                            const Triple& last, double age, double dt, double timeout,
+                            double vmax, double wmax) {
+    // given: twist_des is not None; cmd/acc None: as_vec3 rejected it (acc: zero if absent).
+    swmr::guards::Command kind = !given ? swmr::guards::Command::none
+                                 : (cmd && acc) ? swmr::guards::Command::given
+                                                : swmr::guards::Command::rejected;
+    const auto c = swmr::guards::check_command(kind, cmd ? v3(*cmd) : Vec3{}, acc ? v3(*acc) : Vec3{},
+                                               v3(last), age, dt, timeout, vmax, wmax);
+    return std::make_tuple(tup3(c.twist), tup3(c.twist_acc), tup3(c.accepted), c.age,
+                           static_cast<unsigned>(c.status));
+  });
+  s.def("saturation_scale", [](const Triple& t, double v, double w) {
+    return swmr::guards::saturation_scale(v3(t), v, w);
+  });
+  s.def("overflowed", [](const Triple& t, const Floats& d) {
+    return swmr::guards::overflowed(v3(t), cs(d));
+  });
+}
