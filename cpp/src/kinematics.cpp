@@ -99,11 +99,6 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
       [&](std::size_t k) { return rw * drive_rates[k] - d * steer_rates[k]; }, damping);
 }
 
-}  // namespace kinematics
-}  // namespace swmr
-
-namespace swmr {
-namespace kinematics {
 
 void wheel_rows(Span<const Point> hips, double steer_offset, Span<const double> steer_angles,
                 Span<Vec3> f_rows, Span<Vec3> g_rows) noexcept {

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+
 namespace swmr {
 namespace limits {
 
@@ -111,15 +114,6 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
   if (s_hi < s_lo) return std::nullopt;
   return s_hi;
 }
-
-}  // namespace limits
-}  // namespace swmr
-
-#include "swmr/geometry.hpp"
-#include "swmr/icr.hpp"
-
-namespace swmr {
-namespace limits {
 
 bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                        Span<const double> prev_accels, double rate_max, double accel_max,

@@ -37,11 +37,6 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
               Span<const double> steer_angles, Span<const double> steer_rates,
               Span<const double> drive_rates, double damping = 1e-3) noexcept;
 
-}  // namespace kinematics
-}  // namespace swmr
-
-namespace swmr {
-namespace kinematics {
 
 /// (F rows, G rows) of eqs. (1), (2) for every wheel, sharing each wheel's cos and sin; written
 /// to f_rows[0 .. n), g_rows[0 .. n), n = min(hips, steer_angles).

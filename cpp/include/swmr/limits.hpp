@@ -66,11 +66,6 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
                                   Span<const double> prev, double rate_max, double accel_max,
                                   double dt) noexcept;
 
-}  // namespace limits
-}  // namespace swmr
-
-namespace swmr {
-namespace limits {
 
 inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
 inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
