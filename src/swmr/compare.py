@@ -70,9 +70,13 @@ def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
 
 def backend_of(controller: object) -> str:
     """The library that computed a controller's commands: a baseline's ``backend``
-    (e.g. ``"robotpy-wpimath 2026.2.2"``, ``"swmr (hand-written)"``), else ``"swmr <version>"``."""
+    (e.g. ``"robotpy-wpimath 2026.2.2"``, ``"swmr (hand-written)"``), else ``"swmr <version>"``.
+    A :class:`Controller`'s ``backend`` ("auto", "native", "python") picks an implementation
+    of the same step (bit-identical), not another library: it is ``"swmr <version>"`` too."""
     from . import __version__
 
+    if isinstance(controller, Controller):
+        return f"swmr {__version__}"
     return getattr(controller, "backend", None) or f"swmr {__version__}"
 
 
