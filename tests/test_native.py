@@ -550,6 +550,19 @@ def test_native_state_round_trips_and_can_be_set():
         core2.state = swmr.ControllerState(steer_angles=(0.0,) * 3, steer_rates=(0.0,) * 3)
 
 
+@needs_core
+def test_native_controller_copies_and_pickles_with_its_state():
+    import copy
+    import pickle
+
+    ctrl = swmr.Controller(swmr.robots.mpo700(), swmr.ControllerParams.robust())
+    ctrl.reset([0.1, 0.0, -0.1, 0.2])
+    ctrl.step((0.2, 0.1, 0.4), None)
+    for twin in (copy.deepcopy(ctrl), pickle.loads(pickle.dumps(ctrl))):
+        assert twin.native and repr(twin.state) == repr(ctrl.state)
+        assert repr(twin.step((0.0, 0.3, -0.5), None)) == repr(copy.deepcopy(ctrl).step((0.0, 0.3, -0.5), None))
+
+
 # --- every stage of the step, on the inputs real steps give it --------------------------------
 
 

@@ -453,6 +453,14 @@ class Controller:
         """Whether the step runs in the compiled core."""
         return self._native is not None
 
+    def __getstate__(self) -> dict:
+        # Copies and pickles carry the fields; the compiled core is rebuilt from them.
+        return {"model": self.model, "params": self.params, "state": self.state,
+                "backend": self.backend}
+
+    def __setstate__(self, fields: dict) -> None:
+        self.__init__(**fields)  # type: ignore[misc]
+
     def reset(self, steer_angles: Sequence[float] | None = None) -> ControllerState:
         """Start at rest with the given measured steer angles [rad] (zeros by default)."""
         self.state = initial_state(self.model, steer_angles)
