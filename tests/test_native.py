@@ -707,3 +707,38 @@ def test_every_stage_matches_its_python_function():
         compared[name] = len(recorded)
     # Every stage was reached, the rare ones too (robust limits, faults, the settling rule).
     assert min(compared.values()) >= 20, compared
+
+
+@needs_core
+def test_native_is_the_python_step_on_the_regression_runs(monkeypatch):
+    """tools/regression.py's 24 runs (benchmark and 2,000-step stress; MPO-700, 3- and 6-wheel
+    robots; paper and robust; ideal and lag plants), both backends live: every step's
+    (StepOutput, ControllerState) identical."""
+    import pathlib
+    import sys
+
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tools"))
+    import regression
+
+    inner = swmr.Controller.step
+    compared = 0
+    for name, run in regression.runs(quick=True):
+        if name.endswith("-2ms") or name == "fuzz":
+            continue  # the 2 ms runs and the fuzz sequences: tools/regression.py, Hypothesis above
+        lines = {}
+        for backend in ("python", "native"):
+            rec: list[str] = []
+
+            def step(self, *args, _rec=rec, **kwargs):
+                out = inner(self, *args, **kwargs)
+                _rec.append(repr((out, self.state)))
+                return out
+
+            monkeypatch.setenv("SWMR_BACKEND", backend)
+            monkeypatch.setattr(swmr.Controller, "step", step)
+            run()
+            lines[backend] = rec
+        first = next((k for k, (a, b) in enumerate(zip(*lines.values())) if a != b), None)
+        assert first is None and len(lines["python"]) == len(lines["native"]), (name, first)
+        compared += len(lines["python"])
+    assert compared == 12 * (1200 + 2000)

@@ -38,6 +38,28 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
               (model.drive_rate_max != inf || model.drive_accel_max != inf)};
 }
 
+namespace {
+
+// The status flags of what the stages did (the guards report their own).
+Status _stage_status(bool singular, bool dead_end, bool unwinding, Status qp_level,
+                     bool side_switched, bool translation, bool at_hip,
+                     const limits::ClampReport* clamp, const limits::DriveReport* drive) noexcept {
+  Status s = qp_level;
+  if (singular) s |= status::SINGULAR_ZONE;
+  if (dead_end) s |= status::STEER_LIMITED | status::STEER_CLAMPED;
+  if (unwinding) s |= status::STEER_UNWINDING;
+  if (side_switched) s |= status::SIDE_SWITCHED;
+  if (translation) s |= status::TRANSLATION;
+  if (at_hip) s |= status::ICR_AT_HIP;
+  if (clamp != nullptr && clamp->clamped) s |= status::STEER_CLAMPED;
+  if (clamp != nullptr && clamp->limited) s |= status::STEER_LIMITED;
+  if (drive != nullptr && drive->scaled) s |= status::DRIVE_SCALED;
+  if (drive != nullptr && drive->clamped) s |= status::DRIVE_CLAMPED;
+  return s;
+}
+
+}  // namespace
+
 struct Controller::GuardedInputs {
   guards::CommandCheck command;
   bool measurement_good = false;  // MeasurementCheck.steer_angles is not None
@@ -319,23 +341,13 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
     drive_given = true;
   }
 
-  // _stage_status: what the stages did (the guards reported their own).
   bool side_switched = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (sides_used_[i] != sides_[i]) side_switched = true;
   }
-  Status stage = icr_next.level;
-  if (singular) stage |= status::SINGULAR_ZONE;
-  if (dead_end) stage |= status::STEER_LIMITED | status::STEER_CLAMPED;
-  if (n_unwind > 0) stage |= status::STEER_UNWINDING;
-  if (side_switched) stage |= status::SIDE_SWITCHED;
-  if (translation) stage |= status::TRANSLATION;
-  if (sr.at_hip) stage |= status::ICR_AT_HIP;
-  if (sr.clamp_given && sr.clamp.clamped) stage |= status::STEER_CLAMPED;
-  if (sr.clamp_given && sr.clamp.limited) stage |= status::STEER_LIMITED;
-  if (drive_given && drive.scaled) stage |= status::DRIVE_SCALED;
-  if (drive_given && drive.clamped) stage |= status::DRIVE_CLAMPED;
-  st |= stage;
+  st |= _stage_status(singular, dead_end, n_unwind > 0, icr_next.level, side_switched,
+                      translation, sr.at_hip, sr.clamp_given ? &sr.clamp : nullptr,
+                      drive_given ? &drive : nullptr);
 
   result_.twist = twist;
   result_.icr_ref = icr_ref;
