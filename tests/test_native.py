@@ -742,3 +742,28 @@ def test_native_is_the_python_step_on_the_regression_runs(monkeypatch):
         assert first is None and len(lines["python"]) == len(lines["native"]), (name, first)
         compared += len(lines["python"])
     assert compared == 12 * (1200 + 2000)
+
+
+@needs_core
+def test_the_core_implements_every_field_of_the_model_and_the_parameters():
+    """A field added to RobotModel or ControllerParams must be ported to the C++ step (and
+    listed in cpp/python/controller_bindings.cpp): until then the core refuses it."""
+    from swmr import native
+
+    model, params = swmr.robots.mpo700(), swmr.ControllerParams.robust()
+    assert native.unimplemented_fields(model, params) == []
+    assert set(native.load().CONTROLLER_PARAMS_FIELDS) == set(swmr.ControllerParams.__dataclass_fields__)
+
+
+@needs_core
+def test_a_field_the_core_lacks_is_refused_not_ignored():
+    import dataclasses
+
+    @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
+    class Newer(swmr.ControllerParams):
+        steer_braking: bool = False  # a field added to the Python after the core was built
+
+    model = swmr.robots.mpo700()
+    assert not swmr.Controller(model, Newer()).native  # auto: the Python reference
+    with pytest.raises(swmr.SwmrError, match="Newer.steer_braking"):
+        swmr.Controller(model, Newer(), backend="native")

@@ -323,7 +323,28 @@ class PyController {
 
 }  // namespace
 
+// The fields the compiled step reads (the step does not read a RobotModel's names): a
+// ControllerParams or RobotModel with any other field is a configuration the core does not
+// implement (swmr.native refuses it rather than ignore it).
+const char* const CONTROLLER_PARAMS_FIELDS[] = {
+    "dt", "icr_gain", "twist_gain", "icr_radius_max", "icr_rate_max", "icr_eps",
+    "parallel_threshold", "singular_zone_radius", "odometry_damping", "projection_damping",
+    "side_switch_radius", "icr_saturation", "command_timeout", "linear_speed_max",
+    "angular_speed_max", "measurement_tolerance", "encoder_freeze_angle", "measurement_timeout",
+    "anchor", "reference_sync_time", "twist_feedforward", "exact_translation",
+    "project_without_dropped", "singular_mode", "enforce_drive_limits", "enforce_steer_jerk",
+    "enforce_steer_range"};
+const char* const ROBOT_MODEL_FIELDS[] = {
+    "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
+    "drive_rate_max", "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max",
+    "name", "steer_joint_names", "drive_joint_names"};
+
 void bind_controller(nb::module_& m) {
+  nb::list pf, mf;
+  for (const char* f : CONTROLLER_PARAMS_FIELDS) pf.append(f);
+  for (const char* f : ROBOT_MODEL_FIELDS) mf.append(f);
+  m.attr("CONTROLLER_PARAMS_FIELDS") = nb::tuple(pf);
+  m.attr("ROBOT_MODEL_FIELDS") = nb::tuple(mf);
   nb::class_<PyController>(m, "Controller",
                            "The compiled control step for one robot (see swmr.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)

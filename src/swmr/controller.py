@@ -444,7 +444,7 @@ class Controller:
         self.params.check_against(self.model)
         state = self._state
         self._native = None
-        if resolve_backend(self.backend) == "native":
+        if resolve_backend(self.backend, self.model, self.params) == "native":
             self._native = compiled_controller(self.model, self.params)
         self.state = state  # into the compiled core, if any
 

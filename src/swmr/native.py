@@ -51,13 +51,24 @@ BACKENDS = ("auto", "native", "python")
 BACKEND_ENV = "SWMR_BACKEND"  # SWMR_BACKEND=python forces the Python reference everywhere
 
 
-def resolve_backend(backend: str) -> str:
+def unimplemented_fields(model, params) -> list[str]:
+    """The fields of ``model`` and ``params`` the compiled core does not implement (a core
+    built before a field was added to the Python); empty when it implements them all."""
+    core = load()
+    out = []
+    for obj, known in ((model, core.ROBOT_MODEL_FIELDS), (params, core.CONTROLLER_PARAMS_FIELDS)):
+        owner = type(obj).__name__
+        out += [f"{owner}.{f}" for f in type(obj).__dataclass_fields__ if f not in known]
+    return out
+
+
+def resolve_backend(backend: str, model=None, params=None) -> str:
     """The backend a :class:`swmr.Controller` uses: ``"native"`` or ``"python"``.
 
-    ``"auto"`` takes the compiled core when it is built; ``"native"`` requires it (raises
-    :class:`SwmrError` saying how to build it); the environment variable ``SWMR_BACKEND=python``
-    forces the Python reference whatever is asked (``SWMR_BACKEND=native`` makes ``"auto"``
-    require the core)."""
+    ``"auto"`` takes the compiled core when it is built and implements every field of
+    ``model`` and ``params``; ``"native"`` requires that (raises :class:`SwmrError` saying
+    why); the environment variable ``SWMR_BACKEND=python`` forces the Python reference
+    whatever is asked (``SWMR_BACKEND=native`` makes ``"auto"`` require the core)."""
     import os
 
     from .errors import ConfigError
@@ -71,8 +82,16 @@ def resolve_backend(backend: str) -> str:
         return "python"
     if backend == "native" or forced == "native":
         load()
+        missing = unimplemented_fields(model, params) if model is not None else []
+        if missing:
+            raise SwmrError(
+                f"the compiled core does not implement {', '.join(missing)} (it was built "
+                "before they were added): rebuild it (`pip install .`) or use backend='python'"
+            )
         return "native"
-    return "native" if available() else "python"
+    if not available():
+        return "python"
+    return "python" if model is not None and unimplemented_fields(model, params) else "native"
 
 
 def compiled_controller(model, params):
