@@ -112,10 +112,10 @@ def test_icr_reference_pushes_inside_a_zone_and_integrates_outside():
 
 def test_settle_target_lands_on_the_zone_boundary_toward_icr_curr():
     h = HIPS[1]
-    t = icr.settle_target((h[0] + 0.001, h[1]), (h[0], h[1] + 0.5), HIPS, [0.0] * 4, 0.015)
-    assert math.dist(t, h) == pytest.approx(0.015) and t[1] > h[1]
+    t, j = icr.settle_target((h[0] + 0.001, h[1]), (h[0], h[1] + 0.5), HIPS, [0.0] * 4, 0.015)
+    assert j == 1 and math.dist(t, h) == pytest.approx(0.015) and t[1] > h[1]
     assert icr.settle_target((3.0, 3.0), (0.0, 0.0), HIPS, [0.0] * 4, 0.015) is None
-    on_hip = icr.settle_target(h, h, HIPS, [0.3] * 4, 0.015)  # leaves along the axle n(beta)
+    on_hip, _ = icr.settle_target(h, h, HIPS, [0.3] * 4, 0.015)  # leaves along the axle n(beta)
     assert on_hip == pytest.approx((h[0] - 0.015 * math.sin(0.3), h[1] + 0.015 * math.cos(0.3)))
 
 

@@ -43,6 +43,7 @@ from .guards import (
     check_measurement,
     overflowed,
 )
+from .braking import angles_toward, translation_projection_angles, wheels_nearly_parallel
 from .icr import (
     current_icr,
     desired_icr,
@@ -50,10 +51,13 @@ from .icr import (
     hips_by_distance,
     icr_reference,
     is_exact_translation,
+    is_pure_translation,
+    least_squares_icr,
     side_of_axle,
     steer_rates_toward,
 )
 from .kinematics import (
+    constraint_matrix,
     drive_rates_from_rows,
     odometry,
     project_to_null_space,
@@ -139,6 +143,8 @@ def _measured_twist(
     angles, steer_rates, drive_rates = meas.raw
     if params.anchor == "reference":
         angles = state.steer_angles
+        if params.odometry_reference_rates:  # eq. (6)'s d beta_dot term: our lag-free rates
+            steer_rates = state.steer_rates
     twist = odometry(model, angles, steer_rates, drive_rates, params.odometry_damping)
     return None if overflowed(twist, ()) else twist
 
@@ -228,6 +234,9 @@ def _steer_rates(
     accel_max: float,
     dt: float,
     narrowed: bool,
+    braking: bool,
+    fixed_aim: bool,
+    jerk_max: float,
 ) -> tuple[list[float], bool, ClampedRates | None]:
     """Eqs. (13), (14) toward ICR_next, clamped (:func:`swmr.limits.clamp_steer_rates`);
     (rates, some ICR on a hip, the clamp's report). The reachability shortcut's rates are
@@ -241,9 +250,80 @@ def _steer_rates(
     )
     clamp = clamp_steer_rates(
         toward, bounds.lo, bounds.hi, prev_rates, rate_max=rate_max, accel_max=accel_max,
-        dt=dt, narrowed=narrowed,
+        dt=dt, narrowed=narrowed, braking=braking, fixed_aim=fixed_aim, jerk_max=jerk_max,
     )
     return clamp.rates, None in toward, clamp
+
+
+def _icr_next(
+    params: ControllerParams,
+    icr_ref: Point,
+    icr_current: Point,
+    icr_desired: Point,
+    twist_cmd: Vec3,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    bounds: SteerRateBounds,
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    drop: int,
+    unwind: dict[int, float],
+) -> tuple[bool, bool, NextIcr]:
+    """ICR_next (section III-C, :func:`swmr.wedges.next_icr`), and whether the step steers an
+    exact translation or re-synchronises the wheels (beyond the paper).
+
+    With ``exact_translation`` a pure translation with the wheels nearly parallel is steered
+    parallel toward ICR*'s direction; with ``translation_handover`` that is decided on the
+    wheels' spread (:func:`swmr.braking.wheels_nearly_parallel`) and no QP is solved
+    (ICR_next = ICR*). With ``steer_resync`` a zero command needs no QP, and after a dropped
+    or relaxed QP the wheels aim at ICR_curr, re-converging on one ICR."""
+    r_inf = params.icr_radius_max
+    handover = params.exact_translation and params.translation_handover
+    translating = handover and is_pure_translation(twist_cmd) and wheels_nearly_parallel(
+        hips, anchor, icr_desired, r_inf
+    )
+    holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST
+    if translating or holding:
+        fixed = icr_desired if translating else icr_current
+        icr_next = NextIcr(fixed, tuple(sides), Status.UNCONSTRAINED, None)
+    else:
+        icr_next = next_icr(icr_ref, hips, anchor, bounds.lo, bounds.hi, sides, switchable,
+                            drop, params.dt, skip=unwind.keys())
+    translation = translating or (
+        params.exact_translation and not params.translation_handover
+        and is_exact_translation(twist_cmd, icr_current, r_inf)
+    )
+    resync = params.steer_resync and (
+        holding or icr_next.level in (Status.DROPPED_WHEEL, Status.RELAXED)
+    )
+    if resync:
+        icr_next = NextIcr(icr_current, tuple(sides), icr_next.level, None)
+    return translation, resync, icr_next
+
+
+def _projection_rows(
+    model: RobotModel,
+    params: ControllerParams,
+    g_rows: list[Vec3],
+    anchor: Sequence[float],
+    icr_next: NextIcr,
+    icr_desired: Point,
+    dropped: int,
+    translation: bool,
+    resync: bool,
+) -> Sequence[Vec3]:
+    """The no-skid rows eq. (16) projects on: G(beta_ref) (eq. 2), or beyond the paper:
+    without the wheel the QP dropped (``project_without_dropped``); the lines the wheels
+    converge on when re-synchronising (concurrent at ICR_curr) or, with
+    ``translation_handover``, the parallel lines at their mean heading, so the base keeps
+    moving instead of being projected on the null space of non-concurrent lines ({0})."""
+    if resync and not translation:
+        return constraint_matrix(model, angles_toward(model.hip_positions, anchor, icr_next.icr))
+    if translation and params.translation_handover:
+        return constraint_matrix(model, translation_projection_angles(anchor, icr_desired))
+    if params.project_without_dropped and icr_next.level is Status.DROPPED_WHEEL:
+        return [g for i, g in enumerate(g_rows) if i != dropped]
+    return g_rows
 
 
 def step(
@@ -288,14 +368,15 @@ def step(
         twist_cmd, twist_acc_cmd, params.icr_rate_max, params.icr_eps, sat
     )
     # Eq. (9): the current ICR; the hips by distance to it (eq. 11, side switching, dropping).
-    icr_current = current_icr(hips, anchor, params.parallel_threshold, r_inf)
+    eq9 = least_squares_icr if params.icr_least_squares else current_icr
+    icr_current = eq9(hips, anchor, params.parallel_threshold, r_inf)
     near = hips_by_distance(hips, icr_current)
     # Eq. (10), or eq. (11) / the settling rule near a hip.
     bounded = sat == "norm"
     icr_ref, singular = icr_reference(
         icr_current, icr_desired, icr_rate_desired, hips, anchor, near[0],
         gain=params.icr_gain, dt=dt, zone_radius=params.singular_zone_radius,
-        settle=params.singular_mode == "settle",
+        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
         rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
     )
     # Eq. (12), narrowed by the enforced jerk and range limits.
@@ -303,6 +384,8 @@ def step(
         anchor, state.steer_rates, state.steer_accels, rate_max=vmax, accel_max=amax, dt=dt,
         jerk_max=lim.steer_jerk_max, angle_min=lim.steer_angle_min,
         angle_max=lim.steer_angle_max, fallback_anchor=state.steer_angles if inp.synced else None,
+        jerk_plan=params.jerk_plan_share * lim.steer_jerk_max if params.jerk_plan_share < 1.0 else None,
+        accept_roundoff=params.steer_braking,
     )
     anchor = bounds.anchor
     # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
@@ -313,15 +396,16 @@ def step(
         if lim.steer_ranged else {}
     )
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
-    icr_next = next_icr(
-        icr_ref, hips, anchor, bounds.lo, bounds.hi, sides, switchable, near[0][1], dt,
-        skip=unwind.keys(),
+    translation, resync, icr_next = _icr_next(
+        params, icr_ref, icr_current, icr_desired, twist_cmd, hips, anchor, bounds, sides,
+        switchable, near[0][1], unwind,
     )
     # Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-    translation = params.exact_translation and is_exact_translation(twist_cmd, icr_current, r_inf)
     rates, at_hip, clamp = _steer_rates(
         icr_next, icr_desired, translation, hips, anchor, bounds, unwind, state.steer_rates,
         rate_max=vmax, accel_max=amax, dt=dt, narrowed=lim.steer_narrowed,
+        braking=params.steer_braking, fixed_aim=translation or resync,
+        jerk_max=lim.steer_jerk_max,
     )
     betas = [a + dt * r for a, r in zip(anchor, rates)]
 
@@ -333,11 +417,10 @@ def step(
         twist_acc_cmd if params.twist_feedforward else None,
     )
     f_rows, g_rows = wheel_rows(model, betas)
-    dropped = -1
-    if params.project_without_dropped and icr_next.level is Status.DROPPED_WHEEL:
-        dropped = near[0][1]
     twist = project_to_null_space(
-        [g for i, g in enumerate(g_rows) if i != dropped], xi_init, params.projection_damping
+        _projection_rows(model, params, g_rows, anchor, icr_next, icr_desired, near[0][1],
+                         translation, resync),
+        xi_init, params.projection_damping,
     )
     d, rw = model.steer_offset, model.wheel_radius
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)

@@ -55,16 +55,19 @@ __all__ = ["SwerveController", "default_params"]
 
 
 def default_params(dt: float = 0.02) -> ControllerParams:
-    """``ControllerParams.robust()`` at period ``dt`` [s], with two changes for a module whose
+    """``ControllerParams.robust()`` at period ``dt`` [s], with these changes for a module whose
     steer motor runs a position loop on the returned angle:
 
     * ``reference_sync_time=inf``: the reference angles move exactly by dt x the returned
       steer rate (eq. 12's limits hold on the angle sequence itself; the robust default
       pulls the reference toward the encoders, which a position loop makes unnecessary);
-    * ``project_without_dropped=False``: eq. (16) always projects on every wheel's no-skid
-      constraint, so no module is left to slip when the QP drops one.
+    * ``project_without_dropped=False``, ``steer_resync=False``, ``translation_handover=False``:
+      eq. (16) always projects on every wheel's no-skid constraint at the returned angles, so
+      the module states form one rigid twist (those robust options project on the lines the
+      wheels are converging to, which keeps the base moving at the price of a brief slip).
     """
-    return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf)
+    return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf,
+                                   steer_resync=False, translation_handover=False)
 
 
 class SwerveController:

@@ -183,12 +183,12 @@ def settle_target(
     hips: Sequence[Point],
     anchor: Sequence[float],
     zone_radius: float,
-) -> Point | None:
+) -> tuple[Point, int] | None:
     """The settling rule (beyond the paper): where ICR* moves when it lies in a singular zone.
 
     A desired ICR inside hip j's zone (radius R_zone) is moved to the zone's boundary on the
-    side of ICR_curr (along wheel j's axle when ICR_curr is on the hip). None when ICR* is in
-    no zone. Rotation about a hip then settles R_zone from it instead of being thrown across
+    side of ICR_curr (along wheel j's axle when ICR_curr is on the hip): (that point, j). None
+    when ICR* is in no zone. Rotation about a hip then settles R_zone from it instead of being thrown across
     the zone by eq. (11) every few samples.
     """
     for j, h in enumerate(hips):
@@ -198,7 +198,7 @@ def settle_target(
             norm = math.hypot(ux, uy)
             if norm < SETTLE_ON_HIP_TOL:  # on the hip: leave along its axle
                 ux, uy, norm = -math.sin(anchor[j]), math.cos(anchor[j]), 1.0
-            return (h[0] + zone_radius * ux / norm, h[1] + zone_radius * uy / norm)
+            return (h[0] + zone_radius * ux / norm, h[1] + zone_radius * uy / norm), j
     return None
 
 
@@ -247,6 +247,7 @@ def icr_reference(
     dt: float,
     zone_radius: float,
     settle: bool = False,
+    settle_own_hip: bool = False,
     rate_max: float | None = None,
     radius_max: float | None = None,
 ) -> tuple[Point, bool]:
@@ -256,17 +257,24 @@ def icr_reference(
     ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``settle`` (beyond the
     paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
     with zero velocity; if ICR_curr is in a zone too, that boundary point is ICR_ref. An ICR
-    passing a hip still crosses it by eq. (11). ``rate_max``/``radius_max``: see
-    :func:`icr_velocity_step`.
+    passing a hip still crosses it by eq. (11). With ``settle_own_hip`` (issue 14) the
+    boundary point is ICR_ref only when ICR_curr is in the zone of that same hip; an ICR_curr
+    in another hip's zone (the previous command's) leaves it by eq. (10) toward the boundary
+    point, instead of jumping there (or being pushed across the old zone, back and forth).
+    ``rate_max``/``radius_max``: see :func:`icr_velocity_step`.
     """
     s_dist, s_idx = nearest
+    leave = False
     if settle:
-        target = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
-        if target is not None:
+        settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
+        if settled is not None:
+            target, j = settled
             if s_dist < zone_radius:
-                return target, True
+                if s_idx == j or not settle_own_hip:
+                    return target, True
+                leave = True  # leave hip s_idx's zone by eq. (10)
             icr_desired, icr_rate_desired = target, (0.0, 0.0)
-    if s_dist < zone_radius:
+    if s_dist < zone_radius and not leave:
         return singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), True
     icr_ref = icr_velocity_step(
         icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max, radius_max
@@ -303,13 +311,51 @@ def steer_rates_toward(
 TRANSLATION_RADIUS_FRACTION = 0.999  # ICR_curr beyond this fraction of R_inf: wheels parallel
 
 
+def is_pure_translation(twist_des: Sequence[float]) -> bool:
+    """Whether the command is a pure translation: theta_dot* = 0 and v* != 0."""
+    vx, vy, w = twist_des
+    return w == 0.0 and (vx != 0.0 or vy != 0.0)
+
+
 def is_exact_translation(twist_des: Sequence[float], icr_current: Point, icr_radius_max: float) -> bool:
     """Whether a pure translation is commanded while the wheels are (nearly) parallel: ICR_curr
     at the R_inf bound (beyond the paper: then steered with exactly parallel wheels)."""
-    vx, vy, w = twist_des
     r = TRANSLATION_RADIUS_FRACTION * icr_radius_max
-    return (
-        w == 0.0
-        and (vx != 0.0 or vy != 0.0)
-        and icr_current[0] ** 2 + icr_current[1] ** 2 >= r ** 2
-    )
+    return is_pure_translation(twist_des) and icr_current[0] ** 2 + icr_current[1] ** 2 >= r ** 2
+
+
+def least_squares_icr(
+    hips: Sequence[Point],
+    steer_angles: Sequence[float],
+    parallel_threshold: float,
+    icr_radius_max: float,
+) -> Point:
+    """Current ICR as the point nearest to *all* axle lines (eq. 9 generalised; issue 14).
+
+    Eq. (9) intersects the one pair of axle lines that differ most. When the lines are not
+    concurrent (joint lag, a wheel the QP had to drop, a relaxed step) that point follows
+    whichever wheel is in the pair, and the ICR loop chases it. Here P minimises
+    sum_i (t(beta_i) . (P - h_i))^2, the squared distances to every axle line
+    t(beta_i) . (P - h_i) = 0: (sum t t^T) P = sum t (t . h). For concurrent lines it is their
+    common point (eq. 9's answer up to round-off). When the lines are parallel within
+    beta_th (the smaller eigenvalue of sum t t^T below N sin^2 beta_th / 2) it returns eq. (9)
+    itself (the far branch); the result is clipped to +-R_inf like eq. (9).
+    """
+    sxx = sxy = syy = bx = by = 0.0
+    for (hx, hy), b in zip(hips, steer_angles):
+        c, s = math.cos(b), math.sin(b)
+        d = c * hx + s * hy
+        sxx += c * c
+        sxy += c * s
+        syy += s * s
+        bx += c * d
+        by += s * d
+    tr = sxx + syy
+    det = sxx * syy - sxy * sxy
+    lam_min = 0.5 * tr - math.sqrt(max(0.25 * tr * tr - det, 0.0))
+    if lam_min < 0.5 * len(hips) * math.sin(parallel_threshold) ** 2 or det == 0.0:
+        return current_icr(hips, steer_angles, parallel_threshold, icr_radius_max)
+    x = (syy * bx - sxy * by) / det
+    y = (sxx * by - sxy * bx) / det
+    r = icr_radius_max
+    return (min(max(x, -r), r), min(max(y, -r), r))

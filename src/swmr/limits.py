@@ -19,6 +19,7 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from .braking import approach_rate
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
 
@@ -55,16 +56,23 @@ def jerk_rate_interval(
     accel_max: float,
     jerk_max: float,
     dt: float,
+    plan_jerk: float | None = None,
 ) -> tuple[float, float]:
     """Steer-rate interval respecting a jerk limit, viable for the rate limit.
 
     The acceleration may change by at most J t_s per sample:
     a_k in [a_{k-1} - J t_s, a_{k-1} + J t_s] cap [-a_max, a_max]; and the rate must leave room
     to ramp a positive acceleration down to zero before reaching v_max:
-    r_k + t_s sum_{j>=1} max(a_k - j J t_s, 0) <= v_max (and the mirror image at -v_max).
+    r_k + t_s sum_{j>=1} max(a_k - j J_p t_s, 0) <= v_max (and the mirror image at -v_max),
+    with J_p = ``plan_jerk`` (default J; beyond the paper, issue 14): a lower J_p eases off
+    v_max earlier, leaving the wheels coupled to this one through the common ICR the jerk to
+    follow (at J_p = J it ramps down at the last sample at full jerk, which a wheel with a
+    longer lever arm on the same ICR motion cannot match). Viable: from a state meeting the J_p
+    bound, ramping down at J_p <= J is admissible.
     Returns (lo, hi); lo > hi means no viable command (the caller falls back).
     """
     js = jerk_max * dt
+    jp = js if plan_jerk is None else min(plan_jerk, jerk_max) * dt
     a_lo = max(prev_accel - js, -accel_max)
     a_hi = min(prev_accel + js, accel_max)
     lo = max(prev_rate + dt * a_lo, -rate_max)
@@ -72,12 +80,12 @@ def jerk_rate_interval(
 
     # The rate reached when braking from command r is r + t_s rise(r) (top) or, mirrored,
     # r - t_s rise(-r) (bottom); bisected only when a bound binds (rare).
-    if hi >= lo and hi + dt * _rise_after((hi - prev_rate) / dt, js) > rate_max:
-        hi = _bisect_last(lambda r: r + dt * _rise_after((r - prev_rate) / dt, js), rate_max, lo, hi)
-    if hi >= lo and lo - dt * _rise_after((prev_rate - lo) / dt, js) < -rate_max:
+    if hi >= lo and hi + dt * _rise_after((hi - prev_rate) / dt, jp) > rate_max:
+        hi = _bisect_last(lambda r: r + dt * _rise_after((r - prev_rate) / dt, jp), rate_max, lo, hi)
+    if hi >= lo and lo - dt * _rise_after((prev_rate - lo) / dt, jp) < -rate_max:
         # -bottom(-r) = r + t_s rise((r + prev_rate) / t_s)
         lo = -_bisect_last(
-            lambda r: r + dt * _rise_after((r + prev_rate) / dt, js), rate_max, -hi, -lo
+            lambda r: r + dt * _rise_after((r + prev_rate) / dt, jp), rate_max, -hi, -lo
         )
     return lo, hi
 
@@ -200,6 +208,9 @@ def drive_scale(
     return s_hi
 
 
+ROUNDOFF_EMPTY = 1e-12  # relative: an interval empty by less is a bound reached exactly
+
+
 class SteerRateBounds(NamedTuple):
     """Each wheel's admissible steer-rate interval for this step (:func:`steer_rate_bounds`)."""
 
@@ -221,6 +232,8 @@ def steer_rate_bounds(
     angle_min: float = -math.inf,
     angle_max: float = math.inf,
     fallback_anchor: Sequence[float] | None = None,
+    jerk_plan: float | None = None,
+    accept_roundoff: bool = False,
 ) -> SteerRateBounds:
     """Each wheel's steer-rate interval: eq. (12), narrowed by a finite ``jerk_max``
     (:func:`jerk_rate_interval`) and finite stops ``angle_min``/``angle_max``
@@ -230,7 +243,10 @@ def steer_rate_bounds(
     ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the fallback
     anchor this step: the synchronisation never breaks a limit. If no command is viable at
     all (e.g. the state was corrupted from outside), the wheel brakes as hard as eq. (12)
-    allows (``dead_end``).
+    allows (``dead_end``). ``jerk_plan``: the jerk at which the rate limit's ramp-down is
+    planned (:func:`jerk_rate_interval`'s ``plan_jerk``). ``accept_roundoff`` (issue 14): an
+    interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
+    bound reached exactly) is the single rate ``lo`` rather than a dead end.
     """
     n = len(anchor)
     jerk = math.isfinite(jerk_max)
@@ -245,7 +261,9 @@ def steer_rate_bounds(
             prev = min(max(prev_rates[i], -rate_max), rate_max)
             lo, hi = rl, rh
             if jerk:
-                jlo, jhi = jerk_rate_interval(prev, accels[i], rate_max, accel_max, jerk_max, dt)
+                jlo, jhi = jerk_rate_interval(
+                    prev, accels[i], rate_max, accel_max, jerk_max, dt, jerk_plan
+                )
                 lo, hi = max(lo, jlo), min(hi, jhi)
             if ranged and lo <= hi:
                 narrowed = range_rate_interval(
@@ -262,6 +280,8 @@ def steer_rate_bounds(
                 lo, hi = narrowed
             if lo <= hi:
                 rl, rh = lo, hi
+            elif accept_roundoff and lo <= hi + ROUNDOFF_EMPTY * (1.0 + abs(hi)):
+                rl = rh = lo
             else:
                 dead_end = True
                 rl = rh = min(max(0.0, rl), rh)
@@ -291,12 +311,22 @@ def clamp_steer_rates(
     accel_max: float,
     dt: float,
     narrowed: bool,
+    braking: bool = False,
+    fixed_aim: bool = False,
+    jerk_max: float = math.inf,
 ) -> ClampedRates:
     """Clamp each steer rate to its interval, last, so every limit holds by construction.
 
     A rate of None (the ICR on that wheel's hip, eq. 13 undefined) becomes the admissible
     rate nearest 0, silently. ``narrowed``: the intervals include jerk or range limits, so a
     clamp inside eq. (12) is reported as ``limited``.
+
+    With ``braking`` (issue 14) a rate beyond its interval by more than round-off is not
+    clamped to the edge (a bang-bang law that overshoots and cycles) but replaced by the rate
+    of the time-optimal stop at the same target angle under the acceleration and ``jerk_max``
+    limits (:func:`swmr.braking.approach_rate`); with ``fixed_aim`` too (the target does not
+    move with the ICR loop: parallel steering, re-synchronisation) every rate is, never the
+    one-step rate, which would land with a rate it cannot brake.
     """
     clamped = limited = False
     out = []
@@ -304,13 +334,21 @@ def clamp_steer_rates(
         if r is None:
             out.append(min(max(0.0, lo), hi))
             continue
-        if r < lo or r > hi:
-            if r < lo - CLAMP_REPORT_TOL or r > hi + CLAMP_REPORT_TOL:
+        if braking and fixed_aim:
+            r = approach_rate(r * dt, min(max(prev, -rate_max), rate_max), lo, hi, accel_max,
+                              jerk_max, dt)
+        elif r < lo or r > hi:
+            beyond = r < lo - CLAMP_REPORT_TOL or r > hi + CLAMP_REPORT_TOL
+            if beyond:
                 clamped = True
                 lo12, hi12 = eq12_rate_interval(prev, rate_max, accel_max, dt)
                 if narrowed and lo12 - CLAMP_REPORT_TOL <= r <= hi12 + CLAMP_REPORT_TOL:
                     limited = True  # eq. (12) alone would have allowed it
-            r = min(max(r, lo), hi)
+            if braking and beyond:
+                r = approach_rate(r * dt, min(max(prev, -rate_max), rate_max), lo, hi,
+                                  accel_max, jerk_max, dt)
+            else:
+                r = min(max(r, lo), hi)
         out.append(r)
     return ClampedRates(out, clamped, limited)
 

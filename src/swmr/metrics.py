@@ -79,6 +79,9 @@ def segment_metrics(log: SimLog) -> list[dict]:
         thr = SETTLE_FRACTION * jump
         below = e < thr
         fall = float(t[idx[np.argmax(below)]] - a) if below.any() and jump > 0 else None
+        # The largest error once it first fell below the threshold, as a fraction of the jump
+        # (an error "coming back" after settling shows here, not in settle_time).
+        rebound = float(e[np.argmax(below):].max() / jump) if fall is not None else None
         if jump > 0 and below[-1]:
             above = np.nonzero(~below)[0]
             settle = float(t[idx[above[-1] + 1]] - a) if above.size else 0.0
@@ -91,6 +94,7 @@ def segment_metrics(log: SimLog) -> list[dict]:
                 "jump": _f(jump),
                 "command_jump": _f(cmd_jump),
                 "fall_time": fall,
+                "rebound": _f(rebound) if rebound is not None else None,
                 "settle_time": settle,
                 "twist_error_end": _f(e[-1]),
                 "linear_error_end": _f(lin[idx[-1]]),
@@ -168,7 +172,8 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
       (finite difference of the commands, including the first step from rest);
     * ``*_violations``: samples exceeding the model's limits by more than ``tol``;
     * ``no_skid_residual_max``: max_k ||G(beta_ref) xi_dot_ref|| [m/s];
-    * ``segments``: per-segment error and time to fall / settle below 10 % of each jump;
+    * ``segments``: per-segment error and time to fall / settle below 10 % of each jump, and
+      ``rebound``: the largest error after the fall, as a fraction of the jump;
     * ``nan_count``: non-finite values anywhere in the log; ``nan_count_outputs`` those in the
       controller's outputs (commands, ICRs, its odometry twist: the step's promise is 0),
       ``nan_count_inputs`` those in its inputs (desired twists, measurements: what it rejected);

@@ -45,6 +45,7 @@ PARAM_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
     "encoder_freeze_angle": (0.0, _INF, " rad", True, True),
     "measurement_timeout": (0.0, _INF, " s", True, True),
     "reference_sync_time": (0.0, _INF, " s", True, True),
+    "jerk_plan_share": (0.01, 1.0, "", False, False),
 }
 
 
@@ -87,6 +88,32 @@ class ControllerParams:
     enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
     enforce_steer_jerk: bool = False  # narrow eq. (12) to the model's steer jerk limit
     enforce_steer_range: bool = True  # keep steer angles within the model's stops (if any)
+    # Control at every period 1-25 ms (issue 14; README "Short control periods"), all off in
+    # the paper's configuration, on in robust():
+    # a clamped eq. (14) rate follows the time-optimal stop at its eq. (13) angle
+    # (swmr.braking.approach_rate) instead of the edge of the eq. (12) interval, and an
+    # interval narrowed to a single rate is not declared empty by round-off.
+    steer_braking: bool = False
+    # eq. (9) as the point nearest to all axle lines (swmr.icr.least_squares_icr) instead of
+    # the intersection of the most different pair.
+    icr_least_squares: bool = False
+    # after a dropped or relaxed QP, and for a zero command (no QP then, UNCONSTRAINED), every
+    # wheel aims at ICR_curr (the lines re-converge on one ICR) and eq. (16) projects on the
+    # constraints of those concurrent target lines.
+    steer_resync: bool = False
+    # with exact_translation: engaged on the wheels' spread around the commanded heading
+    # (swmr.braking.wheels_nearly_parallel), no QP meanwhile (UNCONSTRAINED, ICR_next = ICR*),
+    # eq. (16) on the parallel lines at the wheels' mean heading.
+    translation_handover: bool = False
+    # with anchor="reference": eq. (6)'s d beta_dot term from the controller's own commanded
+    # rates (a lagging joint's measured rate made the odometry twist dip after each burst).
+    odometry_reference_rates: bool = False
+    # with singular_mode="settle": the boundary point is ICR_ref only for ICR*'s own hip; an
+    # ICR_curr in another hip's zone leaves it by eq. (10).
+    settle_own_hip: bool = False
+    # share of steer_jerk_max at which the jerk limit plans the ramp-down of the acceleration
+    # before v_max (swmr.limits.jerk_rate_interval's plan_jerk); 1 = full jerk, last sample.
+    jerk_plan_share: float = 1.0
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -115,6 +142,12 @@ class ControllerParams:
             "enforce_drive_limits",
             "enforce_steer_jerk",
             "enforce_steer_range",
+            "steer_braking",
+            "icr_least_squares",
+            "steer_resync",
+            "translation_handover",
+            "odometry_reference_rates",
+            "settle_own_hip",
         ):
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(
@@ -158,7 +191,17 @@ class ControllerParams:
         * ``singular_mode="settle"``: rotation about a hip settles on the singular zone's
           boundary instead of being thrown across it every few samples;
         * every limit of the model is enforced (drive rate and acceleration, steer jerk and
-          range).
+          range);
+        * control at every period 1-25 ms (issue 14; README "Short control periods"):
+          ``steer_braking`` (a clamped eq. 14 rate follows the time-optimal stop at its eq. 13
+          angle, :func:`swmr.braking.approach_rate`), ``jerk_plan_share`` = 0.1 (the jerk
+          limit's v_max ramp-down planned at 10 % of the jerk, so the wheels coupled through
+          the ICR can follow), ``icr_least_squares`` (eq. 9 nearest to all axle lines),
+          ``steer_resync`` (after a dropped or relaxed QP, and for a zero command, the wheels
+          brake onto ICR_curr and eq. 16 projects on those lines), ``translation_handover``
+          (exact translation engaged on the wheels' spread, eq. 16 along their mean heading
+          meanwhile), ``settle_own_hip`` (the settling rule only for ICR*'s own hip) and
+          ``odometry_reference_rates`` (eq. 6's d beta_dot term from the commands).
 
         ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
         """
@@ -176,6 +219,13 @@ class ControllerParams:
             enforce_drive_limits=True,
             enforce_steer_jerk=True,
             enforce_steer_range=True,
+            steer_braking=True,
+            icr_least_squares=True,
+            steer_resync=True,
+            translation_handover=True,
+            odometry_reference_rates=True,
+            settle_own_hip=True,
+            jerk_plan_share=0.1,
         )
         values.update(overrides)
         return cls(**values)  # type: ignore[arg-type]
