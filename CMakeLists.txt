@@ -55,6 +55,7 @@ add_library(swmr_core STATIC
   cpp/src/icr.cpp
   cpp/src/qp.cpp
   cpp/src/limits.cpp
+  cpp/src/braking.cpp
   cpp/src/guards.cpp
   cpp/src/wedges.cpp
   cpp/src/controller.cpp

@@ -584,8 +584,8 @@ def _stage_calls(per_stage: int = 400):
     The arguments are tuples and floats the stages do not mutate, so they can be replayed."""
     import dataclasses
 
+    from swmr import braking, guards
     from swmr import controller as ctl
-    from swmr import guards
     from conftest import ROBOTS
     from fuzzkit import corrupt
 
@@ -595,7 +595,10 @@ def _stage_calls(per_stage: int = 400):
                "drive_rates_from_rows": ctl, "limit_drive_rates": ctl, "check_command": ctl,
                "is_exact_translation": ctl, "overflowed": ctl, "settle_target": icr,
                "icr_velocity_step": icr, "reachable_rates": wedges,
-               "saturation_scale": guards}
+               "saturation_scale": guards, "least_squares_icr": ctl, "is_pure_translation": ctl,
+               "wheels_nearly_parallel": ctl, "angles_toward": ctl,
+               "translation_projection_angles": ctl, "approach_rate": limits,
+               "stop_distance": braking, "jerk_rate_interval": limits}
     calls: dict[str, list] = {name: [] for name in modules}
     seen: dict[str, int] = {name: 0 for name in modules}
     originals = {name: getattr(mod, name) for name, mod in modules.items()}
@@ -618,9 +621,11 @@ def _stage_calls(per_stage: int = 400):
         setattr(mod, name, recorder(name, originals[name]))
     try:
         for robot in sorted(ROBOTS):
-            for robust in (False, True):
+            for robust in (False, True, "no-handover"):
                 model = ROBOTS[robot]()
-                params = swmr.ControllerParams.robust() if robust else swmr.ControllerParams()
+                params = (swmr.ControllerParams() if not robust else swmr.ControllerParams.robust()
+                          if robust is True else
+                          swmr.ControllerParams.robust(translation_handover=False))
                 if robust:
                     model = dataclasses.replace(model, drive_rate_max=12.0, drive_accel_max=40.0,
                                                 steer_jerk_max=40.0 * model.steer_accel_max,
@@ -655,11 +660,15 @@ def _cpp_stage(name, args, kw):
 
     if name == "icr_reference":
         return cs.icr_reference(*args, kw["gain"], kw["dt"], kw["zone_radius"],
-                                kw.get("settle", False), kw.get("rate_max"), kw.get("radius_max"))
+                                kw.get("settle", False), kw.get("rate_max"), kw.get("radius_max"),
+                                kw.get("settle_own_hip", False))
     if name == "steer_rate_bounds":
         return cs.steer_rate_bounds(*args, kw["rate_max"], kw["accel_max"], kw["dt"],
                                     kw.get("jerk_max", math.inf), kw.get("angle_min", -math.inf),
-                                    kw.get("angle_max", math.inf), kw.get("fallback_anchor"))
+                                    kw.get("angle_max", math.inf), kw.get("fallback_anchor"),
+                                    kw.get("jerk_plan"), kw.get("accept_roundoff", False))
+    if name == "jerk_rate_interval":
+        return _core.limits.jerk_rate_interval(*args, **kw)
     if name == "next_icr":
         skip = kw.get("skip", args[10] if len(args) > 10 else ())
         return cs.next_icr(*args[:9], {i: 0.0 for i in skip})
@@ -667,7 +676,9 @@ def _cpp_stage(name, args, kw):
         targets = args[4] if len(args) > 4 else kw.get("targets")
         return cs.steer_rates_toward(*args[:4], targets or {})
     if name == "clamp_steer_rates":
-        return cs.clamp_steer_rates(*args, kw["rate_max"], kw["accel_max"], kw["dt"], kw["narrowed"])
+        return cs.clamp_steer_rates(*args, kw["rate_max"], kw["accel_max"], kw["dt"], kw["narrowed"],
+                                    kw.get("braking", False), kw.get("fixed_aim", False),
+                                    kw.get("jerk_max", math.inf))
     if name == "wheel_rows":
         model, betas = args
         return cs.wheel_rows(model.hip_positions, model.steer_offset, betas)
@@ -693,11 +704,12 @@ def test_every_stage_matches_its_python_function():
     calls = _stage_calls()
     compared = {}
     for name, recorded in calls.items():
-        py_fn = getattr({"settle_target": icr, "icr_velocity_step": icr,
-                         "reachable_rates": wedges}.get(name, swmr.controller), name, None)
-        if py_fn is None:
-            from swmr import guards
-            py_fn = getattr(guards, name)
+        from swmr import braking, guards
+
+        home = {"settle_target": icr, "icr_velocity_step": icr, "reachable_rates": wedges,
+                "saturation_scale": guards, "approach_rate": braking, "stop_distance": braking,
+                "jerk_rate_interval": limits}
+        py_fn = getattr(home.get(name, swmr.controller), name)
         for args, kw in recorded:
             want = _normal(py_fn(*args, **kw))
             got = _normal(_cpp_stage(name, args, kw))
@@ -761,9 +773,9 @@ def test_a_field_the_core_lacks_is_refused_not_ignored():
 
     @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
     class Newer(swmr.ControllerParams):
-        steer_braking: bool = False  # a field added to the Python after the core was built
+        future_option: bool = False  # a field added to the Python after the core was built
 
     model = swmr.robots.mpo700()
     assert not swmr.Controller(model, Newer()).native  # auto: the Python reference
-    with pytest.raises(swmr.SwmrError, match="Newer.steer_braking"):
+    with pytest.raises(swmr.SwmrError, match="Newer.future_option"):
         swmr.Controller(model, Newer(), backend="native")

@@ -86,6 +86,13 @@ swmr::ControllerParams params_from(nb::handle p) {
   o.enforce_drive_limits = nb::cast<bool>(nb::getattr(p, "enforce_drive_limits"));
   o.enforce_steer_jerk = nb::cast<bool>(nb::getattr(p, "enforce_steer_jerk"));
   o.enforce_steer_range = nb::cast<bool>(nb::getattr(p, "enforce_steer_range"));
+  o.steer_braking = nb::cast<bool>(nb::getattr(p, "steer_braking"));
+  o.icr_least_squares = nb::cast<bool>(nb::getattr(p, "icr_least_squares"));
+  o.steer_resync = nb::cast<bool>(nb::getattr(p, "steer_resync"));
+  o.translation_handover = nb::cast<bool>(nb::getattr(p, "translation_handover"));
+  o.odometry_reference_rates = nb::cast<bool>(nb::getattr(p, "odometry_reference_rates"));
+  o.settle_own_hip = nb::cast<bool>(nb::getattr(p, "settle_own_hip"));
+  o.jerk_plan_share = attr_float(p, "jerk_plan_share");
   return o;
 }
 
@@ -333,7 +340,8 @@ const char* const CONTROLLER_PARAMS_FIELDS[] = {
     "angular_speed_max", "measurement_tolerance", "encoder_freeze_angle", "measurement_timeout",
     "anchor", "reference_sync_time", "twist_feedforward", "exact_translation",
     "project_without_dropped", "singular_mode", "enforce_drive_limits", "enforce_steer_jerk",
-    "enforce_steer_range"};
+    "enforce_steer_range", "steer_braking", "icr_least_squares", "steer_resync",
+    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share"};
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
     "drive_rate_max", "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max",

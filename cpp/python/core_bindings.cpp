@@ -213,7 +213,12 @@ NB_MODULE(_core, m) {
   nb::module_ li = m.def_submodule("limits");
   li.def("eq12_rate_interval", &swmr::limits::eq12_rate_interval);
   li.def("_rise_after", &swmr::limits::_rise_after);
-  li.def("jerk_rate_interval", &swmr::limits::jerk_rate_interval);
+  li.def("jerk_rate_interval", [](double prev, double acc, double vmax, double amax, double jmax,
+                                  double dt, std::optional<double> plan) {
+    return swmr::limits::jerk_rate_interval(prev, acc, vmax, amax, jmax, dt,
+                                            plan ? &*plan : nullptr);
+  }, "prev_rate"_a, "prev_accel"_a, "rate_max"_a, "accel_max"_a, "jerk_max"_a, "dt"_a,
+     "plan_jerk"_a = nb::none());
   li.def("_bisect_last", [](const std::function<double(double)>& fn, double bound, double lo,
                             double hi) { return swmr::limits::_bisect_last(fn, bound, lo, hi); });
   li.def("braking_travel", &swmr::limits::braking_travel);

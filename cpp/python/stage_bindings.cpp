@@ -16,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "swmr/braking.hpp"
 #include "swmr/guards.hpp"
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
@@ -78,11 +79,12 @@ void bind_stages(nb::module_& m) {
     return r;
   });
   s.def("settle_target", [](const Pair& want, const Pair& cur, const std::vector<Pair>& hips,
-                            const Floats& anchor, double zone) -> std::optional<Pair> {
+                            const Floats& anchor, double zone)
+            -> std::optional<std::tuple<Pair, int>> {
     const std::vector<Point> h = points(hips);
     const auto t = swmr::icr::settle_target(pt(want), pt(cur), cs(h), cs(anchor), zone);
     if (!t) return std::nullopt;
-    return tup(*t);
+    return std::make_tuple(tup(t->first), t->second);
   });
   s.def("icr_velocity_step", [](const Pair& cur, const Pair& want, const Pair& rate, double gain,
                                 double dt, std::optional<double> vmax, std::optional<double> rmax) {
@@ -94,11 +96,11 @@ void bind_stages(nb::module_& m) {
                             const std::vector<Pair>& hips, const Floats& anchor,
                             const std::pair<double, int>& nearest, double gain, double dt,
                             double zone, bool settle, std::optional<double> vmax,
-                            std::optional<double> rmax) {
+                            std::optional<double> rmax, bool settle_own_hip) {
     const std::vector<Point> h = points(hips);
     const auto r = swmr::icr::icr_reference(
         pt(cur), pt(want), pt(rate), cs(h), cs(anchor), {nearest.first, nearest.second}, gain,
-        dt, zone, settle, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr);
+        dt, zone, settle, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr, settle_own_hip);
     return std::make_tuple(tup(r.first), r.second);
   });
   s.def("steer_rates_toward", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
@@ -116,22 +118,50 @@ void bind_stages(nb::module_& m) {
     for (std::size_t i = 0; i < n; ++i) r.push_back(valid[i] ? std::optional<double>(out[i]) : std::nullopt);
     return r;
   });
+  s.def("is_pure_translation", [](const Triple& t) { return swmr::icr::is_pure_translation(v3(t)); });
+  s.def("least_squares_icr", [](const std::vector<Pair>& hips, const Floats& betas, double thr,
+                                double r) {
+    const std::vector<Point> h = points(hips);
+    return tup(swmr::icr::least_squares_icr(cs(h), cs(betas), thr, r));
+  });
+  s.def("stop_distance", &swmr::braking::stop_distance);
+  s.def("approach_rate", &swmr::braking::approach_rate);
+  s.def("angles_toward", [](const std::vector<Pair>& aims, const Floats& anchor, const Pair& p) {
+    const std::vector<Point> a = points(aims);
+    Floats out(std::min(a.size(), anchor.size()));
+    swmr::braking::angles_toward(cs(a), cs(anchor), pt(p), ms(out));
+    return out;
+  });
+  s.def("translation_projection_angles", [](const Floats& anchor, const Pair& p) {
+    Floats out(anchor.size());
+    swmr::braking::translation_projection_angles(cs(anchor), pt(p), ms(out));
+    return out;
+  });
+  s.def("wheels_nearly_parallel", [](const std::vector<Pair>& hips, const Floats& anchor,
+                                     const Pair& p, double r) {
+    const std::vector<Point> h = points(hips);
+    Floats scratch(anchor.size());
+    return swmr::braking::wheels_nearly_parallel(cs(h), cs(anchor), pt(p), r, ms(scratch));
+  });
   s.def("is_exact_translation", [](const Triple& t, const Pair& c, double r) {
     return swmr::icr::is_exact_translation(v3(t), pt(c), r);
   });
   s.def("steer_rate_bounds", [](const Floats& anchor, const Floats& prev, const Floats& accels,
                                 double vmax, double amax, double dt, double jmax, double amin_,
-                                double amax_, std::optional<Floats> fallback) {
+                                double amax_, std::optional<Floats> fallback,
+                                std::optional<double> jerk_plan, bool accept_roundoff) {
     const std::size_t n = anchor.size();
     Floats lo(n), hi(n), used(n);
     const bool dead = swmr::limits::steer_rate_bounds(
         cs(anchor), cs(prev), cs(accels), vmax, amax, dt, jmax, amin_, amax_,
-        fallback ? cs(*fallback) : Span<const double>(), ms(lo), ms(hi), ms(used));
+        fallback ? cs(*fallback) : Span<const double>(), ms(lo), ms(hi), ms(used),
+        jerk_plan ? &*jerk_plan : nullptr, accept_roundoff);
     return std::make_tuple(lo, hi, used, dead);
   });
   s.def("clamp_steer_rates", [](const std::vector<std::optional<double>>& rates, const Floats& lo,
                                 const Floats& hi, const Floats& prev, double vmax, double amax,
-                                double dt, bool narrowed) {
+                                double dt, bool narrowed, bool braking, bool fixed_aim,
+                                double jerk_max) {
     const std::size_t n = rates.size();
     Floats r(n);
     std::unique_ptr<bool[]> valid(new bool[n]());
@@ -140,7 +170,8 @@ void bind_stages(nb::module_& m) {
       r[i] = rates[i].value_or(0.0);
     }
     const auto rep = swmr::limits::clamp_steer_rates(ms(r), Span<const bool>(valid.get(), n), cs(lo),
-                                                     cs(hi), cs(prev), vmax, amax, dt, narrowed);
+                                                     cs(hi), cs(prev), vmax, amax, dt, narrowed,
+                                                     braking, fixed_aim, jerk_max);
     return std::make_tuple(r, rep.clamped, rep.limited);
   });
   s.def("unwinding_targets", [](const std::vector<Pair>& hips, const Floats& anchor, const Pair& want,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "swmr/braking.hpp"
 #include "swmr/kinematics.hpp"
 #include "swmr/pymath.hpp"
 
@@ -89,7 +90,8 @@ Controller::Controller(RobotModel model, ControllerParams params)
   }
   for (auto* v : {&meas_b_, &meas_bd_, &meas_pd_, &meas_angles_, &unseen_new_, &raw_new_,
                   &anchor_, &anchor_used_, &rate_lo_, &rate_hi_, &sides_, &sides_used_,
-                  &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_}) {
+                  &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_,
+                  &aim_angles_}) {
     v->assign(n, 0.0);
   }
   near_.assign(n, icr::HipDistance{});
@@ -125,10 +127,13 @@ bool Controller::_measured_twist(bool good, Vec3& out) noexcept {
   // Eq. (6) on a sane measurement; false on a fault or when eq. (6) overflows.
   if (!good) return false;
   const std::size_t n = n_;
-  Span<const double> angles = cv(meas_b_, n);
-  if (params_.anchor == Anchor::reference) angles = cv(state_.steer_angles, n);
+  Span<const double> angles = cv(meas_b_, n), steer_rates = cv(meas_bd_, n);
+  if (params_.anchor == Anchor::reference) {
+    angles = cv(state_.steer_angles, n);
+    if (params_.odometry_reference_rates) steer_rates = cv(state_.steer_rates, n);
+  }
   out = kinematics::odometry(cv(model_.hip_positions, n), model_.steer_offset,
-                             model_.wheel_radius, angles, cv(meas_bd_, n), cv(meas_pd_, n),
+                             model_.wheel_radius, angles, steer_rates, cv(meas_pd_, n),
                              params_.odometry_damping);
   return !guards::overflowed(out, {});
 }
@@ -212,8 +217,8 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
 }
 
 void Controller::_steer_rates(const wedges::NextIcr& icr_next, Point icr_desired,
-                              bool translation, bool narrowed, bool any_unwind,
-                              SteerRates& out) noexcept {
+                              bool translation, bool narrowed, bool any_unwind, bool fixed_aim,
+                              double jerk_max, SteerRates& out) noexcept {
   // Eqs. (13), (14) toward ICR_next into rates_, clamped; the shortcut's rates as they are.
   const std::size_t n = n_;
   out = SteerRates{};
@@ -227,11 +232,77 @@ void Controller::_steer_rates(const wedges::NextIcr& icr_next, Point icr_desired
                           mv(rates_, n), Span<bool>(toward_valid_.get(), n));
   out.clamp = limits::clamp_steer_rates(
       mv(rates_, n), Span<const bool>(toward_valid_.get(), n), cv(rate_lo_, n), cv(rate_hi_, n),
-      cv(state_.steer_rates, n), model_.steer_rate_max, model_.steer_accel_max, dt, narrowed);
+      cv(state_.steer_rates, n), model_.steer_rate_max, model_.steer_accel_max, dt, narrowed,
+      params_.steer_braking, fixed_aim, jerk_max);
   out.clamp_given = true;
   for (std::size_t i = 0; i < n; ++i) {
     if (!toward_valid_[i]) out.at_hip = true;
   }
+}
+
+wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point icr_desired,
+                                      const Vec3& twist_cmd, const wedges::Switchable& switchable,
+                                      int drop, bool any_unwind, bool& translation,
+                                      bool& resync) noexcept {
+  // ICR_next (wedges::next_icr), and whether the step steers an exact translation or
+  // re-synchronises the wheels (beyond the paper).
+  const std::size_t n = n_;
+  const Span<const Point> hips = cv(model_.hip_positions, n);
+  const Span<const double> anchor = cv(anchor_used_, n);
+  const double r_inf = params_.icr_radius_max;
+  const bool handover = params_.exact_translation && params_.translation_handover;
+  const bool translating = handover && icr::is_pure_translation(twist_cmd) &&
+                           braking::wheels_nearly_parallel(hips, anchor, icr_desired, r_inf,
+                                                           mv(aim_angles_, n));
+  const bool holding = params_.steer_resync && !any_unwind && twist_cmd[0] == 0.0 &&
+                       twist_cmd[1] == 0.0 && twist_cmd[2] == 0.0;
+  wedges::NextIcr icr_next;
+  if (translating || holding) {
+    icr_next = {translating ? icr_desired : icr_current, status::UNCONSTRAINED, false};
+    for (std::size_t i = 0; i < n; ++i) sides_used_[i] = sides_[i];
+  } else {
+    icr_next = wedges::next_icr(icr_ref, hips, anchor, cv(rate_lo_, n), cv(rate_hi_, n),
+                                cv(sides_, n), switchable, drop, params_.dt,
+                                Span<const bool>(unwind_has_.get(), n), any_unwind, wedge_ws_,
+                                mv(sides_used_, n), mv(rates_, n));
+  }
+  translation = translating || (params_.exact_translation && !params_.translation_handover &&
+                                icr::is_exact_translation(twist_cmd, icr_current, r_inf));
+  resync = params_.steer_resync && (holding || icr_next.level == status::DROPPED_WHEEL ||
+                                    icr_next.level == status::RELAXED);
+  if (resync) {
+    icr_next = {icr_current, icr_next.level, false};
+    for (std::size_t i = 0; i < n; ++i) sides_used_[i] = sides_[i];
+  }
+  return icr_next;
+}
+
+Span<const Vec3> Controller::_projection_rows(const wedges::NextIcr& icr_next, Point icr_desired,
+                                              int dropped, bool translation,
+                                              bool resync) noexcept {
+  // The no-skid rows eq. (16) projects on: G(beta_ref), or (beyond the paper) without the
+  // dropped wheel, the lines converged on when re-synchronising, or the parallel lines at the
+  // wheels' mean heading during a translation hand-over.
+  const std::size_t n = n_;
+  const Span<const Point> hips = cv(model_.hip_positions, n);
+  const Span<const double> anchor = cv(anchor_used_, n);
+  if ((resync && !translation) || (translation && params_.translation_handover)) {
+    if (resync && !translation) {
+      braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
+    } else {
+      braking::translation_projection_angles(anchor, icr_desired, mv(aim_angles_, n));
+    }
+    for (std::size_t i = 0; i < n; ++i) g_proj_[i] = kinematics::g_row(hips[i], aim_angles_[i]);
+    return cv(g_proj_, n);
+  }
+  if (params_.project_without_dropped && icr_next.level == status::DROPPED_WHEEL) {
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (static_cast<int>(i) != dropped) g_proj_[m++] = g_rows_[i];
+    }
+    return cv(g_proj_, m);
+  }
+  return cv(g_rows_, n);
 }
 
 const StepResult& Controller::step(guards::Command command, const Vec3& twist_des,
@@ -257,7 +328,9 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
                                                        params_.icr_rate_max, params_.icr_eps, sat);
   // Eq. (9): the current ICR; the hips by distance to it.
   const Point icr_current =
-      icr::current_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf);
+      params_.icr_least_squares
+          ? icr::least_squares_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf)
+          : icr::current_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf);
   icr::hips_by_distance(hips, icr_current, mv(near_, n));
   // Eq. (10), or eq. (11) / the settling rule near a hip.
   const bool bounded = sat == icr::Saturation::norm;
@@ -265,13 +338,15 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
       icr_current, icr_desired, icr_rate_desired, hips, cv(anchor_, n), near_[0],
       params_.icr_gain, dt, params_.singular_zone_radius,
       params_.singular_mode == SingularMode::settle, bounded ? &params_.icr_rate_max : nullptr,
-      bounded ? &params_.icr_radius_max : nullptr);
+      bounded ? &params_.icr_radius_max : nullptr, params_.settle_own_hip);
   // Eq. (12), narrowed by the enforced jerk and range limits.
+  const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
   const bool dead_end = limits::steer_rate_bounds(
       cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(), vmax, amax, dt,
       lim.steer_jerk_max, lim.steer_angle_min, lim.steer_angle_max,
       inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), mv(rate_lo_, n),
-      mv(rate_hi_, n), mv(anchor_used_, n));
+      mv(rate_hi_, n), mv(anchor_used_, n), params_.jerk_plan_share < 1.0 ? &jerk_plan : nullptr,
+      params_.steer_braking);
   const Span<const double> anchor = cv(anchor_used_, n);
   // Section III-C: the wedge sides, the wheels unwinding at a stop, the wheels that may switch
   // side, and the QP ladder.
@@ -291,15 +366,14 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
       switchable.index[switchable.count++] = i;
     }
   }
-  const wedges::NextIcr icr_next = wedges::next_icr(
-      icr_ref, hips, anchor, cv(rate_lo_, n), cv(rate_hi_, n), cv(sides_, n), switchable,
-      near_[0].index, dt, Span<const bool>(unwind_has_.get(), n), n_unwind > 0, wedge_ws_,
-      mv(sides_used_, n), mv(rates_, n));
+  bool translation = false, resync = false;
+  const wedges::NextIcr icr_next = _icr_next(icr_ref, icr_current, icr_desired, twist_cmd,
+                                             switchable, near_[0].index, n_unwind > 0,
+                                             translation, resync);
   // Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-  const bool translation =
-      params_.exact_translation && icr::is_exact_translation(twist_cmd, icr_current, r_inf);
   SteerRates sr;
-  _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0, sr);
+  _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0,
+               translation || resync, lim.steer_jerk_max, sr);
   for (std::size_t i = 0; i < n; ++i) betas_[i] = anchor[i] + dt * rates_[i];
 
   // Eq. (15), then eq. (16) at beta_ref (without the dropped wheel if asked), eq. (5).
@@ -312,16 +386,9 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
                                               params_.twist_feedforward ? &twist_acc_cmd : nullptr);
   kinematics::wheel_rows(hips, model_.steer_offset, cv(betas_, n), mv(f_rows_, n),
                          mv(g_rows_, n));
-  int dropped = -1;
-  if (params_.project_without_dropped && icr_next.level == status::DROPPED_WHEEL) {
-    dropped = near_[0].index;
-  }
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (static_cast<int>(i) != dropped) g_proj_[m++] = g_rows_[i];
-  }
-  Vec3 twist = kinematics::project_to_null_space(cv(g_proj_, m), xi_init,
-                                                 params_.projection_damping);
+  Vec3 twist = kinematics::project_to_null_space(
+      _projection_rows(icr_next, icr_desired, near_[0].index, translation, resync), xi_init,
+      params_.projection_damping);
   const double d = model_.steer_offset, rw = model_.wheel_radius;
   kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw, mv(drives_, n));
   if (guards::overflowed(twist, cv(drives_, n))) {

@@ -140,8 +140,10 @@ void hips_by_distance(Span<const Point> hips, Point icr, Span<HipDistance> out) 
   }
 }
 
-std::optional<Point> settle_target(Point icr_desired, Point icr_current, Span<const Point> hips,
-                                   Span<const double> anchor, double zone_radius) noexcept {
+std::optional<std::pair<Point, int>> settle_target(Point icr_desired, Point icr_current,
+                                                   Span<const Point> hips,
+                                                   Span<const double> anchor,
+                                                   double zone_radius) noexcept {
   for (std::size_t j = 0; j < hips.size(); ++j) {
     const Point h = hips[j];
     const double dx = icr_desired.x - h.x, dy = icr_desired.y - h.y;
@@ -153,7 +155,8 @@ std::optional<Point> settle_target(Point icr_desired, Point icr_current, Span<co
         uy = std::cos(anchor[j]);
         norm = 1.0;
       }
-      return Point{h.x + zone_radius * ux / norm, h.y + zone_radius * uy / norm};
+      return std::make_pair(Point{h.x + zone_radius * ux / norm, h.y + zone_radius * uy / norm},
+                            static_cast<int>(j));
     }
   }
   return std::nullopt;
@@ -187,19 +190,24 @@ std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point
                                      Span<const Point> hips, Span<const double> anchor,
                                      HipDistance nearest, double gain, double dt,
                                      double zone_radius, bool settle, const double* rate_max,
-                                     const double* radius_max) noexcept {
+                                     const double* radius_max, bool settle_own_hip) noexcept {
   const double s_dist = nearest.distance;
   const int s_idx = nearest.index;
+  bool leave = false;
   if (settle) {
-    const std::optional<Point> target =
-        settle_target(icr_desired, icr_current, hips, anchor, zone_radius);
-    if (target) {
-      if (s_dist < zone_radius) return {*target, true};
-      icr_desired = *target;
+    const auto settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius);
+    if (settled) {
+      const Point target = settled->first;
+      const int j = settled->second;
+      if (s_dist < zone_radius) {
+        if (s_idx == j || !settle_own_hip) return {target, true};
+        leave = true;  // leave hip s_idx's zone by eq. (10)
+      }
+      icr_desired = target;
       icr_rate_desired = Point{0.0, 0.0};
     }
   }
-  if (s_dist < zone_radius) {
+  if (s_dist < zone_radius && !leave) {
     return {singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), true};
   }
   return {icr_velocity_step(icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max,
@@ -225,13 +233,47 @@ void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> an
   }
 }
 
+bool is_pure_translation(const Vec3& twist_des) noexcept {
+  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
+  return w == 0.0 && (vx != 0.0 || vy != 0.0);
+}
+
 bool is_exact_translation(const Vec3& twist_des, Point icr_current,
                           double icr_radius_max) noexcept {
-  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
   const double r = TRANSLATION_RADIUS_FRACTION * icr_radius_max;
   using pymath::py_square;
-  return w == 0.0 && (vx != 0.0 || vy != 0.0) &&
+  return is_pure_translation(twist_des) &&
          py_square(icr_current.x) + py_square(icr_current.y) >= py_square(r);
+}
+
+Point least_squares_icr(Span<const Point> hips, Span<const double> steer_angles,
+                        double parallel_threshold, double icr_radius_max) noexcept {
+  double sxx = 0.0, sxy = 0.0, syy = 0.0, bx = 0.0, by = 0.0;
+  const std::size_t n = hips.size() < steer_angles.size() ? hips.size() : steer_angles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double hx = hips[i].x, hy = hips[i].y;
+    const double c = std::cos(steer_angles[i]), s = std::sin(steer_angles[i]);
+    const double d = c * hx + s * hy;
+    sxx += c * c;
+    sxy += c * s;
+    syy += s * s;
+    bx += c * d;
+    by += s * d;
+  }
+  using pymath::py_max;
+  using pymath::py_min;
+  const double tr = sxx + syy;
+  const double det = sxx * syy - sxy * sxy;
+  const double lam_min = 0.5 * tr - std::sqrt(py_max(0.25 * tr * tr - det, 0.0));
+  if (lam_min < 0.5 * static_cast<double>(hips.size()) *
+                    pymath::py_square(std::sin(parallel_threshold)) ||
+      det == 0.0) {
+    return current_icr(hips, steer_angles, parallel_threshold, icr_radius_max);
+  }
+  const double x = (syy * bx - sxy * by) / det;
+  const double y = (sxx * by - sxy * bx) / det;
+  const double r = icr_radius_max;
+  return {py_min(py_max(x, -r), r), py_min(py_max(y, -r), r)};
 }
 
 }  // namespace icr

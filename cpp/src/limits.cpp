@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "swmr/braking.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
 
@@ -29,20 +30,21 @@ double _rise_after(double accel, double jerk_step) noexcept {
 }
 
 std::pair<double, double> jerk_rate_interval(double prev_rate, double prev_accel, double rate_max,
-                                             double accel_max, double jerk_max,
-                                             double dt) noexcept {
+                                             double accel_max, double jerk_max, double dt,
+                                             const double* plan_jerk) noexcept {
   const double js = jerk_max * dt;
+  const double jp = plan_jerk == nullptr ? js : py_min(*plan_jerk, jerk_max) * dt;
   const double a_lo = py_max(prev_accel - js, -accel_max);
   const double a_hi = py_min(prev_accel + js, accel_max);
   double lo = py_max(prev_rate + dt * a_lo, -rate_max);
   double hi = py_min(prev_rate + dt * a_hi, rate_max);
-  if (hi >= lo && hi + dt * _rise_after((hi - prev_rate) / dt, js) > rate_max) {
-    hi = _bisect_last([&](double r) { return r + dt * _rise_after((r - prev_rate) / dt, js); },
+  if (hi >= lo && hi + dt * _rise_after((hi - prev_rate) / dt, jp) > rate_max) {
+    hi = _bisect_last([&](double r) { return r + dt * _rise_after((r - prev_rate) / dt, jp); },
                       rate_max, lo, hi);
   }
-  if (hi >= lo && lo - dt * _rise_after((prev_rate - lo) / dt, js) < -rate_max) {
+  if (hi >= lo && lo - dt * _rise_after((prev_rate - lo) / dt, jp) < -rate_max) {
     // -bottom(-r) = r + t_s rise((r + prev_rate) / t_s)
-    lo = -_bisect_last([&](double r) { return r + dt * _rise_after((r + prev_rate) / dt, js); },
+    lo = -_bisect_last([&](double r) { return r + dt * _rise_after((r + prev_rate) / dt, jp); },
                        rate_max, -hi, -lo);
   }
   return {lo, hi};
@@ -119,7 +121,8 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                        Span<const double> prev_accels, double rate_max, double accel_max,
                        double dt, double jerk_max, double angle_min, double angle_max,
                        Span<const double> fallback_anchor, Span<double> rate_lo,
-                       Span<double> rate_hi, Span<double> anchor_used) noexcept {
+                       Span<double> rate_hi, Span<double> anchor_used, const double* jerk_plan,
+                       bool accept_roundoff) noexcept {
   const std::size_t n = anchor.size();
   const bool jerk = std::isfinite(jerk_max);
   const bool ranged = std::isfinite(angle_min) || std::isfinite(angle_max);
@@ -133,7 +136,7 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
       double lo = rl, hi = rh;
       if (jerk) {
         const auto j = jerk_rate_interval(prev, accels_given ? prev_accels[i] : 0.0, rate_max,
-                                          accel_max, jerk_max, dt);
+                                          accel_max, jerk_max, dt, jerk_plan);
         lo = py_max(lo, j.first);
         hi = py_min(hi, j.second);
       }
@@ -155,6 +158,8 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
       if (lo <= hi) {
         rl = lo;
         rh = hi;
+      } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi))) {
+        rl = rh = lo;
       } else {
         dead_end = true;
         rl = rh = py_min(py_max(0.0, rl), rh);
@@ -169,7 +174,8 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
 ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
                               Span<const double> rate_lo, Span<const double> rate_hi,
                               Span<const double> prev_rates, double rate_max, double accel_max,
-                              double dt, bool narrowed) noexcept {
+                              double dt, bool narrowed, bool braking, bool fixed_aim,
+                              double jerk_max) noexcept {
   ClampReport rep;
   const std::size_t n = std::min({rates.size(), rate_lo.size(), rate_hi.size(), prev_rates.size()});
   for (std::size_t i = 0; i < n; ++i) {
@@ -179,15 +185,25 @@ ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
       continue;
     }
     double r = rates[i];
-    if (r < lo || r > hi) {
-      if (r < lo - CLAMP_REPORT_TOL || r > hi + CLAMP_REPORT_TOL) {
+    const double prev = prev_rates[i];
+    if (braking && fixed_aim) {
+      r = braking::approach_rate(r * dt, py_min(py_max(prev, -rate_max), rate_max), lo, hi,
+                                 accel_max, jerk_max, dt);
+    } else if (r < lo || r > hi) {
+      const bool beyond = r < lo - CLAMP_REPORT_TOL || r > hi + CLAMP_REPORT_TOL;
+      if (beyond) {
         rep.clamped = true;
-        const auto e = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt);
+        const auto e = eq12_rate_interval(prev, rate_max, accel_max, dt);
         if (narrowed && e.first - CLAMP_REPORT_TOL <= r && r <= e.second + CLAMP_REPORT_TOL) {
           rep.limited = true;  // eq. (12) alone would have allowed it
         }
       }
-      r = py_min(py_max(r, lo), hi);
+      if (braking && beyond) {
+        r = braking::approach_rate(r * dt, py_min(py_max(prev, -rate_max), rate_max), lo, hi,
+                                   accel_max, jerk_max, dt);
+      } else {
+        r = py_min(py_max(r, lo), hi);
+      }
     }
     rates[i] = r;
   }

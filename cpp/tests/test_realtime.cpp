@@ -70,6 +70,9 @@ static long controller_allocations(std::size_t n, bool robust, int steps) {
     params.icr_saturation = icr::Saturation::norm;
     params.singular_mode = SingularMode::settle;
     params.enforce_drive_limits = params.enforce_steer_jerk = true;
+    params.steer_braking = params.icr_least_squares = params.steer_resync = true;
+    params.translation_handover = params.odometry_reference_rates = params.settle_own_hip = true;
+    params.jerk_plan_share = 0.1;
     model.drive_rate_max = 10.0;
     model.drive_accel_max = 30.0;
     model.steer_jerk_max = 1000.0;

@@ -94,7 +94,13 @@ class Controller {
   bool _anchor_angles() noexcept;
   struct SteerRates;
   void _steer_rates(const wedges::NextIcr& icr_next, Point icr_desired, bool translation,
-                    bool narrowed, bool any_unwind, SteerRates& out) noexcept;
+                    bool narrowed, bool any_unwind, bool fixed_aim, double jerk_max,
+                    SteerRates& out) noexcept;
+  wedges::NextIcr _icr_next(Point icr_ref, Point icr_current, Point icr_desired,
+                            const Vec3& twist_cmd, const wedges::Switchable& switchable,
+                            int drop, bool any_unwind, bool& translation, bool& resync) noexcept;
+  Span<const Vec3> _projection_rows(const wedges::NextIcr& icr_next, Point icr_desired,
+                                    int dropped, bool translation, bool resync) noexcept;
   void _results(const GuardedInputs& inp, double inv_dt) noexcept;
 
   RobotModel model_;
@@ -109,7 +115,7 @@ class Controller {
   std::vector<icr::HipDistance> near_;
   std::unique_ptr<bool[]> unwind_has_, toward_valid_;  // N each (std::vector<bool> is packed)
   std::vector<double> unwind_target_;
-  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_;
+  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, aim_angles_;
   std::vector<Point> origin_hips_;
   std::vector<Vec3> f_rows_, g_rows_, g_proj_;
   wedges::WedgeWorkspace wedge_ws_;

@@ -64,10 +64,12 @@ struct HipDistance {
 /// (distance, index) of every hip from icr, nearest first (ties: lower index), into out.
 void hips_by_distance(Span<const Point> hips, Point icr, Span<HipDistance> out) noexcept;
 
-/// The settling rule (beyond the paper): ICR* inside a singular zone moved to the zone's
-/// boundary on the side of ICR_curr; nullopt when ICR* is in no zone.
-std::optional<Point> settle_target(Point icr_desired, Point icr_current, Span<const Point> hips,
-                                   Span<const double> anchor, double zone_radius) noexcept;
+/// The settling rule (beyond the paper): ICR* inside hip j's singular zone moved to the zone's
+/// boundary on the side of ICR_curr: (that point, j); nullopt when ICR* is in no zone.
+std::optional<std::pair<Point, int>> settle_target(Point icr_desired, Point icr_current,
+                                                   Span<const Point> hips,
+                                                   Span<const double> anchor,
+                                                   double zone_radius) noexcept;
 
 /// ICR_ref of the ICR velocity controller (eq. 10, integrated from ICR_curr); bounded (both
 /// pointers given) by rate_max as a whole and kept within radius_max of the base.
@@ -82,7 +84,8 @@ std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point
                                      HipDistance nearest, double gain, double dt,
                                      double zone_radius, bool settle = false,
                                      const double* rate_max = nullptr,
-                                     const double* radius_max = nullptr) noexcept;
+                                     const double* radius_max = nullptr,
+                                     bool settle_own_hip = false) noexcept;
 
 /// Steer rates toward icr (eqs. 13, 14): reduce_mod_pi(beta_i - anchor_i) / t_s into out[i],
 /// valid[i] = false where the hip is on icr (eq. 13 undefined). A wheel with has_target[i]
@@ -90,6 +93,14 @@ std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point
 void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> anchor,
                         double inv_dt, Span<const bool> has_target, Span<const double> target,
                         Span<double> out, Span<bool> valid) noexcept;
+
+/// Whether the command is a pure translation: theta_dot* = 0 and v* != 0.
+bool is_pure_translation(const Vec3& twist_des) noexcept;
+
+/// Current ICR as the point nearest to all axle lines (eq. 9 generalised; issue 14); eq. (9)
+/// itself when the lines are parallel within beta_th.
+Point least_squares_icr(Span<const Point> hips, Span<const double> steer_angles,
+                        double parallel_threshold, double icr_radius_max) noexcept;
 
 /// Whether a pure translation is commanded while ICR_curr is at the R_inf bound.
 bool is_exact_translation(const Vec3& twist_des, Point icr_current,

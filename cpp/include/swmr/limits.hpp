@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -44,9 +45,10 @@ double _bisect_last(Fn&& fn, double bound, double lo, double hi) noexcept {
 }
 
 /// Steer-rate interval respecting a jerk limit, viable for the rate limit; lo > hi: none.
+/// plan_jerk (nullptr: J): the jerk at which the ramp-down before v_max is planned.
 std::pair<double, double> jerk_rate_interval(double prev_rate, double prev_accel, double rate_max,
-                                             double accel_max, double jerk_max,
-                                             double dt) noexcept;
+                                             double accel_max, double jerk_max, double dt,
+                                             const double* plan_jerk = nullptr) noexcept;
 
 /// Angle still travelled [rad] after a command rate > 0 when braking as hard as the limits
 /// allow, until the rate is <= 0. Zero for rate <= 0.
@@ -68,17 +70,20 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
 
 
 inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
+inline constexpr double ROUNDOFF_EMPTY = 1e-12;          // relative
 inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
 
 /// Each wheel's steer-rate interval: eq. (12), narrowed by a finite jerk_max and finite stops;
 /// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); returns
 /// dead_end (some wheel had no viable command and brakes within eq. (12) instead).
-/// prev_accels may be empty (zeros).
+/// prev_accels may be empty (zeros). jerk_plan (nullptr: none): jerk_rate_interval's
+/// plan_jerk; accept_roundoff: an interval empty by round-off only is the single rate lo.
 bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                        Span<const double> prev_accels, double rate_max, double accel_max,
                        double dt, double jerk_max, double angle_min, double angle_max,
                        Span<const double> fallback_anchor, Span<double> rate_lo,
-                       Span<double> rate_hi, Span<double> anchor_used) noexcept;
+                       Span<double> rate_hi, Span<double> anchor_used,
+                       const double* jerk_plan = nullptr, bool accept_roundoff = false) noexcept;
 
 /// What clamp_steer_rates reports.
 struct ClampReport {
@@ -87,11 +92,14 @@ struct ClampReport {
 };
 
 /// Clamp each steer rate to its interval, last (in place); an invalid rate (ICR on the hip)
-/// becomes the admissible rate nearest 0.
+/// becomes the admissible rate nearest 0. With braking (issue 14) a rate beyond its interval
+/// takes braking::approach_rate instead of the edge; with fixed_aim too, every rate does.
 ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
                               Span<const double> rate_lo, Span<const double> rate_hi,
                               Span<const double> prev_rates, double rate_max, double accel_max,
-                              double dt, bool narrowed) noexcept;
+                              double dt, bool narrowed, bool braking = false,
+                              bool fixed_aim = false,
+                              double jerk_max = std::numeric_limits<double>::infinity()) noexcept;
 
 /// Wheels that must unwind to follow ICR*: has_target[i] and target[i] (the flipped angle);
 /// returns how many.

@@ -56,6 +56,14 @@ struct ControllerParams {
   bool enforce_drive_limits = false;
   bool enforce_steer_jerk = false;
   bool enforce_steer_range = true;
+  // Control at every period 1-25 ms (issue 14), off in the paper's configuration:
+  bool steer_braking = false;            // clamped eq. (14) rates follow the time-optimal stop
+  bool icr_least_squares = false;        // eq. (9) as the point nearest all axle lines
+  bool steer_resync = false;             // re-converge on ICR_curr after a dropped/relaxed QP
+  bool translation_handover = false;     // exact translation engaged on the wheels' spread
+  bool odometry_reference_rates = false; // eq. (6)'s d beta_dot term from the commands
+  bool settle_own_hip = false;           // the settling rule only for ICR*'s own hip
+  double jerk_plan_share = 1.0;          // share of J at which the v_max ramp-down is planned
 
   /// Per-step weight of the measurement in the reference anchor: min(1, t_s / tau).
   double sync_gain() const noexcept {

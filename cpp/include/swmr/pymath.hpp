@@ -85,6 +85,21 @@ inline double py_square(double x) noexcept {
   return std::pow(ax, two);
 }
 
+/// x ** k for a float x and an integer exponent k >= 1 (float_pow: libm pow(|x|, k), the sign
+/// restored for odd k, after its own special cases).
+inline double py_pow_int(double x, int k) noexcept {
+  const bool odd = (k & 1) != 0;
+  if (std::isnan(x)) return x;
+  if (std::isinf(x)) return odd ? x : std::fabs(x);
+  if (x == 0.0) return odd ? x : 0.0;
+  const bool negate = x < 0.0 && odd;
+  const double ax = std::fabs(x);
+  if (ax == 1.0) return negate ? -1.0 : 1.0;
+  volatile double y = static_cast<double>(k);  // a run-time libm pow, as CPython's
+  const double r = std::pow(ax, y);
+  return negate ? -r : r;
+}
+
 /// math.remainder(x, y): x - n y with n the integer nearest x / y (ties to even).
 inline double py_remainder(double x, double y) noexcept {
   if (std::isfinite(x) && std::isfinite(y)) {
