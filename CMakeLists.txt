@@ -39,13 +39,17 @@ set(SWMR_OPT_FLAGS -O2)
 
 # math.hypot changed its squaring step in CPython 3.12; the core follows the Python it serves.
 set(SWMR_CPYTHON_HYPOT 312 CACHE STRING "CPython hypot variant: 310 (3.10-3.11) or 312 (3.12+)")
+# So did sum() of floats (compensated from 3.12).
+set(SWMR_CPYTHON_SUM 312 CACHE STRING "CPython sum() of floats: 311 (left to right) or 312 (compensated)")
 
 if(SWMR_PYTHON)
   find_package(Python 3.11 COMPONENTS Interpreter Development.Module REQUIRED)
   if(Python_VERSION VERSION_LESS 3.12)
     set(SWMR_CPYTHON_HYPOT 310 CACHE STRING "" FORCE)
+    set(SWMR_CPYTHON_SUM 311 CACHE STRING "" FORCE)
   else()
     set(SWMR_CPYTHON_HYPOT 312 CACHE STRING "" FORCE)
+    set(SWMR_CPYTHON_SUM 312 CACHE STRING "" FORCE)
   endif()
 endif()
 
@@ -68,7 +72,8 @@ target_include_directories(swmr_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_options(swmr_core PUBLIC ${SWMR_FP_FLAGS} PRIVATE ${SWMR_OPT_FLAGS} -Wall -Wextra)
-target_compile_definitions(swmr_core PUBLIC SWMR_CPYTHON_HYPOT=${SWMR_CPYTHON_HYPOT})
+target_compile_definitions(swmr_core PUBLIC SWMR_CPYTHON_HYPOT=${SWMR_CPYTHON_HYPOT}
+                           SWMR_CPYTHON_SUM=${SWMR_CPYTHON_SUM})
 target_link_libraries(swmr_core PUBLIC m)
 
 if(SWMR_PYTHON)

@@ -224,13 +224,17 @@ def test_cpython_float_semantics():
         t["fmod"].check(math.fmod, pm.fmod, x, y)
         t["max"].check(max, pm.max, x, y)
         t["min"].check(min, pm.min, x, y)
+    t["sum"] = Tally("sum")
+    for _ in range(5000):
+        values = [rnd_float(rng, 10.0) for _ in range(rng.randint(1, 12))]
+        t["sum"].check(sum, pm.sum, values)
     for _ in range(5000):
         tie = float(rng.randint(-10**6, 10**6)) + 0.5
         t["round"].check(lambda v: float(round(v)), pm.round, tie)
         a = float(rng.randint(1, 100)) * 0.5
         t["remainder"].check(math.remainder, pm.remainder, a, 1.0)  # ties of the remainder
     for name, tally in t.items():
-        tally.done(30000)
+        tally.done(5000 if name == "sum" else 30000)
 
 
 # --- geometry ---------------------------------------------------------------------------------

@@ -81,6 +81,7 @@ void bind_stages(nb::module_& m);
 NB_MODULE(_core, m) {
   m.doc() = "The compiled core of swmr (C++17), mirroring the Python modules one to one.";
   m.attr("CPYTHON_HYPOT") = SWMR_CPYTHON_HYPOT;
+  m.attr("CPYTHON_SUM") = SWMR_CPYTHON_SUM;
 
   nb::module_ pm = m.def_submodule("pymath", "CPython float semantics used by the core.");
   pm.def("hypot", &swmr::pymath::py_hypot, "x"_a, "y"_a);
@@ -90,6 +91,7 @@ NB_MODULE(_core, m) {
   pm.def("round", &swmr::pymath::py_round, "x"_a);
   pm.def("fmod", &swmr::pymath::py_fmod, "x"_a, "y"_a);
   pm.def("max", &swmr::pymath::py_max, "a"_a, "b"_a);
+  pm.def("sum", [](const std::vector<double>& v) { return swmr::pymath::py_sum(v.data(), v.size()); });
   pm.def("min", &swmr::pymath::py_min, "a"_a, "b"_a);
 
   nb::module_ ge = m.def_submodule("geometry");

@@ -99,11 +99,9 @@ void translation_offsets(Span<const double> anchor, Point icr_des, Span<double> 
 }
 
 namespace {
-// sum(values) / len(values), sum left to right from 0 as CPython 3.11's sum() of floats.
+// sum(values) / len(values), sum() as CPython's (pymath::py_sum).
 double mean(Span<const double> values) noexcept {
-  double s = 0.0;
-  for (const double v : values) s += v;
-  return s / static_cast<double>(values.size());
+  return pymath::py_sum(values.data(), values.size()) / static_cast<double>(values.size());
 }
 }  // namespace
 

@@ -89,8 +89,7 @@ MeasurementCheck check_measurement(Span<const double> meas_b, Span<const double>
 }
 
 bool overflowed(const Vec3& twist, Span<const double> drive_rates) noexcept {
-  double sum = 0.0;
-  for (const double d : drive_rates) sum += d;
+  const double sum = pymath::py_sum(drive_rates.data(), drive_rates.size());
   return !std::isfinite(twist[0] + twist[1] + twist[2] + sum);
 }
 

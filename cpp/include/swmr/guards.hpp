@@ -55,7 +55,7 @@ MeasurementCheck check_measurement(Span<const double> meas_b, Span<const double>
                                    Span<double> unseen_out) noexcept;
 
 /// Whether absurd finite inputs overflowed the twist or the drive commands: the sum
-/// t0 + t1 + t2 + sum(drive_rates), left to right as CPython 3.11's sum() of floats.
+/// t0 + t1 + t2 + sum(drive_rates), sum() as CPython's (pymath::py_sum).
 bool overflowed(const Vec3& twist, Span<const double> drive_rates) noexcept;
 
 }  // namespace guards

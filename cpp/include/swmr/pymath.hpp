@@ -16,7 +16,9 @@
 //  * py_atan2: math.atan2 handles infinities and signed zeros itself (m_atan2);
 //  * py_square: `x ** 2` is float_pow, which calls libm pow(|x|, 2.0) (not x * x: glibc's pow is
 //    not guaranteed correctly rounded), after its own special cases;
-//  * py_fmod: math.fmod(x, +-inf) is x for finite x.
+//  * py_fmod: math.fmod(x, +-inf) is x for finite x;
+//  * py_sum: sum() of floats, left to right up to CPython 3.11, compensated from 3.12
+//    (SWMR_CPYTHON_SUM selects it).
 //
 // Where CPython raises (math.sin(inf), round(nan), 1e200 ** 2, x / 0.0) these return what IEEE
 // arithmetic gives (nan, inf); the step never feeds them such values (its guards reject
@@ -25,6 +27,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <initializer_list>
@@ -32,6 +35,9 @@
 
 #ifndef SWMR_CPYTHON_HYPOT
 #define SWMR_CPYTHON_HYPOT 312  // 310: CPython 3.10-3.11 squaring; 312: 3.12 and later
+#endif
+#ifndef SWMR_CPYTHON_SUM
+#define SWMR_CPYTHON_SUM 312  // 311: sum() left to right (3.11 and before); 312: compensated
 #endif
 
 namespace swmr {
@@ -236,6 +242,30 @@ inline double norm2(double a, double b, double m) noexcept {
 }
 
 }  // namespace detail
+
+/// sum(values) of floats: 0 + v0 (the int start), then left to right (CPython <= 3.11) or with
+/// Neumaier's compensation, added once at the end when nonzero and finite (3.12 and later).
+inline double py_sum(const double* values, std::size_t n) noexcept {
+  if (n == 0) return 0.0;
+  double f = 0.0 + values[0];
+#if SWMR_CPYTHON_SUM >= 312
+  double c = 0.0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double x = values[i];
+    const double t = f + x;
+    if (std::fabs(f) >= std::fabs(x)) {
+      c += (f - t) + x;
+    } else {
+      c += (x - t) + f;
+    }
+    f = t;
+  }
+  if (c != 0.0 && std::isfinite(c)) f += c;
+#else
+  for (std::size_t i = 1; i < n; ++i) f += values[i];
+#endif
+  return f;
+}
 
 /// math.hypot(x, y).
 inline double py_hypot(double x, double y) noexcept {
