@@ -28,18 +28,11 @@ import time
 from pathlib import Path
 
 import swmr
-from swmr.metrics import JUMP_MIN
+from swmr.compare import PERIOD_VIOLATIONS, period_row
 
 DTS = (0.001, 0.002, 0.005, 0.01, 0.025)
 LAG_TAU = 0.05  # [s] the 50 ms first-order steer lag
-VIOLATIONS = (
-    ("steer_rate_violations", "rate"),
-    ("steer_accel_violations", "acc"),
-    ("steer_jerk_violations", "jerk"),
-    ("steer_range_violations", "range"),
-    ("drive_rate_violations", "drv rate"),
-    ("drive_accel_violations", "drv acc"),
-)
+VIOLATIONS = PERIOD_VIOLATIONS
 # Targets of issue 14 (robust only).
 SETTLE_SPREAD = 0.15  # settle sum within 15 % of its own 25 ms value
 SETTLE_VS_PAPER = 0.6  # and at most 0.6 x the paper's at 25 ms
@@ -62,30 +55,15 @@ def plant_for(name: str):
 
 
 def benchmark_row(config: str, plant: str, dt: float) -> dict:
+    """The benchmark at ``dt``: :func:`swmr.compare.period_row` (the ``swmr compare --dt`` row)
+    plus the largest jerk beyond the model's limit."""
     model = swmr.robots.mpo700()
     log = swmr.simulate(
         model, swmr.BenchmarkTrajectory(model), params=params_for(config, dt), plant=plant_for(plant)
     )
     m = swmr.compute_metrics(log, model)
-    jumps = [g for g in m["segments"] if (g["command_jump"] or 0.0) >= JUMP_MIN]
-    rebounds = [g["rebound"] for g in jumps if g["rebound"] is not None]
-    return {
-        "config": config,
-        "plant": plant,
-        "dt": dt,
-        "steps": m["steps"],
-        "settle_sum": m["settle_time_sum"],
-        "never": m["unsettled_segments"],
-        "jumps": len(jumps),
-        "settle_times": [g["settle_time"] for g in jumps],
-        "segment_starts": [g["t_start"] for g in jumps],
-        "rebound_max": max(rebounds) if rebounds else None,
-        "rebounds": [g["rebound"] for g in jumps],
-        "frozen": m["frozen_fraction"],
-        "relaxed": m["status_counts"]["RELAXED"],
-        "jerk_excess": max(0.0, (m["steer_jerk_max"] or 0.0) - model.steer_jerk_max),
-        **{k: m[k] for k, _ in VIOLATIONS},
-    }
+    return {**period_row(config, plant, dt, m, model),
+            "jerk_excess": max(0.0, (m["steer_jerk_max"] or 0.0) - model.steer_jerk_max)}
 
 
 def _load_test_robots() -> dict:

@@ -329,3 +329,31 @@ def test_animate_shows_a_progress_bar_on_a_terminal_only(tmp_path):
     err = stderr_on_a_tty()
     assert "animate" in err and "frame" in err
     assert stderr_on_a_tty("--quiet") == ""
+
+
+def test_compare_over_control_periods(tmp_path, capsys):
+    rc = main(["compare", "paper", "robust", "--dt", "0.01,0.025", "--plants", "ideal",
+               "--out", str(tmp_path), "--no-plots", "--quiet"])
+    assert rc == 0 and capsys.readouterr().out == ""
+    rows = json.loads((tmp_path / "periods.json").read_text())["rows"]
+    assert [(r["config"], r["dt"]) for r in rows] == [("paper", 0.01), ("robust", 0.01),
+                                                       ("paper", 0.025), ("robust", 0.025)]
+    paper25 = rows[2]
+    assert paper25["settle_sum"] == pytest.approx(16.45, abs=0.01) and paper25["never"] == 1
+    assert paper25["steps"] == 1200 and rows[0]["steps"] == 3000
+    for r in rows:
+        assert r["steer_rate_violations"] == 0 and r["steer_accel_violations"] == 0
+    assert rows[1]["never"] == 0 and rows[1]["relaxed"] == 0 and rows[1]["rebound_max"] <= 0.25
+    assert main(["compare", "paper", "--dt", "0.025", "--plants", "ideal", "--out",
+                 str(tmp_path / "t"), "--no-plots"]) == 0
+    table = capsys.readouterr().out
+    assert "| paper | ideal | 25 | 16.45 | 1 of 13 |" in table
+
+
+@pytest.mark.parametrize("bad", ["0.00001", "abc", ",", "2"])
+def test_compare_rejects_bad_periods(bad, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["compare", "--dt", bad])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--dt" in err and "Traceback" not in err

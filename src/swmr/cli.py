@@ -11,7 +11,7 @@ from pathlib import Path
 from . import __version__
 from .params import ControllerParams
 from .baselines import BASELINES
-from .compare import CONFIG_NAMES, compare, format_table, preset
+from .compare import CONFIG_NAMES, compare, compare_periods, format_period_table, format_table, preset
 from .errors import ConfigError, MissingDependencyError, SwmrError
 from .io import load_params, load_robot, params_to_toml, robot_to_toml
 from .metrics import compute_metrics, summary_rows
@@ -98,6 +98,24 @@ def _plant_list(text: str) -> list[str]:
     if not plants:
         raise argparse.ArgumentTypeError(f"{text!r}: give at least one plant ({', '.join(PLANTS)})")
     return plants
+
+
+def _period_list(text: str) -> list[float]:
+    """Comma-separated control periods [s], e.g. 0.001,0.002,0.005,0.01,0.025."""
+    out = []
+    for item in (p.strip() for p in text.split(",")):
+        if not item:
+            continue
+        try:
+            dt = float(item)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{item!r} is not a number of seconds") from None
+        if not 1e-4 <= dt <= 1.0:
+            raise argparse.ArgumentTypeError(f"{item!r}: a control period must be in [0.0001, 1] s")
+        out.append(dt)
+    if not out:
+        raise argparse.ArgumentTypeError(f"{text!r}: give at least one period [s]")
+    return out
 
 
 def _out_dir(path: str, option: str = "--out") -> Path:
@@ -222,6 +240,10 @@ def _add_compare_command(sub) -> None:
     c.add_argument("--stress-steps", type=int, default=10_000, metavar="N",
                    help="control periods of the random stress run (default: 10000)")
     c.add_argument("--seed", type=int, default=0, help="seed of the stress run (default: 0)")
+    c.add_argument("--dt", type=_period_list, default=None, metavar="LIST",
+                   help="instead: the benchmark at each of these control periods [s] (e.g. "
+                   "0.001,0.002,0.005,0.01,0.025), one line per config x plant x period: settle "
+                   "sum, jumps never settled, rebound, frozen share, QP RELAXED steps, violations")
     c.add_argument("--out", default="compare_out", metavar="DIR", help="output directory (default: compare_out)")
     c.add_argument("--log", metavar="FILE.mcap",
                    help="also write the benchmark runs as one MCAP file, topics prefixed "
@@ -460,6 +482,8 @@ def cmd_compare(args) -> int:
         if isinstance(config, ControllerParams):
             check_log_size(model.num_wheels, config.dt, args.stress_steps * config.dt)
     out = _out_dir(args.out)
+    if args.dt is not None:
+        return _compare_periods(args, model, configs, plants, out)
     logs: dict = {}
     runs = len(configs) * len(plants) * 2
     done = [0]
@@ -493,6 +517,29 @@ def cmd_compare(args) -> int:
     elif not args.quiet:
         print(format_table(rows))
         print(f"wrote {', '.join(written)} to {out}/" + (f"; wrote {args.log}" if args.log else ""))
+    return EXIT_OK
+
+
+def _compare_periods(args, model, configs, plants, out: Path) -> int:
+    """``swmr compare --dt LIST``: the benchmark at every period; writes periods.json."""
+    runs, done = len(configs) * len(plants) * len(args.dt), [0]
+    bar = _Progress(args, "compare --dt")
+
+    def on_run(name, scenario, plant):
+        done[0] += 1
+        bar(done[0], runs)
+
+    try:
+        rows = compare_periods(model, configs, args.dt, plants=plants,
+                               lag_time_constant=args.lag_tau, on_run=on_run)
+    finally:
+        bar.close()
+    (out / "periods.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    elif not args.quiet:
+        print(format_period_table(rows))
+        print(f"wrote periods.json to {out}/")
     return EXIT_OK
 
 

@@ -7,13 +7,14 @@ plant), JSON-ready.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 
 from .baselines import BASELINES
 from .controller import Controller
 from .params import ControllerParams
 from .errors import ConfigError
-from .metrics import compute_metrics
+from .metrics import JUMP_MIN, compute_metrics
 from .model import RobotModel
 from .sim import make_plant, simulate
 from .trajectories import BenchmarkTrajectory, RandomCommands
@@ -101,6 +102,14 @@ def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
     return row
 
 
+def _factory(model: RobotModel, config: ControllerParams | Callable[[RobotModel], object]):
+    """A function making a fresh controller of ``config`` for ``model``."""
+    if isinstance(config, ControllerParams):
+        config.check_against(model)
+        return lambda: Controller(model, config)
+    return lambda: config(model)
+
+
 def compare(
     model: RobotModel,
     configs: Mapping[str, ControllerParams | Callable[[RobotModel], object]],
@@ -129,11 +138,7 @@ def compare(
         raise ConfigError(f"stress_steps = {stress_steps!r}: must be an integer >= 1")
     rows = []
     for name, config in configs.items():
-        if isinstance(config, ControllerParams):
-            config.check_against(model)
-            make = lambda p=config: Controller(model, p)  # noqa: E731
-        else:
-            make = lambda f=config: f(model)  # noqa: E731
+        make = _factory(model, config)
         first = make()
         dt, backend = first.params.dt, backend_of(first)
         for scenario in scenarios:
@@ -204,3 +209,93 @@ def format_table(rows: Sequence[dict], width: int | None = None) -> str:
                 chunk, used = [col], name_w + 2 + len(col[0])
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
+
+
+# ----- control quality across control periods (issue 14) -------------------------------------
+PERIOD_VIOLATIONS = (
+    ("steer_rate_violations", "rate"),
+    ("steer_accel_violations", "acc"),
+    ("steer_jerk_violations", "jerk"),
+    ("steer_range_violations", "range"),
+    ("drive_rate_violations", "drv rate"),
+    ("drive_accel_violations", "drv acc"),
+)
+
+
+def with_period(config: ControllerParams | Callable[[RobotModel], object], dt: float):
+    """The configuration at control period ``dt`` [s]: our controller's parameters with
+    ``dt`` replaced, or a baseline class given ``ControllerParams(dt=dt)``."""
+    if isinstance(config, ControllerParams):
+        return dataclasses.replace(config, dt=dt)
+    return lambda model, f=config: f(model, params=ControllerParams(dt=dt))
+
+
+def period_row(config: str, plant: str, dt: float, m: dict, model: RobotModel) -> dict:
+    """One row of the period table from a benchmark run's metrics: the settling-time sum
+    over the jumps (a jump never settled counts as its whole segment), the jumps never
+    settled, each jump's settling time and rebound (the largest error once it first fell
+    below 10 % of its jump, / the jump), the frozen share, the QP RELAXED steps and the
+    violations of every limit."""
+    jumps = [g for g in m["segments"] if (g["command_jump"] or 0.0) >= JUMP_MIN]
+    rebounds = [g["rebound"] for g in jumps if g["rebound"] is not None]
+    return {
+        "config": config,
+        "plant": plant,
+        "dt": dt,
+        "steps": m["steps"],
+        "settle_sum": m["settle_time_sum"],
+        "never": m["unsettled_segments"],
+        "jumps": len(jumps),
+        "settle_times": [g["settle_time"] for g in jumps],
+        "segment_starts": [g["t_start"] for g in jumps],
+        "rebound_max": max(rebounds) if rebounds else None,
+        "rebounds": [g["rebound"] for g in jumps],
+        "frozen": m["frozen_fraction"],
+        "relaxed": m["status_counts"]["RELAXED"],
+        **{k: m[k] for k, _ in PERIOD_VIOLATIONS},
+    }
+
+
+def compare_periods(
+    model: RobotModel,
+    configs: Mapping[str, ControllerParams | Callable[[RobotModel], object]],
+    dts: Sequence[float],
+    *,
+    plants: Sequence[str] = ("ideal", "lag"),
+    lag_time_constant: float = 0.05,
+    on_run: Callable[[str, str, str], None] | None = None,
+) -> list[dict]:
+    """The paper's benchmark for every configuration x plant x control period ``dts`` [s]:
+    one :func:`period_row` per run."""
+    rows = []
+    traj = BenchmarkTrajectory(model)
+    for dt in dts:
+        for name, config in configs.items():
+            make = _factory(model, with_period(config, dt))
+            for plant in plants:
+                log = simulate(model, traj, controller=make(),
+                               plant=make_plant(plant, lag_time_constant))
+                rows.append(period_row(name, plant, dt, compute_metrics(log, model), model))
+                if on_run is not None:
+                    on_run(name, f"benchmark at {dt * 1000:g} ms", plant)
+    return rows
+
+
+def format_period_table(rows: Sequence[dict]) -> str:
+    """The period table as Markdown: one line per configuration x plant x period."""
+    def s(x, fmt=".2f"):
+        return "never" if x is None else format(x, fmt)
+
+    lines = [
+        "| config | plant | dt [ms] | settle sum [s] | never | max rebound | frozen | RELAXED steps | "
+        "violations rate/acc/jerk/range/drv rate/drv acc |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        viol = " / ".join(str(r[k]) for k, _ in PERIOD_VIOLATIONS)
+        lines.append(
+            f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | {r['settle_sum']:.2f} | "
+            f"{r['never']} of {r['jumps']} | {s(r['rebound_max'])} | {100 * r['frozen']:.2f} % | "
+            f"{r['relaxed']} of {r['steps']} | {viol} |"
+        )
+    return "\n".join(lines)
