@@ -148,25 +148,19 @@ def print_benchmark(rows: list[dict]) -> None:
         )
     print()
     starts = rows[0]["segment_starts"]
-    print("Settling time per jump segment [s] (segment start in s):")
-    print("| config | plant | dt [ms] | " + " | ".join(f"{t:g}" for t in starts) + " |")
-    print("|---|---|---|" + "---|" * len(starts))
-    for r in rows:
-        print(
-            f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | "
-            + " | ".join(_s(x) for x in r["settle_times"])
-            + " |"
-        )
+    _per_segment(rows, starts, "settle_times", "Settling time per jump segment [s] (segment start in s):")
     print()
-    print("Rebound per jump segment (max error after first falling below 10 %, / jump):")
+    _per_segment(rows, starts, "rebounds",
+                 "Rebound per jump segment (max error after first falling below 10 %, / jump):")
+
+
+def _per_segment(rows: list[dict], starts: list[float], key: str, title: str) -> None:
+    print(title)
     print("| config | plant | dt [ms] | " + " | ".join(f"{t:g}" for t in starts) + " |")
     print("|---|---|---|" + "---|" * len(starts))
     for r in rows:
-        print(
-            f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | "
-            + " | ".join(_s(x) for x in r["rebounds"])
-            + " |"
-        )
+        print(f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | "
+              + " | ".join(_s(x) for x in r[key]) + " |")
 
 
 def print_stress(rows: list[dict]) -> None:

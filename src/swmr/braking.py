@@ -108,15 +108,20 @@ def approach_rate(
     elif travel(rlo) > d:
         r = rlo  # overshoot whatever it does: brake as hard as allowed
     else:
-        a_, b_ = rlo, top
-        for _ in range(_APPROACH_ITERS):
-            mid = 0.5 * (a_ + b_)
-            if travel(mid) <= d:
-                a_ = mid
-            else:
-                b_ = mid
-        r = a_
+        r = largest_true(lambda x: travel(x) <= d, rlo, top, _APPROACH_ITERS)
     return sgn * r
+
+
+def largest_true(pred, lo: float, hi: float, iterations: int) -> float:
+    """Bisection: the largest x in [lo, hi] found with ``pred(x)`` true, for ``pred`` true at
+    ``lo``, false above some point (monotone), after ``iterations`` halvings."""
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if pred(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
 
 
 def angles_toward(

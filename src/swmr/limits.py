@@ -19,7 +19,7 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from .braking import approach_rate
+from .braking import approach_rate, largest_true
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
 
@@ -100,13 +100,7 @@ def _bisect_last(fn, bound: float, lo: float, hi: float) -> float:
     f_lo = fn(lo)
     if f_lo > bound:
         return lo if f_lo <= bound + _SLACK * (1.0 + abs(bound)) else lo - 1.0
-    for _ in range(_BISECT_ITERS):
-        mid = 0.5 * (lo + hi)
-        if fn(mid) <= bound:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    return largest_true(lambda x: fn(x) <= bound, lo, hi, _BISECT_ITERS)
 
 
 def braking_travel(
