@@ -64,16 +64,7 @@ double approach_rate(double delta, double prev_rate, double lo, double hi, doubl
   } else if (travel(rlo) > d) {
     r = rlo;  // overshoot whatever it does: brake as hard as allowed
   } else {
-    double a_ = rlo, b_ = top;
-    for (int k = 0; k < _APPROACH_ITERS; ++k) {
-      const double mid = 0.5 * (a_ + b_);
-      if (travel(mid) <= d) {
-        a_ = mid;
-      } else {
-        b_ = mid;
-      }
-    }
-    r = a_;
+    r = largest_true([&](double x) { return travel(x) <= d; }, rlo, top, _APPROACH_ITERS);
   }
   return sgn * r;
 }

@@ -9,6 +9,21 @@ namespace braking {
 
 inline constexpr int _APPROACH_ITERS = 40;
 
+/// Bisection: the largest x in [lo, hi] found with pred(x) true, for pred true at lo, false
+/// above some point (monotone), after `iterations` halvings.
+template <class Pred>
+double largest_true(Pred&& pred, double lo, double hi, int iterations) noexcept {
+  for (int k = 0; k < iterations; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    if (pred(mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
 /// Shortest travel [rad] of a joint at rate > 0 with acceleration accel until at rest with
 /// zero acceleration, under |accel| <= a_max and |jerk| <= J (0 for rate <= 0).
 double stop_distance(double rate, double accel, double accel_max, double jerk_max) noexcept;

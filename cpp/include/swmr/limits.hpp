@@ -8,6 +8,7 @@
 #include <optional>
 #include <utility>
 
+#include "swmr/braking.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/types.hpp"
 
@@ -33,15 +34,7 @@ double _bisect_last(Fn&& fn, double bound, double lo, double hi) noexcept {
   if (f_lo > bound) {
     return f_lo <= bound + _SLACK * (1.0 + std::fabs(bound)) ? lo : lo - 1.0;
   }
-  for (int k = 0; k < _BISECT_ITERS; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    if (fn(mid) <= bound) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
-  return lo;
+  return braking::largest_true([&](double x) { return fn(x) <= bound; }, lo, hi, _BISECT_ITERS);
 }
 
 /// Steer-rate interval respecting a jerk limit, viable for the rate limit; lo > hi: none.
