@@ -35,17 +35,14 @@ PY_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
 
 
 def test_core_importable_unless_disabled_at_install():
+    if os.environ.get("CI") == "true":  # CI must build the compiled core
+        assert _core is not None, f"CI must build the compiled core: {_IMPORT_ERROR}"
+        assert native.available()
     if _core is None:
         assert native.disabled_at_install(), (
             f"swmr._core does not import ({_IMPORT_ERROR}) although swmr was not installed "
             "with SWMR_NATIVE=OFF"
         )
-
-
-@pytest.mark.skipif(os.environ.get("CI") != "true", reason="only in CI (CI=true)")
-def test_core_importable_in_ci():
-    assert _core is not None, f"CI must build the compiled core: {_IMPORT_ERROR}"
-    assert native.available()
 
 
 needs_core = pytest.mark.skipif(
