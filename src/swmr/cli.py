@@ -230,8 +230,9 @@ def _add_compare_command(sub) -> None:
                        "(compare.json, compare.png, slip.png) a table of the metrics.")
     c.add_argument("configs", nargs="*", default=["paper", "robust"], metavar="CONFIG",
                    help="'paper', 'robust', a TOML file, or a baseline: 'wpilib' (per-wheel IK + "
-                   "optimize + desaturate), 'cosine' (+ cosine scaling), 'setpoint' (steer-rate-"
-                   "limited setpoint generator) (default: paper robust)")
+                   "optimize + desaturate; real wpimath with swmr[frc]), 'cosine' (+ cosine "
+                   "scaling), 'pathplanner' (PathPlannerLib's SwerveSetpointGenerator, swmr[frc]), "
+                   "'setpoint' (its rule, hand-written) (default: paper robust)")
     _add_robot_options(c)
     c.add_argument("--plants", type=_plant_list, default=["ideal", "lag"], metavar="LIST",
                    help="comma-separated plants: ideal, lag, mujoco (default: ideal,lag)")
