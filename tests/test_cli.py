@@ -61,7 +61,7 @@ def test_usage_errors(capsys):
     with pytest.raises(SystemExit) as e:
         main(["benchmark", "--dt", "-1"])
     assert e.value.code == 2
-    assert "must be a finite number > 0" in capsys.readouterr().err
+    assert "--dt: '-1': a control period must be in [0.0001, 1] s" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:
         main(["benchmark", "--plant", "gazebo"])
     assert e.value.code == 2
@@ -242,7 +242,7 @@ def test_runs_too_long_for_memory_are_refused_with_the_figure(tmp_path, capsys):
                  "duration = 1000000000.0 s at dt = 0.025 s is 4e+10 steps x 384 B per step = 15.4 TB of log",
                  "above the limit of 1.07 GB")
     assert "valid: duration / dt <= 2796202 steps" in err
-    _fails(capsys, ["benchmark", "--dt", "1e-300", *out], "dt", "1e-300")
+    _fails(capsys, ["benchmark", "--dt", "1e-300", *out], "--dt", "1e-300", "[0.0001, 1] s", code=2)
     _fails(capsys, ["compare", "--stress-steps", "100000000", *out], "steps x", "of log, above the limit")
     assert not (tmp_path / "o").exists()
 

@@ -32,14 +32,22 @@ def _positive_float(text: str) -> float:
     return x
 
 
+def _period(text: str) -> float:
+    """One control period [s] in the validated range of ControllerParams.dt."""
+    values = _period_list(text)
+    if len(values) != 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: give one control period [s]")
+    return values[0]
+
+
 def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--plant", choices=PLANTS, default="ideal",
                    help="plant: ideal joint tracking, first-order steer lag, or MuJoCo physics "
                    "(extra swmr[sim]) (default: ideal)")
     p.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
                    help="steer lag time constant of --plant lag [s] (default: 0.05)")
-    p.add_argument("--dt", type=_positive_float, default=None, metavar="S",
-                   help="control period t_s [s] (default: 0.025, Table I)")
+    p.add_argument("--dt", type=_period, default=None, metavar="S",
+                   help="control period t_s [s], in [0.0001, 1] (default: 0.025, Table I)")
     p.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
                    help="controller configuration: 'paper' (Table I, default), 'robust' "
                    "(the improvements beyond the paper) or a TOML file (see `swmr config --dump`)")
@@ -109,7 +117,9 @@ def _period_list(text: str) -> list[float]:
         try:
             dt = float(item)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{item!r} is not a number of seconds") from None
+            raise argparse.ArgumentTypeError(
+                f"{item!r} is not a number of seconds (a control period in [0.0001, 1] s)"
+            ) from None
         if not 1e-4 <= dt <= 1.0:
             raise argparse.ArgumentTypeError(f"{item!r}: a control period must be in [0.0001, 1] s")
         out.append(dt)
@@ -363,6 +373,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _config(spec: str, baselines: bool = False):
+    """A configuration named on the command line (``--config`` of benchmark/simulate/replay,
+    or a positional CONFIG of compare when ``baselines``)."""
     if spec in ("paper", "robust"):
         return preset(spec)
     if baselines and spec in BASELINES:
@@ -370,7 +382,8 @@ def _config(spec: str, baselines: bool = False):
     if spec.endswith(".toml") or Path(spec).exists():
         return load_params(spec)
     names = "', '".join(CONFIG_NAMES if baselines else ("paper", "robust"))
-    raise ConfigError(f"--config {spec!r}: expected '{names}' or a TOML file")
+    what = "configuration" if baselines else "--config"
+    raise ConfigError(f"{what} {spec!r}: expected '{names}' or a TOML file (no such file)")
 
 
 def _params(args) -> ControllerParams:

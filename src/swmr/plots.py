@@ -62,7 +62,7 @@ def figure_fig8(log: SimLog, title: str = ""):
     with np.errstate(invalid="ignore"):
         dev = np.nanmax(np.abs(odo - ref), axis=0) if len(t) else np.zeros(3)
     fig, ax = plt.subplots(5, 1, figsize=(13, 16), sharex=True, layout="constrained")
-    ref_style = dict(lw=2.4, alpha=0.45)
+    ref_style = dict(lw=3.5, alpha=0.5)  # a wide band the dashed odometry runs inside
     odo_style = dict(lw=1.0, ls=(0, (3, 2)), zorder=3)
     ax[0].plot(t, des[:, 0], "k--", lw=1, label=r"$\dot x^*$ (desired)")
     ax[0].plot(t, des[:, 1], "k:", lw=1, label=r"$\dot y^*$ (desired)")
