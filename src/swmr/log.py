@@ -117,7 +117,8 @@ def check_log_size(
             f"simulate: duration = {duration!r} s at dt = {dt!r} s is {steps:.3g} steps x "
             f"{per_step} B per step = {_format_bytes(steps * per_step)} of log, above the limit of "
             f"{_format_bytes(max_log_bytes)} (valid: duration / dt <= {int(max_log_bytes // per_step)} "
-            "steps; shorten the run, raise dt or pass max_log_bytes=)"
+            "steps; shorten the run or raise dt; in Python, simulate(..., max_log_bytes=) raises "
+            "the limit)"
         )
     if round(steps) < 1:
         raise ConfigError(

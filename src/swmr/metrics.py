@@ -265,7 +265,9 @@ def settle_report(segments: list[dict]) -> tuple[list[float | None], int]:
 
 
 def _num(x, fmt: str) -> str:
-    return "non-finite" if x is None else format(x, fmt)
+    if x is None:
+        return "non-finite"
+    return format(x, ".4g") if abs(x) >= 1e6 else format(x, fmt)  # 1.023e+13, not 13 digits
 
 
 def summary_rows(metrics: dict) -> list[tuple[str, str]]:
