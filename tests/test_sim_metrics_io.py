@@ -161,3 +161,22 @@ def test_summary_names_non_finite_and_never_settling_values(mpo700):
     assert never == 1 and None in times  # the pure translation at 8 s: cut at 9 s, not settled
     assert rows["settling time to 10% per jump [s]"].split()[times.index(None)] == "never"
     assert rows["settling time to 10% per jump [s]"].endswith(f"(1 of {len(times)} jumps never settle)")
+
+
+def test_every_field_is_documented_in_the_toml_files():
+    """Each ControllerParams and RobotModel field written by `swmr config --dump` and
+    `swmr robot export` carries its unit or meaning as a comment."""
+    import dataclasses
+
+    from swmr.io import params_to_toml, robot_to_toml
+
+    text = params_to_toml(swmr.ControllerParams.robust())
+    for f in dataclasses.fields(swmr.ControllerParams):
+        line = next(ln for ln in text.splitlines() if ln.lstrip("# ").startswith(f.name + " ="))
+        assert "  # " in line, line
+    model = dataclasses.replace(swmr.robots.mpo700(), steer_angle_min=-3.2, steer_angle_max=3.2)
+    text = robot_to_toml(model)
+    for name in ("steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max", "drive_rate_max",
+                 "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max"):
+        line = next(ln for ln in text.splitlines() if ln.startswith(name + " ="))
+        assert "  # [" in line, line

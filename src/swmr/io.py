@@ -85,6 +85,11 @@ _UNITS = {
     "wheel_radius": "[m] r_w",
     "steer_rate_max": "[rad/s]",
     "steer_accel_max": "[rad/s^2]",
+    "drive_rate_max": "[rad/s] phi_dot_max (robust() enforces it)",
+    "drive_accel_max": "[rad/s^2] phi_ddot_max (robust() enforces it)",
+    "steer_jerk_max": "[rad/s^3] (robust() enforces it)",
+    "steer_angle_min": "[rad] lower steer stop",
+    "steer_angle_max": "[rad] upper steer stop",
 }
 
 
@@ -132,6 +137,13 @@ _PARAM_UNITS = {
     "enforce_drive_limits": "scale the twist to the robot's drive limits",
     "enforce_steer_jerk": "respect the robot's steer jerk limit",
     "enforce_steer_range": "respect the robot's steer stops",
+    "steer_braking": "clamped eq. (14) rates follow the time-optimal stop (short periods)",
+    "icr_least_squares": "eq. (9) as the point nearest every axle line",
+    "steer_resync": "after a dropped/relaxed QP the wheels re-converge on ICR_curr",
+    "translation_handover": "exact translation engaged on the wheels' spread",
+    "odometry_reference_rates": "eq. (6)'s d beta_dot from the commanded rates",
+    "settle_own_hip": "settling rule only for ICR*'s own hip",
+    "jerk_plan_share": "[-] share of the jerk limit planning the v_max ramp-down",
 }
 
 
