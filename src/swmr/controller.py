@@ -9,11 +9,11 @@ stage                                                 function
 command and measurement checks (beyond the paper)     :mod:`swmr.guards`
 odometry (eq. 6)                                      :func:`swmr.kinematics.odometry`
 ICR* and its velocity (eqs. 7, 8)                     :func:`swmr.icr.desired_icr`, ``desired_icr_rate``
-ICR_curr (eq. 9)                                      :func:`swmr.icr.current_icr`
+ICR_curr (eq. 9)                                      :func:`swmr.icr.current_icr` (or ``least_squares_icr``)
 ICR_ref (eq. 10, or eq. 11 in a singular zone)        :func:`swmr.icr.icr_reference`
 steer-rate intervals (eq. 12, jerk and range limits)  :func:`swmr.limits.steer_rate_bounds`
-ICR_next: the QP of section III-C and its ladder      :func:`swmr.wedges.next_icr`
-steer rates (eqs. 13, 14), clamped to eq. (12)        :func:`swmr.icr.steer_rates_toward`, :func:`swmr.limits.clamp_steer_rates`
+ICR_next: the QP of section III-C and its ladder      :func:`swmr.wedges.next_icr` (via ``_icr_next``: translation hand-over, re-synchronisation)
+steer rates (eqs. 13, 14), clamped to eq. (12)        :func:`swmr.icr.steer_rates_toward`, :func:`swmr.limits.clamp_steer_rates` (braking: :mod:`swmr.braking`)
 twist controller (eq. 15)                             :func:`swmr.kinematics.twist_init`
 null-space projection (eq. 16)                        :func:`swmr.kinematics.project_to_null_space`
 drive rates (eq. 5), drive limits                     :func:`swmr.kinematics.drive_rates_from_rows`, :func:`swmr.limits.limit_drive_rates`
