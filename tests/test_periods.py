@@ -265,3 +265,24 @@ def test_error_of_a_held_command_never_grows_after_settling(kind, a, r, w, dt):
     assert below.size, "never settled"
     after = err[below[0]:]
     assert after.max() <= 0.25 * jump
+
+
+def test_a_wheel_driven_at_its_stop_never_dead_ends_with_the_planned_jerk():
+    """Full speed toward a steer stop with the jerk limit planned at 10 % (robust()): the stop's
+    viability brakes at the full jerk, so the planned ramp-down must not apply to wheels with
+    stops (with it this drive reached a state with no viable command after 18 steps, and the
+    fallback braked beyond the jerk limit: a fuzz finding)."""
+    from swmr.limits import steer_rate_bounds
+
+    vmax, amax, jerk, dt, top = 4.3916, 58.383, 2335.33, 0.025, 1.5 * math.pi
+    angle, rate, accel = 3.0, 0.0, 0.0
+    for _ in range(400):
+        b = steer_rate_bounds([angle], [rate], [accel], rate_max=vmax, accel_max=amax, dt=dt,
+                              jerk_max=jerk, angle_min=-math.pi, angle_max=top,
+                              jerk_plan=0.1 * jerk, accept_roundoff=True)
+        assert not b.dead_end
+        r = b.hi[0]  # as fast toward the stop as allowed
+        assert abs((r - rate) / dt - accel) <= jerk * dt * (1 + 1e-9) + 1e-6
+        accel, rate, angle = (r - rate) / dt, r, angle + dt * r
+        assert angle <= top + 1e-9
+    assert abs(rate) < 1e-6 and angle == pytest.approx(top, abs=1e-6)  # at rest, at the stop

@@ -135,8 +135,9 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
       const double prev = py_min(py_max(prev_rates[i], -rate_max), rate_max);
       double lo = rl, hi = rh;
       if (jerk) {
+        // The planned ramp-down only without steer stops (as limits.py explains).
         const auto j = jerk_rate_interval(prev, accels_given ? prev_accels[i] : 0.0, rate_max,
-                                          accel_max, jerk_max, dt, jerk_plan);
+                                          accel_max, jerk_max, dt, ranged ? nullptr : jerk_plan);
         lo = py_max(lo, j.first);
         hi = py_min(hi, j.second);
       }

@@ -238,7 +238,7 @@ def steer_rate_bounds(
     anchor this step: the synchronisation never breaks a limit. If no command is viable at
     all (e.g. the state was corrupted from outside), the wheel brakes as hard as eq. (12)
     allows (``dead_end``). ``jerk_plan``: the jerk at which the rate limit's ramp-down is
-    planned (:func:`jerk_rate_interval`'s ``plan_jerk``). ``accept_roundoff`` (issue 14): an
+    planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for wheels without steer stops. ``accept_roundoff`` (issue 14): an
     interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
     bound reached exactly) is the single rate ``lo`` rather than a dead end.
     """
@@ -255,8 +255,12 @@ def steer_rate_bounds(
             prev = min(max(prev_rates[i], -rate_max), rate_max)
             lo, hi = rl, rh
             if jerk:
+                # The planned ramp-down only without steer stops: the stops' viability
+                # (range_rate_interval) brakes at the full jerk, which a planned ramp-down may
+                # forbid (a wheel left at its stop with no viable command; found by fuzzing).
                 jlo, jhi = jerk_rate_interval(
-                    prev, accels[i], rate_max, accel_max, jerk_max, dt, jerk_plan
+                    prev, accels[i], rate_max, accel_max, jerk_max, dt,
+                    None if ranged else jerk_plan,
                 )
                 lo, hi = max(lo, jlo), min(hi, jhi)
             if ranged and lo <= hi:
