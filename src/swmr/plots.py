@@ -220,7 +220,12 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
             lat, _ = wheel_slip(model, log)
             rms = np.sqrt(np.mean(lat**2, axis=1))
             ax.plot(log.t, rms, lw=1, color=f"C{k % 10}", label=name)
-        ax.set(title=f"{plant} plant: lateral wheel slip, RMS over wheels", ylabel="m/s")
+        # Log-like below 1 mm/s, so a controller slipping ~1e-8 m/s stays visible next to one
+        # slipping 1e-3 (a linear axis draws both as the zero line).
+        ax.set_yscale("symlog", linthresh=1e-6, linscale=0.5)
+        ax.set_ylim(bottom=0.0)
+        ax.set(title=f"{plant} plant: lateral wheel slip, RMS over wheels (symlog below 1e-6)",
+               ylabel="m/s")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axs[-1, 0].set_xlabel("t [s]")
