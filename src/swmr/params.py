@@ -112,7 +112,8 @@ class ControllerParams:
     # ICR_curr in another hip's zone leaves it by eq. (10).
     settle_own_hip: bool = False
     # share of steer_jerk_max at which the jerk limit plans the ramp-down of the acceleration
-    # before v_max (swmr.limits.jerk_rate_interval's plan_jerk); 1 = full jerk, last sample.
+    # before v_max (swmr.limits.jerk_rate_interval's plan_jerk), for wheels without steer stops;
+    # 1 = full jerk, last sample.
     jerk_plan_share: float = 1.0
 
     def __post_init__(self) -> None:
