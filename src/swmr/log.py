@@ -199,10 +199,11 @@ class SimLog:
         else:
             cols = self.columns()
             with path.open("w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow([c for c, _ in cols])
-                for row in zip(*(a.tolist() for _, a in cols)):
-                    w.writerow([repr(v) for v in row])
+                csv.writer(fh).writerow([c for c, _ in cols])
+                # The values are numbers (no separator or quote to escape): joined directly, as
+                # csv.writer would write them, ~3x faster on long logs.
+                columns = [list(map(repr, a.tolist())) for _, a in cols]
+                fh.write("".join(",".join(row) + "\r\n" for row in zip(*columns)))
             path.with_suffix(".meta.json").write_text(_strict_dumps(meta, indent=2))
         return path
 
