@@ -44,6 +44,19 @@ def wild(data, js, n):
     return swmr.JointState(field(js.steer_angles), field(js.steer_rates), field(js.drive_rates))
 
 
+def with_every_limit(data, model: swmr.RobotModel) -> swmr.RobotModel:
+    """``model`` with drawn drive-rate/acceleration limits, steer jerk limit and steer stops
+    (inf among them: none), for the robust configuration to enforce."""
+    return dataclasses.replace(
+        model,
+        drive_rate_max=data.draw(st.floats(1.0, 50.0)),
+        drive_accel_max=data.draw(st.floats(5.0, 200.0)),
+        steer_jerk_max=data.draw(st.sampled_from([math.inf, 40.0 * model.steer_accel_max])),
+        steer_angle_min=-data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+        steer_angle_max=data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
+    )
+
+
 @st.composite
 def robots(draw):
     if draw(st.booleans()):
@@ -70,14 +83,7 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
         params = swmr.ControllerParams(command_timeout=timeout)
     else:  # the robust preset, with every limit of the model enforced
         params = swmr.ControllerParams.robust(command_timeout=timeout)
-        model = dataclasses.replace(
-            model,
-            drive_rate_max=data.draw(st.floats(1.0, 50.0)),
-            drive_accel_max=data.draw(st.floats(5.0, 200.0)),
-            steer_jerk_max=data.draw(st.sampled_from([math.inf, 40.0 * model.steer_accel_max])),
-            steer_angle_min=-data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
-            steer_angle_max=data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
-        )
+        model = with_every_limit(data, model)
     ctrl = swmr.Controller(model, params)
     ctrl.reset()
     plant = swmr.IdealPlant() if plant_kind == "ideal" else swmr.SteerLagPlant(0.05)

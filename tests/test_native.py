@@ -454,7 +454,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E
 
 import swmr  # noqa: E402
 from fuzzkit import FAULTS, corrupt  # noqa: E402
-from test_fuzz import commands, robots  # noqa: E402
+from test_fuzz import commands, robots, with_every_limit  # noqa: E402
 
 NATIVE_EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
 
@@ -473,8 +473,6 @@ def _pair(model, params):
 def test_native_step_is_the_python_step_on_fuzz_sequences(data):
     """Every fault class, paper and robust (every model limit enforced), ideal and lag plants,
     random robots: every StepOutput and ControllerState identical (repr: exact floats)."""
-    import dataclasses
-
     model = data.draw(robots())
     if data.draw(st.booleans()):
         params = swmr.ControllerParams(command_timeout=data.draw(st.sampled_from([0.05, 0.5])))
@@ -484,14 +482,7 @@ def test_native_step_is_the_python_step_on_fuzz_sequences(data):
             singular_mode=data.draw(st.sampled_from(["settle", "push"])),
             anchor=data.draw(st.sampled_from(["reference", "measured"])),
         )
-        model = dataclasses.replace(
-            model,
-            drive_rate_max=data.draw(st.floats(1.0, 50.0)),
-            drive_accel_max=data.draw(st.floats(5.0, 200.0)),
-            steer_jerk_max=data.draw(st.sampled_from([math.inf, 40.0 * model.steer_accel_max])),
-            steer_angle_min=-data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
-            steer_angle_max=data.draw(st.sampled_from([math.inf, math.pi, 1.5 * math.pi])),
-        )
+        model = with_every_limit(data, model)
     ref, core = _pair(model, params)
     n = model.num_wheels
     start = [data.draw(st.floats(-1, 1)) for _ in range(n)]
