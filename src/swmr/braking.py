@@ -132,11 +132,13 @@ def angles_toward(
     points these are the lines of the configuration about ``icr``; with every aim point at
     the origin and ``icr`` far along a direction, the parallel lines of a pure translation.
     A wheel whose aim point is on ``icr`` keeps its anchor angle."""
-    out = []
-    for aim, a in zip(aim_points, anchor):
-        beta = steer_angle_to_icr(aim, icr)
-        out.append(a if beta is None else a + reduce_mod_pi(beta - a))
-    return out
+    return nearest_angles([steer_angle_to_icr(p, icr) for p in aim_points], anchor)
+
+
+def nearest_angles(angles: Sequence[float | None], anchor: Sequence[float]) -> list[float]:
+    """Each of eq. (13)'s ``angles`` reduced modulo pi to the one nearest its ``anchor``
+    (eq. 14); None (the ICR on the aim point) keeps the anchor angle."""
+    return [a if beta is None else a + reduce_mod_pi(beta - a) for beta, a in zip(angles, anchor)]
 
 
 def translation_offsets(anchor: Sequence[float], icr_des: tuple[float, float]) -> list[float]:

@@ -43,7 +43,13 @@ from .guards import (
     check_measurement,
     overflowed,
 )
-from .braking import angles_toward, translation_projection_angles, wheels_nearly_parallel
+from . import projective as pj
+from .braking import (
+    angles_toward,
+    nearest_angles,
+    translation_projection_angles,
+    wheels_nearly_parallel,
+)
 from .icr import (
     current_icr,
     desired_icr,
@@ -53,10 +59,13 @@ from .icr import (
     is_exact_translation,
     is_pure_translation,
     least_squares_icr,
+    rates_toward_angles,
     side_of_axle,
     steer_rates_toward,
+    zone_reference,
 )
 from .kinematics import (
+    bound_twist_correction,
     constraint_matrix,
     drive_rates_from_rows,
     odometry,
@@ -70,6 +79,7 @@ from .limits import (
     clamp_steer_rates,
     limit_drive_rates,
     steer_rate_bounds,
+    unwinding_from_angles,
     unwinding_targets,
 )
 from .model import RobotModel
@@ -84,7 +94,8 @@ from .types import (
     Vec3,
     initial_state,
 )
-from .wedges import NextIcr, next_icr
+from .projective import sphere_length
+from .wedges import NextIcr, next_icr, next_icr_projective
 
 __all__ = [
     "Controller",
@@ -303,28 +314,171 @@ def _icr_next(
 
 
 def _projection_rows(
-    model: RobotModel,
-    params: ControllerParams,
-    g_rows: list[Vec3],
-    anchor: Sequence[float],
-    icr_next: NextIcr,
-    icr_desired: Point,
-    dropped: int,
-    translation: bool,
-    resync: bool,
+    model: RobotModel, params: ControllerParams, g_rows: list[Vec3], ic: "IcrStages"
 ) -> Sequence[Vec3]:
     """The no-skid rows eq. (16) projects on: G(beta_ref) (eq. 2), or beyond the paper:
     without the wheel the QP dropped (``project_without_dropped``); the lines the wheels
     converge on when re-synchronising (concurrent at ICR_curr) or, with
     ``translation_handover``, the parallel lines at their mean heading, so the base keeps
     moving instead of being projected on the null space of non-concurrent lines ({0})."""
-    if resync and not translation:
-        return constraint_matrix(model, angles_toward(model.hip_positions, anchor, icr_next.icr))
-    if translation and params.translation_handover:
-        return constraint_matrix(model, translation_projection_angles(anchor, icr_desired))
-    if params.project_without_dropped and icr_next.level is Status.DROPPED_WHEEL:
-        return [g for i, g in enumerate(g_rows) if i != dropped]
+    if ic.projection_angles is not None:
+        return constraint_matrix(model, ic.projection_angles)
+    if params.project_without_dropped and ic.level is Status.DROPPED_WHEEL:
+        return [g for i, g in enumerate(g_rows) if i != ic.dropped]
     return g_rows
+
+
+class IcrStages(NamedTuple):
+    """What the ICR stages (eqs. 7-14 and the QP) leave for eqs. (15), (16) and the report."""
+
+    icr_desired: Point  # ICR* as reported [m]
+    icr_current: Point  # ICR_curr as reported [m]
+    icr_ref: Point  # ICR_ref as reported [m]
+    icr_next: Point  # ICR_next as reported [m]
+    anchor: tuple[float, ...] | list[float]  # the angles the rates start from [rad]
+    rates: list[float]  # the clamped steer rates [rad/s]
+    singular: bool  # a singular zone decided ICR_ref
+    dead_end: bool  # eq. (12) narrowed to nothing (braking)
+    unwind: dict[int, float]  # wheels unwinding at a stop
+    level: Status  # the QP level
+    side_switched: bool
+    translation: bool  # steered as an exact translation
+    at_hip: bool  # some ICR on a hip
+    clamp: ClampedRates | None
+    dropped: int  # the wheel the QP drops first (nearest ICR_curr)
+    projection_angles: list[float] | None  # the lines eq. (16) projects on, if not beta_ref
+
+
+def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
+    """Eqs. (7)-(14) with the ICR on the plane (the paper's section III)."""
+    hips, dt = model.hip_positions, params.dt
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    # Eqs. (7), (8): the desired ICR and its velocity.
+    sat, r_inf = params.icr_saturation, params.icr_radius_max
+    icr_desired = desired_icr(twist_cmd, r_inf, params.icr_eps, sat)
+    icr_rate_desired = desired_icr_rate(
+        twist_cmd, twist_acc_cmd, params.icr_rate_max, params.icr_eps, sat
+    )
+    # Eq. (9): the current ICR; the hips by distance to it (eq. 11, side switching, dropping).
+    eq9 = least_squares_icr if params.icr_least_squares else current_icr
+    icr_current = eq9(hips, anchor, params.parallel_threshold, r_inf)
+    near = hips_by_distance(hips, icr_current)
+    # Eq. (10), or eq. (11) / the settling rule near a hip.
+    bounded = sat == "norm"
+    icr_ref, singular = icr_reference(
+        icr_current, icr_desired, icr_rate_desired, hips, anchor, near[0],
+        gain=params.icr_gain, dt=dt, zone_radius=params.singular_zone_radius,
+        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
+        rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
+    )
+    # Eq. (12), narrowed by the enforced jerk and range limits.
+    bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)
+    anchor = bounds.anchor
+    # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
+    # the base is brought to rest), the wheels that may switch side, and the QP ladder.
+    sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
+    unwind = (
+        unwinding_targets(hips, anchor, icr_desired, lim.steer_angle_min, lim.steer_angle_max)
+        if lim.steer_ranged else {}
+    )
+    switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
+    translation, resync, icr_next = _icr_next(
+        params, icr_ref, icr_current, icr_desired, twist_cmd, hips, anchor, bounds, sides,
+        switchable, near[0][1], unwind,
+    )
+    # Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
+    rates, at_hip, clamp = _steer_rates(
+        icr_next, icr_desired, translation, hips, anchor, bounds, unwind, state.steer_rates,
+        rate_max=vmax, accel_max=amax, dt=dt, narrowed=lim.steer_narrowed,
+        braking=params.steer_braking, fixed_aim=translation or resync,
+        jerk_max=lim.steer_jerk_max,
+    )
+    projection = None
+    if resync and not translation:
+        projection = angles_toward(model.hip_positions, anchor, icr_next.icr)
+    elif translation and params.translation_handover:
+        projection = translation_projection_angles(anchor, icr_desired)
+    return IcrStages(icr_desired, icr_current, icr_ref, icr_next.icr, anchor, rates, singular,
+                     bounds.dead_end, unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides),
+                     translation, at_hip, clamp, near[0][1], projection)
+
+
+def _bounds(params, state, inp, anchor, lim, vmax, amax) -> SteerRateBounds:
+    """Eq. (12), narrowed by the enforced jerk and range limits."""
+    return steer_rate_bounds(
+        anchor, state.steer_rates, state.steer_accels, rate_max=vmax, accel_max=amax,
+        dt=params.dt, jerk_max=lim.steer_jerk_max, angle_min=lim.steer_angle_min,
+        angle_max=lim.steer_angle_max, fallback_anchor=state.steer_angles if inp.synced else None,
+        jerk_plan=params.jerk_plan_share * lim.steer_jerk_max if params.jerk_plan_share < 1.0 else None,
+        accept_roundoff=params.steer_braking,
+    )
+
+
+def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
+    """Eqs. (7)-(14) with the ICR on the projective plane (:mod:`swmr.projective`)."""
+    hips, dt = model.hip_positions, params.dt
+    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    length = sphere_length(hips)
+    # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
+    # ICR_curr) and its velocity on the sphere.
+    icr_current = pj.current_icr(hips, anchor, length)
+    icr_desired = pj.desired_icr(twist_cmd, length, icr_current)
+    icr_rate_desired = pj.desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired)
+    current_p, desired_p = pj.reported(icr_current, length), pj.reported(icr_desired, length)
+    near = hips_by_distance(hips, current_p)
+    # Eq. (11) / the settling rule near a hip (planar: a hip is a finite point), else eq. (10)
+    # along the great circle toward ICR*.
+    zoned, settled = zone_reference(
+        current_p, desired_p, hips, anchor, near[0], zone_radius=params.singular_zone_radius,
+        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
+    )
+    singular = zoned is not None
+    if singular:
+        icr_ref = pj.from_planar(zoned, length)
+    else:
+        target, target_rate = icr_desired, icr_rate_desired
+        if settled is not None:
+            target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
+        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, params.icr_gain, dt,
+                                       params.icr_rate_max, length)
+    # Eq. (12), narrowed by the enforced jerk and range limits.
+    bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)
+    anchor = bounds.anchor
+    # Section III-C in the gnomonic chart centred at ICR_curr.
+    sides = [pj.side_of_axle(h, b, icr_current, length) for h, b in zip(hips, anchor)]
+    unwind = (
+        unwinding_from_angles(pj.steer_angles_to_icr(hips, icr_desired, length), anchor,
+                              lim.steer_angle_min, lim.steer_angle_max)
+        if lim.steer_ranged else {}
+    )
+    switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
+    holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST
+    if holding:
+        icr_next = NextIcr(icr_current, tuple(sides), Status.UNCONSTRAINED, None)
+    else:
+        icr_next = next_icr_projective(
+            icr_ref, pj.chart_at(icr_current), hips, anchor, bounds.lo, bounds.hi, sides,
+            switchable, near[0][1], dt, length, skip=unwind.keys(),
+        )
+    resync = params.steer_resync and (
+        holding or icr_next.level in (Status.DROPPED_WHEEL, Status.RELAXED)
+    )
+    aim = icr_current if resync else icr_next.icr
+    # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
+    toward = rates_toward_angles(pj.steer_angles_to_icr(hips, aim, length), anchor, 1.0 / dt,
+                                 unwind)
+    clamp = clamp_steer_rates(
+        toward, bounds.lo, bounds.hi, state.steer_rates, rate_max=vmax, accel_max=amax, dt=dt,
+        narrowed=lim.steer_narrowed, braking=params.steer_braking, fixed_aim=resync,
+        jerk_max=lim.steer_jerk_max,
+    )
+    projection = None
+    if resync:
+        projection = nearest_angles(pj.steer_angles_to_icr(hips, icr_current, length), anchor)
+    return IcrStages(desired_p, current_p, pj.reported(icr_ref, length),
+                     pj.reported(aim, length), anchor, clamp.rates, singular, bounds.dead_end,
+                     unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), False,
+                     None in toward, clamp, near[0][1], projection)
 
 
 def step(
@@ -355,73 +509,36 @@ def step(
     range and drive limits hold too.
     """
     hips, dt, inv_dt = model.hip_positions, params.dt, 1.0 / params.dt
-    vmax, amax = model.steer_rate_max, model.steer_accel_max
     lim = enforced_limits(model, params)
 
     # Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
     inp = _guarded_inputs(model, params, state, twist_des, twist_acc_des, measured)
     twist_cmd, twist_acc_cmd, anchor, status = inp.twist, inp.twist_acc, inp.anchor, inp.status
 
-    # Eqs. (7), (8): the desired ICR and its velocity.
-    sat, r_inf = params.icr_saturation, params.icr_radius_max
-    icr_desired = desired_icr(twist_cmd, r_inf, params.icr_eps, sat)
-    icr_rate_desired = desired_icr_rate(
-        twist_cmd, twist_acc_cmd, params.icr_rate_max, params.icr_eps, sat
-    )
-    # Eq. (9): the current ICR; the hips by distance to it (eq. 11, side switching, dropping).
-    eq9 = least_squares_icr if params.icr_least_squares else current_icr
-    icr_current = eq9(hips, anchor, params.parallel_threshold, r_inf)
-    near = hips_by_distance(hips, icr_current)
-    # Eq. (10), or eq. (11) / the settling rule near a hip.
-    bounded = sat == "norm"
-    icr_ref, singular = icr_reference(
-        icr_current, icr_desired, icr_rate_desired, hips, anchor, near[0],
-        gain=params.icr_gain, dt=dt, zone_radius=params.singular_zone_radius,
-        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
-        rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
-    )
-    # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = steer_rate_bounds(
-        anchor, state.steer_rates, state.steer_accels, rate_max=vmax, accel_max=amax, dt=dt,
-        jerk_max=lim.steer_jerk_max, angle_min=lim.steer_angle_min,
-        angle_max=lim.steer_angle_max, fallback_anchor=state.steer_angles if inp.synced else None,
-        jerk_plan=params.jerk_plan_share * lim.steer_jerk_max if params.jerk_plan_share < 1.0 else None,
-        accept_roundoff=params.steer_braking,
-    )
-    anchor = bounds.anchor
-    # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
-    # the base is brought to rest), the wheels that may switch side, and the QP ladder.
-    sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
-    unwind = (
-        unwinding_targets(hips, anchor, icr_desired, lim.steer_angle_min, lim.steer_angle_max)
-        if lim.steer_ranged else {}
-    )
-    switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
-    translation, resync, icr_next = _icr_next(
-        params, icr_ref, icr_current, icr_desired, twist_cmd, hips, anchor, bounds, sides,
-        switchable, near[0][1], unwind,
-    )
-    # Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-    rates, at_hip, clamp = _steer_rates(
-        icr_next, icr_desired, translation, hips, anchor, bounds, unwind, state.steer_rates,
-        rate_max=vmax, accel_max=amax, dt=dt, narrowed=lim.steer_narrowed,
-        braking=params.steer_braking, fixed_aim=translation or resync,
-        jerk_max=lim.steer_jerk_max,
-    )
+    # Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
+    stages = _projective_icr if params.icr_space == "projective" else _planar_icr
+    ic = stages(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim)
+    anchor, rates = ic.anchor, ic.rates
     betas = [a + dt * r for a, r in zip(anchor, rates)]
 
     # Eq. (15), then eq. (16) at beta_ref (without the dropped wheel if asked), eq. (5).
-    if unwind:
+    if ic.unwind:
         twist_cmd, twist_acc_cmd = ZERO_TWIST, ZERO_TWIST  # bring the base to rest
     xi_init = twist_init(
         state.twist, twist_cmd, inp.twist_measured, params.twist_gain, dt,
         twist_acc_cmd if params.twist_feedforward else None,
     )
+    stall_age = 0.0
+    if params.twist_correction_max != math.inf:
+        xi_init, held = bound_twist_correction(xi_init, state.twist, twist_cmd,
+                                               params.twist_correction_max,
+                                               sphere_length(hips))
+        stall_age = state.stall_age + dt if held else 0.0
+        if stall_age > params.stall_time + TIME_ROUNDOFF:
+            status |= Status.TWIST_STALLED
     f_rows, g_rows = wheel_rows(model, betas)
     twist = project_to_null_space(
-        _projection_rows(model, params, g_rows, anchor, icr_next, icr_desired, near[0][1],
-                         translation, resync),
-        xi_init, params.projection_damping,
+        _projection_rows(model, params, g_rows, ic), xi_init, params.projection_damping,
     )
     d, rw = model.steer_offset, model.wheel_radius
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
@@ -437,10 +554,9 @@ def step(
         )
         twist, drives = drive.twist, drive.drive_rates
 
-    status |= _stage_status(singular, bounds.dead_end, bool(unwind), icr_next.level,
-                            tuple(icr_next.sides) != tuple(sides), translation, at_hip, clamp, drive)
-    return _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next.icr, status,
-                    icr_desired, icr_current, inv_dt)
+    status |= _stage_status(ic.singular, ic.dead_end, bool(ic.unwind), ic.level,
+                            ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)
+    return _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age)
 
 
 def _stage_status(singular, dead_end, unwinding, qp_level, side_switched, translation, at_hip,
@@ -464,8 +580,7 @@ def _stage_status(singular, dead_end, unwinding, qp_level, side_switched, transl
     return status
 
 
-def _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next, status, icr_desired,
-             icr_current, inv_dt):
+def _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age):
     """The step's output and the state it leaves for the next step."""
     rates_t, betas_t, drives_t = tuple(rates), tuple(betas), tuple(drives)
     out = StepOutput(
@@ -473,11 +588,11 @@ def _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next, status,
         drive_rates=drives_t,
         steer_angles=betas_t,
         twist=twist,
-        icr_ref=icr_ref,
-        icr_next=icr_next,
+        icr_ref=ic.icr_ref,
+        icr_next=ic.icr_next,
         status=status,
-        icr_desired=icr_desired,
-        icr_current=icr_current,
+        icr_desired=ic.icr_desired,
+        icr_current=ic.icr_current,
         twist_measured=inp.twist_measured,
     )
     meas = inp.measurement
@@ -492,6 +607,7 @@ def _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next, status,
         raw_steer_angles=meas.raw_steer_angles,
         unseen_travel=meas.unseen_travel,
         fault_age=inp.fault_age,
+        stall_age=stall_age,
     )
 
 

@@ -235,6 +235,44 @@ def icr_velocity_step(
     return (x, y)
 
 
+def zone_reference(
+    icr_current: Point,
+    icr_desired: Point,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    nearest: tuple[float, int],
+    *,
+    zone_radius: float,
+    settle: bool = False,
+    settle_own_hip: bool = False,
+) -> tuple[Point | None, Point | None]:
+    """What the singular zones decide of ICR_ref: (ICR_ref by eq. 11 or the settling rule,
+    or None for eq. 10; the settled ICR* that eq. 10 then aims at with zero velocity, or None).
+
+    ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``settle`` (beyond the
+    paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
+    with zero velocity; if ICR_curr is in a zone too, that boundary point is ICR_ref. An ICR
+    passing a hip still crosses it by eq. (11). With ``settle_own_hip`` the boundary point is
+    ICR_ref only when ICR_curr is in the zone of that same hip; an ICR_curr in another hip's
+    zone (the previous command's) leaves it by eq. (10) toward the boundary point, instead of
+    jumping there (or being pushed across the old zone, back and forth).
+    """
+    s_dist, s_idx = nearest
+    leave = False
+    target = None
+    if settle:
+        settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
+        if settled is not None:
+            target, j = settled
+            if s_dist < zone_radius:
+                if s_idx == j or not settle_own_hip:
+                    return target, None
+                leave = True  # leave hip s_idx's zone by eq. (10)
+    if s_dist < zone_radius and not leave:
+        return singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), None
+    return None, target
+
+
 def icr_reference(
     icr_current: Point,
     icr_desired: Point,
@@ -251,35 +289,42 @@ def icr_reference(
     rate_max: float | None = None,
     radius_max: float | None = None,
 ) -> tuple[Point, bool]:
-    """ICR_ref: eq. (10), or eq. (11) when ICR_curr is in a singular zone. Returns (ICR_ref,
-    whether a singular zone decided it).
-
-    ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``settle`` (beyond the
-    paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
-    with zero velocity; if ICR_curr is in a zone too, that boundary point is ICR_ref. An ICR
-    passing a hip still crosses it by eq. (11). With ``settle_own_hip`` (issue 14) the
-    boundary point is ICR_ref only when ICR_curr is in the zone of that same hip; an ICR_curr
-    in another hip's zone (the previous command's) leaves it by eq. (10) toward the boundary
-    point, instead of jumping there (or being pushed across the old zone, back and forth).
+    """ICR_ref: eq. (10), or eq. (11) when ICR_curr is in a singular zone (or the settling
+    rule, :func:`zone_reference`). Returns (ICR_ref, whether a singular zone decided it).
     ``rate_max``/``radius_max``: see :func:`icr_velocity_step`.
     """
-    s_dist, s_idx = nearest
-    leave = False
-    if settle:
-        settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
-        if settled is not None:
-            target, j = settled
-            if s_dist < zone_radius:
-                if s_idx == j or not settle_own_hip:
-                    return target, True
-                leave = True  # leave hip s_idx's zone by eq. (10)
-            icr_desired, icr_rate_desired = target, (0.0, 0.0)
-    if s_dist < zone_radius and not leave:
-        return singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), True
+    zoned, settled = zone_reference(
+        icr_current, icr_desired, hips, anchor, nearest, zone_radius=zone_radius,
+        settle=settle, settle_own_hip=settle_own_hip,
+    )
+    if zoned is not None:
+        return zoned, True
+    if settled is not None:
+        icr_desired, icr_rate_desired = settled, (0.0, 0.0)
     icr_ref = icr_velocity_step(
         icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max, radius_max
     )
     return icr_ref, False
+
+
+def rates_toward_angles(
+    angles: Sequence[float | None],
+    anchor: Sequence[float],
+    inv_dt: float,
+    targets: dict[int, float] | None = None,
+) -> list[float | None]:
+    """Eq. (14) from eq. (13)'s angles: (reduce_mod_pi(beta_i - anchor_i)) / t_s per wheel
+    (None where ``angles`` has None: the ICR on the hip). ``targets`` {wheel: angle} replaces
+    the angle for those wheels, without the pi-flip (a wheel unwinding the long way)."""
+    out: list[float | None] = []
+    for i, beta in enumerate(angles):
+        if beta is None:
+            out.append(None)
+        elif targets and i in targets:
+            out.append((targets[i] - anchor[i]) * inv_dt)
+        else:
+            out.append(reduce_mod_pi(beta - anchor[i]) * inv_dt)
+    return out
 
 
 def steer_rates_toward(
@@ -296,16 +341,7 @@ def steer_rates_toward(
     replaces eq. (13)'s angle for those wheels, without the pi-flip (a wheel unwinding the
     long way at a steer stop).
     """
-    out: list[float | None] = []
-    for i, hip in enumerate(hips):
-        beta = steer_angle_to_icr(hip, icr)
-        if beta is None:
-            out.append(None)
-        elif targets and i in targets:
-            out.append((targets[i] - anchor[i]) * inv_dt)
-        else:
-            out.append(reduce_mod_pi(beta - anchor[i]) * inv_dt)
-    return out
+    return rates_toward_angles([steer_angle_to_icr(h, icr) for h in hips], anchor, inv_dt, targets)
 
 
 TRANSLATION_RADIUS_FRACTION = 0.999  # ICR_curr beyond this fraction of R_inf: wheels parallel

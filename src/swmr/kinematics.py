@@ -175,6 +175,27 @@ def twist_init(
     )
 
 
+def bound_twist_correction(
+    twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float
+) -> tuple[Vec3, bool]:
+    """Anti-windup of eq. (15) (beyond the paper): (the twist, whether it was held).
+
+    Each component may lie beyond xi_dot* by at most D = ``share`` max(|v*|, L |theta_dot*|)
+    (linear components [m/s]; D / L for theta_dot): beyond that band it may still move
+    toward xi_dot*, never further out than the band's edge or the last command. A robot that
+    cannot move then holds its twist command instead of integrating it up to the limits."""
+    vx, vy, w = twist_des
+    band = share * max(math.hypot(vx, vy), length * abs(w))
+    out = []
+    held = False
+    for x, p, c, d in zip(twist_init, twist_prev, twist_des, (band, band, band / length)):
+        hi, lo = c + d, c - d
+        y = max(hi, min(p, x)) if x > hi else min(lo, max(p, x)) if x < lo else x
+        held = held or y != x
+        out.append(y)
+    return (out[0], out[1], out[2]), held
+
+
 def steer_rates_from_twist(
     model: RobotModel,
     steer_angles: Sequence[float],

@@ -363,9 +363,18 @@ def unwinding_targets(
     The shortest turn toward ICR* (eqs. 13, 14) would end beyond a steer stop, while the same
     axle line reached the other way (the angle -/+ pi) is inside the stops.
     """
+    return unwinding_from_angles(
+        [steer_angle_to_icr(h, icr_desired) for h in hips], anchor, angle_min, angle_max
+    )
+
+
+def unwinding_from_angles(
+    angles: Sequence[float | None], anchor: Sequence[float], angle_min: float, angle_max: float
+) -> dict[int, float]:
+    """:func:`unwinding_targets` from eq. (13)'s angle toward ICR* of each wheel (None: the
+    ICR on its hip)."""
     out = {}
-    for i, (hip, b) in enumerate(zip(hips, anchor)):
-        beta = steer_angle_to_icr(hip, icr_desired)
+    for i, (beta, b) in enumerate(zip(angles, anchor)):
         if beta is None:
             continue
         delta = reduce_mod_pi(beta - b)

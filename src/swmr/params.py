@@ -18,6 +18,7 @@ _OWNER = "ControllerParams"
 _SATURATIONS = ("component", "norm")
 _ANCHORS = ("measured", "reference")
 _SINGULAR_MODES = ("push", "settle")
+_ICR_SPACES = ("planar", "projective")
 _INF = math.inf
 MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this
 
@@ -46,6 +47,8 @@ PARAM_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
     "measurement_timeout": (0.0, _INF, " s", True, True),
     "reference_sync_time": (0.0, _INF, " s", True, True),
     "jerk_plan_share": (0.01, 1.0, "", False, False),
+    "twist_correction_max": (0.0, _INF, "", True, True),
+    "stall_time": (0.0, _INF, " s", True, True),
 }
 
 
@@ -115,6 +118,20 @@ class ControllerParams:
     # before v_max (swmr.limits.jerk_rate_interval's plan_jerk), for wheels without steer stops;
     # 1 = full jerk, last sample.
     jerk_plan_share: float = 1.0
+    # the ICR's space: "planar" (the paper: (X, Y) [m], saturated at R_inf) or "projective"
+    # (the unit sphere, antipodes identified, swmr.projective): eqs. (7)-(14) with no R_inf,
+    # no tanh and no parallel threshold; a translation is the ICR at infinity. With it,
+    # icr_radius_max, icr_saturation, parallel_threshold, icr_least_squares, exact_translation
+    # and translation_handover have no effect, and icr_rate_max bounds the ICR's speed on
+    # the sphere of radius L (the largest hip distance) [m/s].
+    icr_space: str = "planar"
+    # eq. (15)'s feedback may drive the twist command beyond xi_dot* by at most this share of
+    # the command's speed max(|v*|, L |theta_dot*|) (per linear component; / L for theta_dot):
+    # a robot that cannot move (pinned, drives disabled) does not wind the command up. inf:
+    # unbounded (the paper).
+    twist_correction_max: float = math.inf
+    # the correction held at that bound longer than this raises TWIST_STALLED [s].
+    stall_time: float = math.inf
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -131,6 +148,7 @@ class ControllerParams:
             ("icr_saturation", _SATURATIONS),
             ("anchor", _ANCHORS),
             ("singular_mode", _SINGULAR_MODES),
+            ("icr_space", _ICR_SPACES),
         ):
             if getattr(self, name) not in allowed:
                 raise ConfigError(
@@ -207,26 +225,25 @@ class ControllerParams:
         ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
         """
         values: dict[str, object] = dict(
+            icr_space="projective",
             anchor="reference",
             reference_sync_time=2.0,
             twist_feedforward=True,
-            exact_translation=True,
             project_without_dropped=True,
             twist_gain=10.0,
             icr_gain=20.0,
             icr_rate_max=30.0,
-            icr_saturation="norm",
             singular_mode="settle",
             enforce_drive_limits=True,
             enforce_steer_jerk=True,
             enforce_steer_range=True,
             steer_braking=True,
-            icr_least_squares=True,
             steer_resync=True,
-            translation_handover=True,
             odometry_reference_rates=True,
             settle_own_hip=True,
             jerk_plan_share=0.1,
+            twist_correction_max=0.2,
+            stall_time=0.5,
         )
         values.update(overrides)
         return cls(**values)  # type: ignore[arg-type]

@@ -46,6 +46,7 @@ class Status(enum.Flag):
     STEER_LIMITED = enum.auto()  # a steer command was held back by the jerk or range limit
     TRANSLATION = enum.auto()  # pure translation, wheels parallel: steered as one (robust)
     STEER_UNWINDING = enum.auto()  # a wheel at its stop turns the long way (pi-flip); base stops
+    TWIST_STALLED = enum.auto()  # the measured motion stayed far from the command (> stall_time)
 
     @property
     def qp_level(self) -> "Status":
@@ -127,6 +128,7 @@ class ControllerState:
     raw_steer_angles: tuple[float, ...] = ()  # the last well-formed steer reading, as given [rad]
     unseen_travel: tuple[float, ...] = ()  # commanded |travel| since the reading last changed [rad]
     fault_age: float = 0.0  # how long the current measurement fault has lasted [s]
+    stall_age: float = 0.0  # how long eq. (15)'s correction has been at its bound [s]
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Collection, Sequence
+from collections.abc import Callable, Collection, Sequence
 from typing import NamedTuple
 
+from . import projective
 from .geometry import pi_turns, reduce_mod_pi
 from .icr import steer_angle_to_icr
+from .projective import Chart, Sphere
 from .qp import HalfPlane, least_violation_point, project_onto_polygon
 from .types import Point, Status
 
@@ -90,30 +92,27 @@ def reachable_rates(
 
 def best_over_sides(
     icr_ref: Point,
-    hips: Sequence[Point],
-    beta_lo: Sequence[float],
-    beta_hi: Sequence[float],
+    num_wheels: int,
+    wedge: Callable[[int, float], Sequence[HalfPlane]],
     sides: Sequence[float],
     switchable: Sequence[int],
     skip: Collection[int] = (),
 ) -> tuple[Point | None, tuple[float, ...]]:
-    """The QP over the wedges, each wheel in ``switchable`` trying both sides: the nearest
-    solution over the side combinations, or None if every one is empty; and the sides used.
-    The wheels in ``skip`` are left out."""
-    base = []
-    for i in range(len(hips)):
+    """The QP over the wedges ``wedge(i, side)`` (the half-planes of wheel i's wedge on that
+    side), each wheel in ``switchable`` trying both sides: the nearest solution over the side
+    combinations, or None if every one is empty; and the sides used. The wheels in ``skip``
+    are left out."""
+    base: list[HalfPlane] = []
+    for i in range(num_wheels):
         if i not in skip and i not in switchable:
-            base.extend(wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]))
+            base.extend(wedge(i, sides[i]))
     if not switchable:
         return project_onto_polygon(icr_ref, base), tuple(sides)
-    # Each switchable wheel's two wedges, built once (not once per combination). The flipped
-    # wedge W_i(-eps) has every half-plane coefficient negated (they are all linear in eps),
-    # exactly, as negation rounds nothing.
+    # Each switchable wheel's two wedges, built once (not once per combination).
     wedges = {}
     for i in switchable:
-        w = wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i])
-        wedges[i, 1.0] = w
-        wedges[i, -1.0] = tuple([(-a, -b, -c) for a, b, c in w])
+        wedges[i, 1.0] = wedge(i, sides[i])
+        wedges[i, -1.0] = wedge(i, -sides[i])
     best, best_d, best_sides = None, math.inf, tuple(sides)
     for combo in itertools.product((1.0, -1.0), repeat=len(switchable)):
         hps = list(base)
@@ -129,6 +128,34 @@ def best_over_sides(
                 if d == 0.0:
                     break  # ICR_ref itself is feasible: no combination can do better
     return best, best_sides
+
+
+def qp_ladder(
+    icr_ref: Point,
+    num_wheels: int,
+    wedge: Callable[[int, float], Sequence[HalfPlane]],
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    drop: int,
+    skip: Collection[int] = (),
+) -> tuple[Point, tuple[float, ...], Status]:
+    """Steps 2-4 of :func:`next_icr` over the wedges ``wedge(i, side)``: (ICR_next, the sides
+    used, the QP level). The points are in whatever plane the wedges are (the base plane, or
+    the gnomonic chart of :mod:`swmr.projective`)."""
+    p, used = best_over_sides(icr_ref, num_wheels, wedge, sides, switchable, skip)
+    if p is not None:
+        unconstrained = p[0] == icr_ref[0] and p[1] == icr_ref[1]
+        return p, used, Status.UNCONSTRAINED if unconstrained else Status.PROJECTED
+    p, used = best_over_sides(
+        icr_ref, num_wheels, wedge, sides, [i for i in switchable if i != drop], {drop, *skip}
+    )
+    if p is not None:
+        return p, used, Status.DROPPED_WHEEL
+    hps: list[HalfPlane] = []
+    for i in range(num_wheels):
+        hps.extend(wedge(i, sides[i]))
+    p, _ = least_violation_point(icr_ref, hps)
+    return p, tuple(sides), Status.RELAXED
 
 
 class NextIcr(NamedTuple):
@@ -171,18 +198,39 @@ def next_icr(
             return NextIcr(icr_ref, reach[1], Status.UNCONSTRAINED, reach[0])
     beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
     beta_hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
-    p, used = best_over_sides(icr_ref, hips, beta_lo, beta_hi, sides, switchable, skip)
-    if p is not None:
-        unconstrained = p[0] == icr_ref[0] and p[1] == icr_ref[1]
-        return NextIcr(p, used, Status.UNCONSTRAINED if unconstrained else Status.PROJECTED, None)
-    p, used = best_over_sides(
-        icr_ref, hips, beta_lo, beta_hi, sides, [i for i in switchable if i != drop],
-        {drop, *skip},
-    )
-    if p is not None:
-        return NextIcr(p, used, Status.DROPPED_WHEEL, None)
-    hps = []
-    for i in range(len(hips)):
-        hps.extend(wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]))
-    p, _ = least_violation_point(icr_ref, hps)
-    return NextIcr(p, tuple(sides), Status.RELAXED, None)
+
+    def wedge(i: int, side: float) -> tuple[HalfPlane, HalfPlane]:
+        return wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], side)
+
+    p, used, level = qp_ladder(icr_ref, len(hips), wedge, sides, switchable, drop, skip)
+    return NextIcr(p, used, level, None)
+
+
+def next_icr_projective(
+    icr_ref: Sphere,
+    chart: Chart,
+    hips: Sequence[Point],
+    anchor: Sequence[float],
+    rate_lo: Sequence[float],
+    rate_hi: Sequence[float],
+    sides: Sequence[float],
+    switchable: Sequence[int],
+    drop: int,
+    dt: float,
+    length: float,
+    skip: Collection[int] = (),
+) -> NextIcr:
+    """ICR_next on the projective plane (``icr_space="projective"``): the ladder of
+    :func:`next_icr` (steps 2-4) in the gnomonic ``chart`` centred at ICR_curr, over the
+    wedges of :func:`swmr.projective.wedge_halfplanes`; ``icr_ref`` and the returned ICR are
+    sphere points, ``sides`` the sigma_i of :func:`swmr.projective.side_of_axle`."""
+    beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
+    beta_hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
+
+    def wedge(i: int, side: float) -> tuple[HalfPlane, ...]:
+        return projective.wedge_halfplanes(chart, hips[i], beta_lo[i], beta_hi[i], side, length)
+
+    ref = projective.chart_coords(chart, icr_ref)
+    p, used, level = qp_ladder(ref, len(hips), wedge, sides, switchable, drop, skip)
+    icr = icr_ref if level is Status.UNCONSTRAINED else projective.chart_point(chart, p)
+    return NextIcr(icr, used, level, None)  # type: ignore[arg-type]
