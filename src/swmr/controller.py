@@ -95,7 +95,7 @@ from .types import (
     initial_state,
 )
 from .projective import sphere_length
-from .wedges import NextIcr, next_icr, next_icr_projective
+from .wedges import RELAXATION_ACCEPT, NextIcr, next_icr, next_icr_projective
 
 __all__ = [
     "Controller",
@@ -439,8 +439,11 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         target, target_rate = icr_desired, icr_rate_desired
         if settled is not None:
             target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
+        tangent, arc = pj.arc_toward(icr_current, target)
+        brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
+                                     length)
         icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, params.icr_gain, dt,
-                                       params.icr_rate_max, length)
+                                       params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.
     bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)
     anchor = bounds.anchor
@@ -461,7 +464,8 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
             switchable, near[0][1], dt, length, skip=unwind.keys(),
         )
     resync = params.steer_resync and (
-        holding or icr_next.level in (Status.DROPPED_WHEEL, Status.RELAXED)
+        holding or icr_next.level is Status.DROPPED_WHEEL
+        or (icr_next.level is Status.RELAXED and icr_next.relaxation > RELAXATION_ACCEPT)
     )
     aim = icr_current if resync else icr_next.icr
     # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.

@@ -186,6 +186,52 @@ def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
     return (t[0] / n, t[1] / n, t[2] / n), math.atan2(n, k)
 
 
+def steer_sensitivity(hip: Point, s: Sphere, tangent: Sphere, length: float) -> float:
+    """d beta_i / d arc [rad/rad]: how fast wheel i's eq. (13) angle turns as the ICR moves
+    along the great circle from ``s`` in the unit ``tangent`` direction; inf on the hip."""
+    d0x, d0y = length * s[0] - hip[0] * s[2], length * s[1] - hip[1] * s[2]
+    d1x, d1y = length * tangent[0] - hip[0] * tangent[2], length * tangent[1] - hip[1] * tangent[2]
+    n = d0x * d0x + d0y * d0y
+    if n == 0.0:
+        return math.inf
+    return (d0x * d1y - d0y * d1x) / n
+
+
+def stopping_rate(distance: float, accel_max: float, jerk_max: float) -> float:
+    """The largest rate [/s] from which a joint at zero acceleration can stop within
+    ``distance`` under |accel| <= a and |jerk| <= J (the inverse of
+    :func:`swmr.braking.stop_distance` at zero acceleration): (J d^2)^(1/3) while
+    d <= a^3 / J^2, else the root of v^2 / (2a) + v a / (2J) = d; sqrt(2 a d) for J = inf."""
+    a, j, d = accel_max, jerk_max, distance
+    if math.isfinite(j):
+        if d * j * j <= a * a * a:
+            return (j * d * d) ** (1.0 / 3.0)
+        c = a * a / j
+        return 0.5 * (-c + math.sqrt(c * c + 8.0 * a * d))
+    return math.sqrt(2.0 * a * d)
+
+
+def braking_arc_rate(
+    hips: Sequence[Point],
+    s: Sphere,
+    tangent: Sphere,
+    arc: float,
+    accel_max: float,
+    jerk_max: float,
+    length: float,
+) -> float:
+    """The fastest arc rate [rad/s] from which every wheel can still stop its eq. (13) motion
+    within the remaining ``arc`` toward ICR* (beyond the paper): :func:`stopping_rate` of
+    the arc under the ICR's arc deceleration and jerk that the most sensitive wheel allows
+    (beta_ddot_max and the jerk limit / max_i |d beta_i / d arc|, :func:`steer_sensitivity`).
+    An ICR approaching ICR* faster would make the wheels overshoot and chatter: the
+    one-step QP cannot brake ahead."""
+    k = max([abs(steer_sensitivity(h, s, tangent, length)) for h in hips])
+    if k == 0.0:
+        return math.inf
+    return stopping_rate(arc, accel_max / k, jerk_max / k)
+
+
 def icr_velocity_step(
     icr_current: Sphere,
     icr_desired: Sphere,
@@ -194,6 +240,7 @@ def icr_velocity_step(
     dt: float,
     rate_max: float,
     length: float,
+    braking_rate: float = math.inf,
 ) -> Sphere:
     """ICR_ref of the ICR velocity controller on the sphere (eq. 10, integrated from ICR_curr).
 
@@ -213,7 +260,7 @@ def icr_velocity_step(
     speed = math.sqrt(vx * vx + vy * vy + vw * vw)
     if speed == 0.0 or not math.isfinite(speed):
         return c
-    step = min(dt * speed, dt * rate_max / length, ARC_STEP_MAX)
+    step = min(dt * speed, dt * rate_max / length, dt * braking_rate, ARC_STEP_MAX)
     co, si = math.cos(step), math.sin(step) / speed
     s = normalized(co * c[0] + si * vx, co * c[1] + si * vy, co * c[2] + si * vw)
     return c if s is None else s

@@ -26,6 +26,12 @@ from .types import Point, Status
 # its half-planes admit points up to qp.FEASIBILITY_TOL outside, which near the apex is a
 # wider angle than the shortcut's rate test sees. Wider than icr.ICR_AT_HIP_TOL on purpose.
 SHORTCUT_HIP_TOL = 1e-6  # [m]
+# On the projective plane an empty QP is first relaxed uniformly; a relaxation up to this
+# (chart units, x L in metres: 3 um on the MPO-700) is taken without dropping a wheel or
+# re-synchronising. At short periods with a jerk limit every wedge is 2 J t_s^3 wide (2e-6
+# rad at 1 ms) and the wheels' rates, braked one by one, stay inconsistent by about that
+# much: dropping a wheel and re-synchronising then repeats forever, the ICR standing still.
+RELAXATION_ACCEPT = 1e-5
 
 
 def wedge_halfplanes(
@@ -138,24 +144,37 @@ def qp_ladder(
     switchable: Sequence[int],
     drop: int,
     skip: Collection[int] = (),
-) -> tuple[Point, tuple[float, ...], Status]:
+    relax_first: float = 0.0,
+) -> tuple[Point, tuple[float, ...], Status, float]:
     """Steps 2-4 of :func:`next_icr` over the wedges ``wedge(i, side)``: (ICR_next, the sides
-    used, the QP level). The points are in whatever plane the wedges are (the base plane, or
-    the gnomonic chart of :mod:`swmr.projective`)."""
+    used, the QP level, the relaxation [plane units] of a ``RELAXED`` level, else 0). The
+    points are in whatever plane the wedges are (the base plane, or the gnomonic chart of
+    :mod:`swmr.projective`). With ``relax_first`` > 0 and no wheel skipped, an empty QP is
+    first relaxed uniformly (step 4); a relaxation up to ``relax_first`` is taken instead of
+    dropping a wheel (step 3)."""
     p, used = best_over_sides(icr_ref, num_wheels, wedge, sides, switchable, skip)
     if p is not None:
         unconstrained = p[0] == icr_ref[0] and p[1] == icr_ref[1]
-        return p, used, Status.UNCONSTRAINED if unconstrained else Status.PROJECTED
+        return p, used, Status.UNCONSTRAINED if unconstrained else Status.PROJECTED, 0.0
+    if relax_first > 0.0 and not skip:
+        relaxed = _relaxed(icr_ref, num_wheels, wedge, sides)
+        if relaxed[1] <= relax_first:
+            return relaxed[0], tuple(sides), Status.RELAXED, relaxed[1]
     p, used = best_over_sides(
-        icr_ref, num_wheels, wedge, sides, [i for i in switchable if i != drop], {drop, *skip}
+        icr_ref, num_wheels, wedge, sides, [i for i in switchable if i != drop], {drop, *skip},
     )
     if p is not None:
-        return p, used, Status.DROPPED_WHEEL
+        return p, used, Status.DROPPED_WHEEL, 0.0
+    p, s = _relaxed(icr_ref, num_wheels, wedge, sides)
+    return p, tuple(sides), Status.RELAXED, s
+
+
+def _relaxed(icr_ref, num_wheels, wedge, sides) -> tuple[Point, float]:
+    """The minimal uniform relaxation of every wheel's wedge (step 4 of :func:`next_icr`)."""
     hps: list[HalfPlane] = []
     for i in range(num_wheels):
         hps.extend(wedge(i, sides[i]))
-    p, _ = least_violation_point(icr_ref, hps)
-    return p, tuple(sides), Status.RELAXED
+    return least_violation_point(icr_ref, hps)
 
 
 class NextIcr(NamedTuple):
@@ -165,6 +184,7 @@ class NextIcr(NamedTuple):
     sides: tuple[float, ...]  # the wedge side of each wheel
     level: Status  # UNCONSTRAINED, PROJECTED, DROPPED_WHEEL or RELAXED
     rates: list[float] | None  # eqs. (13), (14) toward ICR_next, when the shortcut found them
+    relaxation: float = 0.0  # how far a RELAXED level relaxed the wedges [plane units]
 
 
 def next_icr(
@@ -202,8 +222,9 @@ def next_icr(
     def wedge(i: int, side: float) -> tuple[HalfPlane, HalfPlane]:
         return wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], side)
 
-    p, used, level = qp_ladder(icr_ref, len(hips), wedge, sides, switchable, drop, skip)
-    return NextIcr(p, used, level, None)
+    p, used, level, relaxation = qp_ladder(icr_ref, len(hips), wedge, sides, switchable, drop,
+                                           skip)
+    return NextIcr(p, used, level, None, relaxation)
 
 
 def next_icr_projective(
@@ -231,6 +252,7 @@ def next_icr_projective(
         return projective.wedge_halfplanes(chart, hips[i], beta_lo[i], beta_hi[i], side, length)
 
     ref = projective.chart_coords(chart, icr_ref)
-    p, used, level = qp_ladder(ref, len(hips), wedge, sides, switchable, drop, skip)
+    p, used, level, relaxation = qp_ladder(ref, len(hips), wedge, sides, switchable, drop, skip,
+                                           relax_first=RELAXATION_ACCEPT)
     icr = icr_ref if level is Status.UNCONSTRAINED else projective.chart_point(chart, p)
-    return NextIcr(icr, used, level, None)  # type: ignore[arg-type]
+    return NextIcr(icr, used, level, None, relaxation)  # type: ignore[arg-type]
