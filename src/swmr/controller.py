@@ -440,9 +440,15 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         if settled is not None:
             target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
         tangent, arc = pj.arc_toward(icr_current, target)
+        near_icr = [i for d, i in near[:2] if d < params.side_switch_radius]
+        arc_rate = pj.arc_rate(
+            hips, icr_current, tangent, arc, state.steer_rates, rate_max=vmax, accel_max=amax,
+            jerk_max=lim.steer_jerk_max, gain=params.icr_gain, dt=dt, length=length,
+            exclude=near_icr,
+        )
         brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
                                      length)
-        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, params.icr_gain, dt,
+        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                        params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.
     bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)

@@ -28,9 +28,10 @@ function here name for name (``cpp/src/projective.cpp``).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import NamedTuple
 
+from .braking import approach_rate
 from .geometry import sign
 from .qp import HalfPlane
 
@@ -223,20 +224,65 @@ def braking_arc_rate(
     """The fastest arc rate [rad/s] from which every wheel can still stop its eq. (13) motion
     within the remaining ``arc`` toward ICR* (beyond the paper): :func:`stopping_rate` of
     the arc under the ICR's arc deceleration and jerk that the most sensitive wheel allows
-    (beta_ddot_max and the jerk limit / max_i |d beta_i / d arc|, :func:`steer_sensitivity`).
-    An ICR approaching ICR* faster would make the wheels overshoot and chatter: the
-    one-step QP cannot brake ahead."""
+    (beta_ddot_max and the jerk limit / max_i |d beta_i / d arc|, :func:`steer_sensitivity`;
+    a wheel with the ICR on its hip stops the ICR)."""
     k = max([abs(steer_sensitivity(h, s, tangent, length)) for h in hips])
     if k == 0.0:
         return math.inf
     return stopping_rate(arc, accel_max / k, jerk_max / k)
 
 
+# Within this arc [rad] of ICR* the approach is planned from the wheels' motion
+# (:func:`arc_rate`); farther away eq. (10)'s lambda x arc, bounded for braking, drives it.
+ARC_PLAN = 0.15
+
+
+def arc_rate(
+    hips: Sequence[Point],
+    s: Sphere,
+    tangent: Sphere,
+    arc: float,
+    steer_rates: Sequence[float],
+    *,
+    rate_max: float,
+    accel_max: float,
+    jerk_max: float,
+    gain: float,
+    dt: float,
+    length: float,
+    exclude: Collection[int] = (),
+) -> float:
+    """The ICR's speed along the great circle toward ICR* [rad/s]: eq. (10)'s lambda x arc,
+    made braking-aware (beyond the paper).
+
+    The ICR is seen as one joint whose position is the arc: with k_i = d beta_i / d arc
+    (:func:`steer_sensitivity`; the wheels in ``exclude``, whose hip is near ICR_curr and
+    which may switch side, left out), the most sensitive wheel bounds its rate,
+    deceleration and jerk (beta_dot_max, beta_ddot_max and the jerk limit / max |k_i|).
+    Farther than :data:`ARC_PLAN` the speed is lambda x arc (bounded by
+    :func:`braking_arc_rate` in :func:`icr_velocity_step`). Within it, the wheels' last rates give the ICR's arc rate (least squares,
+    sum k_i beta_dot_i / sum k_i^2) and the speed is the time-optimal approach of
+    :func:`swmr.braking.approach_rate` from it, at most lambda x arc: the wheels brake as one
+    ICR motion instead of overshooting and chattering around ICR* (the one-step QP of
+    section III-C cannot brake ahead; with a jerk limit its wedges are 2 J t_s^3 wide)."""
+    ks = [0.0 if i in exclude else steer_sensitivity(h, s, tangent, length)
+          for i, h in enumerate(hips)]
+    kmax = max([abs(k) for k in ks])
+    speed = gain * arc
+    if kmax == 0.0 or not math.isfinite(kmax):
+        return speed
+    if arc > ARC_PLAN:
+        return speed
+    vmax, amax, jmax = rate_max / kmax, accel_max / kmax, jerk_max / kmax
+    rate = sum([k * r for k, r in zip(ks, steer_rates)]) / sum([k * k for k in ks])
+    return approach_rate(arc, rate, -vmax, max(-vmax, min(vmax, speed)), amax, jmax, dt)
+
+
 def icr_velocity_step(
     icr_current: Sphere,
     icr_desired: Sphere,
     icr_rate_desired: Sphere,
-    gain: float,
+    arc_rate: float,
     dt: float,
     rate_max: float,
     length: float,
@@ -245,18 +291,18 @@ def icr_velocity_step(
     """ICR_ref of the ICR velocity controller on the sphere (eq. 10, integrated from ICR_curr).
 
     The tangent velocity at ICR_curr is ICR_dot* (transported by projection, with the sign of
-    the representative of ICR* used) + lambda times the arc toward ICR*'s nearer
-    representative; its length is bounded by V_dot_max / L (``rate_max`` [m/s] on the sphere of
-    radius L) and by :data:`ARC_STEP_MAX` per period; ICR_ref is the point that far along
-    the great circle."""
+    the representative of ICR* used) + ``arc_rate`` (:func:`arc_rate`: lambda x the arc,
+    braking-aware) toward ICR*'s nearer representative; its length is bounded by
+    V_dot_max / L (``rate_max`` [m/s] on the sphere of radius L), by ``braking_rate``
+    (:func:`braking_arc_rate`) and by :data:`ARC_STEP_MAX` per period; ICR_ref is the point that far along the great circle."""
     c = icr_current
-    tangent, arc = arc_toward(c, icr_desired)
+    tangent, _ = arc_toward(c, icr_desired)
     fs = -1.0 if _dot(c, icr_desired) < 0.0 else 1.0
     r = icr_rate_desired
     k = _dot(c, r)
-    vx = fs * (r[0] - k * c[0]) + gain * arc * tangent[0]
-    vy = fs * (r[1] - k * c[1]) + gain * arc * tangent[1]
-    vw = fs * (r[2] - k * c[2]) + gain * arc * tangent[2]
+    vx = fs * (r[0] - k * c[0]) + arc_rate * tangent[0]
+    vy = fs * (r[1] - k * c[1]) + arc_rate * tangent[1]
+    vw = fs * (r[2] - k * c[2]) + arc_rate * tangent[2]
     speed = math.sqrt(vx * vx + vy * vy + vw * vw)
     if speed == 0.0 or not math.isfinite(speed):
         return c
