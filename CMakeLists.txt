@@ -61,6 +61,7 @@ add_library(swmr_core STATIC
   cpp/src/limits.cpp
   cpp/src/braking.cpp
   cpp/src/guards.cpp
+  cpp/src/projective.cpp
   cpp/src/wedges.cpp
   cpp/src/controller.cpp
 )

@@ -93,6 +93,11 @@ swmr::ControllerParams params_from(nb::handle p) {
   o.odometry_reference_rates = nb::cast<bool>(nb::getattr(p, "odometry_reference_rates"));
   o.settle_own_hip = nb::cast<bool>(nb::getattr(p, "settle_own_hip"));
   o.jerk_plan_share = attr_float(p, "jerk_plan_share");
+  o.icr_space = nb::cast<std::string>(nb::getattr(p, "icr_space")) == "projective"
+                    ? swmr::IcrSpace::projective
+                    : swmr::IcrSpace::planar;
+  o.twist_correction_max = attr_float(p, "twist_correction_max");
+  o.stall_time = attr_float(p, "stall_time");
   return o;
 }
 
@@ -148,7 +153,7 @@ class PyController {
     }
     for (const char* f : {"steer_angles", "steer_rates", "twist", "drive_rates", "last_command",
                           "command_age", "steer_accels", "raw_steer_angles", "unseen_travel",
-                          "fault_age"}) {
+                          "fault_age", "stall_age"}) {
       state_slots_.push_back(state_type_.attr(f));
     }
     buf_.assign(3 * n_, 0.0);
@@ -191,7 +196,7 @@ class PyController {
     if (obj == nullptr) throw nb::python_error();
     nb::object o = nb::steal(obj);
     auto w = [](const swmr::WheelValues& v) { return float_tuple(v.values.data(), v.size); };
-    PyObject* values[10] = {float_tuple(s.steer_angles.data(), n_),
+    PyObject* values[11] = {float_tuple(s.steer_angles.data(), n_),
                             float_tuple(s.steer_rates.data(), n_),
                             vec3_tuple(s.twist),
                             w(s.drive_rates),
@@ -200,7 +205,8 @@ class PyController {
                             w(s.steer_accels),
                             w(s.raw_steer_angles),
                             w(s.unseen_travel),
-                            PyFloat_FromDouble(s.fault_age)};
+                            PyFloat_FromDouble(s.fault_age),
+                            PyFloat_FromDouble(s.stall_age)};
     fill(o, state_slots_, values);
     return o;
   }
@@ -233,6 +239,7 @@ class PyController {
     s.raw_steer_angles.size = read("raw_steer_angles", s.raw_steer_angles.values.data(), true);
     s.unseen_travel.size = read("unseen_travel", s.unseen_travel.values.data(), true);
     s.fault_age = attr_float(st, "fault_age");
+    s.stall_age = attr_float(st, "stall_age");
   }
 
   std::size_t num_wheels() const { return n_; }
@@ -341,7 +348,8 @@ const char* const CONTROLLER_PARAMS_FIELDS[] = {
     "anchor", "reference_sync_time", "twist_feedforward", "exact_translation",
     "project_without_dropped", "singular_mode", "enforce_drive_limits", "enforce_steer_jerk",
     "enforce_steer_range", "steer_braking", "icr_least_squares", "steer_resync",
-    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share"};
+    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share",
+    "icr_space", "twist_correction_max", "stall_time"};
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
     "drive_rate_max", "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max",

@@ -12,6 +12,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -21,6 +22,7 @@
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
+#include "swmr/projective.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/qp.hpp"
 #include "swmr/wedges.hpp"
@@ -71,6 +73,20 @@ swmr::icr::Saturation saturation(const std::string& s) {
 template <class T>
 Span<const T> cspan(const std::vector<T>& v) {
   return {v.data(), v.size()};
+}
+
+using Sphere = swmr::projective::Sphere;
+using ChartT = std::tuple<Triple, Triple, Triple>;
+Sphere sp(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
+Triple stup(const Sphere& s) { return {s[0], s[1], s[2]}; }
+swmr::projective::Chart chart(const ChartT& c) {
+  return {sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
+}
+ChartT ctup(const swmr::projective::Chart& c) { return {stup(c.centre), stup(c.e1), stup(c.e2)}; }
+std::vector<Triple> wedge_tuple(const swmr::Wedge& w) {
+  std::vector<Triple> out;
+  for (int k = 0; k < w.count; ++k) out.push_back(htup(w.halfplanes[static_cast<std::size_t>(k)]));
+  return out;
 }
 
 }  // namespace
@@ -210,6 +226,104 @@ NB_MODULE(_core, m) {
   we.def("wedge_halfplanes", [](const Pair& hip, double lo, double hi, double side) {
     const auto w = swmr::wedges::wedge_halfplanes(pt(hip), lo, hi, side);
     return std::make_tuple(htup(w[0]), htup(w[1]));
+  });
+
+  namespace pj = swmr::projective;
+  nb::module_ pr = m.def_submodule("projective");
+  pr.attr("ORIGIN") = stup(pj::ORIGIN);
+  pr.attr("ARC_STEP_MAX") = pj::ARC_STEP_MAX;
+  pr.attr("REPORT_RADIUS") = pj::REPORT_RADIUS;
+  pr.attr("ICR_AT_HIP_TOL") = pj::ICR_AT_HIP_TOL;
+  pr.attr("ARC_PLAN") = pj::ARC_PLAN;
+  pr.def("sphere_length", [](const std::vector<Pair>& hips) {
+    const std::vector<Point> h = points(hips);
+    return pj::sphere_length(cspan(h));
+  });
+  pr.def("_dot", [](const Triple& a, const Triple& b) { return pj::_dot(sp(a), sp(b)); });
+  pr.def("_cross", [](const Triple& a, const Triple& b) { return stup(pj::_cross(sp(a), sp(b))); });
+  pr.def("normalized", [](double x, double y, double w) -> std::optional<Triple> {
+    const auto s = pj::normalized(x, y, w);
+    if (!s) return std::nullopt;
+    return stup(*s);
+  });
+  pr.def("from_planar", [](const Pair& p, double length) { return stup(pj::from_planar(pt(p), length)); });
+  pr.def("to_planar", [](const Triple& s, double length) { return opt(pj::to_planar(sp(s), length)); });
+  pr.def("reported", [](const Triple& s, double length) { return tup(pj::reported(sp(s), length)); });
+  pr.def("desired_icr", [](const Triple& twist, double length, const Triple& hold) {
+    return stup(pj::desired_icr(v3(twist), length, sp(hold)));
+  });
+  pr.def("desired_icr_rate", [](const Triple& twist, const Triple& acc, double length,
+                                const Triple& want) {
+    return stup(pj::desired_icr_rate(v3(twist), v3(acc), length, sp(want)));
+  });
+  pr.def("axle_normal", [](const Pair& hip, double beta, double length) {
+    return stup(pj::axle_normal(pt(hip), beta, length));
+  });
+  pr.def("current_icr", [](const std::vector<Pair>& hips, const std::vector<double>& angles,
+                           double length) {
+    const std::vector<Point> h = points(hips);
+    return stup(pj::current_icr(cspan(h), cspan(angles), length));
+  });
+  pr.def("arc_toward", [](const Triple& c, const Triple& target) {
+    const auto r = pj::arc_toward(sp(c), sp(target));
+    return std::make_tuple(stup(r.first), r.second);
+  });
+  pr.def("steer_sensitivity", [](const Pair& hip, const Triple& s, const Triple& t, double length) {
+    return pj::steer_sensitivity(pt(hip), sp(s), sp(t), length);
+  });
+  pr.def("stopping_rate", &pj::stopping_rate, "distance"_a, "accel_max"_a, "jerk_max"_a);
+  pr.def("braking_arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t,
+                                double arc, double amax, double jmax, double length) {
+    const std::vector<Point> h = points(hips);
+    return pj::braking_arc_rate(cspan(h), sp(s), sp(t), arc, amax, jmax, length);
+  });
+  pr.def("arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t, double arc,
+                        const std::vector<double>& steer_rates, double rate_max, double accel_max,
+                        double jerk_max, double gain, double dt, double length,
+                        const std::vector<int>& exclude) {
+    const std::vector<Point> h = points(hips);
+    return pj::arc_rate(cspan(h), sp(s), sp(t), arc, cspan(steer_rates), rate_max, accel_max,
+                        jerk_max, gain, dt, length, cspan(exclude));
+  }, "hips"_a, "s"_a, "tangent"_a, "arc"_a, "steer_rates"_a, "rate_max"_a, "accel_max"_a,
+     "jerk_max"_a, "gain"_a, "dt"_a, "length"_a, "exclude"_a = std::vector<int>());
+  pr.def("icr_velocity_step", [](const Triple& c, const Triple& want, const Triple& rate,
+                                 double arc_rate, double dt, double rate_max, double length,
+                                 double braking_rate) {
+    return stup(pj::icr_velocity_step(sp(c), sp(want), sp(rate), arc_rate, dt, rate_max, length,
+                                      braking_rate));
+  }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "arc_rate"_a, "dt"_a, "rate_max"_a,
+     "length"_a, "braking_rate"_a = swmr::pymath::inf);
+  pr.def("side_of_axle", [](const Pair& hip, double beta, const Triple& s, double length) {
+    return pj::side_of_axle(pt(hip), beta, sp(s), length);
+  });
+  pr.def("steer_angle_to_icr", [](const Pair& hip, const Triple& s, double length, double tol) {
+    return pj::steer_angle_to_icr(pt(hip), sp(s), length, tol);
+  }, "hip"_a, "s"_a, "length"_a, "tol"_a = pj::ICR_AT_HIP_TOL);
+  pr.def("steer_angles_to_icr", [](const std::vector<Pair>& hips, const Triple& s, double length) {
+    const std::vector<Point> h = points(hips);
+    std::vector<double> out(h.size());
+    std::unique_ptr<bool[]> valid(new bool[h.size()]());
+    pj::steer_angles_to_icr(cspan(h), sp(s), length, {out.data(), out.size()},
+                            {valid.get(), h.size()});
+    std::vector<std::optional<double>> r;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      r.push_back(valid[i] ? std::optional<double>(out[i]) : std::nullopt);
+    }
+    return r;
+  });
+  pr.def("chart_at", [](const Triple& c) { return ctup(pj::chart_at(sp(c))); });
+  pr.def("chart_coords", [](const ChartT& c, const Triple& s) {
+    return tup(pj::chart_coords(chart(c), sp(s)));
+  });
+  pr.def("chart_point", [](const ChartT& c, const Pair& p) {
+    return stup(pj::chart_point(chart(c), pt(p)));
+  });
+  pr.def("_chart_halfplane", [](const ChartT& c, const Triple& m, double sgn) {
+    return wedge_tuple(pj::_chart_halfplane(chart(c), sp(m), sgn));
+  });
+  pr.def("wedge_halfplanes", [](const ChartT& c, const Pair& hip, double lo, double hi,
+                                double side, double length) {
+    return wedge_tuple(pj::wedge_halfplanes(chart(c), pt(hip), lo, hi, side, length));
   });
 
   nb::module_ li = m.def_submodule("limits");

@@ -3,6 +3,7 @@
 // function directly (the whole step is compared through swmr.Controller(backend="native")).
 // Python None for an optional argument or result; per-wheel lists; NamedTuples as tuples.
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/function.h>
 #include <nanobind/stl/map.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
@@ -10,6 +11,8 @@
 #include <nanobind/stl/vector.h>
 
 #include <algorithm>
+#include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -21,6 +24,7 @@
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
+#include "swmr/projective.hpp"
 #include "swmr/wedges.hpp"
 
 namespace nb = nanobind;
@@ -62,6 +66,48 @@ swmr::wedges::Switchable switchable(const std::vector<int>& s) {
 std::unique_ptr<bool[]> bools(std::size_t n, const std::map<int, double>& m) {
   std::unique_ptr<bool[]> b(new bool[n]());
   for (const auto& kv : m) b[static_cast<std::size_t>(kv.first)] = true;
+  return b;
+}
+
+using OptFloats = std::vector<std::optional<double>>;
+using Sphere = swmr::projective::Sphere;
+using ChartT = std::tuple<Triple, Triple, Triple>;
+Sphere sp(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
+Triple stup(const Sphere& s) { return {s[0], s[1], s[2]}; }
+
+// Python's list of float | None as values and validity (None: false, value 0.0).
+struct Optionals {
+  explicit Optionals(const OptFloats& v) : values(v.size()), valid(new bool[v.size()]()), n(v.size()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      valid[i] = v[i].has_value();
+      values[i] = v[i].value_or(0.0);
+    }
+  }
+  Floats values;
+  std::unique_ptr<bool[]> valid;
+  std::size_t n;
+  Span<const bool> flags() const { return {valid.get(), n}; }
+};
+
+OptFloats optionals(const Floats& values, const bool* valid) {
+  OptFloats r;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    r.push_back(valid[i] ? std::optional<double>(values[i]) : std::nullopt);
+  }
+  return r;
+}
+
+std::map<int, double> targets_map(std::size_t n, const bool* has, const Floats& target) {
+  std::map<int, double> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (has[i]) out[static_cast<int>(i)] = target[i];
+  }
+  return out;
+}
+
+std::unique_ptr<bool[]> index_set(std::size_t n, const std::vector<int>& indices) {
+  std::unique_ptr<bool[]> b(new bool[n]());
+  for (int i : indices) b[static_cast<std::size_t>(i)] = true;
   return b;
 }
 
@@ -250,7 +296,104 @@ void bind_stages(nb::module_& m) {
                                           switchable(sw), drop, dt, Span<const bool>(has.get(), n),
                                           !skip.empty(), ws, ms(used), ms(rates));
     return std::make_tuple(tup(r.icr), used, static_cast<unsigned>(r.level),
-                           r.has_rates ? std::optional<Floats>(rates) : std::nullopt);
+                           r.has_rates ? std::optional<Floats>(rates) : std::nullopt,
+                           r.relaxation);
+  });
+  s.def("next_icr_projective", [](const Triple& ref, const ChartT& c, const std::vector<Pair>& hips,
+                                  const Floats& anchor, const Floats& lo, const Floats& hi,
+                                  const Floats& sides, const std::vector<int>& sw, int drop,
+                                  double dt, double length, const std::vector<int>& skip) {
+    const std::vector<Point> h = points(hips);
+    const std::size_t n = h.size();
+    swmr::wedges::WedgeWorkspace ws(n);
+    const auto skipped = index_set(n, skip);
+    Floats used(n);
+    const swmr::projective::Chart ch{sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
+    const auto r = swmr::wedges::next_icr_projective(
+        sp(ref), ch, cs(h), cs(anchor), cs(lo), cs(hi), cs(sides), switchable(sw), drop, dt,
+        length, Span<const bool>(skipped.get(), n), ws, ms(used));
+    return std::make_tuple(stup(r.icr), used, static_cast<unsigned>(r.level), nb::none(),
+                           r.relaxation);
+  }, "icr_ref"_a, "chart"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a,
+     "switchable"_a, "drop"_a, "dt"_a, "length"_a, "skip"_a = std::vector<int>());
+  s.def("qp_ladder", [](const Pair& ref, std::size_t num_wheels,
+                        const std::function<std::vector<Triple>(int, double)>& wedge,
+                        const Floats& sides, const std::vector<int>& sw, int drop,
+                        const std::vector<int>& skip, double relax_first) {
+    // The Python wedge(i, side) called from the C++ ladder; an exception it raises (or more
+    // half-planes than a Wedge holds) is raised once the ladder returns.
+    std::exception_ptr error;
+    const auto fn = [&](int i, double side) noexcept {
+      swmr::Wedge w;
+      if (error) return w;
+      try {
+        const std::vector<Triple> hps = wedge(i, side);
+        if (hps.size() > w.halfplanes.size()) throw nb::value_error("wedge: more than 4 half-planes");
+        for (const Triple& t : hps) w.push({std::get<0>(t), std::get<1>(t), std::get<2>(t)});
+      } catch (...) {
+        error = std::current_exception();
+      }
+      return w;
+    };
+    swmr::wedges::WedgeWorkspace ws(num_wheels);
+    const auto skipped = index_set(num_wheels, skip);
+    Floats used(num_wheels);
+    const auto r = swmr::wedges::qp_ladder(pt(ref), num_wheels, fn, cs(sides), switchable(sw),
+                                           drop, Span<const bool>(skipped.get(), num_wheels),
+                                           relax_first, ws, ms(used));
+    if (error) std::rethrow_exception(error);
+    return std::make_tuple(tup(r.point), used, static_cast<unsigned>(r.level), r.relaxation);
+  }, "icr_ref"_a, "num_wheels"_a, "wedge"_a, "sides"_a, "switchable"_a, "drop"_a,
+     "skip"_a = std::vector<int>(), "relax_first"_a = 0.0);
+  s.def("zone_reference", [](const Pair& cur, const Pair& want, const std::vector<Pair>& hips,
+                             const Floats& anchor, const std::pair<double, int>& nearest,
+                             double zone_radius, bool settle, bool settle_own_hip) {
+    const std::vector<Point> h = points(hips);
+    const auto r = swmr::icr::zone_reference(pt(cur), pt(want), cs(h), cs(anchor),
+                                             {nearest.first, nearest.second}, zone_radius, settle,
+                                             settle_own_hip);
+    auto o = [](const std::optional<Point>& p) -> std::optional<Pair> {
+      if (!p) return std::nullopt;
+      return tup(*p);
+    };
+    return std::make_tuple(o(r.first), o(r.second));
+  }, "icr_current"_a, "icr_desired"_a, "hips"_a, "anchor"_a, "nearest"_a, "zone_radius"_a,
+     "settle"_a = false, "settle_own_hip"_a = false);
+  s.def("rates_toward_angles", [](const OptFloats& angles, const Floats& anchor, double inv_dt,
+                                  std::optional<std::map<int, double>> targets) {
+    const Optionals a(angles);
+    const std::size_t n = a.n;
+    const std::map<int, double> t = targets.value_or(std::map<int, double>());
+    const auto has = bools(n, t);
+    Floats target(n, 0.0), out(n, 0.0);
+    for (const auto& kv : t) target[static_cast<std::size_t>(kv.first)] = kv.second;
+    std::unique_ptr<bool[]> valid(new bool[n]());
+    swmr::icr::rates_toward_angles(cs(a.values), a.flags(), cs(anchor), inv_dt,
+                                   t.empty() ? Span<const bool>() : Span<const bool>(has.get(), n),
+                                   cs(target), ms(out), Span<bool>(valid.get(), n));
+    return optionals(out, valid.get());
+  }, "angles"_a, "anchor"_a, "inv_dt"_a, "targets"_a = nb::none());
+  s.def("unwinding_from_angles", [](const OptFloats& angles, const Floats& anchor, double amin_,
+                                    double amax_) {
+    const Optionals a(angles);
+    const std::size_t n = std::min(a.n, anchor.size());
+    std::unique_ptr<bool[]> has(new bool[n]());
+    Floats target(n);
+    swmr::limits::unwinding_from_angles(cs(a.values), a.flags(), cs(anchor), amin_, amax_,
+                                        Span<bool>(has.get(), n), ms(target));
+    return targets_map(n, has.get(), target);
+  });
+  s.def("nearest_angles", [](const OptFloats& angles, const Floats& anchor) {
+    const Optionals a(angles);
+    Floats out(std::min(a.n, anchor.size()));
+    swmr::braking::nearest_angles(cs(a.values), a.flags(), cs(anchor), ms(out));
+    return out;
+  });
+  s.def("bound_twist_correction", [](const Triple& init, const Triple& prev, const Triple& des,
+                                     double share, double length) {
+    const auto r = swmr::kinematics::bound_twist_correction(v3(init), v3(prev), v3(des), share,
+                                                            length);
+    return std::make_tuple(tup3(r.first), r.second);
   });
   s.def("check_command", [](std::optional<Triple> cmd, std::optional<Triple> acc, bool given,
                             const Triple& last, double age, double dt, double timeout,

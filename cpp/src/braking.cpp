@@ -69,13 +69,28 @@ double approach_rate(double delta, double prev_rate, double lo, double hi, doubl
   return sgn * r;
 }
 
+namespace {
+// One wheel of nearest_angles.
+double nearest_angle(std::optional<double> beta, double a) noexcept {
+  return beta ? a + geometry::reduce_mod_pi(*beta - a) : a;
+}
+}  // namespace
+
 void angles_toward(Span<const Point> aim_points, Span<const double> anchor, Point icr,
                    Span<double> out) noexcept {
+  // nearest_angles of eq. (13)'s angles, wheel by wheel (no buffer).
   const std::size_t n = aim_points.size() < anchor.size() ? aim_points.size() : anchor.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double a = anchor[i];
-    const std::optional<double> beta = icr::steer_angle_to_icr(aim_points[i], icr);
-    out[i] = beta ? a + geometry::reduce_mod_pi(*beta - a) : a;
+    out[i] = nearest_angle(icr::steer_angle_to_icr(aim_points[i], icr), anchor[i]);
+  }
+}
+
+void nearest_angles(Span<const double> angles, Span<const bool> angle_valid,
+                    Span<const double> anchor, Span<double> out) noexcept {
+  const std::size_t n = angles.size() < anchor.size() ? angles.size() : anchor.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = nearest_angle(angle_valid[i] ? std::optional<double>(angles[i]) : std::nullopt,
+                           anchor[i]);
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include "swmr/braking.hpp"
 #include "swmr/kinematics.hpp"
+#include "swmr/projective.hpp"
 #include "swmr/pymath.hpp"
 
 namespace swmr {
@@ -77,10 +78,30 @@ struct Controller::SteerRates {
   limits::ClampReport clamp;
 };
 
+// What the ICR stages (eqs. 7-14 and the QP) leave for eqs. (15), (16) and the report (the
+// Python's IcrStages). The anchor the rates start from is anchor_used_, the clamped rates
+// rates_, the wheels unwinding unwind_has_ / unwind_target_, and the lines eq. (16) projects
+// on, when not beta_ref, aim_angles_.
+struct Controller::IcrStages {
+  Point icr_desired, icr_current, icr_ref, icr_next;  // as reported [m]
+  bool singular = false;       // a singular zone decided ICR_ref
+  bool dead_end = false;       // eq. (12) narrowed to nothing (braking)
+  int n_unwind = 0;            // wheels unwinding at a stop
+  Status level = status::NONE;  // the QP level
+  bool side_switched = false;
+  bool translation = false;  // steered as an exact translation
+  bool at_hip = false;       // some ICR on a hip
+  bool clamp_given = false;
+  limits::ClampReport clamp;
+  int dropped = 0;          // the wheel the QP drops first (nearest ICR_curr)
+  bool projection = false;  // eq. (16) projects on the lines at aim_angles_
+};
+
 Controller::Controller(RobotModel model, ControllerParams params)
     : model_(std::move(model)),
       params_(params),
       n_(model_.hip_positions.size()),
+      length_(projective::sphere_length(cv(model_.hip_positions, model_.hip_positions.size()))),
       wedge_ws_(model_.hip_positions.size()) {
   const std::size_t n = n_;
   for (auto* v : {&state_.steer_angles, &state_.steer_rates}) v->assign(n, 0.0);
@@ -91,7 +112,7 @@ Controller::Controller(RobotModel model, ControllerParams params)
   for (auto* v : {&meas_b_, &meas_bd_, &meas_pd_, &meas_angles_, &unseen_new_, &raw_new_,
                   &anchor_, &anchor_used_, &rate_lo_, &rate_hi_, &sides_, &sides_used_,
                   &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_,
-                  &aim_angles_}) {
+                  &aim_angles_, &proj_angles_}) {
     v->assign(n, 0.0);
   }
   near_.assign(n, icr::HipDistance{});
@@ -101,6 +122,7 @@ Controller::Controller(RobotModel model, ControllerParams params)
   g_proj_.assign(n, Vec3{});
   unwind_has_.reset(new bool[n]());
   toward_valid_.reset(new bool[n]());
+  proj_valid_.reset(new bool[n]());
   const std::vector<double> zeros(n, 0.0);
   reset(cv(zeros, n));
 }
@@ -121,6 +143,7 @@ void Controller::reset(Span<const double> steer_angles) noexcept {
   state_.raw_steer_angles.size = 0;
   state_.unseen_travel.size = 0;
   state_.fault_age = 0.0;
+  state_.stall_age = 0.0;
 }
 
 bool Controller::_measured_twist(bool good, Vec3& out) noexcept {
@@ -277,49 +300,61 @@ wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point ic
   return icr_next;
 }
 
-Span<const Vec3> Controller::_projection_rows(const wedges::NextIcr& icr_next, Point icr_desired,
-                                              int dropped, bool translation,
-                                              bool resync) noexcept {
-  // The no-skid rows eq. (16) projects on: G(beta_ref), or (beyond the paper) without the
-  // dropped wheel, the lines converged on when re-synchronising, or the parallel lines at the
-  // wheels' mean heading during a translation hand-over.
+Span<const Vec3> Controller::_projection_rows(const IcrStages& ic) noexcept {
+  // The no-skid rows eq. (16) projects on: G(beta_ref), or (beyond the paper) the lines the
+  // ICR stages chose (aim_angles_: converged on when re-synchronising, or the parallel lines
+  // of a translation hand-over), or G without the dropped wheel.
   const std::size_t n = n_;
   const Span<const Point> hips = cv(model_.hip_positions, n);
-  const Span<const double> anchor = cv(anchor_used_, n);
-  if ((resync && !translation) || (translation && params_.translation_handover)) {
-    if (resync && !translation) {
-      braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
-    } else {
-      braking::translation_projection_angles(anchor, icr_desired, mv(aim_angles_, n));
-    }
+  if (ic.projection) {
     for (std::size_t i = 0; i < n; ++i) g_proj_[i] = kinematics::g_row(hips[i], aim_angles_[i]);
     return cv(g_proj_, n);
   }
-  if (params_.project_without_dropped && icr_next.level == status::DROPPED_WHEEL) {
+  if (params_.project_without_dropped && ic.level == status::DROPPED_WHEEL) {
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      if (static_cast<int>(i) != dropped) g_proj_[m++] = g_rows_[i];
+      if (static_cast<int>(i) != ic.dropped) g_proj_[m++] = g_rows_[i];
     }
     return cv(g_proj_, m);
   }
   return cv(g_rows_, n);
 }
 
-const StepResult& Controller::step(guards::Command command, const Vec3& twist_des,
-                                   const Vec3& twist_acc_des,
-                                   const Measurement& measured) noexcept {
+bool Controller::_bounds(const GuardedInputs& inp, const EnforcedLimits& lim) noexcept {
+  // Eq. (12), narrowed by the enforced jerk and range limits: rate_lo_, rate_hi_ and the
+  // anchor used (anchor_used_) from anchor_; returns dead_end.
+  const std::size_t n = n_;
+  const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
+  return limits::steer_rate_bounds(
+      cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(),
+      model_.steer_rate_max, model_.steer_accel_max, params_.dt, lim.steer_jerk_max,
+      lim.steer_angle_min, lim.steer_angle_max,
+      inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), mv(rate_lo_, n),
+      mv(rate_hi_, n), mv(anchor_used_, n), params_.jerk_plan_share < 1.0 ? &jerk_plan : nullptr,
+      params_.steer_braking);
+}
+
+wedges::Switchable Controller::_switchable() const noexcept {
+  // The wheels that may switch side: of the two hips nearest ICR_curr (near_), those within
+  // side_switch_radius and not unwinding (unwind_has_).
+  wedges::Switchable out;
+  for (std::size_t k = 0; k < 2 && k < n_; ++k) {
+    const int i = near_[k].index;
+    if (near_[k].distance < params_.side_switch_radius &&
+        !unwind_has_[static_cast<std::size_t>(i)]) {
+      out.index[out.count++] = i;
+    }
+  }
+  return out;
+}
+
+void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+                             const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
+                             IcrStages& ic) noexcept {
+  // Eqs. (7)-(14) with the ICR on the plane (the paper's section III).
   const std::size_t n = n_;
   const Span<const Point> hips = cv(model_.hip_positions, n);
-  const double dt = params_.dt, inv_dt = 1.0 / params_.dt;
-  const double vmax = model_.steer_rate_max, amax = model_.steer_accel_max;
-  const EnforcedLimits lim = enforced_limits(model_, params_);
-
-  // Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
-  GuardedInputs inp;
-  _guarded_inputs(command, twist_des, twist_acc_des, measured, inp);
-  Vec3 twist_cmd = inp.twist, twist_acc_cmd = inp.twist_acc;
-  Status st = inp.status;
-
+  const double dt = params_.dt;
   // Eqs. (7), (8): the desired ICR and its velocity.
   const icr::Saturation sat = params_.icr_saturation;
   const double r_inf = params_.icr_radius_max;
@@ -340,13 +375,7 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
       params_.singular_mode == SingularMode::settle, bounded ? &params_.icr_rate_max : nullptr,
       bounded ? &params_.icr_radius_max : nullptr, params_.settle_own_hip);
   // Eq. (12), narrowed by the enforced jerk and range limits.
-  const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
-  const bool dead_end = limits::steer_rate_bounds(
-      cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(), vmax, amax, dt,
-      lim.steer_jerk_max, lim.steer_angle_min, lim.steer_angle_max,
-      inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), mv(rate_lo_, n),
-      mv(rate_hi_, n), mv(anchor_used_, n), params_.jerk_plan_share < 1.0 ? &jerk_plan : nullptr,
-      params_.steer_braking);
+  ic.dead_end = _bounds(inp, lim);
   const Span<const double> anchor = cv(anchor_used_, n);
   // Section III-C: the wedge sides, the wheels unwinding at a stop, the wheels that may switch
   // side, and the QP ladder.
@@ -359,13 +388,7 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
   }
-  wedges::Switchable switchable;
-  for (std::size_t k = 0; k < 2 && k < n; ++k) {
-    const int i = near_[k].index;
-    if (near_[k].distance < params_.side_switch_radius && !unwind_has_[i]) {
-      switchable.index[switchable.count++] = i;
-    }
-  }
+  const wedges::Switchable switchable = _switchable();
   bool translation = false, resync = false;
   const wedges::NextIcr icr_next = _icr_next(icr_ref, icr_current, icr_desired, twist_cmd,
                                              switchable, near_[0].index, n_unwind > 0,
@@ -374,21 +397,192 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
   SteerRates sr;
   _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0,
                translation || resync, lim.steer_jerk_max, sr);
+  ic.projection = false;
+  if (resync && !translation) {
+    braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
+    ic.projection = true;
+  } else if (translation && params_.translation_handover) {
+    braking::translation_projection_angles(anchor, icr_desired, mv(aim_angles_, n));
+    ic.projection = true;
+  }
+  ic.icr_desired = icr_desired;
+  ic.icr_current = icr_current;
+  ic.icr_ref = icr_ref;
+  ic.icr_next = icr_next.icr;
+  ic.singular = singular;
+  ic.n_unwind = n_unwind;
+  ic.level = icr_next.level;
+  ic.side_switched = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sides_used_[i] != sides_[i]) ic.side_switched = true;
+  }
+  ic.translation = translation;
+  ic.at_hip = sr.at_hip;
+  ic.clamp_given = sr.clamp_given;
+  ic.clamp = sr.clamp;
+  ic.dropped = near_[0].index;
+}
+
+void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+                                 const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
+                                 IcrStages& ic) noexcept {
+  // Eqs. (7)-(14) with the ICR on the projective plane (swmr.projective).
+  namespace pj = projective;
+  const std::size_t n = n_;
+  const Span<const Point> hips = cv(model_.hip_positions, n);
+  const double dt = params_.dt;
+  const double vmax = model_.steer_rate_max, amax = model_.steer_accel_max;
+  const double length = length_;  // sphere_length(hips), a constant of the model
+  const Span<bool> proj_valid(proj_valid_.get(), n);
+  // Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
+  // ICR_curr) and its velocity on the sphere.
+  const pj::Sphere icr_current = pj::current_icr(hips, cv(anchor_, n), length);
+  const pj::Sphere icr_desired = pj::desired_icr(twist_cmd, length, icr_current);
+  const pj::Sphere icr_rate_desired =
+      pj::desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired);
+  const Point current_p = pj::reported(icr_current, length);
+  const Point desired_p = pj::reported(icr_desired, length);
+  icr::hips_by_distance(hips, current_p, mv(near_, n));
+  // Eq. (11) / the settling rule near a hip, else eq. (10) along the great circle toward ICR*.
+  const auto [zoned, settled] = icr::zone_reference(
+      current_p, desired_p, hips, cv(anchor_, n), near_[0], params_.singular_zone_radius,
+      params_.singular_mode == SingularMode::settle, params_.settle_own_hip);
+  ic.singular = zoned.has_value();
+  pj::Sphere icr_ref;
+  if (ic.singular) {
+    icr_ref = pj::from_planar(*zoned, length);
+  } else {
+    pj::Sphere target = icr_desired, target_rate = icr_rate_desired;
+    if (settled) {
+      target = pj::from_planar(*settled, length);
+      target_rate = {0.0, 0.0, 0.0};
+    }
+    const auto [tangent, arc] = pj::arc_toward(icr_current, target);
+    int near_icr[2] = {0, 0};
+    std::size_t n_near = 0;
+    for (std::size_t k = 0; k < 2 && k < n; ++k) {
+      if (near_[k].distance < params_.side_switch_radius) near_icr[n_near++] = near_[k].index;
+    }
+    const double arc_rate = pj::arc_rate(
+        hips, icr_current, tangent, arc, cv(state_.steer_rates, n), vmax, amax,
+        lim.steer_jerk_max, params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
+    const double brake =
+        pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max, length);
+    icr_ref = pj::icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
+                                    params_.icr_rate_max, length, brake);
+  }
+  // Eq. (12), narrowed by the enforced jerk and range limits.
+  ic.dead_end = _bounds(inp, lim);
+  const Span<const double> anchor = cv(anchor_used_, n);
+  // Section III-C in the gnomonic chart centred at ICR_curr.
+  for (std::size_t i = 0; i < n; ++i) {
+    sides_[i] = pj::side_of_axle(hips[i], anchor[i], icr_current, length);
+  }
+  int n_unwind = 0;
+  if (lim.steer_ranged()) {
+    pj::steer_angles_to_icr(hips, icr_desired, length, mv(proj_angles_, n), proj_valid);
+    n_unwind = limits::unwinding_from_angles(
+        cv(proj_angles_, n), proj_valid, anchor, lim.steer_angle_min, lim.steer_angle_max,
+        Span<bool>(unwind_has_.get(), n), mv(unwind_target_, n));
+  } else {
+    for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
+  }
+  const wedges::Switchable switchable = _switchable();
+  const bool holding = params_.steer_resync && n_unwind == 0 && twist_cmd[0] == 0.0 &&
+                       twist_cmd[1] == 0.0 && twist_cmd[2] == 0.0;
+  wedges::NextIcrProjective icr_next;
+  if (holding) {
+    icr_next = {icr_current, status::UNCONSTRAINED, 0.0};
+    for (std::size_t i = 0; i < n; ++i) sides_used_[i] = sides_[i];
+  } else {
+    icr_next = wedges::next_icr_projective(
+        icr_ref, pj::chart_at(icr_current), hips, anchor, cv(rate_lo_, n), cv(rate_hi_, n),
+        cv(sides_, n), switchable, near_[0].index, dt, length,
+        Span<const bool>(unwind_has_.get(), n), wedge_ws_, mv(sides_used_, n));
+  }
+  const bool resync =
+      params_.steer_resync &&
+      (holding || icr_next.level == status::DROPPED_WHEEL ||
+       (icr_next.level == status::RELAXED && icr_next.relaxation > wedges::RELAXATION_ACCEPT));
+  const pj::Sphere aim = resync ? icr_current : icr_next.icr;
+  // Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
+  const Span<bool> toward_valid(toward_valid_.get(), n);
+  pj::steer_angles_to_icr(hips, aim, length, mv(rates_, n), toward_valid);
+  icr::rates_toward_angles(cv(rates_, n), toward_valid, anchor, 1.0 / dt,
+                           Span<const bool>(unwind_has_.get(), n), cv(unwind_target_, n),
+                           mv(rates_, n), toward_valid);
+  ic.at_hip = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!toward_valid[i]) ic.at_hip = true;
+  }
+  ic.clamp = limits::clamp_steer_rates(mv(rates_, n), toward_valid, cv(rate_lo_, n),
+                                       cv(rate_hi_, n), cv(state_.steer_rates, n), vmax, amax, dt,
+                                       lim.steer_narrowed(), params_.steer_braking, resync,
+                                       lim.steer_jerk_max);
+  ic.clamp_given = true;
+  ic.projection = resync;
+  if (resync) {
+    pj::steer_angles_to_icr(hips, icr_current, length, mv(proj_angles_, n), proj_valid);
+    braking::nearest_angles(cv(proj_angles_, n), proj_valid, anchor, mv(aim_angles_, n));
+  }
+  ic.icr_desired = desired_p;
+  ic.icr_current = current_p;
+  ic.icr_ref = pj::reported(icr_ref, length);
+  ic.icr_next = pj::reported(aim, length);
+  ic.n_unwind = n_unwind;
+  ic.level = icr_next.level;
+  ic.side_switched = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sides_used_[i] != sides_[i]) ic.side_switched = true;
+  }
+  ic.translation = false;
+  ic.dropped = near_[0].index;
+}
+
+const StepResult& Controller::step(guards::Command command, const Vec3& twist_des,
+                                   const Vec3& twist_acc_des,
+                                   const Measurement& measured) noexcept {
+  const std::size_t n = n_;
+  const Span<const Point> hips = cv(model_.hip_positions, n);
+  const double dt = params_.dt, inv_dt = 1.0 / params_.dt;
+  const EnforcedLimits lim = enforced_limits(model_, params_);
+
+  // Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
+  GuardedInputs inp;
+  _guarded_inputs(command, twist_des, twist_acc_des, measured, inp);
+  Vec3 twist_cmd = inp.twist, twist_acc_cmd = inp.twist_acc;
+  Status st = inp.status;
+
+  // Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
+  IcrStages ic;
+  if (params_.icr_space == IcrSpace::projective) {
+    _projective_icr(inp, twist_cmd, twist_acc_cmd, lim, ic);
+  } else {
+    _planar_icr(inp, twist_cmd, twist_acc_cmd, lim, ic);
+  }
+  const Span<const double> anchor = cv(anchor_used_, n);
   for (std::size_t i = 0; i < n; ++i) betas_[i] = anchor[i] + dt * rates_[i];
 
   // Eq. (15), then eq. (16) at beta_ref (without the dropped wheel if asked), eq. (5).
-  if (n_unwind > 0) {
+  if (ic.n_unwind > 0) {
     twist_cmd = guards::ZERO_TWIST;  // bring the base to rest
     twist_acc_cmd = guards::ZERO_TWIST;
   }
-  const Vec3 xi_init = kinematics::twist_init(state_.twist, twist_cmd, inp.twist_measured,
-                                              params_.twist_gain, dt,
-                                              params_.twist_feedforward ? &twist_acc_cmd : nullptr);
+  Vec3 xi_init = kinematics::twist_init(state_.twist, twist_cmd, inp.twist_measured,
+                                        params_.twist_gain, dt,
+                                        params_.twist_feedforward ? &twist_acc_cmd : nullptr);
+  double stall_age = 0.0;
+  if (params_.twist_correction_max != pymath::inf) {
+    const auto [bounded, held] = kinematics::bound_twist_correction(
+        xi_init, state_.twist, twist_cmd, params_.twist_correction_max, length_);
+    xi_init = bounded;
+    stall_age = held ? state_.stall_age + dt : 0.0;
+    if (stall_age > params_.stall_time + guards::TIME_ROUNDOFF) st |= status::TWIST_STALLED;
+  }
   kinematics::wheel_rows(hips, model_.steer_offset, cv(betas_, n), mv(f_rows_, n),
                          mv(g_rows_, n));
-  Vec3 twist = kinematics::project_to_null_space(
-      _projection_rows(icr_next, icr_desired, near_[0].index, translation, resync), xi_init,
-      params_.projection_damping);
+  Vec3 twist = kinematics::project_to_null_space(_projection_rows(ic), xi_init,
+                                                 params_.projection_damping);
   const double d = model_.steer_offset, rw = model_.wheel_radius;
   kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw, mv(drives_, n));
   if (guards::overflowed(twist, cv(drives_, n))) {
@@ -408,26 +602,22 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
     drive_given = true;
   }
 
-  bool side_switched = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (sides_used_[i] != sides_[i]) side_switched = true;
-  }
-  st |= _stage_status(singular, dead_end, n_unwind > 0, icr_next.level, side_switched,
-                      translation, sr.at_hip, sr.clamp_given ? &sr.clamp : nullptr,
+  st |= _stage_status(ic.singular, ic.dead_end, ic.n_unwind > 0, ic.level, ic.side_switched,
+                      ic.translation, ic.at_hip, ic.clamp_given ? &ic.clamp : nullptr,
                       drive_given ? &drive : nullptr);
 
   result_.twist = twist;
-  result_.icr_ref = icr_ref;
-  result_.icr_next = icr_next.icr;
+  result_.icr_ref = ic.icr_ref;
+  result_.icr_next = ic.icr_next;
   result_.status = st;
-  result_.icr_desired = icr_desired;
-  result_.icr_current = icr_current;
+  result_.icr_desired = ic.icr_desired;
+  result_.icr_current = ic.icr_current;
   result_.twist_measured = inp.twist_measured;
-  _results(inp, inv_dt);
+  _results(inp, inv_dt, stall_age);
   return result_;
 }
 
-void Controller::_results(const GuardedInputs& inp, double inv_dt) noexcept {
+void Controller::_results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept {
   // The state the step leaves for the next step.
   const std::size_t n = n_;
   for (std::size_t i = 0; i < n; ++i) {
@@ -450,6 +640,7 @@ void Controller::_results(const GuardedInputs& inp, double inv_dt) noexcept {
     state_.unseen_travel.size = n;
   }
   state_.fault_age = inp.fault_age;
+  state_.stall_age = stall_age;
 }
 
 }  // namespace swmr

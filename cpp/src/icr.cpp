@@ -186,41 +186,56 @@ Point icr_velocity_step(Point icr_current, Point icr_desired, Point icr_rate_des
   return {x, y};
 }
 
+std::pair<std::optional<Point>, std::optional<Point>> zone_reference(
+    Point icr_current, Point icr_desired, Span<const Point> hips, Span<const double> anchor,
+    HipDistance nearest, double zone_radius, bool settle, bool settle_own_hip) noexcept {
+  const double s_dist = nearest.distance;
+  const int s_idx = nearest.index;
+  bool leave = false;
+  std::optional<Point> target;
+  if (settle) {
+    const auto settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius);
+    if (settled) {
+      target = settled->first;
+      const int j = settled->second;
+      if (s_dist < zone_radius) {
+        if (s_idx == j || !settle_own_hip) return {target, std::nullopt};
+        leave = true;  // leave hip s_idx's zone by eq. (10)
+      }
+    }
+  }
+  if (s_dist < zone_radius && !leave) {
+    return {singularity_push(icr_current, hips[static_cast<std::size_t>(s_idx)],
+                             anchor[static_cast<std::size_t>(s_idx)], zone_radius),
+            std::nullopt};
+  }
+  return {std::nullopt, target};
+}
+
 std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point icr_rate_desired,
                                      Span<const Point> hips, Span<const double> anchor,
                                      HipDistance nearest, double gain, double dt,
                                      double zone_radius, bool settle, const double* rate_max,
                                      const double* radius_max, bool settle_own_hip) noexcept {
-  const double s_dist = nearest.distance;
-  const int s_idx = nearest.index;
-  bool leave = false;
-  if (settle) {
-    const auto settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius);
-    if (settled) {
-      const Point target = settled->first;
-      const int j = settled->second;
-      if (s_dist < zone_radius) {
-        if (s_idx == j || !settle_own_hip) return {target, true};
-        leave = true;  // leave hip s_idx's zone by eq. (10)
-      }
-      icr_desired = target;
-      icr_rate_desired = Point{0.0, 0.0};
-    }
-  }
-  if (s_dist < zone_radius && !leave) {
-    return {singularity_push(icr_current, hips[s_idx], anchor[s_idx], zone_radius), true};
+  const auto [zoned, settled] = zone_reference(icr_current, icr_desired, hips, anchor, nearest,
+                                               zone_radius, settle, settle_own_hip);
+  if (zoned) return {*zoned, true};
+  if (settled) {
+    icr_desired = *settled;
+    icr_rate_desired = Point{0.0, 0.0};
   }
   return {icr_velocity_step(icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max,
                             radius_max),
           false};
 }
 
-void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> anchor,
-                        double inv_dt, Span<const bool> has_target, Span<const double> target,
-                        Span<double> out, Span<bool> valid) noexcept {
-  for (std::size_t i = 0; i < hips.size(); ++i) {
-    const std::optional<double> beta = steer_angle_to_icr(hips[i], icr);
-    if (!beta) {
+void rates_toward_angles(Span<const double> angles, Span<const bool> angle_valid,
+                         Span<const double> anchor, double inv_dt, Span<const bool> has_target,
+                         Span<const double> target, Span<double> out,
+                         Span<bool> valid) noexcept {
+  for (std::size_t i = 0; i < angles.size(); ++i) {
+    const double beta = angles[i];  // read before out[i] is written (out may alias angles)
+    if (!angle_valid[i]) {
       valid[i] = false;
       out[i] = 0.0;
     } else if (!has_target.empty() && has_target[i]) {
@@ -228,9 +243,24 @@ void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> an
       out[i] = (target[i] - anchor[i]) * inv_dt;
     } else {
       valid[i] = true;
-      out[i] = geometry::reduce_mod_pi(*beta - anchor[i]) * inv_dt;
+      out[i] = geometry::reduce_mod_pi(beta - anchor[i]) * inv_dt;
     }
   }
+}
+
+void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> anchor,
+                        double inv_dt, Span<const bool> has_target, Span<const double> target,
+                        Span<double> out, Span<bool> valid) noexcept {
+  // Eq. (13)'s angles into out / valid, then rates_toward_angles in place.
+  const std::size_t n = hips.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::optional<double> beta = steer_angle_to_icr(hips[i], icr);
+    valid[i] = beta.has_value();
+    out[i] = beta ? *beta : 0.0;
+  }
+  rates_toward_angles(Span<const double>(out.data(), n), Span<const bool>(valid.data(), n),
+                      anchor, inv_dt, has_target, target, Span<double>(out.data(), n),
+                      Span<bool>(valid.data(), n));
 }
 
 bool is_pure_translation(const Vec3& twist_des) noexcept {

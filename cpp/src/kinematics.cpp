@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "swmr/pymath.hpp"
 
@@ -133,6 +134,26 @@ Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist
   const Vec3& a = *twist_acc_des;
   return {p[0] + dt * (a[0] + gain * (c[0] - m[0])), p[1] + dt * (a[1] + gain * (c[1] - m[1])),
           p[2] + dt * (a[2] + gain * (c[2] - m[2]))};
+}
+
+std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
+                                             const Vec3& twist_des, double share,
+                                             double length) noexcept {
+  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
+  const double band = share * pymath::py_max(pymath::py_hypot(vx, vy), length * std::fabs(w));
+  const double bands[3] = {band, band, band / length};
+  Vec3 out{};
+  bool held = false;
+  for (int k = 0; k < 3; ++k) {
+    const double x = twist_init[k], p = twist_prev[k], c = twist_des[k], d = bands[k];
+    const double hi = c + d, lo = c - d;
+    const double y = x > hi   ? pymath::py_max(hi, pymath::py_min(p, x))
+                     : x < lo ? pymath::py_min(lo, pymath::py_max(p, x))
+                              : x;
+    held = held || y != x;
+    out[k] = y;
+  }
+  return {out, held};
 }
 
 }  // namespace kinematics

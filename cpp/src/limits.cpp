@@ -211,23 +211,51 @@ ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
   return rep;
 }
 
+namespace {
+// One wheel of unwinding_from_angles: the flipped target angle, or nullopt.
+// (has_beta false: None, the ICR on the hip.)
+std::optional<double> unwinding_target(bool has_beta, double beta, double b, double angle_min,
+                                       double angle_max) noexcept {
+  if (!has_beta) return std::nullopt;
+  const double delta = geometry::reduce_mod_pi(beta - b);
+  const double t = b + delta;
+  if (angle_min <= t && t <= angle_max) return std::nullopt;
+  const double alt = t - std::copysign(geometry::PI, delta);
+  if (angle_min <= alt && alt <= angle_max) return alt;
+  return std::nullopt;
+}
+}  // namespace
+
 int unwinding_targets(Span<const Point> hips, Span<const double> anchor, Point icr_desired,
                       double angle_min, double angle_max, Span<bool> has_target,
                       Span<double> target) noexcept {
+  // unwinding_from_angles of eq. (13)'s angles toward ICR*, wheel by wheel (no buffer).
   int count = 0;
   const std::size_t n = std::min(hips.size(), anchor.size());
   for (std::size_t i = 0; i < n; ++i) {
-    has_target[i] = false;
-    const double b = anchor[i];
     const std::optional<double> beta = icr::steer_angle_to_icr(hips[i], icr_desired);
-    if (!beta) continue;
-    const double delta = geometry::reduce_mod_pi(*beta - b);
-    const double t = b + delta;
-    if (angle_min <= t && t <= angle_max) continue;
-    const double alt = t - std::copysign(geometry::PI, delta);
-    if (angle_min <= alt && alt <= angle_max) {
-      has_target[i] = true;
-      target[i] = alt;
+    const std::optional<double> t =
+        unwinding_target(beta.has_value(), beta.value_or(0.0), anchor[i], angle_min, angle_max);
+    has_target[i] = t.has_value();
+    if (t) {
+      target[i] = *t;
+      ++count;
+    }
+  }
+  return count;
+}
+
+int unwinding_from_angles(Span<const double> angles, Span<const bool> angle_valid,
+                          Span<const double> anchor, double angle_min, double angle_max,
+                          Span<bool> has_target, Span<double> target) noexcept {
+  int count = 0;
+  const std::size_t n = std::min(angles.size(), anchor.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::optional<double> t =
+        unwinding_target(angle_valid[i], angles[i], anchor[i], angle_min, angle_max);
+    has_target[i] = t.has_value();
+    if (t) {
+      target[i] = *t;
       ++count;
     }
   }

@@ -44,35 +44,34 @@ bool reachable_rates(Point icr, Span<const Point> hips, Span<const double> ancho
   return true;
 }
 
-std::optional<Point> best_over_sides(Point icr_ref, Span<const Point> hips,
-                                     Span<const double> beta_lo, Span<const double> beta_hi,
+std::optional<Point> best_over_sides(Point icr_ref, std::size_t num_wheels, WedgeFn wedge,
                                      Span<const double> sides, const Switchable& switchable,
                                      Span<const bool> skip, int skip_also,
                                      WedgeWorkspace& ws, Span<double> sides_out) noexcept {
-  const std::size_t n = hips.size();
+  const std::size_t n = num_wheels;
   HalfPlane* hps = ws.halfplanes.data();
   const Span<qp::Violation> scratch(ws.scratch.data(), ws.scratch.size());
   std::size_t nb = 0;
+  auto append = [&hps](std::size_t m, const Wedge& w) {
+    for (int k = 0; k < w.count; ++k) hps[m++] = w.halfplanes[static_cast<std::size_t>(k)];
+    return m;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const int ii = static_cast<int>(i);
     const bool skipped = (!skip.empty() && skip[i]) || ii == skip_also;
-    if (!skipped && !switchable.contains(ii)) {
-      const auto w = wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]);
-      hps[nb++] = w[0];
-      hps[nb++] = w[1];
-    }
+    if (!skipped && !switchable.contains(ii)) nb = append(nb, wedge(ii, sides[i]));
   }
   for (std::size_t i = 0; i < n; ++i) sides_out[i] = sides[i];
   if (switchable.count == 0) {
     return qp::project_onto_polygon(icr_ref, Span<const HalfPlane>(hps, nb),
                                     qp::FEASIBILITY_TOL, scratch);
   }
-  // Each switchable wheel's two wedges, built once; the flipped wedge W_i(-eps) is the wedge
-  // with every coefficient negated (exact).
-  std::array<HalfPlane, 2> wedge[2];
+  // Each switchable wheel's two wedges, built once (not once per combination).
+  Wedge wedges[2][2];  // [k][0]: side sides[i], [k][1]: -sides[i]
   for (int k = 0; k < switchable.count; ++k) {
     const int i = switchable.index[k];
-    wedge[k] = wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], sides[i]);
+    wedges[k][0] = wedge(i, sides[static_cast<std::size_t>(i)]);
+    wedges[k][1] = wedge(i, -sides[static_cast<std::size_t>(i)]);
   }
   std::optional<Point> best;
   double best_d = pymath::inf;
@@ -82,12 +81,11 @@ std::optional<Point> best_over_sides(Point icr_ref, Span<const Point> hips,
     std::size_t m = nb;
     for (std::size_t i = 0; i < n; ++i) trial[i] = sides[i];
     for (int k = 0; k < k_n; ++k) {
-      const double sgn = (combo >> (k_n - 1 - k)) & 1 ? -1.0 : 1.0;
-      const int i = switchable.index[k];
+      const bool flip = ((combo >> (k_n - 1 - k)) & 1) != 0;
+      const double sgn = flip ? -1.0 : 1.0;
+      const std::size_t i = static_cast<std::size_t>(switchable.index[k]);
       trial[i] = sides[i] * sgn;
-      for (const HalfPlane& h : wedge[k]) {
-        hps[m++] = sgn > 0.0 ? h : HalfPlane{-h.ax, -h.ay, -h.b};
-      }
+      m = append(m, wedges[k][flip ? 1 : 0]);
     }
     const std::optional<Point> p = qp::project_onto_polygon(
         icr_ref, Span<const HalfPlane>(hps, m), qp::FEASIBILITY_TOL, scratch);
@@ -104,6 +102,50 @@ std::optional<Point> best_over_sides(Point icr_ref, Span<const Point> hips,
   return best;
 }
 
+std::pair<Point, double> _relaxed(Point icr_ref, std::size_t num_wheels, WedgeFn wedge,
+                                  Span<const double> sides, WedgeWorkspace& ws) noexcept {
+  HalfPlane* hps = ws.halfplanes.data();
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < num_wheels; ++i) {
+    const Wedge w = wedge(static_cast<int>(i), sides[i]);
+    for (int k = 0; k < w.count; ++k) hps[m++] = w.halfplanes[static_cast<std::size_t>(k)];
+  }
+  return qp::least_violation_point(icr_ref, Span<const HalfPlane>(hps, m));
+}
+
+QpLadder qp_ladder(Point icr_ref, std::size_t num_wheels, WedgeFn wedge,
+                   Span<const double> sides, const Switchable& switchable, int drop,
+                   Span<const bool> skip, double relax_first, WedgeWorkspace& ws,
+                   Span<double> sides_out) noexcept {
+  const std::size_t n = num_wheels;
+  std::optional<Point> p =
+      best_over_sides(icr_ref, n, wedge, sides, switchable, skip, -1, ws, sides_out);
+  if (p) {
+    const bool unconstrained = p->x == icr_ref.x && p->y == icr_ref.y;
+    return {*p, unconstrained ? status::UNCONSTRAINED : status::PROJECTED, 0.0};
+  }
+  bool skipping = false;  // the Python's `not skip`
+  for (std::size_t i = 0; i < skip.size(); ++i) skipping = skipping || skip[i];
+  // The relaxation is the same whenever it is computed: computed once.
+  std::optional<std::pair<Point, double>> relaxed;
+  if (relax_first > 0.0 && !skipping) {
+    relaxed = _relaxed(icr_ref, n, wedge, sides, ws);
+    if (relaxed->second <= relax_first) {
+      for (std::size_t i = 0; i < n; ++i) sides_out[i] = sides[i];
+      return {relaxed->first, status::RELAXED, relaxed->second};
+    }
+  }
+  Switchable rest;
+  for (int k = 0; k < switchable.count; ++k) {
+    if (switchable.index[k] != drop) rest.index[rest.count++] = switchable.index[k];
+  }
+  p = best_over_sides(icr_ref, n, wedge, sides, rest, skip, drop, ws, sides_out);
+  if (p) return {*p, status::DROPPED_WHEEL, 0.0};
+  if (!relaxed) relaxed = _relaxed(icr_ref, n, wedge, sides, ws);
+  for (std::size_t i = 0; i < n; ++i) sides_out[i] = sides[i];
+  return {relaxed->first, status::RELAXED, relaxed->second};
+}
+
 NextIcr next_icr(Point icr_ref, Span<const Point> hips, Span<const double> anchor,
                  Span<const double> rate_lo, Span<const double> rate_hi,
                  Span<const double> sides, const Switchable& switchable, int drop, double dt,
@@ -113,36 +155,53 @@ NextIcr next_icr(Point icr_ref, Span<const Point> hips, Span<const double> ancho
   if (!any_skip) {
     if (reachable_rates(icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, 1.0 / dt,
                         rates_out, sides_out)) {
-      return {icr_ref, status::UNCONSTRAINED, true};
+      return {icr_ref, status::UNCONSTRAINED, true, 0.0};
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
     ws.beta_lo[i] = anchor[i] + dt * rate_lo[i];
     ws.beta_hi[i] = anchor[i] + dt * rate_hi[i];
   }
-  const Span<const double> blo(ws.beta_lo.data(), n), bhi(ws.beta_hi.data(), n);
+  const double* blo = ws.beta_lo.data();
+  const double* bhi = ws.beta_hi.data();
+  const auto wedge = [&](int i, double side) noexcept {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const auto w = wedge_halfplanes(hips[k], blo[k], bhi[k], side);
+    Wedge out;
+    out.push(w[0]);
+    out.push(w[1]);
+    return out;
+  };
   const Span<const bool> no_skip = any_skip ? skip : Span<const bool>();
-  std::optional<Point> p =
-      best_over_sides(icr_ref, hips, blo, bhi, sides, switchable, no_skip, -1, ws, sides_out);
-  if (p) {
-    const bool unconstrained = p->x == icr_ref.x && p->y == icr_ref.y;
-    return {*p, unconstrained ? status::UNCONSTRAINED : status::PROJECTED, false};
-  }
-  Switchable rest;
-  for (int k = 0; k < switchable.count; ++k) {
-    if (switchable.index[k] != drop) rest.index[rest.count++] = switchable.index[k];
-  }
-  p = best_over_sides(icr_ref, hips, blo, bhi, sides, rest, no_skip, drop, ws, sides_out);
-  if (p) return {*p, status::DROPPED_WHEEL, false};
-  HalfPlane* hps = ws.halfplanes.data();
+  const QpLadder r = qp_ladder(icr_ref, n, wedge, sides, switchable, drop, no_skip, 0.0, ws,
+                               sides_out);
+  return {r.point, r.level, false, r.relaxation};
+}
+
+NextIcrProjective next_icr_projective(const projective::Sphere& icr_ref,
+                                      const projective::Chart& chart, Span<const Point> hips,
+                                      Span<const double> anchor, Span<const double> rate_lo,
+                                      Span<const double> rate_hi, Span<const double> sides,
+                                      const Switchable& switchable, int drop, double dt,
+                                      double length, Span<const bool> skip,
+                                      WedgeWorkspace& ws, Span<double> sides_out) noexcept {
+  const std::size_t n = hips.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const auto w = wedge_halfplanes(hips[i], blo[i], bhi[i], sides[i]);
-    hps[2 * i] = w[0];
-    hps[2 * i + 1] = w[1];
+    ws.beta_lo[i] = anchor[i] + dt * rate_lo[i];
+    ws.beta_hi[i] = anchor[i] + dt * rate_hi[i];
   }
-  for (std::size_t i = 0; i < n; ++i) sides_out[i] = sides[i];
-  const auto lv = qp::least_violation_point(icr_ref, Span<const HalfPlane>(hps, 2 * n));
-  return {lv.first, status::RELAXED, false};
+  const double* blo = ws.beta_lo.data();
+  const double* bhi = ws.beta_hi.data();
+  const auto wedge = [&](int i, double side) noexcept {
+    const std::size_t k = static_cast<std::size_t>(i);
+    return projective::wedge_halfplanes(chart, hips[k], blo[k], bhi[k], side, length);
+  };
+  const Point ref = projective::chart_coords(chart, icr_ref);
+  const QpLadder r = qp_ladder(ref, n, wedge, sides, switchable, drop, skip, RELAXATION_ACCEPT,
+                               ws, sides_out);
+  const projective::Sphere icr =
+      r.level == status::UNCONSTRAINED ? icr_ref : projective::chart_point(chart, r.point);
+  return {icr, r.level, r.relaxation};
 }
 
 }  // namespace wedges

@@ -37,6 +37,11 @@ double approach_rate(double delta, double prev_rate, double lo, double hi, doubl
 void angles_toward(Span<const Point> aim_points, Span<const double> anchor, Point icr,
                    Span<double> out) noexcept;
 
+/// Each of eq. (13)'s angles (angle_valid[i] false: None) reduced modulo pi to the one
+/// nearest its anchor (eq. 14) into out; None keeps the anchor angle. out may be angles.
+void nearest_angles(Span<const double> angles, Span<const bool> angle_valid,
+                    Span<const double> anchor, Span<double> out) noexcept;
+
 /// Each wheel's turn [rad] to the parallel heading of a pure translation toward icr_des.
 void translation_offsets(Span<const double> anchor, Point icr_des, Span<double> out) noexcept;
 

@@ -37,6 +37,7 @@ struct ControllerState {
   WheelValues raw_steer_angles;      // the last well-formed steer reading [rad]
   WheelValues unseen_travel;         // [rad]
   double fault_age = 0.0;            // [s]
+  double stall_age = 0.0;            // how long eq. (15)'s correction has been at its bound [s]
 };
 
 /// The measurement given to a step: N finite floats per field, or malformed (as_floats gave
@@ -99,13 +100,21 @@ class Controller {
   wedges::NextIcr _icr_next(Point icr_ref, Point icr_current, Point icr_desired,
                             const Vec3& twist_cmd, const wedges::Switchable& switchable,
                             int drop, bool any_unwind, bool& translation, bool& resync) noexcept;
-  Span<const Vec3> _projection_rows(const wedges::NextIcr& icr_next, Point icr_desired,
-                                    int dropped, bool translation, bool resync) noexcept;
-  void _results(const GuardedInputs& inp, double inv_dt) noexcept;
+  struct IcrStages;
+  bool _bounds(const GuardedInputs& inp, const EnforcedLimits& lim) noexcept;
+  wedges::Switchable _switchable() const noexcept;
+  void _planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd, const Vec3& twist_acc_cmd,
+                   const EnforcedLimits& lim, IcrStages& ic) noexcept;
+  void _projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+                       const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
+                       IcrStages& ic) noexcept;
+  Span<const Vec3> _projection_rows(const IcrStages& ic) noexcept;
+  void _results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept;
 
   RobotModel model_;
   ControllerParams params_;
   std::size_t n_;
+  double length_;  // L = projective::sphere_length(hips) [m]
   ControllerState state_;
   StepResult result_;
   // The workspace, sized once for N.
@@ -113,9 +122,10 @@ class Controller {
   std::vector<double> meas_angles_, unseen_new_, raw_new_;
   std::vector<double> anchor_, anchor_used_, rate_lo_, rate_hi_, sides_, sides_used_;
   std::vector<icr::HipDistance> near_;
-  std::unique_ptr<bool[]> unwind_has_, toward_valid_;  // N each (std::vector<bool> is packed)
+  std::unique_ptr<bool[]> unwind_has_, toward_valid_, proj_valid_;  // N each (no vector<bool>)
   std::vector<double> unwind_target_;
   std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, aim_angles_;
+  std::vector<double> proj_angles_;  // eq. (13)'s angles toward a sphere point (proj_valid_)
   std::vector<Point> origin_hips_;
   std::vector<Vec3> f_rows_, g_rows_, g_proj_;
   wedges::WedgeWorkspace wedge_ws_;

@@ -77,6 +77,13 @@ Point icr_velocity_step(Point icr_current, Point icr_desired, Point icr_rate_des
                         double gain, double dt, const double* rate_max = nullptr,
                         const double* radius_max = nullptr) noexcept;
 
+/// What the singular zones decide of ICR_ref: (ICR_ref by eq. 11 or the settling rule, or
+/// nullopt for eq. 10; the settled ICR* eq. 10 then aims at with zero velocity, or nullopt).
+std::pair<std::optional<Point>, std::optional<Point>> zone_reference(
+    Point icr_current, Point icr_desired, Span<const Point> hips, Span<const double> anchor,
+    HipDistance nearest, double zone_radius, bool settle = false,
+    bool settle_own_hip = false) noexcept;
+
 /// ICR_ref and whether a singular zone decided it: eq. (10), or eq. (11) when ICR_curr is in
 /// a zone; with settle, the settling rule first.
 std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point icr_rate_desired,
@@ -86,6 +93,15 @@ std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point
                                      const double* rate_max = nullptr,
                                      const double* radius_max = nullptr,
                                      bool settle_own_hip = false) noexcept;
+
+/// Eq. (14) from eq. (13)'s angles (angle_valid[i] false: None, the ICR on the hip):
+/// reduce_mod_pi(angles[i] - anchor_i) / t_s into out[i] (valid[i] false where None); a wheel
+/// with has_target[i] (may be empty: none) aims at target[i] without the pi-flip. out and
+/// valid may be angles and angle_valid themselves.
+void rates_toward_angles(Span<const double> angles, Span<const bool> angle_valid,
+                         Span<const double> anchor, double inv_dt, Span<const bool> has_target,
+                         Span<const double> target, Span<double> out,
+                         Span<bool> valid) noexcept;
 
 /// Steer rates toward icr (eqs. 13, 14): reduce_mod_pi(beta_i - anchor_i) / t_s into out[i],
 /// valid[i] = false where the hip is on icr (eq. 13 undefined). A wheel with has_target[i]

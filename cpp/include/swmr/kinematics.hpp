@@ -3,6 +3,8 @@
 // wheel, in model order. Sequences of per-wheel values are zipped: the shortest one decides.
 #pragma once
 
+#include <utility>
+
 #include "swmr/types.hpp"
 
 namespace swmr {
@@ -52,6 +54,14 @@ void drive_rates_from_rows(Span<const Vec3> rolling_rows, Span<const double> ste
 /// with feed-forward (beyond the paper) xi_ref(k-1) + t_s (xi_ddot* + K_p (xi_dot* - xi_dot)).
 Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist_measured,
                 double gain, double dt, const Vec3* twist_acc_des = nullptr) noexcept;
+
+/// Anti-windup of eq. (15) (beyond the paper): (the twist, whether it was held). Each component
+/// may lie beyond xi_dot* by at most D = share max(|v*|, L |theta_dot*|) (D / L for
+/// theta_dot): beyond that band it may still move toward xi_dot*, never further out than the
+/// band's edge or the last command.
+std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
+                                             const Vec3& twist_des, double share,
+                                             double length) noexcept;
 
 }  // namespace kinematics
 }  // namespace swmr

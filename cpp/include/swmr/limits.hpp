@@ -100,6 +100,12 @@ int unwinding_targets(Span<const Point> hips, Span<const double> anchor, Point i
                       double angle_min, double angle_max, Span<bool> has_target,
                       Span<double> target) noexcept;
 
+/// unwinding_targets from eq. (13)'s angle toward ICR* of each wheel (angle_valid[i] false:
+/// None, the ICR on its hip); returns how many.
+int unwinding_from_angles(Span<const double> angles, Span<const bool> angle_valid,
+                          Span<const double> anchor, double angle_min, double angle_max,
+                          Span<bool> has_target, Span<double> target) noexcept;
+
 /// What limit_drive_rates reports (the twist and drives are written in place).
 struct DriveReport {
   bool scaled = false;

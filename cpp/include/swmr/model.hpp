@@ -26,6 +26,8 @@ struct RobotModel {
 
 enum class Anchor { measured, reference };
 enum class SingularMode { push, settle };
+/// The ICR's space: the paper's plane (X, Y) [m], or the projective plane (swmr.projective).
+enum class IcrSpace { planar, projective };
 
 /// swmr.ControllerParams; the defaults are the paper's Table I.
 struct ControllerParams {
@@ -64,6 +66,12 @@ struct ControllerParams {
   bool odometry_reference_rates = false; // eq. (6)'s d beta_dot term from the commands
   bool settle_own_hip = false;           // the settling rule only for ICR*'s own hip
   double jerk_plan_share = 1.0;          // share of J at which the v_max ramp-down is planned
+  // The ICR on the unit sphere, antipodes identified (eqs. 7-14 with no R_inf, no tanh):
+  IcrSpace icr_space = IcrSpace::planar;
+  // eq. (15)'s correction beyond xi_dot* bounded by this share of the command's speed (inf:
+  // unbounded, the paper); held at the bound longer than stall_time [s]: TWIST_STALLED.
+  double twist_correction_max = std::numeric_limits<double>::infinity();
+  double stall_time = std::numeric_limits<double>::infinity();
 
   /// Per-step weight of the measurement in the reference anchor: min(1, t_s / tau).
   double sync_gain() const noexcept {

@@ -17,8 +17,9 @@
 //  * py_square: `x ** 2` is float_pow, which calls libm pow(|x|, 2.0) (not x * x: glibc's pow is
 //    not guaranteed correctly rounded), after its own special cases;
 //  * py_fmod: math.fmod(x, +-inf) is x for finite x;
-//  * py_sum: sum() of floats, left to right up to CPython 3.11, compensated from 3.12
-//    (SWMR_CPYTHON_SUM selects it).
+//  * py_sum / PySum: sum() of floats, left to right up to CPython 3.11, compensated from 3.12
+//    (SWMR_CPYTHON_SUM selects it);
+//  * py_pow: `x ** y` is float_pow, with its own special cases before libm pow.
 //
 // Where CPython raises (math.sin(inf), round(nan), 1e200 ** 2, x / 0.0) these return what IEEE
 // arithmetic gives (nan, inf); the step never feeds them such values (its guards reject
@@ -243,28 +244,79 @@ inline double norm2(double a, double b, double m) noexcept {
 
 }  // namespace detail
 
-/// sum(values) of floats: 0 + v0 (the int start), then left to right (CPython <= 3.11) or with
-/// Neumaier's compensation, added once at the end when nonzero and finite (3.12 and later).
-inline double py_sum(const double* values, std::size_t n) noexcept {
-  if (n == 0) return 0.0;
-  double f = 0.0 + values[0];
-#if SWMR_CPYTHON_SUM >= 312
-  double c = 0.0;
-  for (std::size_t i = 1; i < n; ++i) {
-    const double x = values[i];
-    const double t = f + x;
-    if (std::fabs(f) >= std::fabs(x)) {
-      c += (f - t) + x;
-    } else {
-      c += (x - t) + f;
+/// sum() of floats, one value at a time (for values computed on the fly, with no buffer):
+/// 0 + v0 (the int start), then left to right (CPython <= 3.11) or with Neumaier's
+/// compensation, added once at the end when nonzero and finite (3.12 and later).
+class PySum {
+ public:
+  void add(double x) noexcept {
+    if (n_++ == 0) {
+      f_ = 0.0 + x;
+      return;
     }
-    f = t;
-  }
-  if (c != 0.0 && std::isfinite(c)) f += c;
+#if SWMR_CPYTHON_SUM >= 312
+    const double t = f_ + x;
+    if (std::fabs(f_) >= std::fabs(x)) {
+      c_ += (f_ - t) + x;
+    } else {
+      c_ += (x - t) + f_;
+    }
+    f_ = t;
 #else
-  for (std::size_t i = 1; i < n; ++i) f += values[i];
+    f_ += x;
 #endif
-  return f;
+  }
+  /// The sum so far (0.0 for no values: the Python's int 0).
+  double value() const noexcept {
+    if (n_ == 0) return 0.0;
+#if SWMR_CPYTHON_SUM >= 312
+    if (c_ != 0.0 && std::isfinite(c_)) return f_ + c_;
+#endif
+    return f_;
+  }
+
+ private:
+  double f_ = 0.0, c_ = 0.0;
+  std::size_t n_ = 0;
+};
+
+/// sum(values) of floats (PySum over an array).
+inline double py_sum(const double* values, std::size_t n) noexcept {
+  PySum s;
+  for (std::size_t i = 0; i < n; ++i) s.add(values[i]);
+  return s.value();
+}
+
+/// x ** y for floats (float_pow: its own special cases, then libm pow). A negative x with a
+/// non-integer y, complex in Python, gives nan; 0.0 ** negative (ZeroDivisionError) gives inf.
+inline double py_pow(double x, double y) noexcept {
+  if (y == 0.0) return 1.0;
+  if (std::isnan(x)) return x;
+  if (std::isnan(y)) return x == 1.0 ? 1.0 : y;
+  if (std::isinf(y)) {
+    const double ax = std::fabs(x);
+    if (ax == 1.0) return 1.0;
+    return (y > 0.0) == (ax > 1.0) ? std::fabs(y) : 0.0;
+  }
+  const bool odd = std::fmod(std::fabs(y), 2.0) == 1.0;
+  if (std::isinf(x)) {
+    if (y > 0.0) return odd ? x : std::fabs(x);
+    return odd ? std::copysign(0.0, x) : 0.0;
+  }
+  if (x == 0.0) {
+    if (y < 0.0) return inf;
+    return odd ? x : 0.0;
+  }
+  bool negate = false;
+  if (x < 0.0) {
+    if (y != std::floor(y)) return qnan;
+    x = -x;
+    negate = odd;
+  }
+  if (x == 1.0) return negate ? -1.0 : 1.0;
+  volatile double yy = y;  // a run-time libm pow, as CPython's
+  const double r = std::pow(x, yy);
+  return negate ? -r : r;
 }
 
 /// math.hypot(x, y).

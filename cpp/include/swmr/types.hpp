@@ -23,6 +23,15 @@ struct HalfPlane {
   double b = 0.0;
 };
 
+/// The half-planes of one wheel's wedge (section III-C): 2 on the base plane; 0 to 4 in a
+/// gnomonic chart of the projective plane (each of the wedge's two great circles gives 0, 1 or
+/// 2, swmr.projective._chart_halfplane). A fixed capacity: building one allocates nothing.
+struct Wedge {
+  std::array<HalfPlane, 4> halfplanes{};
+  int count = 0;
+  void push(const HalfPlane& h) noexcept { halfplanes[static_cast<std::size_t>(count++)] = h; }
+};
+
 /// A contiguous, non-owning view of `size` elements (a minimal std::span).
 template <class T>
 class Span {
