@@ -21,7 +21,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from swmr import geometry, icr, kinematics, limits, native, qp, wedges
+from swmr import geometry, icr, kinematics, limits, native, projective, qp, wedges
 
 try:
     from swmr import _core
@@ -221,6 +221,11 @@ def test_cpython_float_semantics():
         t["fmod"].check(math.fmod, pm.fmod, x, y)
         t["max"].check(max, pm.max, x, y)
         t["min"].check(min, pm.min, x, y)
+    t["pow"] = Tally("pow")  # x ** y for x >= 0 (no complex results) and any y
+    for _ in range(20000):
+        x = abs(rnd_float(rng, 10.0)) if rng.random() < 0.9 else rng.choice((0.0, 1.0, math.inf))
+        y = rng.choice((1.0 / 3.0, 0.5, 2.0, 3.0, -1.0, rnd_float(rng, 5.0), math.inf, math.nan))
+        t["pow"].check(lambda a, b: a**b, pm.pow, x, y)
     t["sum"] = Tally("sum")
     for _ in range(5000):
         values = [rnd_float(rng, 10.0) for _ in range(rng.randint(1, 12))]
@@ -231,7 +236,7 @@ def test_cpython_float_semantics():
         a = float(rng.randint(1, 100)) * 0.5
         t["remainder"].check(math.remainder, pm.remainder, a, 1.0)  # ties of the remainder
     for name, tally in t.items():
-        tally.done(5000 if name == "sum" else 30000)
+        tally.done({"sum": 5000, "pow": 15000}.get(name, 30000))
 
 
 # --- geometry ---------------------------------------------------------------------------------
@@ -339,6 +344,129 @@ def test_icr_leaves():
         t["steer_angle_to_icr"].check(icr.steer_angle_to_icr, ci.steer_angle_to_icr, hi, q)
     for tally in t.values():
         tally.done(5000)
+
+
+# --- projective -------------------------------------------------------------------------------
+
+
+def sphere(rng: random.Random) -> tuple[float, float, float]:
+    """A unit vector: random, on the great circle at infinity (s_w = 0 or nearly), the origin,
+    or the sphere point of a planar point near or far."""
+    u = rng.random()
+    if u < 0.4:
+        v = (rng.gauss(0, 1), rng.gauss(0, 1), rng.gauss(0, 1))
+    elif u < 0.6:
+        t = rng.uniform(-math.pi, math.pi)
+        v = (math.cos(t), math.sin(t), rng.choice((0.0, -0.0, 1e-17, -1e-12, 1e-300)))
+    elif u < 0.7:
+        v = rng.choice(((0.0, 0.0, 1.0), (0.0, 0.0, -1.0), (1.0, 0.0, 0.0), (0.0, -1.0, 0.0)))
+    else:
+        p = point(rng, rng.choice((1.0, 1e3, 1e12)))
+        v = (p[0], p[1], rng.choice((1.0, 0.7, -0.7)))
+    return projective.normalized(*v) or projective.ORIGIN
+
+
+def axle_angles(rng: random.Random, hips) -> list[float]:
+    """Steer angles: random, concurrent at a point (exactly or nearly), parallel (a
+    translation), or all on one line."""
+    u = rng.random()
+    if u < 0.3:
+        return [angle(rng) for _ in hips]
+    if u < 0.6:
+        p = point(rng, rng.choice((0.5, 3.0, 1e4)))
+        noise = rng.choice((0.0, 1e-12, 1e-6))
+        return [math.atan2(p[1] - h[1], p[0] - h[0]) - 0.5 * math.pi
+                + rng.choice((0.0, math.pi)) + rng.uniform(-noise, noise) for h in hips]
+    if u < 0.9:
+        b = angle(rng)
+        noise = rng.choice((0.0, 1e-12, 1e-6))
+        return [b + rng.choice((0.0, math.pi, -math.pi)) + rng.uniform(-noise, noise) for _ in hips]
+    return [0.0] * len(hips)  # every axle line along y through its hip (parallel)
+
+
+@needs_core
+def test_projective_leaves():
+    rng = random.Random(8)
+    cp, pj = _core.projective, projective
+    names = ("sphere_length", "normalized", "from_planar", "to_planar", "reported", "desired_icr",
+             "desired_icr_rate", "axle_normal", "current_icr", "arc_toward", "steer_sensitivity",
+             "stopping_rate", "braking_arc_rate", "arc_rate", "icr_velocity_step",
+             "side_of_axle", "steer_angle_to_icr", "steer_angles_to_icr", "chart_at",
+             "chart_coords", "chart_point", "_chart_halfplane", "wedge_halfplanes")
+    t = {n: Tally(n) for n in names}
+    for name in ("ORIGIN", "ARC_STEP_MAX", "REPORT_RADIUS", "ICR_AT_HIP_TOL", "ARC_PLAN"):
+        assert same(getattr(cp, name), getattr(pj, name)), name
+    for _ in range(4000):
+        m = robot(rng)
+        hips = m.hip_positions
+        t["sphere_length"].check(pj.sphere_length, cp.sphere_length, hips)
+        length = pj.sphere_length(hips)
+        x, y, w = rnd_float(rng, 3.0), rnd_float(rng, 3.0), rnd_float(rng, 3.0)
+        t["normalized"].check(pj.normalized, cp.normalized, x, y, w)
+        p = point(rng, rng.choice((1.0, 1e9, 1e300)))
+        t["from_planar"].check(pj.from_planar, cp.from_planar, p, length)
+        s, c = sphere(rng), sphere(rng)
+        t["to_planar"].check(pj.to_planar, cp.to_planar, s, length)
+        t["reported"].check(pj.reported, cp.reported, s, length)
+        twist, acc = vec3(rng), vec3(rng, 5.0)
+        if rng.random() < 0.1:
+            twist = (rng.choice((0.0, -0.0)), rng.choice((0.0, -0.0)), rng.choice((0.0, -0.0)))
+        t["desired_icr"].check(pj.desired_icr, cp.desired_icr, twist, length, c)
+        want = pj.desired_icr(twist, length, c)
+        t["desired_icr_rate"].check(pj.desired_icr_rate, cp.desired_icr_rate, twist, acc, length,
+                                    want)
+        i = rng.randrange(len(hips))
+        beta = angle(rng)
+        t["axle_normal"].check(pj.axle_normal, cp.axle_normal, hips[i], beta, length)
+        betas = axle_angles(rng, hips)
+        t["current_icr"].check(pj.current_icr, cp.current_icr, hips, betas, length)
+        cur = pj.current_icr(hips, betas, length)
+        t["arc_toward"].check(pj.arc_toward, cp.arc_toward, cur, s)
+        tangent, arc = pj.arc_toward(cur, s)
+        t["steer_sensitivity"].check(pj.steer_sensitivity, cp.steer_sensitivity, hips[i], cur,
+                                     tangent, length)
+        amax = rng.choice((25.0, rng.uniform(0.1, 100.0)))
+        jmax = rng.choice((math.inf, 1000.0, rng.uniform(1.0, 1e4)))
+        t["stopping_rate"].check(pj.stopping_rate, cp.stopping_rate,
+                                 rng.choice((arc, 0.0, rng.uniform(0, 2.0))), amax, jmax)
+        t["braking_arc_rate"].check(pj.braking_arc_rate, cp.braking_arc_rate, hips, cur, tangent,
+                                    arc, amax, jmax, length)
+        rates = [rng.choice((rng.uniform(-2, 2), 0.0, -0.0)) for _ in hips]
+        kw = dict(rate_max=rng.uniform(0.5, 5.0), accel_max=amax, jerk_max=jmax,
+                  gain=rng.choice((20.0, 3.7)), dt=rng.choice((0.025, 0.002, 0.001)),
+                  length=length, exclude=rng.sample(range(len(hips)), rng.randint(0, 2)))
+        near = s if rng.random() < 0.5 else pj.chart_point(pj.chart_at(cur), (
+            rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)))  # within ARC_PLAN: the plan
+        tan2, arc2 = pj.arc_toward(cur, near)
+        t["arc_rate"].check(lambda *a: pj.arc_rate(*a, **kw), lambda *a: cp.arc_rate(*a, **kw),
+                            hips, cur, tan2, arc2, rates)
+        rate = tuple(rnd_float(rng, 2.0) if rng.random() < 0.2 else rng.uniform(-2, 2)
+                     for _ in range(3))
+        t["icr_velocity_step"].check(
+            pj.icr_velocity_step, cp.icr_velocity_step, cur, s, rate, rng.uniform(0, 20),
+            rng.choice((0.025, 0.002)), rng.choice((30.0, 1e9)), length,
+            rng.choice((math.inf, 0.0, rng.uniform(0, 50))))
+        t["side_of_axle"].check(pj.side_of_axle, cp.side_of_axle, hips[i], beta, s, length)
+        on_hip = s if rng.random() < 0.8 else pj.from_planar(
+            (hips[i][0] + rng.choice((0.0, 1e-10, 1e-9, 2e-9)), hips[i][1]), length)
+        t["steer_angle_to_icr"].check(pj.steer_angle_to_icr, cp.steer_angle_to_icr, hips[i],
+                                      on_hip, length)
+        t["steer_angles_to_icr"].check(pj.steer_angles_to_icr, cp.steer_angles_to_icr, hips,
+                                       on_hip, length)
+        t["chart_at"].check(pj.chart_at, cp.chart_at, cur)
+        chart = pj.chart_at(cur)
+        front = s if pj._dot(s, cur) > 0.0 else (-s[0], -s[1], -s[2])
+        t["chart_coords"].check(pj.chart_coords, cp.chart_coords, chart, front)
+        t["chart_point"].check(pj.chart_point, cp.chart_point, chart, point(rng, 3.0))
+        sgn = rng.choice((1.0, -1.0))
+        mm = pj.axle_normal(hips[i], beta, length) if rng.random() < 0.9 else (0.0, 0.0, 1.0)
+        ch = chart if rng.random() < 0.9 else pj.chart_at(pj.ORIGIN)  # m = centre: at infinity
+        t["_chart_halfplane"].check(pj._chart_halfplane, cp._chart_halfplane, ch, mm, sgn)
+        lo = angle(rng)
+        t["wedge_halfplanes"].check(pj.wedge_halfplanes, cp.wedge_halfplanes, chart, hips[i], lo,
+                                    lo + rng.choice((0.0, rng.uniform(0, 3))), sgn, length)
+    for tally in t.values():
+        tally.done(3000)
 
 
 # --- qp ---------------------------------------------------------------------------------------
@@ -471,16 +599,26 @@ def _pair(model, params):
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(data=st.data())
 def test_native_step_is_the_python_step_on_fuzz_sequences(data):
-    """Every fault class, paper and robust (every model limit enforced), ideal and lag plants,
-    random robots: every StepOutput and ControllerState identical (repr: exact floats)."""
+    """Every fault class, paper and robust (projective and planar ICR, every model limit
+    enforced, eq. 15 bounded or not), ideal and lag plants, random robots: every StepOutput and
+    ControllerState identical (repr: exact floats)."""
     model = data.draw(robots())
     if data.draw(st.booleans()):
         params = swmr.ControllerParams(command_timeout=data.draw(st.sampled_from([0.05, 0.5])))
     else:
-        params = swmr.ControllerParams.robust(
+        space = data.draw(st.sampled_from(["projective", "planar"]))
+        planar = dict(  # the planar options beyond the paper (no effect on the projective plane)
             icr_saturation=data.draw(st.sampled_from(["norm", "component"])),
+            exact_translation=True, icr_least_squares=True,
+            translation_handover=data.draw(st.booleans()),
+        ) if space == "planar" else {}
+        params = swmr.ControllerParams.robust(
+            icr_space=space,
             singular_mode=data.draw(st.sampled_from(["settle", "push"])),
             anchor=data.draw(st.sampled_from(["reference", "measured"])),
+            twist_correction_max=data.draw(st.sampled_from([0.2, 0.01, math.inf])),
+            stall_time=data.draw(st.sampled_from([0.5, 0.025])),
+            **planar,
         )
         model = with_every_limit(data, model)
     ref, core = _pair(model, params)
@@ -570,10 +708,13 @@ def _normal(v):
 
 
 def _stage_calls(per_stage: int = 400):
-    """(stage name, args, kwargs) recorded from Python steps: the benchmark and stress runs on
-    three robots, paper and robust (every model limit enforced), ideal and lag plants, and
-    fuzz sequences with faulty measurements; a uniform sample of ``per_stage`` calls each.
-    The arguments are tuples and floats the stages do not mutate, so they can be replayed."""
+    """{stage: (its Python function, [(args, kwargs)])} recorded from Python steps: the
+    benchmark and stress runs on three robots, paper, robust (the projective ICR) and planar
+    robust (with and without the translation hand-over), every model limit enforced in the
+    robust ones, ideal and lag plants, and fuzz sequences with faulty measurements; a uniform
+    sample of ``per_stage`` calls each. A stage is named as the controller calls it, those of
+    :mod:`swmr.projective` as ``projective.<name>``. The arguments are tuples and floats the
+    stages do not mutate, so they can be replayed."""
     import dataclasses
 
     from swmr import braking, guards
@@ -590,10 +731,21 @@ def _stage_calls(per_stage: int = 400):
                "saturation_scale": guards, "least_squares_icr": ctl, "is_pure_translation": ctl,
                "wheels_nearly_parallel": ctl, "angles_toward": ctl,
                "translation_projection_angles": ctl, "approach_rate": limits,
-               "stop_distance": braking, "jerk_rate_interval": limits}
+               "stop_distance": braking, "jerk_rate_interval": limits,
+               "zone_reference": ctl, "rates_toward_angles": ctl, "unwinding_from_angles": ctl,
+               "nearest_angles": ctl, "bound_twist_correction": ctl, "sphere_length": ctl,
+               "next_icr_projective": ctl, "qp_ladder": wedges}
+    for name in ("normalized", "from_planar", "to_planar", "reported",
+                 "desired_icr", "desired_icr_rate", "axle_normal", "current_icr", "arc_toward",
+                 "steer_sensitivity", "stopping_rate", "braking_arc_rate", "arc_rate",
+                 "icr_velocity_step", "side_of_axle", "steer_angle_to_icr",
+                 "steer_angles_to_icr", "chart_at", "chart_coords", "chart_point",
+                 "_chart_halfplane", "wedge_halfplanes"):
+        modules[f"projective.{name}"] = projective
     calls: dict[str, list] = {name: [] for name in modules}
     seen: dict[str, int] = {name: 0 for name in modules}
-    originals = {name: getattr(mod, name) for name, mod in modules.items()}
+    attr = {name: name.rpartition(".")[2] for name in modules}
+    originals = {name: getattr(mod, attr[name]) for name, mod in modules.items()}
 
     pick = random.Random(0)
 
@@ -609,16 +761,18 @@ def _stage_calls(per_stage: int = 400):
             return fn(*args, **kwargs)
         return wrapped
 
+    planar = dict(icr_space="planar", icr_saturation="norm", exact_translation=True,
+                  icr_least_squares=True, translation_handover=True)
+    configs = (None, {}, planar, dict(planar, translation_handover=False))
     for name, mod in modules.items():
-        setattr(mod, name, recorder(name, originals[name]))
+        setattr(mod, attr[name], recorder(name, originals[name]))
     try:
         for robot in sorted(ROBOTS):
-            for robust in (False, True, "no-handover"):
+            for config in configs:
                 model = ROBOTS[robot]()
-                params = (swmr.ControllerParams() if not robust else swmr.ControllerParams.robust()
-                          if robust is True else
-                          swmr.ControllerParams.robust(translation_handover=False))
-                if robust:
+                params = (swmr.ControllerParams() if config is None else
+                          swmr.ControllerParams.robust(**config))
+                if config is not None:
                     model = dataclasses.replace(model, drive_rate_max=12.0, drive_accel_max=40.0,
                                                 steer_jerk_max=40.0 * model.steer_accel_max,
                                                 steer_angle_min=-math.pi, steer_angle_max=math.pi)
@@ -641,8 +795,8 @@ def _stage_calls(per_stage: int = 400):
                                                    out.drive_rates)
     finally:
         for name, mod in modules.items():
-            setattr(mod, name, originals[name])
-    return calls
+            setattr(mod, attr[name], originals[name])
+    return {name: (originals[name], calls[name]) for name in modules}
 
 
 def _cpp_stage(name, args, kw):
@@ -650,6 +804,18 @@ def _cpp_stage(name, args, kw):
     cs = _core.stages
     from swmr import guards
 
+    if name.startswith("projective."):
+        return getattr(_core.projective, name.rpartition(".")[2])(*args, **kw)
+    if name == "sphere_length":
+        return _core.projective.sphere_length(*args)
+    if name == "qp_ladder":
+        args = list(args)
+        if len(args) > 6:
+            args[6] = list(args[6])  # skip: a set or the unwinding wheels' dict keys
+        kw = {k: list(v) if k == "skip" else v for k, v in kw.items()}
+        return cs.qp_ladder(*args, **kw)
+    if name == "next_icr_projective":
+        return cs.next_icr_projective(*args, skip=list(kw.get("skip", ())))
     if name == "icr_reference":
         return cs.icr_reference(*args, kw["gain"], kw["dt"], kw["zone_radius"],
                                 kw.get("settle", False), kw.get("rate_max"), kw.get("radius_max"),
@@ -693,15 +859,8 @@ def _cpp_stage(name, args, kw):
 
 @needs_core
 def test_every_stage_matches_its_python_function():
-    calls = _stage_calls()
     compared = {}
-    for name, recorded in calls.items():
-        from swmr import braking, guards
-
-        home = {"settle_target": icr, "icr_velocity_step": icr, "reachable_rates": wedges,
-                "saturation_scale": guards, "approach_rate": braking, "stop_distance": braking,
-                "jerk_rate_interval": limits}
-        py_fn = getattr(home.get(name, swmr.controller), name)
+    for name, (py_fn, recorded) in _stage_calls().items():
         for args, kw in recorded:
             want = _normal(py_fn(*args, **kw))
             got = _normal(_cpp_stage(name, args, kw))
@@ -710,7 +869,7 @@ def test_every_stage_matches_its_python_function():
             assert same(want, got), (name, args, kw, want, got)
         compared[name] = len(recorded)
     # Every stage was reached, the rare ones too (robust limits, faults, the settling rule).
-    assert min(compared.values()) >= 20, compared
+    assert min(compared.values()) >= 20, {k: v for k, v in compared.items() if v < 20}
 
 
 @needs_core

@@ -104,6 +104,7 @@ NB_MODULE(_core, m) {
   pm.def("remainder", &swmr::pymath::py_remainder, "x"_a, "y"_a);
   pm.def("atan2", &swmr::pymath::py_atan2, "y"_a, "x"_a);
   pm.def("square", &swmr::pymath::py_square, "x"_a);
+  pm.def("pow", &swmr::pymath::py_pow, "x"_a, "y"_a);
   pm.def("round", &swmr::pymath::py_round, "x"_a);
   pm.def("fmod", &swmr::pymath::py_fmod, "x"_a, "y"_a);
   pm.def("max", &swmr::pymath::py_max, "a"_a, "b"_a);
