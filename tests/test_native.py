@@ -645,6 +645,32 @@ def test_native_step_is_the_python_step_on_fuzz_sequences(data):
 
 
 @needs_core
+@pytest.mark.parametrize("space", ["projective", "planar"])
+def test_a_pinned_robot_stalls_alike_on_both_backends(space):
+    """ControllerParams.robust(): drives measured at rest while a translation is commanded.
+    Eq. (15)'s command stays within its band (twist_correction_max), TWIST_STALLED is raised
+    once that lasted stall_time, and both backends agree step for step, stall_age included."""
+    model = swmr.robots.mpo700()
+    params = swmr.ControllerParams.robust(icr_space=space)
+    ref, core = _pair(model, params)
+    stalled = []
+    for ctrl in (ref, core):
+        ctrl.reset([0.0] * 4)
+    for k in range(60):
+        steps = []
+        for ctrl in (ref, core):
+            st = ctrl.state
+            meas = swmr.JointState(st.steer_angles, st.steer_rates, (0.0,) * 4)
+            steps.append((ctrl.step((0.3, 0.0, 0.0), (0.0, 0.0, 0.0), meas), ctrl.state))
+        assert repr(steps[0]) == repr(steps[1]), k
+        if swmr.Status.TWIST_STALLED in steps[0][0].status:
+            stalled.append(k)
+    assert stalled and stalled[0] * params.dt > params.stall_time
+    assert ref.state.twist[0] <= 0.3 * (1.0 + params.twist_correction_max) + 1e-12
+    assert ref.state.stall_age > params.stall_time
+
+
+@needs_core
 def test_native_backend_selection(monkeypatch):
     model = swmr.robots.mpo700()
     assert swmr.Controller(model).native  # auto takes the core when it is built
@@ -916,6 +942,20 @@ def test_the_core_implements_every_field_of_the_model_and_the_parameters():
     model, params = swmr.robots.mpo700(), swmr.ControllerParams.robust()
     assert native.unimplemented_fields(model, params) == []
     assert set(native.load().CONTROLLER_PARAMS_FIELDS) == set(swmr.ControllerParams.__dataclass_fields__)
+
+
+@needs_core
+def test_the_cpp_presets_are_the_python_presets():
+    """swmr::ControllerParams{} and ControllerParams::robust() of the C++ API hold the values of
+    ControllerParams() and ControllerParams.robust(), field by field (every field)."""
+    import dataclasses
+
+    for cpp, py in ((_core.PAPER_PARAMS, swmr.ControllerParams()),
+                    (_core.ROBUST_PARAMS, swmr.ControllerParams.robust())):
+        want = {f.name: getattr(py, f.name) for f in dataclasses.fields(py)}
+        assert set(cpp) == set(want)
+        for name, value in want.items():
+            assert same(cpp[name], value) or cpp[name] == value, (name, cpp[name], value)
 
 
 @needs_core

@@ -101,6 +101,49 @@ swmr::ControllerParams params_from(nb::handle p) {
   return o;
 }
 
+// The fields of a C++ ControllerParams as the Python's values (for the preset comparison).
+nb::dict params_dict(const swmr::ControllerParams& o) {
+  nb::dict d;
+  d["dt"] = o.dt;
+  d["icr_gain"] = o.icr_gain;
+  d["twist_gain"] = o.twist_gain;
+  d["icr_radius_max"] = o.icr_radius_max;
+  d["icr_rate_max"] = o.icr_rate_max;
+  d["icr_eps"] = o.icr_eps;
+  d["parallel_threshold"] = o.parallel_threshold;
+  d["singular_zone_radius"] = o.singular_zone_radius;
+  d["odometry_damping"] = o.odometry_damping;
+  d["projection_damping"] = o.projection_damping;
+  d["side_switch_radius"] = o.side_switch_radius;
+  d["icr_saturation"] = o.icr_saturation == swmr::icr::Saturation::norm ? "norm" : "component";
+  d["command_timeout"] = o.command_timeout;
+  d["linear_speed_max"] = o.linear_speed_max;
+  d["angular_speed_max"] = o.angular_speed_max;
+  d["measurement_tolerance"] = o.measurement_tolerance;
+  d["encoder_freeze_angle"] = o.encoder_freeze_angle;
+  d["measurement_timeout"] = o.measurement_timeout;
+  d["anchor"] = o.anchor == swmr::Anchor::reference ? "reference" : "measured";
+  d["reference_sync_time"] = o.reference_sync_time;
+  d["twist_feedforward"] = o.twist_feedforward;
+  d["exact_translation"] = o.exact_translation;
+  d["project_without_dropped"] = o.project_without_dropped;
+  d["singular_mode"] = o.singular_mode == swmr::SingularMode::settle ? "settle" : "push";
+  d["enforce_drive_limits"] = o.enforce_drive_limits;
+  d["enforce_steer_jerk"] = o.enforce_steer_jerk;
+  d["enforce_steer_range"] = o.enforce_steer_range;
+  d["steer_braking"] = o.steer_braking;
+  d["icr_least_squares"] = o.icr_least_squares;
+  d["steer_resync"] = o.steer_resync;
+  d["translation_handover"] = o.translation_handover;
+  d["odometry_reference_rates"] = o.odometry_reference_rates;
+  d["settle_own_hip"] = o.settle_own_hip;
+  d["jerk_plan_share"] = o.jerk_plan_share;
+  d["icr_space"] = o.icr_space == swmr::IcrSpace::projective ? "projective" : "planar";
+  d["twist_correction_max"] = o.twist_correction_max;
+  d["stall_time"] = o.stall_time;
+  return d;
+}
+
 PyObject* float_tuple(const double* v, std::size_t n) {
   PyObject* t = PyTuple_New(static_cast<Py_ssize_t>(n));
   for (std::size_t i = 0; i < n; ++i) PyTuple_SET_ITEM(t, i, PyFloat_FromDouble(v[i]));
@@ -361,6 +404,9 @@ void bind_controller(nb::module_& m) {
   for (const char* f : ROBOT_MODEL_FIELDS) mf.append(f);
   m.attr("CONTROLLER_PARAMS_FIELDS") = nb::tuple(pf);
   m.attr("ROBOT_MODEL_FIELDS") = nb::tuple(mf);
+  // The C++ presets (swmr::ControllerParams{} and ::robust()) as {field: value}.
+  m.attr("PAPER_PARAMS") = params_dict(swmr::ControllerParams{});
+  m.attr("ROBUST_PARAMS") = params_dict(swmr::ControllerParams::robust());
   nb::class_<PyController>(m, "Controller",
                            "The compiled control step for one robot (see swmr.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)

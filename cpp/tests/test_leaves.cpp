@@ -5,10 +5,13 @@
 #include <vector>
 
 #include "check.hpp"
+#include "swmr/braking.hpp"
+#include "swmr/controller.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
+#include "swmr/projective.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/qp.hpp"
 #include "swmr/wedges.hpp"
@@ -149,8 +152,150 @@ static void test_limits() {
   CHECK_BITS(*s, 0.5);
 }
 
+static void test_projective() {
+  namespace pj = projective;
+  const std::array<Point, 4> hips{{{0.24, 0.2}, {-0.24, 0.2}, {-0.24, -0.2}, {0.24, -0.2}}};
+  const double L = pj::sphere_length(hips);
+  CHECK_BITS(L, pymath::py_hypot(0.24, 0.2));
+  // Concurrent axle lines (eq. 9): their common point, exactly enough.
+  const Point P{1.0, 0.5};
+  std::array<double, 4> beta{};
+  for (int i = 0; i < 4; ++i) {
+    beta[i] = std::atan2(P.y - hips[i].y, P.x - hips[i].x) - 0.5 * geometry::PI;
+  }
+  beta[2] += geometry::PI;  // a wheel driving the other way: the same axle line
+  const pj::Sphere c = pj::current_icr(hips, beta, L);
+  const auto cp = pj::to_planar(c, L);
+  CHECK(cp.has_value());
+  CHECK_NEAR(cp->x, P.x, 1e-12);
+  CHECK_NEAR(cp->y, P.y, 1e-12);
+  CHECK_NEAR(pj::_dot(c, c), 1.0, 1e-15);
+  // Parallel axle lines: the point at infinity (s_w = 0) along the axle, no threshold, no R_inf.
+  const std::array<double, 4> par{{0.3, 0.3, 0.3, 0.3}};
+  const pj::Sphere inf_pt = pj::current_icr(hips, par, L);
+  CHECK_BITS(inf_pt[2], 0.0);
+  CHECK(!pj::to_planar(inf_pt, L).has_value());
+  CHECK_NEAR(std::fabs(inf_pt[0] * std::cos(0.3) + inf_pt[1] * std::sin(0.3)), 0.0, 1e-15);
+  const Point far = pj::reported(inf_pt, L);  // reported finite, REPORT_RADIUS away
+  CHECK_NEAR(pymath::py_hypot(far.x, far.y), pj::REPORT_RADIUS, 1e-6);
+  // ... and the same through a pi flip (one wheel reversed): s_w ~ 0.
+  const std::array<double, 4> flip{{0.3, 0.3 + geometry::PI, 0.3, 0.3}};
+  CHECK_NEAR(pj::current_icr(hips, flip, L)[2], 0.0, 1e-15);
+  // Every axle line the same line (collinear hips, steered along it): a point of that line.
+  const std::array<Point, 3> row{{{-0.3, 0.0}, {0.0, 0.0}, {0.3, 0.0}}};
+  const std::array<double, 3> along{{0.5 * geometry::PI, 0.5 * geometry::PI, -0.5 * geometry::PI}};
+  const pj::Sphere on = pj::current_icr(row, along, 0.3);
+  CHECK_NEAR(pj::_dot(pj::axle_normal(row[0], along[0], 0.3), on), 0.0, 1e-15);
+  // ICR* (eq. 7): a spin is the origin, a translation the point at infinity of its axle
+  // direction, a zero twist holds ICR_curr.
+  const pj::Sphere spin = pj::desired_icr(Vec3{0.0, 0.0, 2.0}, L, c);
+  CHECK_BITS(spin[2], 1.0);
+  const pj::Sphere tr = pj::desired_icr(Vec3{0.5, 0.0, 0.0}, L, c);
+  CHECK_BITS(tr[0], -0.0);
+  CHECK_BITS(tr[1], 1.0);
+  CHECK_BITS(tr[2], 0.0);
+  CHECK_BITS(pj::desired_icr(Vec3{0.0, -0.0, 0.0}, L, c)[0], c[0]);
+  // Eq. (13) is continuous through infinity: the angle to a translation's ICR from either side.
+  const auto b_plus = pj::steer_angle_to_icr(hips[0], {0.0, 1.0, 1e-12}, L);
+  const auto b_minus = pj::steer_angle_to_icr(hips[0], {0.0, -1.0, 1e-12}, L);
+  CHECK(b_plus && b_minus);
+  CHECK_NEAR(geometry::reduce_mod_pi(*b_plus - *b_minus), 0.0, 1e-9);
+  CHECK(!pj::steer_angle_to_icr(hips[1], pj::from_planar(hips[1], L), L).has_value());
+  // The side sigma_i is the planar epsilon_i for a finite ICR in front (s_w > 0).
+  for (int i = 0; i < 4; ++i) {
+    CHECK_BITS(pj::side_of_axle(hips[i], 0.2 * i, c, L), icr::side_of_axle(hips[i], 0.2 * i, P));
+  }
+  // The gnomonic chart: coordinates and points round-trip; its centre is (0, 0).
+  const pj::Chart chart = pj::chart_at(c);
+  const Point o = pj::chart_coords(chart, c);
+  CHECK_NEAR(o.x, 0.0, 1e-15);
+  CHECK_NEAR(o.y, 0.0, 1e-15);
+  const Point q = pj::chart_coords(chart, pj::chart_point(chart, {0.3, -0.2}));
+  CHECK_NEAR(q.x, 0.3, 1e-15);
+  CHECK_NEAR(q.y, -0.2, 1e-15);
+  // A great circle that is the chart's line at infinity: no half-plane on its allowed side, an
+  // empty pair on the other.
+  const pj::Chart at_origin = pj::chart_at(pj::ORIGIN);
+  CHECK(pj::_chart_halfplane(at_origin, {0.0, 0.0, 1.0}, 1.0).count == 0);
+  CHECK(pj::_chart_halfplane(at_origin, {0.0, 0.0, 1.0}, -1.0).count == 2);
+  // A wheel's wedge in the chart holds the ICR its mid angle aims at.
+  for (int i = 0; i < 4; ++i) {
+    const double s = pj::side_of_axle(hips[i], beta[i], c, L);
+    const Wedge w = pj::wedge_halfplanes(chart, hips[i], beta[i] - 0.01, beta[i] + 0.01, s, L);
+    CHECK(w.count == 2);
+    for (int k = 0; k < w.count; ++k) {
+      const HalfPlane& h = w.halfplanes[static_cast<std::size_t>(k)];
+      CHECK(h.ax * o.x + h.ay * o.y <= h.b + 1e-12);
+    }
+  }
+  // Eq. (10) on the sphere: a step toward ICR*, at most ARC_STEP_MAX, none once there.
+  const auto [tangent, arc] = pj::arc_toward(c, tr);
+  CHECK(arc > 0.0 && arc <= 0.5 * geometry::PI);
+  const pj::Sphere ref = pj::icr_velocity_step(c, tr, {0.0, 0.0, 0.0}, 1e6, 0.025, 1e9, L);
+  CHECK_NEAR(std::acos(pymath::py_min(pj::_dot(ref, c), 1.0)), pj::ARC_STEP_MAX, 1e-12);
+  CHECK(pj::arc_toward(ref, tr).second < arc);
+  const pj::Sphere still = pj::icr_velocity_step(c, c, {0.0, 0.0, 0.0}, 0.0, 0.025, 30.0, L);
+  CHECK_BITS(still[0], c[0]);
+  (void)tangent;
+  // stopping_rate inverts braking::stop_distance at zero acceleration (both branches).
+  for (const double d : {1e-4, 0.01, 0.3, 2.0}) {
+    for (const double j : {500.0, 1e4, pymath::inf}) {
+      const double v = pj::stopping_rate(d, 25.0, j);
+      CHECK_NEAR(braking::stop_distance(v, 0.0, 25.0, j), d, 1e-12 * (1.0 + d));
+    }
+  }
+  CHECK_BITS(pj::stopping_rate(0.0, 25.0, 500.0), 0.0);
+  CHECK_BITS(pymath::py_pow(8.0, 1.0 / 3.0), 2.0);
+  CHECK_BITS(pymath::py_pow(0.0, 1.0 / 3.0), 0.0);
+}
+
+// The whole step with ControllerParams::robust(): a pinned robot (its drives measured at rest)
+// does not wind eq. (15)'s command up beyond the 20 % band, and reports TWIST_STALLED once that
+// has lasted stall_time; a robot that moves never does.
+static void test_twist_stalled() {
+  RobotModel model;
+  model.hip_positions = {{0.24, 0.2}, {-0.24, 0.2}, {-0.24, -0.2}, {0.24, -0.2}};
+  model.steer_offset = 0.0;
+  model.wheel_radius = 0.09;
+  const ControllerParams params = ControllerParams::robust();
+  for (const bool pinned : {true, false}) {
+    Controller ctrl(model, params);
+    std::array<double, 4> angles{}, rates{}, drives{};
+    int first = -1;
+    double vmax = 0.0;
+    for (int k = 0; k < 60; ++k) {
+      Measurement meas;  // perfect tracking, or the drives held at rest
+      if (pinned) {
+        for (std::size_t i = 0; i < 4; ++i) {
+          angles[i] = ctrl.state().steer_angles[i];
+          rates[i] = ctrl.state().steer_rates[i];
+        }
+        meas.kind = Measurement::Kind::given;
+        meas.steer_angles = angles.data();
+        meas.steer_rates = rates.data();
+        meas.drive_rates = drives.data();
+      }
+      const StepResult& r = ctrl.step(guards::Command::given, Vec3{0.3, 0.0, 0.0}, Vec3{}, meas);
+      if ((r.status & status::TWIST_STALLED) != 0 && first < 0) first = k;
+      vmax = pymath::py_max(vmax, r.twist[0]);
+    }
+    CHECK(vmax <= 0.3 * (1.0 + params.twist_correction_max) + 1e-12);
+    if (pinned) {
+      // held from the first steps on: stalled after stall_time, not before
+      CHECK(first * params.dt > params.stall_time - 1e-9);
+      CHECK(first * params.dt < params.stall_time + 0.25);
+      CHECK(ctrl.state().stall_age > params.stall_time);
+    } else {
+      CHECK(first < 0);
+      CHECK_BITS(ctrl.state().stall_age, 0.0);
+    }
+  }
+}
+
 int main() {
   test_pymath();
+  test_twist_stalled();
+  test_projective();
   test_geometry();
   test_kinematics();
   test_icr();

@@ -13,6 +13,7 @@
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
+#include "swmr/projective.hpp"
 #include "swmr/qp.hpp"
 #include "swmr/wedges.hpp"
 
@@ -43,6 +44,7 @@ static_assert(noexcept(kinematics::odometry({}, 0.0, 0.0, {}, {}, {}, 0.0)));
 static_assert(noexcept(icr::current_icr({}, {}, 0.0, 0.0)));
 static_assert(noexcept(qp::project_onto_polygon({}, {}, 0.0, {})));
 static_assert(noexcept(qp::least_violation_point({}, {})));
+static_assert(noexcept(projective::current_icr({}, {}, 0.0)));
 static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
@@ -51,7 +53,9 @@ static_assert(noexcept(std::declval<Controller&>().step(guards::Command::given, 
 
 // The whole step, N wheels on a circle, every limit enforced or the paper's configuration:
 // the number of allocations during `steps` steps after construction.
-static long controller_allocations(std::size_t n, bool robust, int steps) {
+enum class Config { paper, planar_robust, robust };
+
+static long controller_allocations(std::size_t n, Config config, int steps) {
   RobotModel model;
   for (std::size_t i = 0; i < n; ++i) {
     const double a = 6.283185307179586 * static_cast<double>(i) / static_cast<double>(n) + 0.3;
@@ -60,19 +64,13 @@ static long controller_allocations(std::size_t n, bool robust, int steps) {
   model.steer_offset = 0.045;
   model.wheel_radius = 0.09;
   ControllerParams params;
-  if (robust) {  // ControllerParams.robust() with every limit of the model
-    params.anchor = Anchor::reference;
-    params.reference_sync_time = 2.0;
-    params.twist_feedforward = params.exact_translation = params.project_without_dropped = true;
-    params.twist_gain = 10.0;
-    params.icr_gain = 20.0;
-    params.icr_rate_max = 30.0;
-    params.icr_saturation = icr::Saturation::norm;
-    params.singular_mode = SingularMode::settle;
-    params.enforce_drive_limits = params.enforce_steer_jerk = true;
-    params.steer_braking = params.icr_least_squares = params.steer_resync = true;
-    params.translation_handover = params.odometry_reference_rates = params.settle_own_hip = true;
-    params.jerk_plan_share = 0.1;
+  if (config != Config::paper) {  // ControllerParams.robust() with every limit of the model
+    params = ControllerParams::robust();
+    if (config == Config::planar_robust) {  // and the planar options beyond the paper
+      params.icr_space = IcrSpace::planar;
+      params.exact_translation = params.icr_least_squares = params.translation_handover = true;
+      params.icr_saturation = icr::Saturation::norm;
+    }
     model.drive_rate_max = 10.0;
     model.drive_accel_max = 30.0;
     model.steer_jerk_max = 1000.0;
@@ -149,6 +147,19 @@ int main() {
       sink += rv.first + geometry::reduce_mod_pi(beta[i] + k) +
               icr::steer_angle_to_icr(hips[i], want).value_or(0.0);
     }
+    const projective::Sphere sc = projective::current_icr(hips, beta, 0.3);
+    const projective::Sphere sd = projective::desired_icr(twist, 0.3, sc);
+    const auto [tangent, arc] = projective::arc_toward(sc, sd);
+    const double ar = projective::arc_rate(hips, sc, tangent, arc, rates, 2.0, 25.0, 500.0, 20.0,
+                                           0.025, 0.3);
+    const projective::Sphere sr = projective::icr_velocity_step(
+        sc, sd, projective::desired_icr_rate(twist, Vec3{0.1, 0.0, -0.2}, 0.3, sd), ar, 0.025,
+        30.0, 0.3, projective::braking_arc_rate(hips, sc, tangent, arc, 25.0, 500.0, 0.3));
+    const projective::Chart chart = projective::chart_at(sc);
+    const Wedge pw = projective::wedge_halfplanes(chart, hips[0], beta[0] - 0.05, beta[0] + 0.05,
+                                                  projective::side_of_axle(hips[0], beta[0], sc, 0.3),
+                                                  0.3);
+    sink += projective::reported(sr, 0.3).x + projective::chart_coords(chart, sr).y + pw.count;
     const auto p = qp::project_onto_polygon(ref, hps, qp::FEASIBILITY_TOL, scratch);
     const auto lv = qp::least_violation_point(ref, hps);
     const Vec3 proj = kinematics::project_to_null_space(rows, twist, 1e-3);
@@ -161,10 +172,13 @@ int main() {
   std::printf("allocations during 1000 x (N = %zu leaves): %ld (sink %g)\n", N, allocated, sink);
   CHECK(allocated == 0);
   for (std::size_t n : {3u, 4u, 6u, 8u, 12u}) {
-    for (bool robust : {false, true}) {
-      allocated = controller_allocations(n, robust, 2000);
+    for (Config config : {Config::paper, Config::planar_robust, Config::robust}) {
+      allocated = controller_allocations(n, config, 2000);
       std::printf("allocations during 2000 Controller steps (N = %zu, %s): %ld\n", n,
-                  robust ? "robust" : "paper", allocated);
+                  config == Config::paper           ? "paper"
+                  : config == Config::planar_robust ? "robust, planar ICR"
+                                                    : "robust (projective ICR)",
+                  allocated);
       CHECK(allocated == 0);
     }
   }

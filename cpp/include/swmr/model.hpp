@@ -73,6 +73,32 @@ struct ControllerParams {
   double twist_correction_max = std::numeric_limits<double>::infinity();
   double stall_time = std::numeric_limits<double>::infinity();
 
+  /// ControllerParams.robust(): every improvement beyond the paper (the same values as the
+  /// Python preset; tests/test_native.py compares them field by field).
+  static ControllerParams robust() noexcept {
+    ControllerParams p;
+    p.icr_space = IcrSpace::projective;
+    p.anchor = Anchor::reference;
+    p.reference_sync_time = 5.0;
+    p.twist_feedforward = true;
+    p.project_without_dropped = true;
+    p.twist_gain = 10.0;
+    p.icr_gain = 20.0;
+    p.icr_rate_max = 30.0;
+    p.singular_mode = SingularMode::settle;
+    p.enforce_drive_limits = true;
+    p.enforce_steer_jerk = true;
+    p.enforce_steer_range = true;
+    p.steer_braking = true;
+    p.steer_resync = true;
+    p.odometry_reference_rates = true;
+    p.settle_own_hip = true;
+    p.jerk_plan_share = 0.1;
+    p.twist_correction_max = 0.2;
+    p.stall_time = 0.5;
+    return p;
+  }
+
   /// Per-step weight of the measurement in the reference anchor: min(1, t_s / tau).
   double sync_gain() const noexcept {
     const double g = dt / reference_sync_time;
