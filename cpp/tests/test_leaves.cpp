@@ -42,6 +42,15 @@ static void test_pymath() {
   CHECK_BITS(py_atan2(-0.0, -1.0), -3.141592653589793);
   CHECK_BITS(py_square(-3.0), 9.0);
   CHECK_BITS(py_fmod(1.5, inf), 1.5);
+  // sum(): [1e16, 1.0, -1e16] is 1.0 compensated (CPython 3.12+), 0.0 left to right (3.11).
+  const double vals[3] = {1e16, 1.0, -1e16};
+  CHECK_BITS(py_sum(vals, 3), SWMR_CPYTHON_SUM >= 312 ? 1.0 : 0.0);
+  PySum acc;
+  for (const double v : vals) acc.add(v);
+  CHECK_BITS(acc.value(), py_sum(vals, 3));
+  CHECK_BITS(PySum().value(), 0.0);
+  const double neg[1] = {-0.0};
+  CHECK_BITS(py_sum(neg, 1), 0.0);  // the int start: 0 + -0.0 is 0.0
 }
 
 static void test_geometry() {
