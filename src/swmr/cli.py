@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
+import math
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 from . import __version__
@@ -19,7 +23,22 @@ from .robots import PRESETS
 from .sim import PLANTS, SimLog, check_log_size, make_plant, simulate
 from .trajectories import BenchmarkTrajectory, RandomCommands
 
-EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA = 0, 1, 2, 3
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+# Bounds of `swmr animate`'s options: a GIF's frame delay is counted in 1/100 s (browsers show
+# delays below 2/100 s as 10/100 s), and the figure is 7 in x dpi square.
+ANIMATE_FPS = (0.1, 50.0)  # [frames/s]
+ANIMATE_DPI = (20.0, 300.0)  # [dots per inch] -> 140-2100 px
+ANIMATE_SPEED = (0.01, 1000.0)  # [x real time]
+ANIMATE_FRAMES_MAX = 20_000
+ANIMATE_BYTES_MAX = 2 << 30  # frames x pixels [B] held by Pillow until the GIF is written
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors: the message, then where the usage is."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see `{self.prog} --help`)\n")
 
 
 def _positive_float(text: str) -> float:
@@ -30,6 +49,21 @@ def _positive_float(text: str) -> float:
     if not x > 0 or x == float("inf"):
         raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
     return x
+
+
+def _bounded(lo: float, hi: float, unit: str):
+    """An argparse type: a number in [lo, hi] (the error names the value and the range)."""
+
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not lo <= x <= hi:  # NaN fails too
+            raise argparse.ArgumentTypeError(f"{text!r}: must be in [{lo:g}, {hi:g}] {unit}")
+        return x
+
+    return parse
 
 
 def _period(text: str) -> float:
@@ -128,25 +162,121 @@ def _period_list(text: str) -> list[float]:
     return out
 
 
-def _out_dir(path: str, option: str = "--out") -> Path:
-    """The output directory, created with its parents; an existing file there is an error."""
-    out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{option} {path!r} is an existing file: give a directory (it is created if missing)")
+def _make_dir(path: Path, what: str) -> bool:
+    """Create directory ``path`` with its parents; True if it did not exist. ``what`` names
+    it in the error (an existing file in the way, no permission, ...)."""
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"{what} {str(path)!r} is an existing file: give a directory (it is created if missing)")
+    existed = path.is_dir()
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ConfigError(f"{option} {path!r}: cannot create the directory: {exc.strerror}") from None
-    return out
+        raise ConfigError(f"{what} {str(path)!r}: cannot create the directory: {exc.strerror or exc}") from None
+    return not existed
 
 
 def _out_file(path: str, option: str) -> Path:
-    """An output file whose missing parent directories are created (as --out does)."""
+    """An output file, checked before any run: its missing parent directories are created
+    (as --out does) and the file must be writable there. Nothing is left behind by the check."""
     out = Path(path)
     if out.is_dir():
         raise ConfigError(f"{option} {path!r} is a directory: give a file name")
-    _out_dir(str(out.parent) if str(out.parent) else ".", f"{option}'s directory")
+    _make_dir(out.parent, f"{option} {path!r}: the directory")
+    existed = out.exists()
+    try:
+        with out.open("ab"):  # appends nothing: an existing file is left as it is
+            pass
+    except OSError as exc:
+        raise ConfigError(f"{option} {path!r}: cannot write this file: {exc.strerror or exc}") from None
+    if not existed:
+        out.unlink(missing_ok=True)
     return out
+
+
+@contextlib.contextmanager
+def _replacing(target: Path):
+    """Write to a temporary file beside ``target`` (same suffix), renamed onto it only when
+    the block succeeds: an interrupted or failed write leaves the old file, or none."""
+    tmp = target.with_name(f".{target.stem}.swmr-partial{target.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+class _Interrupted(Exception):
+    """Ctrl-C, with a note on what was left (``main`` prints it and exits 130)."""
+
+
+class _OutDir:
+    """The output directory of a run (``--out``), checked before the run.
+
+    While a run writes its files, a marker file ``INCOMPLETE`` says so; it is removed once
+    every file is written, so an interrupted or failed run leaves a directory clearly marked
+    incomplete. A hidden manifest lists the files the last run wrote there: a new run removes
+    those it does not write again (e.g. the figures of a previous run, with ``--no-plots``),
+    and never any other file.
+    """
+
+    MARKER = "INCOMPLETE"
+    MANIFEST = ".swmr-outputs.json"
+
+    def __init__(self, path: str, option: str = "--out") -> None:
+        self.path = Path(path)
+        self.option = option
+        self.created = _make_dir(self.path, option)
+        try:
+            fd, probe = tempfile.mkstemp(dir=self.path, prefix=".swmr-write-test-")
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as exc:
+            self.discard()
+            raise ConfigError(f"{option} {path!r}: cannot write in this directory: {exc.strerror or exc}") from None
+
+    def check(self, names) -> None:
+        """Before the run: none of the files to write is a directory or unwritable."""
+        for name in names:
+            p = self.path / name
+            if p.is_dir() or (p.exists() and not os.access(p, os.W_OK)):
+                raise ConfigError(f"{self.option} {str(self.path)!r}: cannot write {name} there "
+                                  f"({'a directory' if p.is_dir() else 'read-only'} of that name)")
+
+    def discard(self) -> None:
+        """Remove the directory if this run created it and left it empty."""
+        if self.created:
+            with contextlib.suppress(OSError):
+                self.path.rmdir()
+
+    def _previous(self) -> list[str]:
+        try:
+            files = json.loads((self.path / self.MANIFEST).read_text(encoding="utf-8"))["files"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return []
+        # Plain names only: the manifest never reaches outside the directory.
+        return [f for f in files if isinstance(f, str) and f == Path(f).name and f not in ("", ".", "..")]
+
+    @contextlib.contextmanager
+    def writing(self, command: str, names):
+        """Mark the directory incomplete, remove the previous run's files not in ``names``,
+        run the block that writes ``names``, then remove the mark."""
+        names = list(names)
+        marker = self.path / self.MARKER
+        marker.write_text(
+            f"swmr {command} was writing this directory and did not finish (interrupted or "
+            f"failed): its files ({', '.join(names)}) may be missing, partial or from an earlier "
+            "run. Run the command again to replace them.\n", encoding="utf-8")
+        try:
+            for name in set(self._previous()) - set(names):
+                stale = self.path / name
+                if stale.is_file() or stale.is_symlink():
+                    stale.unlink()
+            (self.path / self.MANIFEST).write_text(
+                json.dumps({"command": f"swmr {command}", "files": names}, indent=2), encoding="utf-8")
+            yield self.path
+        except KeyboardInterrupt:
+            raise _Interrupted(f"{self.path}/ is incomplete (see {marker})") from None
+        marker.unlink()
 
 
 def _check_scheduler(address: str) -> None:
@@ -325,13 +455,18 @@ def _add_animate_command(sub) -> None:
     a.add_argument("log", metavar="LOG.npz")
     a.add_argument("-o", "--output", default="animation.gif", metavar="FILE.gif",
                    help="GIF to write (default: animation.gif)")
-    a.add_argument("--fps", type=_positive_float, default=20.0, help="frames per second (default: 20)")
-    a.add_argument("--speed", type=_positive_float, default=1.0,
-                   help="playback speed, x real time (default: 1)")
-    a.add_argument("--start", type=float, default=0.0, metavar="S", help="first time [s] (default: 0)")
-    a.add_argument("--end", type=float, default=None, metavar="S", help="last time [s] (default: end)")
-    a.add_argument("--dpi", type=_positive_float, default=100.0,
-                   help="resolution: the GIF is 7 in x DPI pixels square (default: 100, 700 px)")
+    a.add_argument("--fps", type=_bounded(*ANIMATE_FPS, "frames per second"), default=20.0,
+                   help=f"frames per second, in [{ANIMATE_FPS[0]:g}, {ANIMATE_FPS[1]:g}] (default: 20)")
+    a.add_argument("--speed", type=_bounded(*ANIMATE_SPEED, "x real time"), default=1.0,
+                   help=f"playback speed, x real time, in [{ANIMATE_SPEED[0]:g}, {ANIMATE_SPEED[1]:g}] "
+                   "(default: 1)")
+    a.add_argument("--start", type=_bounded(0.0, 1e9, "s"), default=0.0, metavar="S",
+                   help="first time [s] (default: 0)")
+    a.add_argument("--end", type=_bounded(0.0, 1e9, "s"), default=None, metavar="S",
+                   help="last time [s] (default: end)")
+    a.add_argument("--dpi", type=_bounded(*ANIMATE_DPI, "dots per inch"), default=100.0,
+                   help=f"resolution: the GIF is 7 in x DPI pixels square, DPI in [{ANIMATE_DPI[0]:g}, "
+                   f"{ANIMATE_DPI[1]:g}] (default: 100, 700 px)")
     a.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     a.set_defaults(func=cmd_animate)
 
@@ -352,7 +487,7 @@ def _add_robot_command(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="swmr",
         description="Motion-discontinuity-robust ICR control of steerable wheeled mobile robots "
         "(Sorour et al., RA-L 2017).",
@@ -391,6 +526,27 @@ def _params(args) -> ControllerParams:
     return dataclasses.replace(params, dt=args.dt) if args.dt is not None else params
 
 
+# The files a benchmark / simulate / replay run writes in --out (figures unless --no-plots).
+RUN_FILES = ("metrics.json", "log.npz", "log.csv", "log.meta.json", "robot.toml", "config.toml")
+RUN_FIGURES = ("fig8.png", "icr_path.png")
+# Below this control period [s] the paper's configuration limit-cycles on the benchmark
+# (jumps that never settle: 1 of 13 at 10 ms, 7 of 13 at 2 ms); robust() is made for them.
+PAPER_DT_MIN = 0.01
+
+
+def _is_paper(params) -> bool:
+    return isinstance(params, ControllerParams) and dataclasses.replace(params, dt=0.025) == ControllerParams()
+
+
+def _short_period_hint(args, params, dt: float | None = None) -> None:
+    """A note on stderr when the paper's configuration runs below 10 ms."""
+    dt = params.dt if dt is None else dt
+    if _is_paper(params) and dt < PAPER_DT_MIN and not getattr(args, "quiet", False):
+        print(f"swmr: note: at t_s = {dt:g} s the paper's configuration limit-cycles (jumps that "
+              f"never settle below t_s = {PAPER_DT_MIN:g} s); `--config robust` is the "
+              "configuration for short control periods (1-25 ms)", file=sys.stderr)
+
+
 def _run(args, model, trajectory, duration=None) -> int:
     if not args.no_plots:
         from .plots import ensure_available
@@ -404,34 +560,42 @@ def _run(args, model, trajectory, duration=None) -> int:
     plant = make_plant(args.plant, args.lag_tau)
     check_log_size(model.num_wheels, params.dt, duration or trajectory.duration,
                    truth=hasattr(plant, "ground_truth"))
-    out = _out_dir(args.out)  # before the run: a bad --out fails in no time
+    # Every output location is checked before the run: a bad one fails in no time.
+    mcap = _out_file(args.log, "--log") if args.log else None
+    names = list(RUN_FILES) + ([] if args.no_plots else list(RUN_FIGURES))
+    out = _OutDir(args.out)
+    _short_period_hint(args, params)
     bar = _Progress(args, f"{args.command} ({args.plant})")
     try:
+        out.check(names)
         log = simulate(model, trajectory, params=params, plant=plant, duration=duration, progress=bar)
+        metrics = compute_metrics(log, model)
+    except BaseException:
+        out.discard()  # nothing written yet: leave nothing behind
+        raise
     finally:
         bar.close()
-    metrics = compute_metrics(log, model)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))
-    log.save(out / "log.npz")
-    log.save(out / "log.csv")
-    # The two files that reproduce the run: `swmr simulate --robot robot.toml --config config.toml`.
-    (out / "robot.toml").write_text(robot_to_toml(model))
-    (out / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
-    written = ["metrics.json", "log.npz", "log.csv", "log.meta.json", "robot.toml", "config.toml"]
+    with out.writing(args.command, names):
+        (out.path / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=False))
+        log.save(out.path / "log.npz")
+        log.save(out.path / "log.csv")
+        # The two files that reproduce the run: `swmr simulate --robot robot.toml --config config.toml`.
+        (out.path / "robot.toml").write_text(robot_to_toml(model))
+        (out.path / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
+        if not args.no_plots:
+            from .plots import plot_fig8, plot_icr_path
+
+            title = (f"{model.name}, {type(trajectory).__name__}, {args.plant} plant, "
+                     f"config {args.config}, t_s = {params.dt} s")
+            plot_fig8(log, out.path / "fig8.png", title)
+            plot_icr_path(log, out.path / "icr_path.png", title)
     elsewhere = []
-    if args.log:
+    if mcap is not None:
         from .rosio import write_mcap
 
-        write_mcap(log, args.log)
-        elsewhere.append(str(args.log))
-    if not args.no_plots:
-        from .plots import plot_fig8, plot_icr_path
-
-        title = (f"{model.name}, {type(trajectory).__name__}, {args.plant} plant, "
-                 f"config {args.config}, t_s = {params.dt} s")
-        plot_fig8(log, out / "fig8.png", title)
-        plot_icr_path(log, out / "icr_path.png", title)
-        written += ["fig8.png", "icr_path.png"]
+        with _replacing(mcap) as tmp:
+            write_mcap(log, tmp)
+        elsewhere.append(str(mcap))
     if args.json:
         print(json.dumps(metrics, indent=2))
     elif not args.quiet:
@@ -439,7 +603,7 @@ def _run(args, model, trajectory, duration=None) -> int:
         w = max(len(k) for k, _ in rows)
         for k, v in rows:
             print(f"{k:<{w}}  {v}")
-        print(f"wrote {', '.join(written)} to {out}/" + "".join(f"; wrote {p}" for p in elsewhere))
+        print(f"wrote {', '.join(names)} to {out.path}/" + "".join(f"; wrote {p}" for p in elsewhere))
     return EXIT_OK
 
 
@@ -448,11 +612,31 @@ def cmd_benchmark(args) -> int:
     return _run(args, model, BenchmarkTrajectory(model))
 
 
+def _check_bag(path: str) -> None:
+    """A recording to replay exists and is something replay reads, else a message saying what is."""
+    p = Path(path)
+    if not p.exists():
+        raise ConfigError(f"replay: {path!r} does not exist (give a rosbag2 folder, an MCAP file or a CSV)")
+    if p.is_dir() and not (p / "metadata.yaml").exists():
+        inside = sorted(q.name for q in p.iterdir())
+        mcaps = [n for n in inside if n.endswith(".mcap")]
+        what = ("it is empty" if not inside else
+                f"it holds {', '.join(inside[:8])}{', ...' if len(inside) > 8 else ''}")
+        hint = f"; replay one of its MCAP files, e.g. {str(p / mcaps[0])!r}" if mcaps else ""
+        raise ConfigError(f"replay: {path!r} is a directory but not a rosbag2 folder (no "
+                          f"metadata.yaml; {what}){hint}")
+
+
 def cmd_replay(args) -> int:
     from .rosio import ReplayTrajectory, read_twist_stream
 
     model = _model(args)
-    times, twists = read_twist_stream(args.bag, args.topic)
+    _check_bag(args.bag)
+    try:
+        times, twists = read_twist_stream(args.bag, args.topic)
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"replay: {args.bag}: not a text CSV (not UTF-8 at byte offset {exc.start}); "
+                          "give a CSV with columns t, vx, vy, wz, a rosbag2 folder or an MCAP file") from None
     traj = ReplayTrajectory(times, twists, acceleration=args.acceleration)
     return _run(args, model, traj, traj.duration)
 
@@ -486,18 +670,27 @@ def cmd_compare(args) -> int:
     for p in plants:
         if p not in PLANTS:
             raise ConfigError(f"--plants: unknown plant {p!r} (valid: {', '.join(PLANTS)})")
+    if len(set(plants)) != len(plants):
+        twice = next(p for p in plants if plants.count(p) > 1)
+        raise ConfigError(f"--plants: {twice!r} is given twice: each plant runs once")
     if args.stress_steps < 1:
         raise ConfigError(f"--stress-steps = {args.stress_steps}: must be >= 1")
     configs = {}
     for spec in args.configs:
         name = Path(spec).stem if spec.endswith(".toml") else spec
+        if name in configs:
+            alias = f" (as {name!r}, a TOML file being named by its file name)" if name != spec else ""
+            raise ConfigError(f"configuration {spec!r} is given twice{alias}: each configuration runs "
+                              "once; give distinct configurations")
         configs[name] = _config(spec, baselines=True)
     for name, config in configs.items():
         if isinstance(config, ControllerParams):
             check_log_size(model.num_wheels, config.dt, args.stress_steps * config.dt)
-    out = _out_dir(args.out)
+    mcap = _out_file(args.log, "--log") if args.log else None
+    out = _OutDir(args.out)
     if args.dt is not None:
         return _compare_periods(args, model, configs, plants, out)
+    names = ["compare.json"] + ([] if args.no_plots else ["compare.png", "slip.png"])
     logs: dict = {}
     runs = len(configs) * len(plants) * 2
     done = [0]
@@ -507,34 +700,39 @@ def cmd_compare(args) -> int:
         done[0] += 1
         bar(done[0], runs)
 
+    for config in configs.values():
+        if isinstance(config, ControllerParams):
+            _short_period_hint(args, config)
     try:
+        out.check(names)
         rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
                        seed=args.seed, lag_time_constant=args.lag_tau, logs=logs, on_run=on_run)
+    except BaseException:
+        out.discard()
+        raise
     finally:
         bar.close()
-    (out / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
-    written = ["compare.json"]
-    if not args.no_plots:
-        from .plots import plot_compare, plot_slip
+    with out.writing(args.command, names):
+        (out.path / "compare.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
+        if not args.no_plots:
+            from .plots import plot_compare, plot_slip
 
-        plot_compare(rows, out / "compare.png", f"{model.name}: {', '.join(configs)}")
-        written.append("compare.png")
-        if logs:
-            plot_slip(logs, out / "slip.png", f"{model.name}, benchmark: wheel slip")
-            written.append("slip.png")
-    if args.log:
+            plot_compare(rows, out.path / "compare.png", f"{model.name}: {', '.join(configs)}")
+            plot_slip(logs, out.path / "slip.png", f"{model.name}, benchmark: wheel slip")
+    if mcap is not None:
         from .rosio import write_mcap
 
-        write_mcap({f"{c}/{p}": lg for (c, p), lg in logs.items()}, args.log)
+        with _replacing(mcap) as tmp:
+            write_mcap({f"{c}/{p}": lg for (c, p), lg in logs.items()}, tmp)
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not args.quiet:
         print(format_table(rows))
-        print(f"wrote {', '.join(written)} to {out}/" + (f"; wrote {args.log}" if args.log else ""))
+        print(f"wrote {', '.join(names)} to {out.path}/" + (f"; wrote {mcap}" if mcap else ""))
     return EXIT_OK
 
 
-def _compare_periods(args, model, configs, plants, out: Path) -> int:
+def _compare_periods(args, model, configs, plants, out: _OutDir) -> int:
     """``swmr compare --dt LIST``: the benchmark at every period; writes periods.json."""
     runs, done = len(configs) * len(plants) * len(args.dt), [0]
     bar = _Progress(args, "compare --dt")
@@ -543,17 +741,25 @@ def _compare_periods(args, model, configs, plants, out: Path) -> int:
         done[0] += 1
         bar(done[0], runs)
 
+    for config in configs.values():
+        if isinstance(config, ControllerParams):
+            _short_period_hint(args, config, min(args.dt))
     try:
+        out.check(["periods.json"])
         rows = compare_periods(model, configs, args.dt, plants=plants,
                                lag_time_constant=args.lag_tau, on_run=on_run)
+    except BaseException:
+        out.discard()
+        raise
     finally:
         bar.close()
-    (out / "periods.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
+    with out.writing(args.command, ["periods.json"]):
+        (out.path / "periods.json").write_text(json.dumps({"robot": model.name, "rows": rows}, indent=2))
     if args.json:
         print(json.dumps(rows, indent=2))
     elif not args.quiet:
         print(format_period_table(rows))
-        print(f"wrote periods.json to {out}/")
+        print(f"wrote periods.json to {out.path}/")
     return EXIT_OK
 
 
@@ -564,74 +770,125 @@ def cmd_config(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import expand, load_spec, run_sweep, write_rows
+    from .sweep import SweepInterrupted, expand, load_spec, run_sweep, worker_count, write_rows
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers = {args.workers}: must be >= 1")
-    tasks = expand(load_spec(args.spec))
+    tasks = expand(load_spec(args.spec))  # every task checked: parameters and run size
     if args.dry_run:
-        print(f"{len(tasks)} tasks")
+        print(f"{len(tasks)} tasks")  # each checked by expand(): parameters and log size
         return EXIT_OK
-    if Path(args.output).suffix not in (".csv", ".parquet"):
+    output = Path(args.output)
+    if output.suffix not in (".csv", ".parquet"):
         raise ConfigError(f"--output {args.output!r}: suffix must be .csv or .parquet")
     from .errors import require
 
     # Fail before hours of runs, not after them.
-    if Path(args.output).suffix == ".parquet":
+    if output.suffix == ".parquet":
         require("pyarrow.parquet", "sweep", "Writing Parquet")
     if args.scheduler:
         require("dask.distributed", "sweep", "Sweeps on a Dask cluster")
         _check_scheduler(args.scheduler)
     _out_file(args.output, "--output")
+    workers = None if args.scheduler else worker_count(args.workers, len(tasks))
+    if args.workers is not None and workers is not None and workers < args.workers and not args.quiet:
+        print(f"swmr: note: --workers {args.workers}: using {workers} ({len(tasks)} tasks, "
+              f"{worker_count(None, 1 << 30)} cores)", file=sys.stderr)
     bar = _Progress(args, "sweep")
     try:
-        rows = run_sweep(tasks, workers=args.workers, scheduler=args.scheduler, progress=bar)
+        rows = run_sweep(tasks, workers=workers, scheduler=args.scheduler, progress=bar)
+    except SweepInterrupted as exc:
+        bar.close()
+        done = [r for r in exc.rows if r is not None]
+        if not done:
+            raise _Interrupted("no run had finished: nothing written") from None
+        partial = output.with_name(f"{output.stem}.partial{output.suffix}")
+        write_rows(done, partial)
+        raise _Interrupted(f"wrote the {len(done)} of {len(tasks)} runs done to {partial} "
+                           "(column task: which ones)") from None
     finally:
         bar.close()
-    write_rows(rows, args.output)
+    try:
+        with _replacing(output) as tmp:
+            write_rows(rows, tmp)
+    except OSError as exc:  # the rows are not lost: saved where they can be
+        fd, rescue = tempfile.mkstemp(prefix="swmr-sweep-", suffix=output.suffix)
+        os.close(fd)
+        write_rows(rows, rescue)
+        raise ConfigError(f"--output {args.output!r}: cannot write it ({exc.strerror or exc}); "
+                          f"the {len(rows)} rows are saved in {rescue}") from None
     if not args.quiet:
         print(f"{len(rows)} runs -> {args.output}")
     return EXIT_OK
 
 
+def _write_text_output(args, text: str) -> None:
+    """``-o FILE`` (checked before anything is computed by the caller) or stdout."""
+    if args.output:
+        with _replacing(Path(args.output)) as tmp:
+            tmp.write_text(text)
+    else:
+        sys.stdout.write(text)
+
+
 def cmd_export_mjcf(args) -> int:
     from .mjsim import robot_to_mjcf
 
-    text = robot_to_mjcf(PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args))
     if args.output:
-        _out_file(args.output, "--output").write_text(text)
+        _out_file(args.output, "--output")
+    if args.robot in PRESETS:
+        model = PRESETS[args.robot]()
+    elif not Path(args.robot).exists():
+        raise ConfigError(f"export-mjcf: {args.robot!r} is neither a preset ({', '.join(sorted(PRESETS))}) "
+                          "nor an existing robot file (TOML or URDF)")
     else:
-        sys.stdout.write(text)
+        model = _model_from(args.robot, args)
+    _write_text_output(args, robot_to_mjcf(model))
     return EXIT_OK
 
 
 def cmd_animate(args) -> int:
-    from .plots import animate
+    from .plots import animate, ensure_available
 
     path = Path(args.log)
     if not path.exists():
         raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)")
-    log = SimLog.load(path)  # ConfigError naming the file if it is not a swmr .npz log
     if Path(args.output).suffix.lower() != ".gif":
         raise ConfigError(f"-o {args.output!r}: the animation is a GIF: give a .gif file name")
     target = _out_file(args.output, "-o")
+    ensure_available()
+    log = SimLog.load(path)  # ConfigError naming the file if it is not a swmr .npz log
+    dt = float(log.meta["params"]["dt"])
+    t_end = float(log.t[-1]) if log.num_steps else 0.0
+    end = t_end if args.end is None else min(args.end, t_end)
+    if not (math.isfinite(args.start) and 0.0 <= args.start < end):
+        raise ConfigError(f"--start {args.start:g} / --end {end:g}: need 0 <= start < end "
+                          f"(the log runs from 0 to {t_end:.3f} s)")
+    step = max(1, round(args.speed / (args.fps * dt)))
+    frames = int((end - args.start) / dt) // step + 1
+    pixels = round(7 * args.dpi) ** 2
+    if frames > ANIMATE_FRAMES_MAX or frames * pixels > ANIMATE_BYTES_MAX:
+        raise ConfigError(
+            f"animate: {end - args.start:g} s at --fps {args.fps:g} x --speed {args.speed:g} is {frames} "
+            f"frames of {round(7 * args.dpi)} px square ({frames * pixels / 1e9:.3g} GB held until the GIF is "
+            f"written); the limit is {ANIMATE_FRAMES_MAX} frames and {ANIMATE_BYTES_MAX / 1e9:.3g} GB: lower "
+            "--fps or --dpi, raise --speed, or animate a part with --start/--end")
     bar = _Progress(args, "animate", unit="frame")
     try:
-        out = animate(log, target, fps=args.fps, speed=args.speed, start=args.start, end=args.end,
-                      dpi=args.dpi, progress=bar)
+        with _replacing(target) as tmp:
+            animate(log, tmp, fps=args.fps, speed=args.speed, start=args.start, end=args.end,
+                    dpi=args.dpi, progress=bar)
     finally:
         bar.close()
     if not args.quiet:
-        print(f"wrote {out}")
+        print(f"wrote {target} ({frames} frames)")
     return EXIT_OK
 
 
 def cmd_robot_export(args) -> int:
-    text = robot_to_toml(PRESETS[args.preset]())
     if args.output:
-        _out_file(args.output, "--output").write_text(text)
-    else:
-        sys.stdout.write(text)
+        _out_file(args.output, "--output")
+    _write_text_output(args, robot_to_toml(PRESETS[args.preset]()))
     return EXIT_OK
 
 
@@ -647,9 +904,14 @@ def cmd_robot_check(args) -> int:
     return EXIT_OK
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _describe_os_error(exc: OSError) -> str:
+    where = " -> ".join(repr(str(f)) for f in (exc.filename, exc.filename2) if f is not None)
+    return f"{where}: {exc.strerror or exc}" if where else str(exc.strerror or exc)
+
+
+def run_command(args) -> int:
+    """Run a parsed command; every failure becomes one line on stderr and an exit code:
+    1 invalid input (or an operating-system error on a file), 3 a missing extra, 130 Ctrl-C."""
     try:
         return int(args.func(args))
     except MissingDependencyError as exc:
@@ -660,7 +922,25 @@ def main(argv: list[str] | None = None) -> int:
         print(f"swmr: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     except BrokenPipeError:  # e.g. `swmr robot export mpo700 | head`
+        with contextlib.suppress(OSError):  # no second error when Python flushes stdout at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
+    except (KeyboardInterrupt, _Interrupted) as exc:
+        note = f": {exc}" if isinstance(exc, _Interrupted) else ""
+        print(f"swmr: interrupted{note}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # a file that became unwritable mid-run, a full disk, ...
+        print(f"swmr: error: {_describe_os_error(exc)}", file=sys.stderr)
+        return EXIT_ERROR
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        print("swmr: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return run_command(args)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,9 +18,16 @@ def read_toml(path: str | Path, what: str) -> dict:
     """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it."""
     path = Path(path)
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except IsADirectoryError:
+        raise ConfigError(f"cannot read {what} {str(path)!r}: it is a directory, expected a TOML file") from None
     except OSError as exc:
-        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"{path}: not a TOML {what} (not UTF-8 text: byte 0x{exc.object[exc.start]:02x} at "
+            f"offset {exc.start}; TOML files are UTF-8 text)"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
 

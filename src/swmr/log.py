@@ -7,6 +7,8 @@ from __future__ import annotations
 import csv
 import json
 import math
+import zipfile
+import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,6 +89,10 @@ _SCHEMA_BY_KEY = {f.key: f for f in LOG_SCHEMA}
 # 1 GiB that is 2.8 million steps of an N = 4 robot (19 h at t_s = 25 ms, 1.5 h at 2 ms); the
 # CSV a CLI run also writes is about 2.5 x larger. Longer runs: pass max_log_bytes= or split.
 LOG_BYTES_MAX = 1 << 30
+
+# Rows of a CSV log formatted at a time by :meth:`SimLog.save` (~6.5 kB of text and Python
+# strings per row of an N = 4 log: a block holds ~30 MB, whatever the length of the run).
+CSV_BLOCK_ROWS = 5000
 
 
 def log_bytes_per_step(num_wheels: int, truth: bool = False) -> int:
@@ -201,9 +207,12 @@ class SimLog:
             with path.open("w", newline="") as fh:
                 csv.writer(fh).writerow([c for c, _ in cols])
                 # The values are numbers (no separator or quote to escape): joined directly, as
-                # csv.writer would write them, ~3x faster on long logs.
-                columns = [list(map(repr, a.tolist())) for _, a in cols]
-                fh.write("".join(",".join(row) + "\r\n" for row in zip(*columns)))
+                # csv.writer would write them, ~3x faster on long logs. Written in blocks of
+                # rows, so the text in memory does not grow with the length of the run.
+                for a in range(0, self.num_steps, CSV_BLOCK_ROWS):
+                    b = a + CSV_BLOCK_ROWS
+                    columns = [list(map(repr, x[a:b].tolist())) for _, x in cols]
+                    fh.write("".join(",".join(row) + "\r\n" for row in zip(*columns)))
             path.with_suffix(".meta.json").write_text(_strict_dumps(meta, indent=2))
         return path
 
@@ -211,6 +220,8 @@ class SimLog:
     def load(cls, path: str | Path) -> "SimLog":
         """Read a log written by :meth:`save` as ``.npz``."""
         path = Path(path)
+        if path.is_dir():
+            raise ConfigError(f"{str(path)!r} is a directory: give the log.npz written by benchmark/simulate in it")
         if path.suffix != ".npz":
             raise ConfigError(
                 f"{str(path)!r}: a swmr log to read must be the .npz written by benchmark/simulate "
@@ -223,5 +234,8 @@ class SimLog:
                 return cls(t=z["t"], data=data, meta=meta)
         except FileNotFoundError:
             raise ConfigError(f"log file {str(path)!r} does not exist (write one with `swmr benchmark`)") from None
-        except (OSError, ValueError, KeyError, EOFError) as exc:
-            raise ConfigError(f"{path}: not a swmr log (.npz written by benchmark/simulate): {exc}") from None
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+            raise ConfigError(
+                f"{path}: not a swmr log (the .npz written by benchmark/simulate), or a truncated "
+                f"one: {type(exc).__name__}: {exc}"
+            ) from None

@@ -39,6 +39,7 @@ from .types import Status
 from .errors import ConfigError, require
 from .model import RobotModel
 from .log import SimLog
+from .metrics import JUMP_MIN
 
 _SEP = "=" * 80 + "\n"
 _TIME = "int32 sec\nuint32 nanosec\n"
@@ -277,7 +278,8 @@ def _read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
 class ReplayTrajectory:
     """A recorded twist stream as a trajectory: zero-order hold between messages; the
     desired acceleration is the finite difference of successive messages spread over the
-    interval between them (``acceleration="fd"``) or zero (``"zero"``)."""
+    interval between them (``acceleration="fd"``) or zero (``"zero"``). Its segments start at
+    0 and at every message changing the twist by at least :data:`swmr.metrics.JUMP_MIN`."""
 
     times: np.ndarray
     twists: np.ndarray
@@ -297,7 +299,11 @@ class ReplayTrajectory:
         gaps = np.diff(t)
         tail = float(np.median(gaps)) if gaps.size else 0.0
         object.__setattr__(self, "duration", max(last + tail, 1e-3))
-        object.__setattr__(self, "segment_starts", (0.0,))
+        # A segment per commanded jump (a message changing the twist by >= JUMP_MIN), so the
+        # metrics give each step of the stream its own settling time.
+        v = self.twists
+        jumps = np.nonzero(np.linalg.norm(np.diff(v, axis=0), axis=1) >= JUMP_MIN)[0] + 1 if len(t) > 1 else []
+        object.__setattr__(self, "segment_starts", (0.0, *(float(t[k]) for k in jumps if t[k] > 0.0)))
 
     def __call__(self, t: float):
         k = int(np.searchsorted(self.times, t, side="right")) - 1

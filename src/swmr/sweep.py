@@ -28,10 +28,11 @@ from __future__ import annotations
 import csv
 import itertools
 import math
+import multiprocessing
 import os
 import random
+import signal
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ._validate import check_keys
@@ -41,7 +42,7 @@ from .io import load_robot, read_toml
 from .metrics import compute_metrics
 from .model import RobotModel
 from .robots import PRESETS
-from .sim import PLANTS, make_plant, simulate
+from .sim import PLANTS, check_log_size, make_plant, simulate
 from .trajectories import BenchmarkTrajectory, RandomCommands
 
 _SPEC_KEYS = ("robots", "configs", "scenarios", "plants", "stress_steps", "seeds", "mode",
@@ -65,20 +66,38 @@ def load_spec(path: str | Path) -> dict:
     return validate_spec(spec, source=str(path), base=path.parent)
 
 
+def _integer(source: str, key: str, v) -> int:
+    """An integer setting of the spec (an integral float such as ``1e4`` is accepted)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v != int(v):
+        raise ConfigError(f"{source}: {key} = {v!r}: expected an integer")
+    return int(v)
+
+
+def _list(source: str, key: str, v) -> list:
+    if not isinstance(v, list) or not v:
+        raise ConfigError(f"{source}: {key} = {v!r}: expected a non-empty list")
+    return list(v)
+
+
 def validate_spec(spec: dict, *, source: str = "sweep", base: Path | None = None) -> dict:
     check_keys(source, spec.keys(), _SPEC_KEYS)
     out = {
-        "robots": list(spec.get("robots", ["mpo700"])),
-        "configs": list(spec.get("configs", ["paper"])),
-        "scenarios": list(spec.get("scenarios", ["benchmark"])),
-        "plants": list(spec.get("plants", ["ideal"])),
-        "stress_steps": int(spec.get("stress_steps", 2000)),
-        "seeds": [int(s) for s in spec.get("seeds", [0])],
+        "robots": ["mpo700"],
+        "configs": ["paper"],
+        "scenarios": ["benchmark"],
+        "plants": ["ideal"],
+        "stress_steps": _integer(source, "stress_steps", spec.get("stress_steps", 2000)),
+        "seeds": [_integer(source, "seeds", s) for s in _list(source, "seeds", spec.get("seeds", [0]))],
         "mode": spec.get("mode", "grid"),
-        "samples": int(spec.get("samples", 8)),
-        "seed": int(spec.get("seed", 0)),
-        "params": dict(spec.get("params", {})),
+        "samples": _integer(source, "samples", spec.get("samples", 8)),
+        "seed": _integer(source, "seed", spec.get("seed", 0)),
+        "params": spec.get("params", {}),
     }
+    for key in ("robots", "configs", "scenarios", "plants"):
+        out[key] = _list(source, key, spec.get(key, out[key]))
+    if not isinstance(out["params"], dict):
+        raise ConfigError(f"{source}: params = {out['params']!r}: expected a [sweep.params] table")
+    out["params"] = dict(out["params"])
     for s in out["scenarios"]:
         if s not in ("benchmark", "stress"):
             raise ConfigError(f"{source}: scenario {s!r}: expected 'benchmark' or 'stress'")
@@ -113,6 +132,7 @@ def validate_spec(spec: dict, *, source: str = "sweep", base: Path | None = None
             p = Path(r) if base is None or Path(r).is_absolute() else base / r
             robots.append(load_robot(p).to_dict())
     out["robot_models"] = robots
+    out["source"] = source
     return out
 
 
@@ -138,28 +158,70 @@ def _param_sets(spec: dict) -> list[dict]:
     return sets
 
 
+def _task_params(task: dict) -> ControllerParams:
+    """The controller parameters of a task: its base configuration with the swept fields."""
+    base = ControllerParams.robust() if task["config"] == "robust" else ControllerParams()
+    fields = {f: getattr(base, f) for f in ControllerParams.__dataclass_fields__}
+    return ControllerParams(**{**fields, **task["params"]})
+
+
+def _task_duration(model: RobotModel, task: dict, params: ControllerParams) -> float:
+    """Simulated time of a task [s]: the benchmark's, or ``stress_steps`` control periods."""
+    if task["scenario"] == "benchmark":
+        return BenchmarkTrajectory(model).duration
+    return task["stress_steps"] * params.dt
+
+
+def check_task(task: dict, source: str = "sweep") -> None:
+    """Everything :func:`run_task` would refuse, refused now: the parameters (valid ranges,
+    and against the robot), and the size of the run's log (:func:`swmr.sim.check_log_size`);
+    the error names the task."""
+    model = RobotModel.from_dict(task["robot"])
+    what = (f"{source}: task {task['task']} (robot {model.name}, config {task['config']}"
+            + "".join(f", {k} = {v!r}" for k, v in sorted(task["params"].items()))
+            + (f", scenario stress, stress_steps = {task['stress_steps']}" if task["scenario"] == "stress" else "")
+            + ")")
+    try:
+        params = _task_params(task)
+        params.check_against(model)
+        check_log_size(model.num_wheels, params.dt, _task_duration(model, task, params),
+                       truth=task["plant"] == "mujoco")
+    except ConfigError as exc:
+        raise ConfigError(f"{what}: {exc}") from None
+    except TypeError as exc:  # a value of the wrong type reaching a comparison
+        raise ConfigError(f"{what}: {exc}") from None
+
+
 def expand(spec: dict) -> list[dict]:
-    """All tasks of a validated spec, as plain data (picklable, JSON-able)."""
+    """All tasks of a validated spec, as plain data (picklable, JSON-able). Every task is
+    checked (:func:`check_task`) before any runs: a sweep fails in no time, not after hours."""
     tasks = []
-    for robot, config, params, scenario, plant in itertools.product(
+    checked = set()
+    source = spec.get("source", "sweep")
+    for r, (robot, config, params, scenario, plant) in enumerate(itertools.product(
         spec["robot_models"], spec["configs"], _param_sets(spec), spec["scenarios"], spec["plants"]
-    ):
+    )):
         seeds = spec["seeds"] if scenario == "stress" else [None]
         for seed in seeds:
-            tasks.append({
+            task = {
                 "task": len(tasks), "robot": robot, "config": config, "params": params,
                 "scenario": scenario, "plant": plant, "seed": seed,
                 "stress_steps": spec["stress_steps"],
-            })
+            }
+            # The checks depend on the robot, the parameters, the scenario and whether the
+            # plant has a ground truth, not on the seed: once per combination.
+            key = (robot["name"], id(robot), config, repr(sorted(params.items())), scenario, plant == "mujoco")
+            if key not in checked:
+                check_task(task, source)
+                checked.add(key)
+            tasks.append(task)
     return tasks
 
 
 def run_task(task: dict) -> dict:
     """Run one task; returns its row (inputs + the scalar metrics of :data:`ROW_METRICS`)."""
     model = RobotModel.from_dict(task["robot"])
-    base = ControllerParams.robust() if task["config"] == "robust" else ControllerParams()
-    fields = {f: getattr(base, f) for f in ControllerParams.__dataclass_fields__}
-    params = ControllerParams(**{**fields, **task["params"]})
+    params = _task_params(task)
     if task["scenario"] == "benchmark":
         traj = BenchmarkTrajectory(model)
     else:
@@ -175,6 +237,42 @@ def run_task(task: dict) -> dict:
     return row
 
 
+def available_cores() -> int:
+    """CPU cores this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - macOS, Windows
+        return os.cpu_count() or 1
+
+
+def worker_count(workers: int | None, tasks: int) -> int:
+    """Local worker processes for ``tasks`` tasks: ``workers`` (default: every core), at most
+    one per task and one per core (more only compete for the same cores and memory)."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ConfigError(f"workers = {workers!r}: must be an integer >= 1")
+    return max(1, min(workers or available_cores(), available_cores(), tasks))
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`run_sweep`: ``rows`` holds the rows of the runs that finished,
+    in task order (``None`` for the others)."""
+
+    def __init__(self, rows: list[dict | None]) -> None:
+        done = sum(r is not None for r in rows)
+        super().__init__(f"{done} of {len(rows)} runs done")
+        self.rows = rows
+
+
+def _ignore_sigint() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the pool), so the workers do
+    not each print a KeyboardInterrupt traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_indexed(item: tuple[int, dict]) -> tuple[int, dict]:
+    return item[0], run_task(item[1])
+
+
 def run_sweep(
     tasks: Sequence[dict],
     *,
@@ -183,43 +281,47 @@ def run_sweep(
     progress: Callable[[int, int], None] | None = None,
 ) -> list[dict]:
     """Run ``tasks``; rows in task order. ``workers=1`` runs in this process (sequential);
-    default: a process pool of ``os.cpu_count()`` workers; ``scheduler``: the address of a
-    running Dask distributed scheduler (``tcp://host:port``) or a ``dask.distributed.Client``."""
+    default: a process pool of one worker per core (:func:`worker_count`: never more than the
+    cores or the tasks); ``scheduler``: the address of a running Dask distributed scheduler
+    (``tcp://host:port``) or a ``dask.distributed.Client``. Ctrl-C stops every worker and
+    raises :class:`SweepInterrupted` with the rows done so far."""
     total = len(tasks)
     rows: list[dict | None] = [None] * total
     done = 0
-    if scheduler is not None:
-        distributed = require("dask.distributed", "sweep", "Sweeps on a Dask cluster")
-        client = scheduler if isinstance(scheduler, distributed.Client) else distributed.Client(scheduler)
-        try:
-            futures = client.map(run_task, list(tasks), pure=False)
-            index = {f.key: i for i, f in enumerate(futures)}
-            for fut in distributed.as_completed(futures):
-                rows[index[fut.key]] = fut.result()
-                done += 1
-                if progress:
-                    progress(done, total)
-        finally:
-            if not isinstance(scheduler, distributed.Client):
-                client.close()
-        return rows  # type: ignore[return-value]
-    workers = workers or os.cpu_count() or 1
-    if workers == 1:
-        for i, t in enumerate(tasks):
-            rows[i] = run_task(t)
-            if progress:
-                progress(i + 1, total)
-        return rows  # type: ignore[return-value]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futs = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
-        from concurrent.futures import as_completed
 
-        for fut in as_completed(futs):
-            rows[futs[fut]] = fut.result()
-            done += 1
-            if progress:
-                progress(done, total)
-    return rows  # type: ignore[return-value]
+    def finished(i: int, row: dict) -> None:
+        nonlocal done
+        rows[i] = row
+        done += 1
+        if progress:
+            progress(done, total)
+
+    try:
+        if scheduler is not None:
+            distributed = require("dask.distributed", "sweep", "Sweeps on a Dask cluster")
+            client = scheduler if isinstance(scheduler, distributed.Client) else distributed.Client(scheduler)
+            try:
+                futures = client.map(run_task, list(tasks), pure=False)
+                index = {f.key: i for i, f in enumerate(futures)}
+                for fut in distributed.as_completed(futures):
+                    finished(index[fut.key], fut.result())
+            finally:
+                if not isinstance(scheduler, distributed.Client):
+                    client.close()
+            return rows  # type: ignore[return-value]
+        workers = worker_count(workers, total)
+        if workers == 1:
+            for i, t in enumerate(tasks):
+                finished(i, run_task(t))
+            return rows  # type: ignore[return-value]
+        # multiprocessing's pool, not concurrent.futures': on Ctrl-C (or an error) leaving the
+        # block terminates the workers at once instead of waiting for their runs to end.
+        with multiprocessing.get_context().Pool(workers, initializer=_ignore_sigint) as pool:
+            for i, row in pool.imap_unordered(_run_indexed, enumerate(tasks)):
+                finished(i, row)
+        return rows  # type: ignore[return-value]
+    except KeyboardInterrupt:
+        raise SweepInterrupted(rows) from None
 
 
 def write_rows(rows: Sequence[dict], path: str | Path) -> Path:

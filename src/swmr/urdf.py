@@ -68,6 +68,37 @@ def _check_xml(path: Path) -> None:
         raise ConfigError(f"{path}: not a URDF (the root element is <{root.tag}>, expected <robot>)")
 
 
+def _joint_hint(urdf, by_child: dict, need_accel: bool) -> str:
+    """The URDF's joints (name and type) and, where its tree shows them, the steer / drive
+    pairs: a moving joint with one moving joint below it, in file order."""
+    moving = [j for j in urdf.joint_map.values() if j.type in ("revolute", "continuous")]
+
+    def moving_ancestor(j):
+        link = j.parent
+        while link in by_child:
+            parent = by_child[link]
+            if parent.type in ("revolute", "continuous"):
+                return parent
+            link = parent.parent
+        return None
+
+    below: dict[str, list] = {}
+    for j in moving:
+        a = moving_ancestor(j)
+        if a is not None:
+            below.setdefault(a.name, []).append(j)
+    pairs = [(j.name, below[j.name][0].name) for j in moving
+             if len(below.get(j.name, ())) == 1 and moving_ancestor(j) is None and not below.get(below[j.name][0].name)]
+    listed = ", ".join(f"{j.name} ({j.type})" for j in urdf.joint_map.values()) or "none"
+    text = f". Joints in this URDF: {listed}"
+    if len(pairs) >= 3:
+        text += (f". Its tree suggests --steer-joints {','.join(s for s, _ in pairs)} "
+                 f"--drive-joints {','.join(d for _, d in pairs)}")
+    if need_accel:
+        text += "; URDF has no acceleration limits: also give --steer-accel-max [rad/s^2]"
+    return text
+
+
 def _wheel(path, urdf, by_child, sn: str, dn: str, wheel_radius: float | None):
     """One wheel from its steer joint ``sn`` and drive joint ``dn``: (hip [m], lateral offset d
     [m], wheel radius [m], steer and drive velocity limits or None, steer stops or None)."""
@@ -149,16 +180,6 @@ def load_urdf(
         raise ConfigError(f"URDF file {str(path)!r} does not exist")
     _check_xml(path)
     steer_joints, drive_joints = list(steer_joints or []), list(drive_joints or [])
-    if not steer_joints or len(steer_joints) != len(drive_joints):
-        raise ConfigError(
-            f"{path}: give one drive joint per steer joint (steer_joints={steer_joints!r}, "
-            f"drive_joints={drive_joints!r})"
-        )
-    if steer_accel_max is None:
-        raise ConfigError(
-            f"{path}: URDF has no acceleration limits; pass steer_accel_max= [rad/s^2] "
-            "(CLI: --steer-accel-max)"
-        )
     try:
         urdf = yourdfpy.URDF.load(
             str(path), build_scene_graph=False, build_collision_scene_graph=False,
@@ -168,6 +189,19 @@ def load_urdf(
         raise ConfigError(f"{path}: cannot parse URDF: {exc}") from None
     joints = urdf.joint_map
     by_child = {j.child: j for j in joints.values()}
+    if not steer_joints or len(steer_joints) != len(drive_joints):
+        given = (f" (got {len(steer_joints)} steer and {len(drive_joints)} drive joints)"
+                 if steer_joints or drive_joints else "")
+        raise ConfigError(
+            f"{path}: name the wheels' joints, one steer and one drive joint per wheel in the same "
+            f"order{given}: steer_joints=, drive_joints= (CLI: --steer-joints J1,J2,... "
+            f"--drive-joints J1,J2,...){_joint_hint(urdf, by_child, steer_accel_max is None)}"
+        )
+    if steer_accel_max is None:
+        raise ConfigError(
+            f"{path}: URDF has no acceleration limits; pass steer_accel_max= [rad/s^2] "
+            "(CLI: --steer-accel-max)"
+        )
     for jn in steer_joints + drive_joints:
         if jn not in joints:
             known = ", ".join(sorted(joints))
