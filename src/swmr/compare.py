@@ -101,7 +101,11 @@ def _row(config: str, scenario: str, plant: str, m: dict) -> dict:
         "drive_accel_abs_max": m["drive_accel_abs_max"],
     }
     if scenario != "benchmark":
-        for k in ("settle_time_sum", "unsettled_segments", "steer_chatter_windows"):
+        # No jumps to settle or hips to chatter about; and the ground-truth twist error is
+        # measured against the command, which the stress run drives up to 1e12 m/s: the same
+        # ~1e11 for every controller, no information.
+        for k in ("settle_time_sum", "unsettled_segments", "steer_chatter_windows",
+                  "true_linear_error_rms", "true_angular_error_rms"):
             row[k] = None
     return row
 

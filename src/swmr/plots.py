@@ -45,11 +45,38 @@ def _legend_outside(ax, **kw):
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8, **kw)
 
 
+def _odometry_off_scale(ax, t, keep, odometry) -> list[bool]:
+    """Scale ``ax`` to the signals in ``keep`` (desired and reference twist) with a margin, so
+    a few odometry spikes (eq. 6 through a damped pseudo-inverse when the measured wheels are
+    not concurrent) do not flatten them; each odometry sample beyond is marked by a triangle
+    on the panel's edge. Returns, per odometry column, whether any sample is off scale."""
+    vals = np.concatenate([np.ravel(k) for k in keep])
+    vals = vals[np.isfinite(vals)]
+    if vals.size == 0:
+        return [False] * len(odometry)
+    lo, hi = float(vals.min()), float(vals.max())
+    pad = 0.15 * max(hi - lo, 1e-3)
+    lo, hi = lo - pad, hi + pad
+    ax.set_ylim(lo, hi)
+    edge = ax.get_xaxis_transform()  # x in data, y in axes fraction
+    off = []
+    for y, color in odometry:
+        with np.errstate(invalid="ignore"):
+            above, below = y > hi, y < lo
+        for mask, marker, at in ((above, "^", 0.985), (below, "v", 0.015)):
+            if mask.any():
+                ax.plot(t[mask], np.full(int(mask.sum()), at), marker, color=color, ms=4,
+                        transform=edge, clip_on=False, zorder=4)
+        off.append(bool(above.any() or below.any()))
+    return off
+
+
 def figure_fig8(log: SimLog, title: str = ""):
     """Fig. 8 style: (a) linear velocities, (b) angular velocity, (c) steer rates,
     (d) steer accelerations of the commands, (e) drive rates; limits dashed, legends beside
     the panels. The odometry twist (eq. 6) is drawn dashed on top of the reference it should
-    match, and its largest deviation from it is in the legend."""
+    match, and its largest deviation from it is in the legend. Panels (a) and (b) are scaled to
+    the desired and reference twists: odometry samples beyond are triangles on the edge."""
     plt = _pyplot()
     model = RobotModel.from_dict(log.meta["model"])
     dt = float(log.meta["params"]["dt"])
@@ -64,17 +91,28 @@ def figure_fig8(log: SimLog, title: str = ""):
     fig, ax = plt.subplots(5, 1, figsize=(13, 16), sharex=True, layout="constrained")
     ref_style = dict(lw=3.5, alpha=0.5)  # a wide band the dashed odometry runs inside
     odo_style = dict(lw=1.0, ls=(0, (3, 2)), zorder=3)
+    colors = ("navy", "saddlebrown", "darkgreen")
+    off_lin = _odometry_off_scale(ax[0], t, [des[:, :2], ref[:, :2]],
+                                  [(odo[:, 0], colors[0]), (odo[:, 1], colors[1])])
+    off_ang = _odometry_off_scale(ax[1], t, [des[:, 2], ref[:, 2]], [(odo[:, 2], colors[2])])
+
+    def odo_label(sym: str, j: int, unit: str) -> str:
+        return rf"{sym} odometry (max |odo - ref| = {dev[j]:.2g} {unit})"
+
+    def panel_title(text: str, off: list[bool]) -> str:
+        return text + (" (▲ ▼: odometry beyond the axis)" if any(off) else "")
+
     ax[0].plot(t, des[:, 0], "k--", lw=1, label=r"$\dot x^*$ (desired)")
     ax[0].plot(t, des[:, 1], "k:", lw=1, label=r"$\dot y^*$ (desired)")
     ax[0].plot(t, ref[:, 0], "C0", label=r"$\dot x_{ref}$", **ref_style)
     ax[0].plot(t, ref[:, 1], "C1", label=r"$\dot y_{ref}$", **ref_style)
-    ax[0].plot(t, odo[:, 0], color="navy", label=rf"$\dot x$ odometry (max |odo - ref| = {dev[0]:.2g})", **odo_style)
-    ax[0].plot(t, odo[:, 1], color="saddlebrown", label=rf"$\dot y$ odometry (max |odo - ref| = {dev[1]:.2g})", **odo_style)
-    ax[0].set(title="(a) linear velocity: desired, reference and odometry", ylabel="m/s")
+    ax[0].plot(t, odo[:, 0], color=colors[0], label=odo_label(r"$\dot x$", 0, "m/s"), **odo_style)
+    ax[0].plot(t, odo[:, 1], color=colors[1], label=odo_label(r"$\dot y$", 1, "m/s"), **odo_style)
+    ax[0].set(title=panel_title("(a) linear velocity: desired, reference and odometry", off_lin), ylabel="m/s")
     ax[1].plot(t, des[:, 2], "k--", lw=1, label=r"$\dot\theta^*$ (desired)")
     ax[1].plot(t, ref[:, 2], "C2", label=r"$\dot\theta_{ref}$", **ref_style)
-    ax[1].plot(t, odo[:, 2], color="darkgreen", label=rf"$\dot\theta$ odometry (max |odo - ref| = {dev[2]:.2g})", **odo_style)
-    ax[1].set(title="(b) angular velocity", ylabel="rad/s")
+    ax[1].plot(t, odo[:, 2], color=colors[2], label=odo_label(r"$\dot\theta$", 2, "rad/s"), **odo_style)
+    ax[1].set(title=panel_title("(b) angular velocity: desired, reference and odometry", off_ang), ylabel="rad/s")
     for i in range(n):
         ax[2].plot(t, rates[:, i], lw=1, label=rf"$\dot\beta_{{{i + 1},ref}}$")
         ax[3].plot(t, acc[:, i], lw=1, label=rf"$\ddot\beta_{{{i + 1},ref}}$")
@@ -151,12 +189,16 @@ def _config_colors(names: list[str]) -> dict[str, object]:
 
 
 def figure_compare(rows: list[dict], title: str = ""):
-    """Bars of the headline metrics of :func:`swmr.compare.compare`: in each panel one group
-    of bars per run (scenario / plant), one bar per configuration, coloured as in the legend
-    (so the labels do not grow with the number of configurations). A settling-time bar with
-    jumps that never settle is hatched and labelled with their count."""
+    """Bars of the headline metrics of :func:`swmr.compare.compare`, wheel slip first: in each
+    panel one group of bars per run (scenario / plant), one bar per configuration, coloured as
+    in the legend (so the labels do not grow with the number of configurations). A bar too
+    small to see (a zero, or below 2 % of the panel's range) is labelled with its value; on a
+    log axis a zero is a "0" at the floor. A settling-time bar with jumps that never settle is
+    hatched and labelled with their count."""
     plt = _pyplot()
     panels = (
+        ("lateral_slip_rms", "wheel slip RMS [m/s] (log)", True),
+        ("lateral_slip_max", "wheel slip max [m/s] (log)", True),
         ("settle_time_sum", "benchmark: settling time sum [s]", False),
         ("steer_chatter_windows", "benchmark: steer chatter 6-8, 10-28 s [rad/s]", False),
         ("translation_end_error", "benchmark: pure translation end error [m/s]", False),
@@ -167,28 +209,44 @@ def figure_compare(rows: list[dict], title: str = ""):
     configs = list(dict.fromkeys(r["config"] for r in rows))
     colors = _config_colors(configs)
     width = 0.8 / len(configs)
-    fig, axs = plt.subplots(2, 3, figsize=(16, 9), layout="constrained")
+    fig, axs = plt.subplots(2, 4, figsize=(20, 9), layout="constrained")
     for ax, (key, label, log_scale) in zip(axs.flat, panels):
         groups = list(dict.fromkeys((r["scenario"], r["plant"]) for r in rows if r.get(key) is not None))
+        bars = []  # (x, value, row)
         for g, (scenario, plant) in enumerate(groups):
             for j, name in enumerate(configs):
                 r = next((r for r in rows if (r["config"], r["scenario"], r["plant"]) == (name, scenario, plant)
                           and r.get(key) is not None), None)
-                if r is None:
-                    continue
-                x = g + (j - (len(configs) - 1) / 2) * width
-                value = max(float(r[key]), 1e-16) if log_scale else float(r[key])  # log: 0 at the floor
-                never = key == "settle_time_sum" and r.get("unsettled_segments")
-                ax.bar(x, value, width * 0.9, color=colors[name], hatch="//" if never else None,
-                       edgecolor="k" if never else None, linewidth=0.5)
-                if never:
-                    ax.annotate(f"{r['unsettled_segments']} never", (x, value), xytext=(0, 2),
-                                textcoords="offset points", ha="center", va="bottom", fontsize=7, rotation=90)
-        ax.set_xticks(range(len(groups)), [f"{s}\n{p}" for s, p in groups], fontsize=8)
+                if r is not None:
+                    bars.append((g + (j - (len(configs) - 1) / 2) * width, float(r[key]), r))
+        values = [v for _, v, _ in bars]
+        positive = [v for v in values if v > 0]
+        floor = 0.0
         if log_scale:
+            floor = 10 ** np.floor(np.log10(min(positive))) / 10 if positive else 1e-3
             ax.set_yscale("log")
-        else:
-            ax.margins(y=0.15)  # room for the "never" labels
+            ax.set_ylim(bottom=floor, top=max(positive) * 10 if positive else 1.0)
+        top = max(values, default=0.0)
+        for x, value, r in bars:
+            name = r["config"]
+            never = key == "settle_time_sum" and r.get("unsettled_segments")
+            height = max(value, floor) if log_scale else value
+            ax.bar(x, height, width * 0.9, color=colors[name], hatch="//" if never else None,
+                   edgecolor="k" if never else None, linewidth=0.5,
+                   **({"bottom": floor} if log_scale else {}))
+            small = value <= 0 or (not log_scale and value < 0.02 * top)
+            if never:
+                ax.annotate(f"{r['unsettled_segments']} never", (x, value), xytext=(0, 2),
+                            textcoords="offset points", ha="center", va="bottom", fontsize=7, rotation=90)
+            elif small:
+                text = "0" if value == 0 else format(value, ".2g")
+                ax.annotate(text, (x, floor if log_scale else max(value, 0.0)), xytext=(0, 2),
+                            textcoords="offset points", ha="center", va="bottom", fontsize=7,
+                            color=colors[name], fontweight="bold", rotation=90 if len(text) > 2 else 0)
+        ax.set_xticks(range(len(groups)), [f"{s}\n{p}" for s, p in groups], fontsize=8)
+        if not log_scale:
+            ax.margins(y=0.15)  # room for the labels
+            ax.set_ylim(bottom=0.0)
         ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3, axis="y")
     handles = [plt.Rectangle((0, 0), 1, 1, color=colors[n]) for n in configs]
@@ -202,34 +260,74 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
     return _save(figure_compare(rows, title), path)
 
 
-def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
-    """Wheel slip over time for several runs: RMS over wheels of the lateral contact velocity
-    (:func:`swmr.metrics.wheel_slip`), one panel per plant, one line per configuration."""
+def figure_slip(logs: dict, title: str = ""):
+    """Wheel slip over time for several runs (``logs[(config, plant)]``): RMS over wheels of
+    the lateral contact velocity (:func:`swmr.metrics.wheel_slip`), small multiples — one row
+    per configuration, one column per plant, the same axes everywhere — so any number of
+    configurations stays readable; each panel names its configuration and its RMS and max."""
     plt = _pyplot()
-    plants = sorted({p for _, p in logs}, key=["ideal", "lag"].index if all(
-        p in ("ideal", "lag") for _, p in logs) else None)
-    fig, axs = plt.subplots(len(plants), 1, figsize=(12, 4.2 * len(plants)), sharex=True, squeeze=False,
-                            layout="constrained")
-    for ax, plant in zip(axs[:, 0], plants):
-        names = list(dict.fromkeys(n for n, _ in logs))
-        for (name, p), log in logs.items():
-            k = names.index(name)
-            if p != plant:
+    known = ["ideal", "lag", "mujoco"]
+    plants = sorted({p for _, p in logs}, key=lambda p: (known.index(p) if p in known else len(known), p))
+    names = list(dict.fromkeys(n for n, _ in logs))
+    colors = _config_colors(names)
+    fig = plt.figure(figsize=(6.5 * len(plants) + 1.0, 1.5 * len(names) + 1.3), layout="constrained")
+    columns = np.atleast_1d(fig.subfigures(1, len(plants)))
+    axes = []
+    top = 1e-6
+    for plant, sub in zip(plants, columns):
+        sub.suptitle(f"{plant} plant", fontsize=11)
+        axs = np.atleast_1d(sub.subplots(len(names), 1, sharex=True))
+        for i, (name, ax) in enumerate(zip(names, axs)):
+            axes.append(ax)
+            log = logs.get((name, plant))
+            ax.grid(alpha=0.3)
+            if log is None:
+                ax.text(0.5, 0.5, "not run", transform=ax.transAxes, ha="center", va="center", color="0.5")
                 continue
             model = RobotModel.from_dict(log.meta["model"])
-            lat, _ = wheel_slip(model, log)
-            rms = np.sqrt(np.mean(lat**2, axis=1))
-            ax.plot(log.t, rms, lw=1, color=f"C{k % 10}", label=name)
-        # Log-like below 1 mm/s, so a controller slipping ~1e-8 m/s stays visible next to one
-        # slipping 1e-3 (a linear axis draws both as the zero line).
+            with np.errstate(invalid="ignore", over="ignore"):
+                lat, _ = wheel_slip(model, log)
+                rms = np.sqrt(np.mean(lat**2, axis=1))
+            finite = rms[np.isfinite(rms)]
+            ax.plot(log.t, rms, lw=0.9, color=colors[name])
+            ax.fill_between(log.t, 0.0, rms, color=colors[name], alpha=0.25, lw=0)
+            if finite.size:
+                top = max(top, float(finite.max()))
+                summary = f"{name}: RMS {np.sqrt(np.mean(finite**2)):.2g}, max {finite.max():.2g} m/s"
+            else:
+                summary = f"{name}: no finite slip"
+            ax.set_title(summary, loc="left", fontsize=8, color=colors[name], pad=2)
+            ax.set_ylabel("m/s", fontsize=8)
+        axs[-1].set_xlabel("t [s]")
+    # The same axis everywhere, log-like above 1 um/s, so a controller slipping ~1e-8 m/s
+    # stays visible next to one slipping 1e-3 (a linear axis draws both as the zero line).
+    for ax in axes:
         ax.set_yscale("symlog", linthresh=1e-6, linscale=0.5)
-        ax.set_ylim(bottom=0.0)
-        ax.set(title=f"{plant} plant: lateral wheel slip, RMS over wheels (symlog below 1e-6)",
-               ylabel="m/s")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    axs[-1, 0].set_xlabel("t [s]")
-    return _save(_titled(fig, title), path)
+        ax.set_ylim(0.0, 2.0 * top)
+    subtitle = "lateral wheel slip, RMS over wheels [m/s] (symlog axis: linear below 1e-6)"
+    return _titled(fig, f"{title}\n{subtitle}" if title else subtitle)
+
+
+def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
+    """Write :func:`figure_slip` as a PNG."""
+    return _save(figure_slip(logs, title), path)
+
+
+def _run_title(log: SimLog, model: RobotModel) -> str:
+    """Robot, trajectory, plant, control period and configuration of a log, from its meta."""
+    import dataclasses
+
+    from .params import ControllerParams
+
+    meta = log.meta
+    params = dict(meta.get("params", {}))
+    dt = float(params.get("dt", 0.0))
+    config = "custom configuration"
+    for name, preset in (("paper", ControllerParams()), ("robust", ControllerParams.robust())):
+        if {**dataclasses.asdict(preset), "dt": dt} == params:
+            config = f"config {name}"
+    plant = meta.get("plant", {}).get("plant", "?")
+    return f"{model.name}: {meta.get('trajectory', '?')}, {plant} plant, t_s = {dt:g} s, {config}"
 
 
 def animate(
@@ -242,6 +340,7 @@ def animate(
     end: float | None = None,
     dpi: float = 100.0,
     progress: Callable[[int, int], None] | None = None,
+    title: str | None = None,
 ) -> Path:
     """Top-view GIF of a log in the world frame: chassis and hips, each wheel as a segment
     along its heading (at the contact point h - d n(beta)), the path so far, ICR* (red cross)
@@ -252,7 +351,9 @@ def animate(
     ``speed``); the figure is 7 in x ``dpi`` square. The static parts (axes, grid, legend) are
     drawn once and each frame redraws only the moving artists onto a copy of them (blitting);
     frames are mapped onto one palette taken from a few sample frames and written by Pillow.
-    ``progress(i, n)`` is called after each frame.
+    ``progress(i, n)`` is called after each frame. A green triangle on the chassis points
+    along the base's +x (its heading); ``title`` defaults to the robot, trajectory, plant,
+    control period and configuration recorded in the log.
     """
     plt = _pyplot()
     pil = require("PIL.Image", "sim", "GIF animation (Pillow)")
@@ -295,8 +396,15 @@ def animate(
     (p_des,) = ax.plot([], [], "rx", ms=9, label="ICR* (desired)", animated=True)
     (p_cur,) = ax.plot([], [], "bo", ms=5, label="ICR_curr (from steer angles)", animated=True)
     text = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9, animated=True)
-    ax.legend(handles=[p_des, p_cur], loc="lower right", fontsize=8)
-    moving = [trail, body, *wheels, *zones, p_des, p_cur, text]
+    # Heading: a triangle from the centre towards the base's +x, inside the chassis outline.
+    reach = float(np.abs(hips[:, 0]).max()) or span
+    arrow = np.array([[0.9 * reach, 0.0], [0.25 * reach, 0.22 * reach], [0.25 * reach, -0.22 * reach]])
+    heading = plt.Polygon(arrow, closed=True, fc="C2", ec="darkgreen", alpha=0.8, animated=True,
+                          zorder=5, label="heading (base +x)")
+    ax.add_patch(heading)
+    ax.legend(handles=[p_des, p_cur, heading], loc="lower right", fontsize=8)
+    ax.set_title(_run_title(log, model) if title is None else title, fontsize=10)
+    moving = [trail, body, heading, *wheels, *zones, p_des, p_cur, text]
     order = np.vstack([hips, hips[:1]])
     status = log["status"]
     steer_offset, wheel_radius = model.steer_offset, model.wheel_radius
@@ -310,6 +418,7 @@ def animate(
     def update(k):
         trail.set_data(pose[frames[0]: k + 1, 0], pose[frames[0]: k + 1, 1])
         body.set_data(*to_world(k, order).T)
+        heading.set_xy(to_world(k, arrow))
         b = betas[k]
         tb = np.column_stack([np.cos(b), np.sin(b)])
         nb = np.column_stack([-np.sin(b), np.cos(b)])
