@@ -115,4 +115,10 @@ if(SWMR_TESTS)
   target_compile_options(swmr_benchmark PRIVATE ${SWMR_OPT_FLAGS})
   add_test(NAME example_benchmark COMMAND swmr_benchmark)
   add_test(NAME example_benchmark_2ms COMMAND swmr_benchmark 0.002)
+  # Bad arguments: a one-line message naming them and exit code 2, never a crash.
+  foreach(bad abc 0 -1 1 nan 0.01x)
+    add_test(NAME example_benchmark_rejects_${bad}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:swmr_benchmark> -DARG=${bad} -DEXPECTED=2
+                     "-DMATCH=DT.*${bad}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cpp/examples/expect_exit.cmake)
+  endforeach()
 endif()

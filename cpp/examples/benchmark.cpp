@@ -2,7 +2,8 @@
 // trajectory of swmr.BenchmarkTrajectory, ideal joint tracking, the paper's parameters.
 // Prints the per-step time and checks the steer limits hold on every step (exit 1 if not).
 //
-//   cmake -S . -B build && cmake --build build && build/cpp/examples/swmr_benchmark [dt]
+//   cmake -S . -B build && cmake --build build && build/swmr_benchmark [DT]
+// DT: the control period [s] in [0.0001, 1] (default 0.025); another argument exits with 2.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,6 +59,44 @@ std::pair<Vec3, Vec3> benchmark(const std::vector<Point>& hips, double t) {
   return {zero, zero};
 }
 
+// The control period t_s [s] from the command line, in ControllerParams.dt's validated range
+// [1e-4, 1] s and below pi / (2 steer_rate_max); anything else (not a number, 0, trailing
+// text, more arguments) is a usage error: a one-line message and exit code 2, as the swmr
+// CLI does.
+constexpr double kDtMin = 1e-4, kDtMax = 1.0;
+constexpr int kExitUsage = 2;
+
+bool parse_dt(int argc, char** argv, double steer_rate_max, double& dt) {
+  if (argc > 2) {
+    std::fprintf(stderr, "%s: error: expected at most one argument, the control period DT [s] (got %d; "
+                 "usage: %s [DT], DT in [%g, %g] s, default 0.025)\n", argv[0], argc - 1, argv[0], kDtMin, kDtMax);
+    return false;
+  }
+  if (argc < 2) return true;
+  const char* text = argv[1];
+  char* end = nullptr;
+  const double x = std::strtod(text, &end);
+  if (end == text || *end != '\0') {
+    std::fprintf(stderr, "%s: error: DT '%s' is not a number: give the control period in seconds, in [%g, %g]\n",
+                 argv[0], text, kDtMin, kDtMax);
+    return false;
+  }
+  if (!(x >= kDtMin && x <= kDtMax)) {  // NaN fails too
+    std::fprintf(stderr, "%s: error: DT = %s s: out of range (valid range: [%g, %g] s)\n", argv[0], text,
+                 kDtMin, kDtMax);
+    return false;
+  }
+  // ControllerParams.check_against's rule: no wheel may turn pi or more in one period.
+  const double dt_below = 3.141592653589793 / (2.0 * steer_rate_max);
+  if (!(x < dt_below)) {
+    std::fprintf(stderr, "%s: error: DT = %s s: with steer_rate_max = %g rad/s a wheel could turn pi or more "
+                 "in one period (valid range: [%g, %.4g) s)\n", argv[0], text, steer_rate_max, kDtMin, dt_below);
+    return false;
+  }
+  dt = x;
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -68,7 +107,7 @@ int main(int argc, char** argv) {
   mpo700.steer_rate_max = 2.0;
   mpo700.steer_accel_max = 25.0;
   swmr::ControllerParams params;  // Table I
-  params.dt = argc > 1 ? std::atof(argv[1]) : 0.025;
+  if (!parse_dt(argc, argv, mpo700.steer_rate_max, params.dt)) return kExitUsage;
   swmr::Controller ctrl(mpo700, params);
 
   const int steps = static_cast<int>(std::lround(30.0 / params.dt));
