@@ -57,3 +57,18 @@ def test_floor_kernel_equals_the_step_where_it_answers():
         floor.make_floor_step(model, swmr.ControllerParams.robust())
     with pytest.raises(ValueError, match="4 wheels"):
         floor.make_floor_step(six_wheel(), swmr.ControllerParams())
+
+
+def test_memory_benchmark_runs_with_tiny_counts():
+    script = pathlib.Path(__file__).parent.parent / "benchmarks" / "memory.py"
+    proc = subprocess.run([sys.executable, str(script), "--steps", "100,400", "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(proc.stdout)
+    assert [r["steps"] for r in rows] == [100, 400]
+    per_step = swmr.log.log_bytes_per_step(4)
+    for r in rows:
+        assert r["peak"] > r["base"] > 0 and r["arrays"] == per_step * r["steps"] and r["csv"] > 0
+    proc = subprocess.run([sys.executable, str(script), "--steps", "100,400"], capture_output=True, text=True,
+                          timeout=120)
+    assert "| 400 |" in proc.stdout and "growth / arrays' growth" in proc.stdout

@@ -82,3 +82,16 @@ def test_export_mjcf_and_animate_cli(tmp_path, capsys):
     assert gif.read_bytes()[:6] == b"GIF89a"
     assert main(["animate", str(tmp_path / "missing.npz")]) == 1
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_compare_reports_ground_truth_tracking_on_the_benchmark_only():
+    """The stress run commands up to 1e12 m/s: a twist error measured against that is ~1e11
+    for every controller and says nothing, so the stress rows leave it out."""
+    from swmr.compare import compare
+
+    model = swmr.robots.mpo700()
+    rows = compare(model, {"robust": swmr.ControllerParams.robust()}, plants=("mujoco",), stress_steps=80)
+    by = {r["scenario"]: r for r in rows}
+    assert by["benchmark"]["true_linear_error_rms"] < 0.2 and by["benchmark"]["true_angular_error_rms"] < 0.2
+    assert by["stress"]["true_linear_error_rms"] is None and by["stress"]["true_angular_error_rms"] is None
+    assert by["stress"]["odometry_drift_max"] is not None  # the ground truth is still used

@@ -180,3 +180,60 @@ def test_every_field_is_documented_in_the_toml_files():
                  "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max"):
         line = next(ln for ln in text.splitlines() if ln.startswith(name + " ="))
         assert "  # [" in line, line
+
+
+def _stress_log(model, steps, plant="lag"):
+    params = swmr.ControllerParams()
+    return swmr.simulate(model, swmr.RandomCommands(model, duration=steps * params.dt, seed=3), plant=plant)
+
+
+def test_csv_is_written_in_blocks_byte_for_byte_as_one_block(tmp_path, mpo700, monkeypatch):
+    import csv
+    import swmr.log
+
+    log = _stress_log(mpo700, 1000)
+    log.save(tmp_path / "one.csv")
+    monkeypatch.setattr(swmr.log, "CSV_BLOCK_ROWS", 7)  # 143 blocks, the last one partial
+    log.save(tmp_path / "blocks.csv")
+    assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "blocks.csv").read_bytes()
+    # ... and what csv.writer writes from the same columns.
+    cols = log.columns()
+    with open(tmp_path / "writer.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([c for c, _ in cols])
+        w.writerows(zip(*[a.tolist() for _, a in cols]))
+    assert (tmp_path / "writer.csv").read_bytes() == (tmp_path / "one.csv").read_bytes()
+
+
+def test_csv_writing_memory_does_not_grow_with_the_log(tmp_path, mpo700, monkeypatch):
+    import tracemalloc
+
+    import swmr.log
+
+    monkeypatch.setattr(swmr.log, "CSV_BLOCK_ROWS", 500)
+    peaks = []
+    for steps in (2000, 8000):
+        log = _stress_log(mpo700, steps, plant="ideal")
+        tracemalloc.start()
+        log.save(tmp_path / f"{steps}.csv")
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    # All at once, 4x the rows took ~4x the memory (~6.5 kB per row); in blocks it is flat.
+    assert peaks[1] < 1.3 * peaks[0], peaks
+    assert peaks[1] < 8000 * 1000, peaks  # far below the ~52 MB of the text of all rows
+
+
+def test_metrics_in_blocks_equal_metrics_at_once(mpo700, monkeypatch):
+    import swmr.metrics
+
+    for log in (_stress_log(mpo700, 3000), swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700),
+                                                         params=swmr.ControllerParams.robust())):
+        whole = swmr.compute_metrics(log, mpo700)
+        monkeypatch.setattr(swmr.metrics, "METRICS_BLOCK_ROWS", 97)
+        blocks = swmr.compute_metrics(log, mpo700)
+        monkeypatch.undo()
+        for k, v in whole.items():
+            if isinstance(v, float) and k in ("lateral_slip_rms", "steer_chatter", "steer_chatter_windows"):
+                assert blocks[k] == pytest.approx(v, rel=1e-12), k  # sums: another order
+            else:
+                assert blocks[k] == v, k

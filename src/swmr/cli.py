@@ -848,7 +848,7 @@ def cmd_export_mjcf(args) -> int:
 
 
 def cmd_animate(args) -> int:
-    from .plots import animate, ensure_available
+    from .plots import animate, ensure_available, frame_indices
 
     path = Path(args.log)
     if not path.exists():
@@ -864,8 +864,7 @@ def cmd_animate(args) -> int:
     if not (math.isfinite(args.start) and 0.0 <= args.start < end):
         raise ConfigError(f"--start {args.start:g} / --end {end:g}: need 0 <= start < end "
                           f"(the log runs from 0 to {t_end:.3f} s)")
-    step = max(1, round(args.speed / (args.fps * dt)))
-    frames = int((end - args.start) / dt) // step + 1
+    frames = len(frame_indices(log.num_steps, dt, fps=args.fps, speed=args.speed, start=args.start, end=end))
     pixels = round(7 * args.dpi) ** 2
     if frames > ANIMATE_FRAMES_MAX or frames * pixels > ANIMATE_BYTES_MAX:
         raise ConfigError(

@@ -32,23 +32,51 @@ def no_skid_residuals(model: RobotModel, steer_angles: np.ndarray, twist: np.nda
     return np.linalg.norm(lateral, axis=1)
 
 
+# Rows of a log processed at a time by compute_metrics for its per-row derived quantities
+# (finite differences, wheel slip): its memory beyond the log does not grow with the run.
+METRICS_BLOCK_ROWS = 1 << 15
+
+
+def _row_blocks(num_rows: int):
+    rows = METRICS_BLOCK_ROWS
+    return ((a, min(num_rows, a + rows)) for a in range(0, num_rows, rows))
+
+
+def _derivative_blocks(x: np.ndarray, dt: float, order: int):
+    """The ``order``-th finite difference of ``x`` from rest (x = 0 before row 0), as
+    :func:`steer_accelerations` applied ``order`` times (the same values), block by block."""
+    for a, b in _row_blocks(x.shape[0]):
+        lo = a - order
+        seg = x[max(lo, 0):b]
+        if lo < 0:
+            seg = np.vstack([np.zeros((-lo, *x.shape[1:])), seg])
+        for _ in range(order):
+            seg = (seg[1:] - seg[:-1]) / dt
+        yield seg
+
+
+def _slip_rows(model: RobotModel, log: SimLog, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`wheel_slip` of rows ``a`` to ``b`` - 1."""
+    if "slip_lateral_true" in log.data:  # a physics plant measured it
+        return log["slip_lateral_true"][a:b], log["slip_longitudinal_true"][a:b]
+    b_, bd, pd = log["steer_angles_meas"][a:b], log["steer_rates_meas"][a:b], log["drive_rates_meas"][a:b]
+    truth = log.data.get("twist_true")
+    lat = np.zeros_like(b_)
+    lon = np.zeros_like(b_)
+    for k in range(b_.shape[0]):
+        row_b, row_bd, row_pd = b_[k].tolist(), bd[k].tolist(), pd[k].tolist()
+        tw = truth[a + k].tolist() if truth is not None else contact_twist(model, row_b, row_bd, row_pd)
+        la, lo = contact_slip(model, row_b, row_bd, row_pd, tw)
+        lat[k], lon[k] = la, lo
+    return lat, lon
+
+
 def wheel_slip(model: RobotModel, log: SimLog) -> tuple[np.ndarray, np.ndarray]:
     """(lateral, longitudinal) slip velocity of every wheel contact at every logged
     measurement [m/s], shape (K, N): the residuals of eqs. (1), (2) at the measured joint state
     for the base twist that best explains it (:func:`swmr.kinematics.contact_twist`), or the
     plant's ground-truth twist when the log has one (``twist_true``)."""
-    if "slip_lateral_true" in log.data:  # a physics plant measured it
-        return log["slip_lateral_true"], log["slip_longitudinal_true"]
-    b, bd, pd = log["steer_angles_meas"], log["steer_rates_meas"], log["drive_rates_meas"]
-    truth = log.data.get("twist_true")
-    lat = np.zeros_like(b)
-    lon = np.zeros_like(b)
-    for k in range(b.shape[0]):
-        row_b, row_bd, row_pd = b[k].tolist(), bd[k].tolist(), pd[k].tolist()
-        tw = truth[k].tolist() if truth is not None else contact_twist(model, row_b, row_bd, row_pd)
-        la, lo = contact_slip(model, row_b, row_bd, row_pd, tw)
-        lat[k], lon[k] = la, lo
-    return lat, lon
+    return _slip_rows(model, log, 0, log.num_steps)
 
 
 def _f(x: float) -> float | None:
@@ -118,17 +146,38 @@ def settle_sum(segments: list[dict]) -> float:
     return total
 
 
-def _limit_report(model, jerk, angles, drives, drive_acc, tol) -> dict:
+class _BlockMax:
+    """Running NaN-ignoring maximum over blocks (``np.nanmax`` of their concatenation, as
+    ``axis=None`` or per column with ``axis=0``); NaN where every value was NaN."""
+
+    def __init__(self, columns: int | None, axis: int | None = None) -> None:
+        self.axis = axis
+        self.value = np.full(columns, np.nan) if axis is not None else np.nan
+
+    def add(self, block: np.ndarray) -> None:
+        if block.size:
+            self.value = np.fmax(self.value, np.fmax.reduce(np.abs(block), axis=self.axis))
+
+
+def _limit_report(model, jerk_blocks, angles, drives, drive_acc_blocks, tol) -> dict:
     """Maxima and violations of the limits beyond the paper (counted where the model has
-    the limit: inf means none)."""
+    the limit: inf means none). The jerk and drive accelerations come in row blocks."""
 
     def count(values, limit):
         return int(np.count_nonzero(~(np.abs(values) <= limit + tol))) if math.isfinite(limit) else 0
 
+    jerk_max, jerk_viol = _BlockMax(None), 0
+    for jerk in jerk_blocks:
+        jerk_max.add(jerk)
+        jerk_viol += count(jerk, model.steer_jerk_max)
+    drive_acc_max, drive_acc_viol = _BlockMax(None), 0
+    for drive_acc in drive_acc_blocks:
+        drive_acc_max.add(drive_acc)
+        drive_acc_viol += count(drive_acc, model.drive_accel_max)
     return {
         "steer_jerk_limit": _f(model.steer_jerk_max),
-        "steer_jerk_max": _f(np.nanmax(np.abs(jerk))),
-        "steer_jerk_violations": count(jerk, model.steer_jerk_max),
+        "steer_jerk_max": _f(jerk_max.value),
+        "steer_jerk_violations": jerk_viol,
         "steer_angle_range": [_f(model.steer_angle_min), _f(model.steer_angle_max)],
         "steer_angle_extent": [_f(np.nanmin(angles)), _f(np.nanmax(angles))],
         "steer_range_violations": int(
@@ -138,9 +187,9 @@ def _limit_report(model, jerk, angles, drives, drive_acc, tol) -> dict:
         "drive_rate_limit": _f(model.drive_rate_max),
         "drive_accel_limit": _f(model.drive_accel_max),
         "drive_rate_abs_max": _f(np.nanmax(np.abs(drives))),
-        "drive_accel_abs_max": _f(np.nanmax(np.abs(drive_acc))),
+        "drive_accel_abs_max": _f(drive_acc_max.value),
         "drive_rate_violations": count(drives, model.drive_rate_max),
-        "drive_accel_violations": count(drive_acc, model.drive_accel_max),
+        "drive_accel_violations": drive_acc_viol,
     }
 
 
@@ -194,33 +243,49 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
         model = RobotModel.from_dict(log.meta["model"])
     dt = float(log.meta["params"]["dt"])
     rates = log["steer_rates_ref"]
-    accel = steer_accelerations(rates, dt)
-    jerk = steer_accelerations(accel, dt)
     drives = log["drive_rates_ref"]
-    drive_acc = steer_accelerations(drives, dt)
     angles = log["steer_angles_ref"]
     vmax, amax = model.steer_rate_max, model.steer_accel_max
-    limits = _limit_report(model, jerk, angles, drives, drive_acc, tol)
+    # The finite differences and the wheel slip block by block: maxima and counts exact, the
+    # memory beyond the log bounded whatever the length of the run.
+    accel_max = _BlockMax(model.num_wheels, axis=0)
+    accel_viol = 0
+    for acc in _derivative_blocks(rates, dt, 1):
+        accel_max.add(acc)
+        accel_viol += int(np.count_nonzero(~(np.abs(acc) <= amax + tol)))
+    limits = _limit_report(model, _derivative_blocks(rates, dt, 2), angles, drives,
+                           _derivative_blocks(drives, dt, 1), tol)
     windows = log.meta.get("chatter_windows") or []
     t1 = log.t[1:]
-    step_chatter = np.abs(np.diff(rates, axis=0)).sum(axis=1)
+    step_chatter, chatter = np.zeros(max(log.num_steps - 1, 0)), 0.0
+    for a, b in _row_blocks(log.num_steps):
+        d = np.abs(np.diff(rates[max(a - 1, 0):b], axis=0))
+        step_chatter[max(a - 1, 0):b - 1] = d.sum(axis=1)
+        chatter += float(d.sum())
     in_win = np.zeros(t1.shape, bool)
     for a, b in windows:
         in_win |= (t1 >= a - 1e-9) & (t1 < b - 1e-9)
     segs = segment_metrics(log)
-    with np.errstate(invalid="ignore", over="ignore"):
-        lat, lon = wheel_slip(model, log)
-    finite = np.isfinite(lat).all(axis=1)
-    lat_f = lat[finite] if finite.any() else np.zeros((1, model.num_wheels))
+    slip_sq, slip_n, slip_max, lon_max = 0.0, 0, 0.0, _BlockMax(None)
+    for a, b in _row_blocks(log.num_steps):
+        with np.errstate(invalid="ignore", over="ignore"):
+            lat, lon = _slip_rows(model, log, a, b)
+            finite = np.isfinite(lat).all(axis=1)
+            if finite.any():
+                slip_sq += float(np.sum(lat[finite] ** 2))
+                slip_n += int(np.count_nonzero(finite)) * model.num_wheels
+                slip_max = max(slip_max, float(np.abs(lat[finite]).max()))
+                lon_max.add(lon[finite])
     with np.errstate(invalid="ignore"):
-        resid = no_skid_residuals(model, log["steer_angles_ref"], log["twist_ref"])
+        resid = _BlockMax(None)
+        for a, b in _row_blocks(log.num_steps):
+            resid.add(no_skid_residuals(model, angles[a:b], log["twist_ref"][a:b]))
     nonfinite = {k: int(np.count_nonzero(~np.isfinite(a))) for k, a in log.data.items()}
     roles = {f.key: f.role for f in LOG_SCHEMA}
     status = log["status"]
     counts = {m.name: int(np.count_nonzero(status & m.value)) for m in Status}
     moving_des = np.linalg.norm(log["twist_des"], axis=1) > 1e-3
     stopped = np.linalg.norm(log["twist_ref"], axis=1) < 1e-6
-    chatter = np.abs(np.diff(rates, axis=0)).sum()
     return {
         "robot": model.name,
         "num_wheels": model.num_wheels,
@@ -231,11 +296,11 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
         "steer_rate_limit": vmax,
         "steer_accel_limit": amax,
         "steer_rate_max": [_f(x) for x in np.nanmax(np.abs(rates), axis=0)],
-        "steer_accel_max": [_f(x) for x in np.nanmax(np.abs(accel), axis=0)],
+        "steer_accel_max": [_f(x) for x in accel_max.value],
         "steer_rate_violations": int(np.count_nonzero(~(np.abs(rates) <= vmax + tol))),
-        "steer_accel_violations": int(np.count_nonzero(~(np.abs(accel) <= amax + tol))),
+        "steer_accel_violations": accel_viol,
         "drive_rate_max": [_f(x) for x in np.nanmax(np.abs(drives), axis=0)],
-        "no_skid_residual_max": _f(np.nanmax(resid)),
+        "no_skid_residual_max": _f(resid.value),
         "steer_chatter": _f(chatter),
         "steer_chatter_windows": _f(step_chatter[in_win].sum()) if windows else None,
         "chatter_windows": [list(w) for w in windows],
@@ -244,9 +309,9 @@ def compute_metrics(log: SimLog, model: RobotModel | None = None, tol: float = L
             1 for g in segs if g["settle_time"] is None and (g["command_jump"] or 0) >= JUMP_MIN
         ),
         **limits,
-        "lateral_slip_rms": _f(np.sqrt(np.mean(lat_f**2))),
-        "lateral_slip_max": _f(np.abs(lat_f).max()),
-        "longitudinal_slip_max": _f(np.abs(lon[finite]).max()) if finite.any() else None,
+        "lateral_slip_rms": _f(np.sqrt(slip_sq / slip_n) if slip_n else 0.0),
+        "lateral_slip_max": _f(slip_max),
+        "longitudinal_slip_max": _f(lon_max.value) if slip_n else None,
         **_truth_report(log),
         "nan_count": sum(nonfinite.values()),
         "nan_count_outputs": sum(v for k, v in nonfinite.items() if roles.get(k) == "output"),

@@ -313,6 +313,13 @@ def plot_slip(logs: dict, path: str | Path, title: str = "") -> Path:
     return _save(figure_slip(logs, title), path)
 
 
+def frame_indices(num_steps: int, dt: float, *, fps: float, speed: float, start: float, end: float) -> list[int]:
+    """Log rows drawn by :func:`animate`: one every ``speed / (fps dt)`` rows (at least one)
+    from ``start`` to ``end`` [s]."""
+    step = max(1, int(round(speed / (fps * dt))))
+    return [k for k in range(int(round(start / dt)), int(round(end / dt)) + 1, step) if k < num_steps]
+
+
 def _run_title(log: SimLog, model: RobotModel) -> str:
     """Robot, trajectory, plant, control period and configuration of a log, from its meta."""
     import dataclasses
@@ -371,9 +378,7 @@ def animate(
         from .errors import ConfigError
 
         raise ConfigError(f"animate: need 0 <= start < end (got start={start}, end={end}; log ends at {t[-1]:.3f} s)")
-    step = max(1, int(round(speed / (fps * dt))))
-    frames = list(range(int(round(start / dt)), int(round(end / dt)) + 1, step))
-    frames = [k for k in frames if k < len(t)]
+    frames = frame_indices(len(t), dt, fps=fps, speed=speed, start=start, end=end)
     hips = np.array(model.hip_positions)
     span = float(np.linalg.norm(hips, axis=1).max()) + model.wheel_radius
     sel = pose[frames[0]: frames[-1] + 1]
