@@ -166,7 +166,8 @@ def _make_dir(path: Path, what: str) -> bool:
     """Create directory ``path`` with its parents; True if it did not exist. ``what`` names
     it in the error (an existing file in the way, no permission, ...)."""
     if path.exists() and not path.is_dir():
-        raise ConfigError(f"{what} {str(path)!r} is an existing file: give a directory (it is created if missing)")
+        raise ConfigError(f"{what} {str(path)!r} is an existing file, not a directory (give a directory; "
+                          "it is created if missing)")
     existed = path.is_dir()
     try:
         path.mkdir(parents=True, exist_ok=True)
@@ -181,7 +182,7 @@ def _out_file(path: str, option: str) -> Path:
     out = Path(path)
     if out.is_dir():
         raise ConfigError(f"{option} {path!r} is a directory: give a file name")
-    _make_dir(out.parent, f"{option} {path!r}: the directory")
+    _make_dir(out.parent, f"{option} {path!r}: its directory")
     existed = out.exists()
     try:
         with out.open("ab"):  # appends nothing: an existing file is left as it is
@@ -542,9 +543,9 @@ def _short_period_hint(args, params, dt: float | None = None) -> None:
     """A note on stderr when the paper's configuration runs below 10 ms."""
     dt = params.dt if dt is None else dt
     if _is_paper(params) and dt < PAPER_DT_MIN and not getattr(args, "quiet", False):
-        print(f"swmr: note: at t_s = {dt:g} s the paper's configuration limit-cycles (jumps that "
-              f"never settle below t_s = {PAPER_DT_MIN:g} s); `--config robust` is the "
-              "configuration for short control periods (1-25 ms)", file=sys.stderr)
+        print(f"swmr: note: the paper's configuration limit-cycles at control periods below "
+              f"{PAPER_DT_MIN:g} s (here t_s = {dt:g} s: jumps that never settle); `--config robust` "
+              "is the configuration for short periods (1-25 ms)", file=sys.stderr)
 
 
 def _run(args, model, trajectory, duration=None) -> int:

@@ -193,8 +193,8 @@ def load_urdf(
         given = (f" (got {len(steer_joints)} steer and {len(drive_joints)} drive joints)"
                  if steer_joints or drive_joints else "")
         raise ConfigError(
-            f"{path}: name the wheels' joints, one steer and one drive joint per wheel in the same "
-            f"order{given}: steer_joints=, drive_joints= (CLI: --steer-joints J1,J2,... "
+            f"{path}: name the wheels' joints, one drive joint per steer joint, one pair per wheel in "
+            f"the same order{given}: steer_joints=, drive_joints= (CLI: --steer-joints J1,J2,... "
             f"--drive-joints J1,J2,...){_joint_hint(urdf, by_child, steer_accel_max is None)}"
         )
     if steer_accel_max is None:
