@@ -351,6 +351,47 @@ def _add_robot_command(sub) -> None:
     c.set_defaults(func=cmd_robot_check)
 
 
+def _add_ros2_command(sub) -> None:
+    r = sub.add_parser("ros2", help="run the controller as a live ROS 2 node (DDS, no ROS install)",
+                       description="Run the controller as a ROS 2 node over plain DDS (Eclipse "
+                       "Cyclone DDS, extra swmr[ros2]): subscribes cmd_vel and joint_states, "
+                       "publishes swmr/steer_commands, swmr/drive_commands (Float64MultiArray, for "
+                       "forward_command_controller), swmr/joint_commands (JointState), odom and "
+                       "/diagnostics. Ctrl-C or SIGTERM brakes, publishes a zero command and exits.")
+    r.add_argument("--robot", default="mpo700", metavar="PRESET|ROBOT.toml|ROBOT.urdf",
+                   help=f"robot: a preset ({', '.join(sorted(PRESETS))}) or a model file (default: mpo700)")
+    _add_urdf_options(r)
+    r.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
+                   help="controller configuration: 'paper' (default), 'robust' or a TOML file")
+    r.add_argument("--dt", type=_period, default=None, metavar="S",
+                   help="control period t_s [s], in [0.0001, 1] (default: the configuration's)")
+    g = r.add_argument_group("ROS 2")
+    g.add_argument("-r", "--remap", action="append", default=[], metavar="FROM:=TO",
+                   help="rename a topic, as ROS 2's -r (e.g. cmd_vel:=/robot/cmd_vel; __ns:=/NS)")
+    g.add_argument("--namespace", default="/", metavar="NS", help="namespace of the relative topic names (default: /)")
+    g.add_argument("--domain-id", type=int, default=None, metavar="ID",
+                   help="DDS domain id in [0, 232] (default: $ROS_DOMAIN_ID, else 0)")
+    g.add_argument("--qos-depth", type=int, default=10, metavar="N",
+                   help="keep-last depth of every topic, reliable and volatile as ROS 2's default (default: 10)")
+    g.add_argument("--stamped", action="store_true", help="cmd_vel is geometry_msgs/TwistStamped")
+    g.add_argument("--steer-velocity", action="store_true",
+                   help="swmr/steer_commands carries steer velocities [rad/s] instead of positions [rad]")
+    g.add_argument("--odom-frame", default="odom", metavar="FRAME", help="odometry frame id (default: odom)")
+    g.add_argument("--base-frame", default="base_link", metavar="FRAME", help="base frame id (default: base_link)")
+    g.add_argument("--joint-state-timeout", type=_positive_float, default=0.1, metavar="S",
+                   help="a joint value older than this is stale: measurement-fault path (default: 0.1)")
+    g.add_argument("--brake-time", type=float, default=2.0, metavar="S",
+                   help="longest braking when stopping, before the zero command [s] (default: 2)")
+    g.add_argument("--localhost", action="store_true",
+                   help="Cyclone DDS on 127.0.0.1 only, no multicast (peers on this machine)")
+    r.add_argument("--duration", type=_positive_float, default=None, metavar="S",
+                   help="stop after this long [s] (default: run until Ctrl-C or SIGTERM)")
+    r.add_argument("--log", metavar="FILE.mcap",
+                   help="record the messages received and sent (extra swmr[log]; `swmr replay` reads it)")
+    r.add_argument("--quiet", "-q", action="store_true", help="print nothing")
+    r.set_defaults(func=cmd_ros2)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="swmr",
@@ -369,6 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_export_mjcf_command(sub)
     _add_animate_command(sub)
     _add_robot_command(sub)
+    _add_ros2_command(sub)
     return parser
 
 
@@ -592,6 +634,34 @@ def cmd_sweep(args) -> int:
     if not args.quiet:
         print(f"{len(rows)} runs -> {args.output}")
     return EXIT_OK
+
+
+def cmd_ros2(args) -> int:
+    from .ros2node import NodeConfig, serve
+
+    model = PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args)
+    params = _params(args)
+    config = NodeConfig(
+        namespace=args.namespace, remap=tuple(args.remap), domain_id=args.domain_id,
+        qos_depth=args.qos_depth, stamped=args.stamped,
+        steer_command="velocity" if args.steer_velocity else "position",
+        odom_frame=args.odom_frame, base_frame=args.base_frame,
+        joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
+        localhost=args.localhost,
+    )
+    if args.log:
+        from .errors import require
+
+        require("mcap", "log", "Writing MCAP logs")
+        _out_file(args.log, "--log")
+
+    def ready(node) -> None:
+        if not args.quiet:
+            topics = ", ".join(f"{k} {v}" for k, v in config.topics.items())
+            print(f"swmr ros2: {model.name}, config {args.config}, dt {params.dt} s, domain "
+                  f"{config.domain_id}; topics: {topics}; Ctrl-C to stop", file=sys.stderr)
+
+    return serve(model, params, config, duration=args.duration, log=args.log, on_ready=ready)
 
 
 def cmd_export_mjcf(args) -> int:

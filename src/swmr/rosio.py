@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,42 +41,96 @@ from .errors import ConfigError, require
 from .model import RobotModel
 from .log import SimLog
 
-_SEP = "=" * 80 + "\n"
-_TIME = "int32 sec\nuint32 nanosec\n"
-_HEADER = "builtin_interfaces/Time stamp\nstring frame_id\n"
-_VECTOR3 = "float64 x\nfloat64 y\nfloat64 z\n"
-_POINT = "float64 x\nfloat64 y\nfloat64 z\n"
-_QUAT = "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"
-
-MSGDEFS = {
-    "geometry_msgs/msg/Twist": (
-        "Vector3 linear\nVector3 angular\n" + _SEP + "MSG: geometry_msgs/Vector3\n" + _VECTOR3
-    ),
-    "sensor_msgs/msg/JointState": (
-        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
-        "float64[] effort\n" + _SEP + "MSG: std_msgs/Header\n" + _HEADER
-        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
-    ),
+# ROS 2 .msg definitions, each message once (the same from ROS 2 Humble to Rolling): fields
+# in ROS order, constants as ``type NAME=value``; a field type without a package is of the
+# message's own package. The MCAP schemas (:func:`msgdef`, :data:`MSGDEFS`) and the live
+# node's DDS types (:mod:`swmr.ros2msgs`) are built from them.
+MESSAGES: dict[str, str] = {
+    "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec\n",
+    "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
+    "std_msgs/msg/String": "string data\n",
+    "geometry_msgs/msg/Vector3": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/msg/Twist": "Vector3 linear\nVector3 angular\n",
+    "geometry_msgs/msg/TwistStamped": "std_msgs/Header header\nTwist twist\n",
+    "geometry_msgs/msg/Point": "float64 x\nfloat64 y\nfloat64 z\n",
+    "geometry_msgs/msg/PointStamped": "std_msgs/Header header\nPoint point\n",
+    "geometry_msgs/msg/Quaternion": "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
+    "geometry_msgs/msg/Pose": "Point position\nQuaternion orientation\n",
+    "geometry_msgs/msg/PoseWithCovariance": "Pose pose\nfloat64[36] covariance\n",
+    "geometry_msgs/msg/TwistWithCovariance": "Twist twist\nfloat64[36] covariance\n",
     "nav_msgs/msg/Odometry": (
         "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
         "geometry_msgs/TwistWithCovariance twist\n"
-        + _SEP + "MSG: std_msgs/Header\n" + _HEADER
-        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
-        + _SEP + "MSG: geometry_msgs/PoseWithCovariance\nPose pose\nfloat64[36] covariance\n"
-        + _SEP + "MSG: geometry_msgs/Pose\nPoint position\nQuaternion orientation\n"
-        + _SEP + "MSG: geometry_msgs/Point\n" + _POINT
-        + _SEP + "MSG: geometry_msgs/Quaternion\n" + _QUAT
-        + _SEP + "MSG: geometry_msgs/TwistWithCovariance\nTwist twist\nfloat64[36] covariance\n"
-        + _SEP + "MSG: geometry_msgs/Twist\nVector3 linear\nVector3 angular\n"
-        + _SEP + "MSG: geometry_msgs/Vector3\n" + _VECTOR3
     ),
-    "geometry_msgs/msg/PointStamped": (
-        "std_msgs/Header header\nPoint point\n" + _SEP + "MSG: std_msgs/Header\n" + _HEADER
-        + _SEP + "MSG: builtin_interfaces/Time\n" + _TIME
-        + _SEP + "MSG: geometry_msgs/Point\n" + _POINT
+    "sensor_msgs/msg/JointState": (
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n"
+        "float64[] effort\n"
     ),
-    "std_msgs/msg/String": "string data\n",
+    "std_msgs/msg/MultiArrayDimension": "string label\nuint32 size\nuint32 stride\n",
+    "std_msgs/msg/MultiArrayLayout": "MultiArrayDimension[] dim\nuint32 data_offset\n",
+    "std_msgs/msg/Float64MultiArray": "MultiArrayLayout layout\nfloat64[] data\n",
+    "diagnostic_msgs/msg/KeyValue": "string key\nstring value\n",
+    "diagnostic_msgs/msg/DiagnosticStatus": (
+        "byte OK=0\nbyte WARN=1\nbyte ERROR=2\nbyte STALE=3\n"
+        "byte level\nstring name\nstring message\nstring hardware_id\nKeyValue[] values\n"
+    ),
+    "diagnostic_msgs/msg/DiagnosticArray": "std_msgs/Header header\nDiagnosticStatus[] status\n",
 }
+BASE_TYPES = ("byte", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
+              "float32", "float64", "string")
+_MSG_LINE = re.compile(r"^(?P<type>[A-Za-z0-9_/]+)(?P<array>\[(?P<size>\d*)\])?\s+(?P<name>\w+)"
+                       r"(?:\s*=\s*(?P<value>\S+))?$")
+
+
+@dataclass(frozen=True)
+class MsgField:
+    """One line of a ``.msg`` text: a field, or a constant (``value`` set)."""
+
+    name: str
+    type: str  # one of BASE_TYPES, or the full ROS name of a message (``pkg/msg/Msg``)
+    array: int | None  # None: one value; 0: a sequence (``T[]``); n > 0: an array ``T[n]``
+    value: str | None = None  # a constant's value
+
+
+def msg_fields(ros_type: str) -> tuple[MsgField, ...]:
+    """The fields and constants of message ``ros_type`` of :data:`MESSAGES`, in order."""
+    pkg = ros_type.split("/")[0]
+    out = []
+    for line in MESSAGES[ros_type].splitlines():
+        m = _MSG_LINE.match(line.strip())
+        if m is None:  # pragma: no cover - MESSAGES is a constant, parsed by the tests
+            raise ConfigError(f"{ros_type}: cannot parse {line!r}")
+        kind = m["type"]
+        if kind not in BASE_TYPES:
+            parts = kind.split("/")
+            kind = f"{pkg}/msg/{kind}" if len(parts) == 1 else f"{parts[0]}/msg/{parts[-1]}"
+        out.append(MsgField(m["name"], kind, None if m["array"] is None else int(m["size"] or 0),
+                            m["value"]))
+    return tuple(out)
+
+
+def msgdef(ros_type: str) -> str:
+    """The ``ros2msg`` schema of ``ros_type`` as MCAP files embed it: its ``.msg`` text, then
+    each message it uses (depth first, once) after a line of ``=`` and ``MSG: pkg/Msg``."""
+    out, seen = [MESSAGES[ros_type]], {ros_type}
+
+    def walk(name: str) -> None:
+        for f in msg_fields(name):
+            if f.type in BASE_TYPES or f.type in seen:
+                continue
+            seen.add(f.type)
+            pkg, _, msg = f.type.split("/")
+            out.append("=" * 80 + f"\nMSG: {pkg}/{msg}\n" + MESSAGES[f.type])
+            walk(f.type)
+
+    walk(ros_type)
+    return "".join(out)
+
+
+# The messages of :func:`write_mcap`'s topics.
+MSGDEFS = {name: msgdef(name) for name in (
+    "geometry_msgs/msg/Twist", "sensor_msgs/msg/JointState", "nav_msgs/msg/Odometry",
+    "geometry_msgs/msg/PointStamped", "std_msgs/msg/String")}
 
 ICR_TOPICS = {
     "icr_desired": "/icr/desired",

@@ -1,0 +1,662 @@
+"""A live ROS 2 node: the controller on ROS 2 topics over plain DDS (the ``ros2`` extra).
+
+``swmr ros2`` runs one robot and one controller configuration at the period ``dt`` on a
+monotonic clock, speaking ROS 2 topics through Eclipse Cyclone DDS (``pip install
+"swmr[ros2]"``; no ROS installation needed). Topics (names relative to the namespace, each
+remappable with ``-r NAME:=NEW``, as in ROS 2):
+
+=========================  ===============================  ==========================================
+topic                      type                             content
+=========================  ===============================  ==========================================
+``cmd_vel`` (in)           geometry_msgs/msg/Twist          desired twist xi_dot* (base frame);
+                                                            TwistStamped with ``stamped=True``
+``joint_states`` (in)      sensor_msgs/msg/JointState       steer positions, velocities; drive
+                                                            velocities; matched by joint name
+``swmr/steer_commands``    std_msgs/msg/Float64MultiArray   steer positions beta_ref [rad] (or
+                                                            velocities [rad/s]), model order
+``swmr/drive_commands``    std_msgs/msg/Float64MultiArray   wheel velocities phi_dot_ref [rad/s]
+``swmr/joint_commands``    sensor_msgs/msg/JointState       commanded positions and velocities
+``odom``                   nav_msgs/msg/Odometry            eq. (6) integrated, covariance set
+``/diagnostics``           diagnostic_msgs/DiagnosticArray  status flags, at 1 Hz and on change
+=========================  ===============================  ==========================================
+
+The node is a deterministic core (:class:`NodeCore`: samples in, one controller step out, no
+DDS, no clock of its own) inside a timing loop (:class:`Ros2Node`). At each period it takes
+the samples that arrived, and steps the controller with the newest ``cmd_vel`` received since
+the last step (``None`` otherwise: the controller holds it for ``command_timeout``, then
+brakes to rest) and the newest value of every joint (a joint missing, older than
+``joint_state_timeout`` or malformed is NaN: the measurement-fault path). It publishes no
+joint command before the first ``joint_states`` giving every steer position (the controller
+starts from them). Stopping (Ctrl-C, SIGTERM, ``duration``) brakes with a zero twist for at
+most ``brake_time``, publishes a zero command (steer held, every velocity 0) and exits.
+"""
+
+from __future__ import annotations  # no DDS type is declared here (see swmr.ros2msgs)
+
+import math
+import os
+import re
+import signal
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+from .controller import Controller
+from .errors import ConfigError, require
+from .geometry import integrate_pose_se2
+from .model import RobotModel
+from .params import ControllerParams
+from .types import JointState, Status, StepOutput
+
+# Topic key -> default name (ROS 2: relative names are resolved in the node's namespace).
+DEFAULT_TOPICS = {
+    "cmd_vel": "cmd_vel",
+    "joint_states": "joint_states",
+    "steer_commands": "swmr/steer_commands",
+    "drive_commands": "swmr/drive_commands",
+    "joint_commands": "swmr/joint_commands",
+    "odom": "odom",
+    "diagnostics": "/diagnostics",
+}
+DOMAIN_ID_MAX = 232  # the largest DDS domain id with valid RTPS ports
+QOS_DEPTH_MAX = 10_000
+DIAGNOSTICS_PERIOD = 1.0  # [s]
+AT_REST = 1e-3  # |steer rate| and |drive rate| below this [rad/s]: braking is done
+
+# Cyclone DDS on the loopback interface only: no multicast, unicast discovery of the
+# participants on this machine (``localhost=True``, ``swmr ros2 --localhost``).
+LOCALHOST_CONFIG = (
+    '<CycloneDDS><Domain Id="any"><General><Interfaces>'
+    '<NetworkInterface address="127.0.0.1"/></Interfaces>'
+    "<AllowMulticast>false</AllowMulticast></General>"
+    "<Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
+    '<Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
+)
+
+_TOKEN = r"[A-Za-z_][A-Za-z0-9_]*"
+_NAME = re.compile(rf"^/?{_TOKEN}(/{_TOKEN})*$")
+_NAMESPACE = re.compile(rf"^(/|(/{_TOKEN})+)$")
+
+
+def _check_name(name: str, what: str) -> None:
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise ConfigError(
+            f"{what} {name!r}: not a valid ROS 2 topic name (tokens of letters, digits and "
+            "'_', not starting with a digit, separated by '/')")
+
+
+def resolve_topics(namespace: str = "/", remap: Sequence[str] = ()) -> dict[str, str]:
+    """Every topic key -> its fully qualified name, after ROS 2-style remapping rules
+    ``"FROM:=TO"`` (``FROM`` a default name of :data:`DEFAULT_TOPICS`, as written or fully
+    qualified; ``__ns:=/NS`` sets the namespace). Relative names are put in ``namespace``."""
+    rules = []
+    for rule in remap:
+        src, sep, dst = str(rule).partition(":=")
+        if not sep or not src or not dst:
+            raise ConfigError(f"remap {rule!r}: expected FROM:=TO, e.g. cmd_vel:=/robot/cmd_vel")
+        if src == "__ns":
+            namespace = dst
+        else:
+            rules.append((src, dst))
+    if not isinstance(namespace, str) or not _NAMESPACE.match(namespace):
+        raise ConfigError(f"namespace {namespace!r}: expected '/' or an absolute name like '/robot1'")
+
+    def qualify(name: str) -> str:
+        return name if name.startswith("/") else namespace.rstrip("/") + "/" + name
+
+    topics = {key: qualify(name) for key, name in DEFAULT_TOPICS.items()}
+    for src, dst in rules:
+        _check_name(dst, f"remap {src}:={dst}: target")
+        keys = [k for k, name in DEFAULT_TOPICS.items() if src in (name, qualify(name))]
+        if not keys:
+            valid = ", ".join(DEFAULT_TOPICS.values())
+            raise ConfigError(f"remap {src}:={dst}: {src!r} is not a topic of the node (valid: {valid})")
+        for k in keys:
+            topics[k] = qualify(dst)
+    return topics
+
+
+def domain_id_from_env(environ: dict | None = None) -> int:
+    """ROS 2's domain id: ``$ROS_DOMAIN_ID``, 0 when unset or empty."""
+    text = (os.environ if environ is None else environ).get("ROS_DOMAIN_ID", "").strip()
+    if not text:
+        return 0
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= DOMAIN_ID_MAX:
+        raise ConfigError(f"ROS_DOMAIN_ID={text!r}: expected an integer in [0, {DOMAIN_ID_MAX}]")
+    return value
+
+
+def _diagonal(values: Sequence[float], what: str) -> tuple[float, ...]:
+    """A 6 x 6 row-major covariance with ``values`` on its diagonal."""
+    vals = tuple(float(v) for v in values)
+    if len(vals) != 6 or not all(math.isfinite(v) and v >= 0 for v in vals):
+        raise ConfigError(f"{what} = {values!r}: expected 6 finite variances >= 0 (x, y, z, roll, pitch, yaw)")
+    return tuple(vals[i] if i == j else 0.0 for i in range(6) for j in range(6))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class NodeConfig:
+    """How the node meets ROS 2: names, frames, QoS, domain, timeouts. Validated on creation."""
+
+    namespace: str = "/"  # relative topic names are put in it
+    remap: tuple[str, ...] = ()  # ROS 2 rules "FROM:=TO" (and "__ns:=/NS")
+    domain_id: int | None = None  # None: $ROS_DOMAIN_ID, else 0
+    qos_depth: int = 10  # keep-last depth of every topic (reliable, volatile: ROS 2's default)
+    stamped: bool = False  # cmd_vel is geometry_msgs/TwistStamped
+    steer_command: str = "position"  # swmr/steer_commands carries "position" or "velocity"
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    joint_state_timeout: float = 0.1  # a joint value older than this is stale [s]
+    brake_time: float = 2.0  # longest braking when stopping, before the zero command [s]
+    localhost: bool = False  # Cyclone DDS on 127.0.0.1 only (LOCALHOST_CONFIG)
+    # Odometry covariance diagonals (x, y, z, roll, pitch, yaw): planar motion, z/roll/pitch
+    # not estimated (large variances, as ROS 2 drive controllers publish).
+    pose_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
+    twist_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
+    topics: dict[str, str] = field(init=False)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "remap", tuple(self.remap))
+        set_(self, "topics", resolve_topics(self.namespace, self.remap))
+        if self.domain_id is None:
+            set_(self, "domain_id", domain_id_from_env())
+        elif isinstance(self.domain_id, bool) or not isinstance(self.domain_id, int) \
+                or not 0 <= self.domain_id <= DOMAIN_ID_MAX:
+            raise ConfigError(f"domain_id = {self.domain_id!r}: expected an integer in [0, {DOMAIN_ID_MAX}]")
+        if isinstance(self.qos_depth, bool) or not isinstance(self.qos_depth, int) \
+                or not 1 <= self.qos_depth <= QOS_DEPTH_MAX:
+            raise ConfigError(f"qos_depth = {self.qos_depth!r}: expected an integer in [1, {QOS_DEPTH_MAX}]")
+        if self.steer_command not in ("position", "velocity"):
+            raise ConfigError(f"steer_command = {self.steer_command!r}: expected 'position' or 'velocity'")
+        for name in ("odom_frame", "base_frame"):
+            value = getattr(self, name)
+            if not isinstance(value, str) or not value or any(c.isspace() for c in value):
+                raise ConfigError(f"{name} = {value!r}: expected a frame id without spaces, e.g. 'odom'")
+        if not (isinstance(self.joint_state_timeout, (int, float)) and 0 < self.joint_state_timeout < math.inf):
+            raise ConfigError(f"joint_state_timeout = {self.joint_state_timeout!r}: expected a finite number > 0 [s]")
+        if not (isinstance(self.brake_time, (int, float)) and 0 <= self.brake_time < math.inf):
+            raise ConfigError(f"brake_time = {self.brake_time!r}: expected a finite number >= 0 [s]")
+        _diagonal(self.pose_covariance, "pose_covariance")
+        _diagonal(self.twist_covariance, "twist_covariance")
+
+
+class Command(NamedTuple):
+    """The joint command of one period, in model order."""
+
+    steer_angles: tuple[float, ...]  # beta_ref [rad]
+    steer_rates: tuple[float, ...]  # beta_dot_ref [rad/s]
+    drive_rates: tuple[float, ...]  # phi_dot_ref [rad/s]
+    drive_angles: tuple[float, ...]  # integral of phi_dot_ref from the measured start [rad]
+
+
+class NodeStep(NamedTuple):
+    """One control period of the node: the inputs the step used, its output and command."""
+
+    time: float  # the node's monotonic clock at the step [s]
+    twist_des: tuple[float, float, float] | None  # the cmd_vel given to the step (None: hold)
+    command_stamp: int | None  # that cmd_vel's source timestamp [ns since the epoch], if known
+    measured: JointState  # the measurement given to the step (NaN where missing or stale)
+    out: StepOutput
+    command: Command
+    pose: tuple[float, float, float]  # odometry pose_base_in_odom after the step (x, y, theta)
+
+
+class _Joint:
+    """The newest value of one joint quantity and when it arrived."""
+
+    __slots__ = ("value", "time")
+
+    def __init__(self) -> None:
+        self.value, self.time = math.nan, -math.inf
+
+
+class NodeCore:
+    """The deterministic node: received samples in, controller steps out; no DDS, no clock.
+
+    Call :meth:`command` and :meth:`joint_states` with each sample and the time it arrived
+    (a monotonic clock [s]), then :meth:`step` once per period. Given the same calls, the
+    same steps come out; each :class:`NodeStep` holds the exact inputs given to
+    :meth:`swmr.Controller.step`, so an offline controller fed them reproduces its output.
+    """
+
+    def __init__(self, model: RobotModel, params: ControllerParams, config: NodeConfig | None = None,
+                 *, backend: str = "auto") -> None:
+        self.model, self.params = model, params
+        self.config = config or NodeConfig()
+        self.controller = Controller(model, params, backend=backend)
+        n = model.num_wheels
+        index = {}
+        for i, name in enumerate(model.steer_joint_names):
+            index.setdefault(name, []).append(("steer", i))
+        for i, name in enumerate(model.drive_joint_names):
+            index.setdefault(name, []).append(("drive", i))
+        self._index = index
+        self._steer_pos = [_Joint() for _ in range(n)]
+        self._steer_vel = [_Joint() for _ in range(n)]
+        self._drive_pos = [_Joint() for _ in range(n)]
+        self._drive_vel = [_Joint() for _ in range(n)]
+        self._twist: tuple[float, float, float] | None = None
+        self._twist_stamp: int | None = None
+        self.started = False
+        self.initial_steer_angles: tuple[float, ...] | None = None
+        self.pose = (0.0, 0.0, 0.0)
+        self.last: NodeStep | None = None
+        self._drive_angles = [0.0] * n
+        self.counts = {"steps": 0, "cmd_vel": 0, "joint_states": 0, "joint_states_malformed": 0,
+                       "joint_states_foreign": 0, "commands_rejected": 0, "late_periods": 0}
+
+    # -- samples in ----------------------------------------------------------------------
+    def command(self, twist: Sequence[float], stamp: int | None = None) -> None:
+        """A ``cmd_vel`` sample (v_x [m/s], v_y [m/s], omega_z [rad/s]); the newest wins.
+        Its values are given to the controller as they are (it rejects non-finite ones)."""
+        self._twist = (float(twist[0]), float(twist[1]), float(twist[2]))
+        self._twist_stamp = stamp
+        self.counts["cmd_vel"] += 1
+
+    def joint_states(self, names: Sequence[str], position: Sequence[float],
+                     velocity: Sequence[float], t: float) -> None:
+        """A ``sensor_msgs/JointState`` sample that arrived at ``t`` [s]. Joints are matched by
+        name (any order, other joints ignored, the first of repeated names used). A position
+        or velocity array that is neither empty nor as long as ``names`` is malformed and
+        ignored; a message naming none of the model's joints is ignored (another publisher's)."""
+        self.counts["joint_states"] += 1
+        names = list(names)
+        arrays = []
+        for values in (position, velocity):
+            values = list(values)
+            if values and len(values) != len(names):
+                self.counts["joint_states_malformed"] += 1
+                values = []
+            arrays.append(values)
+        pos, vel = arrays
+        seen, matched = set(), False
+        for j, name in enumerate(names):
+            if name in seen or name not in self._index:
+                continue
+            seen.add(name)
+            matched = True
+            for kind, i in self._index[name]:
+                targets = ((self._steer_pos[i], pos), (self._steer_vel[i], vel)) if kind == "steer" \
+                    else ((self._drive_pos[i], pos), (self._drive_vel[i], vel))
+                for joint, values in targets:
+                    if values:
+                        joint.value, joint.time = float(values[j]), t
+        if not matched:
+            self.counts["joint_states_foreign"] += 1
+
+    def _fresh(self, joints: list[_Joint], t: float) -> tuple[float, ...]:
+        limit = self.config.joint_state_timeout
+        return tuple(j.value if t - j.time <= limit else math.nan for j in joints)
+
+    def measurement(self, t: float) -> JointState:
+        """The joint state at ``t`` from the newest values (NaN where missing or stale)."""
+        return JointState(self._fresh(self._steer_pos, t), self._fresh(self._steer_vel, t),
+                          self._fresh(self._drive_vel, t))
+
+    # -- steps out -----------------------------------------------------------------------
+    def _start(self, measured: JointState, t: float) -> bool:
+        if not all(math.isfinite(b) for b in measured.steer_angles):
+            return False
+        self.controller.reset(measured.steer_angles)
+        self.initial_steer_angles = measured.steer_angles
+        self._drive_angles = [a if math.isfinite(a) else 0.0 for a in self._fresh(self._drive_pos, t)]
+        self.started = True
+        return True
+
+    def step(self, t: float, *, twist: Sequence[float] | None = None, braking: bool = False) -> NodeStep | None:
+        """One control period at ``t`` [s]: the newest cmd_vel since the last step (or
+        ``twist`` if given; a zero twist when ``braking``) and the joint state. None until the
+        first joint_states with every steer position has arrived."""
+        measured = self.measurement(t)
+        if not self.started and not self._start(measured, t):
+            return None
+        stamp = None
+        if braking:
+            twist_des = (0.0, 0.0, 0.0)
+        elif twist is not None:
+            twist_des = (float(twist[0]), float(twist[1]), float(twist[2]))
+        else:
+            twist_des, stamp = self._twist, self._twist_stamp
+        self._twist = self._twist_stamp = None
+        out = self.controller.step(twist_des, (0.0, 0.0, 0.0), measured)
+        dt = self.params.dt
+        for i, rate in enumerate(out.drive_rates):
+            self._drive_angles[i] += dt * rate
+        self.pose = integrate_pose_se2(self.pose, out.twist_measured, dt)  # eq. (6) integrated
+        command = Command(out.steer_angles, out.steer_rates, out.drive_rates, tuple(self._drive_angles))
+        self.counts["steps"] += 1
+        if out.status & Status.COMMAND_REJECTED:
+            self.counts["commands_rejected"] += 1
+        self.last = NodeStep(t, twist_des, stamp, measured, out, command, self.pose)
+        return self.last
+
+    def at_rest(self) -> bool:
+        """The last command has every steer and drive rate below :data:`AT_REST`."""
+        if self.last is None:
+            return True
+        c = self.last.command
+        return all(abs(r) < AT_REST for r in c.steer_rates + c.drive_rates)
+
+    def zero_command(self) -> Command:
+        """Every velocity zero, the steer positions held where last commanded (or measured)."""
+        n = self.model.num_wheels
+        if self.last is not None:
+            angles, drives = self.last.command.steer_angles, self.last.command.drive_angles
+        else:
+            angles, drives = (self.initial_steer_angles or (math.nan,) * n), tuple(self._drive_angles)
+        return Command(tuple(angles), (0.0,) * n, (0.0,) * n, tuple(drives))
+
+
+# -- diagnostics ---------------------------------------------------------------------------
+_ERROR_FLAGS = Status.MEASUREMENT_TIMEOUT | Status.NUMERIC_OVERFLOW
+_WARN_FLAGS = (Status.MEASUREMENT_FAULT | Status.MEASUREMENT_INCONSISTENT | Status.ENCODER_FROZEN
+               | Status.COMMAND_REJECTED)
+_NOTABLE_FLAGS = _ERROR_FLAGS | _WARN_FLAGS | Status.COMMAND_STALE | Status.COMMAND_SATURATED
+OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
+
+
+class Diagnostic(NamedTuple):
+    level: int  # OK, WARN or ERROR
+    message: str
+    values: tuple[tuple[str, str], ...]
+
+
+def diagnose(core: NodeCore, late: bool = False) -> Diagnostic:
+    """The node's condition: ERROR on a measurement timeout or overflow, WARN on a
+    measurement fault, a rejected command, late periods or while waiting for joint_states;
+    the message lists the status flags of the last step."""
+    counts = tuple((k, str(v)) for k, v in core.counts.items())
+    if not core.started:
+        names = ", ".join(core.model.steer_joint_names)
+        return Diagnostic(WARN, f"waiting for joint_states with the steer joints {names}", counts)
+    status = core.last.out.status if core.last is not None else Status(0)
+    level = ERROR if status & _ERROR_FLAGS else WARN if (status & _WARN_FLAGS or late) else OK
+    flags = "|".join(m.name for m in Status if status & m)
+    message = flags + (" (late periods)" if late else "")
+    return Diagnostic(level, message, (("status", flags),) + counts)
+
+
+def _condition(core: NodeCore, late: bool) -> tuple:
+    """What a change of publishes /diagnostics at once: the notable flags, the level."""
+    status = core.last.out.status if core.last is not None else None
+    return (core.started, late, (status & _NOTABLE_FLAGS) if status is not None else None)
+
+
+# -- the DDS node --------------------------------------------------------------------------
+class McapRecorder:
+    """Records the node's received and sent messages in an MCAP file (CDR as on the wire,
+    ``ros2msg`` schemas): ``swmr replay FILE.mcap`` replays its ``/cmd_vel``; Foxglove and
+    PlotJuggler open it. Each message's log time is the period it was taken or sent in
+    [ns since the epoch]; a received message's publish time is its DDS source timestamp."""
+
+    def __init__(self, path: str | Path, topics: dict[str, str]) -> None:
+        require("mcap", "log", "Writing MCAP logs")
+        from mcap.writer import CompressionType, Writer
+
+        from .rosio import msgdef
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._fh = self.path.open("wb")
+        # Small uncompressed chunks: no period pays for compressing a large chunk.
+        self._writer = Writer(self._fh, chunk_size=64 * 1024, compression=CompressionType.NONE)
+        self._writer.start(profile="ros2", library="swmr")
+        schemas, self._channels, self._seq = {}, {}, 0
+        for topic, ros_type in topics.items():
+            if ros_type not in schemas:
+                schemas[ros_type] = self._writer.register_schema(
+                    name=ros_type, encoding="ros2msg", data=msgdef(ros_type).encode())
+            self._channels[topic] = self._writer.register_channel(
+                topic=topic, message_encoding="cdr", schema_id=schemas[ros_type])
+
+    def write(self, topic: str, data: bytes, log_time: int, publish_time: int | None = None) -> None:
+        self._seq += 1
+        self._writer.add_message(channel_id=self._channels[topic], log_time=log_time, data=data,
+                                 publish_time=log_time if publish_time is None else publish_time,
+                                 sequence=self._seq)
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._writer.finish()
+            self._fh.close()
+            self._fh = None
+
+
+def _take(reader, limit: int) -> list:
+    """The valid samples waiting in ``reader`` (never raises: a sample that cannot be
+    decoded is dropped with its batch, the node goes on)."""
+    try:
+        return [s for s in reader.take(limit) if hasattr(s, "sample_info") and s.sample_info.valid_data]
+    except Exception:  # noqa: BLE001 - a bad sample must never stop the node
+        return []
+
+
+class Ros2Node:
+    """:class:`NodeCore` on Cyclone DDS, stepped at ``params.dt`` on a monotonic clock.
+
+    ``on_step(node_step)`` is called after each period's messages are published (e.g. to
+    record the inputs the controller used). Use :meth:`run` (until ``stop`` is set or
+    ``duration`` has passed), then :meth:`shutdown`, or :func:`serve` for both."""
+
+    def __init__(self, model: RobotModel, params: ControllerParams, config: NodeConfig | None = None,
+                 *, log: str | Path | None = None, on_step: Callable[[NodeStep], None] | None = None,
+                 backend: str = "auto") -> None:
+        require("cyclonedds", "ros2", "The ROS 2 node")
+        from cyclonedds.core import DDSException, Policy, Qos
+        from cyclonedds.domain import Domain, DomainParticipant
+        from cyclonedds.pub import DataWriter
+        from cyclonedds.sub import DataReader
+        from cyclonedds.topic import Topic
+        from cyclonedds.util import duration
+
+        from . import ros2msgs as msgs
+
+        self.msgs = msgs
+        self.config = cfg = config or NodeConfig()
+        self.core = NodeCore(model, params, cfg, backend=backend)
+        self.on_step = on_step
+        self.late_periods = 0
+        self._late_until = -math.inf
+        types = {"cmd_vel": msgs.TwistStamped if cfg.stamped else msgs.Twist,
+                 "joint_states": msgs.JointState, "steer_commands": msgs.Float64MultiArray,
+                 "drive_commands": msgs.Float64MultiArray, "joint_commands": msgs.JointState,
+                 "odom": msgs.Odometry, "diagnostics": msgs.DiagnosticArray}
+        self.types = types
+        # Keep the domain (its configuration) alive as long as the participant; one already
+        # made in this process (by another node, a test's peers) is used as it is.
+        self._domain = None
+        if cfg.localhost:
+            try:
+                self._domain = Domain(cfg.domain_id, LOCALHOST_CONFIG)
+            except DDSException:
+                pass
+        self.participant = DomainParticipant(cfg.domain_id)
+        qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+                  Policy.History.KeepLast(cfg.qos_depth), Policy.Durability.Volatile,
+                  Policy.DataRepresentation(use_cdrv0_representation=True))
+        topics = {k: Topic(self.participant, msgs.dds_topic(cfg.topics[k]), t, qos=qos)
+                  for k, t in types.items()}
+        self.readers = {k: DataReader(self.participant, topics[k], qos=qos) for k in ("cmd_vel", "joint_states")}
+        self.writers = {k: DataWriter(self.participant, topics[k], qos=qos)
+                        for k in types if k not in self.readers}
+        self.recorder = McapRecorder(log, {cfg.topics[k]: t.ros_type for k, t in types.items()}) if log else None
+        self._diag_time, self._diag_condition = -math.inf, None
+        self._layout = msgs.MultiArrayLayout(
+            dim=[msgs.MultiArrayDimension(label="wheels", size=model.num_wheels, stride=model.num_wheels)],
+            data_offset=0)
+        self._joint_names = list(model.steer_joint_names) + list(model.drive_joint_names)
+        self._pose_covariance = list(_diagonal(cfg.pose_covariance, "pose_covariance"))
+        self._twist_covariance = list(_diagonal(cfg.twist_covariance, "twist_covariance"))
+
+    # -- one period ----------------------------------------------------------------------
+    def _receive(self, t: float, wall: int) -> None:
+        depth, core, rec, topics = self.config.qos_depth, self.core, self.recorder, self.config.topics
+        for sample in _take(self.readers["cmd_vel"], depth):
+            tw = sample.twist if self.config.stamped else sample
+            core.command((tw.linear.x, tw.linear.y, tw.angular.z), sample.sample_info.source_timestamp)
+            if rec is not None:
+                rec.write(topics["cmd_vel"], sample.serialize(), wall, sample.sample_info.source_timestamp)
+        for sample in _take(self.readers["joint_states"], depth):
+            core.joint_states(sample.name, sample.position, sample.velocity, t)
+            if rec is not None:
+                rec.write(topics["joint_states"], sample.serialize(), wall, sample.sample_info.source_timestamp)
+
+    def _send(self, key: str, msg, wall: int) -> None:
+        try:
+            self.writers[key].write(msg)
+        except Exception:  # noqa: BLE001 - a failed write (e.g. a full history) is not fatal
+            return
+        if self.recorder is not None:
+            self.recorder.write(self.config.topics[key], msg.serialize(), wall)
+
+    def publish_command(self, command: Command, wall: int) -> None:
+        """The joint command on steer_commands, drive_commands and joint_commands."""
+        msgs, cfg = self.msgs, self.config
+        steer = command.steer_angles if cfg.steer_command == "position" else command.steer_rates
+        self._send("steer_commands", msgs.Float64MultiArray(layout=self._layout, data=list(steer)), wall)
+        self._send("drive_commands", msgs.Float64MultiArray(layout=self._layout, data=list(command.drive_rates)), wall)
+        self._send("joint_commands", msgs.JointState(
+            header=msgs.header(wall, cfg.base_frame), name=self._joint_names,
+            position=list(command.steer_angles + command.drive_angles),
+            velocity=list(command.steer_rates + command.drive_rates), effort=[]), wall)
+
+    def _publish_odometry(self, step: NodeStep, wall: int) -> None:
+        msgs, cfg = self.msgs, self.config
+        x, y, theta = step.pose
+        vx, vy, wz = step.out.twist_measured
+        self._send("odom", msgs.Odometry(
+            header=msgs.header(wall, cfg.odom_frame), child_frame_id=cfg.base_frame,
+            pose=msgs.PoseWithCovariance(
+                pose=msgs.Pose(position=msgs.Point(x=x, y=y, z=0.0),
+                               orientation=msgs.Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * theta),
+                                                           w=math.cos(0.5 * theta))),
+                covariance=self._pose_covariance),
+            twist=msgs.TwistWithCovariance(
+                twist=msgs.Twist(linear=msgs.Vector3(x=vx, y=vy, z=0.0), angular=msgs.Vector3(x=0.0, y=0.0, z=wz)),
+                covariance=self._twist_covariance)), wall)
+
+    def _publish_diagnostics(self, t: float, wall: int, force: bool = False) -> None:
+        late = t < self._late_until
+        condition = _condition(self.core, late)
+        if not force and condition == self._diag_condition and t - self._diag_time < DIAGNOSTICS_PERIOD:
+            return
+        self._diag_time, self._diag_condition = t, condition
+        d = diagnose(self.core, late)
+        msgs = self.msgs
+        status = msgs.DiagnosticStatus(
+            level=d.level, name="swmr: controller", message=d.message, hardware_id=self.core.model.name,
+            values=[msgs.KeyValue(key=k, value=v) for k, v in d.values])
+        self._send("diagnostics", msgs.DiagnosticArray(header=msgs.header(wall, ""), status=[status]), wall)
+
+    def tick(self, t: float, *, braking: bool = False) -> NodeStep | None:
+        """One period at monotonic time ``t`` [s]: take the samples, step, publish."""
+        wall = time.time_ns()
+        self._receive(t, wall)
+        step = self.core.step(t, braking=braking)
+        if step is not None:
+            self.publish_command(step.command, wall)
+            self._publish_odometry(step, wall)
+        self._publish_diagnostics(t, wall)
+        if step is not None and self.on_step is not None:
+            self.on_step(step)
+        return step
+
+    # -- the loop ------------------------------------------------------------------------
+    def run(self, stop: threading.Event | None = None, duration: float | None = None) -> None:
+        """Step at ``dt`` on the monotonic clock until ``stop`` is set or ``duration`` [s] has
+        passed. A period started late by more than one period skips the missed ones (the
+        controller's steps are ``dt`` apart; it is never run twice to catch up)."""
+        dt = self.core.params.dt
+        t0 = time.monotonic()
+        k = 0
+        while not (stop is not None and stop.is_set()):
+            deadline = t0 + k * dt
+            if duration is not None and deadline - t0 > duration + 1e-9:
+                break
+            wait = deadline - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            now = time.monotonic()
+            if now - deadline > dt:
+                skipped = int((now - deadline) / dt)
+                self.late_periods += skipped
+                self.core.counts["late_periods"] = self.late_periods
+                self._late_until = now + DIAGNOSTICS_PERIOD
+                k += skipped
+            self.tick(now)
+            k += 1
+
+    def shutdown(self, stop_now: threading.Event | None = None) -> None:
+        """Brake with a zero twist until at rest or for ``brake_time`` (not once ``stop_now``
+        is set), publish the zero command, wait briefly for the readers' acknowledgements,
+        close the log."""
+        dt = self.core.params.dt
+        t0 = time.monotonic()
+        k = 1
+        while (self.core.started and not self.core.at_rest()
+               and k * dt <= self.config.brake_time + 1e-9
+               and not (stop_now is not None and stop_now.is_set())):
+            deadline = t0 + k * dt
+            wait = deadline - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            self.tick(time.monotonic(), braking=True)
+            k += 1
+        wall = time.time_ns()
+        command = self.core.zero_command()
+        if self.core.started or self.config.steer_command == "velocity":
+            self.publish_command(command, wall)
+        else:  # no steer position known: the drives only
+            n = self.core.model.num_wheels
+            self._send("drive_commands", self.msgs.Float64MultiArray(layout=self._layout, data=[0.0] * n), wall)
+        self._publish_diagnostics(time.monotonic(), wall, force=True)
+        from cyclonedds.util import duration
+
+        for writer in self.writers.values():
+            try:
+                writer.wait_for_acks(duration(milliseconds=500))
+            except Exception:  # noqa: BLE001 - best effort: we are leaving anyway
+                pass
+        self.close()
+
+    def close(self) -> None:
+        """Close the log (the DDS entities go with the object)."""
+        if self.recorder is not None:
+            self.recorder.close()
+
+
+def serve(model: RobotModel, params: ControllerParams, config: NodeConfig | None = None, *,
+          duration: float | None = None, log: str | Path | None = None,
+          on_ready: Callable[[Ros2Node], None] | None = None) -> int:
+    """Run the node until Ctrl-C, SIGTERM or ``duration`` [s]: then brake, publish the zero
+    command and return the exit code (130 after Ctrl-C, 0 otherwise). A second signal skips
+    the braking. Call from the main thread (it installs the signal handlers)."""
+    node = Ros2Node(model, params, config, log=log)
+    stop, stop_now = threading.Event(), threading.Event()
+    got = []
+
+    def handler(signum, frame) -> None:
+        if stop.is_set():
+            stop_now.set()
+        got.append(signum)
+        stop.set()
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        if on_ready is not None:
+            on_ready(node)
+        node.run(stop, duration)
+        node.shutdown(stop_now)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+    return 130 if got and got[0] == signal.SIGINT else 0
