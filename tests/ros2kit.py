@@ -171,3 +171,13 @@ def joint_states(model, steer_angles, steer_rates=None, drive_rates=None):
 
 def finite(values) -> bool:
     return all(math.isfinite(v) for v in values)
+
+
+def kick(peers, model, angles, until, timeout=10.0):
+    """Publish joint_states at ``angles`` every 20 ms until ``until()`` (the node started)."""
+    t_end = time.monotonic() + timeout
+    while not until():
+        if time.monotonic() > t_end:
+            raise TimeoutError("the node did not start (no joint command received)")
+        peers.js.write(joint_states(model, angles))
+        time.sleep(0.02)

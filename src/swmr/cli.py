@@ -639,6 +639,9 @@ def cmd_sweep(args) -> int:
 def cmd_ros2(args) -> int:
     from .ros2node import NodeConfig, serve
 
+    if args.robot not in PRESETS and not Path(args.robot).exists():
+        raise ConfigError(f"--robot {args.robot!r}: neither a preset ({', '.join(sorted(PRESETS))}) "
+                          "nor an existing robot file (.toml or .urdf)")
     model = PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args)
     params = _params(args)
     config = NodeConfig(
