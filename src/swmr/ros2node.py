@@ -208,6 +208,7 @@ class NodeStep(NamedTuple):
     out: StepOutput
     command: Command
     pose: tuple[float, float, float]  # odometry pose_base_in_odom after the step (x, y, theta)
+    stamp: int | None = None  # the header stamp of the step's messages [ns since the epoch]
 
 
 class _Joint:
@@ -312,20 +313,22 @@ class NodeCore:
         self.started = True
         return True
 
-    def step(self, t: float, *, twist: Sequence[float] | None = None, braking: bool = False) -> NodeStep | None:
+    def step(self, t: float, *, twist: Sequence[float] | None = None, braking: bool = False,
+             stamp: int | None = None) -> NodeStep | None:
         """One control period at ``t`` [s]: the newest cmd_vel since the last step (or
         ``twist`` if given; a zero twist when ``braking``) and the joint state. None until the
-        first joint_states with every steer position has arrived."""
+        first joint_states with every steer position has arrived. ``stamp`` is kept in the
+        :class:`NodeStep` (the time stamp of its messages)."""
         measured = self.measurement(t)
         if not self.started and not self._start(measured, t):
             return None
-        stamp = None
+        cmd_stamp = None
         if braking:
             twist_des = (0.0, 0.0, 0.0)
         elif twist is not None:
             twist_des = (float(twist[0]), float(twist[1]), float(twist[2]))
         else:
-            twist_des, stamp = self._twist, self._twist_stamp
+            twist_des, cmd_stamp = self._twist, self._twist_stamp
         self._twist = self._twist_stamp = None
         out = self.controller.step(twist_des, (0.0, 0.0, 0.0), measured)
         dt = self.params.dt
@@ -336,7 +339,7 @@ class NodeCore:
         self.counts["steps"] += 1
         if out.status & Status.COMMAND_REJECTED:
             self.counts["commands_rejected"] += 1
-        self.last = NodeStep(t, twist_des, stamp, measured, out, command, self.pose)
+        self.last = NodeStep(t, twist_des, cmd_stamp, measured, out, command, self.pose, stamp)
         return self.last
 
     def at_rest(self) -> bool:
@@ -561,7 +564,7 @@ class Ros2Node:
         """One period at monotonic time ``t`` [s]: take the samples, step, publish."""
         wall = time.time_ns()
         self._receive(t, wall)
-        step = self.core.step(t, braking=braking)
+        step = self.core.step(t, braking=braking, stamp=wall)
         if step is not None:
             self.publish_command(step.command, wall)
             self._publish_odometry(step, wall)
