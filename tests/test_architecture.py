@@ -18,7 +18,7 @@ SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
          "kinematics", "icr", "qp", "braking", "limits", "guards", "wedges", "native",
          "controller", "baselines", "trajectories", "mjsim", "plants", "log", "sim", "metrics",
-         "compare", "io", "sweep", "rosio", "plots", "frc", "cli"]
+         "compare", "io", "sweep", "rosio", "ros2msgs", "ros2node", "plots", "frc", "cli"]
 MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
 
 
@@ -65,7 +65,7 @@ def test_the_import_reader_sees_every_form(tmp_path, monkeypatch):
 
 
 def test_import_swmr_loads_no_optional_extra():
-    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco', 'yourdfpy', 'mcap', 'mcap_ros2', 'rosbags', 'dask', 'distributed', 'pyarrow', 'tqdm', 'PIL', 'wpimath', 'pathplannerlib') if m in sys.modules))"
+    code = "import sys, swmr; print(' '.join(m for m in ('matplotlib', 'scipy', 'daqp', 'mujoco', 'yourdfpy', 'mcap', 'mcap_ros2', 'rosbags', 'cyclonedds', 'dask', 'distributed', 'pyarrow', 'tqdm', 'PIL', 'wpimath', 'pathplannerlib') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
 
@@ -106,10 +106,37 @@ def test_data_types_and_guards_do_not_depend_on_the_controller(name):
     assert "controller" not in closure(name)
 
 
-@pytest.mark.parametrize("name", ["plants", "mjsim", "log", "io", "rosio", "urdf", "metrics",
+@pytest.mark.parametrize("name", ["plants", "mjsim", "log", "io", "rosio", "ros2msgs", "urdf", "metrics",
                                   "plots", "baselines"])
 def test_plants_io_metrics_and_baselines_do_not_reach_the_controller(name):
     assert "controller" not in closure(name), closure(name)
+
+
+FRONT_ENDS = {"cli", "ros2node"}  # programs around the controller: nothing but cli imports them
+
+
+@pytest.mark.parametrize("name", sorted(FRONT_ENDS))
+def test_front_ends_are_imported_by_the_command_line_only(name):
+    users = {m for m in MODULES if name in package_imports(m)}
+    assert users <= {"cli"}, users
+
+
+def test_cyclonedds_only_in_the_ros2_modules():
+    for path in SRC.glob("*.py"):
+        if path.stem in ("ros2msgs", "ros2node"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            assert not any(n.split(".")[0] == "cyclonedds" for n in names), path.name
+        assert '"cyclonedds' not in path.read_text(), path.name  # nor through require()
+
+
+def test_ros2_node_loads_dds_only_when_a_node_is_made():
+    code = ("import sys; from swmr import ros2node; c = ros2node.NodeConfig(domain_id=0); "
+            "print('cyclonedds' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
 
 
 def test_matplotlib_only_in_plots():

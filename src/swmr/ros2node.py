@@ -482,7 +482,11 @@ class Ros2Node:
                 self._domain = Domain(cfg.domain_id, LOCALHOST_CONFIG)
             except DDSException:
                 pass
-        self.participant = DomainParticipant(cfg.domain_id)
+        try:
+            self.participant = DomainParticipant(cfg.domain_id)
+        except DDSException as exc:
+            raise ConfigError(f"Cyclone DDS cannot start in domain {cfg.domain_id}: {exc} (is "
+                              "CYCLONEDDS_URI a valid configuration?)") from None
         qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
                   Policy.History.KeepLast(cfg.qos_depth), Policy.Durability.Volatile,
                   Policy.DataRepresentation(use_cdrv0_representation=True))
