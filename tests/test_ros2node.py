@@ -62,6 +62,15 @@ def test_bad_remapping_rules_are_refused(rule, match):
         resolve_topics("/", [rule])
 
 
+def test_config_is_a_value(monkeypatch):
+    a = NodeConfig(domain_id=1, remap="cmd_vel:=/x")
+    assert a.remap == ("cmd_vel:=/x",) and a.topics["cmd_vel"] == "/x"
+    assert a == NodeConfig(domain_id=1, remap=["cmd_vel:=/x"]) and hash(a) == hash(NodeConfig(domain_id=1, remap=("cmd_vel:=/x",)))
+    import dataclasses
+
+    assert dataclasses.replace(a, namespace="/r").topics["odom"] == "/r/odom"
+
+
 def test_ros_domain_id_is_respected(monkeypatch, mpo700):
     assert domain_id_from_env({}) == 0 and domain_id_from_env({"ROS_DOMAIN_ID": ""}) == 0
     assert domain_id_from_env({"ROS_DOMAIN_ID": " 42 "}) == 42

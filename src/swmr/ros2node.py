@@ -161,11 +161,11 @@ class NodeConfig:
     # not estimated (large variances, as ROS 2 drive controllers publish).
     pose_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
     twist_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
-    topics: dict[str, str] = field(init=False)
+    topics: dict[str, str] = field(init=False, hash=False)  # key -> fully qualified name
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "remap", tuple(self.remap))
+        set_(self, "remap", (self.remap,) if isinstance(self.remap, str) else tuple(self.remap))
         set_(self, "topics", resolve_topics(self.namespace, self.remap))
         if self.domain_id is None:
             set_(self, "domain_id", domain_id_from_env())
