@@ -434,12 +434,13 @@ class McapRecorder:
             self._fh = None
 
 
-def _take(reader, limit: int) -> list:
-    """The valid samples waiting in ``reader`` (never raises: a sample that cannot be
-    decoded is dropped with its batch, the node goes on)."""
+def _take(reader, limit: int, counts: dict) -> list:
+    """The valid samples waiting in ``reader`` (never raises: samples that cannot be decoded
+    are dropped with their batch and counted in ``counts["samples_dropped"]``)."""
     try:
         return [s for s in reader.take(limit) if hasattr(s, "sample_info") and s.sample_info.valid_data]
     except Exception:  # noqa: BLE001 - a bad sample must never stop the node
+        counts["samples_dropped"] = counts.get("samples_dropped", 0) + 1
         return []
 
 
@@ -507,12 +508,12 @@ class Ros2Node:
     # -- one period ----------------------------------------------------------------------
     def _receive(self, t: float, wall: int) -> None:
         depth, core, rec, topics = self.config.qos_depth, self.core, self.recorder, self.config.topics
-        for sample in _take(self.readers["cmd_vel"], depth):
+        for sample in _take(self.readers["cmd_vel"], depth, core.counts):
             tw = sample.twist if self.config.stamped else sample
             core.command((tw.linear.x, tw.linear.y, tw.angular.z), sample.sample_info.source_timestamp)
             if rec is not None:
                 rec.write(topics["cmd_vel"], sample.serialize(), wall, sample.sample_info.source_timestamp)
-        for sample in _take(self.readers["joint_states"], depth):
+        for sample in _take(self.readers["joint_states"], depth, core.counts):
             core.joint_states(sample.name, sample.position, sample.velocity, t)
             if rec is not None:
                 rec.write(topics["joint_states"], sample.serialize(), wall, sample.sample_info.source_timestamp)
