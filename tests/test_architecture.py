@@ -16,7 +16,7 @@ import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
 ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
-         "kinematics", "icr", "qp", "braking", "limits", "guards", "wedges", "native",
+         "kinematics", "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
          "controller", "baselines", "trajectories", "mjsim", "plants", "log", "sim", "metrics",
          "compare", "io", "sweep", "rosio", "ros2msgs", "ros2node", "plots", "frc", "cli"]
 MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
@@ -84,7 +84,7 @@ def test_modules_import_only_earlier_modules(name):
 # Layers, as sets: what each group may reach, directly or through other modules.
 LEAVES = {"errors": set(), "geometry": set(), "qp": set()}  # qp: half-planes in, point out
 CORE = {"errors", "_validate", "geometry", "model", "types", "params", "kinematics", "icr", "qp",
-        "braking", "limits", "guards", "wedges"}  # what the control step is made of
+        "braking", "projective", "limits", "guards", "wedges"}  # what the control step is made of
 
 
 @pytest.mark.parametrize("name", sorted(LEAVES))

@@ -206,7 +206,9 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
         hi = [a + dt * r for a, r in zip(anchor, hi_r)]
         switchable = rng.sample(range(4), rng.randint(0, 2))
         fast = reachable_rates(icr, hips, anchor, lo_r, hi_r, sides, switchable, 1.0 / dt)
-        qp, qp_sides = best_over_sides(icr, hips, lo, hi, sides, switchable, ())
+        qp, qp_sides = best_over_sides(
+            icr, len(hips), lambda i, side: wedge_halfplanes(hips[i], lo[i], hi[i], side),
+            sides, switchable, ())
         if fast is not None:
             answered += 1
             assert qp == icr and tuple(qp_sides) == fast[1]

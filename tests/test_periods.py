@@ -181,7 +181,9 @@ def test_new_fields_are_off_by_default_and_validated():
     assert not (p.steer_braking or p.icr_least_squares or p.steer_resync or p.translation_handover)
     assert not (p.odometry_reference_rates or p.settle_own_hip) and p.jerk_plan_share == 1.0
     r = swmr.ControllerParams.robust()
-    assert r.steer_braking and r.steer_resync and r.translation_handover and r.jerk_plan_share == 0.1
+    assert r.steer_braking and r.steer_resync and r.jerk_plan_share == 0.1
+    # the projective ICR makes the translation switches obsolete: they leave robust()
+    assert r.icr_space == "projective" and not (r.translation_handover or r.exact_translation)
     with pytest.raises(swmr.ConfigError, match=r"jerk_plan_share = 0.0: out of range \(valid range: \[0.01, 1\]\)"):
         swmr.ControllerParams(jerk_plan_share=0.0)
     with pytest.raises(swmr.ConfigError, match="jerk_plan_share = 1.5"):

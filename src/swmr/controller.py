@@ -485,9 +485,10 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     projection = None
     if resync:
         projection = nearest_angles(pj.steer_angles_to_icr(hips, icr_current, length), anchor)
+    translation = is_pure_translation(twist_cmd) and abs(aim[2]) <= pj.AT_INFINITY_TOL
     return IcrStages(desired_p, current_p, pj.reported(icr_ref, length),
                      pj.reported(aim, length), anchor, clamp.rates, singular, bounds.dead_end,
-                     unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), False,
+                     unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), translation,
                      None in toward, clamp, near[0][1], projection)
 
 

@@ -45,6 +45,9 @@ ARC_STEP_MAX = 0.5
 # The planar ICR reported for a point at (or near) infinity: at this distance [m] along its
 # direction (StepOutput's icr fields are planar points and stay finite).
 REPORT_RADIUS = 1e9
+# An ICR with |s_w| at most this is at infinity (a translation, the wheels parallel), as
+# Status.TRANSLATION reports it.
+AT_INFINITY_TOL = 1e-12
 ICR_AT_HIP_TOL = 1e-9  # [m] an ICR this close to a hip (per coordinate) is on it (eq. 13)
 
 
