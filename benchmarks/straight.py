@@ -216,6 +216,45 @@ SCENARIOS = {"steady": (steady, check_steady), "flip": (flip, check_flip),
              "stop": (stop, check_stop)}
 
 
+PLANAR_ROBUST = dict(icr_space="planar", icr_saturation="norm", exact_translation=True,
+                     translation_handover=True, icr_least_squares=True, reference_sync_time=2.0,
+                     twist_correction_max=float("inf"), stall_time=float("inf"))
+
+
+def flip_figure(path: str, dt: float = 0.025) -> str:
+    """The rotation sign flip at speed on the MPO-700 (benchmark scenario ``flip``) with
+    ``robust()`` on the projective plane and with the planar ICR of the same stages
+    (``robust(**PLANAR_ROBUST)``): ICR_curr on the base plane, on the projective plane, and
+    the forward speed."""
+    from swmr import plots
+    from swmr.projective import sphere_length
+
+    model = swmr.robots.mpo700()
+    v = SPEED["mpo700"]
+    duration, cmd = flip(v)
+    runs = {}
+    for label, params in (("projective ICR (robust)", swmr.ControllerParams.robust(dt=dt)),
+                          ("planar ICR", swmr.ControllerParams.robust(dt=dt, **PLANAR_ROBUST))):
+        ctrl = swmr.Controller(model, params)
+        plant = swmr.IdealPlant()
+        meas = plant.reset(model, [0.0] * 4)
+        ctrl.reset(meas.steer_angles)
+        t, icr, speed = [], [], []
+        for k in range(int(round(duration / dt))):
+            out = ctrl.step(cmd(k * dt, 0.0), (0.0, 0.0, 0.0), meas)
+            meas = plant.step(out.steer_rates, out.drive_rates, dt)
+            tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates,
+                          params.odometry_damping)
+            t.append((k + 1) * dt)
+            icr.append(out.icr_current)
+            speed.append(tw[0])
+        runs[label] = (t, icr, speed)
+    title = (f"MPO-700, {v} m/s, rotation flipped +-v/6 every 3 s, t_s = {dt * 1e3:g} ms, "
+             "ideal plant")
+    return str(plots.plot_icr_paths(runs, model.hip_positions, sphere_length(model.hip_positions),
+                                    path, title))
+
+
 def params_for(config: str, dt: float) -> swmr.ControllerParams:
     if config == "paper":
         return swmr.ControllerParams.paper(dt=dt)
@@ -229,7 +268,11 @@ def main(argv=None) -> int:
     ap.add_argument("--plants", default="ideal,lag")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--config", default="robust", choices=("robust", "paper"))
+    ap.add_argument("--figure", metavar="PNG",
+                    help="also draw the ICR paths of the flip on the MPO-700, planar vs projective")
     args = ap.parse_args(argv)
+    if args.figure:
+        print(f"figure: {flip_figure(args.figure)}")
     start = time.perf_counter()
     missed = 0
     print("| robot | dt [ms] | plant | scenario | figure | value | target | |")

@@ -470,3 +470,51 @@ def _write_gif(pil, render, frames, path: Path, fps: float, progress) -> Path:
             progress(j + 1, len(frames))
     images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
     return path
+
+
+def figure_icr_paths(runs: dict, hips, length: float, title: str = ""):
+    """The ICR_curr path of each run on the base plane and on the projective plane.
+
+    ``runs``: {label: (t [s], icr_current [(X, Y)] as StepOutput reports it [m], forward speed
+    [m/s])}. Panel (b) gives the ICR's angular distance from the base origin on the sphere
+    (the unit vector (P, L) / |(P, L)| of a planar ICR P): 0 deg is a rotation about the
+    base origin, 90 deg the line at infinity, a translation."""
+    plt = _pyplot()
+    fig, (ax_plane, ax_arc, ax_speed) = plt.subplots(1, 3, figsize=(15, 4.8))
+    window = 8.0
+    styles = [dict(lw=2.4), dict(lw=1.4, ls="--")]
+    for (label, (t, icr, speed)), style in zip(runs.items(), styles * len(runs)):
+        xy = np.asarray(icr, dtype=float)
+        inside = np.all(np.abs(xy) <= window, axis=1)
+        shown = np.where(inside[:, None], xy, np.nan)
+        (line,) = ax_plane.plot(shown[:, 0], shown[:, 1], label=label, **style)
+        r = np.sqrt(xy[:, 0] ** 2 + xy[:, 1] ** 2 + length ** 2)
+        ax_arc.plot(t, np.degrees(np.arccos(length / r)), color=line.get_color(), label=label,
+                    **style)
+        ax_speed.plot(t, speed, color=line.get_color(), label=label, **style)
+    hx, hy = zip(*hips)
+    ax_plane.plot(list(hx) + [hx[0]], list(hy) + [hy[0]], "k.-", lw=0.8, ms=5, label="hips")
+    ax_plane.set(xlim=(-window, window), ylim=(-window, window), aspect="equal",
+                 xlabel="ICR X [m]", ylabel="ICR Y [m]",
+                 title="(a) ICR_curr on the base plane (|X|, |Y| <= 8 m)")
+    ax_arc.axhline(90.0, color="k", lw=0.8, ls=":")
+    ax_arc.text(0.02, 91.0, "at infinity: translation", transform=ax_arc.get_yaxis_transform(),
+                fontsize=8, va="bottom")
+    ax_arc.text(0.02, 1.0, "at the base origin: spin", transform=ax_arc.get_yaxis_transform(),
+                fontsize=8, va="bottom")
+    ax_arc.set(xlabel="t [s]", ylabel="ICR distance from the base on the sphere [deg]",
+               ylim=(0.0, 100.0), title="(b) ICR_curr on the projective plane")
+    ax_speed.set(xlabel="t [s]", ylabel="forward speed [m/s]", title="(c) measured forward speed")
+    ax_speed.set_ylim(bottom=0.0)
+    for ax in (ax_plane, ax_arc, ax_speed):
+        ax.grid(alpha=0.3)
+    ax_plane.legend(loc="lower left", fontsize=8)
+    ax_speed.legend(loc="lower right", fontsize=8)
+    _titled(fig, title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_icr_paths(runs: dict, hips, length: float, path: str | Path, title: str = "") -> Path:
+    """:func:`figure_icr_paths` saved as ``path``."""
+    return _save(figure_icr_paths(runs, hips, length, title), path)
