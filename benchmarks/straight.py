@@ -255,6 +255,15 @@ def flip_figure(path: str, dt: float = 0.025) -> str:
                                     path, title))
 
 
+def _badness(figure: str, value: float) -> float:
+    """How far a figure is toward failing its target (larger is worse)."""
+    if figure.startswith("rotation"):
+        return abs(value - 1.0)
+    if "speed" in figure:
+        return -value
+    return value
+
+
 def params_for(config: str, dt: float) -> swmr.ControllerParams:
     if config == "paper":
         return swmr.ControllerParams.paper(dt=dt)
@@ -275,6 +284,7 @@ def main(argv=None) -> int:
         print(f"figure: {flip_figure(args.figure)}")
     start = time.perf_counter()
     missed = 0
+    worst: dict[tuple[str, str], tuple[float, str]] = {}
     print("| robot | dt [ms] | plant | scenario | figure | value | target | |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.robots.split(","):
@@ -290,8 +300,15 @@ def main(argv=None) -> int:
                     r = run(model, params, plant, cmd, duration)
                     for fig, value, target, met in check(r, v):
                         missed += not met
+                        key = (sc, fig)
+                        bad = _badness(fig, value)
+                        if key not in worst or bad > worst[key][0]:
+                            worst[key] = (bad, f"{value:.3f} ({name}, {dt * 1e3:g} ms, {plant})")
                         print(f"| {name} | {dt * 1e3:g} | {plant} | {sc} | {fig} | {value:.3f} | "
                               f"{target} | {'met' if met else 'NOT MET'} |")
+    print("\n| scenario | figure | worst |\n|---|---|---|")
+    for (sc, fig), (_, text) in worst.items():
+        print(f"| {sc} | {fig} | {text} |")
     print(f"\n{missed} figure(s) not met ({time.perf_counter() - start:.0f} s; backend: "
           f"{'native' if swmr.Controller(swmr.robots.mpo700()).native else 'python'})")
     return 1 if missed else 0
