@@ -727,7 +727,7 @@ def test_native_is_the_python_step_on_the_regression_runs(monkeypatch):
     inner = swmr.Controller.step
     compared = 0
     for name, run in regression.runs(quick=True):
-        if name.endswith("-2ms") or name == "fuzz":
+        if name.endswith("-2ms") or name.startswith("fuzz"):
             continue  # the 2 ms runs and the fuzz sequences: tools/regression.py, Hypothesis above
         lines = {}
         for backend in ("python", "native"):

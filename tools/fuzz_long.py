@@ -1,13 +1,22 @@
-"""Long fuzz profile of the control loop: >= 1,000,000 steps of arbitrary commands and faulty
-measurements, on the MPO-700, the test robots and random valid robots, ideal and lag plants,
-paper and robust configurations (the same fault model as tests/test_fuzz.py, driven by a
-seeded PRNG instead of Hypothesis so a million steps take minutes).
+"""Long fuzz of the control loop: >= 1,000,000 steps of arbitrary commands and faulty
+measurements, driven by a seeded PRNG instead of Hypothesis so a million steps take minutes.
 
-    python tools/fuzz_long.py [--steps 1000000] [--seed 0] [--json report.json]
+    python tools/fuzz_long.py [--steps 1000000] [--seconds S] [--seed 0] [--json report.json]
+    python tools/fuzz_long.py --seed 0 --sequence 123      # replay one sequence, print it
+    python tools/fuzz_long.py --profile classic            # the MPO-700, test and mild robots
 
-After every step it checks: no exception, every output finite, steer rate and acceleration
-within the model's limits (tolerance 1e-9), and for the robust configuration the jerk, range
-and drive limits too. Prints a report; exits 1 on the first violation (with a reproducer).
+The default "wide" profile (tests/fuzzkit.py: wide_sequence) draws random robots of 3-12
+wheels and every RobotModel and ControllerParams field across the whole range validation
+accepts (the edges, inf where allowed, steer stops down to a pi-wide range, every anchor,
+choice and switch), commands and measurements from the whole double range, wheels reset or
+measured beyond their stops, ideal and lagging plants, and runs the Python step and the
+compiled core in lock step (every output and state compared bit for bit). After every step it
+checks: no exception, every output finite, steer rate and acceleration within the model's
+limits, and every limit the parameters enforce (jerk, range, drive). Sequence k of seed s
+draws from random.Random(f"{s}-{k}"), so a reported sequence replays on its own. Prints a
+report (exit 1 if anything was found). The "classic" profile is the one tools/regression.py
+replays: the MPO-700, the test robots and mild random robots, paper and robust
+configurations; it exits 1 on the first violation.
 """
 
 from __future__ import annotations
@@ -26,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import swmr  # noqa: E402
 from conftest import ROBOTS  # noqa: E402
-from fuzzkit import corrupt  # noqa: E402
+from fuzzkit import corrupt, wide_sequence  # noqa: E402
 
 TOL = 1e-9
 SPECIAL = [0.0, 1e-300, 1e-10, 1.0, -1.0, 1e12, -1e12, 1e300, -1e300, math.nan, math.inf, -math.inf]
@@ -130,17 +139,12 @@ def one_sequence(rng: random.Random, counts: Counter) -> int:
     return steps
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--steps", type=int, default=1_000_000)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--json", metavar="FILE", help="also write the report as JSON")
-    args = ap.parse_args(argv)
+def _classic(args) -> int:
     rng = random.Random(args.seed)
     counts: Counter = Counter()
     total = seqs = 0
     t0 = time.perf_counter()
-    while total < args.steps:
+    while total < args.steps and (args.seconds is None or time.perf_counter() - t0 < args.seconds):
         state = rng.getstate()
         try:
             total += one_sequence(rng, counts)
@@ -150,13 +154,67 @@ def main(argv=None) -> int:
             return 1
         seqs += 1
     elapsed = time.perf_counter() - t0
-    report = {"steps": total, "sequences": seqs, "seed": args.seed, "seconds": round(elapsed, 1),
-              "exceptions": 0, "non_finite_outputs": 0, "limit_violations": 0,
-              "status_counts": dict(sorted(counts.items()))}
+    report = {"profile": "classic", "steps": total, "sequences": seqs, "seed": args.seed,
+              "seconds": round(elapsed, 1), "exceptions": 0, "non_finite_outputs": 0,
+              "limit_violations": 0, "status_counts": dict(sorted(counts.items()))}
     print(json.dumps(report, indent=2))
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=2))
     return 0
+
+
+FOUND = ("raises", "non_finite", "mismatches", "violations")
+
+
+def _wide(args) -> int:
+    native = swmr.native.available() and not args.python_only
+    counts: Counter = Counter()
+    found: list = []
+    seqs = 0
+    t0 = time.perf_counter()
+    only = args.sequence is not None
+    first = args.sequence if only else 0
+    while counts["steps"] < args.steps and (args.seconds is None or time.perf_counter() - t0 < args.seconds):
+        k = first + seqs
+        before = {key: counts[key] for key in FOUND}
+        details: list = []
+        wide_sequence(random.Random(f"{args.seed}-{k}"), counts, violations=details,
+                      backends=("python", "native") if native else ("python",))
+        seqs += 1
+        if any(counts[key] > before[key] for key in FOUND):
+            found.append({"sequence": k, "first": [
+                {"kind": d[0], "step": d[1], "what": repr(d[2])[:600]} for d in details[:3]],
+                "model": repr(details[0][3]) if details else "", "params": repr(details[0][4]) if details else ""})
+            if len(found) <= 5:
+                print(f"sequence {k}: {found[-1]['first']}", file=sys.stderr)
+        if only:
+            break
+    elapsed = time.perf_counter() - t0
+    report = {"profile": "wide", "steps": counts["steps"], "sequences": seqs, "seed": args.seed,
+              "native_lock_step": native, "seconds": round(elapsed, 1),
+              "exceptions": counts["raises"], "non_finite_outputs": counts["non_finite"],
+              "native_python_mismatches": counts["mismatches"],
+              "steps_over_a_limit": counts["violations"],
+              "sequences_with_findings": [f["sequence"] for f in found][:200],
+              "findings": found[:20],
+              "status_counts": {k: v for k, v in sorted(counts.items()) if k not in FOUND + ("steps",)}}
+    print(json.dumps(report, indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(report, indent=2))
+    return 1 if found else 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--steps", type=int, default=1_000_000)
+    ap.add_argument("--seconds", type=float, help="stop after this long (at a sequence's end)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sequence", type=int, help="run only this sequence of the wide profile")
+    ap.add_argument("--profile", choices=("wide", "classic"), default="wide")
+    ap.add_argument("--python-only", action="store_true", help="wide: without the compiled core")
+    ap.add_argument("--json", metavar="FILE", help="also write the report as JSON")
+    args = ap.parse_args(argv)
+    return _classic(args) if args.profile == "classic" else _wide(args)
 
 
 if __name__ == "__main__":

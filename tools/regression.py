@@ -7,7 +7,9 @@
 Runs: the paper benchmark and a seeded 10,000-step random stress run on the MPO-700 and the
 3- and 6-wheel test robots, paper and robust configurations, ideal and 50 ms lag plants (24
 runs), the benchmark at t_s = 2 ms (paper, robust), and seeded fuzz sequences (the fault model
-of tools/fuzz_long.py: arbitrary commands, faulty measurements, random robots). Each step is
+of tools/fuzz_long.py's classic profile: arbitrary commands, faulty measurements, random robots;
+and groups of 10 sequences of its wide profile: every model and parameter field across its
+validated range, whole-double-range inputs, wheels beyond their stops). Each step is
 recorded as ``repr`` of (StepOutput, ControllerState): float reprs round-trip exactly, so equal
 text means equal bits (and -0.0 is told from 0.0). ``--quick`` keeps 2,000 stress steps.
 ``--backend native`` runs every swmr.Controller on the compiled core (swmr._core) and records
@@ -91,6 +93,15 @@ def runs(quick: bool):
             total += fuzz_long.one_sequence(rng, Counter())
 
     yield "fuzz", fuzz
+
+    def fuzz_wide(first: int):
+        from fuzzkit import wide_sequence
+
+        for k in range(first, first + 10):
+            wide_sequence(random.Random(f"regression-{k}"), Counter(), backends=("auto",))
+
+    for first in range(0, 40 if quick else 200, 10):
+        yield f"fuzz-wide-{first // 10:02d}", lambda first=first: fuzz_wide(first)
 
 
 def main(argv=None) -> int:
