@@ -206,7 +206,6 @@ def _derivative(rng: random.Random):
     return tuple(any_double(rng) for _ in range(3))
 
 
-BEYOND_STOP = getattr(swmr.Status, "STEER_BEYOND_STOP", None)
 WIDE_FAULTS = ["ok"] * 8 + FAULTS[3:] + ["wild", "beyond", "drift"]
 
 
@@ -266,7 +265,7 @@ def limit_violations(model, params, out, prev_rates, prev_accels, prev_drives):
         if jerk and a0 is not None and abs(a - a0) > model.steer_jerk_max * dt * (1 + 1e-9) + 1e-6 * dt:
             why.append(f"wheel {i} jerk {(a - a0) / dt!r}")
         accels.append(a)
-    flagged = BEYOND_STOP is not None and BEYOND_STOP in out.status
+    flagged = swmr.Status.STEER_BEYOND_STOP in out.status
     if params.enforce_steer_range and model.has_steer_range and not flagged:
         for i, b in enumerate(out.steer_angles):
             if not model.steer_angle_min - TOL <= b <= model.steer_angle_max + TOL:

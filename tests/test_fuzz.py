@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 import swmr
 from conftest import ROBOTS
-from fuzzkit import FAULTS, corrupt
+from fuzzkit import FAULTS, corrupt, wide_sequence
 
 EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
 TOL = 1e-9
@@ -227,3 +227,28 @@ def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
     if name in ("dt", "singular_zone_radius", "steer_rate_max") and value > 0.5:
         return  # the large end of these is only valid for other robots (check_against)
     assert ran, "the edge is rejected for both robots"
+
+
+WIDE_SEQUENCES = int(os.environ.get("SWMR_FUZZ_WIDE", "30"))
+
+
+def test_wide_profile_every_field_every_limit_both_backends():
+    """tools/fuzz_long.py's wide profile, short: random robots of 3-12 wheels, every model and
+    parameter field drawn across its validated range (edges, inf where allowed, stops down to
+    a pi-wide range, every anchor, choice and switch), whole-double-range commands and
+    measurements, wheels reset or measured beyond their stops, ideal and lagging plants; the
+    Python step and the compiled core in lock step. No raise, no non-finite output, no
+    native/Python difference, no step over a limit the parameters enforce."""
+    import random
+    from collections import Counter
+
+    backends = ("python", "native") if swmr.native.available() else ("python",)
+    counts: Counter = Counter()
+    found: list = []
+    for k in range(WIDE_SEQUENCES):
+        wide_sequence(random.Random(f"test-{k}"), counts, backends=backends, steps=(20, 200),
+                      violations=found)
+    assert counts["steps"] > 50 * WIDE_SEQUENCES
+    assert counts["STEER_BEYOND_STOP"] > 0 and counts["STEER_UNWINDING"] > 0  # the rare paths ran
+    assert found == [], found[:3]
+    assert counts["raises"] == counts["non_finite"] == counts["mismatches"] == counts["violations"] == 0

@@ -1,7 +1,9 @@
 """The limits beyond the paper (swmr.limits) and their use in the controller."""
 
 import dataclasses
+import json
 import math
+from pathlib import Path
 
 import pytest
 from hypothesis import given, strategies as st
@@ -9,10 +11,12 @@ from hypothesis import given, strategies as st
 import swmr
 from swmr.limits import (
     braking_travel,
+    dead_end_rate,
     drive_scale,
     eq12_rate_interval,
     jerk_rate_interval,
     range_rate_interval,
+    steer_rate_bounds,
 )
 from swmr.metrics import compute_metrics
 from swmr.trajectories import BenchmarkTrajectory, RandomCommands
@@ -178,3 +182,177 @@ def test_a_wheel_at_its_stop_unwinds_by_the_pi_flip(mpo700):
     assert unwinding > 0
     assert out.twist == pytest.approx(cmd, abs=1e-4)
     assert all(abs(b - (2.97 - math.pi)) < 1e-3 for b in out.steer_angles)  # flipped, inside
+
+
+# --- a wheel without a viable command, a wheel beyond its stop -------------------------------
+
+BEYOND = swmr.Status.STEER_BEYOND_STOP
+BACKENDS = ["python", pytest.param("native", marks=pytest.mark.skipif(
+    not swmr.native.available(), reason="swmr was installed with SWMR_NATIVE=OFF"))]
+
+
+def test_a_bound_missed_by_round_off_brakes_within_the_jerk_limit():
+    """At v_max = 1 mrad/s with J = 0.207 rad/s^3 (t_s = 10 ms; a recorded fuzz state) the
+    jerk interval misses
+    v_max by 2e-19: no viable command. The wheel keeps the rate nearest the jerk limit's
+    (v_max), not 0, which would change the acceleration 49 times faster than J allows."""
+    prev, acc, dt = 0.0009815044393604803, 0.003922249100912377, 0.01
+    vmax, amax, jmax = 0.001, 2.2206143174550976, 0.20726930369603816
+    lo, hi = jerk_rate_interval(prev, acc, vmax, amax, jmax, dt)
+    assert lo > hi  # by round-off only
+    bounds = steer_rate_bounds([1.79], [prev], [acc], rate_max=vmax, accel_max=amax, dt=dt, jerk_max=jmax)
+    assert bounds.dead_end and not bounds.beyond_stop
+    assert bounds.lo == bounds.hi == [vmax]
+    jerk = ((vmax - prev) / dt - acc) / dt
+    assert abs(jerk) <= jmax * (1 + 1e-9)
+
+
+@given(st.floats(-2.0, 2.0), st.floats(-25.0, 25.0), st.floats(1.0, 5000.0), st.floats(-2.0, 2.0))
+def test_dead_end_rate_keeps_rate_acceleration_and_jerk(prev, acc, jmax, excess):
+    """Whatever the state, the dead-end rate is within eq. (12); within the jerk limit whenever
+    eq. (12) and the jerk limit leave a rate in common; and, for a wheel beyond a stop, it
+    moves the wheel toward the inside unless the jerk limit still forbids turning back."""
+    vmax, amax, dt, stop = 2.0, 25.0, DT, 1.6
+    angle = stop + excess
+    r, beyond = dead_end_rate(angle, prev, acc, rate_max=vmax, accel_max=amax, dt=dt,
+                              jerk_max=jmax, angle_min=-stop, angle_max=stop)
+    lo, hi = eq12_rate_interval(prev, vmax, amax, dt)
+    assert lo <= r <= hi
+    step = jmax * dt * dt
+    box = (prev + dt * acc - step, prev + dt * acc + step)
+    if box[0] <= hi and box[1] >= lo:
+        assert box[0] - 1e-12 <= r <= box[1] + 1e-12
+    if excess > 0.0 and beyond and box[0] <= hi and box[1] >= lo:
+        # braking the outward motion as hard as allowed, or turning back
+        assert r <= max(lo, box[0]) + 1e-12 or r < 0.0
+
+
+def _run_beyond(model, params, angles, backend, steps=600, plant=None):
+    """Closed loop from ``angles`` (some beyond a stop) with command (0, 0.5, 0): every limit
+    checked at every step; returns the first step with every angle inside and the steps
+    flagged STEER_BEYOND_STOP."""
+    ctrl = swmr.Controller(model, params, backend=backend)
+    ctrl.reset(angles)
+    plant = plant or swmr.IdealPlant()
+    js = plant.reset(model, angles)
+    dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
+    jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
+    r1 = r2 = None
+    inside_at, flagged, outs = None, 0, []
+    for k in range(steps):
+        out = ctrl.step((0.0, 0.5, 0.0), None, js)
+        outs.append(out)
+        for i, r in enumerate(out.steer_rates):
+            assert abs(r) <= vmax * (1 + 1e-9), (k, i, r)
+            if r1 is not None:
+                assert abs(r - r1[i]) / dt <= amax * (1 + 1e-9), (k, i)
+            if r2 is not None and math.isfinite(jmax):
+                assert abs(r - 2 * r1[i] + r2[i]) / dt**2 <= jmax * (1 + 1e-9), (k, i)
+        inside = all(model.steer_angle_min <= b <= model.steer_angle_max for b in out.steer_angles)
+        assert inside or BEYOND in out.status, (k, out)
+        flagged += BEYOND in out.status
+        if inside and inside_at is None:
+            inside_at = k
+        r2, r1 = r1, out.steer_rates
+        js = plant.step(out.steer_rates, out.drive_rates, dt)
+    assert all(model.steer_angle_min <= b <= model.steer_angle_max for b in out.steer_angles)
+    return inside_at, flagged, outs
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("config", ["paper", "paper+jerk", "robust", "robust-measured"])
+def test_a_wheel_measured_beyond_a_stop_is_steered_back_inside(mpo700, backend, config):
+    """Stops at +-1.6 rad, wheel 1 measured at 1.75 rad, command (0, 0.5, 0): the wheel is
+    steered back inside at the allowed rate, acceleration and jerk (it stayed at 1.75 with
+    rate 0 before), the steps it is beyond are flagged STEER_BEYOND_STOP, and then the base
+    follows the command (the paper's configuration on its arc of radius R_inf)."""
+    model = dataclasses.replace(mpo700, steer_angle_min=-1.6, steer_angle_max=1.6)
+    params = {"paper": swmr.ControllerParams(),
+              "paper+jerk": swmr.ControllerParams(enforce_steer_jerk=True),
+              "robust": swmr.ControllerParams.robust(),
+              "robust-measured": swmr.ControllerParams.robust(anchor="measured")}[config]
+    inside_at, flagged, outs = _run_beyond(model, params, [1.75, 0.0, 0.0, 0.0], backend)
+    assert inside_at is not None and 0 < inside_at <= 10 and flagged == inside_at
+    assert outs[1].steer_rates[0] < 0.0  # turning back from the first steps on
+    assert outs[-1].twist[1] == pytest.approx(0.5, rel=0.02)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_wheels_far_beyond_both_stops_come_back_under_a_low_jerk_limit(mpo700, backend):
+    """Two wheels 1.4 rad beyond opposite stops, a 50 rad/s^3 jerk limit and a lagging plant:
+    back inside within the limits, every step beyond flagged."""
+    model = dataclasses.replace(mpo700, steer_angle_min=-1.6, steer_angle_max=1.6, steer_jerk_max=50.0)
+    params = swmr.ControllerParams(enforce_steer_jerk=True)
+    inside_at, flagged, _ = _run_beyond(model, params, [3.0, -3.0, 0.0, 0.0], backend, steps=800,
+                                        plant=swmr.SteerLagPlant(0.05))
+    assert inside_at is not None and flagged >= inside_at > 10
+
+
+def _decode(x):
+    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
+        return float(x)
+    if isinstance(x, list):
+        return [_decode(v) for v in x]
+    if isinstance(x, dict):
+        if "__bytes__" in x:
+            return bytes.fromhex(x["__bytes__"])
+        if "__repr__" in x:
+            return object()  # an arbitrary non-numeric object: a malformed input
+        return {k: _decode(v) for k, v in x.items()}
+    return x
+
+
+RECORDS = sorted((Path(__file__).parent / "data").glob("fuzz_*.json"))
+
+
+@pytest.mark.parametrize("record", RECORDS, ids=lambda p: p.stem)
+def test_recorded_fuzz_sequences_stay_within_every_limit(record):
+    """Sequences an independent fuzz recorded (a robot, parameters, a reset and every step's
+    command, derivative and measurement) where the steer jerk limit was exceeded in
+    fallbacks (a measurement timeout, a dropped wheel while unwinding) and a wheel measured
+    beyond a stop stayed there: replayed on both backends, no step exceeds a rate,
+    acceleration, jerk or drive limit, an angle beyond a stop is flagged, and the backends
+    agree bit for bit."""
+    rec = json.loads(record.read_text())
+    fields = _decode(rec["model"])
+    fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
+    model = swmr.RobotModel(**fields)
+    params = swmr.ControllerParams(**_decode(rec["params"]))
+    inputs = _decode(rec["inputs"])
+    dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
+    jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
+    runs = {}
+    for backend in ("python", "native") if swmr.native.available() else ("python",):
+        ctrl = swmr.Controller(model, params, backend=backend)
+        ctrl.reset(_decode(rec["reset"]) if rec.get("reset") is not None else None)
+        r1 = r2 = d1 = None
+        over, flags, lines = [], swmr.Status(0), []
+        for k, (cmd, acc, meas) in enumerate(inputs):
+            out = ctrl.step(cmd, acc, swmr.JointState(**meas) if isinstance(meas, dict) else meas)
+            lines.append(repr((out, ctrl.state)))
+            flags |= out.status
+            for i, r in enumerate(out.steer_rates):
+                if abs(r) > vmax * (1 + 1e-9):
+                    over.append((k, i, "rate"))
+                if r1 is not None and abs(r - r1[i]) / dt > amax * (1 + 1e-9):
+                    over.append((k, i, "accel"))
+                if r2 is not None and math.isfinite(jmax) and abs(r - 2 * r1[i] + r2[i]) / dt**2 > jmax * (1 + 1e-9):
+                    over.append((k, i, "jerk"))
+                b = out.steer_angles[i]
+                if params.enforce_steer_range and not model.steer_angle_min <= b <= model.steer_angle_max:
+                    if BEYOND not in out.status:
+                        over.append((k, i, "angle"))
+                if params.enforce_drive_limits:
+                    d = out.drive_rates[i]
+                    if abs(d) > model.drive_rate_max * (1 + 1e-12) or (
+                            d1 is not None and abs(d - d1[i]) / dt > model.drive_accel_max * (1 + 1e-9)):
+                        over.append((k, i, "drive"))
+            r2, r1, d1 = r1, out.steer_rates, out.drive_rates
+        assert over == [], (backend, over[:5])
+        assert swmr.Status.STEER_LIMITED in flags  # the sequence does reach a dead end
+        runs[backend] = lines
+    if "native" in runs:
+        first = next((k for k, (a, b) in enumerate(zip(runs["python"], runs["native"])) if a != b), None)
+        assert first is None
+    if "range" in record.stem:
+        assert BEYOND in flags

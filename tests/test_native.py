@@ -413,7 +413,13 @@ def test_limits_leaves():
     rng = random.Random(6)
     cl = _core.limits
     names = ("eq12_rate_interval", "_rise_after", "jerk_rate_interval", "braking_travel",
-             "range_rate_interval", "drive_scale", "_bisect_last")
+             "range_rate_interval", "dead_end_rate", "drive_scale", "_bisect_last")
+
+    def dead_end_rate(angle, prev, acc, vmax, amax, dt, jmax, amin_, amax_, plan):
+        return limits.dead_end_rate(angle, prev, acc, rate_max=vmax, accel_max=amax, dt=dt,
+                                    jerk_max=jmax, angle_min=amin_, angle_max=amax_,
+                                    plan_jerk=plan)
+
     t = {n: Tally(n) for n in names}
     for _ in range(3000):
         vmax, amax, jmax, dt, prev, acc = _limit_args(rng)
@@ -433,6 +439,13 @@ def test_limits_leaves():
                                    (beta - rng.uniform(0, 0.05), beta + rng.uniform(0, 0.05))))
         t["range_rate_interval"].check(limits.range_rate_interval, cl.range_rate_interval, beta,
                                        prev, lo, hi, amin_, amax_, amax, jmax, dt)
+        # A dead end: beyond a stop, near one, or a state off the jerk limit's viable set.
+        beyond = rng.choice((beta, 1.6 + rng.uniform(-0.1, 1.0), -1.6 - rng.uniform(-0.1, 1.0)))
+        stops = rng.choice(((-math.inf, math.inf), (-1.6, 1.6), (-math.inf, 1.6), (amin_, amax_)))
+        t["dead_end_rate"].check(dead_end_rate, cl.dead_end_rate, beyond,
+                                 min(max(prev, -vmax), vmax),
+                                 rng.choice((acc, 3.0 * acc, rnd_float(rng, 1e3))), vmax, amax, dt,
+                                 jmax, *stops, rng.choice((None, 0.1 * jmax)))
         n = rng.randint(3, 12)
         free = [rng.choice((rng.uniform(-40, 40), 0.0, -0.0)) for _ in range(n)]
         coupled = [rng.uniform(-2, 2) for _ in range(n)]
@@ -771,3 +784,13 @@ def test_a_field_the_core_lacks_is_refused_not_ignored():
     assert not swmr.Controller(model, Newer()).native  # auto: the Python reference
     with pytest.raises(swmr.SwmrError, match="Newer.future_option"):
         swmr.Controller(model, Newer(), backend="native")
+
+
+def test_the_core_status_bits_are_the_python_status_flags():
+    """cpp/include/swmr/status.hpp lists every swmr.Status flag with its bit, in order."""
+    import pathlib
+    import re
+
+    header = pathlib.Path(__file__).resolve().parents[1] / "cpp" / "include" / "swmr" / "status.hpp"
+    bits = dict(re.findall(r"inline constexpr Status (\w+) = 1u << (\d+);", header.read_text()))
+    assert {name: 1 << int(b) for name, b in bits.items()} == {f.name: f.value for f in swmr.Status}

@@ -223,6 +223,14 @@ NB_MODULE(_core, m) {
      "plan_jerk"_a = nb::none());
   li.def("_bisect_last", [](const std::function<double(double)>& fn, double bound, double lo,
                             double hi) { return swmr::limits::_bisect_last(fn, bound, lo, hi); });
+  li.def("dead_end_rate", [](double angle, double prev, double acc, double vmax, double amax,
+                             double dt, double jmax, double amin_, double amax_,
+                             std::optional<double> plan) {
+    return swmr::limits::dead_end_rate(angle, prev, acc, vmax, amax, dt, jmax, amin_, amax_,
+                                       plan ? &*plan : nullptr);
+  }, "angle"_a, "prev_rate"_a, "prev_accel"_a, "rate_max"_a, "accel_max"_a, "dt"_a,
+     "jerk_max"_a = swmr::pymath::inf, "angle_min"_a = -swmr::pymath::inf,
+     "angle_max"_a = swmr::pymath::inf, "plan_jerk"_a = nb::none());
   li.def("braking_travel", &swmr::limits::braking_travel);
   li.def("range_rate_interval", &swmr::limits::range_rate_interval);
   bind_controller(m);

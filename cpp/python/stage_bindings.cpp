@@ -152,11 +152,11 @@ void bind_stages(nb::module_& m) {
                                 std::optional<double> jerk_plan, bool accept_roundoff) {
     const std::size_t n = anchor.size();
     Floats lo(n), hi(n), used(n);
-    const bool dead = swmr::limits::steer_rate_bounds(
+    const auto rep = swmr::limits::steer_rate_bounds(
         cs(anchor), cs(prev), cs(accels), vmax, amax, dt, jmax, amin_, amax_,
         fallback ? cs(*fallback) : Span<const double>(), ms(lo), ms(hi), ms(used),
         jerk_plan ? &*jerk_plan : nullptr, accept_roundoff);
-    return std::make_tuple(lo, hi, used, dead);
+    return std::make_tuple(lo, hi, used, rep.dead_end, rep.beyond_stop);
   });
   s.def("clamp_steer_rates", [](const std::vector<std::optional<double>>& rates, const Floats& lo,
                                 const Floats& hi, const Floats& prev, double vmax, double amax,

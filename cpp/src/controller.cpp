@@ -42,12 +42,13 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
 namespace {
 
 // The status flags of what the stages did (the guards report their own).
-Status _stage_status(bool singular, bool dead_end, bool unwinding, Status qp_level,
-                     bool side_switched, bool translation, bool at_hip,
+Status _stage_status(bool singular, bool dead_end, bool beyond_stop, bool unwinding,
+                     Status qp_level, bool side_switched, bool translation, bool at_hip,
                      const limits::ClampReport* clamp, const limits::DriveReport* drive) noexcept {
   Status s = qp_level;
   if (singular) s |= status::SINGULAR_ZONE;
   if (dead_end) s |= status::STEER_LIMITED | status::STEER_CLAMPED;
+  if (beyond_stop) s |= status::STEER_BEYOND_STOP;
   if (unwinding) s |= status::STEER_UNWINDING;
   if (side_switched) s |= status::SIDE_SWITCHED;
   if (translation) s |= status::TRANSLATION;
@@ -341,7 +342,7 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
       bounded ? &params_.icr_radius_max : nullptr, params_.settle_own_hip);
   // Eq. (12), narrowed by the enforced jerk and range limits.
   const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
-  const bool dead_end = limits::steer_rate_bounds(
+  const limits::SteerRateBoundsReport bounds = limits::steer_rate_bounds(
       cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(), vmax, amax, dt,
       lim.steer_jerk_max, lim.steer_angle_min, lim.steer_angle_max,
       inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), mv(rate_lo_, n),
@@ -412,9 +413,9 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
   for (std::size_t i = 0; i < n; ++i) {
     if (sides_used_[i] != sides_[i]) side_switched = true;
   }
-  st |= _stage_status(singular, dead_end, n_unwind > 0, icr_next.level, side_switched,
-                      translation, sr.at_hip, sr.clamp_given ? &sr.clamp : nullptr,
-                      drive_given ? &drive : nullptr);
+  st |= _stage_status(singular, bounds.dead_end, bounds.beyond_stop, n_unwind > 0,
+                      icr_next.level, side_switched, translation, sr.at_hip,
+                      sr.clamp_given ? &sr.clamp : nullptr, drive_given ? &drive : nullptr);
 
   result_.twist = twist;
   result_.icr_ref = icr_ref;

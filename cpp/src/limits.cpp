@@ -117,17 +117,57 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
   return s_hi;
 }
 
-bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
-                       Span<const double> prev_accels, double rate_max, double accel_max,
-                       double dt, double jerk_max, double angle_min, double angle_max,
-                       Span<const double> fallback_anchor, Span<double> rate_lo,
-                       Span<double> rate_hi, Span<double> anchor_used, const double* jerk_plan,
-                       bool accept_roundoff) noexcept {
+std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
+                                      double rate_max, double accel_max, double dt,
+                                      double jerk_max, double angle_min, double angle_max,
+                                      const double* plan_jerk) noexcept {
+  auto [lo, hi] = eq12_rate_interval(prev_rate, rate_max, accel_max, dt);
+  if (std::isfinite(jerk_max)) {
+    const auto j = jerk_rate_interval(prev_rate, prev_accel, rate_max, accel_max, jerk_max, dt,
+                                      plan_jerk);
+    if (py_max(lo, j.first) <= py_min(hi, j.second)) {
+      lo = py_max(lo, j.first);
+      hi = py_min(hi, j.second);
+    } else {
+      const double step = dt * jerk_max * dt;
+      const double box_lo = prev_rate + dt * prev_accel - step;
+      const double box_hi = prev_rate + dt * prev_accel + step;
+      if (box_lo > hi) {
+        lo = hi;
+      } else if (box_hi < lo) {
+        hi = lo;
+      } else {
+        lo = py_max(lo, box_lo);
+        hi = py_min(hi, box_hi);
+      }
+    }
+  }
+  if (std::isfinite(angle_min) || std::isfinite(angle_max)) {
+    const auto nr = range_rate_interval(angle, prev_rate, lo, hi, angle_min, angle_max,
+                                        accel_max, jerk_max, dt);
+    if (nr.first > nr.second) {
+      const double stop = nr.second < lo ? angle_max : angle_min;  // the upper stop left none
+      return {braking::approach_rate(stop - angle, prev_rate, lo, hi, accel_max, jerk_max, dt),
+              true};
+    }
+    lo = nr.first;
+    hi = nr.second;
+  }
+  return {py_min(py_max(0.0, lo), hi), false};
+}
+
+SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
+                                        Span<const double> prev_accels, double rate_max,
+                                        double accel_max, double dt, double jerk_max,
+                                        double angle_min, double angle_max,
+                                        Span<const double> fallback_anchor, Span<double> rate_lo,
+                                        Span<double> rate_hi, Span<double> anchor_used,
+                                        const double* jerk_plan, bool accept_roundoff) noexcept {
   const std::size_t n = anchor.size();
   const bool jerk = std::isfinite(jerk_max);
   const bool ranged = std::isfinite(angle_min) || std::isfinite(angle_max);
   const bool accels_given = prev_accels.size() == n;
-  bool dead_end = false;
+  SteerRateBoundsReport rep;
   for (std::size_t i = 0; i < n; ++i) anchor_used[i] = anchor[i];
   for (std::size_t i = 0; i < n; ++i) {
     auto [rl, rh] = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt);
@@ -162,14 +202,28 @@ bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
       } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi))) {
         rl = rh = lo;
       } else {
-        dead_end = true;
-        rl = rh = py_min(py_max(0.0, rl), rh);
+        rep.dead_end = true;
+        const double acc = accels_given ? prev_accels[i] : 0.0;
+        const double* plan = ranged ? nullptr : jerk_plan;
+        auto [r, stop] = dead_end_rate(anchor[i], prev, acc, rate_max, accel_max, dt, jerk_max,
+                                       angle_min, angle_max, plan);
+        if (stop && !fallback_anchor.empty()) {  // the synchronisation broke a stop
+          const auto f = dead_end_rate(fallback_anchor[i], prev, acc, rate_max, accel_max, dt,
+                                       jerk_max, angle_min, angle_max, plan);
+          if (!f.second) {
+            r = f.first;
+            stop = false;
+            anchor_used[i] = fallback_anchor[i];
+          }
+        }
+        rl = rh = r;
+        rep.beyond_stop = rep.beyond_stop || stop;
       }
     }
     rate_lo[i] = rl;
     rate_hi[i] = rh;
   }
-  return dead_end;
+  return rep;
 }
 
 ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,

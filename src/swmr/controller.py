@@ -437,19 +437,21 @@ def step(
         )
         twist, drives = drive.twist, drive.drive_rates
 
-    status |= _stage_status(singular, bounds.dead_end, bool(unwind), icr_next.level,
-                            tuple(icr_next.sides) != tuple(sides), translation, at_hip, clamp, drive)
+    status |= _stage_status(singular, bounds.dead_end, bounds.beyond_stop, bool(unwind),
+                            icr_next.level, tuple(icr_next.sides) != tuple(sides), translation,
+                            at_hip, clamp, drive)
     return _results(state, inp, rates, betas, twist, drives, icr_ref, icr_next.icr, status,
                     icr_desired, icr_current, inv_dt)
 
 
-def _stage_status(singular, dead_end, unwinding, qp_level, side_switched, translation, at_hip,
-                  clamp, drive) -> Status:
+def _stage_status(singular, dead_end, beyond_stop, unwinding, qp_level, side_switched,
+                  translation, at_hip, clamp, drive) -> Status:
     """The status flags of what the stages did (the guards report their own)."""
     status = qp_level
     for on, flag in (
         (singular, Status.SINGULAR_ZONE),
         (dead_end, Status.STEER_LIMITED | Status.STEER_CLAMPED),
+        (beyond_stop, Status.STEER_BEYOND_STOP),
         (unwinding, Status.STEER_UNWINDING),
         (side_switched, Status.SIDE_SWITCHED),
         (translation, Status.TRANSLATION),

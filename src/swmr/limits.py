@@ -205,13 +205,71 @@ def drive_scale(
 ROUNDOFF_EMPTY = 1e-12  # relative: an interval empty by less is a bound reached exactly
 
 
+def dead_end_rate(
+    angle: float,
+    prev_rate: float,
+    prev_accel: float,
+    *,
+    rate_max: float,
+    accel_max: float,
+    dt: float,
+    jerk_max: float = math.inf,
+    angle_min: float = -math.inf,
+    angle_max: float = math.inf,
+    plan_jerk: float | None = None,
+) -> tuple[float, bool]:
+    """The steer-rate command of a wheel left without a viable command (a dead end), and
+    whether a steer stop left it there. It brakes within every limit of this step.
+
+    The rates allowed are eq. (12) narrowed, with a finite ``jerk_max``, by
+    :func:`jerk_rate_interval` (jerk limit and rate-limit viability); if that is empty (a
+    viability bound missed by round-off, or a state the controller did not leave), by the jerk
+    limit alone, |r - r_prev - t_s a_prev| <= J t_s^2; if even that misses eq. (12), the
+    eq. (12) rate nearest to it (the rate and acceleration limits come first). Within them:
+
+    * if the stops ``angle_min``/``angle_max`` leave no rate (the wheel is beyond a stop, e.g.
+      measured there, or cannot stop before one), the rate of the time-optimal approach to that
+      stop under the acceleration and jerk limits (:func:`swmr.braking.approach_rate`): the
+      wheel is steered back inside and comes to rest at the stop, braking as hard as allowed
+      while it still moves outward; returns (rate, True);
+    * else the allowed rate nearest 0 (the hardest braking the jerk limit allows).
+
+    ``prev_rate`` is the previous command clamped to +-v_max, ``prev_accel`` its acceleration.
+    """
+    lo, hi = eq12_rate_interval(prev_rate, rate_max, accel_max, dt)
+    if math.isfinite(jerk_max):
+        jlo, jhi = jerk_rate_interval(prev_rate, prev_accel, rate_max, accel_max, jerk_max, dt,
+                                      plan_jerk)
+        if max(lo, jlo) <= min(hi, jhi):
+            lo, hi = max(lo, jlo), min(hi, jhi)
+        else:
+            step = dt * jerk_max * dt
+            box_lo = prev_rate + dt * prev_accel - step
+            box_hi = prev_rate + dt * prev_accel + step
+            if box_lo > hi:
+                lo = hi
+            elif box_hi < lo:
+                hi = lo
+            else:
+                lo, hi = max(lo, box_lo), min(hi, box_hi)
+    if math.isfinite(angle_min) or math.isfinite(angle_max):
+        nlo, nhi = range_rate_interval(angle, prev_rate, lo, hi, angle_min, angle_max,
+                                       accel_max, jerk_max, dt)
+        if nlo > nhi:
+            stop = angle_max if nhi < lo else angle_min  # the upper stop left no rate at all
+            return approach_rate(stop - angle, prev_rate, lo, hi, accel_max, jerk_max, dt), True
+        lo, hi = nlo, nhi
+    return min(max(0.0, lo), hi), False
+
+
 class SteerRateBounds(NamedTuple):
     """Each wheel's admissible steer-rate interval for this step (:func:`steer_rate_bounds`)."""
 
     lo: list[float]  # [rad/s]
     hi: list[float]  # [rad/s]
     anchor: list[float]  # the angle each interval starts from [rad]
-    dead_end: bool  # some wheel had no viable command: it brakes within eq. (12) instead
+    dead_end: bool  # some wheel had no viable command: it brakes instead (dead_end_rate)
+    beyond_stop: bool = False  # ... because of a steer stop: it is steered back inside
 
 
 def steer_rate_bounds(
@@ -236,17 +294,22 @@ def steer_rate_bounds(
     If the stops leave no viable command from ``anchor[i]`` but do from
     ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the fallback
     anchor this step: the synchronisation never breaks a limit. If no command is viable at
-    all (e.g. the state was corrupted from outside), the wheel brakes as hard as eq. (12)
-    allows (``dead_end``). ``jerk_plan``: the jerk at which the rate limit's ramp-down is
-    planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for wheels without steer stops. ``accept_roundoff`` (issue 14): an
+    all (a wheel measured beyond a stop, a bound missed by round-off, a state corrupted from
+    outside), the wheel brakes instead (``dead_end``, below). ``jerk_plan``: the jerk at which
+    the rate limit's ramp-down is planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for
+    wheels without steer stops. ``accept_roundoff`` (issue 14): an
     interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
     bound reached exactly) is the single rate ``lo`` rather than a dead end.
+
+    A wheel left without a viable command (``dead_end``) gets the single rate of
+    :func:`dead_end_rate`: it brakes within the rate, acceleration and jerk limits, and a wheel
+    beyond a stop (``beyond_stop``) is steered back inside within them.
     """
     n = len(anchor)
     jerk = math.isfinite(jerk_max)
     ranged = math.isfinite(angle_min) or math.isfinite(angle_max)
     accels = prev_accels if len(prev_accels) == n else (0.0,) * n
-    dead_end = False
+    dead_end = beyond_stop = False
     rate_lo, rate_hi = [], []
     used = list(anchor)
     for i in range(n):
@@ -282,10 +345,25 @@ def steer_rate_bounds(
                 rl = rh = lo
             else:
                 dead_end = True
-                rl = rh = min(max(0.0, rl), rh)
+                rl, stop = dead_end_rate(
+                    anchor[i], prev, accels[i], rate_max=rate_max, accel_max=accel_max, dt=dt,
+                    jerk_max=jerk_max, angle_min=angle_min, angle_max=angle_max,
+                    plan_jerk=None if ranged else jerk_plan,
+                )
+                if stop and fallback_anchor is not None:  # the synchronisation broke a stop
+                    r, stop = dead_end_rate(
+                        fallback_anchor[i], prev, accels[i], rate_max=rate_max,
+                        accel_max=accel_max, dt=dt, jerk_max=jerk_max, angle_min=angle_min,
+                        angle_max=angle_max, plan_jerk=None if ranged else jerk_plan,
+                    )
+                    if not stop:
+                        rl = r
+                        used[i] = fallback_anchor[i]
+                rh = rl
+                beyond_stop = beyond_stop or stop
         rate_lo.append(rl)
         rate_hi.append(rh)
-    return SteerRateBounds(rate_lo, rate_hi, used, dead_end)
+    return SteerRateBounds(rate_lo, rate_hi, used, dead_end, beyond_stop)
 
 
 CLAMP_REPORT_TOL = 1e-9  # [rad/s] a steer rate beyond its interval by more is reported clamped

@@ -46,6 +46,8 @@ class Status(enum.Flag):
     STEER_LIMITED = enum.auto()  # a steer command was held back by the jerk or range limit
     TRANSLATION = enum.auto()  # pure translation, wheels parallel: steered as one (robust)
     STEER_UNWINDING = enum.auto()  # a wheel at its stop turns the long way (pi-flip); base stops
+    STEER_BEYOND_STOP = enum.auto()  # a wheel beyond a steer stop (measured there) or unable to
+    # stop before one: steered back inside within the rate, acceleration and jerk limits
 
     @property
     def qp_level(self) -> "Status":

@@ -62,16 +62,32 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
                                   double dt) noexcept;
 
 
+/// The steer-rate command of a wheel left without a viable command (a dead end), and whether
+/// a steer stop left it there (.second): within eq. (12) and the jerk limit (its rate-limit
+/// viability where possible); beyond a stop, the time-optimal approach back to it
+/// (braking::approach_rate); else the allowed rate nearest 0. prev_rate: clamped to +-v_max.
+/// plan_jerk (nullptr: J): jerk_rate_interval's.
+std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
+                                      double rate_max, double accel_max, double dt,
+                                      double jerk_max, double angle_min, double angle_max,
+                                      const double* plan_jerk = nullptr) noexcept;
+
 inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
 inline constexpr double ROUNDOFF_EMPTY = 1e-12;          // relative
 inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
 
+/// What steer_rate_bounds reports besides the intervals.
+struct SteerRateBoundsReport {
+  bool dead_end = false;     // some wheel had no viable command: it brakes (dead_end_rate)
+  bool beyond_stop = false;  // ... because of a steer stop: it is steered back inside
+};
+
 /// Each wheel's steer-rate interval: eq. (12), narrowed by a finite jerk_max and finite stops;
-/// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); returns
-/// dead_end (some wheel had no viable command and brakes within eq. (12) instead).
-/// prev_accels may be empty (zeros). jerk_plan (nullptr: none): jerk_rate_interval's
-/// plan_jerk; accept_roundoff: an interval empty by round-off only is the single rate lo.
-bool steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
+/// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); a wheel without
+/// a viable command gets dead_end_rate's single rate. prev_accels may be empty (zeros).
+/// jerk_plan (nullptr: none): jerk_rate_interval's plan_jerk; accept_roundoff: an interval
+/// empty by round-off only is the single rate lo.
+SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                        Span<const double> prev_accels, double rate_max, double accel_max,
                        double dt, double jerk_max, double angle_min, double angle_max,
                        Span<const double> fallback_anchor, Span<double> rate_lo,

@@ -31,6 +31,7 @@ inline constexpr Status DRIVE_CLAMPED = 1u << 18;
 inline constexpr Status STEER_LIMITED = 1u << 19;
 inline constexpr Status TRANSLATION = 1u << 20;
 inline constexpr Status STEER_UNWINDING = 1u << 21;
+inline constexpr Status STEER_BEYOND_STOP = 1u << 22;
 }  // namespace status
 
 }  // namespace swmr
