@@ -182,7 +182,12 @@ def test_steer_rate_bounds_uses_the_fallback_anchor_or_brakes():
     b = limits.steer_rate_bounds([1.5], [2.0], [0.0], fallback_anchor=[0.0], **args)
     assert b.anchor == [0.0] and not b.dead_end
     b = limits.steer_rate_bounds([1.5], [2.0], [0.0], **args)
-    assert b.dead_end and b.lo == b.hi == [1.375]  # eq. (12)'s rate nearest 0
+    # Beyond the stop and moving outward: eq. (12)'s hardest braking, toward the inside.
+    assert b.dead_end and b.beyond_stop and b.lo == b.hi == [1.375]
+    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], **args)  # at rest beyond it: back inside
+    assert b.dead_end and b.beyond_stop and -0.625 <= b.lo[0] == b.hi[0] < 0.0
+    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], fallback_anchor=[1.2], **args)
+    assert b.anchor == [1.5] and b.beyond_stop  # the fallback beyond the stop too: no help
 
 
 def test_clamp_steer_rates_reports_what_it_clamped():

@@ -144,6 +144,16 @@ static void test_limits() {
   const auto r = limits::range_rate_interval(0.0, 0.0, -2.0, 2.0, -0.01, 0.01, 25.0,
                                              pymath::inf, 0.025);
   CHECK(r.second < 2.0 && r.first > -2.0);
+  // A wheel at 1.75 rad, beyond its stop at 1.6, at rest: steered back inside within eq. (12).
+  const auto back = limits::dead_end_rate(1.75, 0.0, 0.0, 2.0, 25.0, 0.025, pymath::inf, -1.6,
+                                          1.6);
+  CHECK(back.second && back.first < 0.0 && back.first >= -0.025 * 25.0);
+  // The jerk limit's interval missing v_max by round-off: v_max, not 0 (the jerk limit holds).
+  const auto edge = limits::dead_end_rate(1.79, 0.0009815044393604803, 0.003922249100912377,
+                                          0.001, 2.2206143174550976, 0.01, 0.20726930369603816,
+                                          -pymath::inf, pymath::inf);
+  CHECK(!edge.second);
+  CHECK_BITS(edge.first, 0.001);
   const std::array<double, 2> fr{{10.0, -10.0}}, co{{0.0, 0.0}}, pr{{0.0, 0.0}};
   const auto s = limits::drive_scale(fr, co, pr, 5.0, 1000.0, 0.025);
   CHECK_BITS(*s, 0.5);

@@ -45,6 +45,7 @@ static_assert(noexcept(qp::project_onto_polygon({}, {}, 0.0, {})));
 static_assert(noexcept(qp::least_violation_point({}, {})));
 static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
+static_assert(noexcept(limits::dead_end_rate(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
 static_assert(noexcept(std::declval<Controller&>().step(guards::Command::given, Vec3{}, Vec3{},
                                                        Measurement{})));

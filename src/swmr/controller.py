@@ -352,7 +352,8 @@ def step(
 
     Whatever the inputs, the steer commands stay within the eq. (12) range (rate and
     acceleration limits) because each increment is clamped to it last; the enabled jerk,
-    range and drive limits hold too.
+    range and drive limits hold too, every fallback braking within them; a wheel measured
+    beyond a steer stop is steered back inside within them (``STEER_BEYOND_STOP``).
     """
     hips, dt, inv_dt = model.hip_positions, params.dt, 1.0 / params.dt
     vmax, amax = model.steer_rate_max, model.steer_accel_max
