@@ -328,3 +328,20 @@ def test_commands_beyond_the_magnitude_bound_brake_with_numeric_overflow():
     c = _command((0.1, 0.0, 0.0), (0.0, 0.0, -1.7976931348623157e308))
     assert c.status == Status.NUMERIC_OVERFLOW
     assert _command((1e100, 0.0, 0.0)).status == Status(0)
+
+
+def test_steer_rate_bounds_accepts_a_round_off_interval_only_within_the_stops():
+    """A jerk interval empty by round-off (a recorded fuzz state at v_max) is the single rate
+    lo with ``accept_roundoff``, but only if that rate keeps the stops: from beyond the
+    upper stop it is a dead end, steered back (STEER_BEYOND_STOP)."""
+    prev, acc = -12.367036645675357, -343.72556994288317
+    lim = dict(rate_max=12.37562978492392, accel_max=86343.0598328873, dt=1e-4,
+               jerk_max=2577941.774571571, accept_roundoff=True)
+    lo, hi = limits.jerk_rate_interval(prev, acc, lim["rate_max"], lim["accel_max"],
+                                       lim["jerk_max"], lim["dt"])
+    assert hi < lo <= hi + 1e-12 * abs(hi)
+    b = limits.steer_rate_bounds([0.5], [prev], [acc], angle_max=1.2015670767103985, **lim)
+    assert not b.dead_end and b.lo == b.hi == [lo]  # inside: the round-off is accepted
+    b = limits.steer_rate_bounds([3.211777694868393], [prev], [acc],
+                                 angle_max=1.2015670767103985, **lim)
+    assert b.dead_end and b.beyond_stop and b.lo == b.hi and b.lo[0] <= lo

@@ -117,6 +117,13 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
   return s_hi;
 }
 
+bool _keeps_stops(double angle, double prev_rate, double rate, double angle_min,
+                  double angle_max, double accel_max, double jerk_max, double dt) noexcept {
+  const auto r = range_rate_interval(angle, prev_rate, rate, rate, angle_min, angle_max,
+                                     accel_max, jerk_max, dt);
+  return r.first <= r.second;
+}
+
 std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
                                       double rate_max, double accel_max, double dt,
                                       double jerk_max, double angle_min, double angle_max,
@@ -181,7 +188,9 @@ SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const do
         lo = py_max(lo, j.first);
         hi = py_min(hi, j.second);
       }
+      bool stops_checked = !ranged;
       if (ranged && lo <= hi) {
+        stops_checked = true;
         std::pair<double, double> narrowed = range_rate_interval(
             anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt);
         if (narrowed.first > narrowed.second && !fallback_anchor.empty()) {
@@ -199,7 +208,9 @@ SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const do
       if (lo <= hi) {
         rl = lo;
         rh = hi;
-      } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi))) {
+      } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi)) &&
+                 (stops_checked || _keeps_stops(anchor[i], prev, lo, angle_min, angle_max,
+                                                accel_max, jerk_max, dt))) {
         rl = rh = lo;
       } else {
         rep.dead_end = true;

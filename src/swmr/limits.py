@@ -205,6 +205,17 @@ def drive_scale(
 ROUNDOFF_EMPTY = 1e-12  # relative: an interval empty by less is a bound reached exactly
 
 
+def _keeps_stops(
+    angle: float, prev_rate: float, rate: float, angle_min: float, angle_max: float,
+    accel_max: float, jerk_max: float, dt: float,
+) -> bool:
+    """Whether the command ``rate`` keeps the steer angle within the stops now and while
+    braking afterwards (:func:`range_rate_interval` on the single rate)."""
+    lo, hi = range_rate_interval(angle, prev_rate, rate, rate, angle_min, angle_max, accel_max,
+                                 jerk_max, dt)
+    return lo <= hi
+
+
 def dead_end_rate(
     angle: float,
     prev_rate: float,
@@ -299,7 +310,8 @@ def steer_rate_bounds(
     the rate limit's ramp-down is planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for
     wheels without steer stops. ``accept_roundoff`` (issue 14): an
     interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
-    bound reached exactly) is the single rate ``lo`` rather than a dead end.
+    bound reached exactly) is the single rate ``lo`` rather than a dead end, if that rate
+    keeps the stops.
 
     A wheel left without a viable command (``dead_end``) gets the single rate of
     :func:`dead_end_rate`: it brakes within the rate, acceleration and jerk limits, and a wheel
@@ -326,7 +338,9 @@ def steer_rate_bounds(
                     None if ranged else jerk_plan,
                 )
                 lo, hi = max(lo, jlo), min(hi, jhi)
+            stops_checked = not ranged
             if ranged and lo <= hi:
+                stops_checked = True
                 narrowed = range_rate_interval(
                     anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt
                 )
@@ -341,7 +355,10 @@ def steer_rate_bounds(
                 lo, hi = narrowed
             if lo <= hi:
                 rl, rh = lo, hi
-            elif accept_roundoff and lo <= hi + ROUNDOFF_EMPTY * (1.0 + abs(hi)):
+            elif accept_roundoff and lo <= hi + ROUNDOFF_EMPTY * (1.0 + abs(hi)) and (
+                stops_checked
+                or _keeps_stops(anchor[i], prev, lo, angle_min, angle_max, accel_max, jerk_max, dt)
+            ):
                 rl = rh = lo
             else:
                 dead_end = True

@@ -62,6 +62,10 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
                                   double dt) noexcept;
 
 
+/// Whether the command rate keeps the steer angle within the stops now and while braking.
+bool _keeps_stops(double angle, double prev_rate, double rate, double angle_min,
+                  double angle_max, double accel_max, double jerk_max, double dt) noexcept;
+
 /// The steer-rate command of a wheel left without a viable command (a dead end), and whether
 /// a steer stop left it there (.second): within eq. (12) and the jerk limit (its rate-limit
 /// viability where possible); beyond a stop, the time-optimal approach back to it
@@ -86,7 +90,7 @@ struct SteerRateBoundsReport {
 /// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); a wheel without
 /// a viable command gets dead_end_rate's single rate. prev_accels may be empty (zeros).
 /// jerk_plan (nullptr: none): jerk_rate_interval's plan_jerk; accept_roundoff: an interval
-/// empty by round-off only is the single rate lo.
+/// empty by round-off only is the single rate lo, if that rate keeps the stops.
 SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                        Span<const double> prev_accels, double rate_max, double accel_max,
                        double dt, double jerk_max, double angle_min, double angle_max,
