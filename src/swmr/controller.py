@@ -347,6 +347,7 @@ class IcrStages(NamedTuple):
     clamp: ClampedRates | None
     dropped: int  # the wheel the QP drops first (nearest ICR_curr)
     projection_angles: list[float] | None  # the lines eq. (16) projects on, if not beta_ref
+    beyond_stop: bool = False  # a wheel beyond a steer stop is steered back (dead_end_rate)
 
 
 def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
@@ -400,7 +401,7 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
         projection = translation_projection_angles(anchor, icr_desired)
     return IcrStages(icr_desired, icr_current, icr_ref, icr_next.icr, anchor, rates, singular,
                      bounds.dead_end, unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides),
-                     translation, at_hip, clamp, near[0][1], projection)
+                     translation, at_hip, clamp, near[0][1], projection, bounds.beyond_stop)
 
 
 def _bounds(params, state, inp, anchor, lim, vmax, amax) -> SteerRateBounds:
@@ -489,7 +490,7 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     return IcrStages(desired_p, current_p, pj.reported(icr_ref, length),
                      pj.reported(aim, length), anchor, clamp.rates, singular, bounds.dead_end,
                      unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), translation,
-                     None in toward, clamp, near[0][1], projection)
+                     None in toward, clamp, near[0][1], projection, bounds.beyond_stop)
 
 
 def step(
@@ -517,7 +518,8 @@ def step(
 
     Whatever the inputs, the steer commands stay within the eq. (12) range (rate and
     acceleration limits) because each increment is clamped to it last; the enabled jerk,
-    range and drive limits hold too.
+    range and drive limits hold too, every fallback braking within them; a wheel measured
+    beyond a steer stop is steered back inside within them (``STEER_BEYOND_STOP``).
     """
     hips, dt, inv_dt = model.hip_positions, params.dt, 1.0 / params.dt
     lim = enforced_limits(model, params)
@@ -565,18 +567,19 @@ def step(
         )
         twist, drives = drive.twist, drive.drive_rates
 
-    status |= _stage_status(ic.singular, ic.dead_end, bool(ic.unwind), ic.level,
+    status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
                             ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)
     return _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age)
 
 
-def _stage_status(singular, dead_end, unwinding, qp_level, side_switched, translation, at_hip,
-                  clamp, drive) -> Status:
+def _stage_status(singular, dead_end, beyond_stop, unwinding, qp_level, side_switched,
+                  translation, at_hip, clamp, drive) -> Status:
     """The status flags of what the stages did (the guards report their own)."""
     status = qp_level
     for on, flag in (
         (singular, Status.SINGULAR_ZONE),
         (dead_end, Status.STEER_LIMITED | Status.STEER_CLAMPED),
+        (beyond_stop, Status.STEER_BEYOND_STOP),
         (unwinding, Status.STEER_UNWINDING),
         (side_switched, Status.SIDE_SWITCHED),
         (translation, Status.TRANSLATION),
