@@ -139,7 +139,7 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
     defaults = swmr.ControllerParams()
     robust = swmr.ControllerParams.robust()
     choices = {"icr_saturation": ("component", "norm"), "anchor": ("measured", "reference"),
-               "singular_mode": ("push", "settle")}
+               "singular_mode": ("push", "settle"), "icr_space": ("planar", "projective")}
     bools = [f for f in swmr.ControllerParams.__dataclass_fields__
              if isinstance(getattr(defaults, f), bool)]
     for _ in range(1000):
