@@ -151,6 +151,9 @@ _PARAM_UNITS = {
     "odometry_reference_rates": "eq. (6)'s d beta_dot from the commanded rates",
     "settle_own_hip": "settling rule only for ICR*'s own hip",
     "jerk_plan_share": "[-] share of the jerk limit planning the v_max ramp-down",
+    "icr_space": '"planar" (paper) | "projective" (the ICR on the sphere, no R_inf)',
+    "twist_correction_max": "[-] eq. (15) may exceed xi_dot* by this share of its speed",
+    "stall_time": "[s] correction held at that bound this long: TWIST_STALLED",
 }
 
 
