@@ -198,6 +198,24 @@ def _fuzzed_run(model, params, seed, steps):
         prev = out.steer_rates
 
 
+def _companions(name, value, base):
+    """The fields a setting needs to have an effect (validation refuses it alone)."""
+    if base == "robust":
+        return {"stall_time": math.inf} if name == "twist_correction_max" and value == math.inf else {}
+    return {"jerk_plan_share": {"enforce_steer_jerk": True},
+            "reference_sync_time": {"anchor": "reference"},
+            "stall_time": {"twist_correction_max": 0.2}}.get(name, {})
+
+
+def test_a_setting_alone_is_refused_where_it_needs_a_companion():
+    for name, value, base in (("jerk_plan_share", 0.5, "paper"), ("stall_time", 1.0, "paper"),
+                              ("twist_correction_max", math.inf, "robust")):
+        make = swmr.ControllerParams.robust if base == "robust" else swmr.ControllerParams
+        with pytest.raises(swmr.ConfigError, match="has no effect without"):
+            make(**{name: value})
+        make(**{name: value}, **_companions(name, value, base))
+
+
 @pytest.mark.parametrize("owner, name, value", list(_edge_cases()))
 def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
     """Each numeric field of ControllerParams and RobotModel at either end of its validated
@@ -215,14 +233,15 @@ def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
             model = dataclasses.replace(base, hip_positions=[(value, 0.5), (0.0, value), (-0.5, -0.5), (0.5, -0.5)])
         else:
             model = dataclasses.replace(base, **{name: value})
-        params = swmr.ControllerParams.robust(**params_kw)
+        params = swmr.ControllerParams.robust(**params_kw, **_companions(name, value, "robust"))
         try:
             params.check_against(model)
         except swmr.ConfigError as exc:  # a cross-field check: it must say which and why
             assert re.search(r"(dt|singular_zone_radius) = .*(valid range|at most)", str(exc)), exc
             continue
         _fuzzed_run(model, params, 7, 1000)
-        _fuzzed_run(model, swmr.ControllerParams(**params_kw), 1, 300)
+        _fuzzed_run(model, swmr.ControllerParams(**params_kw, **_companions(name, value, "paper")),
+                    1, 300)
         ran += 1
     if name in ("dt", "singular_zone_radius", "steer_rate_max") and value > 0.5:
         return  # the large end of these is only valid for other robots (check_against)

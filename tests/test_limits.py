@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -270,7 +271,9 @@ def test_a_wheel_measured_beyond_a_stop_is_steered_back_inside(mpo700, backend, 
     params = {"paper": swmr.ControllerParams(),
               "paper+jerk": swmr.ControllerParams(enforce_steer_jerk=True),
               "robust": swmr.ControllerParams.robust(),
-              "robust-measured": swmr.ControllerParams.robust(anchor="measured")}[config]
+              "robust-measured": swmr.ControllerParams.robust(
+                  anchor="measured", odometry_reference_rates=False,
+                  reference_sync_time=math.inf)}[config]
     inside_at, flagged, outs = _run_beyond(model, params, [1.75, 0.0, 0.0, 0.0], backend)
     assert inside_at is not None and 0 < inside_at <= 10 and flagged == inside_at
     assert outs[1].steer_rates[0] < 0.0  # turning back from the first steps on
@@ -305,6 +308,21 @@ def _decode(x):
 RECORDS = sorted((Path(__file__).parent / "data").glob("fuzz_*.json"))
 
 
+def _without_idle_settings(fields: dict) -> swmr.ControllerParams:
+    """The recorded parameters, less the settings that have no effect with the others (the
+    records predate validation refusing them; at their defaults the step is the same)."""
+    defaults = swmr.ControllerParams()
+    for _ in range(len(fields) + 1):
+        try:
+            return swmr.ControllerParams(**fields)
+        except swmr.ConfigError as exc:
+            name = re.search(r"ControllerParams\.(\w+) = .* has no effect", str(exc))
+            if name is None:
+                raise
+            fields[name.group(1)] = getattr(defaults, name.group(1))
+    raise AssertionError(fields)
+
+
 @pytest.mark.parametrize("record", RECORDS, ids=lambda p: p.stem)
 def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     """Sequences an independent fuzz recorded (a robot, parameters, a reset and every step's
@@ -317,7 +335,7 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     fields = _decode(rec["model"])
     fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
     model = swmr.RobotModel(**fields)
-    params = swmr.ControllerParams(**_decode(rec["params"]))
+    params = _without_idle_settings(_decode(rec["params"]))
     inputs = _decode(rec["inputs"])
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
     jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf

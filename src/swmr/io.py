@@ -9,7 +9,7 @@ from pathlib import Path
 
 import dataclasses
 
-from .params import ControllerParams
+from .params import ControllerParams, field_comment
 from .errors import ConfigError
 from .model import RobotModel
 
@@ -116,45 +116,6 @@ def save_robot(model: RobotModel, path: str | Path) -> Path:
     return path
 
 
-_PARAM_UNITS = {
-    "dt": "[s] t_s, control period",
-    "icr_gain": "[1/s] lambda, eq. (10)",
-    "twist_gain": "[1/s] K_p, eq. (15)",
-    "icr_radius_max": "[m] R_inf, eqs. (7), (9)",
-    "icr_rate_max": "[m/s] V_dot_max, eq. (8)",
-    "icr_eps": "[-] delta_1, eqs. (7), (8)",
-    "parallel_threshold": "[rad] beta_th, eq. (9)",
-    "singular_zone_radius": "[m] R_zone, eq. (11)",
-    "odometry_damping": "[-] delta of F+, eq. (6)",
-    "projection_damping": "[-] delta of G+, eq. (16)",
-    "side_switch_radius": "[m] hips nearer to ICR_curr try both wedges",
-    "icr_saturation": '"component" (paper) | "norm"',
-    "command_timeout": "[s] hold a missing command this long, then stop",
-    "linear_speed_max": "[m/s] commands above are scaled down (ICR kept)",
-    "angular_speed_max": "[rad/s] commands above are scaled down (ICR kept)",
-    "measurement_tolerance": "[rad] |beta_hat - beta_ref(k-1)| above: fault",
-    "encoder_freeze_angle": "[rad] commanded travel with an unchanged reading: frozen",
-    "measurement_timeout": "[s] a longer measurement fault stops the base",
-    "anchor": '"measured" (paper) | "reference"',
-    "reference_sync_time": "[s] anchor=reference: time constant pulling it to the measurement",
-    "twist_feedforward": "add t_s xi_ddot* to eq. (15)",
-    "exact_translation": "steer the wheels parallel for a pure translation at R_inf",
-    "project_without_dropped": "eq. (16) without the wheel the QP had to drop",
-    "singular_mode": '"push" (paper eq. 11) | "settle"',
-    "enforce_drive_limits": "scale the twist to the robot's drive limits",
-    "enforce_steer_jerk": "respect the robot's steer jerk limit",
-    "enforce_steer_range": "respect the robot's steer stops",
-    "steer_braking": "clamped eq. (14) rates follow the time-optimal stop (short periods)",
-    "icr_least_squares": "eq. (9) as the point nearest every axle line",
-    "steer_resync": "after a dropped/relaxed QP the wheels re-converge on ICR_curr",
-    "translation_handover": "exact translation engaged on the wheels' spread",
-    "odometry_reference_rates": "eq. (6)'s d beta_dot from the commanded rates",
-    "settle_own_hip": "settling rule only for ICR*'s own hip",
-    "jerk_plan_share": "[-] share of the jerk limit planning the v_max ramp-down",
-    "icr_space": '"planar" (paper) | "projective" (the ICR on the sphere, no R_inf)',
-    "twist_correction_max": "[-] eq. (15) may exceed xi_dot* by this share of its speed",
-    "stall_time": "[s] correction held at that bound this long: TWIST_STALLED",
-}
 
 
 def params_to_toml(params: ControllerParams, header: str = "") -> str:
@@ -162,7 +123,7 @@ def params_to_toml(params: ControllerParams, header: str = "") -> str:
     (TOML writes them as ``inf`` too, but absent means the default)."""
     lines = ["# swmr controller configuration" + (f" ({header})" if header else "")]
     for k, v in dataclasses.asdict(params).items():
-        unit = _PARAM_UNITS.get(k, "")
+        unit = field_comment(k)
         if isinstance(v, float) and math.isinf(v):
             lines.append(f"# {k} = inf  # {unit}")
         else:

@@ -8,48 +8,38 @@ the value and its valid range. ``ControllerParams()`` is the paper's configurati
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import Any
 
 from ._validate import check_keys, in_range
 from .errors import ConfigError
 from .model import RobotModel
 
 _OWNER = "ControllerParams"
-_SATURATIONS = ("component", "norm")
-_ANCHORS = ("measured", "reference")
-_SINGULAR_MODES = ("push", "settle")
-_ICR_SPACES = ("planar", "projective")
 _INF = math.inf
 MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this
 
-# Validated range of every numeric field: (low, high, unit, low end open, inf allowed).
-# Within them the step cannot overflow, divide by zero or loop without end: commands are
-# bounded by guards.COMMAND_MAGNITUDE_MAX, so every ICR stays within a few R_inf (lambda t_s
-# R_inf <= 1e10 m), the damping squared stays a normal float (> 1e-300), and so on. The
-# bounds are generous: a real robot's values lie far inside (README, "Validated ranges").
-PARAM_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
-    "dt": (1e-4, 1.0, " s", False, False),
-    "icr_gain": (0.0, 1e4, " 1/s", True, False),
-    "twist_gain": (0.0, 1e4, " 1/s", True, False),
-    "icr_radius_max": (1e-3, 1e6, " m", False, False),
-    "icr_rate_max": (0.0, 1e9, " m/s", True, False),
-    "icr_eps": (1e-15, 1.0, "", False, False),
-    "parallel_threshold": (0.0, 0.5 * math.pi, " rad", True, False),
-    "singular_zone_radius": (0.0, 1e3, " m", True, False),
-    "odometry_damping": (1e-12, 1e3, "", False, False),
-    "projection_damping": (1e-12, 1e3, "", False, False),
-    "side_switch_radius": (0.0, 1e6, " m", False, False),
-    "command_timeout": (0.0, _INF, " s", True, True),
-    "linear_speed_max": (0.0, _INF, " m/s", True, True),
-    "angular_speed_max": (0.0, _INF, " rad/s", True, True),
-    "measurement_tolerance": (0.0, _INF, " rad", True, True),
-    "encoder_freeze_angle": (0.0, _INF, " rad", True, True),
-    "measurement_timeout": (0.0, _INF, " s", True, True),
-    "reference_sync_time": (0.0, _INF, " s", True, True),
-    "jerk_plan_share": (0.01, 1.0, "", False, False),
-    "twist_correction_max": (0.0, _INF, "", True, True),
-    "stall_time": (0.0, _INF, " s", True, True),
-}
+
+def _param(
+    default: object,
+    doc: str,
+    *,
+    unit: str = "",
+    symbol: str = "",
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    inf_ok: bool = False,
+    choices: tuple[str, ...] = (),
+) -> Any:
+    """A :class:`ControllerParams` field declared once: its default, one-line doc, unit,
+    paper symbol and valid range (numbers) or choices (strings); booleans are switches.
+    Validation, ``PARAM_RANGES``, the TOML comments and the documented table are derived from
+    it; ``tests/test_schema.py`` checks the C++ struct against it."""
+    meta = {"doc": doc, "unit": unit, "symbol": symbol, "low": low, "high": high,
+            "low_open": low_open, "inf_ok": inf_ok, "choices": choices}
+    return field(default=default, metadata=MappingProxyType(meta))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -59,79 +49,100 @@ class ControllerParams:
     Paper symbol -> field: t_s -> ``dt``, lambda -> ``icr_gain``, K_p -> ``twist_gain``,
     R_inf -> ``icr_radius_max``, V_dot_max -> ``icr_rate_max``, delta_1 -> ``icr_eps``,
     beta_th -> ``parallel_threshold``, R_zone -> ``singular_zone_radius``,
-    delta -> ``odometry_damping`` (and ``projection_damping`` for G^+ in eq. 16).
+    delta -> ``odometry_damping`` (and ``projection_damping`` for G^+ in eq. 16). Each field's
+    unit, range and meaning: :func:`schema` (and ``swmr config --dump``).
+
+    The validated ranges are generous: within them the step cannot overflow, divide by zero
+    or loop without end (commands are bounded by ``guards.COMMAND_MAGNITUDE_MAX``, so every
+    ICR stays within a few R_inf: lambda t_s R_inf <= 1e10 m; the damping squared stays a
+    normal float, > 1e-300). A switch or choice that has no effect with the other fields is
+    refused, naming the field it needs.
     """
 
-    dt: float = 0.025  # t_s, control period [s]
-    icr_gain: float = 3.7  # lambda, ICR velocity controller gain [1/s] (eq. 10)
-    twist_gain: float = 2.0  # K_p, twist controller gain [1/s] (eq. 15)
-    icr_radius_max: float = 10.0  # R_inf, bound on |X|, |Y| of the ICR [m] (eqs. 7, 9)
-    icr_rate_max: float = 10.0  # V_dot_max, bound on the desired ICR velocity [m/s] (eq. 8)
-    icr_eps: float = 1e-9  # delta_1, regulariser of 1/theta_dot (eqs. 7, 8)
-    parallel_threshold: float = 0.005  # beta_th, axle lines closer than this are parallel [rad]
-    singular_zone_radius: float = 0.015  # R_zone, singular zone around each hip [m] (eq. 11)
-    odometry_damping: float = 1e-3  # delta of F_(d)^+ (eq. 6)
-    projection_damping: float = 1e-3  # delta of G_(d)^+ (eq. 16)
-    side_switch_radius: float = 0.1  # hips nearer than this to ICR_curr try both wedges [m]
-    icr_saturation: str = "component"  # eq. (7)/(8) saturation: "component" (paper) or "norm"
-    command_timeout: float = 0.5  # hold a command this long when step() gets none, then stop [s]
-    linear_speed_max: float = math.inf  # commands above are scaled down, ICR kept [m/s]
-    angular_speed_max: float = math.inf  # commands above are scaled down, ICR kept [rad/s]
-    # Measurement checks (section "reliability" of the README); inf disables a check.
-    measurement_tolerance: float = 0.3  # |beta_hat - beta_ref(k-1)| (mod 2 pi) above: fault [rad]
-    encoder_freeze_angle: float = 0.05  # commanded travel with an unchanged reading: frozen [rad]
-    measurement_timeout: float = 0.5  # a fault lasting longer stops the base [s]
-    # Beyond the paper (all off in the paper's configuration; see ControllerParams.robust()).
-    anchor: str = "measured"  # eqs. (9), (12), (13) anchored on "measured" (paper) or "reference"
-    reference_sync_time: float = math.inf  # with anchor="reference": pull toward measured [s]
-    twist_feedforward: bool = False  # add t_s xi_ddot* to eq. (15)
-    exact_translation: bool = False  # steer parallel for a pure translation at R_inf
-    project_without_dropped: bool = False  # eq. (16) without the wheel the QP dropped
-    singular_mode: str = "push"  # eq. (11) "push" (paper) or "settle" on the zone boundary
-    enforce_drive_limits: bool = False  # scale the twist to the model's drive rate/accel limits
-    enforce_steer_jerk: bool = False  # narrow eq. (12) to the model's steer jerk limit
-    enforce_steer_range: bool = True  # keep steer angles within the model's stops (if any)
-    # Control at every period 1-25 ms (issue 14; README "Short control periods"), all off in
-    # the paper's configuration, on in robust():
-    # a clamped eq. (14) rate follows the time-optimal stop at its eq. (13) angle
-    # (swmr.braking.approach_rate) instead of the edge of the eq. (12) interval, and an
-    # interval narrowed to a single rate is not declared empty by round-off.
-    steer_braking: bool = False
-    # eq. (9) as the point nearest to all axle lines (swmr.icr.least_squares_icr) instead of
-    # the intersection of the most different pair.
-    icr_least_squares: bool = False
-    # after a dropped or relaxed QP, and for a zero command (no QP then, UNCONSTRAINED), every
-    # wheel aims at ICR_curr (the lines re-converge on one ICR) and eq. (16) projects on the
-    # constraints of those concurrent target lines.
-    steer_resync: bool = False
-    # with exact_translation: engaged on the wheels' spread around the commanded heading
-    # (swmr.braking.wheels_nearly_parallel), no QP meanwhile (UNCONSTRAINED, ICR_next = ICR*),
-    # eq. (16) on the parallel lines at the wheels' mean heading.
-    translation_handover: bool = False
-    # with anchor="reference": eq. (6)'s d beta_dot term from the controller's own commanded
-    # rates (a lagging joint's measured rate made the odometry twist dip after each burst).
-    odometry_reference_rates: bool = False
-    # with singular_mode="settle": the boundary point is ICR_ref only for ICR*'s own hip; an
-    # ICR_curr in another hip's zone leaves it by eq. (10).
-    settle_own_hip: bool = False
-    # share of steer_jerk_max at which the jerk limit plans the ramp-down of the acceleration
-    # before v_max (swmr.limits.jerk_rate_interval's plan_jerk), for wheels without steer stops;
-    # 1 = full jerk, last sample.
-    jerk_plan_share: float = 1.0
-    # the ICR's space: "planar" (the paper: (X, Y) [m], saturated at R_inf) or "projective"
-    # (the unit sphere, antipodes identified, swmr.projective): eqs. (7)-(14) with no R_inf,
-    # no tanh and no parallel threshold; a translation is the ICR at infinity. With it,
-    # icr_radius_max, icr_saturation, parallel_threshold, icr_least_squares, exact_translation
-    # and translation_handover have no effect, and icr_rate_max bounds the ICR's speed on
-    # the sphere of radius L (the largest hip distance) [m/s].
-    icr_space: str = "planar"
-    # eq. (15)'s feedback may drive the twist command beyond xi_dot* by at most this share of
-    # the command's speed max(|v*|, L |theta_dot*|) (per linear component; / L for theta_dot):
-    # a robot that cannot move (pinned, drives disabled) does not wind the command up. inf:
-    # unbounded (the paper).
-    twist_correction_max: float = math.inf
-    # the correction held at that bound longer than this raises TWIST_STALLED [s].
-    stall_time: float = math.inf
+    # The paper's Table I.
+    dt: float = _param(0.025, "control period", unit="s", symbol="t_s", low=1e-4, high=1.0)
+    icr_gain: float = _param(3.7, "ICR velocity controller gain (eq. 10)", unit="1/s",
+                             symbol="lambda", low=0.0, high=1e4, low_open=True)
+    twist_gain: float = _param(2.0, "twist controller gain (eq. 15)", unit="1/s", symbol="K_p",
+                               low=0.0, high=1e4, low_open=True)
+    icr_radius_max: float = _param(10.0, "bound on |X|, |Y| of the planar ICR (eqs. 7, 9)",
+                                   unit="m", symbol="R_inf", low=1e-3, high=1e6)
+    icr_rate_max: float = _param(
+        10.0, "bound on the desired ICR velocity (eq. 8; projective: its speed on the sphere of "
+        "radius L)", unit="m/s", symbol="V_dot_max", low=0.0, high=1e9, low_open=True)
+    icr_eps: float = _param(1e-9, "regulariser of 1/theta_dot (eqs. 7, 8)", symbol="delta_1",
+                            low=1e-15, high=1.0)
+    parallel_threshold: float = _param(
+        0.005, "axle lines closer than this are parallel (eq. 9, planar)", unit="rad",
+        symbol="beta_th", low=0.0, high=0.5 * math.pi, low_open=True)
+    singular_zone_radius: float = _param(0.015, "singular zone around each hip (eq. 11)",
+                                         unit="m", symbol="R_zone", low=0.0, high=1e3,
+                                         low_open=True)
+    odometry_damping: float = _param(1e-3, "damping of F_(d)^+ (eq. 6)", symbol="delta",
+                                     low=1e-12, high=1e3)
+    projection_damping: float = _param(1e-3, "damping of G_(d)^+ (eq. 16)", symbol="delta",
+                                       low=1e-12, high=1e3)
+    side_switch_radius: float = _param(0.1, "hips nearer than this to ICR_curr try both wedges",
+                                       unit="m", low=0.0, high=1e6)
+    icr_saturation: str = _param("component", "eq. (7)/(8) saturation (planar ICR only)",
+                                 choices=("component", "norm"))
+    # Commands and measurements (inf disables a check).
+    command_timeout: float = _param(0.5, "hold a command this long when step() gets none, then stop",
+                                    unit="s", low=0.0, high=_INF, low_open=True, inf_ok=True)
+    linear_speed_max: float = _param(_INF, "commands above are scaled down, ICR kept", unit="m/s",
+                                     low=0.0, high=_INF, low_open=True, inf_ok=True)
+    angular_speed_max: float = _param(_INF, "commands above are scaled down, ICR kept",
+                                      unit="rad/s", low=0.0, high=_INF, low_open=True,
+                                      inf_ok=True)
+    measurement_tolerance: float = _param(
+        0.3, "|beta_hat - beta_ref(k-1)| (mod 2 pi) above: measurement fault", unit="rad",
+        low=0.0, high=_INF, low_open=True, inf_ok=True)
+    encoder_freeze_angle: float = _param(
+        0.05, "commanded travel with an unchanged reading: frozen encoder", unit="rad", low=0.0,
+        high=_INF, low_open=True, inf_ok=True)
+    measurement_timeout: float = _param(0.5, "a measurement fault lasting longer stops the base",
+                                        unit="s", low=0.0, high=_INF, low_open=True, inf_ok=True)
+    # Beyond the paper: all off in ControllerParams(), on in robust().
+    anchor: str = _param("measured", "angles eqs. (9), (12), (13) start from: the measurement "
+                         "(paper) or the controller's own reference", choices=("measured", "reference"))
+    reference_sync_time: float = _param(
+        _INF, "anchor reference: time constant pulling it toward the measurement", unit="s",
+        low=0.0, high=_INF, low_open=True, inf_ok=True)
+    twist_feedforward: bool = _param(False, "add t_s xi_ddot* to eq. (15)")
+    exact_translation: bool = _param(
+        False, "planar ICR: steer the wheels parallel for a pure translation at R_inf")
+    project_without_dropped: bool = _param(False, "eq. (16) without the wheel the QP dropped")
+    singular_mode: str = _param("push", "in a singular zone: eq. (11) (paper) or settle on its "
+                                "boundary", choices=("push", "settle"))
+    enforce_drive_limits: bool = _param(False, "scale the twist to the robot's drive limits")
+    enforce_steer_jerk: bool = _param(False, "narrow eq. (12) to the robot's steer jerk limit")
+    enforce_steer_range: bool = _param(True, "keep the steer angles within the robot's stops")
+    steer_braking: bool = _param(
+        False, "a clamped eq. (14) rate follows the time-optimal stop at its eq. (13) angle")
+    icr_least_squares: bool = _param(
+        False, "planar ICR: eq. (9) as the point nearest every axle line")
+    steer_resync: bool = _param(
+        False, "after a dropped or relaxed QP and for a zero command the wheels re-converge on "
+        "ICR_curr")
+    translation_handover: bool = _param(
+        False, "planar ICR, with exact_translation: engaged on the wheels' spread")
+    odometry_reference_rates: bool = _param(
+        False, "anchor reference: eq. (6)'s d beta_dot from the commanded rates")
+    settle_own_hip: bool = _param(
+        False, "singular_mode settle: the boundary point only for ICR*'s own hip")
+    jerk_plan_share: float = _param(
+        1.0, "share of the steer jerk limit planning the ramp-down before beta_dot_max",
+        low=0.01, high=1.0)
+    icr_space: str = _param(
+        "planar", "the ICR on the plane (paper, saturated at R_inf) or the projective plane "
+        "(swmr.projective: no R_inf, a translation at infinity)", choices=("planar", "projective"))
+    twist_correction_max: float = _param(
+        _INF, "eq. (15) may drive the twist beyond xi_dot* by at most this share of the "
+        "command's speed max(|v*|, L |theta_dot*|)", low=0.0, high=_INF, low_open=True,
+        inf_ok=True)
+    stall_time: float = _param(
+        _INF, "the correction held at that bound this long raises TWIST_STALLED", unit="s",
+        low=0.0, high=_INF, low_open=True, inf_ok=True)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -144,33 +155,46 @@ class ControllerParams:
                 f"{_OWNER}.parallel_threshold = {self.parallel_threshold!r}: must be < pi/2 rad "
                 "(valid range: (0, 1.5708))"
             )
-        for name, allowed in (
-            ("icr_saturation", _SATURATIONS),
-            ("anchor", _ANCHORS),
-            ("singular_mode", _SINGULAR_MODES),
-            ("icr_space", _ICR_SPACES),
-        ):
+        for name, allowed in CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ConfigError(
                     f"{_OWNER}.{name} = {getattr(self, name)!r}: expected one of {allowed}"
                 )
-        for name in (
-            "twist_feedforward",
-            "exact_translation",
-            "project_without_dropped",
-            "enforce_drive_limits",
-            "enforce_steer_jerk",
-            "enforce_steer_range",
-            "steer_braking",
-            "icr_least_squares",
-            "steer_resync",
-            "translation_handover",
-            "odometry_reference_rates",
-            "settle_own_hip",
-        ):
+        for name in SWITCHES:
             if not isinstance(getattr(self, name), bool):
                 raise ConfigError(
                     f"{_OWNER}.{name} = {getattr(self, name)!r}: expected true or false"
+                )
+        self._check_combinations()
+
+    def _check_combinations(self) -> None:
+        """Refuse a switch or choice that has no effect with the other fields."""
+        projective = self.icr_space == "projective"
+        needs = [
+            ("translation_handover", self.translation_handover, "exact_translation = true",
+             self.exact_translation),
+            ("odometry_reference_rates", self.odometry_reference_rates, 'anchor = "reference"',
+             self.anchor == "reference"),
+            ("reference_sync_time", self.reference_sync_time != _INF, 'anchor = "reference"',
+             self.anchor == "reference"),
+            ("settle_own_hip", self.settle_own_hip, 'singular_mode = "settle"',
+             self.singular_mode == "settle"),
+            ("jerk_plan_share", self.jerk_plan_share != 1.0, "enforce_steer_jerk = true",
+             self.enforce_steer_jerk),
+            ("stall_time", self.stall_time != _INF, "a finite twist_correction_max",
+             self.twist_correction_max != _INF),
+        ]
+        for name, on in (("exact_translation", self.exact_translation),
+                         ("translation_handover", self.translation_handover),
+                         ("icr_least_squares", self.icr_least_squares),
+                         ("icr_saturation", self.icr_saturation != "component")):
+            needs.append((name, on, 'icr_space = "planar"', not projective))
+        for name, on, need, met in needs:
+            if on and not met:
+                value = getattr(self, name)
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {value!r} has no effect without {need}: set that too, "
+                    f"or leave {name} at its default ({_DEFAULTS[name]!r})"
                 )
 
     @property
@@ -289,3 +313,56 @@ class ControllerParams:
                 f"a wheel could turn {width:.3g} rad >= pi in one step, which the wedge "
                 f"constraints cannot represent (valid range: (0, {math.pi / (2 * model.steer_rate_max):.6g}) s)"
             )
+
+
+_FIELDS = {f.name: f for f in fields(ControllerParams)}
+_DEFAULTS = {name: f.default for name, f in _FIELDS.items()}
+# Validated range of every numeric field: (low, high, " unit", low end open, inf allowed).
+PARAM_RANGES: dict[str, tuple[float, float, str, bool, bool]] = {
+    name: (m["low"], m["high"], f" {m['unit']}" if m["unit"] else "", m["low_open"], m["inf_ok"])
+    for name, f in _FIELDS.items() if (m := f.metadata)["low"] is not None
+}
+CHOICES: dict[str, tuple[str, ...]] = {
+    name: f.metadata["choices"] for name, f in _FIELDS.items() if f.metadata["choices"]
+}
+SWITCHES: tuple[str, ...] = tuple(name for name, d in _DEFAULTS.items() if isinstance(d, bool))
+
+
+def _range_text(m) -> str:
+    lo, hi = m["low"], m["high"]
+    left = "(" if m["low_open"] else "["
+    right = "]" if (hi != _INF or m["inf_ok"]) else ")"
+    return f"{left}{lo:g}, {hi:g}{right}"
+
+
+def schema() -> list[dict]:
+    """Every field once: name, default, unit, paper symbol, valid range or choices, doc."""
+    out = []
+    for name, f in _FIELDS.items():
+        m = f.metadata
+        if m["low"] is not None:
+            valid = _range_text(m)
+        elif m["choices"]:
+            valid = " | ".join(repr(c) for c in m["choices"])
+        else:
+            valid = "true | false"
+        out.append({"name": name, "default": f.default, "unit": m["unit"], "symbol": m["symbol"],
+                    "valid": valid, "doc": m["doc"]})
+    return out
+
+
+def field_comment(name: str) -> str:
+    """The one-line comment of a field in TOML files: [unit] symbol, doc."""
+    m = _FIELDS[name].metadata
+    text = f"{m['symbol']}, {m['doc']}" if m["symbol"] else m["doc"]
+    return f"[{m['unit']}] {text}" if m["unit"] else text
+
+
+def schema_markdown() -> str:
+    """The parameter table of the documentation, from :func:`schema`."""
+    rows = ["| field | default | unit | symbol | valid | meaning |", "|---|---|---|---|---|---|"]
+    for r in schema():
+        doc = r["doc"].replace("|", "\\|")
+        rows.append(f"| `{r['name']}` | `{r['default']!r}` | {r['unit']} | {r['symbol']} | "
+                    f"{r['valid']} | {doc} |")
+    return "\n".join(rows) + "\n"
