@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 import swmr
 from conftest import ROBOTS
-from fuzzkit import FAULTS, corrupt
+from fuzzkit import FAULTS, corrupt, wide_sequence
 
 EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
 TOL = 1e-9
@@ -198,6 +198,24 @@ def _fuzzed_run(model, params, seed, steps):
         prev = out.steer_rates
 
 
+def _companions(name, value, base):
+    """The fields a setting needs to have an effect (validation refuses it alone)."""
+    if base == "robust":
+        return {"stall_time": math.inf} if name == "twist_correction_max" and value == math.inf else {}
+    return {"jerk_plan_share": {"enforce_steer_jerk": True},
+            "reference_sync_time": {"anchor": "reference"},
+            "stall_time": {"twist_correction_max": 0.2}}.get(name, {})
+
+
+def test_a_setting_alone_is_refused_where_it_needs_a_companion():
+    for name, value, base in (("jerk_plan_share", 0.5, "paper"), ("stall_time", 1.0, "paper"),
+                              ("twist_correction_max", math.inf, "robust")):
+        make = swmr.ControllerParams.robust if base == "robust" else swmr.ControllerParams
+        with pytest.raises(swmr.ConfigError, match="has no effect without"):
+            make(**{name: value})
+        make(**{name: value}, **_companions(name, value, base))
+
+
 @pytest.mark.parametrize("owner, name, value", list(_edge_cases()))
 def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
     """Each numeric field of ControllerParams and RobotModel at either end of its validated
@@ -215,15 +233,41 @@ def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
             model = dataclasses.replace(base, hip_positions=[(value, 0.5), (0.0, value), (-0.5, -0.5), (0.5, -0.5)])
         else:
             model = dataclasses.replace(base, **{name: value})
-        params = swmr.ControllerParams.robust(**params_kw)
+        params = swmr.ControllerParams.robust(**params_kw, **_companions(name, value, "robust"))
         try:
             params.check_against(model)
         except swmr.ConfigError as exc:  # a cross-field check: it must say which and why
             assert re.search(r"(dt|singular_zone_radius) = .*(valid range|at most)", str(exc)), exc
             continue
         _fuzzed_run(model, params, 7, 1000)
-        _fuzzed_run(model, swmr.ControllerParams(**params_kw), 1, 300)
+        _fuzzed_run(model, swmr.ControllerParams(**params_kw, **_companions(name, value, "paper")),
+                    1, 300)
         ran += 1
     if name in ("dt", "singular_zone_radius", "steer_rate_max") and value > 0.5:
         return  # the large end of these is only valid for other robots (check_against)
     assert ran, "the edge is rejected for both robots"
+
+
+WIDE_SEQUENCES = int(os.environ.get("SWMR_FUZZ_WIDE", "30"))
+
+
+def test_wide_profile_every_field_every_limit_both_backends():
+    """tools/fuzz_long.py's wide profile, short: random robots of 3-12 wheels, every model and
+    parameter field drawn across its validated range (edges, inf where allowed, stops down to
+    a pi-wide range, every anchor, choice and switch), whole-double-range commands and
+    measurements, wheels reset or measured beyond their stops, ideal and lagging plants; the
+    Python step and the compiled core in lock step. No raise, no non-finite output, no
+    native/Python difference, no step over a limit the parameters enforce."""
+    import random
+    from collections import Counter
+
+    backends = ("python", "native") if swmr.native.available() else ("python",)
+    counts: Counter = Counter()
+    found: list = []
+    for k in range(WIDE_SEQUENCES):
+        wide_sequence(random.Random(f"test-{k}"), counts, backends=backends, steps=(20, 200),
+                      violations=found)
+    assert counts["steps"] > 50 * WIDE_SEQUENCES
+    assert counts["STEER_BEYOND_STOP"] > 0 and counts["STEER_UNWINDING"] > 0  # the rare paths ran
+    assert found == [], found[:3]
+    assert counts["raises"] == counts["non_finite"] == counts["mismatches"] == counts["violations"] == 0

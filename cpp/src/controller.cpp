@@ -43,12 +43,13 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
 namespace {
 
 // The status flags of what the stages did (the guards report their own).
-Status _stage_status(bool singular, bool dead_end, bool unwinding, Status qp_level,
-                     bool side_switched, bool translation, bool at_hip,
+Status _stage_status(bool singular, bool dead_end, bool beyond_stop, bool unwinding,
+                     Status qp_level, bool side_switched, bool translation, bool at_hip,
                      const limits::ClampReport* clamp, const limits::DriveReport* drive) noexcept {
   Status s = qp_level;
   if (singular) s |= status::SINGULAR_ZONE;
   if (dead_end) s |= status::STEER_LIMITED | status::STEER_CLAMPED;
+  if (beyond_stop) s |= status::STEER_BEYOND_STOP;
   if (unwinding) s |= status::STEER_UNWINDING;
   if (side_switched) s |= status::SIDE_SWITCHED;
   if (translation) s |= status::TRANSLATION;
@@ -95,6 +96,7 @@ struct Controller::IcrStages {
   limits::ClampReport clamp;
   int dropped = 0;          // the wheel the QP drops first (nearest ICR_curr)
   bool projection = false;  // eq. (16) projects on the lines at aim_angles_
+  bool beyond_stop = false;  // a wheel beyond a steer stop is steered back (dead_end_rate)
 };
 
 Controller::Controller(RobotModel model, ControllerParams params)
@@ -320,9 +322,10 @@ Span<const Vec3> Controller::_projection_rows(const IcrStages& ic) noexcept {
   return cv(g_rows_, n);
 }
 
-bool Controller::_bounds(const GuardedInputs& inp, const EnforcedLimits& lim) noexcept {
+limits::SteerRateBoundsReport Controller::_bounds(const GuardedInputs& inp,
+                                                  const EnforcedLimits& lim) noexcept {
   // Eq. (12), narrowed by the enforced jerk and range limits: rate_lo_, rate_hi_ and the
-  // anchor used (anchor_used_) from anchor_; returns dead_end.
+  // anchor used (anchor_used_) from anchor_; reports dead_end and beyond_stop.
   const std::size_t n = n_;
   const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
   return limits::steer_rate_bounds(
@@ -375,7 +378,9 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
       params_.singular_mode == SingularMode::settle, bounded ? &params_.icr_rate_max : nullptr,
       bounded ? &params_.icr_radius_max : nullptr, params_.settle_own_hip);
   // Eq. (12), narrowed by the enforced jerk and range limits.
-  ic.dead_end = _bounds(inp, lim);
+  const limits::SteerRateBoundsReport bounds = _bounds(inp, lim);
+  ic.dead_end = bounds.dead_end;
+  ic.beyond_stop = bounds.beyond_stop;
   const Span<const double> anchor = cv(anchor_used_, n);
   // Section III-C: the wedge sides, the wheels unwinding at a stop, the wheels that may switch
   // side, and the QP ladder.
@@ -472,7 +477,9 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
                                     params_.icr_rate_max, length, brake);
   }
   // Eq. (12), narrowed by the enforced jerk and range limits.
-  ic.dead_end = _bounds(inp, lim);
+  const limits::SteerRateBoundsReport bounds = _bounds(inp, lim);
+  ic.dead_end = bounds.dead_end;
+  ic.beyond_stop = bounds.beyond_stop;
   const Span<const double> anchor = cv(anchor_used_, n);
   // Section III-C in the gnomonic chart centred at ICR_curr.
   for (std::size_t i = 0; i < n; ++i) {
@@ -535,7 +542,7 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   for (std::size_t i = 0; i < n; ++i) {
     if (sides_used_[i] != sides_[i]) ic.side_switched = true;
   }
-  ic.translation = false;
+  ic.translation = icr::is_pure_translation(twist_cmd) && std::fabs(aim[2]) <= pj::AT_INFINITY_TOL;
   ic.dropped = near_[0].index;
 }
 
@@ -602,9 +609,9 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
     drive_given = true;
   }
 
-  st |= _stage_status(ic.singular, ic.dead_end, ic.n_unwind > 0, ic.level, ic.side_switched,
-                      ic.translation, ic.at_hip, ic.clamp_given ? &ic.clamp : nullptr,
-                      drive_given ? &drive : nullptr);
+  st |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, ic.n_unwind > 0, ic.level,
+                      ic.side_switched, ic.translation, ic.at_hip,
+                      ic.clamp_given ? &ic.clamp : nullptr, drive_given ? &drive : nullptr);
 
   result_.twist = twist;
   result_.icr_ref = ic.icr_ref;

@@ -101,7 +101,8 @@ class Controller {
                             const Vec3& twist_cmd, const wedges::Switchable& switchable,
                             int drop, bool any_unwind, bool& translation, bool& resync) noexcept;
   struct IcrStages;
-  bool _bounds(const GuardedInputs& inp, const EnforcedLimits& lim) noexcept;
+  limits::SteerRateBoundsReport _bounds(const GuardedInputs& inp,
+                                        const EnforcedLimits& lim) noexcept;
   wedges::Switchable _switchable() const noexcept;
   void _planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd, const Vec3& twist_acc_cmd,
                    const EnforcedLimits& lim, IcrStages& ic) noexcept;
