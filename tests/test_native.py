@@ -394,7 +394,8 @@ def test_projective_leaves():
              "side_of_axle", "steer_angle_to_icr", "steer_angles_to_icr", "chart_at",
              "chart_coords", "chart_point", "_chart_halfplane", "wedge_halfplanes")
     t = {n: Tally(n) for n in names}
-    for name in ("ORIGIN", "ARC_STEP_MAX", "REPORT_RADIUS", "ICR_AT_HIP_TOL", "ARC_PLAN"):
+    for name in ("ORIGIN", "ARC_STEP_MAX", "REPORT_RADIUS", "AT_INFINITY_TOL", "ICR_AT_HIP_TOL",
+                 "ARC_PLAN"):
         assert same(getattr(cp, name), getattr(pj, name)), name
     for _ in range(4000):
         m = robot(rng)

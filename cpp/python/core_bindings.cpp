@@ -234,6 +234,7 @@ NB_MODULE(_core, m) {
   pr.attr("ORIGIN") = stup(pj::ORIGIN);
   pr.attr("ARC_STEP_MAX") = pj::ARC_STEP_MAX;
   pr.attr("REPORT_RADIUS") = pj::REPORT_RADIUS;
+  pr.attr("AT_INFINITY_TOL") = pj::AT_INFINITY_TOL;
   pr.attr("ICR_AT_HIP_TOL") = pj::ICR_AT_HIP_TOL;
   pr.attr("ARC_PLAN") = pj::ARC_PLAN;
   pr.def("sphere_length", [](const std::vector<Pair>& hips) {
