@@ -285,3 +285,22 @@ def test_projective_step_is_finite_for_odd_robots_and_inputs(make):
         out = ctrl.step(cmd)
         assert all(math.isfinite(x) for x in out.steer_rates + out.drive_rates + out.twist)
         assert all(math.isfinite(x) for x in out.icr_ref + out.icr_next + out.icr_current)
+
+
+def test_current_icr_of_one_line_lies_on_it():
+    """Every axle line the same line (collinear hips steered along it), up to round-off: the
+    point is on that line (the rank-one fallback), not an arbitrary point of noise."""
+    n = (-math.sin(0.4), math.cos(0.4))
+    hips = [(0.3 + k * n[0], 0.1 + k * n[1]) for k in (-0.5, 0.0, 0.5)]
+    length = pj.sphere_length(hips)
+    s = pj.current_icr(hips, [0.4] * 3, length)
+    m = pj.axle_normal(hips[1], 0.4, length)
+    assert abs(sum(a * b for a, b in zip(m, s))) < 1e-12
+
+
+def test_arc_rate_with_vanishing_sensitivities_does_not_raise():
+    hips = HIPS
+    s = pj.normalized(1.0, 0.0, 1e-170)
+    rate = pj.arc_rate(hips, s, (0.0, 0.0, 1.0), 0.1, [0.0] * 4, rate_max=2.0, accel_max=25.0,
+                       jerk_max=1000.0, gain=20.0, dt=0.01, length=L)
+    assert math.isfinite(rate)

@@ -123,7 +123,9 @@ Sphere current_icr(Span<const Point> hips, Span<const double> steer_angles,
     }
   }
   std::optional<Sphere> s;
-  if (best != nullptr) s = normalized((*best)[0], (*best)[1], (*best)[2]);
+  const double scale = RANK_TOL * (3.0 * q) * (3.0 * q);  // a 2x2 minor this small is round-off
+  if (best != nullptr && !(std::sqrt(best_n) <= scale))
+    s = normalized((*best)[0], (*best)[1], (*best)[2]);
   if (!s) {  // rank one: every axle line is the same line; its foot from the origin
     const Sphere m = axle_normal(hips[0], steer_angles[0], length);
     s = normalized(-m[2] * m[0] * length, -m[2] * m[1] * length, length);
@@ -206,7 +208,9 @@ double arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent, 
     const double k = ks(i);
     den.add(k * k);
   }
-  const double rate = num.value() / den.value();
+  const double kk = den.value();
+  if (kk == 0.0) return speed;  // every |k_i| below ~1e-162: no wheel to plan with
+  const double rate = num.value() / kk;
   return braking::approach_rate(arc, rate, -vmax, py_max(-vmax, py_min(vmax, speed)), amax, jmax,
                                 dt);
 }

@@ -133,6 +133,11 @@ def axle_normal(hip: Point, beta: float, length: float) -> Sphere:
     return (c, s, -(c * hip[0] + s * hip[1]) / length)
 
 
+# Eq. (9): the axle lines are one line (M of rank one) when every 2x2 minor of M - lambda I is
+# below this share of trace(M)^2 (round-off of coinciding lines; a best point exists otherwise).
+RANK_TOL = 1e-12
+
+
 def current_icr(hips: Sequence[Point], steer_angles: Sequence[float], length: float) -> Sphere:
     """ICR_curr (eq. 9 on the projective plane): the point nearest to every axle line, the
     unit s minimising sum_i (m(beta_i) . s)^2 — the eigenvector of the smallest eigenvalue
@@ -170,7 +175,8 @@ def current_icr(hips: Sequence[Point], steer_angles: Sequence[float], length: fl
         n = _dot(v, v)
         if n > best_n:
             best, best_n = v, n
-    s = None if best is None else normalized(*best)
+    scale = RANK_TOL * (3.0 * q) * (3.0 * q)  # a 2x2 minor of M - lambda I this small is round-off
+    s = None if best is None or math.sqrt(best_n) <= scale else normalized(*best)
     if s is None:  # rank one: every axle line is the same line; its foot from the origin
         m0, m1, m2 = axle_normal(hips[0], steer_angles[0], length)
         s = normalized(-m2 * m0 * length, -m2 * m1 * length, length)
@@ -277,7 +283,10 @@ def arc_rate(
     if arc > ARC_PLAN:
         return speed
     vmax, amax, jmax = rate_max / kmax, accel_max / kmax, jerk_max / kmax
-    rate = sum([k * r for k, r in zip(ks, steer_rates)]) / sum([k * k for k in ks])
+    kk = sum([k * k for k in ks])
+    if kk == 0.0:  # every |k_i| below ~1e-162: no wheel to plan with
+        return speed
+    rate = sum([k * r for k, r in zip(ks, steer_rates)]) / kk
     return approach_rate(arc, rate, -vmax, max(-vmax, min(vmax, speed)), amax, jmax, dt)
 
 

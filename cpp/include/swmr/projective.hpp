@@ -23,6 +23,7 @@ inline constexpr Sphere ORIGIN{0.0, 0.0, 1.0};  // the ICR at the base origin (a
 inline constexpr double ARC_STEP_MAX = 0.5;     // [rad] ICR_ref moves at most this per period
 inline constexpr double REPORT_RADIUS = 1e9;    // [m] a planar ICR beyond is reported this far
 inline constexpr double AT_INFINITY_TOL = 1e-12;  // |s_w| at most this: at infinity (TRANSLATION)
+inline constexpr double RANK_TOL = 1e-12;  // eq. (9): minors below this share of trace^2: one line
 inline constexpr double ICR_AT_HIP_TOL = 1e-9;  // [m] an ICR this close to a hip is on it (eq. 13)
 inline constexpr double ARC_PLAN = 0.15;        // [rad] within this of ICR* arc_rate plans
 
