@@ -47,13 +47,14 @@ CommandCheck check_command(Command kind, const Vec3& twist_des, const Vec3& twis
   if (age > command_timeout + TIME_ROUNDOFF) {
     return {ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, status::COMMAND_STALE};
   }
+  const Status held = kind == Command::none ? status::COMMAND_HELD : status::NONE;
   const double scale = saturation_scale(cmd, linear_speed_max, angular_speed_max);
   if (scale < 1.0) {
     cmd = Vec3{cmd[0] * scale, cmd[1] * scale, cmd[2] * scale};
     acc = Vec3{acc[0] * scale, acc[1] * scale, acc[2] * scale};
-    return {cmd, acc, cmd, age, status::COMMAND_SATURATED};
+    return {cmd, acc, cmd, age, status::COMMAND_SATURATED | held};
   }
-  return {cmd, acc, cmd, age, status::NONE};
+  return {cmd, acc, cmd, age, held};
 }
 
 MeasurementCheck check_measurement(Span<const double> meas_b, Span<const double> reference_angles,

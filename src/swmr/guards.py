@@ -98,8 +98,9 @@ def check_command(
 
     * malformed or non-finite -> zero twist (``COMMAND_REJECTED``): the robot brakes;
     * a component beyond :data:`COMMAND_MAGNITUDE_MAX` -> zero twist (``NUMERIC_OVERFLOW``);
-    * ``twist_des=None`` holds ``last_command`` (zero derivative) for ``command_timeout``,
-      then zero twist (``COMMAND_STALE``); ``twist_acc_des=None`` means zero;
+    * ``twist_des=None`` holds ``last_command`` (zero derivative) for ``command_timeout``
+      (``COMMAND_HELD``), then zero twist (``COMMAND_STALE``); ``twist_acc_des=None`` means
+      zero;
     * above ``linear_speed_max``/``angular_speed_max`` -> scaled uniformly, ICR kept
       (``COMMAND_SATURATED``).
     """
@@ -116,12 +117,13 @@ def check_command(
             return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, 0.0, Status.NUMERIC_OVERFLOW)
     if age > command_timeout + TIME_ROUNDOFF:
         return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, Status.COMMAND_STALE)
+    held = Status.COMMAND_HELD if twist_des is None else NO_STATUS
     scale = saturation_scale(cmd, linear_speed_max, angular_speed_max)
     if scale < 1.0:
         cmd = (cmd[0] * scale, cmd[1] * scale, cmd[2] * scale)
         acc = (acc[0] * scale, acc[1] * scale, acc[2] * scale)
-        return CommandCheck(cmd, acc, cmd, age, Status.COMMAND_SATURATED)
-    return CommandCheck(cmd, acc, cmd, age, NO_STATUS)
+        return CommandCheck(cmd, acc, cmd, age, Status.COMMAND_SATURATED | held)
+    return CommandCheck(cmd, acc, cmd, age, held)
 
 
 class MeasurementCheck(NamedTuple):

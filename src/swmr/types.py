@@ -49,6 +49,7 @@ class Status(enum.Flag):
     TWIST_STALLED = enum.auto()  # the measured motion stayed far from the command (> stall_time)
     STEER_BEYOND_STOP = enum.auto()  # a wheel beyond a steer stop (measured there) or unable to
     # stop before one: steered back inside within the rate, acceleration and jerk limits
+    COMMAND_HELD = enum.auto()  # no command this step: the last one held (until command_timeout)
 
     @property
     def qp_level(self) -> "Status":

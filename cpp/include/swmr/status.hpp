@@ -33,6 +33,7 @@ inline constexpr Status TRANSLATION = 1u << 20;
 inline constexpr Status STEER_UNWINDING = 1u << 21;
 inline constexpr Status TWIST_STALLED = 1u << 22;
 inline constexpr Status STEER_BEYOND_STOP = 1u << 23;
+inline constexpr Status COMMAND_HELD = 1u << 24;  // no command this step: the last one held
 }  // namespace status
 
 }  // namespace swmr
