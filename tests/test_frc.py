@@ -13,7 +13,12 @@ import swmr
 pytest.importorskip("wpimath")
 
 from wpimath.geometry import Rotation2d, Translation2d  # noqa: E402
-from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveModuleState  # noqa: E402
+from wpimath.kinematics import (  # noqa: E402
+    ChassisSpeeds,
+    SwerveDrive4Kinematics,
+    SwerveModulePosition,
+    SwerveModuleState,
+)
 
 LOCATIONS = [Translation2d(0.29, 0.29), Translation2d(0.29, -0.29), Translation2d(-0.29, 0.29), Translation2d(-0.29, -0.29)]
 RATE, ACCEL, DT = 12.0, 150.0, 0.02
@@ -79,30 +84,274 @@ def test_module_states_are_one_rigid_twist_and_steer_limits_hold():
     assert residuals[-1] < 5e-3
 
 
-def test_reset_wrapped_measurements_and_bad_input():
-    ctrl = _controller()
-    # Encoders reporting (-pi, pi] or multi-turn angles: the same module states.
-    a, b = _controller(), _controller()
-    for k, speeds in enumerate(_discontinuous_commands(5, 200)):
-        sa, ra = a.calculate(speeds, measured_a if k else [SwerveModuleState()] * 4)
-        sb, rb = b.calculate(speeds, measured_b if k else [SwerveModuleState()] * 4)
-        assert ra == pytest.approx(rb, abs=1e-12) and [s.speed for s in sa] == pytest.approx([s.speed for s in sb], abs=1e-12)
+class Clock:
+    """A settable time source [s] for the re-synchronisation after a gap."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+    def tick(self, dt: float = DT) -> None:
+        self.t += dt
+
+
+def _run(ctrl, clock, commands, measured, follow=1.0):
+    """Drive ``ctrl`` through ``commands`` (ChassisSpeeds), modules following the returned
+    angles by ``follow`` of the way each period; the (states, rates, status) of every period."""
+    out = []
+    actual = [m.angle.radians() for m in measured]
+    for speeds in commands:
+        states, rates = ctrl.calculate(speeds, measured)
+        out.append((states, rates, ctrl.status))
+        actual = [a + follow * math.remainder(s.angle.radians() - a, 2 * math.pi) for s, a in zip(states, actual)]
+        measured = [SwerveModuleState(s.speed, Rotation2d(a)) for s, a in zip(states, actual)]
+        clock.tick()
+    return out, measured
+
+
+def test_wrapped_measurements_are_the_same_and_raise_no_flag():
+    """Encoders reporting (-pi, pi] (the returned states fed back) or multi-turn angles: the
+    same module states, and no MEASUREMENT_WRAPPED (angles equal mod 2 pi are no jump)."""
+    ca, cb = Clock(), Clock()
+    a, b = _controller(clock=ca), _controller(clock=cb)
+    measured_a = measured_b = [SwerveModuleState()] * 4
+    flags = swmr.Status(0)
+    for speeds in _discontinuous_commands(5, 300):
+        sa, ra = a.calculate(speeds, measured_a)
+        flags |= a.status
+        sb, rb = b.calculate(speeds, measured_b)
+        flags |= b.status
+        assert ra == rb and [s.speed for s in sa] == [s.speed for s in sb]
         measured_a = sa  # wrapped to (-pi, pi]
         measured_b = [SwerveModuleState(s.speed, Rotation2d(s.angle.radians() + 2 * math.pi * (i + 1))) for i, s in enumerate(sb)]
-    ctrl.reset([Rotation2d(0.0)] * 4)
-    states, rates = ctrl.calculate(ChassisSpeeds(0.0, 0.0, 0.0), [SwerveModuleState()] * 4)
-    assert all(s.speed == 0.0 for s in states)  # no command: the modules do not drive
-    assert all(abs(r) <= RATE for r in rates)
-    # Malformed input never raises: brake through the limits, report it.
-    ctrl.calculate(None, None)
-    st = ctrl.last_output.status
-    assert st & swmr.Status.COMMAND_REJECTED and st & swmr.Status.MEASUREMENT_FAULT
+        ca.tick()
+        cb.tick()
+    assert not flags & swmr.Status.MEASUREMENT_WRAPPED
+    assert not flags & swmr.Status.MEASUREMENT_INCONSISTENT
+
+
+def test_programming_errors_raise_as_wpimath_does():
+    """Wrong types raise TypeError and a wrong module count ValueError, at the call, where
+    wpimath's own kinematics raises TypeError too."""
+    ctrl = _controller()
+    kin = SwerveDrive4Kinematics(*LOCATIONS)
+    good = [SwerveModuleState()] * 4
+    for bad in (None, (1.0, 0.0, 0.0), "1 0 0", 3.0, SwerveModuleState()):
+        with pytest.raises(TypeError):
+            kin.toSwerveModuleStates(bad)
+        with pytest.raises(TypeError, match="ChassisSpeeds"):
+            ctrl.calculate(bad, good)
+    for bad in (None, "abcd", 4, [None] * 4, [Rotation2d()] * 4, [SwerveModuleState()] * 3 + [(0.0, 0.0)]):
+        with pytest.raises(TypeError, match="SwerveModuleState"):
+            ctrl.calculate(ChassisSpeeds(), bad)
+    for count in (3, 5):
+        with pytest.raises(ValueError, match=f"{count} entries: expected 4"):
+            ctrl.calculate(ChassisSpeeds(), [SwerveModuleState()] * count)
+    with pytest.raises(TypeError, match="Rotation2d"):
+        ctrl.reset([0.0] * 4)
+    with pytest.raises(ValueError, match="3 entries"):
+        ctrl.reset([Rotation2d()] * 3)
+    with pytest.raises(swmr.ConfigError, match="must be finite"):
+        ctrl.reset([Rotation2d(math.nan)] * 4)
+    # The type errors are swmr errors too (and ConfigErrors, as they were).
+    with pytest.raises(swmr.ConfigError):
+        ctrl.calculate(None, good)
+    assert issubclass(swmr.frc.InputTypeError, swmr.SwmrError)
     with pytest.raises(swmr.ConfigError, match="module_locations"):
         swmr.frc.SwerveController([(0.3, 0.3)] * 4, steer_rate_max=1, steer_accel_max=1, wheel_radius=0.05)
     with pytest.raises(swmr.ConfigError, match="steer_rate_max"):
         swmr.frc.SwerveController(LOCATIONS, steer_rate_max=-1, steer_accel_max=1, wheel_radius=0.05)
-    with pytest.raises(swmr.ConfigError, match="Rotation2d"):
-        ctrl.reset([0.0] * 4)
+    with pytest.raises(swmr.ConfigError, match="clock"):
+        _controller(clock=0.0)
+    # Other sequences of states are fine (wpimath takes them too).
+    states, _ = ctrl.calculate(ChassisSpeeds(1.0, 0.0, 0.0), tuple(good))
+    assert len(states) == 4
+
+
+def test_non_finite_values_brake_within_the_limits_and_say_so():
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    out, measured = _run(ctrl, clock, [ChassisSpeeds(2.0, 1.0, 1.0)] * 50, [SwerveModuleState()] * 4)
+    speed_before = max(abs(s.speed) for s in out[-1][0])
+    assert speed_before > 1.0
+    prev = out[-1][1]
+    for bad in (ChassisSpeeds(math.nan, 0.0, 0.0), ChassisSpeeds(0.0, math.inf, 0.0)):
+        states, rates = ctrl.calculate(bad, measured)
+        assert ctrl.status & swmr.Status.COMMAND_REJECTED
+        assert all(abs(r) <= RATE and abs(r - p) <= ACCEL * DT + 1e-9 for r, p in zip(rates, prev))
+        assert all(math.isfinite(s.speed) for s in states)
+        assert max(abs(s.speed) for s in states) < speed_before  # braking
+        prev = rates
+        clock.tick()
+    broken = [SwerveModuleState(math.nan, m.angle) for m in measured]
+    states, rates = ctrl.calculate(ChassisSpeeds(2.0, 1.0, 1.0), broken)
+    assert ctrl.status & swmr.Status.MEASUREMENT_FAULT
+    assert all(math.isfinite(s.speed) for s in states) and all(math.isfinite(r) for r in rates)
+
+
+def test_first_calculate_starts_from_the_measured_modules():
+    """At power-on with the modules at 90 deg and no reset(): the first targets are where
+    the modules are (a position loop would otherwise snap them to 0)."""
+    for speeds in (ChassisSpeeds(), ChassisSpeeds(0.0, 2.0, 0.0), ChassisSpeeds(2.0, 0.0, 0.0)):
+        ctrl = _controller(clock=Clock())
+        measured = [SwerveModuleState(0.0, Rotation2d(math.pi / 2))] * 4
+        states, rates = ctrl.calculate(speeds, measured)
+        for s, r in zip(states, rates):
+            assert abs(math.remainder(s.angle.radians() - math.pi / 2, 2 * math.pi)) <= RATE * DT + 1e-12
+            assert abs(r) <= ACCEL * DT + 1e-12  # from rest
+        if speeds.vx == 0.0:
+            assert all(s.angle.radians() == pytest.approx(math.pi / 2, abs=1e-12) for s in states)
+
+
+def test_a_gap_longer_than_the_command_timeout_resynchronises():
+    """Driving, then disabled (no calls) while the modules are turned by hand, then enabled:
+    the first period starts from the measured angles and speeds; a gap shorter than the
+    timeout continues from the controller's own state."""
+    for gap, resync in ((1.0, True), (0.2, False)):
+        clock = Clock()
+        ctrl = _controller(clock=clock)
+        out, measured = _run(ctrl, clock, [ChassisSpeeds(2.0, 0.0, 0.0)] * 100, [SwerveModuleState()] * 4)
+        before = [s.angle.radians() for s in out[-1][0]]
+        clock.tick(gap)  # disabled
+        moved = [SwerveModuleState(0.0, Rotation2d(a + 0.2)) for a in before]  # pushed, stopped
+        states, rates = ctrl.calculate(ChassisSpeeds(2.0, 0.0, 0.0), moved)
+        if resync:
+            assert all(abs(s.angle.radians() - (a + 0.2)) <= RATE * DT + 1e-12 for s, a in zip(states, before))
+            assert max(abs(s.speed) for s in states) <= 8.0 * DT + 1e-9  # from the measured rest
+            assert not ctrl.status & swmr.Status.MEASUREMENT_INCONSISTENT
+        else:
+            assert all(abs(s.angle.radians() - a) <= RATE * DT + 1e-12 for s, a in zip(states, before))
+            assert min(abs(s.speed) for s in states) > 1.5  # still driving
+    # reset() with module states takes their speeds: no jump of the wheel speeds.
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    ctrl.reset([SwerveModuleState(1.5, Rotation2d(0.3))] * 4)
+    states, _ = ctrl.calculate(ChassisSpeeds(1.5 * math.cos(0.3), 1.5 * math.sin(0.3), 0.0), [SwerveModuleState(1.5, Rotation2d(0.3))] * 4)
+    assert all(s.speed == pytest.approx(1.5, abs=1e-3) for s in states)
+    assert all(s.angle.radians() == pytest.approx(0.3, abs=1e-9) for s in states)
+    # SwerveModulePosition and Rotation2d: the angles, at rest.
+    for modules in ([SwerveModulePosition(3.0, Rotation2d(-1.0))] * 4, [Rotation2d(-1.0)] * 4):
+        ctrl.reset(modules)
+        states, _ = ctrl.calculate(ChassisSpeeds(), [SwerveModuleState(0.0, Rotation2d(-1.0))] * 4)
+        assert all(s.speed == 0.0 and s.angle.radians() == pytest.approx(-1.0, abs=1e-12) for s in states)
+
+
+def test_a_zero_command_holds_the_module_angles():
+    """Releasing the sticks: the robot brakes with every module where it was (no X), comes to
+    an exact stop and stays; a module still turning at rest is braked within the limits."""
+    for cmd in ((3.0, 0.0, 0.0), (0.0, -2.0, 0.0), (2.0, 1.0, 1.5), (0.0, 0.0, 4.0), (-1.0, 1.0, -2.0)):
+        clock = Clock()
+        ctrl = _controller(clock=clock)
+        out, measured = _run(ctrl, clock, [ChassisSpeeds(*cmd)] * 100, [SwerveModuleState()] * 4)
+        held = [s.angle.radians() for s in out[-1][0]]
+        out, _ = _run(ctrl, clock, [ChassisSpeeds()] * 100, measured)
+        for states, rates, _ in out:
+            for s, a in zip(states, held):
+                assert abs(math.remainder(s.angle.radians() - a, 2 * math.pi)) < 1e-9
+        speeds = [max(abs(s.speed) for s in states) for states, _, _ in out]
+        assert all(b <= a for a, b in zip(speeds, speeds[1:]))  # braking, never re-accelerating
+        assert speeds[-1] == 0.0 and all(r == 0.0 for r in out[-1][1])
+    # Modules turning (into an X-lock) when a zero command comes, the robot at rest.
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    measured = [SwerveModuleState()] * 4
+    for _ in range(3):
+        states, prev = ctrl.x_lock(measured)
+        measured = states
+        clock.tick()
+    assert max(abs(r) for r in prev) > 1.0
+    out, _ = _run(ctrl, clock, [ChassisSpeeds()] * 20, measured)
+    for states, rates, _ in out:
+        assert all(abs(r) <= abs(p) and abs(r - p) <= ACCEL * DT + 1e-12 for r, p in zip(rates, prev))
+        assert all(s.speed == 0.0 for s in states)
+        prev = rates
+    assert all(r == 0.0 for r in out[-1][1])
+
+
+def test_x_lock_brakes_then_turns_the_modules_into_an_x():
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    out, measured = _run(ctrl, clock, [ChassisSpeeds(2.5, 0.5, 0.0)] * 60, [SwerveModuleState()] * 4)
+    prev_angles, prev_rates = [s.angle.radians() for s in out[-1][0]], out[-1][1]
+    first_speed = None
+    for k in range(150):
+        states, rates = ctrl.x_lock(measured)
+        if first_speed is None:
+            first_speed = max(abs(s.speed) for s in states)
+        for s, r, a, p in zip(states, rates, prev_angles, prev_rates):
+            assert abs(r) <= RATE + 1e-9 and abs(r - p) <= ACCEL * DT + 1e-9
+            assert math.remainder(s.angle.radians() - a, 2 * math.pi) == pytest.approx(DT * r, abs=1e-9)
+        prev_angles, prev_rates = [s.angle.radians() for s in states], rates
+        measured = states
+        clock.tick()
+    assert 1.0 < first_speed < 2.6  # it braked from speed first, it did not stop dead
+    for s, h in zip(states, LOCATIONS):
+        assert s.speed == 0.0
+        assert abs(math.remainder(s.angle.radians() - math.atan2(h.y, h.x), math.pi)) < 1e-6  # rolling along the radius
+    assert all(abs(r) < 1e-9 for r in rates)
+    # And it drives away again.
+    out, _ = _run(ctrl, clock, [ChassisSpeeds(2.0, 0.0, 0.0)] * 100, measured)
+    assert min(abs(s.speed) for s in out[-1][0]) > 1.9
+
+
+def _script(seed, steps):
+    """Commands for the backend comparison: the discontinuous ones, with zeros held, NaNs, and
+    gaps (a list of (ChassisSpeeds or 'lock', gap [s]))."""
+    rng = random.Random(seed)
+    out = []
+    for k, speeds in enumerate(_discontinuous_commands(seed, steps)):
+        r = rng.random()
+        if r < 0.01:
+            speeds = ChassisSpeeds(math.nan, 0.0, 0.0)
+        elif r < 0.03:
+            speeds = "lock"
+        out.append((speeds, 1.0 if r > 0.995 else DT))
+    return out
+
+
+def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
+    """The C++ FrcController (conversions, unwrapping, hold, the step) and frc_step in Python
+    give the same states, rates, status and state on a script with zero commands, NaNs,
+    X-locks, gaps and lagging multi-turn encoders."""
+    from swmr.native import available
+
+    if not available():
+        pytest.skip("the compiled core is not built")
+    ca, cb = Clock(), Clock()
+    native = _controller(clock=ca)
+    monkeypatch.setenv("SWMR_BACKEND", "python")
+    python = _controller(clock=cb)
+    monkeypatch.delenv("SWMR_BACKEND")
+    assert native.backend == "native" and python.backend == "python"
+    actual = [0.3, 1.0, -2.0, 7.0]
+    for speeds, gap in _script(11, 1500):
+        measured = [SwerveModuleState(0.9 * s, Rotation2d(a)) for s, a in zip([0.1, 0.0, -0.2, 0.0], actual)]
+        results = []
+        for ctrl in (native, python):
+            r = ctrl.x_lock(measured) if speeds == "lock" else ctrl.calculate(speeds, measured)
+            results.append(([(s.speed, s.angle.radians()) for s in r[0]], r[1], ctrl.status, ctrl.state, ctrl.last_output))
+        assert results[0] == results[1]
+        actual = [a + 0.6 * math.remainder(b - a, 2 * math.pi) + 4 * math.pi * (k % 2)
+                  for k, (a, (_, b)) in enumerate(zip(actual, results[0][0]))]
+        ca.tick(gap)
+        cb.tick(gap)
+
+
+def test_telemetry_and_the_deprecated_controller_attribute():
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    assert ctrl.last_output is None and ctrl.status == swmr.Status(0)
+    ctrl.calculate(ChassisSpeeds(1.0, 0.0, 0.0), [SwerveModuleState()] * 4)
+    out = ctrl.last_output
+    assert isinstance(out, swmr.StepOutput) and out.status == ctrl.status
+    assert ctrl.state.steer_angles == out.steer_angles
+    with pytest.warns(DeprecationWarning, match="state"):
+        copy = ctrl.controller
+    assert copy.state == ctrl.state
+    wpilib = pytest.importorskip("wpilib")
+    assert swmr.frc._default_clock() == wpilib.Timer.getFPGATimestamp  # simulated time under robotpy sim/test
 
 
 def test_frc_is_lazy_and_says_what_to_install():

@@ -13,13 +13,19 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "swmr/controller.hpp"
+#include "swmr/geometry.hpp"
+#include "swmr/icr.hpp"
+#include "swmr/pymath.hpp"
+#include "swmr/kinematics.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -259,7 +265,7 @@ class PyController {
     return out;
   }
 
- private:
+ protected:  // FrcController (below) extends it
   bool vec3(nb::handle o, Vec3& out) {
     if (read_exact_floats(o.ptr(), 3, out.data())) return true;
     nb::object v = as_vec3_(o);
@@ -328,6 +334,252 @@ class PyController {
   std::vector<double> buf_;
 };
 
+
+// swmr._core.FrcController: swmr.frc.frc_step (src/swmr/frc.py) on wpimath's own objects, for
+// SwerveController.calculate. The ChassisSpeeds and the list of SwerveModuleState are read through
+// their WPILib struct serialisation (wpiutil.wpistruct.pack / packArray: one C++ call each, the
+// layout "double vx;double vy;double omega" and "double speed;Rotation2d angle" with Rotation2d
+// "double value", checked by swmr.frc before it builds this), and the returned states are made by
+// one unpackArray: attribute access on the wpimath objects costs more than the control step.
+// Everything else is frc_step's arithmetic, in its order (the two are compared bit for bit in
+// tests/test_frc.py).
+class FrcController : public PyController {
+ public:
+  FrcController(nb::handle model, nb::handle params, nb::handle wpi, nb::handle clock, double gap)
+      : PyController(model, params), clock_(nb::borrow(clock)), gap_(gap) {
+    pack_ = wpi.attr("pack");
+    pack_array_ = wpi.attr("packArray");
+    unpack_array_ = wpi.attr("unpackArray");
+    speeds_type_ = wpi.attr("ChassisSpeeds");
+    module_type_ = wpi.attr("SwerveModuleState");
+    const swmr::RobotModel& m = ctrl_.model();
+    hips_ = m.hip_positions;
+    rw_ = m.wheel_radius;
+    accel_step_ = m.steer_accel_max * ctrl_.params().dt;
+    turns_.assign(n_, 0.0);
+    angles_.assign(n_, 0.0);
+    drives_.assign(n_, 0.0);
+    zeros_.assign(n_, 0.0);
+    out_.assign(2 * n_, 0.0);
+  }
+
+  // (states, steer_rates), or None when the call must re-synchronise (the first, or more than
+  // gap seconds of clock() after the last) or the arguments are not a ChassisSpeeds and a list or
+  // tuple of N SwerveModuleState (swmr.frc then re-synchronises, or raises the error naming what
+  // is wrong).
+  nb::object calculate(nb::handle speeds, nb::handle measured) {
+    if (!clock_.is_valid()) return nb::none();  // cleared by the GC
+    PyObject* t = PyObject_CallNoArgs(clock_.ptr());
+    if (t == nullptr) throw nb::python_error();
+    const double now = PyFloat_AsDouble(t);
+    Py_DECREF(t);
+    if (now == -1.0 && PyErr_Occurred()) throw nb::python_error();
+    if (!(now - last_call_ <= gap_)) return nb::none();
+    if (!PyObject_TypeCheck(speeds.ptr(), reinterpret_cast<PyTypeObject*>(speeds_type_.ptr()))) {
+      return nb::none();
+    }
+    PyObject* seq = measured.ptr();
+    PyObject** items;
+    Py_ssize_t len;
+    if (PyList_Check(seq)) {
+      items = reinterpret_cast<PyListObject*>(seq)->ob_item;
+      len = PyList_GET_SIZE(seq);
+    } else if (PyTuple_Check(seq)) {
+      items = &PyTuple_GET_ITEM(seq, 0);
+      len = PyTuple_GET_SIZE(seq);
+    } else {
+      return nb::none();
+    }
+    if (len != static_cast<Py_ssize_t>(n_)) return nb::none();
+    PyTypeObject* mt = reinterpret_cast<PyTypeObject*>(module_type_.ptr());
+    for (Py_ssize_t i = 0; i < len; ++i) {
+      if (!PyObject_TypeCheck(items[i], mt)) return nb::none();
+    }
+    Vec3 cmd;
+    read_doubles(pack_(speeds), 3, cmd.data());
+    read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
+    step(cmd);
+    nb::object bytes = nb::steal(PyBytes_FromStringAndSize(reinterpret_cast<const char*>(out_.data()),
+                                                           static_cast<Py_ssize_t>(2 * n_ * sizeof(double))));
+    nb::object states = unpack_array_(module_type_, bytes);
+    const swmr::ControllerState& s = ctrl_.state();
+    PyObject* rates = PyList_New(static_cast<Py_ssize_t>(n_));
+    for (std::size_t i = 0; i < n_; ++i) {
+      PyList_SET_ITEM(rates, i, PyFloat_FromDouble(s.steer_rates[i]));
+    }
+    PyObject* pair = PyTuple_New(2);
+    PyTuple_SET_ITEM(pair, 0, states.release().ptr());
+    PyTuple_SET_ITEM(pair, 1, rates);
+    last_call_ = now;
+    ++steps_;
+    return nb::steal(pair);
+  }
+
+  nb::object last_output() { return output(held_ ? held_result_ : ctrl_.result()); }
+  nb::object last_status() { return status(held_ ? held_result_.status : ctrl_.result().status); }
+
+  std::vector<double> turns() const { return turns_; }
+  void set_turns(const std::vector<double>& t) {
+    if (t.size() != n_) throw nb::value_error("FrcController.turns: one value per module");
+    turns_ = t;
+  }
+
+ private:
+  static void read_doubles(const nb::object& b, std::size_t n, double* out) {
+    if (!PyBytes_Check(b.ptr()) || PyBytes_GET_SIZE(b.ptr()) != static_cast<Py_ssize_t>(n * sizeof(double))) {
+      throw nb::type_error("swmr.frc: unexpected wpistruct size");
+    }
+    std::memcpy(out, PyBytes_AS_STRING(b.ptr()), n * sizeof(double));
+  }
+
+  // frc_step on out_ = (speed, raw angle) per module and cmd; leaves (speed, wrapped angle).
+  void step(const Vec3& cmd) {
+    using swmr::geometry::PI;
+    using swmr::geometry::TWO_PI;
+    const swmr::ControllerState& s0 = ctrl_.state();
+    bool finite_meas = true;
+    for (std::size_t i = 0; i < n_; ++i) {  // unwrap
+      double a = out_[2 * i + 1];
+      if (std::isfinite(a)) {
+        double u = a + turns_[i];
+        const double ref = s0.steer_angles[i];
+        if (!(std::fabs(u - ref) <= PI)) {
+          turns_[i] = swmr::pymath::py_round((ref - a) / TWO_PI) * TWO_PI;
+          u = a + turns_[i];
+        }
+        a = u;
+      } else {
+        finite_meas = false;
+      }
+      angles_[i] = a;
+      drives_[i] = out_[2 * i] / rw_;
+      if (!std::isfinite(drives_[i])) finite_meas = false;
+    }
+    const bool zero = cmd[0] == 0.0 && cmd[1] == 0.0 && cmd[2] == 0.0;
+    if (zero && at_rest_) {
+      hold(finite_meas);
+    } else {
+      const bool finite = std::isfinite(cmd[0]) && std::isfinite(cmd[1]) && std::isfinite(cmd[2]);
+      const Vec3 twist = zero ? hold_twist() : cmd;
+      swmr::Measurement meas;
+      // What swmr.guards.as_floats decides: N finite floats per field, else malformed.
+      meas.kind = finite_meas ? swmr::Measurement::Kind::given : swmr::Measurement::Kind::malformed;
+      meas.steer_angles = angles_.data();
+      meas.steer_rates = zeros_.data();
+      meas.drive_rates = drives_.data();
+      const swmr::StepResult& r = ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected,
+                                             twist, Vec3{0.0, 0.0, 0.0}, meas);
+      held_ = false;
+      speeds_of(r.twist);
+      bool rest = true;
+      for (std::size_t i = 0; i < n_; ++i) {
+        if (!(std::fabs(out_[2 * i]) <= REST_SPEED)) rest = false;
+      }
+      at_rest_ = rest;
+    }
+  }
+
+  // frc._held: every module keeps its angle, a turning steer motor braked toward 0 (eq. 12).
+  void hold(bool finite_meas) {
+    swmr::ControllerState& s = ctrl_.mutable_state();
+    const double dt = ctrl_.params().dt;
+    const double inv_dt = 1.0 / dt;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double r = s.steer_rates[i];
+      const double nr = std::min(std::max(0.0, r - accel_step_), r + accel_step_);
+      s.steer_angles[i] = s.steer_angles[i] + dt * nr;
+      s.steer_rates[i] = nr;
+      s.steer_accels.values[i] = (nr - r) * inv_dt;
+      s.drive_rates.values[i] = 0.0;
+    }
+    s.steer_accels.size = n_;
+    s.drive_rates.size = n_;
+    s.twist = Vec3{0.0, 0.0, 0.0};
+    s.last_command = Vec3{0.0, 0.0, 0.0};
+    s.command_age = 0.0;
+    held_result_ = swmr::StepResult{};
+    held_result_.status = finite_meas ? swmr::status::UNCONSTRAINED
+                                      : (swmr::status::UNCONSTRAINED | swmr::status::MEASUREMENT_FAULT);
+    held_ = true;
+    speeds_of(held_result_.twist);
+  }
+
+  // frc.module_speeds and the wrapped angles into out_.
+  void speeds_of(const Vec3& t) {
+    const swmr::ControllerState& s = ctrl_.state();
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double b = s.steer_angles[i];
+      const Vec3 f = swmr::kinematics::f_row(hips_[i], 0.0, b);
+      out_[2 * i] = f[0] * t[0] + f[1] * t[1] + f[2] * t[2];
+      out_[2 * i + 1] = swmr::geometry::wrap_to_pi(b);
+    }
+  }
+
+  // frc.hold_twist: a HOLD_SPEED twist whose eq. (7) ICR* is eq. (9)'s ICR of the state's angles.
+  Vec3 hold_twist() const {
+    const swmr::ControllerParams& p = ctrl_.params();
+    const swmr::ControllerState& s = ctrl_.state();
+    const swmr::Span<const Point> hips(hips_.data(), hips_.size());
+    const swmr::Span<const double> angles(s.steer_angles.data(), s.steer_angles.size());
+    const Point c = p.icr_least_squares
+                        ? swmr::icr::least_squares_icr(hips, angles, p.parallel_threshold, p.icr_radius_max)
+                        : swmr::icr::current_icr(hips, angles, p.parallel_threshold, p.icr_radius_max);
+    double x = c.x, y = c.y;
+    const double r = p.icr_radius_max;
+    const double d = swmr::pymath::py_hypot(x, y);
+    if (d >= swmr::icr::TRANSLATION_RADIUS_FRACTION * r) {
+      const double k = HOLD_SPEED / d;
+      return Vec3{k * y, -k * x, 0.0};
+    }
+    if (p.icr_saturation == swmr::icr::Saturation::norm) {
+      if (d > 0.0) {
+        const double g = r * std::atanh(d / r) / d;
+        x = g * x;
+        y = g * y;
+      }
+    } else {
+      x = r * std::atanh(x / r);
+      y = r * std::atanh(y / r);
+    }
+    const double w = HOLD_SPEED / (1.0 + swmr::pymath::py_hypot(x, y));
+    const double k = w + p.icr_eps;
+    return Vec3{k * y, -k * x, w};
+  }
+
+ public:
+  static constexpr double REST_SPEED = 1e-3;  // swmr.frc.REST_SPEED [m/s]
+  static constexpr double HOLD_SPEED = 1e-4;  // swmr.frc.HOLD_SPEED [m/s, rad/s]
+  bool at_rest_ = true;
+  double last_call_ = std::nan("");  // clock() at the last period [s] (nan: none yet)
+  long long steps_ = 0;              // periods stepped
+  nb::object clock_;                 // the time source [s] (visited by the GC: it may refer back)
+
+ private:
+  double gap_;
+  bool held_ = false;
+  swmr::StepResult held_result_;
+  nb::object pack_, pack_array_, unpack_array_, speeds_type_, module_type_;
+  std::vector<Point> hips_;
+  double rw_ = 0.0, accel_step_ = 0.0;
+  std::vector<double> turns_, angles_, drives_, zeros_, out_;
+};
+
+// The clock may close over the SwerveController that owns this object: a reference cycle only
+// the GC can break, so the type takes part in it.
+int frc_traverse(PyObject* self, visitproc visit, void* arg) {
+  Py_VISIT(Py_TYPE(self));
+  if (!nb::inst_ready(self)) return 0;
+  Py_VISIT(nb::inst_ptr<FrcController>(self)->clock_.ptr());
+  return 0;
+}
+int frc_clear(PyObject* self) {
+  nb::inst_ptr<FrcController>(self)->clock_.reset();
+  return 0;
+}
+PyType_Slot frc_slots[] = {{Py_tp_traverse, reinterpret_cast<void*>(frc_traverse)},
+                           {Py_tp_clear, reinterpret_cast<void*>(frc_clear)},
+                           {0, nullptr}};
+
 }  // namespace
 
 // The fields the compiled step reads (the step does not read a RobotModel's names): a
@@ -362,4 +614,16 @@ void bind_controller(nb::module_& m) {
       .def_prop_rw("state", &PyController::state, &PyController::set_state)
       .def_prop_ro("num_wheels", &PyController::num_wheels)
       .def("time_steps", &PyController::time_steps, "commands"_a);
+  nb::class_<FrcController, PyController>(m, "FrcController",
+                                          "swmr.frc.frc_step on wpimath's objects (see swmr.frc).",
+                                          nb::type_slots(frc_slots))
+      .def(nb::init<nb::handle, nb::handle, nb::handle, nb::handle, double>(), "model"_a, "params"_a,
+           "wpi"_a, "clock"_a, "gap"_a)
+      .def("calculate", &FrcController::calculate, "speeds"_a.none(), "measured"_a.none())
+      .def("last_output", &FrcController::last_output)
+      .def("last_status", &FrcController::last_status)
+      .def_prop_rw("turns", &FrcController::turns, &FrcController::set_turns)
+      .def_rw("at_rest", &FrcController::at_rest_)
+      .def_rw("last_call", &FrcController::last_call_)
+      .def_rw("steps", &FrcController::steps_);
 }

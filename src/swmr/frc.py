@@ -1,14 +1,34 @@
-"""swmr for FRC swerve drives, in wpimath's types (``pip install "swmr[frc]"``).
+"""swmr for FRC swerve drives, in wpimath's types (needs robotpy-wpimath: the ``frc`` extra).
 
 :class:`SwerveController` is what a RobotPy drivetrain calls each loop instead of
 ``SwerveDrive4Kinematics.toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize``:
 it takes the desired ``ChassisSpeeds`` (robot-relative) and the measured
 ``SwerveModuleState`` of each module, and returns the module states for the next period and
-the steer-rate feed-forward of each module. Underneath is :class:`swmr.Controller` (the ICR
-controller of Sorour et al., RA-L 2017, with ``ControllerParams.robust()`` by default), so
-the module states always form one rigid twist (no wheel scrubs against the others, eqs. 2
-and 16) and every steer rate and acceleration limit holds (eq. 12), whatever the driver does
-with the sticks.
+the steer-rate feed-forward of each module. Underneath is the ICR controller of Sorour et al.
+(RA-L 2017, :func:`swmr.controller.step`, with :func:`default_params`), so the module states
+always form one rigid twist (no wheel scrubs against the others, eqs. 2 and 16) and every
+steer rate and acceleration limit holds (eq. 12), whatever the driver does with the sticks.
+
+What a drivetrain can rely on:
+
+* **re-synchronisation**: the first :meth:`~SwerveController.calculate` after construction,
+  and the first after a gap longer than ``params.command_timeout`` (0.5 s; a disabled robot,
+  whose code stops calling it), starts from the measured module states (their angles, and
+  the twist their speeds imply) instead of from the controller's last internal state;
+  :meth:`~SwerveController.reset` does the same explicitly;
+* **a zero command holds the module angles**: a robot in motion brakes keeping its wheels
+  on the current ICR, a robot at rest keeps every module where it is (a steer motor still
+  turning is braked within its acceleration limit); :meth:`~SwerveController.x_lock` is the
+  explicit defensive X;
+* **errors as wpimath raises them**: a value of the wrong type (``None``, a tuple or a string
+  for ``ChassisSpeeds``, anything but ``SwerveModuleState`` in the measurements) raises
+  :class:`InputTypeError` (a ``TypeError``), the wrong number of module states
+  :class:`~swmr.ConfigError` (a ``ValueError``), at the call. Non-finite *values* (a NaN
+  speed command, an encoder reading inf) are run-time faults: they do not raise, the
+  controller brakes through the same limits and sets ``COMMAND_REJECTED`` or
+  ``MEASUREMENT_FAULT`` in :attr:`~SwerveController.status`;
+* encoder angles may be reported with any 2 pi wrap (``Rotation2d`` wrapped to (-pi, pi] or
+  multi-turn): they are unwrapped onto the controller's angles without a status flag.
 
 Crosswalk to wpimath's swerve API:
 
@@ -23,26 +43,41 @@ wpimath                                       swmr
 steer motor max velocity / acceleration       ``steer_rate_max`` / ``steer_accel_max``
 max module speed / acceleration               ``drive_rate_max`` / ``drive_accel_max`` x r_w
 ``toSwerveModuleStates`` + ``optimize``       :meth:`SwerveController.calculate`
+``resetHeadings``                             :meth:`SwerveController.reset`
 ============================================  ==============================================
 
 FRC swerve modules are coaxial (steer offset d = 0). The commanded twist derivative fed to
 the controller is zero: joystick commands are steps, and the robust preset's twist loop and
 drive limits shape them.
+
+Speed: with the compiled core, :meth:`~SwerveController.calculate` converts the wpimath
+objects in C++ (through their WPILib struct serialisation, ``wpiutil.wpistruct``, one call
+each way) and costs about what ``toSwerveModuleStates`` + ``optimize`` cost
+(``benchmarks/frc_speed.py`` prints the ratio); the Python backend gives the same results,
+bit for bit, more slowly.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+import time
+import types
+import warnings
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
-from .controller import Controller
-from .params import ControllerParams
-from .types import JointState
+from .braking import approach_rate
+from .controller import Controller, step as controller_step
 from .errors import ConfigError, require
-from .geometry import wrap_to_pi
-from .kinematics import f_row
+from .geometry import TWO_PI, reduce_mod_pi, wrap_to_pi
+from .icr import TRANSLATION_RADIUS_FRACTION, current_icr, least_squares_icr
+from .kinematics import drive_rates_from_rows, f_row, odometry, wheel_rows
+from .limits import eq12_rate_interval
 from .model import RobotModel
+from .native import load as load_native, resolve_backend
+from .params import ControllerParams
+from .types import ControllerState, JointState, Status, StepOutput, initial_state
 
 _geometry = require("wpimath.geometry", "frc", "swmr.frc")
 _kinematics = require("wpimath.kinematics", "frc", "swmr.frc")
@@ -50,8 +85,25 @@ Rotation2d = _geometry.Rotation2d
 Translation2d = _geometry.Translation2d
 ChassisSpeeds = _kinematics.ChassisSpeeds
 SwerveModuleState = _kinematics.SwerveModuleState
+SwerveModulePosition = _kinematics.SwerveModulePosition
 
-__all__ = ["SwerveController", "default_params"]
+__all__ = ["FrcState", "HOLD_SPEED", "InputTypeError", "REST_SPEED", "SwerveController", "default_params", "frc_step",
+           "hold_twist"]
+
+# [m/s] every module slower than this: the robot is at rest, and a zero command then holds
+# each module where it is (no ICR is steered toward). Braking to it from the twist loop is
+# exponential; dropping the last 1 mm/s is within any drive acceleration limit.
+REST_SPEED = 1e-3
+# [m/s, rad/s] the size of hold_twist: far below REST_SPEED (the braking ends at rest) and far
+# above eq. (7)'s delta_1 (1e-9), so the held ICR is the current one.
+HOLD_SPEED = 1e-4
+_ZERO = (0.0, 0.0, 0.0)
+
+
+class InputTypeError(ConfigError, TypeError):
+    """A value of the wrong type given to :mod:`swmr.frc` (where wpimath raises ``TypeError``).
+
+    Also a :class:`~swmr.ConfigError` (``ValueError``), which swmr.frc raised before."""
 
 
 def default_params(dt: float = 0.02) -> ControllerParams:
@@ -60,7 +112,8 @@ def default_params(dt: float = 0.02) -> ControllerParams:
 
     * ``reference_sync_time=inf``: the reference angles move exactly by dt x the returned
       steer rate (eq. 12's limits hold on the angle sequence itself; the robust default
-      pulls the reference toward the encoders, which a position loop makes unnecessary);
+      pulls the reference toward the encoders, which a position loop makes unnecessary;
+      :class:`SwerveController` re-synchronises on the measurements after a gap instead);
     * ``project_without_dropped=False``, ``steer_resync=False``, ``translation_handover=False``:
       eq. (16) always projects on every wheel's no-skid constraint at the returned angles, so
       the module states form one rigid twist (those robust options project on the lines the
@@ -68,6 +121,192 @@ def default_params(dt: float = 0.02) -> ControllerParams:
     """
     return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf,
                                    steer_resync=False, translation_handover=False)
+
+
+def hold_twist(model: RobotModel, params: ControllerParams, steer_angles: Sequence[float]) -> tuple[float, float, float]:
+    """The command that brakes a moving robot while holding its wheels: a twist of the tiny
+    size HOLD_SPEED whose eq. (7) ICR* is the wheels' current ICR (eq. 9 at ``steer_angles``,
+    as the step computes it), so eq. (10) keeps ICR_ref there and the wheels keep their
+    angles while the twist loop (eq. 15) and the drive limits bring the base to rest. (A zero
+    twist would steer toward eq. 7's ICR* of a zero twist, the base origin: every module
+    turned across its radius.)
+
+    With the ICR at the R_inf bound (parallel wheels) it is a pure translation along the
+    wheels (steered as one, ``exact_translation``); otherwise a rotation about the ICR,
+    pre-distorted by the inverse of eq. (7)'s saturation (``icr_saturation``: R_inf tanh(r /
+    R_inf) of the distance or of each coordinate) and with theta_dot + delta_1 in place of
+    theta_dot, so that eq. (7) returns the ICR itself."""
+    eq9 = least_squares_icr if params.icr_least_squares else current_icr
+    x, y = eq9(model.hip_positions, steer_angles, params.parallel_threshold, params.icr_radius_max)
+    r = params.icr_radius_max
+    d = math.hypot(x, y)
+    if d >= TRANSLATION_RADIUS_FRACTION * r:
+        k = HOLD_SPEED / d
+        return (k * y, -k * x, 0.0)
+    if params.icr_saturation == "norm":
+        if d > 0.0:
+            g = r * math.atanh(d / r) / d
+            x, y = g * x, g * y
+    else:
+        x, y = r * math.atanh(x / r), r * math.atanh(y / r)
+    w = HOLD_SPEED / (1.0 + math.hypot(x, y))
+    k = w + params.icr_eps
+    return (k * y, -k * x, w)
+
+
+@dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
+class FrcState:
+    """What :func:`frc_step` carries between periods."""
+
+    core: ControllerState  # the ICR controller's state
+    turns: tuple[float, ...]  # 2 pi k_i added to each raw encoder angle to unwrap it [rad]
+    at_rest: bool  # every module speed of the last step was within REST_SPEED
+
+
+def module_speeds(model: RobotModel, steer_angles: Sequence[float], twist: Sequence[float]) -> list[float]:
+    """Each module's wheel speed [m/s] for ``twist`` at ``steer_angles``: f(beta_i) xi_dot (eq.
+    1 with d = 0 and no slip), the speed along the module's heading."""
+    out = []
+    for h, b in zip(model.hip_positions, steer_angles):
+        f = f_row(h, 0.0, b)
+        out.append(f[0] * twist[0] + f[1] * twist[1] + f[2] * twist[2])
+    return out
+
+
+def unwrap(raw: Sequence[float], reference: Sequence[float], turns: Sequence[float]) -> tuple[list[float], tuple[float, ...]]:
+    """Encoder angles onto the controller's angles, and the updated turn offsets.
+
+    Each raw angle gets its offset 2 pi k_i, re-chosen (nearest k) only when it leaves the
+    half-turn around the reference: an unchanged reading stays bit-identical (the frozen-
+    encoder check compares readings) and a reading equal to the reference mod 2 pi is not a
+    jump (no ``MEASUREMENT_WRAPPED``). Non-finite readings pass unchanged (a fault)."""
+    out, new_turns = [], []
+    for a, ref, k in zip(raw, reference, turns):
+        if math.isfinite(a):
+            u = a + k
+            if not abs(u - ref) <= math.pi:
+                k = round((ref - a) / TWO_PI) * TWO_PI
+                u = a + k
+            a = u
+        out.append(a)
+        new_turns.append(k)
+    return out, tuple(new_turns)
+
+
+def _held(state: ControllerState, model: RobotModel, params: ControllerParams) -> ControllerState:
+    """A robot at rest with a zero command: every module keeps its angle; a steer rate still
+    non-zero is braked toward 0 within the acceleration limit (eq. 12)."""
+    dt, step_max = params.dt, model.steer_accel_max * params.dt
+    inv_dt = 1.0 / dt
+    rates = [min(max(0.0, r - step_max), r + step_max) for r in state.steer_rates]
+    n = len(rates)
+    return dataclasses.replace(
+        state,
+        steer_angles=tuple([b + dt * r for b, r in zip(state.steer_angles, rates)]),
+        steer_rates=tuple(rates),
+        twist=_ZERO,
+        drive_rates=(0.0,) * n,
+        last_command=_ZERO,
+        command_age=0.0,
+        steer_accels=tuple([(r - p) * inv_dt for r, p in zip(rates, state.steer_rates)]),
+    )
+
+
+def _held_output(state: ControllerState, status: Status) -> StepOutput:
+    n = len(state.steer_angles)
+    origin = (0.0, 0.0)
+    return StepOutput(steer_rates=state.steer_rates, drive_rates=(0.0,) * n, steer_angles=state.steer_angles,
+                      twist=_ZERO, icr_ref=origin, icr_next=origin, status=status, icr_desired=origin,
+                      icr_current=origin, twist_measured=_ZERO)
+
+
+def frc_step(
+    model: RobotModel,
+    params: ControllerParams,
+    state: FrcState,
+    twist_des: tuple[float, float, float],
+    raw_angles: Sequence[float],
+    speeds: Sequence[float],
+) -> tuple[StepOutput, list[float], FrcState]:
+    """One period of :meth:`SwerveController.calculate` on plain floats; never raises.
+
+    ``twist_des``: the ChassisSpeeds (vx, vy, omega); ``raw_angles`` [rad] and ``speeds``
+    [m/s]: the measured module states. Returns the step's output, each module's speed [m/s]
+    (f(beta_i) xi_dot at the returned angles), and the new state. The compiled core's
+    ``FrcController.calculate`` is this function, bit for bit.
+
+    * the raw angles are unwrapped onto the controller's (:func:`unwrap`);
+    * a zero command with the robot at rest holds every module (:func:`_held`, no ICR
+      stage: status ``UNCONSTRAINED``, plus ``MEASUREMENT_FAULT`` if a reading is not
+      finite);
+    * a zero command with the robot moving: :func:`swmr.controller.step` on
+      :func:`hold_twist` (the base brakes with its wheels on their current ICR);
+    * otherwise :func:`swmr.controller.step` on the command (a non-finite one is rejected
+      there: ``COMMAND_REJECTED``, braking toward a zero twist).
+    """
+    angles, turns = unwrap(raw_angles, state.core.steer_angles, state.turns)
+    rw = model.wheel_radius
+    drives = [s / rw for s in speeds]
+    zero = twist_des[0] == 0.0 and twist_des[1] == 0.0 and twist_des[2] == 0.0
+    if zero and state.at_rest:
+        core = _held(state.core, model, params)
+        finite = all(math.isfinite(x) for x in angles) and all(math.isfinite(x) for x in drives)
+        status = Status.UNCONSTRAINED if finite else Status.UNCONSTRAINED | Status.MEASUREMENT_FAULT
+        out = _held_output(core, status)
+        return out, module_speeds(model, out.steer_angles, out.twist), FrcState(core=core, turns=turns, at_rest=True)
+    twist = hold_twist(model, params, state.core.steer_angles) if zero else twist_des
+    js = JointState(angles, None, drives)
+    out, core = controller_step(model, params, state.core, twist, _ZERO, js)
+    v = module_speeds(model, out.steer_angles, out.twist)
+    at_rest = all(abs(s) <= REST_SPEED for s in v)
+    return out, v, FrcState(core=core, turns=turns, at_rest=at_rest)
+
+
+def resync_state(model: RobotModel, params: ControllerParams, angles: Sequence[float],
+                 speeds: Sequence[float] | None) -> FrcState:
+    """The state that starts from measured module angles [rad] and speeds [m/s] (None: at
+    rest): the steer angles as measured, not turning; the twist eq. (6) fits to the
+    measured wheel speeds, and the drive rates of that twist at those angles."""
+    core = initial_state(model, angles)
+    if speeds is not None and any(s != 0.0 for s in speeds):
+        rw, n = model.wheel_radius, model.num_wheels
+        twist = odometry(model, core.steer_angles, (0.0,) * n, [s / rw for s in speeds], params.odometry_damping)
+        f_rows, _ = wheel_rows(model, core.steer_angles)
+        drives = drive_rates_from_rows(f_rows, (0.0,) * n, twist, 0.0, rw)
+        core = dataclasses.replace(core, twist=twist, drive_rates=tuple(drives))
+    v = module_speeds(model, core.steer_angles, core.twist)
+    return FrcState(core=core, turns=(0.0,) * model.num_wheels, at_rest=all(abs(s) <= REST_SPEED for s in v))
+
+
+def _default_clock() -> Callable[[], float]:
+    """WPILib's FPGA timestamp when wpilib is installed (the roboRIO's clock on a robot, the
+    simulated time under ``robotpy sim`` / ``robotpy test``), else ``time.monotonic``."""
+    try:
+        import wpilib
+    except ImportError:
+        return time.monotonic
+    return wpilib.Timer.getFPGATimestamp
+
+
+def _struct_bindings() -> types.SimpleNamespace | None:
+    """What the compiled fast path needs from wpimath: the struct (de)serialisers and the
+    types, or None if their layout is not the one it reads (speed; angle in radians)."""
+    try:
+        ws = require("wpiutil.wpistruct", "frc", "swmr.frc")
+        layout = (ws.getSchema(ChassisSpeeds), ws.getSchema(SwerveModuleState), ws.getSchema(Rotation2d))
+    except Exception:  # noqa: BLE001 - any failure: no fast path, same results
+        return None
+    if layout != ("double vx;double vy;double omega", "double speed;Rotation2d angle", "double value"):
+        return None
+    return types.SimpleNamespace(pack=ws.pack, packArray=ws.packArray, unpackArray=ws.unpackArray,
+                                 ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState)
+
+
+class _Inputs(NamedTuple):
+    twist: tuple[float, float, float]
+    angles: list[float]  # [rad], as read
+    speeds: list[float]  # [m/s]
+    states: list  # the SwerveModuleState list
 
 
 class SwerveController:
@@ -80,6 +319,9 @@ class SwerveController:
     :class:`swmr.ControllerParams` (default :func:`default_params`; its ``dt`` is replaced
     by ``dt``). ``drive_speed_max`` [m/s] and ``drive_accel_max`` [m/s^2] bound each
     module's wheel speed and its change (robust preset: the twist is scaled, ICR kept).
+    ``clock``: a function returning the time [s], for the re-synchronisation after a gap
+    (default: ``wpilib.Timer.getFPGATimestamp`` when wpilib is installed, which is the
+    simulated time in RobotPy's simulation, else ``time.monotonic``).
     """
 
     def __init__(
@@ -93,6 +335,7 @@ class SwerveController:
         params: ControllerParams | None = None,
         drive_speed_max: float = math.inf,
         drive_accel_max: float = math.inf,
+        clock: Callable[[], float] | None = None,
     ) -> None:
         hips = []
         for i, t in enumerate(module_locations):
@@ -106,6 +349,8 @@ class SwerveController:
         for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max)):
             if not (isinstance(value, (int, float)) and value > 0):
                 raise ConfigError(f"SwerveController.{name} = {value!r}: must be > 0 (inf for no limit)")
+        if clock is not None and not callable(clock):
+            raise ConfigError(f"SwerveController.clock = {clock!r}: expected a function returning seconds, or None")
         model = RobotModel(
             name="frc_swerve",
             hip_positions=tuple(hips),
@@ -121,25 +366,148 @@ class SwerveController:
             drive_accel_max=drive_accel_max / model.wheel_radius,
         )
         self.params = dataclasses.replace(params, dt=dt) if params is not None else default_params(dt)
-        self.controller = Controller(self.model, self.params)
-        self.last_output = None  # the swmr.StepOutput of the last calculate(), for telemetry
-        self.reset([Rotation2d()] * self.model.num_wheels)
+        self.params.check_against(self.model)
+        self.clock = clock if clock is not None else _default_clock()
+        self._core = None  # the compiled FrcController, or None: frc_step in Python
+        wpi = _struct_bindings()
+        if wpi is not None and resolve_backend("auto", self.model, self.params) == "native":
+            self._core = load_native().FrcController(self.model, self.params, wpi, self.clock,
+                                                     self.params.command_timeout)
+        self._state = resync_state(self.model, self.params, (0.0,) * self.model.num_wheels, None)
+        self._python_last_call = math.nan  # the Python backend's clock time of the last call
+        self._python_steps = 0  # the Python backend's number of periods
+        self._output: StepOutput | None = None  # a step's output made in Python (Python backend, x_lock)
+        self._output_step = -1  # ... and the period it belongs to
+        self._push()
 
     @property
     def num_modules(self) -> int:
         return self.model.num_wheels
 
-    def reset(self, angles: Sequence[object]) -> None:
-        """Start from the modules' current angles (``Rotation2d``, one per module), at rest."""
-        n = self.model.num_wheels
-        if len(angles) != n or not all(isinstance(a, Rotation2d) for a in angles):
-            raise ConfigError(f"SwerveController.reset(angles = {angles!r}): expected {n} Rotation2d")
-        self.controller.reset(steer_angles=[a.radians() for a in angles])
-        self.last_output = None
+    @property
+    def backend(self) -> str:
+        """``"native"`` (the compiled core converts and steps) or ``"python"``."""
+        return "native" if self._core is not None else "python"
 
-    def calculate(
-        self, speeds: object, measured: Sequence[object]
-    ) -> tuple[list[object], list[float]]:
+    # --- state -----------------------------------------------------------------------
+
+    @property
+    def state(self) -> ControllerState:
+        """The ICR controller's state (:class:`swmr.ControllerState`) after the last period."""
+        return self._core.state if self._core is not None else self._state.core
+
+    def _frc_state(self) -> FrcState:
+        core = self._core
+        if core is None:
+            return self._state
+        return FrcState(core=core.state, turns=tuple(core.turns), at_rest=core.at_rest)
+
+    def _push(self) -> None:
+        """Write ``self._state`` into the compiled core (after a re-sync or x_lock)."""
+        core = self._core
+        if core is not None:
+            s = self._state
+            core.state, core.turns, core.at_rest = s.core, list(s.turns), s.at_rest
+
+    def _get_last_call(self) -> float:
+        return self._core.last_call if self._core is not None else self._python_last_call
+
+    def _set_last_call(self, now: float) -> None:
+        if self._core is not None:
+            self._core.last_call = now
+        else:
+            self._python_last_call = now
+
+    def _steps(self) -> int:
+        return self._core.steps if self._core is not None else self._python_steps
+
+    @property
+    def last_output(self) -> StepOutput | None:
+        """The :class:`swmr.StepOutput` of the last period (status flags, ICRs, twist), for
+        telemetry; None before the first. (With the compiled core it is built when read.)"""
+        steps = self._steps()
+        if steps == 0:
+            return None
+        if self._output_step == steps:
+            return self._output
+        return self._core.last_output()
+
+    @property
+    def status(self) -> Status:
+        """The status flags of the last period (``Status(0)`` before the first)."""
+        steps = self._steps()
+        if steps == 0:
+            return Status(0)
+        if self._output_step == steps:
+            return self._output.status
+        return self._core.last_status()
+
+    @property
+    def controller(self) -> Controller:
+        """Deprecated: a :class:`swmr.Controller` *copy* of the current state; use
+        :attr:`state`, :attr:`params`, :attr:`model` and :meth:`reset`."""
+        warnings.warn("SwerveController.controller is deprecated and is now a copy: use SwerveController.state, "
+                      ".params, .model and .reset()", DeprecationWarning, stacklevel=2)
+        return Controller(self.model, self.params, state=self.state, backend="python")
+
+    # --- inputs ----------------------------------------------------------------------
+
+    def _check_measured(self, measured: object, what: str, kinds: tuple[type, ...]) -> list:
+        n = self.model.num_wheels
+        names = " / ".join(f"wpimath.{k.__module__.split('.')[1]}.{k.__name__}" for k in kinds)
+        if isinstance(measured, (str, bytes)) or not isinstance(measured, Sequence):
+            raise InputTypeError(f"SwerveController.{what} = {measured!r}: expected a list of {n} {names}")
+        if len(measured) != n:
+            raise ConfigError(
+                f"SwerveController.{what} has {len(measured)} entries: expected {n}, one per module"
+            )
+        for i, m in enumerate(measured):
+            if not isinstance(m, kinds):
+                raise InputTypeError(f"SwerveController.{what}[{i}] = {m!r}: expected a {names}")
+        return list(measured)
+
+    def _inputs(self, speeds: object, measured: object) -> _Inputs:
+        if not isinstance(speeds, ChassisSpeeds):
+            raise InputTypeError(
+                f"SwerveController.calculate(speeds = {speeds!r}): expected a wpimath.kinematics.ChassisSpeeds"
+            )
+        states = self._check_measured(measured, "calculate(measured)", (SwerveModuleState,))
+        return _Inputs((speeds.vx, speeds.vy, speeds.omega), [m.angle.radians() for m in states],
+                       [m.speed for m in states], states)
+
+    def _resync_if_stale(self, now: float, inp: _Inputs) -> None:
+        """The first call, or the first after a gap > command_timeout: start from ``inp``."""
+        if not now - self._get_last_call() <= self.params.command_timeout:
+            self._resync(inp.angles, inp.speeds)
+        self._set_last_call(now)
+
+    def _resync(self, angles: Sequence[float], speeds: Sequence[float] | None) -> None:
+        if all(math.isfinite(a) for a in angles):
+            if speeds is not None and not all(math.isfinite(s) for s in speeds):
+                speeds = None
+            self._state = resync_state(self.model, self.params, angles, speeds)
+            self._push()
+        # Non-finite readings: nothing to start from; the step reports MEASUREMENT_FAULT.
+
+    # --- the API ---------------------------------------------------------------------
+
+    def reset(self, modules: Sequence[object]) -> None:
+        """Start from the modules' measured state: one ``Rotation2d``, ``SwerveModulePosition``
+        (their angles, at rest) or ``SwerveModuleState`` (angles and speeds) per module.
+        :meth:`calculate` does this by itself on its first call and after a gap longer than
+        ``params.command_timeout``; call it to re-synchronise at any other time."""
+        items = self._check_measured(modules, "reset(modules)", (Rotation2d, SwerveModuleState, SwerveModulePosition))
+        angles = [(m if isinstance(m, Rotation2d) else m.angle).radians() for m in items]
+        for i, a in enumerate(angles):
+            if not math.isfinite(a):
+                raise ConfigError(f"SwerveController.reset(modules[{i}]): angle {a!r} rad must be finite")
+        speeds = None
+        if all(isinstance(m, SwerveModuleState) for m in items):
+            speeds = [m.speed for m in items]
+        self._resync(angles, speeds)
+        self._set_last_call(self.clock())
+
+    def calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
         """The module states for the next period and the steer-rate feed-forward [rad/s].
 
         ``speeds``: the desired robot-relative ``ChassisSpeeds``; ``measured``: each module's
@@ -149,29 +517,66 @@ class SwerveController:
         [m/s] for the period (eq. 16's twist at those angles: one rigid twist for all
         modules), and ``steer_rates[i]`` the rate that gets it there, within the steer
         limits (feed it forward to the steer motor's controller).
-        A malformed command or measurement does not raise: the controller brakes through
-        the same limits and reports it in ``last_output.status``.
+
+        The first call, and the first after a gap longer than ``params.command_timeout``,
+        starts from ``measured`` (:meth:`reset`). A zero command holds the modules (see the
+        module docstring). Raises :class:`InputTypeError` for a value of the wrong type and
+        :class:`~swmr.ConfigError` for the wrong number of states; non-finite values brake
+        and set ``COMMAND_REJECTED`` / ``MEASUREMENT_FAULT`` in :attr:`status`.
         """
-        n = self.model.num_wheels
-        if isinstance(speeds, ChassisSpeeds):
-            twist = (speeds.vx, speeds.vy, speeds.omega)
+        core = self._core
+        if core is not None:
+            # The common case in one C++ call: clock, gap check, conversions, frc_step.
+            out = core.calculate(speeds, measured)
+            if out is not None:
+                return out
+        # First call, a gap, another Sequence type, an error, or the Python backend.
+        now = self.clock()
+        inp = self._inputs(speeds, measured)
+        self._resync_if_stale(now, inp)
+        if core is not None:
+            out = core.calculate(speeds, inp.states)
+            if out is None:  # a clock that went back by more than the gap
+                core.last_call = self.clock()
+                out = core.calculate(speeds, inp.states)
+            return out
+        out, v, self._state = frc_step(self.model, self.params, self._state, inp.twist, inp.angles, inp.speeds)
+        self._python_steps += 1
+        self._output, self._output_step = out, self._python_steps
+        return [SwerveModuleState(s, Rotation2d(wrap_to_pi(b))) for s, b in zip(v, out.steer_angles)], list(out.steer_rates)
+
+    def x_lock(self, measured: Sequence[object]) -> tuple[list[object], list[float]]:
+        """Defensive X-lock: brake to rest (as a zero command does), then turn every module
+        so that it rolls along its radius (the wheels form an X, each axle across the line to
+        the robot centre) and the robot resists being pushed in any direction. Each module
+        takes the shorter way (a half-turn is the same lock), time-optimally within the steer
+        rate and acceleration limits. Returns what :meth:`calculate` returns (speeds 0 once
+        at rest); call it every period while the lock is wanted, :meth:`calculate` to drive."""
+        now = self.clock()
+        inp = self._inputs(ChassisSpeeds(), measured)
+        fs = self._frc_state()
+        if not (fs.at_rest and now - self._get_last_call() <= self.params.command_timeout):
+            return self.calculate(ChassisSpeeds(), inp.states)  # re-sync / brake first
+        self._set_last_call(now)
+        model, dt = self.model, self.params.dt
+        s = fs.core
+        rates = []
+        for (hx, hy), b, r in zip(model.hip_positions, s.steer_angles, s.steer_rates):
+            delta = reduce_mod_pi(math.atan2(hy, hx) - b)  # to the X angle, mod pi
+            lo, hi = eq12_rate_interval(r, model.steer_rate_max, model.steer_accel_max, dt)
+            rates.append(approach_rate(delta, r, lo, hi, model.steer_accel_max, math.inf, dt))
+        inv_dt, n = 1.0 / dt, model.num_wheels
+        core = dataclasses.replace(
+            s, steer_angles=tuple([b + dt * r for b, r in zip(s.steer_angles, rates)]), steer_rates=tuple(rates),
+            steer_accels=tuple([(r - p) * inv_dt for r, p in zip(rates, s.steer_rates)]), twist=_ZERO,
+            drive_rates=(0.0,) * n, last_command=_ZERO, command_age=0.0,
+        )
+        _, turns = unwrap(inp.angles, s.steer_angles, fs.turns)
+        self._state = FrcState(core=core, turns=turns, at_rest=True)
+        self._push()
+        if self._core is not None:
+            self._core.steps += 1
         else:
-            twist = (math.nan, math.nan, math.nan)  # rejected by the step (COMMAND_REJECTED): brake
-        try:
-            rw = self.model.wheel_radius
-            if len(measured) != n:
-                raise TypeError
-            js = JointState(
-                steer_angles=[m.angle.radians() for m in measured],
-                drive_rates=[m.speed / rw for m in measured],
-            )
-        except (TypeError, AttributeError, ConfigError):
-            js = JointState([math.nan] * n)  # MEASUREMENT_FAULT: the reference angles stand in
-        out = self.controller.step(twist, (0.0, 0.0, 0.0), js)
-        self.last_output = out
-        states = []
-        for h, beta in zip(self.model.hip_positions, out.steer_angles):
-            f = f_row(h, 0.0, beta)
-            speed = f[0] * out.twist[0] + f[1] * out.twist[1] + f[2] * out.twist[2]
-            states.append(SwerveModuleState(speed, Rotation2d(wrap_to_pi(beta))))
-        return states, list(out.steer_rates)
+            self._python_steps += 1
+        self._output, self._output_step = _held_output(core, Status.UNCONSTRAINED), self._steps()
+        return [SwerveModuleState(0.0, Rotation2d(wrap_to_pi(b))) for b in core.steer_angles], rates
