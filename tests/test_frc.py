@@ -364,12 +364,13 @@ def test_frc_is_lazy_and_says_what_to_install():
 
 
 def test_example_robot_runs_headless_in_robotpy_simulation():
-    """``python -m robotpy test`` (pyfrc) runs examples/frc/tests on the simulated HAL."""
+    """``python -m robotpy test`` (pyfrc) runs examples/frc/tests on the simulated HAL: the
+    discontinuous-sticks test and the enable / disable / re-enable test."""
     pytest.importorskip("pyfrc")
     out = subprocess.run([sys.executable, "-m", "robotpy", "test"], cwd=EXAMPLE, capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    assert "1 passed" in out.stdout
+    assert "2 passed" in out.stdout  # incl. the enable / disable / re-enable test
 
 
 def test_frc_comparison_script_measures_what_the_readme_says():

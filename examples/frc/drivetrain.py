@@ -1,10 +1,11 @@
 """A swerve drivetrain whose kinematics is swmr's SwerveController (``swmr.frc``).
 
-Compared with the WPILib swerve example, the ten lines that change are marked ``# swmr``:
-one controller built from the module locations and the steer motors' limits, and in
-``drive()`` one call, ``calculate(speeds, measured states)``, in place of
-``toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize``. Each module then gets
-its target angle and wheel speed, and the steer-rate feed-forward.
+Compared with the WPILib swerve example, the lines that change are marked ``# swmr``: one
+controller built from the module locations and the steer motors' limits, and in ``drive()``
+one call, ``calculate(speeds, measured states)``, in place of ``toSwerveModuleStates`` +
+``desaturateWheelSpeeds`` + ``optimize``. Each module then gets its target angle and wheel
+speed, and the steer-rate feed-forward. ``x_lock()`` is the defensive X; a disabled robot
+simply stops calling the controller (``robot.py``).
 
 The module "hardware" here is the simulated module of ``physics.py`` (a steer position loop
 with the feed-forward, a drive velocity loop with a time constant); on a real robot
@@ -91,10 +92,28 @@ class Drivetrain:
         """Robot-relative speeds [m/s, m/s, rad/s], however discontinuous."""
         measured = [m.get_state() for m in self.modules]
         states, steer_rates = self.controller.calculate(ChassisSpeeds(vx, vy, omega), measured)  # swmr
+        self._apply(states, steer_rates)
+
+    def x_lock(self) -> None:
+        """Brake, then turn the modules into an X (defense)."""
+        states, steer_rates = self.controller.x_lock([m.get_state() for m in self.modules])  # swmr
+        self._apply(states, steer_rates)
+
+    def stop(self) -> None:
+        """Disabled: hold each module where it is, no feed-forward."""
+        for m in self.modules:
+            m.set(SwerveModuleState(0.0, Rotation2d(m.angle)), 0.0)
+
+    def resync(self) -> None:
+        """Re-synchronise the controller on the measured modules (calculate does it by itself
+        on its first call and after a pause longer than the command timeout)."""
+        self.controller.reset([m.get_state() for m in self.modules])  # swmr
+
+    def _apply(self, states: list[SwerveModuleState], steer_rates: list[float]) -> None:
         for module, state, rate in zip(self.modules, states, steer_rates):
             module.set(state, rate)
         self.pub_setpoints.set(states)
-        self.pub_status.set(str(self.controller.last_output.status))
+        self.pub_status.set(str(self.controller.status))
 
     def periodic(self) -> None:
         """Odometry and telemetry (robotPeriodic)."""

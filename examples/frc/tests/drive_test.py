@@ -70,3 +70,60 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
     assert worst_rigid < 1e-3
     assert worst_step <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9  # the steer-rate limit
     assert math.hypot(pose.x, pose.y) > 0.3  # it drove (0.46 m: stick steps every second, re-steering braked)
+
+
+def _enable(enabled: bool) -> None:
+    DriverStationSim.setDsAttached(True)
+    DriverStationSim.setAutonomous(False)
+    DriverStationSim.setEnabled(enabled)
+    DriverStationSim.notifyNewData()
+
+
+def test_enable_disable_reenable_starts_from_the_modules(control, robot):
+    """Drive, disable (the modules stop; someone turns them by hand), enable again: the first
+    setpoints start from where the modules are — no snap back to the old targets, no X — and
+    the robot drives on, rigid and within the steer limits; the X button locks."""
+    nt = ntcore.NetworkTableInstance.getDefault()
+    setpoints = nt.getStructArrayTopic("/swerve/setpoints", SwerveModuleState).subscribe([])
+    stick = XboxControllerSim(0)
+    with control.run_robot():
+        _enable(True)
+        stick.setLeftY(-1.0)  # full forward with a turn
+        stick.setRightX(-0.5)
+        DriverStationSim.notifyNewData()
+        stepTiming(2.0)
+        _enable(False)
+        stepTiming(1.5)  # disabled: the drive coasts to rest, no calculate() is called
+        modules = robot.drive.modules
+        assert max(abs(m.speed) for m in modules) < 0.01
+        for k, m in enumerate(modules):  # turned by hand while disabled
+            m.angle += 0.8 + 0.3 * k
+        by_hand = [m.angle for m in modules]
+        stick.setLeftY(0.0)
+        stick.setRightX(0.0)
+        stick.setLeftX(-1.0)  # full sideways on re-enable
+        _enable(True)
+        stepTiming(PERIOD)
+        first = setpoints.get()
+        for s, a in zip(first, by_hand):
+            assert abs(math.remainder(s.angle.radians() - a, 2 * math.pi)) <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9
+        assert "MEASUREMENT" not in str(robot.drive.controller.status)  # no fault, no wrap
+        previous, worst_rigid, worst_step = first, 0.0, 0.0
+        for _ in range(100):
+            stepTiming(PERIOD)
+            states = setpoints.get()
+            worst_rigid = max(worst_rigid, _twist_residual(states))
+            for a, b in zip(states, previous):
+                worst_step = max(worst_step, abs(math.remainder(a.angle.radians() - b.angle.radians(), 2 * math.pi)))
+            previous = states
+        assert worst_rigid < 1e-3
+        assert worst_step <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9
+        assert min(abs(s.speed) for s in states) > 2.0  # driving sideways at speed
+        # Sticks released, X held: the robot brakes, then the modules form an X.
+        stick.setLeftX(0.0)
+        stick.setXButton(True)
+        DriverStationSim.notifyNewData()
+        stepTiming(3.0)
+        for s, h in zip(setpoints.get(), drivetrain.LOCATIONS):
+            assert s.speed == 0.0
+            assert abs(math.remainder(s.angle.radians() - math.atan2(h.y, h.x), math.pi)) < 1e-3
