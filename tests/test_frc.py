@@ -385,3 +385,16 @@ def test_frc_comparison_script_measures_what_the_readme_says():
     assert float(rows[("swmr.frc", "sticks", "ideal")][3]) < 1e-3
     assert float(rows[("wpilib", "sticks", "ideal")][3]) > 0.05
     assert "robotpy-pathplannerlib" in " ".join(rows[("pathplanner", "sticks", "ideal")])
+
+
+def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
+    """benchmarks/frc_speed.py (figures not asserted: timing belongs to the benchmark)."""
+    script = EXAMPLE.parent.parent / "benchmarks" / "frc_speed.py"
+    out = subprocess.run([sys.executable, str(script), "--quick", "--json", str(tmp_path / "r.json")],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "ratio swmr / wpimath" in out.stdout and "target <= 1.00" in out.stdout
+    import json
+
+    res = json.loads((tmp_path / "r.json").read_text())
+    assert res["ratio"] > 0 and res["per_call_us"]["wpimath"] > 0 and res["alone_ratio"] > 0

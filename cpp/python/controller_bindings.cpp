@@ -349,6 +349,7 @@ class FrcController : public PyController {
       : PyController(model, params), clock_(nb::borrow(clock)), gap_(gap) {
     pack_ = wpi.attr("pack");
     pack_array_ = wpi.attr("packArray");
+    unpack_type_ = wpi.attr("unpack_type");
     unpack_array_ = wpi.attr("unpackArray");
     speeds_type_ = wpi.attr("ChassisSpeeds");
     module_type_ = wpi.attr("SwerveModuleState");
@@ -363,18 +364,30 @@ class FrcController : public PyController {
     out_.assign(2 * n_, 0.0);
   }
 
-  // (states, steer_rates), or None when the call must re-synchronise (the first, or more than
-  // gap seconds of clock() after the last) or the arguments are not a ChassisSpeeds and a list or
-  // tuple of N SwerveModuleState (swmr.frc then re-synchronises, or raises the error naming what
-  // is wrong).
+  // SwerveController.calculate: (states, steer_rates) when the call continues from the state (at
+  // most gap seconds of clock() since the last) with a ChassisSpeeds and a list or tuple of N
+  // SwerveModuleState; otherwise what fallback(speeds, measured) returns (swmr.frc re-synchronises
+  // there, or raises the error naming what is wrong).
   nb::object calculate(nb::handle speeds, nb::handle measured) {
-    if (!clock_.is_valid()) return nb::none();  // cleared by the GC
+    if (!clock_.is_valid() || !fallback_.is_valid()) throw nb::type_error("FrcController: cleared");
     PyObject* t = PyObject_CallNoArgs(clock_.ptr());
     if (t == nullptr) throw nb::python_error();
     const double now = PyFloat_AsDouble(t);
     Py_DECREF(t);
     if (now == -1.0 && PyErr_Occurred()) throw nb::python_error();
-    if (!(now - last_call_ <= gap_)) return nb::none();
+    if (now - last_call_ <= gap_) {
+      nb::object out = calculate_now(speeds, measured);
+      if (!out.is_none()) {
+        last_call_ = now;
+        return out;
+      }
+    }
+    return fallback_(speeds, measured);
+  }
+
+  // frc_step on (speeds, measured), without the clock: None when they are not exactly the types
+  // it reads.
+  nb::object calculate_now(nb::handle speeds, nb::handle measured) {
     if (!PyObject_TypeCheck(speeds.ptr(), reinterpret_cast<PyTypeObject*>(speeds_type_.ptr()))) {
       return nb::none();
     }
@@ -396,12 +409,12 @@ class FrcController : public PyController {
       if (!PyObject_TypeCheck(items[i], mt)) return nb::none();
     }
     Vec3 cmd;
-    read_doubles(pack_(speeds), 3, cmd.data());
+    read_doubles(pack_(speeds), 3, cmd.data());  // one call, cheaper than three properties
     read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
     step(cmd);
     nb::object bytes = nb::steal(PyBytes_FromStringAndSize(reinterpret_cast<const char*>(out_.data()),
                                                            static_cast<Py_ssize_t>(2 * n_ * sizeof(double))));
-    nb::object states = unpack_array_(module_type_, bytes);
+    nb::object states = unpack_array_(unpack_type_, bytes);
     const swmr::ControllerState& s = ctrl_.state();
     PyObject* rates = PyList_New(static_cast<Py_ssize_t>(n_));
     for (std::size_t i = 0; i < n_; ++i) {
@@ -410,7 +423,6 @@ class FrcController : public PyController {
     PyObject* pair = PyTuple_New(2);
     PyTuple_SET_ITEM(pair, 0, states.release().ptr());
     PyTuple_SET_ITEM(pair, 1, rates);
-    last_call_ = now;
     ++steps_;
     return nb::steal(pair);
   }
@@ -553,27 +565,32 @@ class FrcController : public PyController {
   double last_call_ = std::nan("");  // clock() at the last period [s] (nan: none yet)
   long long steps_ = 0;              // periods stepped
   nb::object clock_;                 // the time source [s] (visited by the GC: it may refer back)
+  nb::object fallback_;              // SwerveController's Python path (visited by the GC)
 
  private:
   double gap_;
   bool held_ = false;
   swmr::StepResult held_result_;
-  nb::object pack_, pack_array_, unpack_array_, speeds_type_, module_type_;
+  nb::object pack_, pack_array_, unpack_array_, unpack_type_, speeds_type_, module_type_;
   std::vector<Point> hips_;
   double rw_ = 0.0, accel_step_ = 0.0;
   std::vector<double> turns_, angles_, drives_, zeros_, out_;
 };
 
-// The clock may close over the SwerveController that owns this object: a reference cycle only
-// the GC can break, so the type takes part in it.
+// The fallback is a method of the SwerveController that owns this object (and the clock may
+// refer to it too): reference cycles only the GC can break, so the type takes part in it.
 int frc_traverse(PyObject* self, visitproc visit, void* arg) {
   Py_VISIT(Py_TYPE(self));
   if (!nb::inst_ready(self)) return 0;
-  Py_VISIT(nb::inst_ptr<FrcController>(self)->clock_.ptr());
+  FrcController* c = nb::inst_ptr<FrcController>(self);
+  Py_VISIT(c->clock_.ptr());
+  Py_VISIT(c->fallback_.ptr());
   return 0;
 }
 int frc_clear(PyObject* self) {
-  nb::inst_ptr<FrcController>(self)->clock_.reset();
+  FrcController* c = nb::inst_ptr<FrcController>(self);
+  c->clock_.reset();
+  c->fallback_.reset();
   return 0;
 }
 PyType_Slot frc_slots[] = {{Py_tp_traverse, reinterpret_cast<void*>(frc_traverse)},
@@ -619,7 +636,10 @@ void bind_controller(nb::module_& m) {
                                           nb::type_slots(frc_slots))
       .def(nb::init<nb::handle, nb::handle, nb::handle, nb::handle, double>(), "model"_a, "params"_a,
            "wpi"_a, "clock"_a, "gap"_a)
-      .def("calculate", &FrcController::calculate, "speeds"_a.none(), "measured"_a.none())
+      .def("calculate", &FrcController::calculate, "speeds"_a.none(), "measured"_a.none(),
+           "SwerveController.calculate(speeds, measured) -> (states, steer_rates); see swmr.frc.")
+      .def("calculate_now", &FrcController::calculate_now, "speeds"_a.none(), "measured"_a.none())
+      .def_rw("fallback", &FrcController::fallback_)
       .def("last_output", &FrcController::last_output)
       .def("last_status", &FrcController::last_status)
       .def_prop_rw("turns", &FrcController::turns, &FrcController::set_turns)

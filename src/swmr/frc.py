@@ -289,16 +289,25 @@ def _default_clock() -> Callable[[], float]:
 
 
 def _struct_bindings() -> types.SimpleNamespace | None:
-    """What the compiled fast path needs from wpimath: the struct (de)serialisers and the
-    types, or None if their layout is not the one it reads (speed; angle in radians)."""
+    """What the compiled fast path needs from wpimath: the struct serialisers and the types, or
+    None if their layout is not the one it reads (speed; angle in radians).
+
+    ``unpack_type`` is a plain class carrying SwerveModuleState's ``WPIStruct`` (the protocol by
+    which wpistruct finds a type's serialiser): unpackArray makes SwerveModuleState objects from
+    it, looking the serialiser up in a class dictionary rather than through pybind11."""
     try:
         ws = require("wpiutil.wpistruct", "frc", "swmr.frc")
         layout = (ws.getSchema(ChassisSpeeds), ws.getSchema(SwerveModuleState), ws.getSchema(Rotation2d))
+        unpack_type = type("SwerveModuleStateStruct", (), {"WPIStruct": SwerveModuleState.WPIStruct})
+        probe = ws.unpackArray(unpack_type, ws.packArray([SwerveModuleState(1.5, Rotation2d(-0.5))]))
     except Exception:  # noqa: BLE001 - any failure: no fast path, same results
         return None
-    if layout != ("double vx;double vy;double omega", "double speed;Rotation2d angle", "double value"):
+    if layout != ("double vx;double vy;double omega", "double speed;Rotation2d angle", "double value") or not (
+        len(probe) == 1 and type(probe[0]) is SwerveModuleState and probe[0].speed == 1.5
+        and probe[0].angle.radians() == -0.5
+    ):
         return None
-    return types.SimpleNamespace(pack=ws.pack, packArray=ws.packArray, unpackArray=ws.unpackArray,
+    return types.SimpleNamespace(pack=ws.pack, packArray=ws.packArray, unpackArray=ws.unpackArray, unpack_type=unpack_type,
                                  ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState)
 
 
@@ -373,6 +382,10 @@ class SwerveController:
         if wpi is not None and resolve_backend("auto", self.model, self.params) == "native":
             self._core = load_native().FrcController(self.model, self.params, wpi, self.clock,
                                                      self.params.command_timeout)
+            # calculate() is then the compiled method itself (one call per period); it calls
+            # self._calculate for what it does not do (the first call, after a gap, errors).
+            self._core.fallback = self._calculate
+            self.calculate = self._core.calculate
         self._state = resync_state(self.model, self.params, (0.0,) * self.model.num_wheels, None)
         self._python_last_call = math.nan  # the Python backend's clock time of the last call
         self._python_steps = 0  # the Python backend's number of periods
@@ -524,22 +537,17 @@ class SwerveController:
         :class:`~swmr.ConfigError` for the wrong number of states; non-finite values brake
         and set ``COMMAND_REJECTED`` / ``MEASUREMENT_FAULT`` in :attr:`status`.
         """
-        core = self._core
-        if core is not None:
-            # The common case in one C++ call: clock, gap check, conversions, frc_step.
-            out = core.calculate(speeds, measured)
-            if out is not None:
-                return out
-        # First call, a gap, another Sequence type, an error, or the Python backend.
+        return self._calculate(speeds, measured)
+
+    def _calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
+        """calculate() in Python: all of it for the Python backend; for the compiled one, what
+        its calculate() hands back (the first call, after a gap, any other Sequence, errors)."""
         now = self.clock()
         inp = self._inputs(speeds, measured)
         self._resync_if_stale(now, inp)
+        core = self._core
         if core is not None:
-            out = core.calculate(speeds, inp.states)
-            if out is None:  # a clock that went back by more than the gap
-                core.last_call = self.clock()
-                out = core.calculate(speeds, inp.states)
-            return out
+            return core.calculate_now(speeds, inp.states)
         out, v, self._state = frc_step(self.model, self.params, self._state, inp.twist, inp.angles, inp.speeds)
         self._python_steps += 1
         self._output, self._output_step = out, self._python_steps

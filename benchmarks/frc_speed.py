@@ -1,0 +1,226 @@
+"""swmr.frc's SwerveController.calculate against wpimath's toSwerveModuleStates + optimize, per
+call, side by side in one run.
+
+    python benchmarks/frc_speed.py [--periods 1000] [--repeat 15] [--json out.json]
+
+The inputs are what a TimedRobot drivetrain gives both each period: a ChassisSpeeds from a
+driver-like 20 ms script (full-stick steps, a noisy stick, small heading corrections, sticks
+released) and the list of measured SwerveModuleState (here the states the controller returned
+the period before: modules that track). Both sides get the same objects:
+
+* swmr: ``states, steer_rates = controller.calculate(speeds, measured)`` (the example robot's
+  drivetrain: hips +-0.29 m, 12 rad/s, 150 rad/s^2, 3 m/s, 8 m/s^2; the default clock);
+* wpimath: ``states = kinematics.toSwerveModuleStates(speeds)`` then
+  ``state.optimize(measured[i].angle)`` for each module (and, shown beside it,
+  ``desaturateWheelSpeeds`` too, which WPILib's swerve example also calls).
+
+Each period's two calls are timed alternately (as in a robot loop, where other code runs
+between two calls), ``--repeat`` times; per period the fastest time of each counts (the others
+were disturbed by the machine), and the mean over the periods is the cost per call. Prints
+both, the ratio (target: swmr <= 1.0 x wpimath); then the same with each side alone in its
+own loop (its code stays in the CPU's caches: the more favourable case for the larger code
+path, swmr's), and for reference the compiled control step alone and the Python backend.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import random
+import statistics
+import sys
+import time
+
+import swmr
+import swmr.frc
+from wpimath.geometry import Rotation2d, Translation2d
+from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveModuleState
+
+# examples/frc/drivetrain.py's robot (not imported: it needs ntcore)
+LOCATIONS = [Translation2d(0.29, 0.29), Translation2d(0.29, -0.29), Translation2d(-0.29, 0.29), Translation2d(-0.29, -0.29)]
+MAX_SPEED, MAX_OMEGA = 3.0, 2.0 * math.pi
+DT = 0.02
+
+
+def controller(**kw) -> swmr.frc.SwerveController:
+    return swmr.frc.SwerveController(LOCATIONS, steer_rate_max=12.0, steer_accel_max=150.0, wheel_radius=0.0508,
+                                     dt=DT, drive_speed_max=MAX_SPEED, drive_accel_max=8.0, **kw)
+
+
+def driver_script(periods: int, seed: int = 0) -> list[ChassisSpeeds]:
+    """Full-stick steps held 0.2-1 s, stretches of noisy stick and of small heading
+    corrections, and releases (zero), at 20 ms."""
+    rng = random.Random(seed)
+    out: list[ChassisSpeeds] = []
+    while len(out) < periods:
+        kind = rng.random()
+        hold = int(rng.uniform(10, 50))
+        if kind < 0.4:  # a full-stick step
+            x, y, r = rng.choice([(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, 0, 1), (0.7, 0.7, 0.5), (-0.7, 0.3, -1)])
+            out += [ChassisSpeeds(0.8 * MAX_SPEED * x, 0.8 * MAX_SPEED * y, 0.5 * MAX_OMEGA * r)] * hold
+        elif kind < 0.6:  # a noisy stick
+            for _ in range(hold):
+                out.append(ChassisSpeeds(2.0 + rng.gauss(0, 0.1), rng.gauss(0, 0.1), rng.gauss(0, 0.3)))
+        elif kind < 0.8:  # driving straight with a heading loop's small corrections
+            for _ in range(hold):
+                out.append(ChassisSpeeds(2.5, 0.0, rng.uniform(-0.05, 0.05)))
+        else:  # released
+            out += [ChassisSpeeds()] * hold
+    return out[:periods]
+
+
+def recorded_inputs(script: list[ChassisSpeeds]) -> list[tuple[ChassisSpeeds, list]]:
+    """(speeds, measured) per period: the measured states are the ones returned before."""
+    ctrl = controller()
+    measured = [SwerveModuleState(0.0, Rotation2d(0.0)) for _ in LOCATIONS]
+    pairs = []
+    for speeds in script:
+        pairs.append((speeds, measured))
+        measured, _ = ctrl.calculate(speeds, measured)
+    return pairs
+
+
+def time_interleaved(pairs, desaturate: bool) -> tuple[list[float], list[float]]:
+    """One pass over pairs[1:] (the first call, the re-sync, is not timed): each period's
+    calculate() and wpimath's calls timed alternately, so both see the same machine load.
+    Seconds per call, per period, (swmr, wpimath)."""
+    ctrl = controller()
+    ctrl.calculate(*pairs[0])
+    calc = ctrl.calculate
+    kin = SwerveDrive4Kinematics(*LOCATIONS)
+    to_states, desat = kin.toSwerveModuleStates, SwerveDrive4Kinematics.desaturateWheelSpeeds
+    clock = time.perf_counter
+    ours, theirs = [], []
+    for speeds, measured in pairs[1:]:
+        t0 = clock()
+        calc(speeds, measured)
+        t1 = clock()
+        states = to_states(speeds)
+        if desaturate:
+            states = desat(states, MAX_SPEED)
+        for s, m in zip(states, measured):
+            s.optimize(m.angle)
+        t2 = clock()
+        ours.append(t1 - t0)
+        theirs.append(t2 - t1)
+    return ours, theirs
+
+
+def time_alone(pairs, side: str) -> list[float]:
+    """One pass of one side alone (its code stays in the CPU's caches from call to call):
+    seconds per call, per period."""
+    clock = time.perf_counter
+    out = []
+    if side == "swmr":
+        ctrl = controller()
+        ctrl.calculate(*pairs[0])
+        calc = ctrl.calculate
+        for speeds, measured in pairs[1:]:
+            t0 = clock()
+            calc(speeds, measured)
+            out.append(clock() - t0)
+        return out
+    to_states = SwerveDrive4Kinematics(*LOCATIONS).toSwerveModuleStates
+    for speeds, measured in pairs[1:]:
+        t0 = clock()
+        states = to_states(speeds)
+        for s, m in zip(states, measured):
+            s.optimize(m.angle)
+        out.append(clock() - t0)
+    return out
+
+
+def time_python_backend(pairs) -> float:
+    os.environ["SWMR_BACKEND"] = "python"
+    try:
+        ctrl = controller()
+    finally:
+        del os.environ["SWMR_BACKEND"]
+    ctrl.calculate(*pairs[0])
+    t0 = time.perf_counter()
+    for speeds, measured in pairs[1:]:
+        ctrl.calculate(speeds, measured)
+    return (time.perf_counter() - t0) / (len(pairs) - 1)
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--periods", type=int, default=1000, help="calls per pass (20 ms periods)")
+    ap.add_argument("--repeat", type=int, default=15, help="interleaved passes of each")
+    ap.add_argument("--quick", action="store_true", help="200 periods, 3 passes (a smoke test)")
+    ap.add_argument("--json", help="write the figures here")
+    args = ap.parse_args(argv)
+    periods, repeat = (200, 3) if args.quick else (args.periods, args.repeat)
+    if periods < 2 or repeat < 1:
+        ap.error("--periods must be >= 2 and --repeat >= 1")
+    pairs = recorded_inputs(driver_script(periods))
+    backend = controller().backend
+    # Per period, the fastest of the passes (the others were preempted or disturbed), then the
+    # mean over the periods: the cost per call of the whole script, without the machine's noise.
+    figures = {}
+    for desaturate in (False, True):
+        passes = [time_interleaved(pairs, desaturate) for _ in range(repeat)]
+        ours = [min(p[0][k] for p in passes) for k in range(periods - 1)]
+        theirs = [min(p[1][k] for p in passes) for k in range(periods - 1)]
+        med = statistics.median(statistics.median(a) / statistics.median(b) for a, b in passes)
+        figures[desaturate] = (statistics.fmean(ours) * 1e6, statistics.fmean(theirs) * 1e6, med)
+    alone = {}
+    for side in ("swmr", "wpimath"):
+        passes = [time_alone(pairs, side) for _ in range(repeat)]
+        alone[side] = statistics.fmean(min(p[k] for p in passes) for k in range(periods - 1)) * 1e6
+    swmr_us, wpimath_us, paired = figures[False]
+    _, desat_us, _ = figures[True]
+    ratio = swmr_us / wpimath_us
+    python_us = time_python_backend(pairs) * 1e6
+    step_us = None
+    if backend == "native":
+        core = controller()._core
+        cmds = [((s.vx, s.vy, s.omega), (0.0, 0.0, 0.0)) for s, _ in pairs]
+        step_us = statistics.fmean(core.time_steps(cmds))
+    try:
+        from importlib.metadata import version
+
+        libs = f"swmr {swmr.__version__}, robotpy-wpimath {version('robotpy-wpimath')}"
+    except Exception:  # noqa: BLE001
+        libs = f"swmr {swmr.__version__}"
+    print(f"machine: {machine()}; {libs}; {time.strftime('%Y-%m-%d')}")
+    print(f"{periods - 1} periods, each call timed {repeat} times interleaved with the other side; "
+          "mean over the periods of the fastest time [us per call]:")
+    print(f"  swmr.frc calculate ({backend})                  {swmr_us:7.2f}")
+    print(f"  wpimath toSwerveModuleStates + optimize          {wpimath_us:7.2f}")
+    print(f"  wpimath ... + desaturateWheelSpeeds              {desat_us:7.2f}")
+    print(f"ratio swmr / wpimath (toSwerveModuleStates + optimize): {ratio:.2f} "
+          f"(ratio of the per-pass medians: {paired:.2f}); target <= 1.00: {'met' if ratio <= 1.0 else 'not met'}")
+    alone_ratio = alone["swmr"] / alone["wpimath"]
+    print(f"each side alone in its loop (its code kept in the caches): swmr {alone['swmr']:.2f} us, wpimath "
+          f"{alone['wpimath']:.2f} us, ratio {alone_ratio:.2f}; target <= 1.00: {'met' if alone_ratio <= 1.0 else 'not met'}")
+    if step_us is not None:
+        print(f"for reference: the compiled control step alone {step_us:.2f} us (mean, C++ timer); "
+              f"the Python backend {python_us:.1f} us per call")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"per_call_us": {"swmr": swmr_us, "wpimath": wpimath_us, "wpimath_desaturate": desat_us},
+                       "ratio": ratio, "paired_ratio": paired, "alone_us": alone, "alone_ratio": alone_ratio,
+                       "backend": backend,
+                       "python_backend_us": python_us, "core_step_us": step_us, "periods": periods,
+                       "repeat": repeat, "machine": machine()}, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
