@@ -373,18 +373,45 @@ def test_example_robot_runs_headless_in_robotpy_simulation():
     assert "2 passed" in out.stdout  # incl. the enable / disable / re-enable test
 
 
-def test_frc_comparison_script_measures_what_the_readme_says():
-    """examples/frc/compare_frc.py on the ideal plant: on driver-like full-stick steps the
-    modules driven by swmr.frc do not slip; WPILib's per-wheel kinematics does."""
+def _harness(*args, hide_mujoco=False):
+    code = ("import runpy, sys\n"
+            + ("sys.modules['mujoco'] = None\n" if hide_mujoco else "")
+            + f"sys.argv = ['compare_frc.py', *{list(args)!r}]\n"
+            + f"runpy.run_path({str(EXAMPLE / 'compare_frc.py')!r}, run_name='__main__')\n")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+
+
+def test_frc_comparison_harness_runs_the_driver_scripts():
+    """examples/frc/compare_frc.py on the kinematic module model: every script for every
+    controller, the figures, and the targets printed as met / not met. By default it runs what
+    is installed and names what it skipped."""
     pytest.importorskip("pathplannerlib")
-    out = subprocess.run([sys.executable, str(EXAMPLE / "compare_frc.py"), "--plants", "ideal", "--stress-steps", "200"],
-                         capture_output=True, text=True, timeout=300)
+    out = _harness(hide_mujoco=True)
     assert out.returncode == 0, out.stderr
-    rows = {tuple(line.split()[:3]): line.split() for line in out.stdout.splitlines()[1:]}
-    assert len(rows) == 4 * 3  # 4 controllers x (benchmark, stress, sticks)
-    assert float(rows[("swmr.frc", "sticks", "ideal")][3]) < 1e-3
-    assert float(rows[("wpilib", "sticks", "ideal")][3]) > 0.05
-    assert "robotpy-pathplannerlib" in " ".join(rows[("pathplanner", "sticks", "ideal")])
+    assert 'skipped: mujoco (MuJoCo is not installed: pip install "swmr[sim]")' in out.stdout
+    assert "plant: kinematic" in out.stdout and "plant: mujoco" not in out.stdout
+    rows = {}
+    for line in out.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 9 and parts[1] in ("swmr.frc", "wpilib", "pathplanner"):
+            rows[(parts[0], parts[1])] = parts
+    names = ["forward>sideways", "forward>backward", "spin>forward", "forward>fwd+spin", "zero>diagonal",
+             "rotation-flip@3m/s", "noisy-stick", "heading-hold"]
+    for name in names:
+        for ctrl in ("swmr.frc", "wpilib", "pathplanner"):
+            assert (name, ctrl) in rows, (name, ctrl)
+    # Properties that do not depend on the tuning: WPILib's per-wheel kinematics scrubs when
+    # the modules must turn differently; no controller turns a module for a pure reversal;
+    # the PathPlannerLib heading hold is tight.
+    assert float(rows[("spin>forward", "wpilib")][2]) > 0.01
+    for ctrl in ("swmr.frc", "wpilib", "pathplanner"):
+        assert rows[("forward>backward", ctrl)][6] == "0.0"  # peak steer rate
+    assert float(rows[("heading-hold", "pathplanner")][-1]) < 0.2
+    assert float(rows[("forward>sideways", "swmr.frc")][2]) < 1e-3  # rigid module states
+    targets = [line for line in out.stdout.splitlines() if line.strip().startswith("target:")]
+    assert len(targets) == 4 and all(t.endswith("met") or "not met (" in t for t in targets)
+    bad = _harness("--plants", "mujoco", hide_mujoco=True)
+    assert bad.returncode == 2 and 'pip install "swmr[sim]"' in bad.stderr
 
 
 def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
