@@ -34,7 +34,9 @@ velocity|, averaged over the modules), the time to 10 % of the new command [s] (
 step, from when on the base twist stays within 10 % of the command as the drive limit scales
 it, ||(vx, vy, rho omega)||, rho the hip radius), wheel reversals (a module's wheel speed
 changing sign, beyond +-0.05 m/s), stopped time [s] (commanded to move, base slower than 5 %
-of that), peak steer rate [rad/s] and acceleration [rad/s^2] of the modules, and the RMS
+of that), peak steer rate [rad/s] and acceleration [rad/s^2] of the modules (as the plant
+reports them: on MuJoCo the joints' velocities, whose differences at 1 ms include the servo's
+own overshoot of the commanded rate), and the RMS
 heading error [deg] of the heading hold after 4 s. Then the targets, met or not met:
 swmr.frc's side slip <= PathPlannerLib's on every script (to 1 um), its time to the new
 command <= PathPlannerLib's on every step script (to the 1 ms substep), heading-hold RMS <= 0.2
@@ -432,7 +434,7 @@ def targets(rows: list[dict], plant: str) -> list[tuple[str, bool, str]]:
         miss = [f"{s} {ours[s]['side_slip']:.2g} > {pp[s]['side_slip']:.2g} m" for s in ours
                 if s in pp and ours[s]["side_slip"] > pp[s]["side_slip"] + SLIP_RESOLUTION]
         out.append(("swmr.frc side slip <= PathPlannerLib's on every script", not miss, "; ".join(miss)))
-        miss = [f"{s} {_num(ours[s]['time_to_command'], '.2f')} > {_num(pp[s]['time_to_command'], '.2f')} s"
+        miss = [f"{s} {_num(ours[s]['time_to_command'], '.3f')} > {_num(pp[s]['time_to_command'], '.3f')} s"
                 for s in ours if ours[s]["step"] and s in pp
                 and ours[s]["time_to_command"] > pp[s]["time_to_command"] + SUBSTEP + 1e-9]
         out.append(("swmr.frc time to 10 % of the new command <= PathPlannerLib's on every step script",

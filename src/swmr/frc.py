@@ -376,11 +376,11 @@ class SwerveController:
         )
         self.params = dataclasses.replace(params, dt=dt) if params is not None else default_params(dt)
         self.params.check_against(self.model)
-        self.clock = clock if clock is not None else _default_clock()
+        self._clock = clock if clock is not None else _default_clock()
         self._core = None  # the compiled FrcController, or None: frc_step in Python
         wpi = _struct_bindings()
         if wpi is not None and resolve_backend("auto", self.model, self.params) == "native":
-            self._core = load_native().FrcController(self.model, self.params, wpi, self.clock,
+            self._core = load_native().FrcController(self.model, self.params, wpi, self._clock,
                                                      self.params.command_timeout)
             # calculate() is then the compiled method itself (one call per period); it calls
             # self._calculate for what it does not do (the first call, after a gap, errors).
@@ -396,6 +396,11 @@ class SwerveController:
     @property
     def num_modules(self) -> int:
         return self.model.num_wheels
+
+    @property
+    def clock(self) -> Callable[[], float]:
+        """The time source [s] of the re-synchronisation after a gap (set at construction)."""
+        return self._clock
 
     @property
     def backend(self) -> str:
@@ -518,7 +523,7 @@ class SwerveController:
         if all(isinstance(m, SwerveModuleState) for m in items):
             speeds = [m.speed for m in items]
         self._resync(angles, speeds)
-        self._set_last_call(self.clock())
+        self._set_last_call(self._clock())
 
     def calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
         """The module states for the next period and the steer-rate feed-forward [rad/s].
@@ -542,7 +547,7 @@ class SwerveController:
     def _calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
         """calculate() in Python: all of it for the Python backend; for the compiled one, what
         its calculate() hands back (the first call, after a gap, any other Sequence, errors)."""
-        now = self.clock()
+        now = self._clock()
         inp = self._inputs(speeds, measured)
         self._resync_if_stale(now, inp)
         core = self._core
@@ -560,7 +565,7 @@ class SwerveController:
         takes the shorter way (a half-turn is the same lock), time-optimally within the steer
         rate and acceleration limits. Returns what :meth:`calculate` returns (speeds 0 once
         at rest); call it every period while the lock is wanted, :meth:`calculate` to drive."""
-        now = self.clock()
+        now = self._clock()
         inp = self._inputs(ChassisSpeeds(), measured)
         fs = self._frc_state()
         if not (fs.at_rest and now - self._get_last_call() <= self.params.command_timeout):
