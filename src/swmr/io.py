@@ -18,9 +18,16 @@ def read_toml(path: str | Path, what: str) -> dict:
     """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it."""
     path = Path(path)
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except IsADirectoryError:
+        raise ConfigError(f"cannot read {what} {str(path)!r}: it is a directory, expected a TOML file") from None
     except OSError as exc:
-        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
+        raise ConfigError(f"cannot read {what} {str(path)!r}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            f"{path}: not a TOML {what} (not UTF-8 text: byte 0x{exc.object[exc.start]:02x} at "
+            f"offset {exc.start}; TOML files are UTF-8 text)"
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
 
@@ -144,6 +151,9 @@ _PARAM_UNITS = {
     "odometry_reference_rates": "eq. (6)'s d beta_dot from the commanded rates",
     "settle_own_hip": "settling rule only for ICR*'s own hip",
     "jerk_plan_share": "[-] share of the jerk limit planning the v_max ramp-down",
+    "icr_space": '"planar" (paper) | "projective" (the ICR on the sphere, no R_inf)',
+    "twist_correction_max": "[-] eq. (15) may exceed xi_dot* by this share of its speed",
+    "stall_time": "[s] correction held at that bound this long: TWIST_STALLED",
 }
 
 
