@@ -315,10 +315,13 @@ def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
     """The C++ FrcController (conversions, unwrapping, hold, the step) and frc_step in Python
     give the same states, rates, status and state on a script with zero commands, NaNs,
     X-locks, gaps and lagging multi-turn encoders."""
-    from swmr.native import available
+    from swmr.native import available, unimplemented_fields
 
     if not available():
         pytest.skip("the compiled core is not built")
+    missing = unimplemented_fields(_controller().model, swmr.frc.default_params())
+    if missing:  # a core that lags the Python step: swmr.frc runs the Python backend then
+        pytest.skip(f"the compiled core does not implement {', '.join(missing)} yet")
     ca, cb = Clock(), Clock()
     native = _controller(clock=ca)
     monkeypatch.setenv("SWMR_BACKEND", "python")

@@ -254,7 +254,7 @@ def frc_step(
         status = Status.UNCONSTRAINED if finite else Status.UNCONSTRAINED | Status.MEASUREMENT_FAULT
         out = _held_output(core, status)
         return out, module_speeds(model, out.steer_angles, out.twist), FrcState(core=core, turns=turns, at_rest=True)
-    twist = hold_twist(model, params, state.core.steer_angles) if zero else twist_des
+    twist = hold_twist(model, params, state.core.steer_angles) if zero and params.icr_space == "planar" else twist_des
     js = JointState(angles, None, drives)
     out, core = controller_step(model, params, state.core, twist, _ZERO, js)
     v = module_speeds(model, out.steer_angles, out.twist)
