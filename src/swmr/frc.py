@@ -50,11 +50,11 @@ FRC swerve modules are coaxial (steer offset d = 0). The commanded twist derivat
 the controller is zero: joystick commands are steps, and the robust preset's twist loop and
 drive limits shape them.
 
-Speed: with the compiled core, :meth:`~SwerveController.calculate` converts the wpimath
-objects in C++ (through their WPILib struct serialisation, ``wpiutil.wpistruct``, one call
-each way) and costs about what ``toSwerveModuleStates`` + ``optimize`` cost
-(``benchmarks/frc_speed.py`` prints the ratio); the Python backend gives the same results,
-bit for bit, more slowly.
+Speed: with the compiled core, :meth:`~SwerveController.calculate` is one C++ call that
+converts the wpimath objects through their WPILib struct serialisation (``wpiutil.wpistruct``)
+and steps the controller (``benchmarks/frc_speed.py`` prints its cost beside
+``toSwerveModuleStates`` + ``optimize``); the Python backend, used when the core does not
+implement the parameters, gives the same results bit for bit, more slowly.
 """
 
 from __future__ import annotations
@@ -239,8 +239,10 @@ def frc_step(
     * a zero command with the robot at rest holds every module (:func:`_held`, no ICR
       stage: status ``UNCONSTRAINED``, plus ``MEASUREMENT_FAULT`` if a reading is not
       finite);
-    * a zero command with the robot moving: :func:`swmr.controller.step` on
-      :func:`hold_twist` (the base brakes with its wheels on their current ICR);
+    * a zero command with the robot moving: :func:`swmr.controller.step` brakes the base with
+      its wheels on their current ICR — by itself with the projective ICR (``icr_space=
+      "projective"``, the default: a zero twist holds ICR_curr), on :func:`hold_twist` with the
+      planar one;
     * otherwise :func:`swmr.controller.step` on the command (a non-finite one is rejected
       there: ``COMMAND_REJECTED``, braking toward a zero twist).
     """
