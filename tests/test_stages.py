@@ -35,7 +35,7 @@ def test_check_command_rejects_malformed_commands(bad):
 
 def test_check_command_holds_then_times_out():
     held = _command(None, last=(0.3, 0.0, 0.0), age=0.4)
-    assert held.twist == (0.3, 0.0, 0.0) and held.twist_acc == ZERO and held.status == Status(0)
+    assert held.twist == (0.3, 0.0, 0.0) and held.twist_acc == ZERO and held.status == Status.COMMAND_HELD
     assert held.age == pytest.approx(0.425)
     stale = _command(None, last=(0.3, 0.0, 0.0), age=0.49)
     assert stale.status == Status.COMMAND_STALE and stale.twist == ZERO and stale.age > 0.5

@@ -522,7 +522,7 @@ class FrcController : public PyController {
       hold(finite_meas);
     } else {
       const bool finite = std::isfinite(cmd[0]) && std::isfinite(cmd[1]) && std::isfinite(cmd[2]);
-      const Vec3 twist = zero ? hold_twist() : cmd;
+      const Vec3 twist = zero && ctrl_.params().icr_space == swmr::IcrSpace::planar ? hold_twist() : cmd;
       swmr::Measurement meas;
       // What swmr.guards.as_floats decides: N finite floats per field, else malformed.
       meas.kind = finite_meas ? swmr::Measurement::Kind::given : swmr::Measurement::Kind::malformed;
