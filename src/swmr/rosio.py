@@ -9,18 +9,18 @@
 
 Topics written (t = log time + ``start_time_ns``; frame ids ``odom`` and ``base_link``):
 
-====================  =============================  =========================================
-topic                 type                           content
-====================  =============================  =========================================
-/cmd_vel              geometry_msgs/msg/Twist        desired twist xi_dot* (base frame)
-/twist_ref            geometry_msgs/msg/Twist        reference twist xi_dot_ref (eq. 16)
-/joint_states         sensor_msgs/msg/JointState     measured steer angles/rates, drive rates
-/joint_commands       sensor_msgs/msg/JointState     commanded steer angles/rates, drive rates
-/odom                 nav_msgs/msg/Odometry          odometry pose (integrated eq. 6) and twist
-/ground_truth/odom    nav_msgs/msg/Odometry          physics plants only: true pose and twist
-/icr/desired ...      geometry_msgs/msg/PointStamped ICR*, ICR_curr, ICR_ref, ICR_next
-/controller_status    std_msgs/msg/String            status flags, e.g. "PROJECTED|SIDE_SWITCHED"
-====================  =============================  =========================================
+====================  ==============================  =========================================
+topic                 type                            content
+====================  ==============================  =========================================
+/cmd_vel              geometry_msgs/msg/Twist         desired twist xi_dot* (base frame)
+/twist_ref            geometry_msgs/msg/Twist         reference twist xi_dot_ref (eq. 16)
+/joint_states         sensor_msgs/msg/JointState      measured steer angles/rates, drive rates
+/joint_commands       sensor_msgs/msg/JointState      commanded steer angles/rates, drive rates
+/odom                 nav_msgs/msg/Odometry           odometry pose (integrated eq. 6) and twist
+/ground_truth/odom    nav_msgs/msg/Odometry           physics plants only: true pose and twist
+/icr/desired ...      geometry_msgs/msg/PointStamped  ICR*, ICR_curr, ICR_ref, ICR_next
+/controller_status    std_msgs/msg/String             status flags, e.g. "PROJECTED|SIDE_SWITCHED"
+====================  ==============================  =========================================
 
 Drive joint positions are the integral of the drive rates from 0.
 """

@@ -61,6 +61,7 @@ class BenchmarkTrajectory:
     * 8-10 s: pure translation v_ar = (0.2, 0.1) m/s
     * 10-28 s: rotation about hips 1, 2, 3, 4, 2, 1, 4, 3, 1 for 2 s each
     * 28-30 s: zero twist
+
     xi_ddot* is the derivative inside each segment and 0 at the jumps.
     """
 
