@@ -1,0 +1,105 @@
+"""The documentation: the site builds with warnings as errors, the README stays short, no
+page speaks of issue numbers, and every relative link points to a file that exists."""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+README = ROOT / "README.md"
+PAGES = sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts)
+MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES]
+
+# Modules documented on purpose elsewhere or not part of the API: the entry points and the
+# private validation helpers; the ROS 2 node's DDS types are documented by swmr.ros2node.
+UNDOCUMENTED = {"__init__", "__main__", "_validate", "cli", "ros2msgs"}
+
+
+def _require_sphinx() -> None:
+    missing = [m for m in ("sphinx", "myst_parser", "furo") if importlib.util.find_spec(m) is None]
+    if missing:
+        pytest.fail(f"{', '.join(missing)} not installed: pip install \"swmr[docs]\" "
+                    "(the test extra includes it)")
+
+
+def test_the_site_builds_with_warnings_as_errors(tmp_path):
+    _require_sphinx()
+    out = tmp_path / "html"
+    run = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
+         "-d", str(tmp_path / "doctrees"), str(DOCS), str(out)],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )
+    assert run.returncode == 0, run.stderr[-4000:]
+    assert "WARNING" not in run.stderr and "ERROR" not in run.stderr, run.stderr[-4000:]
+    # Every page rendered, and the API reference holds the docstrings (autodoc ran).
+    for page in PAGES:
+        assert (out / page.relative_to(DOCS).with_suffix(".html")).is_file(), page
+    step = (out / "reference" / "api" / "controller.html").read_text()
+    assert "One control period of the ICR controller" in step
+    limits = (out / "reference" / "api" / "limits.html").read_text()
+    assert 'id="swmr.limits.steer_rate_bounds"' in limits
+
+
+def test_every_public_module_has_an_api_page():
+    modules = {p.stem for p in (ROOT / "src" / "swmr").glob("*.py")} - UNDOCUMENTED
+    pages = {p.stem for p in (DOCS / "reference" / "api").glob("*.md")}
+    assert modules <= pages, f"modules without a page in docs/reference/api/: {sorted(modules - pages)}"
+    for name in pages - {"index", "swmr"}:
+        text = (DOCS / "reference" / "api" / f"{name}.md").read_text()
+        assert f".. automodule:: swmr.{name}" in text, name
+
+
+def test_readme_is_short_and_keeps_the_two_command_quick_start():
+    lines = README.read_text().splitlines()
+    assert len(lines) <= 220, f"README.md has {len(lines)} lines (at most 220: details go to docs/)"
+    text = "\n".join(lines)
+    block = re.search(r"## Quick start[^\n]*\n+```bash\n(.*?)\n```", text, re.S)
+    assert block, "README.md: no Quick start section with a bash block"
+    commands = block.group(1).splitlines()
+    assert len(commands) == 2, commands
+    assert "swmr benchmark" in commands[0] and 'pip install ".[plot]"' in commands[0]
+    assert 'pip install ".[test]" && python -m pytest' in commands[1]
+
+
+_ISSUE = re.compile(r"\bissues?\s*#?\s*\d+|(?<![\w&/])#\d+\b", re.I)
+
+
+@pytest.mark.parametrize("path", MARKDOWN, ids=lambda p: str(p.relative_to(ROOT)))
+def test_no_issue_numbers(path):
+    hits = [f"{path.name}:{k}: {line.strip()}" for k, line in enumerate(path.read_text().splitlines(), 1)
+            if _ISSUE.search(line)]
+    assert not hits, "user documentation speaks of the library, not of its issues:\n" + "\n".join(hits)
+
+
+_FENCE = re.compile(r"^(```|~~~).*?^\1", re.S | re.M)
+_CODE = re.compile(r"`[^`\n]*`")
+_LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
+
+
+def relative_links(path: Path) -> list[str]:
+    """The link and image targets of a Markdown file that are paths (no scheme, not only an
+    anchor), outside code."""
+    text = _CODE.sub("", _FENCE.sub("", path.read_text()))
+    targets = [m.group(1) for m in _LINK.finditer(text)]
+    return [t for t in targets if not re.match(r"^[a-z][a-z0-9+.-]*:", t, re.I) and not t.startswith("#")]
+
+
+def test_relative_links_are_found():
+    page = DOCS / "howto" / "robot.md"
+    links = relative_links(page)
+    assert "../concepts/promises.md#validated-ranges" in links
+    assert all("://" not in t for t in links)
+
+
+@pytest.mark.parametrize("path", MARKDOWN, ids=lambda p: str(p.relative_to(ROOT)))
+def test_relative_links_point_to_existing_files(path):
+    broken = [t for t in relative_links(path) if not (path.parent / t.split("#")[0]).exists()]
+    assert not broken, f"{path.relative_to(ROOT)}: links to missing files: {broken}"
