@@ -98,6 +98,36 @@ def _resolve_reexports(app, env, node, contnode):
                                node, contnode)
 
 
+PARAMETER_TABLE = "<!-- swmr-parameter-table: replaced by the table when the site is built (docs/conf.py) -->"
+
+
+def _cell(value: object) -> str:
+    return str(value).replace("|", r"\|").replace("*", r"\*")
+
+
+def parameter_table() -> str:
+    """The table of every ControllerParams field, from the parameter schema (swmr.params)."""
+    from swmr.params import ControllerParams, schema
+
+    robust = ControllerParams.robust()
+    rows = ["| field | default (paper) | `robust()` | unit | paper | valid | meaning |",
+            "|---|---|---|---|---|---|---|"]
+    for r in schema():
+        value = getattr(robust, r["name"])
+        rows.append("| " + " | ".join([
+            f"`{r['name']}`", f"`{r['default']!r}`",
+            "" if value == r["default"] else f"`{value!r}`",
+            _cell(r["unit"]), _cell(r["symbol"]), _cell(r["valid"]), _cell(r["doc"]),
+        ]) + " |")
+    return "\n".join(rows) + "\n"
+
+
+def _insert_parameter_table(app, docname: str, source: list[str]) -> None:
+    if PARAMETER_TABLE in source[0]:
+        source[0] = source[0].replace(PARAMETER_TABLE, parameter_table())
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _escape_bars)
     app.connect("missing-reference", _resolve_reexports)
+    app.connect("source-read", _insert_parameter_table)

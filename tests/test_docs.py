@@ -3,6 +3,7 @@ page speaks of issue numbers, and every relative link points to a file that exis
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import re
 import subprocess
@@ -10,6 +11,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+import swmr
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -46,6 +49,11 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
     assert "One control period of the ICR controller" in step
     limits = (out / "reference" / "api" / "limits.html").read_text()
     assert 'id="swmr.limits.steer_rate_bounds"' in limits
+    # The parameter table is generated from the schema: every field, none left out.
+    table = (out / "reference" / "parameters.html").read_text()
+    assert "swmr-parameter-table" not in table
+    for f in dataclasses.fields(swmr.ControllerParams):
+        assert f'<span class="pre">{f.name}</span>' in table, f.name
 
 
 def test_every_public_module_has_an_api_page():

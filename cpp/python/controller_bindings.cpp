@@ -93,7 +93,55 @@ swmr::ControllerParams params_from(nb::handle p) {
   o.odometry_reference_rates = nb::cast<bool>(nb::getattr(p, "odometry_reference_rates"));
   o.settle_own_hip = nb::cast<bool>(nb::getattr(p, "settle_own_hip"));
   o.jerk_plan_share = attr_float(p, "jerk_plan_share");
+  o.icr_space = nb::cast<std::string>(nb::getattr(p, "icr_space")) == "projective"
+                    ? swmr::IcrSpace::projective
+                    : swmr::IcrSpace::planar;
+  o.twist_correction_max = attr_float(p, "twist_correction_max");
+  o.stall_time = attr_float(p, "stall_time");
   return o;
+}
+
+// The fields of a C++ ControllerParams as the Python's values (for the preset comparison).
+nb::dict params_dict(const swmr::ControllerParams& o) {
+  nb::dict d;
+  d["dt"] = o.dt;
+  d["icr_gain"] = o.icr_gain;
+  d["twist_gain"] = o.twist_gain;
+  d["icr_radius_max"] = o.icr_radius_max;
+  d["icr_rate_max"] = o.icr_rate_max;
+  d["icr_eps"] = o.icr_eps;
+  d["parallel_threshold"] = o.parallel_threshold;
+  d["singular_zone_radius"] = o.singular_zone_radius;
+  d["odometry_damping"] = o.odometry_damping;
+  d["projection_damping"] = o.projection_damping;
+  d["side_switch_radius"] = o.side_switch_radius;
+  d["icr_saturation"] = o.icr_saturation == swmr::icr::Saturation::norm ? "norm" : "component";
+  d["command_timeout"] = o.command_timeout;
+  d["linear_speed_max"] = o.linear_speed_max;
+  d["angular_speed_max"] = o.angular_speed_max;
+  d["measurement_tolerance"] = o.measurement_tolerance;
+  d["encoder_freeze_angle"] = o.encoder_freeze_angle;
+  d["measurement_timeout"] = o.measurement_timeout;
+  d["anchor"] = o.anchor == swmr::Anchor::reference ? "reference" : "measured";
+  d["reference_sync_time"] = o.reference_sync_time;
+  d["twist_feedforward"] = o.twist_feedforward;
+  d["exact_translation"] = o.exact_translation;
+  d["project_without_dropped"] = o.project_without_dropped;
+  d["singular_mode"] = o.singular_mode == swmr::SingularMode::settle ? "settle" : "push";
+  d["enforce_drive_limits"] = o.enforce_drive_limits;
+  d["enforce_steer_jerk"] = o.enforce_steer_jerk;
+  d["enforce_steer_range"] = o.enforce_steer_range;
+  d["steer_braking"] = o.steer_braking;
+  d["icr_least_squares"] = o.icr_least_squares;
+  d["steer_resync"] = o.steer_resync;
+  d["translation_handover"] = o.translation_handover;
+  d["odometry_reference_rates"] = o.odometry_reference_rates;
+  d["settle_own_hip"] = o.settle_own_hip;
+  d["jerk_plan_share"] = o.jerk_plan_share;
+  d["icr_space"] = o.icr_space == swmr::IcrSpace::projective ? "projective" : "planar";
+  d["twist_correction_max"] = o.twist_correction_max;
+  d["stall_time"] = o.stall_time;
+  return d;
 }
 
 PyObject* float_tuple(const double* v, std::size_t n) {
@@ -148,7 +196,7 @@ class PyController {
     }
     for (const char* f : {"steer_angles", "steer_rates", "twist", "drive_rates", "last_command",
                           "command_age", "steer_accels", "raw_steer_angles", "unseen_travel",
-                          "fault_age"}) {
+                          "fault_age", "stall_age"}) {
       state_slots_.push_back(state_type_.attr(f));
     }
     buf_.assign(3 * n_, 0.0);
@@ -191,7 +239,7 @@ class PyController {
     if (obj == nullptr) throw nb::python_error();
     nb::object o = nb::steal(obj);
     auto w = [](const swmr::WheelValues& v) { return float_tuple(v.values.data(), v.size); };
-    PyObject* values[10] = {float_tuple(s.steer_angles.data(), n_),
+    PyObject* values[11] = {float_tuple(s.steer_angles.data(), n_),
                             float_tuple(s.steer_rates.data(), n_),
                             vec3_tuple(s.twist),
                             w(s.drive_rates),
@@ -200,7 +248,8 @@ class PyController {
                             w(s.steer_accels),
                             w(s.raw_steer_angles),
                             w(s.unseen_travel),
-                            PyFloat_FromDouble(s.fault_age)};
+                            PyFloat_FromDouble(s.fault_age),
+                            PyFloat_FromDouble(s.stall_age)};
     fill(o, state_slots_, values);
     return o;
   }
@@ -233,6 +282,7 @@ class PyController {
     s.raw_steer_angles.size = read("raw_steer_angles", s.raw_steer_angles.values.data(), true);
     s.unseen_travel.size = read("unseen_travel", s.unseen_travel.values.data(), true);
     s.fault_age = attr_float(st, "fault_age");
+    s.stall_age = attr_float(st, "stall_age");
   }
 
   std::size_t num_wheels() const { return n_; }
@@ -341,7 +391,8 @@ const char* const CONTROLLER_PARAMS_FIELDS[] = {
     "anchor", "reference_sync_time", "twist_feedforward", "exact_translation",
     "project_without_dropped", "singular_mode", "enforce_drive_limits", "enforce_steer_jerk",
     "enforce_steer_range", "steer_braking", "icr_least_squares", "steer_resync",
-    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share"};
+    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share",
+    "icr_space", "twist_correction_max", "stall_time"};
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
     "drive_rate_max", "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max",
@@ -353,6 +404,9 @@ void bind_controller(nb::module_& m) {
   for (const char* f : ROBOT_MODEL_FIELDS) mf.append(f);
   m.attr("CONTROLLER_PARAMS_FIELDS") = nb::tuple(pf);
   m.attr("ROBOT_MODEL_FIELDS") = nb::tuple(mf);
+  // The C++ presets (swmr::ControllerParams{} and ::robust()) as {field: value}.
+  m.attr("PAPER_PARAMS") = params_dict(swmr::ControllerParams{});
+  m.attr("ROBUST_PARAMS") = params_dict(swmr::ControllerParams::robust());
   nb::class_<PyController>(m, "Controller",
                            "The compiled control step for one robot (see swmr.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)
