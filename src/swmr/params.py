@@ -251,7 +251,7 @@ class ControllerParams:
         values: dict[str, object] = dict(
             icr_space="projective",
             anchor="reference",
-            reference_sync_time=5.0,
+            reference_sync_time=2.0,
             twist_feedforward=True,
             project_without_dropped=True,
             twist_gain=10.0,

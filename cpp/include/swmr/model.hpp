@@ -79,7 +79,7 @@ struct ControllerParams {
     ControllerParams p;
     p.icr_space = IcrSpace::projective;
     p.anchor = Anchor::reference;
-    p.reference_sync_time = 5.0;
+    p.reference_sync_time = 2.0;
     p.twist_feedforward = true;
     p.project_without_dropped = true;
     p.twist_gain = 10.0;
