@@ -94,3 +94,8 @@ def test_the_presets_are_consistent():
     swmr.ControllerParams()
     swmr.ControllerParams.robust()
     swmr.ControllerParams.robust(dt=0.002)
+
+
+def test_the_markdown_table_has_one_cell_per_column():
+    for row in schema_markdown().splitlines():
+        assert row.replace("\\|", "").count("|") == 7, row

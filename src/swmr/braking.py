@@ -1,5 +1,5 @@
 """Braking-aware steering and re-synchronisation for short control periods (beyond the
-paper; issue 14). Plain floats only: these run inside the control step.
+paper). Plain floats only: these run inside the control step.
 
 Eq. (14) gives each wheel the one-step ("deadbeat") rate Delta beta / t_s toward its eq. (13)
 angle, which the controller clamps to the wheel's admissible interval (eq. 12, narrowed by

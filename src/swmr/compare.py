@@ -219,7 +219,7 @@ def format_table(rows: Sequence[dict], width: int | None = None) -> str:
     return "\n\n".join(blocks)
 
 
-# ----- control quality across control periods (issue 14) -------------------------------------
+# ----- control quality across control periods ---------------------------------------------------
 PERIOD_VIOLATIONS = (
     ("steer_rate_violations", "rate"),
     ("steer_accel_violations", "acc"),

@@ -149,7 +149,7 @@ def _measured_twist(
 
     With ``anchor="reference"`` the angles are the controller's own (concurrent) ones: lagging
     measured angles are not concurrent and the damped pseudo-inverse amplifies their
-    inconsistency (PAPER_NOTES weakness 4). The measured rates are used either way."""
+    inconsistency (the paper's odometry weakness under lag: docs/concepts/pipeline.md). The measured rates are used either way."""
     if meas.steer_angles is None:
         return None
     angles, steer_rates, drive_rates = meas.raw

@@ -100,7 +100,7 @@ def current_icr(
     parallel_threshold: float,
     icr_radius_max: float,
 ) -> Point:
-    """Current ICR from steer angles (eq. 9, corrected as in PAPER_NOTES).
+    """Current ICR from steer angles (eq. 9, corrected: docs/concepts/pipeline.md).
 
     The pair (i, j) whose axle *lines* differ most, |wrap_pi(beta_i - beta_j)| in [0, pi/2],
     is intersected. If even that difference is below beta_th (``parallel_threshold``) the
@@ -366,7 +366,7 @@ def least_squares_icr(
     parallel_threshold: float,
     icr_radius_max: float,
 ) -> Point:
-    """Current ICR as the point nearest to *all* axle lines (eq. 9 generalised; issue 14).
+    """Current ICR as the point nearest to *all* axle lines (eq. 9 generalised).
 
     Eq. (9) intersects the one pair of axle lines that differ most. When the lines are not
     concurrent (joint lag, a wheel the QP had to drop, a relaxed step) that point follows

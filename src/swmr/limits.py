@@ -64,7 +64,7 @@ def jerk_rate_interval(
     a_k in [a_{k-1} - J t_s, a_{k-1} + J t_s] cap [-a_max, a_max]; and the rate must leave room
     to ramp a positive acceleration down to zero before reaching v_max:
     r_k + t_s sum_{j>=1} max(a_k - j J_p t_s, 0) <= v_max (and the mirror image at -v_max),
-    with J_p = ``plan_jerk`` (default J; beyond the paper, issue 14): a lower J_p eases off
+    with J_p = ``plan_jerk`` (default J; beyond the paper): a lower J_p eases off
     v_max earlier, leaving the wheels coupled to this one through the common ICR the jerk to
     follow (at J_p = J it ramps down at the last sample at full jerk, which a wheel with a
     longer lever arm on the same ICR motion cannot match). Viable: from a state meeting the J_p
@@ -308,7 +308,7 @@ def steer_rate_bounds(
     all (a wheel measured beyond a stop, a bound missed by round-off, a state corrupted from
     outside), the wheel brakes instead (``dead_end``, below). ``jerk_plan``: the jerk at which
     the rate limit's ramp-down is planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for
-    wheels without steer stops. ``accept_roundoff`` (issue 14): an
+    wheels without steer stops. ``accept_roundoff``: an
     interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
     bound reached exactly) is the single rate ``lo`` rather than a dead end, if that rate
     keeps the stops.
@@ -414,7 +414,7 @@ def clamp_steer_rates(
     rate nearest 0, silently. ``narrowed``: the intervals include jerk or range limits, so a
     clamp inside eq. (12) is reported as ``limited``.
 
-    With ``braking`` (issue 14) a rate beyond its interval by more than round-off is not
+    With ``braking`` a rate beyond its interval by more than round-off is not
     clamped to the edge (a bang-bang law that overshoots and cycles) but replaced by the rate
     of the time-optimal stop at the same target angle under the acceleration and ``jerk_max``
     limits (:func:`swmr.braking.approach_rate`); with ``fixed_aim`` too (the target does not

@@ -204,7 +204,7 @@ class ControllerParams:
 
     @classmethod
     def paper(cls, **overrides: object) -> "ControllerParams":
-        """The paper's configuration (Table I, eqs. 7-16 as printed, resolved per PAPER_NOTES).
+        """The paper's configuration (Table I, eqs. 7-16 as printed, resolved as in docs/concepts/pipeline.md).
 
         Same as ``ControllerParams()``; ``overrides`` replace fields by name.
         """
@@ -235,7 +235,7 @@ class ControllerParams:
           boundary instead of being thrown across it every few samples;
         * every limit of the model is enforced (drive rate and acceleration, steer jerk and
           range);
-        * control at every period 1-25 ms (issue 14; README "Short control periods"):
+        * control at every period 1-25 ms (docs/howto/short-periods.md):
           ``steer_braking`` (a clamped eq. 14 rate follows the time-optimal stop at its eq. 13
           angle, :func:`swmr.braking.approach_rate`), ``jerk_plan_share`` = 0.1 (the jerk
           limit's v_max ramp-down planned at 10 % of the jerk, so the wheels coupled through
@@ -362,7 +362,7 @@ def schema_markdown() -> str:
     """The parameter table of the documentation, from :func:`schema`."""
     rows = ["| field | default | unit | symbol | valid | meaning |", "|---|---|---|---|---|---|"]
     for r in schema():
-        doc = r["doc"].replace("|", "\\|")
+        doc, valid = (r[k].replace("|", "\\|") for k in ("doc", "valid"))
         rows.append(f"| `{r['name']}` | `{r['default']!r}` | {r['unit']} | {r['symbol']} | "
-                    f"{r['valid']} | {doc} |")
+                    f"{valid} | {doc} |")
     return "\n".join(rows) + "\n"

@@ -21,7 +21,7 @@ ZERO: Vec3 = (0.0, 0.0, 0.0)
 def tc4b(v_i: float, v_f: float, t_i: float, t_f: float, t: float) -> tuple[float, float]:
     """T_c4b velocity blend of eq. (17) and its time derivative, as a C^2 profile.
 
-    Corrected as in PAPER_NOTES: zero first and second derivative at t_i and t_f, quartic
+    Corrected (docs/concepts/pipeline.md): zero first and second derivative at t_i and t_f, quartic
     blends of length T_b = 0.1 (t_f - t_i) at both ends, linear in between. With
     m = (v_f - v_i) / (T - T_b) the quartic v_i + (m/T_b^2) tau^3 - (m/(2 T_b^3)) tau^4 joins
     the line with matching slope and zero curvature. Returns (value, d value / dt).

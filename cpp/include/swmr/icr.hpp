@@ -32,7 +32,7 @@ Point desired_icr_rate(const Vec3& twist, const Vec3& twist_acc, double icr_rate
 std::optional<Point> axle_intersection(Point hip_i, double beta_i, Point hip_j,
                                        double beta_j) noexcept;
 
-/// Current ICR from steer angles (eq. 9, corrected as in PAPER_NOTES). n = steer_angles.size()
+/// Current ICR from steer angles (eq. 9, corrected: docs/concepts/pipeline.md). n = steer_angles.size()
 /// >= 1; hips must hold n points.
 Point current_icr(Span<const Point> hips, Span<const double> steer_angles,
                   double parallel_threshold, double icr_radius_max) noexcept;
@@ -113,7 +113,7 @@ void steer_rates_toward(Point icr, Span<const Point> hips, Span<const double> an
 /// Whether the command is a pure translation: theta_dot* = 0 and v* != 0.
 bool is_pure_translation(const Vec3& twist_des) noexcept;
 
-/// Current ICR as the point nearest to all axle lines (eq. 9 generalised; issue 14); eq. (9)
+/// Current ICR as the point nearest to all axle lines (eq. 9 generalised); eq. (9)
 /// itself when the lines are parallel within beta_th.
 Point least_squares_icr(Span<const Point> hips, Span<const double> steer_angles,
                         double parallel_threshold, double icr_radius_max) noexcept;

@@ -105,7 +105,7 @@ struct ClampReport {
 };
 
 /// Clamp each steer rate to its interval, last (in place); an invalid rate (ICR on the hip)
-/// becomes the admissible rate nearest 0. With braking (issue 14) a rate beyond its interval
+/// becomes the admissible rate nearest 0. With braking a rate beyond its interval
 /// takes braking::approach_rate instead of the edge; with fixed_aim too, every rate does.
 ClampReport clamp_steer_rates(Span<double> rates, Span<const bool> valid,
                               Span<const double> rate_lo, Span<const double> rate_hi,

@@ -58,7 +58,7 @@ struct ControllerParams {
   bool enforce_drive_limits = false;
   bool enforce_steer_jerk = false;
   bool enforce_steer_range = true;
-  // Control at every period 1-25 ms (issue 14), off in the paper's configuration:
+  // Control at every period 1-25 ms, off in the paper's configuration:
   bool steer_braking = false;            // clamped eq. (14) rates follow the time-optimal stop
   bool icr_least_squares = false;        // eq. (9) as the point nearest all axle lines
   bool steer_resync = false;             // re-converge on ICR_curr after a dropped/relaxed QP
