@@ -274,8 +274,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated: " + ", ".join(ROBOTS))
     ap.add_argument("--dts", default="usual,0.002", help="comma-separated periods [s]; 'usual' = the robot's own")
-    ap.add_argument("--plants", default="ideal,lag")
-    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--plants", default="ideal,lag", help="comma-separated: ideal, lag")
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS),
+                    help="comma-separated: " + ", ".join(SCENARIOS))
     ap.add_argument("--config", default="robust", choices=("robust", "paper"))
     ap.add_argument("--figure", metavar="PNG",
                     help="also draw the ICR paths of the flip on the MPO-700, planar vs projective")

@@ -357,3 +357,8 @@ def test_compare_rejects_bad_periods(bad, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "--dt" in err and "Traceback" not in err
+
+
+def test_config_takes_config_like_every_other_command(capsys):
+    assert main(["config", "--dump", "--config", "robust"]) == 0
+    assert 'icr_space = "projective"' in capsys.readouterr().out

@@ -401,8 +401,8 @@ def _add_config_command(sub) -> None:
                        description="Print a controller configuration (defaults: the paper's Table I) "
                        "as TOML with units, to edit and pass with --config.")
     k.add_argument("--dump", action="store_true", help="print the configuration (the default action)")
-    k.add_argument("--preset", choices=("paper", "robust"), default="paper",
-                   help="configuration to print (default: paper)")
+    k.add_argument("--preset", "--config", dest="preset", choices=("paper", "robust"),
+                   default="paper", help="configuration to print (default: paper)")
     k.set_defaults(func=cmd_config)
 
 
