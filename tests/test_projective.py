@@ -304,3 +304,25 @@ def test_arc_rate_with_vanishing_sensitivities_does_not_raise():
     rate = pj.arc_rate(hips, s, (0.0, 0.0, 1.0), 0.1, [0.0] * 4, rate_max=2.0, accel_max=25.0,
                        jerk_max=1000.0, gain=20.0, dt=0.01, length=L)
     assert math.isfinite(rate)
+
+
+def test_oriented_takes_the_twists_side():
+    s = pj.normalized(0.0, 1.0, 0.0)
+    assert pj.oriented(s, (1.0, 0.0, 0.0), L) == s  # driving forward: ICR (0, 1, 0) up to scale
+    assert pj.oriented(s, (-1.0, 0.0, 0.0), L) == (-0.0, -1.0, -0.0)
+
+
+def test_a_right_angle_turn_of_a_translation_keeps_the_drive_direction():
+    """Forward -> sideways: both great-circle arcs of the ICR at infinity are equally long; the
+    wheels turn a quarter turn and keep driving the same way (no drive reversal)."""
+    model = straight.frc_swerve()
+    ctrl = swmr.Controller(model, swmr.ControllerParams.robust(dt=0.02))
+    ctrl.reset([0.0] * 4)
+    signs = []
+    for k in range(150):
+        out = ctrl.step((3.0, 0.0, 0.0) if k < 50 else (0.0, 3.0, 0.0))
+        if k >= 10:
+            signs.append([math.copysign(1.0, d) for d in out.drive_rates if abs(d) > 1e-6])
+    flips = sum(a != b for prev, cur in zip(signs, signs[1:]) for a, b in zip(prev, cur))
+    assert flips == 0
+    assert out.twist == pytest.approx((0.0, 3.0, 0.0), abs=1e-6)

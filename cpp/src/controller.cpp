@@ -441,7 +441,8 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   const Span<bool> proj_valid(proj_valid_.get(), n);
   // Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
   // ICR_curr) and its velocity on the sphere.
-  const pj::Sphere icr_current = pj::current_icr(hips, cv(anchor_, n), length);
+  const pj::Sphere icr_current =
+      pj::oriented(pj::current_icr(hips, cv(anchor_, n), length), state_.twist, length);
   const pj::Sphere icr_desired = pj::desired_icr(twist_cmd, length, icr_current);
   const pj::Sphere icr_rate_desired =
       pj::desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired);

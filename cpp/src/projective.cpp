@@ -133,6 +133,12 @@ Sphere current_icr(Span<const Point> hips, Span<const double> steer_angles,
   return s ? *s : ORIGIN;
 }
 
+Sphere oriented(const Sphere& s, const Vec3& twist, double length) noexcept {
+  const double vx = twist[0], vy = twist[1], w = twist[2];
+  if (-vy * s[0] + vx * s[1] + length * w * s[2] < 0.0) return {-s[0], -s[1], -s[2]};
+  return s;
+}
+
 std::pair<Sphere, double> arc_toward(const Sphere& c, const Sphere& target_in) noexcept {
   Sphere target = target_in;
   double k = _dot(c, target);

@@ -422,7 +422,7 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     length = sphere_length(hips)
     # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
     # ICR_curr) and its velocity on the sphere.
-    icr_current = pj.current_icr(hips, anchor, length)
+    icr_current = pj.oriented(pj.current_icr(hips, anchor, length), state.twist, length)
     icr_desired = pj.desired_icr(twist_cmd, length, icr_current)
     icr_rate_desired = pj.desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired)
     current_p, desired_p = pj.reported(icr_current, length), pj.reported(icr_desired, length)

@@ -183,6 +183,17 @@ def current_icr(hips: Sequence[Point], steer_angles: Sequence[float], length: fl
     return ORIGIN if s is None else s
 
 
+def oriented(s: Sphere, twist: Sequence[float], length: float) -> Sphere:
+    """The representative of ``s`` on the side of the twist's own ICR (-y_dot, x_dot,
+    L theta_dot): the drive direction the wheels have. Eq. (10) then takes the nearer
+    representative of ICR* from it, and on a tie (a 90 deg turn of a translation, both arcs
+    equal) keeps the wheels' drive direction instead of reversing them."""
+    vx, vy, w = twist
+    if -vy * s[0] + vx * s[1] + length * w * s[2] < 0.0:
+        return (-s[0], -s[1], -s[2])
+    return s
+
+
 def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
     """(unit tangent at ``c`` toward ``target``'s nearer representative, the arc [rad] in
     [0, pi/2]); the tangent is zero when they coincide."""

@@ -63,6 +63,10 @@ Sphere axle_normal(Point hip, double beta, double length) noexcept;
 Sphere current_icr(Span<const Point> hips, Span<const double> steer_angles,
                    double length) noexcept;
 
+/// The representative of s on the side of the twist's own ICR (-y_dot, x_dot, L theta_dot): the
+/// wheels' drive direction, kept by eq. (10) on a tie between the two arcs.
+Sphere oriented(const Sphere& s, const Vec3& twist, double length) noexcept;
+
 /// (unit tangent at c toward target's nearer representative, the arc [rad] in [0, pi/2]).
 std::pair<Sphere, double> arc_toward(const Sphere& c, const Sphere& target) noexcept;
 
