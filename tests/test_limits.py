@@ -203,9 +203,21 @@ def test_a_bound_missed_by_round_off_brakes_within_the_jerk_limit():
     assert lo > hi  # by round-off only
     bounds = steer_rate_bounds([1.79], [prev], [acc], rate_max=vmax, accel_max=amax, dt=dt, jerk_max=jmax)
     assert bounds.dead_end and not bounds.beyond_stop
-    assert bounds.lo == bounds.hi == [vmax]
-    jerk = ((vmax - prev) / dt - acc) / dt
-    assert abs(jerk) <= jmax * (1 + 1e-9)
+    r = bounds.lo[0]
+    assert bounds.lo == bounds.hi and vmax <= r <= vmax * (1 + 1e-15)  # v_max, to round-off
+    jerk = ((r - prev) / dt - acc) / dt
+    assert abs(jerk) <= jmax * (1 + 1e-12)
+
+
+def test_a_ramp_to_v_max_at_the_shortest_period_keeps_the_jerk():
+    """dt = 1e-4: a ramp to v_max riding its viability bound ends with the jerk box above
+    v_max by round-off (4.6e-14 rad/s, recorded by the wide fuzz); the rate limit is kept to
+    round-off and the jerk limit exactly, not the other way round (which broke J by 3e-9)."""
+    prev, acc, dt = 0.205242237697257, 0.30838314859865656, 1e-4
+    vmax, amax, jmax = 0.2052556354310129, 17.365328863370994, 1744.0581057470185
+    r, beyond = dead_end_rate(0.0, prev, acc, rate_max=vmax, accel_max=amax, dt=dt, jerk_max=jmax)
+    assert not beyond and vmax <= r <= vmax * (1 + 1e-12)
+    assert abs(((r - prev) / dt - acc) / dt) <= jmax * (1 + 1e-12)
 
 
 @given(st.floats(-2.0, 2.0), st.floats(-25.0, 25.0), st.floats(1.0, 5000.0), st.floats(-2.0, 2.0))

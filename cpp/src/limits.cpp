@@ -139,10 +139,15 @@ std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double pre
       const double step = dt * jerk_max * dt;
       const double box_lo = prev_rate + dt * prev_accel - step;
       const double box_hi = prev_rate + dt * prev_accel + step;
+      // A jerk box beyond eq. (12) by round-off only: the smaller relative break is taken,
+      // the rate limit (to round-off, _SLACK) when J t_s^2 < v_max (see limits.py).
+      const bool keep_jerk = jerk_max * dt * dt < rate_max;
       if (box_lo > hi) {
-        lo = hi;
+        const bool near = keep_jerk && box_lo - hi <= _SLACK * (1.0 + std::fabs(hi));
+        lo = hi = near ? box_lo : hi;
       } else if (box_hi < lo) {
-        hi = lo;
+        const bool near = keep_jerk && lo - box_hi <= _SLACK * (1.0 + std::fabs(lo));
+        lo = hi = near ? box_hi : lo;
       } else {
         lo = py_max(lo, box_lo);
         hi = py_min(hi, box_hi);

@@ -257,10 +257,17 @@ def dead_end_rate(
             step = dt * jerk_max * dt
             box_lo = prev_rate + dt * prev_accel - step
             box_hi = prev_rate + dt * prev_accel + step
+            # A jerk box beyond eq. (12) by round-off only (a ramp to v_max riding its bound
+            # at the shortest periods): the gap d breaks the rate limit by d / v_max at the box
+            # and the jerk limit by d / (J t_s^2) at eq. (12)'s edge; the smaller one is taken
+            # (the rate limit met to round-off, _SLACK, when J t_s^2 < v_max).
+            keep_jerk = jerk_max * dt * dt < rate_max
             if box_lo > hi:
-                lo = hi
+                near = keep_jerk and box_lo - hi <= _SLACK * (1.0 + abs(hi))
+                lo = hi = box_lo if near else hi
             elif box_hi < lo:
-                hi = lo
+                near = keep_jerk and lo - box_hi <= _SLACK * (1.0 + abs(lo))
+                lo = hi = box_hi if near else lo
             else:
                 lo, hi = max(lo, box_lo), min(hi, box_hi)
     if math.isfinite(angle_min) or math.isfinite(angle_max):
