@@ -160,12 +160,14 @@ static void test_limits() {
   const auto back = limits::dead_end_rate(1.75, 0.0, 0.0, 2.0, 25.0, 0.025, pymath::inf, -1.6,
                                           1.6);
   CHECK(back.second && back.first < 0.0 && back.first >= -0.025 * 25.0);
-  // The jerk limit's interval missing v_max by round-off: v_max, not 0 (the jerk limit holds).
+  // The jerk limit's interval missing v_max by round-off: v_max to round-off, not 0 (the jerk
+  // limit holds; the rate limit is met to round-off, as the Python's dead_end_rate).
   const auto edge = limits::dead_end_rate(1.79, 0.0009815044393604803, 0.003922249100912377,
                                           0.001, 2.2206143174550976, 0.01, 0.20726930369603816,
                                           -pymath::inf, pymath::inf);
   CHECK(!edge.second);
-  CHECK_BITS(edge.first, 0.001);
+  CHECK_NEAR(edge.first, 0.001, 1e-18);
+  CHECK(edge.first >= 0.001);
   const std::array<double, 2> fr{{10.0, -10.0}}, co{{0.0, 0.0}}, pr{{0.0, 0.0}};
   const auto s = limits::drive_scale(fr, co, pr, 5.0, 1000.0, 0.025);
   CHECK_BITS(*s, 0.5);
