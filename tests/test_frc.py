@@ -311,17 +311,15 @@ def _script(seed, steps):
     return out
 
 
+@pytest.mark.skipif(swmr.native.disabled_at_install(),
+                    reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
     """The C++ FrcController (conversions, unwrapping, hold, the step) and frc_step in Python
     give the same states, rates, status and state on a script with zero commands, NaNs,
     X-locks, gaps and lagging multi-turn encoders."""
-    from swmr.native import available, unimplemented_fields
+    from swmr.native import unimplemented_fields
 
-    if not available():
-        pytest.skip("the compiled core is not built")
-    missing = unimplemented_fields(_controller().model, swmr.frc.default_params())
-    if missing:  # a core that lags the Python step: swmr.frc runs the Python backend then
-        pytest.skip(f"the compiled core does not implement {', '.join(missing)} yet")
+    assert unimplemented_fields(_controller().model, swmr.frc.default_params()) == []
     ca, cb = Clock(), Clock()
     native = _controller(clock=ca)
     monkeypatch.setenv("SWMR_BACKEND", "python")
