@@ -207,13 +207,15 @@ def _companions(name, value, base):
             "stall_time": {"twist_correction_max": 0.2}}.get(name, {})
 
 
-def test_a_setting_alone_is_refused_where_it_needs_a_companion():
+def test_a_setting_alone_is_warned_about_where_it_needs_a_companion(recwarn):
     for name, value, base in (("jerk_plan_share", 0.5, "paper"), ("stall_time", 1.0, "paper"),
                               ("twist_correction_max", math.inf, "robust")):
         make = swmr.ControllerParams.robust if base == "robust" else swmr.ControllerParams
-        with pytest.raises(swmr.ConfigError, match="has no effect without"):
+        with pytest.warns(FutureWarning, match="has no effect without"):
             make(**{name: value})
+        recwarn.clear()
         make(**{name: value}, **_companions(name, value, base))
+        assert not recwarn.list
 
 
 @pytest.mark.parametrize("owner, name, value", list(_edge_cases()))

@@ -3,7 +3,7 @@
 import dataclasses
 import json
 import math
-import re
+import warnings
 from pathlib import Path
 
 import pytest
@@ -320,21 +320,6 @@ def _decode(x):
 RECORDS = sorted((Path(__file__).parent / "data").glob("fuzz_*.json"))
 
 
-def _without_idle_settings(fields: dict) -> swmr.ControllerParams:
-    """The recorded parameters, less the settings that have no effect with the others (the
-    records predate validation refusing them; at their defaults the step is the same)."""
-    defaults = swmr.ControllerParams()
-    for _ in range(len(fields) + 1):
-        try:
-            return swmr.ControllerParams(**fields)
-        except swmr.ConfigError as exc:
-            name = re.search(r"ControllerParams\.(\w+) = .* has no effect", str(exc))
-            if name is None:
-                raise
-            fields[name.group(1)] = getattr(defaults, name.group(1))
-    raise AssertionError(fields)
-
-
 @pytest.mark.parametrize("record", RECORDS, ids=lambda p: p.stem)
 def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     """Sequences an independent fuzz recorded (a robot, parameters, a reset and every step's
@@ -347,7 +332,9 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     fields = _decode(rec["model"])
     fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
     model = swmr.RobotModel(**fields)
-    params = _without_idle_settings(_decode(rec["params"]))
+    with warnings.catch_warnings():  # some records set switches that have no effect
+        warnings.simplefilter("ignore", FutureWarning)
+        params = swmr.ControllerParams(**_decode(rec["params"]))
     inputs = _decode(rec["inputs"])
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
     jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf

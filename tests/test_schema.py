@@ -84,16 +84,17 @@ def test_the_drift_check_catches_a_missing_field():
     (dict(icr_space="projective", exact_translation=True), "icr_space"),
     (dict(icr_space="projective", icr_saturation="norm"), "icr_space"),
 ])
-def test_a_setting_without_effect_is_refused_naming_what_it_needs(kwargs, needs):
+def test_a_setting_without_effect_is_warned_about_naming_what_it_needs(kwargs, needs):
     name = next(iter(kwargs)) if "icr_space" not in kwargs else [k for k in kwargs if k != "icr_space"][0]
-    with pytest.raises(swmr.ConfigError, match=rf"{name} = .* has no effect without {needs}"):
+    with pytest.warns(FutureWarning, match=rf"{name} = .* has no effect without {needs}"):
         swmr.ControllerParams(**kwargs)
 
 
-def test_the_presets_are_consistent():
+def test_the_presets_are_consistent(recwarn):
     swmr.ControllerParams()
     swmr.ControllerParams.robust()
     swmr.ControllerParams.robust(dt=0.002)
+    assert not [w for w in recwarn if issubclass(w.category, FutureWarning)]
 
 
 def test_the_markdown_table_has_one_cell_per_column():

@@ -8,6 +8,7 @@ the value and its valid range. ``ControllerParams()`` is the paper's configurati
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
@@ -55,8 +56,8 @@ class ControllerParams:
     The validated ranges are generous: within them the step cannot overflow, divide by zero
     or loop without end (commands are bounded by ``guards.COMMAND_MAGNITUDE_MAX``, so every
     ICR stays within a few R_inf: lambda t_s R_inf <= 1e10 m; the damping squared stays a
-    normal float, > 1e-300). A switch or choice that has no effect with the other fields is
-    refused, naming the field it needs.
+    normal float, > 1e-300). A switch or choice that has no effect with the other fields gets a
+    ``FutureWarning`` naming the field it needs (an error in a later release).
     """
 
     # The paper's Table I.
@@ -168,7 +169,7 @@ class ControllerParams:
         self._check_combinations()
 
     def _check_combinations(self) -> None:
-        """Refuse a switch or choice that has no effect with the other fields."""
+        """Warn about a switch or choice that has no effect with the other fields."""
         projective = self.icr_space == "projective"
         needs = [
             ("translation_handover", self.translation_handover, "exact_translation = true",
@@ -191,11 +192,12 @@ class ControllerParams:
             needs.append((name, on, 'icr_space = "planar"', not projective))
         for name, on, need, met in needs:
             if on and not met:
-                value = getattr(self, name)
-                raise ConfigError(
-                    f"{_OWNER}.{name} = {value!r} has no effect without {need}: set that too, "
-                    f"or leave {name} at its default ({_DEFAULTS[name]!r})"
-                )
+                # Accepted until now: a warning first (saved configurations keep loading),
+                # an error in a later release.
+                warnings.warn(
+                    f"{_OWNER}.{name} = {getattr(self, name)!r} has no effect without {need}: "
+                    f"set that too, or leave {name} at its default ({_DEFAULTS[name]!r}); this "
+                    "will be an error in a later release", FutureWarning, stacklevel=4)
 
     @property
     def sync_gain(self) -> float:
