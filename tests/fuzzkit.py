@@ -6,6 +6,7 @@ import dataclasses
 import math
 import random
 import struct
+import warnings
 from collections import Counter
 
 import swmr
@@ -163,7 +164,9 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
             fields["dt"] = rng.choice([1e-4, 1e-3, 2e-3, 0.01, 0.025, 0.1, rng.uniform(1e-4, 0.05)])
         for _ in range(50):
             try:
-                params = swmr.ControllerParams(**fields)
+                with warnings.catch_warnings():  # idle switches are drawn on purpose
+                    warnings.simplefilter("ignore", FutureWarning)
+                    params = swmr.ControllerParams(**fields)
                 params.check_against(model)
                 return params
             except swmr.ConfigError as exc:
