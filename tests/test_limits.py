@@ -90,6 +90,55 @@ def test_drive_scale_keeps_ratio_and_limits():
     s = drive_scale(free, coupled, prev, 10.0, 40.0, DT)  # accel: 1 rad/s per step
     assert s == pytest.approx(0.05)
     assert drive_scale([1.0], [20.0], [0.0], 10.0, math.inf, DT) is None  # steering alone too fast
+    # ... braking: only a reversed twist (s = -10) keeps it
+    assert drive_scale([1.0], [20.0], [0.0], 10.0, math.inf, DT, brake=True) == pytest.approx(-10.0)
+    assert drive_scale([1.0, 1.0], [20.0, -20.0], [0.0, 0.0], 10.0, math.inf, DT, brake=True) is None
+
+
+def test_drive_scale_brakes_at_the_acceleration_limit():
+    # wheels at 50 rad/s, the command asks for 10 rad/s: they can shed 1 rad/s per period only
+    free, coupled, prev = [10.0, 10.0], [0.0, 0.0], [50.0, 50.0]
+    assert drive_scale(free, coupled, prev, 60.0, 40.0, DT) is None  # no s in [0, 1]
+    assert drive_scale(free, coupled, prev, 60.0, 40.0, DT, brake=True) == pytest.approx(4.9)
+    assert drive_scale([-10.0], [0.0], [50.0], 60.0, 40.0, DT, brake=True) == pytest.approx(-4.9)
+    assert drive_scale(free, coupled, prev, 60.0, math.inf, DT, brake=True) == 1.0  # the command
+
+
+def test_limit_drive_rates_brakes_with_a_consistent_twist():
+    """Concurrent wheels that cannot decelerate to the command keep the twist they roll with
+    (the ICR kept, nothing clamped): the base sheds accel_max t_s per period; without
+    ``brake`` the drives are clamped and the twist no longer matches them."""
+    from swmr.limits import limit_drive_rates
+
+    args = ([10.0, 10.0], [0.0, 0.0], (0.5, 0.0, 0.0), [50.0, 50.0])
+    kw = dict(steer_offset=0.0, wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT)
+    out = limit_drive_rates(*args, **kw, brake=True)
+    assert not out.clamped and out.scaled
+    assert out.drive_rates == pytest.approx([49.0, 49.0])
+    assert out.twist == pytest.approx((49.0 * 0.05, 0.0, 0.0))  # the twist of those drives
+    old = limit_drive_rates(*args, **kw)
+    assert old.clamped and old.drive_rates == pytest.approx([49.0, 49.0]) and old.twist == (0.5, 0.0, 0.0)
+
+
+def test_a_drive_limited_robot_brakes_rigidly_to_a_reversed_command(mpo700):
+    """Full speed forward, then full speed backward: the drive limit brakes the base at its
+    acceleration limit with every wheel on the twist (no DRIVE_CLAMPED, drives = f(beta) xi)."""
+    from swmr.kinematics import drive_rates_from_rows, wheel_rows
+
+    params = swmr.ControllerParams.robust(dt=0.02)
+    ctrl = swmr.Controller(mpo700, params)
+    ctrl.reset([0.0] * mpo700.num_wheels)
+    prev = [0.0] * mpo700.num_wheels
+    step_max = mpo700.drive_accel_max * params.dt
+    for k in range(200):
+        out = ctrl.step((0.5, 0.0, 0.0) if k < 100 else (-0.5, 0.0, 0.0))
+        assert not out.status & swmr.Status.DRIVE_CLAMPED
+        assert max(abs(a - b) for a, b in zip(out.drive_rates, prev)) <= step_max * (1 + 1e-9)
+        f_rows, _ = wheel_rows(mpo700, out.steer_angles)
+        exact = drive_rates_from_rows(f_rows, out.steer_rates, out.twist, mpo700.steer_offset,
+                                      mpo700.wheel_radius)
+        assert out.drive_rates == pytest.approx(exact, abs=1e-9)
+        prev = list(out.drive_rates)
 
 
 def test_model_validates_new_limits(mpo700):

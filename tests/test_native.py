@@ -580,7 +580,8 @@ def test_limits_leaves():
         coupled = [rng.uniform(-2, 2) for _ in range(n)]
         prev_d = [rng.uniform(-30, 30) for _ in range(n)]
         t["drive_scale"].check(limits.drive_scale, cl.drive_scale, free, coupled, prev_d,
-                               rng.uniform(5, 40), rng.choice((math.inf, rng.uniform(10, 500))), dt)
+                               rng.uniform(5, 40), rng.choice((math.inf, rng.uniform(10, 500))), dt,
+                               rng.random() < 0.5)
         k = rng.uniform(0.1, 10.0)
         fn = rng.choice((lambda x: k * x, lambda x: x**3, lambda x: math.floor(k * x) / k))
         b = rng.uniform(-2, 2)
@@ -886,7 +887,7 @@ def _cpp_stage(name, args, kw):
         return cs.wheel_rows(model.hip_positions, model.steer_offset, betas)
     if name == "limit_drive_rates":
         return cs.limit_drive_rates(*args, kw["steer_offset"], kw["wheel_radius"], kw["rate_max"],
-                                    kw["accel_max"], kw["dt"])
+                                    kw["accel_max"], kw["dt"], kw.get("brake", False))
     if name == "check_command":
         twist_des, acc_des, last, age = args
         cmd = None if twist_des is None else guards.as_vec3(twist_des)

@@ -353,7 +353,8 @@ NB_MODULE(_core, m) {
   bind_stages(m);
 
   li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,
-                           const std::vector<double>& p, double vmax, double amax, double dt) {
-    return swmr::limits::drive_scale(cspan(f), cspan(c), cspan(p), vmax, amax, dt);
-  });
+                           const std::vector<double>& p, double vmax, double amax, double dt,
+                           bool brake) {
+    return swmr::limits::drive_scale(cspan(f), cspan(c), cspan(p), vmax, amax, dt, brake);
+  }, "free"_a, "coupled"_a, "prev"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
 }

@@ -236,14 +236,15 @@ void bind_stages(nb::module_& m) {
   });
   s.def("limit_drive_rates", [](Floats drives, const Floats& steer_rates, const Triple& twist,
                                 const Floats& prev, double d, double rw, double vmax, double amax,
-                                double dt) {
+                                double dt, bool brake) {
     const std::size_t n = drives.size();
     Floats coupled(n), free(n), p = prev.size() == n ? prev : Floats(n, 0.0);
     Vec3 t = v3(twist);
     const auto rep = swmr::limits::limit_drive_rates(ms(drives), cs(steer_rates), t, cs(p), d, rw,
-                                                     vmax, amax, dt, ms(coupled), ms(free));
+                                                     vmax, amax, dt, ms(coupled), ms(free), brake);
     return std::make_tuple(tup3(t), drives, rep.scaled, rep.clamped);
-  });
+  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, "steer_offset"_a,
+     "wheel_radius"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
   s.def("twist_init", [](const Triple& prev, const Triple& des, const Triple& meas, double gain,
                          double dt, std::optional<Triple> acc) {
     const Vec3 a = acc ? v3(*acc) : Vec3{};

@@ -43,6 +43,15 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
 namespace {
 
 // The status flags of what the stages did (the guards report their own).
+// controller._concurrent: the wheels' lines at beta_ref meet at ICR_next, so the projected
+// twist is rigid and the drive limits may brake it at their acceleration limit.
+template <class Ic>
+bool _concurrent(const Ic& ic) noexcept {
+  return (ic.level == status::UNCONSTRAINED || ic.level == status::PROJECTED) && !ic.projection &&
+         !ic.singular && !ic.dead_end && !ic.beyond_stop && ic.n_unwind == 0 &&
+         !(ic.clamp_given && ic.clamp.clamped);
+}
+
 Status _stage_status(bool singular, bool dead_end, bool beyond_stop, bool unwinding,
                      Status qp_level, bool side_switched, bool translation, bool at_hip,
                      const limits::ClampReport* clamp, const limits::DriveReport* drive) noexcept {
@@ -606,7 +615,7 @@ const StepResult& Controller::step(guards::Command command, const Vec3& twist_de
         state_.drive_rates.size == n ? state_.drive_rates.view() : cv(zeros_, n);
     drive = limits::limit_drive_rates(mv(drives_, n), cv(rates_, n), twist, prev, d, rw,
                                       model_.drive_rate_max, model_.drive_accel_max, dt,
-                                      mv(coupled_, n), mv(free_, n));
+                                      mv(coupled_, n), mv(free_, n), _concurrent(ic));
     drive_given = true;
   }
 

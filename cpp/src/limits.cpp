@@ -88,8 +88,8 @@ std::pair<double, double> range_rate_interval(double angle, double prev_rate, do
 
 std::optional<double> drive_scale(Span<const double> free, Span<const double> coupled,
                                   Span<const double> prev, double rate_max, double accel_max,
-                                  double dt) noexcept {
-  double s_lo = 0.0, s_hi = 1.0;
+                                  double dt, bool brake) noexcept {
+  double s_lo = brake ? -pymath::inf : 0.0, s_hi = brake ? pymath::inf : 1.0;
   const double step = accel_max * dt;
   const std::size_t n = std::min({free.size(), coupled.size(), prev.size()});
   for (std::size_t i = 0; i < n; ++i) {
@@ -114,7 +114,7 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
     }
   }
   if (s_hi < s_lo) return std::nullopt;
-  return s_hi;
+  return py_min(py_max(1.0, s_lo), s_hi);  // the s nearest to 1 (> 1: braking at accel_max)
 }
 
 bool _keeps_stops(double angle, double prev_rate, double rate, double angle_min,
@@ -336,18 +336,18 @@ DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer
                               Vec3& twist, Span<const double> prev_drive_rates,
                               double steer_offset, double wheel_radius, double rate_max,
                               double accel_max, double dt, Span<double> coupled,
-                              Span<double> free) noexcept {
+                              Span<double> free, bool brake) noexcept {
   const std::size_t n = drive_rates.size();
   for (std::size_t i = 0; i < n; ++i) {
     coupled[i] = steer_offset * steer_rates[i] / wheel_radius;
     free[i] = drive_rates[i] - coupled[i];
   }
   const Span<const double> fr(free.data(), n), co(coupled.data(), n);
-  auto scale = [&](double amax) {
-    return drive_scale(fr, co, prev_drive_rates, rate_max, amax, dt);
+  auto scale = [&](double amax, bool b) {
+    return drive_scale(fr, co, prev_drive_rates, rate_max, amax, dt, b);
   };
-  std::optional<double> s = scale(accel_max);
-  if (s && *s >= 1.0) return {};
+  std::optional<double> s = scale(accel_max, brake);
+  if (s && *s == 1.0) return {};
   DriveReport rep;
   rep.scaled = s.has_value();
   rep.clamped = !s.has_value();
@@ -355,7 +355,7 @@ DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer
   if (s) {
     k = *s;
   } else {
-    const std::optional<double> s2 = scale(pymath::inf);
+    const std::optional<double> s2 = scale(pymath::inf, false);
     k = (s2 && *s2 != 0.0) ? *s2 : 0.0;  // `drive_scale(...) or 0.0`: None and -0.0 give 0.0
   }
   twist = Vec3{twist[0] * k, twist[1] * k, twist[2] * k};

@@ -564,12 +564,22 @@ def step(
         drive = limit_drive_rates(
             drives, rates, twist, state.drive_rates, steer_offset=d, wheel_radius=rw,
             rate_max=model.drive_rate_max, accel_max=model.drive_accel_max, dt=dt,
+            brake=_concurrent(ic),
         )
         twist, drives = drive.twist, drive.drive_rates
 
     status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
                             ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)
     return _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age)
+
+
+def _concurrent(ic: IcrStages) -> bool:
+    """The wheels' lines at beta_ref meet at ICR_next (the QP met it, no wheel dropped, relaxed,
+    clamped, braked, unwinding or settling, eq. 16 on those lines): the projected twist is
+    rigid, so the drive limits may brake it at their acceleration limit (scale > 1)."""
+    return (ic.level in (Status.UNCONSTRAINED, Status.PROJECTED) and ic.projection_angles is None
+            and not ic.singular and not ic.dead_end and not ic.beyond_stop and not ic.unwind
+            and (ic.clamp is None or not ic.clamp.clamped))
 
 
 def _stage_status(singular, dead_end, beyond_stop, unwinding, qp_level, side_switched,

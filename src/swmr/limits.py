@@ -162,15 +162,22 @@ def drive_scale(
     rate_max: float,
     accel_max: float,
     dt: float,
+    brake: bool = False,
 ) -> float | None:
-    """Largest s in [0, 1] with every drive command s*free_i + coupled_i within the drive-rate
-    limit and within accel_max*t_s of the previous command; None if no s in [0, 1] works.
+    """The s nearest to 1 with every drive command s*free_i + coupled_i within the drive-rate
+    limit and within accel_max*t_s of the previous command; None if no s works.
+
+    s is sought in [0, 1] (the largest that works), or with ``brake`` on the whole line: then
+    s > 1 (or s < 0, against a reversed command) is a braking base whose wheels cannot
+    decelerate to the command within ``accel_max``: it keeps the speed they can shed in one
+    period, along the new ICR, its wheels still rolling without slip (only meaningful for
+    concurrent wheels, whose twist is rigid: a scale beyond 1 amplifies any no-skid residual).
 
     ``free_i`` = f_i(beta_ref) xi_ref / r_w is the part of eq. (5) that scales with the base
     twist, ``coupled_i`` = d beta_dot_ref,i / r_w the part due to the wheel's own steering.
     Scaling the twist by s keeps its direction and ICR (the motion is slowed, not distorted).
     """
-    s_lo, s_hi = 0.0, 1.0
+    s_lo, s_hi = (-math.inf, math.inf) if brake else (0.0, 1.0)
     step = accel_max * dt
     for a, b, p in zip(free, coupled, prev):
         # lo <= a s + b <= hi on the intersection of the rate and the acceleration intervals
@@ -199,7 +206,7 @@ def drive_scale(
             return None
     if s_hi < s_lo:
         return None
-    return s_hi
+    return min(max(1.0, s_lo), s_hi)
 
 
 ROUNDOFF_EMPTY = 1e-12  # relative: an interval empty by less is a bound reached exactly
@@ -512,21 +519,25 @@ def limit_drive_rates(
     rate_max: float,
     accel_max: float,
     dt: float,
+    brake: bool = False,
 ) -> LimitedDrives:
     """A uniform twist scale for the drive limits, given eq. (5)'s drive commands.
 
-    The largest s in [0, 1] keeping every drive within ``rate_max`` and within
-    ``accel_max`` t_s of its previous command (:func:`drive_scale`) scales the twist: the ICR
-    and direction are kept. If no s works (the steering alone needs more), the rate limit is
-    kept by scaling and each drive is clamped to its acceleration limit (``clamped``; this
-    breaks no-skid slightly), and the scaled twist is returned so eq. (15) does not wind up.
+    The s nearest to 1 keeping every drive within ``rate_max`` and within ``accel_max`` t_s of
+    its previous command (:func:`drive_scale`) scales the twist: the ICR is kept, and the
+    twist stays the one the wheels roll with — slowed (s < 1), or with ``brake`` (concurrent
+    wheels), when they cannot decelerate to the command within ``accel_max``, braking at that
+    limit (s > 1, or s < 0 toward a reversed command). If no s works (the steering alone
+    needs more), the rate limit is kept by the largest s in [0, 1] and each drive is clamped
+    to its acceleration limit (``clamped``; this breaks no-skid slightly), and the scaled
+    twist is returned so eq. (15) does not wind up.
     """
     n = len(drive_rates)
     prev = prev_drive_rates if len(prev_drive_rates) == n else (0.0,) * n
     coupled = [steer_offset * r / wheel_radius for r in steer_rates]
     free = [dv - c for dv, c in zip(drive_rates, coupled)]
-    s = drive_scale(free, coupled, prev, rate_max, accel_max, dt)
-    if s is not None and s >= 1.0:
+    s = drive_scale(free, coupled, prev, rate_max, accel_max, dt, brake)
+    if s == 1.0:
         return LimitedDrives(twist, list(drive_rates), False, False)
     scaled, clamped = s is not None, s is None
     if s is None:

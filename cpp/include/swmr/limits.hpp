@@ -55,11 +55,12 @@ std::pair<double, double> range_rate_interval(double angle, double prev_rate, do
                                               double accel_max, double jerk_max,
                                               double dt) noexcept;
 
-/// Largest s in [0, 1] with every s free_i + coupled_i within the drive-rate limit and within
-/// accel_max t_s of prev_i; nullopt if none (sizes: the shortest decides).
+/// The s nearest to 1 with every s free_i + coupled_i within the drive-rate limit and within
+/// accel_max t_s of prev_i: in [0, 1], or with `brake` on the whole line (> 1 or < 0: braking
+/// wheels); nullopt if none (sizes: the shortest decides).
 std::optional<double> drive_scale(Span<const double> free, Span<const double> coupled,
                                   Span<const double> prev, double rate_max, double accel_max,
-                                  double dt) noexcept;
+                                  double dt, bool brake = false) noexcept;
 
 
 /// Whether the command rate keeps the steer angle within the stops now and while braking.
@@ -134,12 +135,13 @@ struct DriveReport {
 
 /// A uniform twist scale for the drive limits, given eq. (5)'s drive commands drive_rates
 /// (in place) and twist (in place). prev_drive_rates holds N values (the caller passes zeros
-/// where the Python has none). coupled and free are N-sized scratch buffers.
+/// where the Python has none). coupled and free are N-sized scratch buffers; `brake`: the
+/// wheels are concurrent, the twist may brake at accel_max (drive_scale).
 DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer_rates,
                               Vec3& twist, Span<const double> prev_drive_rates,
                               double steer_offset, double wheel_radius, double rate_max,
                               double accel_max, double dt, Span<double> coupled,
-                              Span<double> free) noexcept;
+                              Span<double> free, bool brake = false) noexcept;
 
 }  // namespace limits
 }  // namespace swmr

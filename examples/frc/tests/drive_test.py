@@ -46,6 +46,7 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
         DriverStationSim.notifyNewData()
         stepTiming(0.2)
         previous, worst_rigid, worst_step, n = None, 0.0, 0.0, 0
+        path, last = 0.0, robot.drive.odometry.getPose()
         for k in range(400):  # 8 s
             if k % 10 == 0:  # a new stick position every 0.2 s, a step each time
                 forward, left, ccw = rng.choice(STICKS)
@@ -61,7 +62,9 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
                 for a, b in zip(states, previous):
                     worst_step = max(worst_step, abs(math.remainder(a.angle.radians() - b.angle.radians(), 2 * math.pi)))
             previous, n = states, n + 1
-        pose = robot.drive.odometry.getPose()
+            pose = robot.drive.odometry.getPose()
+            path, last = path + math.hypot(pose.x - last.x, pose.y - last.y), pose
+        print(f"path {path:.3f} m")
         assert nt.getTopic("/swerve/setpoints").getTypeString() == "struct:SwerveModuleState[]"
         assert len(measured.get()) == 4
     assert n == 400
@@ -69,7 +72,7 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
     # where the steer limits leave no exactly concurrent angles: < 1 mm/s at 3 m/s).
     assert worst_rigid < 1e-3
     assert worst_step <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9  # the steer-rate limit
-    assert math.hypot(pose.x, pose.y) > 0.3  # it drove (0.46 m: stick steps every second, re-steering braked)
+    assert path > 3.0  # it drove: path length (stick steps every 0.2 s, re-steering braked)
 
 
 def _enable(enabled: bool) -> None:
