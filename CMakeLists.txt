@@ -17,6 +17,9 @@ endif()
 option(SWMR_NATIVE "Build the compiled core (OFF: pip installs the pure-Python package)" ON)
 option(SWMR_PYTHON "Build the Python extension swmr._core" ${_swmr_python_default})
 option(SWMR_TESTS "Build the C++ tests" ${_swmr_tests_default})
+# The test-only bindings (swmr._core_testing: every leaf and stage function of the core, for
+# tests/test_native.py); `pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON`.
+option(SWMR_TEST_BINDINGS "Build the test-only extension swmr._core_testing" OFF)
 
 if(SKBUILD AND NOT SWMR_NATIVE)
   # `pip install . -C cmake.define.SWMR_NATIVE=OFF`: nothing is compiled; the marker lets
@@ -64,6 +67,7 @@ add_library(swmr_core STATIC
   cpp/src/projective.cpp
   cpp/src/wedges.cpp
   cpp/src/controller.cpp
+  cpp/src/validate.cpp
 )
 add_library(swmr::core ALIAS swmr_core)
 set_target_properties(swmr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME swmr_core
@@ -82,11 +86,19 @@ if(SWMR_PYTHON)
     COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
     OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
   find_package(nanobind CONFIG REQUIRED)
-  nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp
-                      cpp/python/controller_bindings.cpp cpp/python/stage_bindings.cpp)
+  # swmr._core, shipped: the controller behind swmr.Controller (and swmr.frc).
+  nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/controller_bindings.cpp)
   target_link_libraries(_core PRIVATE swmr_core)
   target_compile_options(_core PRIVATE ${SWMR_OPT_FLAGS})
   install(TARGETS _core LIBRARY DESTINATION swmr)
+  if(SWMR_TEST_BINDINGS)
+    # swmr._core_testing, for the tests only: the leaf and stage functions, validate().
+    nanobind_add_module(_core_testing NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp
+                        cpp/python/stage_bindings.cpp)
+    target_link_libraries(_core_testing PRIVATE swmr_core)
+    target_compile_options(_core_testing PRIVATE ${SWMR_OPT_FLAGS})
+    install(TARGETS _core_testing LIBRARY DESTINATION swmr)
+  endif()
 endif()
 
 if(NOT SKBUILD)

@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "convert.hpp"
 #include "swmr/controller.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
@@ -34,121 +35,9 @@ namespace {
 
 using swmr::Point;
 using swmr::Vec3;
-
-double attr_float(nb::handle obj, const char* name) {
-  return nb::cast<double>(nb::getattr(obj, name));
-}
-
-swmr::RobotModel model_from(nb::handle m) {
-  swmr::RobotModel out;
-  for (nb::handle h : nb::getattr(m, "hip_positions")) {
-    nb::tuple t = nb::borrow<nb::tuple>(nb::tuple(h));
-    out.hip_positions.push_back(Point{nb::cast<double>(t[0]), nb::cast<double>(t[1])});
-  }
-  out.steer_offset = attr_float(m, "steer_offset");
-  out.wheel_radius = attr_float(m, "wheel_radius");
-  out.steer_rate_max = attr_float(m, "steer_rate_max");
-  out.steer_accel_max = attr_float(m, "steer_accel_max");
-  out.drive_rate_max = attr_float(m, "drive_rate_max");
-  out.drive_accel_max = attr_float(m, "drive_accel_max");
-  out.steer_jerk_max = attr_float(m, "steer_jerk_max");
-  out.steer_angle_min = attr_float(m, "steer_angle_min");
-  out.steer_angle_max = attr_float(m, "steer_angle_max");
-  return out;
-}
-
-swmr::ControllerParams params_from(nb::handle p) {
-  swmr::ControllerParams o;
-  o.dt = attr_float(p, "dt");
-  o.icr_gain = attr_float(p, "icr_gain");
-  o.twist_gain = attr_float(p, "twist_gain");
-  o.icr_radius_max = attr_float(p, "icr_radius_max");
-  o.icr_rate_max = attr_float(p, "icr_rate_max");
-  o.icr_eps = attr_float(p, "icr_eps");
-  o.parallel_threshold = attr_float(p, "parallel_threshold");
-  o.singular_zone_radius = attr_float(p, "singular_zone_radius");
-  o.odometry_damping = attr_float(p, "odometry_damping");
-  o.projection_damping = attr_float(p, "projection_damping");
-  o.side_switch_radius = attr_float(p, "side_switch_radius");
-  o.icr_saturation = nb::cast<std::string>(nb::getattr(p, "icr_saturation")) == "norm"
-                         ? swmr::icr::Saturation::norm
-                         : swmr::icr::Saturation::component;
-  o.command_timeout = attr_float(p, "command_timeout");
-  o.linear_speed_max = attr_float(p, "linear_speed_max");
-  o.angular_speed_max = attr_float(p, "angular_speed_max");
-  o.measurement_tolerance = attr_float(p, "measurement_tolerance");
-  o.encoder_freeze_angle = attr_float(p, "encoder_freeze_angle");
-  o.measurement_timeout = attr_float(p, "measurement_timeout");
-  o.anchor = nb::cast<std::string>(nb::getattr(p, "anchor")) == "reference"
-                 ? swmr::Anchor::reference
-                 : swmr::Anchor::measured;
-  o.reference_sync_time = attr_float(p, "reference_sync_time");
-  o.twist_feedforward = nb::cast<bool>(nb::getattr(p, "twist_feedforward"));
-  o.exact_translation = nb::cast<bool>(nb::getattr(p, "exact_translation"));
-  o.project_without_dropped = nb::cast<bool>(nb::getattr(p, "project_without_dropped"));
-  o.singular_mode = nb::cast<std::string>(nb::getattr(p, "singular_mode")) == "settle"
-                        ? swmr::SingularMode::settle
-                        : swmr::SingularMode::push;
-  o.enforce_drive_limits = nb::cast<bool>(nb::getattr(p, "enforce_drive_limits"));
-  o.enforce_steer_jerk = nb::cast<bool>(nb::getattr(p, "enforce_steer_jerk"));
-  o.enforce_steer_range = nb::cast<bool>(nb::getattr(p, "enforce_steer_range"));
-  o.steer_braking = nb::cast<bool>(nb::getattr(p, "steer_braking"));
-  o.icr_least_squares = nb::cast<bool>(nb::getattr(p, "icr_least_squares"));
-  o.steer_resync = nb::cast<bool>(nb::getattr(p, "steer_resync"));
-  o.translation_handover = nb::cast<bool>(nb::getattr(p, "translation_handover"));
-  o.odometry_reference_rates = nb::cast<bool>(nb::getattr(p, "odometry_reference_rates"));
-  o.settle_own_hip = nb::cast<bool>(nb::getattr(p, "settle_own_hip"));
-  o.jerk_plan_share = attr_float(p, "jerk_plan_share");
-  o.icr_space = nb::cast<std::string>(nb::getattr(p, "icr_space")) == "projective"
-                    ? swmr::IcrSpace::projective
-                    : swmr::IcrSpace::planar;
-  o.twist_correction_max = attr_float(p, "twist_correction_max");
-  o.stall_time = attr_float(p, "stall_time");
-  return o;
-}
-
-// The fields of a C++ ControllerParams as the Python's values (for the preset comparison).
-nb::dict params_dict(const swmr::ControllerParams& o) {
-  nb::dict d;
-  d["dt"] = o.dt;
-  d["icr_gain"] = o.icr_gain;
-  d["twist_gain"] = o.twist_gain;
-  d["icr_radius_max"] = o.icr_radius_max;
-  d["icr_rate_max"] = o.icr_rate_max;
-  d["icr_eps"] = o.icr_eps;
-  d["parallel_threshold"] = o.parallel_threshold;
-  d["singular_zone_radius"] = o.singular_zone_radius;
-  d["odometry_damping"] = o.odometry_damping;
-  d["projection_damping"] = o.projection_damping;
-  d["side_switch_radius"] = o.side_switch_radius;
-  d["icr_saturation"] = o.icr_saturation == swmr::icr::Saturation::norm ? "norm" : "component";
-  d["command_timeout"] = o.command_timeout;
-  d["linear_speed_max"] = o.linear_speed_max;
-  d["angular_speed_max"] = o.angular_speed_max;
-  d["measurement_tolerance"] = o.measurement_tolerance;
-  d["encoder_freeze_angle"] = o.encoder_freeze_angle;
-  d["measurement_timeout"] = o.measurement_timeout;
-  d["anchor"] = o.anchor == swmr::Anchor::reference ? "reference" : "measured";
-  d["reference_sync_time"] = o.reference_sync_time;
-  d["twist_feedforward"] = o.twist_feedforward;
-  d["exact_translation"] = o.exact_translation;
-  d["project_without_dropped"] = o.project_without_dropped;
-  d["singular_mode"] = o.singular_mode == swmr::SingularMode::settle ? "settle" : "push";
-  d["enforce_drive_limits"] = o.enforce_drive_limits;
-  d["enforce_steer_jerk"] = o.enforce_steer_jerk;
-  d["enforce_steer_range"] = o.enforce_steer_range;
-  d["steer_braking"] = o.steer_braking;
-  d["icr_least_squares"] = o.icr_least_squares;
-  d["steer_resync"] = o.steer_resync;
-  d["translation_handover"] = o.translation_handover;
-  d["odometry_reference_rates"] = o.odometry_reference_rates;
-  d["settle_own_hip"] = o.settle_own_hip;
-  d["jerk_plan_share"] = o.jerk_plan_share;
-  d["icr_space"] = o.icr_space == swmr::IcrSpace::projective ? "projective" : "planar";
-  d["twist_correction_max"] = o.twist_correction_max;
-  d["stall_time"] = o.stall_time;
-  return d;
-}
+using swmr_py::attr_float;
+using swmr_py::model_from;
+using swmr_py::params_from;
 
 PyObject* float_tuple(const double* v, std::size_t n) {
   PyObject* t = PyTuple_New(static_cast<Py_ssize_t>(n));
@@ -651,31 +540,21 @@ PyType_Slot frc_slots[] = {{Py_tp_traverse, reinterpret_cast<void*>(frc_traverse
 
 // The fields the compiled step reads (the step does not read a RobotModel's names): a
 // ControllerParams or RobotModel with any other field is a configuration the core does not
-// implement (swmr.native refuses it rather than ignore it).
-const char* const CONTROLLER_PARAMS_FIELDS[] = {
-    "dt", "icr_gain", "twist_gain", "icr_radius_max", "icr_rate_max", "icr_eps",
-    "parallel_threshold", "singular_zone_radius", "odometry_damping", "projection_damping",
-    "side_switch_radius", "icr_saturation", "command_timeout", "linear_speed_max",
-    "angular_speed_max", "measurement_tolerance", "encoder_freeze_angle", "measurement_timeout",
-    "anchor", "reference_sync_time", "twist_feedforward", "exact_translation",
-    "project_without_dropped", "singular_mode", "enforce_drive_limits", "enforce_steer_jerk",
-    "enforce_steer_range", "steer_braking", "icr_least_squares", "steer_resync",
-    "translation_handover", "odometry_reference_rates", "settle_own_hip", "jerk_plan_share",
-    "icr_space", "twist_correction_max", "stall_time"};
+// implement (swmr.native refuses it rather than ignore it). The ControllerParams fields are
+// the schema's (swmr/param_ranges.hpp, generated from the Python).
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
     "drive_rate_max", "drive_accel_max", "steer_jerk_max", "steer_angle_min", "steer_angle_max",
     "name", "steer_joint_names", "drive_joint_names"};
 
-void bind_controller(nb::module_& m) {
-  nb::list pf, mf;
-  for (const char* f : CONTROLLER_PARAMS_FIELDS) pf.append(f);
+static void bind_controller(nb::module_& m) {
+  nb::list mf;
   for (const char* f : ROBOT_MODEL_FIELDS) mf.append(f);
-  m.attr("CONTROLLER_PARAMS_FIELDS") = nb::tuple(pf);
+  m.attr("CONTROLLER_PARAMS_FIELDS") = swmr_py::params_fields();
   m.attr("ROBOT_MODEL_FIELDS") = nb::tuple(mf);
   // The C++ presets (swmr::ControllerParams{} and ::robust()) as {field: value}.
-  m.attr("PAPER_PARAMS") = params_dict(swmr::ControllerParams{});
-  m.attr("ROBUST_PARAMS") = params_dict(swmr::ControllerParams::robust());
+  m.attr("PAPER_PARAMS") = swmr_py::params_dict(swmr::ControllerParams{});
+  m.attr("ROBUST_PARAMS") = swmr_py::params_dict(swmr::ControllerParams::robust());
   nb::class_<PyController>(m, "Controller",
                            "The compiled control step for one robot (see swmr.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)
@@ -700,4 +579,14 @@ void bind_controller(nb::module_& m) {
       .def_rw("at_rest", &FrcController::at_rest_)
       .def_rw("last_call", &FrcController::last_call_)
       .def_rw("steps", &FrcController::steps_);
+}
+
+// swmr._core: what swmr ships (the test-only leaf and stage bindings are swmr._core_testing,
+// built with -DSWMR_TEST_BINDINGS=ON). A model or parameters swmr::validate refuses raise
+// ValueError with its message (swmr::InvalidArgument is a std::invalid_argument).
+NB_MODULE(_core, m) {
+  m.doc() = "The compiled control step of swmr (C++17), behind swmr.Controller and swmr.frc.";
+  m.attr("CPYTHON_HYPOT") = SWMR_CPYTHON_HYPOT;
+  m.attr("CPYTHON_SUM") = SWMR_CPYTHON_SUM;
+  bind_controller(m);
 }

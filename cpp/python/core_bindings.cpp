@@ -1,7 +1,10 @@
-// swmr._core: the C++17 core's leaf functions, one submodule per Python module
-// (swmr._core.geometry.wrap_to_pi mirrors swmr.geometry.wrap_to_pi, ...). Points are (x, y)
-// tuples, half-planes (a_x, a_y, b) tuples, None where the Python returns None. These
-// bindings exist so tests/test_native.py can check each leaf bit for bit against the Python.
+// swmr._core_testing: the C++17 core's leaf functions, one submodule per Python module
+// (swmr._core_testing.geometry.wrap_to_pi mirrors swmr.geometry.wrap_to_pi, ...), the stage
+// functions (stage_bindings.cpp) and swmr::validate. Points are (x, y) tuples, half-planes
+// (a_x, a_y, b) tuples, None where the Python returns None. These bindings exist so
+// tests/test_native.py can check each leaf bit for bit against the Python; they are built only
+// with -DSWMR_TEST_BINDINGS=ON (`pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON`),
+// never into the shipped swmr._core.
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/function.h>
@@ -18,6 +21,7 @@
 #include <tuple>
 #include <vector>
 
+#include "convert.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
@@ -25,6 +29,7 @@
 #include "swmr/projective.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/qp.hpp"
+#include "swmr/validate.hpp"
 #include "swmr/wedges.hpp"
 
 namespace nb = nanobind;
@@ -32,33 +37,8 @@ using namespace nb::literals;
 
 namespace {
 
-using swmr::HalfPlane;
-using swmr::Point;
-using swmr::Span;
-using swmr::Vec3;
-using Pair = std::tuple<double, double>;
-using Triple = std::tuple<double, double, double>;
+using namespace swmr_py;
 
-Point pt(const Pair& p) { return {std::get<0>(p), std::get<1>(p)}; }
-Pair tup(const Point& p) { return {p.x, p.y}; }
-Vec3 v3(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple tup3(const Vec3& v) { return {v[0], v[1], v[2]}; }
-std::optional<Pair> opt(const std::optional<Point>& p) {
-  if (!p) return std::nullopt;
-  return tup(*p);
-}
-std::vector<Point> points(const std::vector<Pair>& ps) {
-  std::vector<Point> out;
-  out.reserve(ps.size());
-  for (const Pair& p : ps) out.push_back(pt(p));
-  return out;
-}
-std::vector<Vec3> rows3(const std::vector<Triple>& rs) {
-  std::vector<Vec3> out;
-  out.reserve(rs.size());
-  for (const Triple& r : rs) out.push_back(v3(r));
-  return out;
-}
 std::vector<HalfPlane> halfplanes(const std::vector<Triple>& hs) {
   std::vector<HalfPlane> out;
   out.reserve(hs.size());
@@ -70,15 +50,7 @@ swmr::icr::Saturation saturation(const std::string& s) {
   // The Python tests `saturation == "component"` and takes the norm otherwise.
   return s == "component" ? swmr::icr::Saturation::component : swmr::icr::Saturation::norm;
 }
-template <class T>
-Span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-
-using Sphere = swmr::projective::Sphere;
 using ChartT = std::tuple<Triple, Triple, Triple>;
-Sphere sp(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple stup(const Sphere& s) { return {s[0], s[1], s[2]}; }
 swmr::projective::Chart chart(const ChartT& c) {
   return {sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
 }
@@ -91,13 +63,24 @@ std::vector<Triple> wedge_tuple(const swmr::Wedge& w) {
 
 }  // namespace
 
-void bind_controller(nb::module_& m);
 void bind_stages(nb::module_& m);
 
-NB_MODULE(_core, m) {
-  m.doc() = "The compiled core of swmr (C++17), mirroring the Python modules one to one.";
+NB_MODULE(_core_testing, m) {
+  m.doc() = "The compiled core's leaf and stage functions, for the tests (SWMR_TEST_BINDINGS).";
   m.attr("CPYTHON_HYPOT") = SWMR_CPYTHON_HYPOT;
   m.attr("CPYTHON_SUM") = SWMR_CPYTHON_SUM;
+
+  // swmr::validate on the C++ structs converted from Python objects with the fields of
+  // RobotModel and ControllerParams (any object: a SimpleNamespace can hold values the Python
+  // classes refuse); "" when valid.
+  m.def("validation_error", [](nb::handle model, nb::handle params) {
+    return swmr::validation_error(model_from(model), params_from(params));
+  }, "model"_a, "params"_a);
+  m.def("model_error", [](nb::handle model) { return swmr::validation_error(model_from(model)); });
+  m.def("params_error", [](nb::handle params) {
+    return swmr::validation_error(params_from(params));
+  });
+  m.def("py_repr", &swmr::py_repr, "x"_a);
 
   nb::module_ pm = m.def_submodule("pymath", "CPython float semantics used by the core.");
   pm.def("hypot", &swmr::pymath::py_hypot, "x"_a, "y"_a);
@@ -133,7 +116,7 @@ NB_MODULE(_core, m) {
   ki.def("damped_least_squares",
          [](const std::vector<Triple>& rows, const std::vector<double>& rhs, double damping) {
            const std::vector<Vec3> r = rows3(rows);
-           return tup3(swmr::kinematics::damped_least_squares(cspan(r), cspan(rhs), damping));
+           return tup3(swmr::kinematics::damped_least_squares(cs(r), cs(rhs), damping));
          });
   ki.def("_solve_spd3", [](double a00, double a01, double a02, double a11, double a12,
                            double a22, double b0, double b1, double b2, double reg) {
@@ -142,14 +125,14 @@ NB_MODULE(_core, m) {
   ki.def("project_to_null_space",
          [](const std::vector<Triple>& rows, const Triple& twist, double damping) {
            const std::vector<Vec3> r = rows3(rows);
-           return tup3(swmr::kinematics::project_to_null_space(cspan(r), v3(twist), damping));
+           return tup3(swmr::kinematics::project_to_null_space(cs(r), v3(twist), damping));
          });
   ki.def("drive_rates", [](const std::vector<Pair>& hips, double d, double rw,
                            const std::vector<double>& angles, const std::vector<double>& rates,
                            const Triple& twist) {
     const std::vector<Point> h = points(hips);
     std::vector<double> out(std::min({h.size(), angles.size(), rates.size()}));
-    swmr::kinematics::drive_rates(cspan(h), d, rw, cspan(angles), cspan(rates), v3(twist),
+    swmr::kinematics::drive_rates(cs(h), d, rw, cs(angles), cs(rates), v3(twist),
                                   {out.data(), out.size()});
     return out;
   });
@@ -157,8 +140,8 @@ NB_MODULE(_core, m) {
                         const std::vector<double>& angles, const std::vector<double>& rates,
                         const std::vector<double>& drive, double damping) {
     const std::vector<Point> h = points(hips);
-    return tup3(swmr::kinematics::odometry(cspan(h), d, rw, cspan(angles), cspan(rates),
-                                           cspan(drive), damping));
+    return tup3(swmr::kinematics::odometry(cs(h), d, rw, cs(angles), cs(rates),
+                                           cs(drive), damping));
   });
 
   nb::module_ ic = m.def_submodule("icr");
@@ -179,14 +162,14 @@ NB_MODULE(_core, m) {
   ic.def("current_icr", [](const std::vector<Pair>& hips, const std::vector<double>& angles,
                            double threshold, double rmax) {
     const std::vector<Point> h = points(hips);
-    return tup(swmr::icr::current_icr(cspan(h), cspan(angles), threshold, rmax));
+    return tup(swmr::icr::current_icr(cs(h), cs(angles), threshold, rmax));
   });
   ic.def("side_of_axle", [](const Pair& hip, double beta, const Pair& p) {
     return swmr::icr::side_of_axle(pt(hip), beta, pt(p));
   });
   ic.def("nearest_hip", [](const std::vector<Pair>& hips, const Pair& p) {
     const std::vector<Point> h = points(hips);
-    return swmr::icr::nearest_hip(cspan(h), pt(p));
+    return swmr::icr::nearest_hip(cs(h), pt(p));
   });
   ic.def("singularity_push", [](const Pair& c, const Pair& hip, double beta, double zone) {
     return tup(swmr::icr::singularity_push(pt(c), pt(hip), beta, zone));
@@ -200,27 +183,27 @@ NB_MODULE(_core, m) {
   q.def("project_onto_polygon", [](const Pair& p, const std::vector<Triple>& hps, double tol) {
     const std::vector<HalfPlane> h = halfplanes(hps);
     std::vector<swmr::qp::Violation> scratch(h.size());
-    return opt(swmr::qp::project_onto_polygon(pt(p), cspan(h), tol,
+    return opt(swmr::qp::project_onto_polygon(pt(p), cs(h), tol,
                                               {scratch.data(), scratch.size()}));
   }, "point"_a, "halfplanes"_a, "tol"_a = swmr::qp::FEASIBILITY_TOL);
   q.def("_empties", [](const std::vector<Triple>& hps, const std::vector<int>& lines, int i,
                        double ax, double ay, double qx, double qy, double tol) {
     const std::vector<HalfPlane> h = halfplanes(hps);
-    return swmr::qp::_empties(cspan(h), lines.data(), static_cast<int>(lines.size()), i, ax, ay,
+    return swmr::qp::_empties(cs(h), lines.data(), static_cast<int>(lines.size()), i, ax, ay,
                               qx, qy, tol);
   });
   q.def("_nearest_feasible_vertex", [](const Pair& p, const std::vector<Triple>& hps, double tol) {
     const std::vector<HalfPlane> h = halfplanes(hps);
-    return opt(swmr::qp::_nearest_feasible_vertex(pt(p), cspan(h), tol));
+    return opt(swmr::qp::_nearest_feasible_vertex(pt(p), cs(h), tol));
   });
   q.def("least_violation_point", [](const Pair& p, const std::vector<Triple>& hps) {
     const std::vector<HalfPlane> h = halfplanes(hps);
-    const auto r = swmr::qp::least_violation_point(pt(p), cspan(h));
+    const auto r = swmr::qp::least_violation_point(pt(p), cs(h));
     return std::make_tuple(tup(r.first), r.second);
   });
   q.def("_midline_candidate", [](const Pair& p, const std::vector<Triple>& hps, int i, int j) {
     const std::vector<HalfPlane> h = halfplanes(hps);
-    return opt(swmr::qp::_midline_candidate(pt(p), cspan(h), i, j));
+    return opt(swmr::qp::_midline_candidate(pt(p), cs(h), i, j));
   });
 
   nb::module_ we = m.def_submodule("wedges");
@@ -239,7 +222,7 @@ NB_MODULE(_core, m) {
   pr.attr("ARC_PLAN") = pj::ARC_PLAN;
   pr.def("sphere_length", [](const std::vector<Pair>& hips) {
     const std::vector<Point> h = points(hips);
-    return pj::sphere_length(cspan(h));
+    return pj::sphere_length(cs(h));
   });
   pr.def("_dot", [](const Triple& a, const Triple& b) { return pj::_dot(sp(a), sp(b)); });
   pr.def("_cross", [](const Triple& a, const Triple& b) { return stup(pj::_cross(sp(a), sp(b))); });
@@ -264,7 +247,7 @@ NB_MODULE(_core, m) {
   pr.def("current_icr", [](const std::vector<Pair>& hips, const std::vector<double>& angles,
                            double length) {
     const std::vector<Point> h = points(hips);
-    return stup(pj::current_icr(cspan(h), cspan(angles), length));
+    return stup(pj::current_icr(cs(h), cs(angles), length));
   });
   pr.def("arc_toward", [](const Triple& c, const Triple& target) {
     const auto r = pj::arc_toward(sp(c), sp(target));
@@ -277,15 +260,15 @@ NB_MODULE(_core, m) {
   pr.def("braking_arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t,
                                 double arc, double amax, double jmax, double length) {
     const std::vector<Point> h = points(hips);
-    return pj::braking_arc_rate(cspan(h), sp(s), sp(t), arc, amax, jmax, length);
+    return pj::braking_arc_rate(cs(h), sp(s), sp(t), arc, amax, jmax, length);
   });
   pr.def("arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t, double arc,
                         const std::vector<double>& steer_rates, double rate_max, double accel_max,
                         double jerk_max, double gain, double dt, double length,
                         const std::vector<int>& exclude) {
     const std::vector<Point> h = points(hips);
-    return pj::arc_rate(cspan(h), sp(s), sp(t), arc, cspan(steer_rates), rate_max, accel_max,
-                        jerk_max, gain, dt, length, cspan(exclude));
+    return pj::arc_rate(cs(h), sp(s), sp(t), arc, cs(steer_rates), rate_max, accel_max,
+                        jerk_max, gain, dt, length, cs(exclude));
   }, "hips"_a, "s"_a, "tangent"_a, "arc"_a, "steer_rates"_a, "rate_max"_a, "accel_max"_a,
      "jerk_max"_a, "gain"_a, "dt"_a, "length"_a, "exclude"_a = std::vector<int>());
   pr.def("icr_velocity_step", [](const Triple& c, const Triple& want, const Triple& rate,
@@ -305,7 +288,7 @@ NB_MODULE(_core, m) {
     const std::vector<Point> h = points(hips);
     std::vector<double> out(h.size());
     std::unique_ptr<bool[]> valid(new bool[h.size()]());
-    pj::steer_angles_to_icr(cspan(h), sp(s), length, {out.data(), out.size()},
+    pj::steer_angles_to_icr(cs(h), sp(s), length, {out.data(), out.size()},
                             {valid.get(), h.size()});
     std::vector<std::optional<double>> r;
     for (std::size_t i = 0; i < h.size(); ++i) {
@@ -349,11 +332,10 @@ NB_MODULE(_core, m) {
      "angle_max"_a = swmr::pymath::inf, "plan_jerk"_a = nb::none());
   li.def("braking_travel", &swmr::limits::braking_travel);
   li.def("range_rate_interval", &swmr::limits::range_rate_interval);
-  bind_controller(m);
   bind_stages(m);
 
   li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,
                            const std::vector<double>& p, double vmax, double amax, double dt) {
-    return swmr::limits::drive_scale(cspan(f), cspan(c), cspan(p), vmax, amax, dt);
+    return swmr::limits::drive_scale(cs(f), cs(c), cs(p), vmax, amax, dt);
   });
 }

@@ -1,4 +1,4 @@
-// swmr._core.stages: the step's stage functions (beyond the leaves), with the Python
+// swmr._core_testing.stages: the step's stage functions (beyond the leaves), with the Python
 // signatures' argument order, so tests/test_native.py can compare each stage with its Python
 // function directly (the whole step is compared through swmr.Controller(backend="native")).
 // Python None for an optional argument or result; per-wheel lists; NamedTuples as tuples.
@@ -19,6 +19,7 @@
 #include <tuple>
 #include <vector>
 
+#include "convert.hpp"
 #include "swmr/braking.hpp"
 #include "swmr/guards.hpp"
 #include "swmr/icr.hpp"
@@ -32,30 +33,8 @@ using namespace nb::literals;
 
 namespace {
 
-using swmr::Point;
-using swmr::Span;
-using swmr::Vec3;
-using Pair = std::tuple<double, double>;
-using Triple = std::tuple<double, double, double>;
-using Floats = std::vector<double>;
+using namespace swmr_py;
 
-Point pt(const Pair& p) { return {std::get<0>(p), std::get<1>(p)}; }
-Pair tup(const Point& p) { return {p.x, p.y}; }
-Vec3 v3(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple tup3(const Vec3& v) { return {v[0], v[1], v[2]}; }
-std::vector<Point> points(const std::vector<Pair>& ps) {
-  std::vector<Point> out;
-  for (const Pair& p : ps) out.push_back(pt(p));
-  return out;
-}
-template <class T>
-Span<const T> cs(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-Span<T> ms(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 swmr::wedges::Switchable switchable(const std::vector<int>& s) {
   swmr::wedges::Switchable out;
   for (int i : s) {
@@ -70,10 +49,7 @@ std::unique_ptr<bool[]> bools(std::size_t n, const std::map<int, double>& m) {
 }
 
 using OptFloats = std::vector<std::optional<double>>;
-using Sphere = swmr::projective::Sphere;
 using ChartT = std::tuple<Triple, Triple, Triple>;
-Sphere sp(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple stup(const Sphere& s) { return {s[0], s[1], s[2]}; }
 
 // Python's list of float | None as values and validity (None: false, value 0.0).
 struct Optionals {

@@ -100,7 +100,7 @@ struct Controller::IcrStages {
 };
 
 Controller::Controller(RobotModel model, ControllerParams params)
-    : model_(std::move(model)),
+    : model_((validate(model, params), std::move(model))),  // InvalidArgument: nothing allocated
       params_(params),
       n_(model_.hip_positions.size()),
       length_(projective::sphere_length(cv(model_.hip_positions, model_.hip_positions.size()))),
@@ -115,6 +115,9 @@ Controller::Controller(RobotModel model, ControllerParams params)
                   &anchor_, &anchor_used_, &rate_lo_, &rate_hi_, &sides_, &sides_used_,
                   &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_,
                   &aim_angles_, &proj_angles_}) {
+    v->assign(n, 0.0);
+  }
+  for (auto* v : {&result_.steer_rates, &result_.drive_rates, &result_.steer_angles}) {
     v->assign(n, 0.0);
   }
   near_.assign(n, icr::HipDistance{});
@@ -547,7 +550,7 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   ic.dropped = near_[0].index;
 }
 
-const StepResult& Controller::step(guards::Command command, const Vec3& twist_des,
+const StepOutput& Controller::step(guards::Command command, const Vec3& twist_des,
                                    const Vec3& twist_acc_des,
                                    const Measurement& measured) noexcept {
   const std::size_t n = n_;
@@ -633,6 +636,9 @@ void Controller::_results(const GuardedInputs& inp, double inv_dt, double stall_
     state_.steer_angles[i] = betas_[i];
     state_.steer_rates[i] = rates_[i];
     state_.drive_rates.values[i] = drives_[i];
+    result_.steer_rates[i] = rates_[i];  // the outputs of the period
+    result_.drive_rates[i] = drives_[i];
+    result_.steer_angles[i] = betas_[i];
   }
   state_.steer_accels.size = n;
   state_.drive_rates.size = n;

@@ -1,4 +1,4 @@
-foreach(name test_leaves test_realtime)
+foreach(name test_leaves test_realtime test_api)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE swmr_core)
   target_compile_options(${name} PRIVATE ${SWMR_OPT_FLAGS})

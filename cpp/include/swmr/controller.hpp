@@ -1,7 +1,9 @@
 // The motion-discontinuity-robust ICR controller (paper section III, Fig. 2); mirror of
 // src/swmr/controller.py. Controller::step runs the same stages, in the same order, with the
 // same names; every buffer is allocated once, at construction, for the model's N wheels, so
-// step() allocates nothing and (noexcept) throws nothing.
+// step() allocates nothing and (noexcept) throws nothing. The constructor validates the model
+// and the parameters (swmr::validate) and throws swmr::InvalidArgument for what the Python
+// refuses.
 #pragma once
 
 #include <cstddef>
@@ -14,6 +16,7 @@
 #include "swmr/model.hpp"
 #include "swmr/status.hpp"
 #include "swmr/types.hpp"
+#include "swmr/validate.hpp"
 #include "swmr/wedges.hpp"
 
 namespace swmr {
@@ -49,15 +52,22 @@ struct Measurement {
   const double* drive_rates = nullptr;
 };
 
-/// The step's outputs besides the new state (swmr.StepOutput: steer_rates, drive_rates and
-/// steer_angles are the new state's).
-struct StepResult {
-  Vec3 twist{0.0, 0.0, 0.0};
-  Point icr_ref, icr_next;
+/// The commands of one step and the intermediate quantities of Fig. 2 (swmr.StepOutput, field
+/// for field). The per-wheel vectors hold N values, sized once at construction (a copy of a
+/// StepOutput is a snapshot: it allocates, Controller::step does not).
+struct StepOutput {
+  std::vector<double> steer_rates;   // beta_dot_ref, steer-rate commands [rad/s]
+  std::vector<double> drive_rates;   // phi_dot_ref, drive-rate commands [rad/s]
+  std::vector<double> steer_angles;  // beta_ref = beta_hat + t_s beta_dot_ref [rad]
+  Vec3 twist{0.0, 0.0, 0.0};         // xi_dot_ref, the projected base twist in the base frame
+  Point icr_ref, icr_next;           // ICR_ref (eq. 10 or 11), ICR_next (the QP) [m]
   Status status = status::NONE;
-  Point icr_desired, icr_current;
-  Vec3 twist_measured{0.0, 0.0, 0.0};
+  Point icr_desired, icr_current;    // ICR* (eq. 7), ICR_curr (eq. 9) [m]
+  Vec3 twist_measured{0.0, 0.0, 0.0};  // odometry twist (eq. 6)
 };
+/// Deprecated: the former name of StepOutput (its wheel fields were read from state(); they
+/// are in the output now, and state() stays the controller's memory).
+using StepResult = StepOutput;
 
 /// The model's limits beyond eq. (12) that params enforces (inf where none).
 struct EnforcedLimits {
@@ -70,22 +80,30 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
 
 class Controller {
  public:
-  /// Allocates every buffer for model's N wheels; the state starts at rest at zero angles.
+  /// Validates model and params (swmr::validate: throws swmr::InvalidArgument, whose what()
+  /// is the Python's message, before allocating anything), then allocates every buffer for
+  /// the model's N wheels; the state starts at rest at zero angles. Not to throw, check
+  /// swmr::validation_error(model, params) first: with "" the constructor does not throw
+  /// (but for std::bad_alloc).
   Controller(RobotModel model, ControllerParams params);
 
   /// Start at rest at the given steer angles (N values).
   void reset(Span<const double> steer_angles) noexcept;
 
-  /// One control period (controller.step). Allocates nothing, never throws.
-  const StepResult& step(guards::Command command, const Vec3& twist_des,
+  /// One control period (controller.step): the commands and every output of the period.
+  /// Allocates nothing, never throws; the reference stays valid until the next step.
+  const StepOutput& step(guards::Command command, const Vec3& twist_des,
                          const Vec3& twist_acc_des, const Measurement& measured) noexcept;
 
   std::size_t num_wheels() const noexcept { return n_; }
   const RobotModel& model() const noexcept { return model_; }
   const ControllerParams& params() const noexcept { return params_; }
+  /// What the controller remembers between steps (swmr.ControllerState). The outputs of a
+  /// step are its StepOutput; reading them here (state().steer_rates, ...) still works.
   const ControllerState& state() const noexcept { return state_; }
   ControllerState& mutable_state() noexcept { return state_; }
-  const StepResult& result() const noexcept { return result_; }
+  /// The last step's output (what step() returned).
+  const StepOutput& result() const noexcept { return result_; }
 
  private:
   struct GuardedInputs;
@@ -117,7 +135,7 @@ class Controller {
   std::size_t n_;
   double length_;  // L = projective::sphere_length(hips) [m]
   ControllerState state_;
-  StepResult result_;
+  StepOutput result_;
   // The workspace, sized once for N.
   std::vector<double> meas_b_, meas_bd_, meas_pd_;  // the measurement (copied from the state)
   std::vector<double> meas_angles_, unseen_new_, raw_new_;

@@ -1,8 +1,10 @@
 // The robot and the controller parameters (mirrors of swmr.RobotModel and
-// swmr.ControllerParams; validation is the Python's, at the boundary).
+// swmr.ControllerParams). swmr::validate (swmr/validate.hpp) checks them as the Python does;
+// swmr::Controller's constructor refuses what it refuses.
 #pragma once
 
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "swmr/icr.hpp"
@@ -22,6 +24,7 @@ struct RobotModel {
   double steer_jerk_max = std::numeric_limits<double>::infinity();   // [rad/s^3]
   double steer_angle_min = -std::numeric_limits<double>::infinity();  // [rad]
   double steer_angle_max = std::numeric_limits<double>::infinity();   // [rad]
+  std::string name = "robot";        // named in validation messages
 };
 
 enum class Anchor { measured, reference };
