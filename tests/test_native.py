@@ -9,7 +9,10 @@ test checks that almost all of its inputs were compared.
 
 The module is skipped, with the reason, only when swmr was deliberately installed without the
 core (``pip install . -C cmake.define.SWMR_NATIVE=OFF``); a core that fails to import otherwise
-is a failure, and in CI (CI=true) the core must be importable.
+is a failure, and in CI (CI=true) the core must be importable. The leaf and stage functions are
+bound in the test-only extension ``swmr._core_testing``, built with
+``pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON``: their tests skip without it
+(naming that command), and fail in CI.
 """
 
 from __future__ import annotations
@@ -30,6 +33,15 @@ except ImportError as exc:  # pragma: no cover - depends on how swmr was install
     _IMPORT_ERROR = repr(exc)
 else:
     _IMPORT_ERROR = ""
+try:
+    from swmr import _core_testing
+except ImportError as exc:  # pragma: no cover - built only with SWMR_TEST_BINDINGS=ON
+    _core_testing = None
+    _TESTING_IMPORT_ERROR = repr(exc)
+else:
+    _TESTING_IMPORT_ERROR = ""
+IN_CI = os.environ.get("CI") == "true"
+TEST_BINDINGS_INSTALL = 'pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON'
 
 PY_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
 
@@ -48,6 +60,20 @@ def test_core_importable_unless_disabled_at_install():
 needs_core = pytest.mark.skipif(
     _core is None, reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare"
 )
+
+
+def test_test_bindings_importable_in_ci():
+    if IN_CI:  # CI installs with SWMR_TEST_BINDINGS=ON (.ci/run)
+        assert _core_testing is not None, (
+            f"CI must build the test bindings ({TEST_BINDINGS_INSTALL}): {_TESTING_IMPORT_ERROR}")
+
+
+# The leaf and stage tests: skipped without the test bindings (but in CI, where they fail).
+needs_test_bindings = pytest.mark.skipif(
+    _core_testing is None and not IN_CI,
+    reason="swmr._core_testing (the compiled core's leaf and stage bindings) is not installed: "
+    f"{TEST_BINDINGS_INSTALL}" if _core is not None else
+    "swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 
 
 # --- comparison -------------------------------------------------------------------------------
@@ -203,10 +229,10 @@ def halfplanes(rng: random.Random, target: tuple[float, float]) -> list[tuple[fl
 # --- pymath: CPython's own float functions ----------------------------------------------------
 
 
-@needs_core
+@needs_test_bindings
 def test_cpython_float_semantics():
     rng = random.Random(1)
-    pm = _core.pymath
+    pm = _core_testing.pymath
     t = {name: Tally(name) for name in ("hypot", "remainder", "atan2", "square", "round", "fmod",
                                         "max", "min")}
     for _ in range(40000):
@@ -242,32 +268,32 @@ def test_cpython_float_semantics():
 # --- geometry ---------------------------------------------------------------------------------
 
 
-@needs_core
+@needs_test_bindings
 def test_geometry_leaves():
     rng = random.Random(2)
     tw, tr = Tally("wrap_to_pi"), Tally("reduce_mod_pi")
     tp, tt = Tally("pi_turns"), Tally("reduce_mod_pi(turns)")
     for _ in range(20000):
         a = angle(rng) if rng.random() < 0.8 else rng.choice((-1, 1)) * rng.uniform(1e6, 1e15)
-        tw.check(geometry.wrap_to_pi, _core.geometry.wrap_to_pi, a)
-        tr.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
-        tp.check(geometry.pi_turns, _core.geometry.pi_turns, a)
+        tw.check(geometry.wrap_to_pi, _core_testing.geometry.wrap_to_pi, a)
+        tr.check(geometry.reduce_mod_pi, _core_testing.geometry.reduce_mod_pi, a)
+        tp.check(geometry.pi_turns, _core_testing.geometry.pi_turns, a)
         k = rng.randint(-5, 5)
-        tt.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a, k)
+        tt.check(geometry.reduce_mod_pi, _core_testing.geometry.reduce_mod_pi, a, k)
     ties = Tally("reduce_mod_pi ties")
     for _ in range(2000):
         a = pi_tie(rng)
-        ties.check(geometry.reduce_mod_pi, _core.geometry.reduce_mod_pi, a)
+        ties.check(geometry.reduce_mod_pi, _core_testing.geometry.reduce_mod_pi, a)
     tw.done(19000), tr.done(19000), tp.done(19000), tt.done(19000), ties.done(2000)
 
 
 # --- kinematics -------------------------------------------------------------------------------
 
 
-@needs_core
+@needs_test_bindings
 def test_kinematics_leaves():
     rng = random.Random(3)
-    ck = _core.kinematics
+    ck = _core_testing.kinematics
     names = ("f_row", "g_row", "damped_least_squares", "_solve_spd3", "project_to_null_space",
              "drive_rates", "odometry")
     t = {n: Tally(n) for n in names}
@@ -309,10 +335,10 @@ def test_kinematics_leaves():
 # --- icr --------------------------------------------------------------------------------------
 
 
-@needs_core
+@needs_test_bindings
 def test_icr_leaves():
     rng = random.Random(4)
-    ci = _core.icr
+    ci = _core_testing.icr
     names = ("desired_icr", "desired_icr_rate", "axle_intersection", "current_icr",
              "side_of_axle", "nearest_hip", "singularity_push", "steer_angle_to_icr")
     t = {n: Tally(n) for n in names}
@@ -384,10 +410,10 @@ def axle_angles(rng: random.Random, hips) -> list[float]:
     return [0.0] * len(hips)  # every axle line along y through its hip (parallel)
 
 
-@needs_core
+@needs_test_bindings
 def test_projective_leaves():
     rng = random.Random(8)
-    cp, pj = _core.projective, projective
+    cp, pj = _core_testing.projective, projective
     names = ("sphere_length", "normalized", "from_planar", "to_planar", "reported", "desired_icr",
              "desired_icr_rate", "axle_normal", "current_icr", "arc_toward", "steer_sensitivity",
              "stopping_rate", "braking_arc_rate", "arc_rate", "icr_velocity_step",
@@ -473,10 +499,10 @@ def test_projective_leaves():
 # --- qp ---------------------------------------------------------------------------------------
 
 
-@needs_core
+@needs_test_bindings
 def test_qp_leaves():
     rng = random.Random(5)
-    cq = _core.qp
+    cq = _core_testing.qp
     names = ("wedge_halfplanes", "project_onto_polygon", "_empties", "_nearest_feasible_vertex",
              "least_violation_point", "_midline_candidate")
     t = {n: Tally(n) for n in names}
@@ -484,7 +510,7 @@ def test_qp_leaves():
     for _ in range(4000):
         hip, side = point(rng), rng.choice((1.0, -1.0))
         lo = angle(rng)
-        t["wedge_halfplanes"].check(wedges.wedge_halfplanes, _core.wedges.wedge_halfplanes, hip, lo,
+        t["wedge_halfplanes"].check(wedges.wedge_halfplanes, _core_testing.wedges.wedge_halfplanes, hip, lo,
                                     lo + rng.uniform(0, 3), side)
         target = point(rng, 3.0) if rng.random() < 0.2 else (rng.uniform(-3, 3), rng.uniform(-3, 3))
         hps = halfplanes(rng, target)
@@ -537,10 +563,10 @@ def _limit_args(rng: random.Random):
     return vmax, amax, jmax, dt, prev, acc
 
 
-@needs_core
+@needs_test_bindings
 def test_limits_leaves():
     rng = random.Random(6)
-    cl = _core.limits
+    cl = _core_testing.limits
     names = ("eq12_rate_interval", "_rise_after", "jerk_rate_interval", "braking_travel",
              "range_rate_interval", "dead_end_rate", "drive_scale", "_bisect_last")
 
@@ -845,13 +871,13 @@ def _stage_calls(per_stage: int = 400):
 
 def _cpp_stage(name, args, kw):
     """The C++ stage called with the Python stage's arguments."""
-    cs = _core.stages
+    cs = _core_testing.stages
     from swmr import guards
 
     if name.startswith("projective."):
-        return getattr(_core.projective, name.rpartition(".")[2])(*args, **kw)
+        return getattr(_core_testing.projective, name.rpartition(".")[2])(*args, **kw)
     if name == "sphere_length":
-        return _core.projective.sphere_length(*args)
+        return _core_testing.projective.sphere_length(*args)
     if name == "qp_ladder":
         args = list(args)
         if len(args) > 6:
@@ -870,7 +896,7 @@ def _cpp_stage(name, args, kw):
                                     kw.get("angle_max", math.inf), kw.get("fallback_anchor"),
                                     kw.get("jerk_plan"), kw.get("accept_roundoff", False))
     if name == "jerk_rate_interval":
-        return _core.limits.jerk_rate_interval(*args, **kw)
+        return _core_testing.limits.jerk_rate_interval(*args, **kw)
     if name == "next_icr":
         skip = kw.get("skip", args[10] if len(args) > 10 else ())
         return cs.next_icr(*args[:9], {i: 0.0 for i in skip})
@@ -901,7 +927,7 @@ def _cpp_stage(name, args, kw):
     return getattr(cs, name)(*args, **kw)
 
 
-@needs_core
+@needs_test_bindings
 def test_every_stage_matches_its_python_function():
     compared = {}
     for name, (py_fn, recorded) in _stage_calls().items():

@@ -1,10 +1,15 @@
 """One parameter schema: every ControllerParams field declared once (swmr.params), and the C++
-struct, its defaults and the binding's field list checked against it (any drift fails here)."""
+struct, its defaults, the generated header of ranges (tools/gen_param_ranges.py) and the
+binding's field list checked against it (any drift fails here); swmr::validate's messages
+compared with the Python's through the test bindings."""
 
 import dataclasses
+import importlib.util
 import math
+import os
 import pathlib
 import re
+from types import SimpleNamespace
 
 import pytest
 
@@ -13,7 +18,17 @@ from swmr.params import CHOICES, PARAM_RANGES, SWITCHES, field_comment, schema, 
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 MODEL_HPP = ROOT / "cpp" / "include" / "swmr" / "model.hpp"
-BINDINGS = ROOT / "cpp" / "python" / "controller_bindings.cpp"
+RANGES_HPP = ROOT / "cpp" / "include" / "swmr" / "param_ranges.hpp"
+GENERATOR = ROOT / "tools" / "gen_param_ranges.py"
+TEST_BINDINGS_INSTALL = 'pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON'
+
+
+def generator():
+    """tools/gen_param_ranges.py as a module."""
+    spec = importlib.util.spec_from_file_location("gen_param_ranges", GENERATOR)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 def cpp_params_struct(text: str) -> dict[str, str]:
@@ -57,11 +72,51 @@ def test_the_cpp_struct_matches_the_schema():
         assert cpp_value(cpp[name]) == default, (name, cpp[name], default)
 
 
+def macro_fields(text: str) -> list[str]:
+    """The fields of SWMR_CONTROLLER_PARAMS_FIELDS in the generated header, in order."""
+    block = re.search(r"#define SWMR_CONTROLLER_PARAMS_FIELDS\(FLOAT, SWITCH, CHOICE\)(.*)", text,
+                      re.S).group(1)
+    return re.findall(r"(?:FLOAT|SWITCH|CHOICE)\((\w+)", block)
+
+
+def test_the_generated_header_is_what_the_schema_gives():
+    """The committed cpp/include/swmr/param_ranges.hpp (the C++ ranges, choices and field
+    list) is what tools/gen_param_ranges.py writes from the schema: after changing a field,
+    run `python tools/gen_param_ranges.py`."""
+    assert RANGES_HPP.read_text() == generator().render(), (
+        "cpp/include/swmr/param_ranges.hpp is out of date: run python tools/gen_param_ranges.py")
+    names = [f.name for f in dataclasses.fields(swmr.ControllerParams)]
+    assert macro_fields(RANGES_HPP.read_text()) == names
+
+
+def test_the_header_drift_check_catches_a_new_field(monkeypatch):
+    gen = generator()
+    params = importlib.import_module(swmr.ControllerParams.__module__)
+    monkeypatch.setitem(params.PARAM_RANGES, "new_gain", (0.0, 1.0, "", False, False))
+    assert RANGES_HPP.read_text() != gen.render()
+    assert '{"new_gain", &ControllerParams::new_gain, 0.0, 1.0' in gen.render()
+    monkeypatch.undo()
+    assert RANGES_HPP.read_text() == gen.render()
+    monkeypatch.setitem(params.PARAM_RANGES, "dt", (1e-3, 1.0, " s", False, False))
+    assert RANGES_HPP.read_text() != gen.render()  # a changed range too
+
+
+def test_the_choices_are_the_cpp_enumerations_in_order():
+    text = MODEL_HPP.read_text() + (ROOT / "cpp" / "include" / "swmr" / "icr.hpp").read_text()
+    enums = {m.group(1): [v.strip() for v in m.group(2).split(",")]
+             for m in re.finditer(r"enum class (\w+) \{([^}]*)\}", text)}
+    types = {name: re.search(rf"\n\s*([\w:]+)\s+{name}\s*=", MODEL_HPP.read_text()).group(1)
+             for name in CHOICES}
+    for name, values in CHOICES.items():
+        assert enums[types[name].rsplit("::", 1)[-1]] == list(values), name
+
+
 def test_the_binding_lists_every_field():
-    text = BINDINGS.read_text()
-    block = re.search(r"CONTROLLER_PARAMS_FIELDS\[\] = \{(.*?)\};", text, re.S).group(1)
-    listed = re.findall(r'"(\w+)"', block)
-    assert listed == [f.name for f in dataclasses.fields(swmr.ControllerParams)]
+    try:
+        from swmr import _core
+    except ImportError:
+        pytest.skip("no compiled core (SWMR_NATIVE=OFF)")
+    assert list(_core.CONTROLLER_PARAMS_FIELDS) == [f.name for f in dataclasses.fields(swmr.ControllerParams)]
 
 
 def test_the_drift_check_catches_a_missing_field():
@@ -100,3 +155,131 @@ def test_the_presets_are_consistent(recwarn):
 def test_the_markdown_table_has_one_cell_per_column():
     for row in schema_markdown().splitlines():
         assert row.replace("\\|", "").count("|") == 7, row
+
+
+# --- swmr::validate: the Python's checks and messages ---------------------------------------
+
+try:
+    from swmr import _core_testing
+except ImportError:  # pragma: no cover - built only with SWMR_TEST_BINDINGS=ON
+    _core_testing = None
+
+needs_test_bindings = pytest.mark.skipif(
+    _core_testing is None and os.environ.get("CI") != "true",
+    reason=f"swmr._core_testing (the compiled core's test bindings) is not installed: {TEST_BINDINGS_INSTALL}")
+
+_MODEL = dict(hip_positions=((0.24, 0.19), (0.24, -0.19), (-0.24, -0.19), (-0.24, 0.19)),
+              steer_offset=0.045, wheel_radius=0.09, steer_rate_max=2.0, steer_accel_max=25.0)
+_MODEL_DEFAULTS = dict(drive_rate_max=math.inf, drive_accel_max=math.inf, steer_jerk_max=math.inf,
+                       steer_angle_min=-math.inf, steer_angle_max=math.inf, name="robot")
+
+
+def _python_error(model_kw: dict, params_kw: dict) -> str:
+    """What the Python says about these fields ("" when it accepts them)."""
+    try:
+        model = swmr.RobotModel(**{**_MODEL, **model_kw})
+        params = swmr.ControllerParams(**params_kw)
+        params.check_against(model)
+    except swmr.ConfigError as exc:
+        return str(exc)
+    return ""
+
+
+def _cpp_error(model_kw: dict, params_kw: dict) -> str:
+    """swmr::validation_error on the same values (plain objects: no Python check first)."""
+    model = SimpleNamespace(**{**_MODEL_DEFAULTS, **_MODEL, **model_kw})
+    defaults = {f.name: f.default for f in dataclasses.fields(swmr.ControllerParams)}
+    return _core_testing.validation_error(model, SimpleNamespace(**{**defaults, **params_kw}))
+
+
+VALIDATION_CASES = [
+    ({}, {}),
+    ({}, dict(preset="robust")),
+    (dict(hip_positions=((0, 0), (1, 0))), {}),
+    (dict(hip_positions=((0.0, 0.0), (0.0, 0.0), (1.0, 1.0))), {}),
+    (dict(hip_positions=((0.0, 0.0), (1.0, 0.0), (2.0, 0.0))), {}),
+    (dict(hip_positions=((0.0, 0.0), (0.3, 1e-9), (0.6, 0.0))), {}),
+    (dict(hip_positions=((0.0, 0.0), (1.0, 0.0), (2000.0, 1.0))), {}),
+    (dict(hip_positions=((0.0, 0.0), (1.0, math.nan), (0.0, 1.0))), {}),
+    (dict(steer_rate_max=math.nan), {}),
+    (dict(steer_rate_max=-2.0), {}),
+    (dict(steer_accel_max=0.0), {}),
+    (dict(wheel_radius=math.inf), {}),
+    (dict(drive_rate_max=-1.0), {}),
+    (dict(drive_accel_max=0.0), {}),
+    (dict(steer_jerk_max=1e-4), {}),
+    (dict(steer_angle_min=-1.0, steer_angle_max=1.0), {}),
+    (dict(steer_angle_min=0.5, steer_angle_max=4.0), {}),
+    (dict(steer_angle_max=math.nan), {}),
+    ({}, dict(dt=0.0)),
+    ({}, dict(dt=-0.025)),
+    ({}, dict(dt=math.nan)),
+    ({}, dict(dt=0.8)),
+    (dict(steer_rate_max=7.0), dict(dt=0.5)),
+    ({}, dict(icr_gain=0.0)),
+    ({}, dict(icr_eps=1e-16)),
+    ({}, dict(parallel_threshold=math.pi / 2)),
+    ({}, dict(singular_zone_radius=0.2)),
+    ({}, dict(command_timeout=-math.inf)),
+    ({}, dict(measurement_timeout=0.0)),
+    ({}, dict(twist_correction_max=-0.5)),
+    ({}, dict(jerk_plan_share=2.0)),
+    (dict(steer_angle_min=-3.0, steer_angle_max=3.0, steer_accel_max=0.001), dict(dt=0.0001)),
+]
+
+
+@needs_test_bindings
+@pytest.mark.parametrize("model_kw,params_kw", VALIDATION_CASES)
+def test_cpp_validate_says_what_the_python_says(model_kw, params_kw):
+    params_kw_given, params_kw = params_kw, dict(params_kw)
+    if params_kw.pop("preset", None) == "robust":
+        params_kw = {f.name: getattr(swmr.ControllerParams.robust(), f.name)
+                     for f in dataclasses.fields(swmr.ControllerParams)}
+    want = _python_error(model_kw, params_kw)
+    assert _cpp_error(model_kw, params_kw) == want
+    accepted = VALIDATION_CASES.index((model_kw, params_kw_given)) < 2
+    assert (want == "") == accepted, want
+
+
+@needs_test_bindings
+def test_every_range_is_refused_alike_at_both_ends():
+    """Each numeric field just outside its range (and nan, -inf): the same message."""
+    compared = 0
+    for name, (lo, hi, _unit, lo_open, inf_ok) in PARAM_RANGES.items():
+        below = lo if lo_open else math.nextafter(lo, -math.inf)
+        bad = [below, math.nan, -math.inf] + ([] if inf_ok else [math.nextafter(hi, math.inf)])
+        for x in bad:
+            want = _python_error({}, {name: x})
+            assert want and name in want
+            assert _cpp_error({}, {name: x}) == want, (name, x)
+            compared += 1
+    assert compared > 3 * len(PARAM_RANGES)
+
+
+@needs_test_bindings
+def test_py_repr_is_pythons_repr():
+    import random
+
+    rng = random.Random(3)
+    values = [0.0, -0.0, 1e16, 1e15, 1e-4, 1e-5, 123456789012345680.0, 5e-324, 1.7976931348623157e308,
+              math.inf, -math.inf, math.nan, 0.1 + 0.2, 2.0 / 3.0]
+    values += [rng.uniform(-1, 1) * 10.0 ** rng.randint(-30, 30) for _ in range(3000)]
+    for x in values:
+        assert _core_testing.py_repr(x) == repr(x), x
+
+
+@pytest.mark.skipif(not swmr.native.available(), reason="no compiled core (SWMR_NATIVE=OFF)")
+def test_the_compiled_controller_refuses_what_validate_refuses():
+    """swmr._core.Controller's constructor throws swmr::InvalidArgument: a ValueError here,
+    with the Python's message."""
+    from swmr import _core
+
+    model = SimpleNamespace(**{**_MODEL_DEFAULTS, **_MODEL, "hip_positions": ((0.0, 0.0), (1.0, 0.0))})
+    with pytest.raises(ValueError) as err:
+        _core.Controller(model, swmr.ControllerParams())
+    assert str(err.value) == _python_error(dict(hip_positions=((0.0, 0.0), (1.0, 0.0))), {})
+    params = SimpleNamespace(**{f.name: getattr(swmr.ControllerParams(), f.name)
+                                for f in dataclasses.fields(swmr.ControllerParams)})
+    params.dt = 0.0
+    with pytest.raises(ValueError, match=r"ControllerParams\.dt = 0\.0 s: out of range"):
+        _core.Controller(swmr.robots.mpo700(), params)
