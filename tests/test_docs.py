@@ -74,7 +74,10 @@ def test_readme_is_short_and_keeps_the_two_command_quick_start():
     commands = block.group(1).splitlines()
     assert len(commands) == 2, commands
     assert "swmr benchmark" in commands[0] and 'pip install ".[plot]"' in commands[0]
-    assert 'pip install ".[test]" && python -m pytest' in commands[1]
+    assert 'pip install ".[test]" -C cmake.define.SWMR_TEST_BINDINGS=ON && python -m pytest' in commands[1]
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert commands[1].split("&& ", 1)[1] in ci, ".ci/run runs the README's test command"
+
 
 
 _ISSUE = re.compile(r"\bissues?\s*#?\s*\d+|(?<![\w&/])#\d+\b", re.I)

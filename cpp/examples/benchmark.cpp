@@ -3,12 +3,14 @@
 // Prints the per-step time and checks the steer limits hold on every step (exit 1 if not).
 //
 //   cmake -S . -B build && cmake --build build && build/swmr_benchmark [DT]
-// DT: the control period [s] in [0.0001, 1] (default 0.025); another argument exits with 2.
+// DT: the control period [s] in [0.0001, 1] (default 0.025); an argument swmr::validate refuses
+// exits with 2.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -59,17 +61,16 @@ std::pair<Vec3, Vec3> benchmark(const std::vector<Point>& hips, double t) {
   return {zero, zero};
 }
 
-// The control period t_s [s] from the command line, in ControllerParams.dt's validated range
-// [1e-4, 1] s and below pi / (2 steer_rate_max); anything else (not a number, 0, trailing
-// text, more arguments) is a usage error: a one-line message and exit code 2, as the swmr
-// CLI does.
-constexpr double kDtMin = 1e-4, kDtMax = 1.0;
+// The control period t_s [s] from the command line, checked by swmr::validation_error as
+// the Python checks ControllerParams.dt (its range [1e-4, 1] s, and below pi / (2
+// steer_rate_max)); anything else (not a number, 0, trailing text, more arguments) is a usage
+// error: a one-line message and exit code 2, as the swmr CLI does.
 constexpr int kExitUsage = 2;
 
-bool parse_dt(int argc, char** argv, double steer_rate_max, double& dt) {
+bool parse_dt(int argc, char** argv, const swmr::RobotModel& model, swmr::ControllerParams& params) {
   if (argc > 2) {
     std::fprintf(stderr, "%s: error: expected at most one argument, the control period DT [s] (got %d; "
-                 "usage: %s [DT], DT in [%g, %g] s, default 0.025)\n", argv[0], argc - 1, argv[0], kDtMin, kDtMax);
+                 "usage: %s [DT], default 0.025)\n", argv[0], argc - 1, argv[0]);
     return false;
   }
   if (argc < 2) return true;
@@ -77,23 +78,18 @@ bool parse_dt(int argc, char** argv, double steer_rate_max, double& dt) {
   char* end = nullptr;
   const double x = std::strtod(text, &end);
   if (end == text || *end != '\0') {
-    std::fprintf(stderr, "%s: error: DT '%s' is not a number: give the control period in seconds, in [%g, %g]\n",
-                 argv[0], text, kDtMin, kDtMax);
+    std::fprintf(stderr, "%s: error: DT '%s' is not a number: give the control period in seconds\n",
+                 argv[0], text);
     return false;
   }
-  if (!(x >= kDtMin && x <= kDtMax)) {  // NaN fails too
-    std::fprintf(stderr, "%s: error: DT = %s s: out of range (valid range: [%g, %g] s)\n", argv[0], text,
-                 kDtMin, kDtMax);
+  swmr::ControllerParams p = params;
+  p.dt = x;
+  const std::string error = swmr::validation_error(model, p);
+  if (!error.empty()) {
+    std::fprintf(stderr, "%s: error: DT = %s s: %s\n", argv[0], text, error.c_str());
     return false;
   }
-  // ControllerParams.check_against's rule: no wheel may turn pi or more in one period.
-  const double dt_below = 3.141592653589793 / (2.0 * steer_rate_max);
-  if (!(x < dt_below)) {
-    std::fprintf(stderr, "%s: error: DT = %s s: with steer_rate_max = %g rad/s a wheel could turn pi or more "
-                 "in one period (valid range: [%g, %.4g) s)\n", argv[0], text, steer_rate_max, kDtMin, dt_below);
-    return false;
-  }
-  dt = x;
+  params = p;
   return true;
 }
 
@@ -107,8 +103,8 @@ int main(int argc, char** argv) {
   mpo700.steer_rate_max = 2.0;
   mpo700.steer_accel_max = 25.0;
   swmr::ControllerParams params;  // Table I
-  if (!parse_dt(argc, argv, mpo700.steer_rate_max, params.dt)) return kExitUsage;
-  swmr::Controller ctrl(mpo700, params);
+  if (!parse_dt(argc, argv, mpo700, params)) return kExitUsage;
+  swmr::Controller ctrl(mpo700, params);  // validated: does not throw
 
   const int steps = static_cast<int>(std::lround(30.0 / params.dt));
   std::vector<double> prev(4, 0.0), times;
@@ -119,13 +115,13 @@ int main(int argc, char** argv) {
   for (int k = 0; k < steps; ++k) {
     const auto [cmd, acc] = benchmark(mpo700.hip_positions, k * params.dt);
     const auto t0 = std::chrono::steady_clock::now();
-    const swmr::StepResult& r = ctrl.step(swmr::guards::Command::given, cmd, acc, ideal);
+    const swmr::StepOutput& out = ctrl.step(swmr::guards::Command::given, cmd, acc, ideal);
     times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     for (int q = 0; q < 4; ++q) {
-      if (r.status & (1u << q)) ++qp_levels[q];
+      if (out.status & (1u << q)) ++qp_levels[q];
     }
     for (std::size_t i = 0; i < 4; ++i) {
-      const double rate = ctrl.state().steer_rates[i];
+      const double rate = out.steer_rates[i];
       max_rate = std::max(max_rate, std::fabs(rate));
       max_accel = std::max(max_accel, std::fabs(rate - prev[i]) / params.dt);
       prev[i] = rate;
