@@ -980,7 +980,8 @@ def test_native_is_the_python_step_on_the_regression_runs(monkeypatch):
 @needs_core
 def test_the_core_implements_every_field_of_the_model_and_the_parameters():
     """A field added to RobotModel or ControllerParams must be ported to the C++ step (and
-    listed in cpp/python/controller_bindings.cpp): until then the core refuses it."""
+    listed in the generated cpp/include/swmr/param_ranges.hpp, a RobotModel field in
+    cpp/python/controller_bindings.cpp): until then the core refuses it."""
     from swmr import native
 
     model, params = swmr.robots.mpo700(), swmr.ControllerParams.robust()

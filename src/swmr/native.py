@@ -2,8 +2,10 @@
 
 ``pip install .`` compiles it (scikit-build-core + CMake + nanobind); ``pip install . -C
 cmake.define.SWMR_NATIVE=OFF`` installs swmr without it, and then everything runs in pure
-Python. Its functions mirror the Python modules one to one (``swmr._core.qp.project_onto_polygon``
-is :func:`swmr.qp.project_onto_polygon`) and are bit-identical to them (tests/test_native.py).
+Python. It holds the compiled controller; its C++ functions mirror the Python modules one to one
+(``swmr::qp::project_onto_polygon`` is :func:`swmr.qp.project_onto_polygon`) and are
+bit-identical to them (tests/test_native.py compares them through ``swmr._core_testing``, built
+only with ``-C cmake.define.SWMR_TEST_BINDINGS=ON``).
 ``import swmr`` does not import this module.
 """
 
