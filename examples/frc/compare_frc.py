@@ -7,8 +7,10 @@ The robot is drivetrain.py's (hips +-0.29 m, r_w = 0.0508 m, steer 12 rad/s and 
 3 m/s, 8 m/s^2), driven at the TimedRobot period (20 ms) by each controller as a team would
 use it, in wpimath's types:
 
-* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)``, its steer-rate feed-forward
-  given to the steer loop;
+* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)``, its states given to the
+  module loops as the others' are; ``swmr.frc+ff``: the same, plus its steer-rate
+  feed-forward added to the steer loop (which makes the steer lead a drive loop that is not
+  fed forward: more side slip here, see the table);
 * ``wpilib``: ``toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize`` (real
   wpimath); ``cosine``: the same with ``cosineScale``;
 * ``pathplanner``: PathPlannerLib's ``SwerveSetpointGenerator.generateSetpoint`` (real
@@ -176,11 +178,12 @@ def scripts() -> list[Script]:
 
 
 class SwmrFrc:
-    """swmr.frc.SwerveController: module states and the steer-rate feed-forward."""
+    """swmr.frc.SwerveController: its module states (and, with ``feedforward``, its steer-rate
+    feed-forward for the steer loop)."""
 
-    name = "swmr.frc"
-
-    def __init__(self) -> None:
+    def __init__(self, feedforward: bool = False) -> None:
+        self.feedforward = feedforward
+        self.name = "swmr.frc+ff" if feedforward else "swmr.frc"
         self.t = 0.0
         self.ctrl = SwerveController(drivetrain.LOCATIONS, steer_rate_max=drivetrain.STEER_RATE_MAX,
                                      steer_accel_max=drivetrain.STEER_ACCEL_MAX, wheel_radius=drivetrain.WHEEL_RADIUS,
@@ -190,7 +193,8 @@ class SwmrFrc:
 
     def __call__(self, speeds, measured, t):
         self.t = t
-        return self.ctrl.calculate(speeds, measured)
+        states, rates = self.ctrl.calculate(speeds, measured)
+        return states, (rates if self.feedforward else [0.0] * len(rates))
 
 
 class Wpilib:
@@ -235,6 +239,7 @@ class PathPlanner:
 
 CONTROLLERS: dict[str, Callable[[], object]] = {
     "swmr.frc": SwmrFrc,
+    "swmr.frc+ff": lambda: SwmrFrc(feedforward=True),
     "wpilib": Wpilib,
     "cosine": lambda: Wpilib(cosine=True),
     "pathplanner": PathPlanner,
@@ -413,13 +418,13 @@ def _num(x, fmt: str) -> str:
 
 
 def table(rows: list[dict]) -> str:
-    head = (f"{'script':19} {'controller':11} {'side slip [m]':>13} {'t 10% [s]':>9} {'reversals':>9} "
+    head = (f"{'script':19} {'controller':12} {'side slip [m]':>13} {'t 10% [s]':>9} {'reversals':>9} "
             f"{'stopped [s]':>11} {'peak steer [rad/s, rad/s2]':>26} {'heading RMS [deg]':>17}")
     lines = [head]
     for r in rows:
         peak = f"{r['peak_steer_rate']:.1f} / {r['peak_steer_accel']:.0f}"
         lines.append(
-            f"{r['script']:19} {r['controller']:11} {r['side_slip']:13.4f} {_num(r['time_to_command'], '9.2f'):>9} "
+            f"{r['script']:19} {r['controller']:12} {r['side_slip']:13.4f} {_num(r['time_to_command'], '9.2f'):>9} "
             f"{r['reversals']:9d} {r['stopped']:11.2f} {peak:>26} {_num(r['heading_rms_deg'], '.3f'):>17}"
         )
     return "\n".join(lines)
@@ -504,7 +509,7 @@ def benchmark_rows(plants: list[str], stress_steps: int) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plants", help="kinematic,mujoco (default: every installed one)")
-    ap.add_argument("--controllers", default="swmr.frc,wpilib,pathplanner",
+    ap.add_argument("--controllers", default="swmr.frc,swmr.frc+ff,wpilib,pathplanner",
                     help=f"a subset of {','.join(CONTROLLERS)}")
     ap.add_argument("--scripts", help="a subset of the script names (default: all)")
     ap.add_argument("--benchmark", action="store_true", help="also the paper benchmark and a stress run (swmr.compare)")
