@@ -340,6 +340,33 @@ def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
         cb.tick(gap)
 
 
+@pytest.mark.skipif(swmr.native.disabled_at_install(),
+                    reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
+def test_compiled_inputs_read_from_the_instances_equal_the_wpistruct_path():
+    """The compiled calculate reads ChassisSpeeds / SwerveModuleState straight from their
+    pybind11 instances (probed at construction: ``direct``); subclass instances take the
+    wpistruct serialisation instead. Both give the same results bit for bit."""
+
+    class Speeds(ChassisSpeeds):
+        pass
+
+    class State(SwerveModuleState):
+        pass
+
+    a, b = _controller(clock=Clock()), _controller(clock=Clock())
+    assert a.backend == "native" and a._core.direct
+    actual = [0.3, 1.0, -2.0, 7.0]
+    for speeds in _discontinuous_commands(5, 600):
+        sub = Speeds(speeds.vx, speeds.vy, speeds.omega)
+        ra = a.calculate(speeds, [SwerveModuleState(0.5, Rotation2d(x)) for x in actual])
+        rb = b.calculate(sub, [State(0.5, Rotation2d(x)) for x in actual])
+        assert [(s.speed, s.angle.radians()) for s in ra[0]] == [(s.speed, s.angle.radians()) for s in rb[0]]
+        assert ra[1] == rb[1] and a.state == b.state
+        actual = [x + 0.6 * math.remainder(s.angle.radians() - x, 2 * math.pi) for x, s in zip(actual, ra[0])]
+        a.clock.tick(DT)
+        b.clock.tick(DT)
+
+
 def test_telemetry_and_the_deprecated_controller_attribute():
     clock = Clock()
     ctrl = _controller(clock=clock)

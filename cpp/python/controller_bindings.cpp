@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -292,6 +293,7 @@ class FrcController : public PyController {
     unpack_array_ = wpi.attr("unpackArray");
     speeds_type_ = wpi.attr("ChassisSpeeds");
     module_type_ = wpi.attr("SwerveModuleState");
+    direct_ = probe_direct(wpi);
     const swmr::RobotModel& m = ctrl_.model();
     hips_ = m.hip_positions;
     rw_ = m.wheel_radius;
@@ -348,8 +350,10 @@ class FrcController : public PyController {
       if (!PyObject_TypeCheck(items[i], mt)) return nb::none();
     }
     Vec3 cmd;
-    read_doubles(pack_(speeds), 3, cmd.data());  // one call, cheaper than three properties
-    read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
+    if (!read_direct(speeds.ptr(), items, cmd)) {
+      read_doubles(pack_(speeds), 3, cmd.data());  // one call, cheaper than three properties
+      read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
+    }
     step(cmd);
     nb::object bytes = nb::steal(PyBytes_FromStringAndSize(reinterpret_cast<const char*>(out_.data()),
                                                            static_cast<Py_ssize_t>(2 * n_ * sizeof(double))));
@@ -376,6 +380,69 @@ class FrcController : public PyController {
   }
 
  private:
+  // The C++ value a pybind11 instance wraps. pybind11's `instance` (stable across its 2.x
+  // releases): PyObject_HEAD, then either the value pointer itself (simple layout) or a pointer
+  // to the values-and-holders array whose first entry is it (robotpy's types: their holder does
+  // not fit the simple slot), then the weak-reference list and the flag byte (bit 1: simple
+  // layout). Only used for exactly the two types, after probe_direct() read a fresh instance of
+  // each right; any doubt and the wpistruct path reads them.
+  static const double* wrapped(PyObject* o, bool simple) noexcept {
+    void* first;
+    std::memcpy(&first, reinterpret_cast<const char*>(o) + sizeof(PyObject), sizeof first);
+    if (simple || first == nullptr) return static_cast<const double*>(first);
+    void* value;
+    std::memcpy(&value, first, sizeof value);
+    return static_cast<const double*>(value);
+  }
+
+  // The layout of type tp's pybind11 instances (true: simple) if they have pybind11's instance
+  // size on this ABI (head, a value-and-holder slot of 3 pointers, weakrefs, flags).
+  static std::optional<bool> instance_layout(PyObject* o) noexcept {
+    constexpr Py_ssize_t flags_at = sizeof(PyObject) + 4 * sizeof(void*);
+    if (Py_TYPE(o)->tp_basicsize != flags_at + static_cast<Py_ssize_t>(sizeof(void*))) return std::nullopt;
+    const unsigned char flags = *(reinterpret_cast<const unsigned char*>(o) + flags_at);
+    return (flags & 2u) != 0;
+  }
+
+  // Whether frc::ChassisSpeeds {vx, vy, omega} and frc::SwerveModuleState {speed, Rotation2d
+  // {value, cos, sin}} can be read straight from their pybind11 instances (the fields the
+  // wpistruct schemas describe): probed on known values; otherwise the wpistruct path reads them.
+  bool probe_direct(nb::handle wpi) {
+    try {
+      nb::object cs = wpi.attr("ChassisSpeeds")(1.25, -2.5, 0.375);
+      nb::object ms = wpi.attr("SwerveModuleState")(0.625, wpi.attr("Rotation2d")(-0.125));
+      const std::optional<bool> lc = instance_layout(cs.ptr()), lm = instance_layout(ms.ptr());
+      if (!lc || !lm) return false;
+      speeds_simple_ = *lc;
+      module_simple_ = *lm;
+      const double* c = wrapped(cs.ptr(), speeds_simple_);
+      const double* m = wrapped(ms.ptr(), module_simple_);
+      return c != nullptr && m != nullptr && c[0] == 1.25 && c[1] == -2.5 && c[2] == 0.375 &&
+             m[0] == 0.625 && m[1] == -0.125;
+    } catch (...) {
+      return false;
+    }
+  }
+
+  // cmd and out_ = (speed, angle) per module read from the instances themselves (exactly the
+  // probed types, non-null values); false: use the wpistruct path.
+  bool read_direct(PyObject* speeds, PyObject** items, Vec3& cmd) noexcept {
+    if (!direct_ || Py_TYPE(speeds) != reinterpret_cast<PyTypeObject*>(speeds_type_.ptr())) return false;
+    const PyTypeObject* mt = reinterpret_cast<PyTypeObject*>(module_type_.ptr());
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (Py_TYPE(items[i]) != mt || wrapped(items[i], module_simple_) == nullptr) return false;
+    }
+    const double* c = wrapped(speeds, speeds_simple_);
+    if (c == nullptr) return false;
+    cmd = Vec3{c[0], c[1], c[2]};
+    for (std::size_t i = 0; i < n_; ++i) {
+      const double* m = wrapped(items[i], module_simple_);
+      out_[2 * i] = m[0];
+      out_[2 * i + 1] = m[1];
+    }
+    return true;
+  }
+
   static void read_doubles(const nb::object& b, std::size_t n, double* out) {
     if (!PyBytes_Check(b.ptr()) || PyBytes_GET_SIZE(b.ptr()) != static_cast<Py_ssize_t>(n * sizeof(double))) {
       throw nb::type_error("swmr.frc: unexpected wpistruct size");
@@ -503,6 +570,8 @@ class FrcController : public PyController {
   bool at_rest_ = true;
   double last_call_ = std::nan("");  // clock() at the last period [s] (nan: none yet)
   long long steps_ = 0;              // periods stepped
+  bool direct_ = false;  // probe_direct(): inputs read from the instances, not through wpistruct
+  bool speeds_simple_ = false, module_simple_ = false;  // their pybind11 instance layouts
   nb::object clock_;                 // the time source [s] (visited by the GC: it may refer back)
   nb::object fallback_;              // SwerveController's Python path (visited by the GC)
 
@@ -578,7 +647,8 @@ static void bind_controller(nb::module_& m) {
       .def_prop_rw("turns", &FrcController::turns, &FrcController::set_turns)
       .def_rw("at_rest", &FrcController::at_rest_)
       .def_rw("last_call", &FrcController::last_call_)
-      .def_rw("steps", &FrcController::steps_);
+      .def_rw("steps", &FrcController::steps_)
+      .def_ro("direct", &FrcController::direct_);
 }
 
 // swmr._core: what swmr ships (the test-only leaf and stage bindings are swmr._core_testing,

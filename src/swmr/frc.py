@@ -50,9 +50,9 @@ FRC swerve modules are coaxial (steer offset d = 0). The commanded twist derivat
 the controller is zero: joystick commands are steps, and the robust preset's twist loop and
 drive limits shape them.
 
-Speed: with the compiled core, :meth:`~SwerveController.calculate` is one C++ call that
-converts the wpimath objects through their WPILib struct serialisation (``wpiutil.wpistruct``)
-and steps the controller (``benchmarks/frc_speed.py`` prints its cost beside
+Speed: with the compiled core, :meth:`~SwerveController.calculate` is one C++ call that reads
+the wpimath objects' C++ fields (a layout probed at construction; otherwise through their WPILib
+struct serialisation, ``wpiutil.wpistruct``) and steps the controller (``benchmarks/frc_speed.py`` prints its cost beside
 ``toSwerveModuleStates`` + ``optimize``); the Python backend, used when the core does not
 implement the parameters, gives the same results bit for bit, more slowly.
 """
@@ -310,7 +310,7 @@ def _struct_bindings() -> types.SimpleNamespace | None:
     ):
         return None
     return types.SimpleNamespace(pack=ws.pack, packArray=ws.packArray, unpackArray=ws.unpackArray, unpack_type=unpack_type,
-                                 ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState)
+                                 ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState, Rotation2d=Rotation2d)
 
 
 class _Inputs(NamedTuple):
