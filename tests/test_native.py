@@ -416,7 +416,7 @@ def test_projective_leaves():
     cp, pj = _core_testing.projective, projective
     names = ("sphere_length", "normalized", "from_planar", "to_planar", "reported", "desired_icr",
              "desired_icr_rate", "axle_normal", "current_icr", "arc_toward", "steer_sensitivity",
-             "stopping_rate", "braking_arc_rate", "arc_rate", "icr_velocity_step",
+             "stopping_rate", "braking_arc_rate", "grip_arc_rate", "arc_rate", "icr_velocity_step",
              "side_of_axle", "steer_angle_to_icr", "steer_angles_to_icr", "chart_at",
              "chart_coords", "chart_point", "_chart_halfplane", "wedge_halfplanes")
     t = {n: Tally(n) for n in names}
@@ -458,6 +458,9 @@ def test_projective_leaves():
                                  rng.choice((arc, 0.0, rng.uniform(0, 2.0))), amax, jmax)
         t["braking_arc_rate"].check(pj.braking_arc_rate, cp.braking_arc_rate, hips, cur, tangent,
                                     arc, amax, jmax, length)
+        drives = [rng.choice((rng.uniform(-60, 60), 0.0, -0.0)) for _ in hips]
+        t["grip_arc_rate"].check(pj.grip_arc_rate, cp.grip_arc_rate, hips, cur, tangent, drives,
+                                 rng.uniform(0.02, 0.2), rng.uniform(0.5, 20.0), length)
         rates = [rng.choice((rng.uniform(-2, 2), 0.0, -0.0)) for _ in hips]
         kw = dict(rate_max=rng.uniform(0.5, 5.0), accel_max=amax, jerk_max=jmax,
                   gain=rng.choice((20.0, 3.7)), dt=rng.choice((0.025, 0.002, 0.001)),

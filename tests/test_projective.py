@@ -326,3 +326,39 @@ def test_a_right_angle_turn_of_a_translation_keeps_the_drive_direction():
     flips = sum(a != b for prev, cur in zip(signs, signs[1:]) for a, b in zip(prev, cur))
     assert flips == 0
     assert out.twist == pytest.approx((0.0, 3.0, 0.0), abs=1e-6)
+
+
+def test_grip_arc_rate_bounds_each_moving_wheels_contact_acceleration(mpo700):
+    """|v_i beta_dot_i| <= a for every wheel at that arc rate, one wheel at the bound; wheels
+    at rest do not bound it."""
+    hips, length = mpo700.hip_positions, pj.sphere_length(mpo700.hip_positions)
+    s = pj.normalized(0.0, 1.0, 0.2)  # near a translation along x
+    tangent, _ = pj.arc_toward(s, pj.normalized(1.0, 0.0, 0.0))
+    drives = [10.0, -5.0, 0.0, 2.0]
+    rate = pj.grip_arc_rate(hips, s, tangent, drives, 0.09, 3.0, length)
+    lateral = [abs(0.09 * p * pj.steer_sensitivity(h, s, tangent, length) * rate) for h, p in zip(hips, drives)]
+    assert max(lateral) == pytest.approx(3.0) and all(x <= 3.0 * (1 + 1e-12) for x in lateral)
+    assert pj.grip_arc_rate(hips, s, tangent, [0.0] * 4, 0.09, 3.0, length) == math.inf
+
+
+def test_contact_accel_max_slows_the_turn_of_a_fast_translation(mpo700):
+    """Forward at full speed, then sideways: with contact_accel_max the steer rates stay below
+    a / v of the wheels' speed (the ICR turns the velocity no faster than the grip allows)."""
+    import dataclasses
+
+    import swmr
+
+    grip = 1.0  # [m/s^2]
+    fast = dataclasses.replace(swmr.ControllerParams.robust(dt=0.01), contact_accel_max=grip)
+    peak = {}
+    for name, params in (("free", swmr.ControllerParams.robust(dt=0.01)), ("grip", fast)):
+        ctrl = swmr.Controller(mpo700, params)
+        ctrl.reset([0.0] * 4)
+        worst = 0.0
+        for k in range(300):
+            prev = ctrl.state.drive_rates
+            out = ctrl.step((0.8, 0.0, 0.0) if k < 150 else (0.0, 0.8, 0.0))
+            if k >= 150 and len(prev) == 4:
+                worst = max(worst, max(abs(mpo700.wheel_radius * p * b) for p, b in zip(prev, out.steer_rates)))
+        peak[name] = worst
+    assert peak["grip"] <= grip * 1.05 < peak["free"]

@@ -262,6 +262,12 @@ NB_MODULE(_core_testing, m) {
     const std::vector<Point> h = points(hips);
     return pj::braking_arc_rate(cs(h), sp(s), sp(t), arc, amax, jmax, length);
   });
+  pr.def("grip_arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t,
+                             const std::vector<double>& drive_rates, double rw, double amax,
+                             double length) {
+    const std::vector<Point> h = points(hips);
+    return pj::grip_arc_rate(cs(h), sp(s), sp(t), cs(drive_rates), rw, amax, length);
+  });
   pr.def("arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t, double arc,
                         const std::vector<double>& steer_rates, double rate_max, double accel_max,
                         double jerk_max, double gain, double dt, double length,

@@ -484,8 +484,13 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
     const double arc_rate = pj::arc_rate(
         hips, icr_current, tangent, arc, cv(state_.steer_rates, n), vmax, amax,
         lim.steer_jerk_max, params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
-    const double brake =
+    double brake =
         pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max, length);
+    if (params_.contact_accel_max != pymath::inf && state_.drive_rates.size == n) {
+      const double grip = pj::grip_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
+                                            model_.wheel_radius, params_.contact_accel_max, length);
+      if (grip < brake) brake = grip;
+    }
     icr_ref = pj::icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                     params_.icr_rate_max, length, brake);
   }

@@ -182,6 +182,22 @@ double braking_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& t
   return stopping_rate(arc, accel_max / k, jerk_max / k);
 }
 
+double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                     Span<const double> drive_rates, double wheel_radius, double accel_max,
+                     double length) noexcept {
+  double m = 0.0;
+  const std::size_t n = hips.size() < drive_rates.size() ? hips.size() : drive_rates.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = wheel_radius * drive_rates[i];
+    if (v != 0.0) {
+      const double q = std::fabs(v * steer_sensitivity(hips[i], s, tangent, length));
+      if (q > m) m = q;
+    }
+  }
+  if (m == 0.0) return inf;
+  return accel_max / m;
+}
+
 namespace {
 bool listed(Span<const int> indices, int i) noexcept {
   for (const int j : indices) {

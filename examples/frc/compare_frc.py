@@ -7,8 +7,9 @@ The robot is drivetrain.py's (hips +-0.29 m, r_w = 0.0508 m, steer 12 rad/s and 
 3 m/s, 8 m/s^2), driven at the TimedRobot period (20 ms) by each controller as a team would
 use it, in wpimath's types:
 
-* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)``, its states given to the
-  module loops as the others' are; ``swmr.frc+ff``: the same, plus its steer-rate
+* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)`` with the wheels' grip
+  (``contact_accel_max`` = 9.81 m/s^2, the friction PathPlannerLib is configured with), its
+  states given to the module loops as the others' are; ``swmr.frc+ff``: the same, plus its steer-rate
   feed-forward added to the steer loop (which makes the steer lead a drive loop that is not
   fed forward: more side slip here, see the table);
 * ``wpilib``: ``toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize`` (real
@@ -80,6 +81,7 @@ HEADING_KP = 4.0  # [1/s] heading-hold loop
 HEADING_START = math.radians(5.0)  # [rad]
 HEADING_RMS_FROM = 4.0  # [s]
 SLIP_RESOLUTION = 1e-6  # [m] side slips closer than this are equal (round-off of the chassis fit)
+GRIP = 9.81 * 1.0  # [m/s^2] mu g: the wheels' grip, PathPlannerLib's wheelCOF (1.0) x g, for swmr.frc too
 HIPS = [(t.x, t.y) for t in drivetrain.LOCATIONS]
 RHO = max(math.hypot(x, y) for x, y in HIPS)  # [m] weight of omega in the twist norm
 
@@ -188,7 +190,8 @@ class SwmrFrc:
         self.ctrl = SwerveController(drivetrain.LOCATIONS, steer_rate_max=drivetrain.STEER_RATE_MAX,
                                      steer_accel_max=drivetrain.STEER_ACCEL_MAX, wheel_radius=drivetrain.WHEEL_RADIUS,
                                      dt=DT, drive_speed_max=drivetrain.MAX_SPEED,
-                                     drive_accel_max=drivetrain.DRIVE_ACCEL_MAX, clock=lambda: self.t)
+                                     drive_accel_max=drivetrain.DRIVE_ACCEL_MAX, clock=lambda: self.t,
+                                     contact_accel_max=GRIP)
         self.backend = f"swmr {swmr.__version__} ({self.ctrl.backend})"
 
     def __call__(self, speeds, measured, t):

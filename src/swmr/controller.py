@@ -449,6 +449,11 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         )
         brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
                                      length)
+        if params.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
+            grip = pj.grip_arc_rate(hips, icr_current, tangent, state.drive_rates, model.wheel_radius,
+                                    params.contact_accel_max, length)
+            if grip < brake:
+                brake = grip
         icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                        params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.

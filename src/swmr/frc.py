@@ -330,7 +330,10 @@ class SwerveController:
     :class:`swmr.ControllerParams` (default :func:`default_params`; its ``dt`` is replaced
     by ``dt``). ``drive_speed_max`` [m/s] and ``drive_accel_max`` [m/s^2] bound each
     module's wheel speed and its change (robust preset: the twist is scaled, ICR kept).
-    ``clock``: a function returning the time [s], for the re-synchronisation after a gap
+    ``contact_accel_max`` [m/s^2]: the sideways acceleration the wheels' grip takes, mu g
+    (PathPlannerLib's ``wheelCOF`` x 9.81): at speed the ICR then turns the modules no faster
+    than the carpet lets the robot turn its velocity (``ControllerParams.contact_accel_max``;
+    default inf: the steer limits only). ``clock``: a function returning the time [s], for the re-synchronisation after a gap
     (default: ``wpilib.Timer.getFPGATimestamp`` when wpilib is installed, which is the
     simulated time in RobotPy's simulation, else ``time.monotonic``).
     """
@@ -347,6 +350,7 @@ class SwerveController:
         drive_speed_max: float = math.inf,
         drive_accel_max: float = math.inf,
         clock: Callable[[], float] | None = None,
+        contact_accel_max: float = math.inf,
     ) -> None:
         hips = []
         for i, t in enumerate(module_locations):
@@ -357,7 +361,8 @@ class SwerveController:
             hips.append((t.x, t.y))
         if params is not None and not isinstance(params, ControllerParams):
             raise ConfigError(f"SwerveController.params = {params!r}: expected a swmr.ControllerParams or None")
-        for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max)):
+        for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max),
+                            ("contact_accel_max", contact_accel_max)):
             if not (isinstance(value, (int, float)) and value > 0):
                 raise ConfigError(f"SwerveController.{name} = {value!r}: must be > 0 (inf for no limit)")
         if clock is not None and not callable(clock):
@@ -377,6 +382,8 @@ class SwerveController:
             drive_accel_max=drive_accel_max / model.wheel_radius,
         )
         self.params = dataclasses.replace(params, dt=dt) if params is not None else default_params(dt)
+        if contact_accel_max != math.inf:
+            self.params = dataclasses.replace(self.params, contact_accel_max=contact_accel_max)
         self.params.check_against(self.model)
         self._clock = clock if clock is not None else _default_clock()
         self._core = None  # the compiled FrcController, or None: frc_step in Python

@@ -144,6 +144,10 @@ class ControllerParams:
     stall_time: float = _param(
         _INF, "the correction held at that bound this long raises TWIST_STALLED", unit="s",
         low=0.0, high=_INF, low_open=True, inf_ok=True)
+    contact_accel_max: float = _param(
+        _INF, "projective ICR: the sideways acceleration a moving wheel's ground contact takes "
+        "(friction, mu g): the ICR turns a wheel at speed v by at most this / v rad/s",
+        unit="m/s^2", low=0.0, high=_INF, low_open=True, inf_ok=True)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -190,6 +194,8 @@ class ControllerParams:
                          ("icr_least_squares", self.icr_least_squares),
                          ("icr_saturation", self.icr_saturation != "component")):
             needs.append((name, on, 'icr_space = "planar"', not projective))
+        needs.append(("contact_accel_max", self.contact_accel_max != _INF, 'icr_space = "projective"',
+                      projective))
         for name, on, need, met in needs:
             if on and not met:
                 # Accepted until now: a warning first (saved configurations keep loading),

@@ -252,6 +252,33 @@ def braking_arc_rate(
     return stopping_rate(arc, accel_max / k, jerk_max / k)
 
 
+def grip_arc_rate(
+    hips: Sequence[Point],
+    s: Sphere,
+    tangent: Sphere,
+    drive_rates: Sequence[float],
+    wheel_radius: float,
+    accel_max: float,
+    length: float,
+) -> float:
+    """The fastest arc rate [rad/s] at which the ICR turns no moving wheel faster than its
+    ground contact's grip allows (beyond the paper): a wheel rolling at v_i = r_w phi_dot_i
+    [m/s] whose angle turns at beta_dot_i accelerates its contact sideways by
+    |v_i beta_dot_i|, so with beta_dot_i = k_i x arc rate (:func:`steer_sensitivity`) the
+    bound is ``accel_max`` / max_i |v_i k_i| (inf for wheels at rest; 0 with a moving wheel's
+    hip on the ICR)."""
+    m = 0.0
+    for h, p in zip(hips, drive_rates):
+        v = wheel_radius * p
+        if v != 0.0:
+            q = abs(v * steer_sensitivity(h, s, tangent, length))
+            if q > m:
+                m = q
+    if m == 0.0:
+        return math.inf
+    return accel_max / m
+
+
 # Within this arc [rad] of ICR* the approach is planned from the wheels' motion
 # (:func:`arc_rate`); farther away eq. (10)'s lambda x arc, bounded for braking, drives it.
 ARC_PLAN = 0.15

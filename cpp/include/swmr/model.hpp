@@ -75,6 +75,9 @@ struct ControllerParams {
   // unbounded, the paper); held at the bound longer than stall_time [s]: TWIST_STALLED.
   double twist_correction_max = std::numeric_limits<double>::infinity();
   double stall_time = std::numeric_limits<double>::infinity();
+  // Projective ICR: the sideways acceleration [m/s^2] a moving wheel's contact takes (mu g):
+  // the ICR turns a wheel at speed v by at most this / v rad/s (inf: no bound).
+  double contact_accel_max = std::numeric_limits<double>::infinity();
 
   /// ControllerParams.robust(): every improvement beyond the paper (the same values as the
   /// Python preset; tests/test_native.py compares them field by field).

@@ -68,6 +68,7 @@ inline constexpr Range<ControllerParams> PARAM_RANGES[] = {
     {"jerk_plan_share", &ControllerParams::jerk_plan_share, 0.01, 1.0, "", false, false},
     {"twist_correction_max", &ControllerParams::twist_correction_max, 0.0, INF, "", true, true},
     {"stall_time", &ControllerParams::stall_time, 0.0, INF, " s", true, true},
+    {"contact_accel_max", &ControllerParams::contact_accel_max, 0.0, INF, " m/s^2", true, true},
 };
 
 /// swmr.params.CHOICES, in field order.
@@ -119,4 +120,5 @@ inline constexpr Choice CHOICES[] = {
   FLOAT(jerk_plan_share) \
   CHOICE(icr_space, 3) \
   FLOAT(twist_correction_max) \
-  FLOAT(stall_time)
+  FLOAT(stall_time) \
+  FLOAT(contact_accel_max)

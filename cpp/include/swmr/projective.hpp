@@ -83,6 +83,12 @@ double stopping_rate(double distance, double accel_max, double jerk_max) noexcep
 double braking_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
                         double arc, double accel_max, double jerk_max, double length) noexcept;
 
+/// The fastest arc rate [rad/s] at which the ICR turns no moving wheel faster than its
+/// contact's grip allows: accel_max / max_i |r_w phi_dot_i k_i| (inf with every wheel at rest).
+double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                     Span<const double> drive_rates, double wheel_radius, double accel_max,
+                     double length) noexcept;
+
 /// The ICR's speed along the great circle toward ICR* [rad/s]: eq. (10)'s lambda x arc, made
 /// braking-aware. steer_rates holds one rate per hip; the wheels listed in exclude are left out.
 double arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent, double arc,
