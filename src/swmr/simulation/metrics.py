@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from .types import Status
-from .geometry import wrap_to_pi
-from .kinematics import contact_slip, contact_twist
-from .model import RobotModel
-from .log import LOG_SCHEMA, SimLog
+from ..core.types import Status
+from ..core.geometry import wrap_to_pi
+from ..core.kinematics import contact_slip, contact_twist
+from ..core.model import RobotModel
+from ..formats.log import LOG_SCHEMA, SimLog
 
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump

@@ -15,15 +15,15 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .controller import Controller
-from .errors import ConfigError
-from .geometry import integrate_pose_se2
-from .kinematics import odometry
-from .log import LOG_BYTES_MAX, LOG_SCHEMA, WHEELS, LogField, SimLog, _StepRecord, check_log_size, log_bytes_per_step
-from .model import RobotModel
-from .params import ControllerParams
+from ..core.controller import Controller
+from ..core.errors import ConfigError
+from ..core.geometry import integrate_pose_se2
+from ..core.kinematics import odometry
+from ..formats.log import LOG_BYTES_MAX, LOG_SCHEMA, WHEELS, LogField, SimLog, _StepRecord, check_log_size, log_bytes_per_step
+from ..core.model import RobotModel
+from ..core.params import ControllerParams
 from .plants import PLANTS, IdealPlant, Plant, SteerLagPlant, make_plant
-from .types import Status
+from ..core.types import Status
 
 __all__ = [
     "LOG_BYTES_MAX", "LOG_SCHEMA", "PLANTS", "WHEELS", "IdealPlant", "LogField", "Plant", "SimLog",

@@ -44,12 +44,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
-from .controller import Controller
-from .errors import ConfigError, require
-from .geometry import integrate_pose_se2
-from .model import RobotModel
-from .params import ControllerParams
-from .types import JointState, Status, StepOutput
+from ..core.controller import Controller
+from ..core.errors import ConfigError, require
+from ..core.geometry import integrate_pose_se2
+from ..core.model import RobotModel
+from ..core.params import ControllerParams
+from ..core.types import JointState, Status, StepOutput
 
 # Topic key -> default name (ROS 2: relative names are resolved in the node's namespace).
 DEFAULT_TOPICS = {
@@ -405,7 +405,7 @@ class McapRecorder:
         require("mcap", "log", "Writing MCAP logs")
         from mcap.writer import CompressionType, Writer
 
-        from .rosio import msgdef
+        from ..formats.rosio import msgdef
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -462,7 +462,7 @@ class Ros2Node:
         from cyclonedds.topic import Topic
         from cyclonedds.util import duration
 
-        from . import ros2msgs as msgs
+        from ..formats import ros2msgs as msgs
 
         self.msgs = msgs
         self.config = cfg = config or NodeConfig()

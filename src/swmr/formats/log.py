@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError
-from .types import JointState, StepOutput
+from ..core.errors import ConfigError
+from ..core.types import JointState, StepOutput
 
 
 # The log schema, defined once: every column group of a :class:`SimLog`, in file order, with

@@ -35,15 +35,15 @@ import signal
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ._validate import check_keys
-from .params import ControllerParams
-from .errors import ConfigError, require
-from .io import load_robot, read_toml
-from .metrics import compute_metrics
-from .model import RobotModel
-from .robots import PRESETS
-from .sim import PLANTS, check_log_size, make_plant, simulate
-from .trajectories import BenchmarkTrajectory, RandomCommands
+from ..core._validate import check_keys
+from ..core.params import ControllerParams
+from ..core.errors import ConfigError, require
+from ..formats.io import load_robot, read_toml
+from ..simulation.metrics import compute_metrics
+from ..core.model import RobotModel
+from ..core.robots import PRESETS
+from ..simulation.sim import PLANTS, check_log_size, make_plant, simulate
+from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 _SPEC_KEYS = ("robots", "configs", "scenarios", "plants", "stress_steps", "seeds", "mode",
               "samples", "seed", "params")

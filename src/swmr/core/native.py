@@ -15,7 +15,7 @@ from types import ModuleType
 
 from .errors import SwmrError
 
-_DISABLED_MARKER = Path(__file__).with_name("_core_disabled")
+_DISABLED_MARKER = Path(__file__).parents[1] / "_core_disabled"  # installed next to swmr._core
 
 
 def disabled_at_install() -> bool:

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import dataclasses
 
-from .params import ControllerParams, field_comment
-from .errors import ConfigError
-from .model import RobotModel
+from ..core.params import ControllerParams, field_comment
+from ..core.errors import ConfigError
+from ..core.model import RobotModel
 
 
 def read_toml(path: str | Path, what: str) -> dict:

@@ -40,15 +40,15 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from .errors import ConfigError, require
-from .guards import as_floats, as_vec3
-from .params import ControllerParams
-from .types import JointState, Status, StepOutput
-from .geometry import reduce_mod_pi, wrap_to_pi
-from .icr import current_icr, icr_of_twist
-from .kinematics import contact_twist
-from .limits import eq12_rate_interval
-from .model import RobotModel
+from ..core.errors import ConfigError, require
+from ..core.guards import as_floats, as_vec3
+from ..core.params import ControllerParams
+from ..core.types import JointState, Status, StepOutput
+from ..core.geometry import reduce_mod_pi, wrap_to_pi
+from ..core.icr import current_icr, icr_of_twist
+from ..core.kinematics import contact_twist
+from ..core.limits import eq12_rate_interval
+from ..core.model import RobotModel
 
 Vec3 = tuple[float, float, float]
 _SPEED_EPS = 1e-6  # [m/s] below: a module is "not moving" (WPILib keeps its heading)

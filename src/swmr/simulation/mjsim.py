@@ -19,11 +19,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._validate import positive
-from .types import JointState
-from .errors import ConfigError, require
-from .geometry import wrap_to_pi
-from .model import RobotModel
+from ..core._validate import positive
+from ..core.types import JointState
+from ..core.errors import ConfigError, require
+from ..core.geometry import wrap_to_pi
+from ..core.model import RobotModel
 
 _OWNER = "MujocoOptions"
 

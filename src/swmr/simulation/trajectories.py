@@ -11,8 +11,8 @@ import math
 import random
 from dataclasses import dataclass, field
 
-from .errors import ConfigError
-from .model import RobotModel
+from ..core.errors import ConfigError
+from ..core.model import RobotModel
 
 Vec3 = tuple[float, float, float]
 ZERO: Vec3 = (0.0, 0.0, 0.0)

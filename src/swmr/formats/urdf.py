@@ -22,8 +22,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from .errors import ConfigError, require
-from .model import RobotModel
+from ..core.errors import ConfigError, require
+from ..core.model import RobotModel
 
 _TOL = 1e-6  # [m] / [-]: geometry tolerance on what the model assumes exactly
 
@@ -254,4 +254,4 @@ def load_urdf(
 
 def mpo700_urdf_path() -> Path:
     """The MPO-700-like URDF shipped with swmr (``swmr/data/mpo700.urdf``)."""
-    return Path(__file__).parent / "data" / "mpo700.urdf"
+    return Path(__file__).parents[1] / "data" / "mpo700.urdf"

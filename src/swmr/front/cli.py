@@ -12,16 +12,16 @@ import sys
 import tempfile
 from pathlib import Path
 
-from . import __version__
-from .params import ControllerParams
-from .baselines import BASELINES
+from .. import __version__
+from ..core.params import ControllerParams
+from ..simulation.baselines import BASELINES
 from .compare import CONFIG_NAMES, compare, compare_periods, format_period_table, format_table, preset
-from .errors import ConfigError, MissingDependencyError, SwmrError
-from .io import load_params, load_robot, params_to_toml, robot_to_toml
-from .metrics import compute_metrics, summary_rows
-from .robots import PRESETS
-from .sim import PLANTS, SimLog, check_log_size, make_plant, simulate
-from .trajectories import BenchmarkTrajectory, RandomCommands
+from ..core.errors import ConfigError, MissingDependencyError, SwmrError
+from ..formats.io import load_params, load_robot, params_to_toml, robot_to_toml
+from ..simulation.metrics import compute_metrics, summary_rows
+from ..core.robots import PRESETS
+from ..simulation.sim import PLANTS, SimLog, check_log_size, make_plant, simulate
+from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -596,7 +596,7 @@ def _run(args, model, trajectory, duration=None) -> int:
 
         ensure_available()  # fail before the run, not after it
     if args.log:
-        from .errors import require
+        from ..core.errors import require
 
         require("mcap_ros2.writer", "log", "Writing MCAP logs")  # fail before the run
     params = _params(args)
@@ -634,7 +634,7 @@ def _run(args, model, trajectory, duration=None) -> int:
             plot_icr_path(log, out.path / "icr_path.png", title)
     elsewhere = []
     if mcap is not None:
-        from .rosio import write_mcap
+        from ..formats.rosio import write_mcap
 
         with _replacing(mcap) as tmp:
             write_mcap(log, tmp)
@@ -671,7 +671,7 @@ def _check_bag(path: str) -> None:
 
 
 def cmd_replay(args) -> int:
-    from .rosio import ReplayTrajectory, read_twist_stream
+    from ..formats.rosio import ReplayTrajectory, read_twist_stream
 
     model = _model(args)
     _check_bag(args.bag)
@@ -706,7 +706,7 @@ def cmd_compare(args) -> int:
         ensure_available()
     model = _model(args)
     if args.log:
-        from .errors import require
+        from ..core.errors import require
 
         require("mcap_ros2.writer", "log", "Writing MCAP logs")
     plants = args.plants
@@ -763,7 +763,7 @@ def cmd_compare(args) -> int:
             plot_compare(rows, out.path / "compare.png", f"{model.name}: {', '.join(configs)}")
             plot_slip(logs, out.path / "slip.png", f"{model.name}, benchmark: wheel slip")
     if mcap is not None:
-        from .rosio import write_mcap
+        from ..formats.rosio import write_mcap
 
         with _replacing(mcap) as tmp:
             write_mcap({f"{c}/{p}": lg for (c, p), lg in logs.items()}, tmp)
@@ -824,7 +824,7 @@ def cmd_sweep(args) -> int:
     output = Path(args.output)
     if output.suffix not in (".csv", ".parquet"):
         raise ConfigError(f"--output {args.output!r}: suffix must be .csv or .parquet")
-    from .errors import require
+    from ..core.errors import require
 
     # Fail before hours of runs, not after them.
     if output.suffix == ".parquet":
@@ -891,7 +891,7 @@ def cmd_ros2(args) -> int:
         localhost=args.localhost,
     )
     if args.log:
-        from .errors import require
+        from ..core.errors import require
 
         require("mcap", "log", "Writing MCAP logs")
         _out_file(args.log, "--log")
@@ -906,7 +906,7 @@ def cmd_ros2(args) -> int:
 
 
 def cmd_export_mjcf(args) -> int:
-    from .mjsim import robot_to_mjcf
+    from ..simulation.mjsim import robot_to_mjcf
 
     if args.output:
         _out_file(args.output, "--output")

@@ -11,9 +11,9 @@ import math
 from collections.abc import Sequence
 from typing import Protocol
 
-from .errors import ConfigError
-from .model import RobotModel
-from .types import JointState
+from ..core.errors import ConfigError
+from ..core.model import RobotModel
+from ..core.types import JointState
 
 
 class Plant(Protocol):

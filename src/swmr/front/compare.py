@@ -10,14 +10,14 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 
-from .baselines import BASELINES
-from .controller import Controller
-from .params import ControllerParams
-from .errors import ConfigError
-from .metrics import JUMP_MIN, compute_metrics
-from .model import RobotModel
-from .sim import make_plant, simulate
-from .trajectories import BenchmarkTrajectory, RandomCommands
+from ..simulation.baselines import BASELINES
+from ..core.controller import Controller
+from ..core.params import ControllerParams
+from ..core.errors import ConfigError
+from ..simulation.metrics import JUMP_MIN, compute_metrics
+from ..core.model import RobotModel
+from ..simulation.sim import make_plant, simulate
+from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 SCENARIOS = ("benchmark", "stress")
 
@@ -74,7 +74,7 @@ def backend_of(controller: object) -> str:
     (e.g. ``"robotpy-wpimath 2026.2.2"``, ``"swmr (hand-written)"``), else ``"swmr <version>"``.
     A :class:`Controller`'s ``backend`` ("auto", "native", "python") picks an implementation
     of the same step (bit-identical), not another library: it is ``"swmr <version>"`` too."""
-    from . import __version__
+    from .. import __version__
 
     if isinstance(controller, Controller):
         return f"swmr {__version__}"

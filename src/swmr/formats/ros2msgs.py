@@ -19,7 +19,7 @@ objects when it builds a type.
 import dataclasses
 import types
 
-from .errors import ConfigError, require
+from ..core.errors import ConfigError, require
 from .rosio import msg_fields
 
 _idl = require("cyclonedds.idl", "ros2", "The ROS 2 node")

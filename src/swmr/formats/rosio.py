@@ -36,11 +36,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .types import Status
-from .errors import ConfigError, require
-from .model import RobotModel
+from ..core.types import Status
+from ..core.errors import ConfigError, require
+from ..core.model import RobotModel
 from .log import SimLog
-from .metrics import JUMP_MIN
+from ..simulation.metrics import JUMP_MIN
 
 # ROS 2 .msg definitions, each message once (the same from ROS 2 Humble to Rolling): fields
 # in ROS order, constants as ``type NAME=value``; a field type without a package is of the

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .types import Status
-from .errors import require
-from .metrics import steer_accelerations, wheel_slip
-from .model import RobotModel
-from .log import SimLog
+from ..core.types import Status
+from ..core.errors import require
+from ..simulation.metrics import steer_accelerations, wheel_slip
+from ..core.model import RobotModel
+from ..formats.log import SimLog
 
 
 def _pyplot():
@@ -324,7 +324,7 @@ def _run_title(log: SimLog, model: RobotModel) -> str:
     """Robot, trajectory, plant, control period and configuration of a log, from its meta."""
     import dataclasses
 
-    from .params import ControllerParams
+    from ..core.params import ControllerParams
 
     meta = log.meta
     params = dict(meta.get("params", {}))
@@ -375,7 +375,7 @@ def animate(
     icr_des, icr_cur = log["icr_desired"], log["icr_current"]
     end = t[-1] if end is None else min(end, t[-1])
     if not (0.0 <= start < end):
-        from .errors import ConfigError
+        from ..core.errors import ConfigError
 
         raise ConfigError(f"animate: need 0 <= start < end (got start={start}, end={end}; log ends at {t[-1]:.3f} s)")
     frames = frame_indices(len(t), dt, fps=fps, speed=speed, start=start, end=end)
