@@ -1,11 +1,14 @@
-"""Tests about the package's shape: lazy extras, the one-way module graph and its layers (STYLE.md).
+"""Tests about the package's shape: lazy extras, the layers as folders, the one-way module graph
+(STYLE.md), and the short import names (``swmr.frc`` for ``swmr.front.frc``).
 
-Imports are read from the source with ``ast`` in every form: ``import swmr.x``, ``from swmr
-import x``, ``from swmr.x import y``, ``from . import x``, ``from .x import y``, at module level
-or inside functions.
+Imports are read from the source with ``ast`` in every form: ``import swmr.x``, ``import
+swmr.core.x``, ``from swmr import x``, ``from swmr.core.x import y``, ``from . import x``,
+``from .x import y``, ``from ..core import x``, ``from ..core.x import y``, at module level or
+inside functions.
 """
 
 import ast
+import importlib
 import pathlib
 import subprocess
 import sys
@@ -15,34 +18,50 @@ import pytest
 import swmr
 
 SRC = pathlib.Path(swmr.__file__).parent
-ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots", "urdf",
+# The layers, in import order: a module imports only modules of its own layer or of earlier ones.
+LAYERS = ["core", "formats", "simulation", "front"]
+ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots",
          "kinematics", "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
-         "controller", "baselines", "trajectories", "mjsim", "plants", "log", "sim", "metrics",
-         "compare", "io", "sweep", "rosio", "ros2msgs", "ros2node", "plots", "frc", "cli"]
-MODULES = sorted(p.stem for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__"))
+         "controller",  # core
+         "log", "urdf", "io", "rosio", "ros2msgs",  # formats
+         "baselines", "trajectories", "mjsim", "plants", "sim", "metrics",  # simulation
+         "compare", "sweep", "ros2node", "plots", "frc", "cli"]  # front
+PATHS = {p.stem: p for layer in LAYERS for p in (SRC / layer).glob("*.py") if p.stem != "__init__"}
+LAYER = {name: path.parent.name for name, path in PATHS.items()}
+MODULES = sorted(PATHS)
+
+
+def _denoted(parts: list[str], names: list[str]) -> set[str]:
+    """The package modules that the dotted path ``parts`` (with ``names`` imported from it)
+    denotes: ``swmr.core.x``, ``swmr.x`` and ``swmr.core`` + ``[x]`` all give ``{x}``."""
+    if parts[:1] != ["swmr"]:
+        return set()
+    rest = parts[1:]
+    if rest[:1] and rest[0] in LAYERS:
+        rest = rest[1:]
+    if rest:
+        return {rest[0]} & set(MODULES)
+    return set(names) & set(MODULES)
+
+
+def imports_of(path: pathlib.Path) -> set[str]:
+    """The package modules that the module at ``path`` (in a layer folder) imports directly."""
+    package = ["swmr", path.parent.name]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                found |= _denoted(alias.name.split("."), [])
+        elif isinstance(node, ast.ImportFrom):
+            module = [p for p in (node.module or "").split(".") if p]
+            base = package[:len(package) - node.level + 1] if node.level else []
+            found |= _denoted(base + module, [a.name for a in node.names])
+    return found
 
 
 def package_imports(name: str) -> set[str]:
     """The package modules that module ``name`` imports directly, in any import form."""
-    found = set()
-    for node in ast.walk(ast.parse((SRC / f"{name}.py").read_text())):
-        if isinstance(node, ast.Import):
-            for alias in node.names:
-                parts = alias.name.split(".")
-                if parts[0] == "swmr" and len(parts) > 1:
-                    found.add(parts[1])
-        elif isinstance(node, ast.ImportFrom):
-            relative = node.level >= 1
-            module = node.module or ""
-            if not relative and module.split(".")[0] != "swmr":
-                continue
-            inner = module.split(".")[1:] if not relative else module.split(".")
-            inner = [p for p in inner if p]
-            if inner:
-                found.add(inner[0])
-            else:  # from . import x, y  /  from swmr import x
-                found.update(a.name for a in node.names if a.name in MODULES)
-    return found - {name}
+    return imports_of(PATHS[name]) - {name}
 
 
 def closure(name: str) -> set[str]:
@@ -56,12 +75,17 @@ def closure(name: str) -> set[str]:
     return seen - {name}
 
 
-def test_the_import_reader_sees_every_form(tmp_path, monkeypatch):
-    code = ("import swmr.geometry\nfrom swmr import icr\nfrom swmr.qp import x\nfrom . import model\n"
-            "from .limits import y\ndef f():\n    from .kinematics import z\n")
-    (tmp_path / "probe.py").write_text(code)
-    monkeypatch.setattr(sys.modules[__name__], "SRC", tmp_path)
-    assert package_imports("probe") == {"geometry", "icr", "qp", "model", "limits", "kinematics"}
+def test_the_import_reader_sees_every_form(tmp_path):
+    code = ("import swmr.geometry\nimport swmr.core.types\nfrom swmr import icr\nfrom swmr.qp import x\n"
+            "from swmr.simulation.plants import P\nfrom swmr.formats import log\nfrom . import compare\n"
+            "from .sweep import y\nfrom ..core import model, errors\nfrom ..simulation.sim import simulate\n"
+            "from .. import __version__\nimport numpy\nfrom swmr import _core\n"
+            "def f():\n    from ..core.kinematics import z\n")
+    (tmp_path / "front").mkdir()
+    (tmp_path / "front" / "probe.py").write_text(code)
+    assert imports_of(tmp_path / "front" / "probe.py") == {
+        "geometry", "types", "icr", "qp", "plants", "log", "compare", "sweep", "model", "errors",
+        "sim", "kinematics"}
 
 
 def test_import_swmr_loads_no_optional_extra():
@@ -70,8 +94,17 @@ def test_import_swmr_loads_no_optional_extra():
     assert out.stdout.strip() == ""
 
 
+def test_the_package_is_its_layer_folders():
+    top = {p.stem for p in SRC.glob("*.py")}
+    assert top == {"__init__", "__main__"}, top  # every module sits in a layer
+    folders = {p.name for p in SRC.iterdir() if (p / "__init__.py").is_file()}
+    assert folders == set(LAYERS), folders
+
+
 def test_every_module_is_placed_in_the_order():
-    assert set(MODULES) <= set(ORDER), set(MODULES) - set(ORDER)
+    assert sorted(ORDER) == MODULES, set(MODULES) ^ set(ORDER)
+    ranks = [LAYERS.index(LAYER[name]) for name in ORDER]
+    assert ranks == sorted(ranks), "ORDER lists the modules layer by layer"
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -81,10 +114,18 @@ def test_modules_import_only_earlier_modules(name):
         assert ORDER.index(dep) < rank, f"{name} imports later module {dep}"
 
 
-# Layers, as sets: what each group may reach, directly or through other modules.
+@pytest.mark.parametrize("name", MODULES)
+def test_modules_import_only_their_own_or_earlier_layers(name):
+    """The core imports nothing outside the core; formats import neither the simulation nor the
+    front ends; the simulation imports no front end."""
+    rank = LAYERS.index(LAYER[name])
+    later = {dep: LAYER[dep] for dep in closure(name) if LAYERS.index(LAYER[dep]) > rank}
+    assert not later, f"{LAYER[name]}.{name} reaches {later}"
+
+
+# Finer rules inside the layers: what a module may reach, directly or through other modules.
 LEAVES = {"errors": set(), "geometry": set(), "qp": set()}  # qp: half-planes in, point out
-CORE = {"errors", "_validate", "geometry", "model", "types", "params", "kinematics", "icr", "qp",
-        "braking", "projective", "limits", "guards", "wedges"}  # what the control step is made of
+STAGES = set(PATHS) & {n for n in MODULES if LAYER[n] == "core"} - {"robots", "native", "controller"}
 
 
 @pytest.mark.parametrize("name", sorted(LEAVES))
@@ -96,9 +137,10 @@ def test_the_qp_knows_nothing_of_robots():
     assert not {"model", "kinematics", "icr", "wedges", "types"} & closure("qp")
 
 
-@pytest.mark.parametrize("name", sorted(CORE))
-def test_the_step_stages_stay_inside_the_core(name):
-    assert closure(name) <= CORE, closure(name) - CORE
+@pytest.mark.parametrize("name", sorted(STAGES))
+def test_the_step_stages_stay_among_the_stages(name):
+    """What the step is made of reaches neither the controller, its compiled core nor the presets."""
+    assert closure(name) <= STAGES, closure(name) - STAGES
 
 
 @pytest.mark.parametrize("name", ["types", "params", "model", "guards"])
@@ -106,23 +148,25 @@ def test_data_types_and_guards_do_not_depend_on_the_controller(name):
     assert "controller" not in closure(name)
 
 
-@pytest.mark.parametrize("name", ["plants", "mjsim", "log", "io", "rosio", "ros2msgs", "urdf", "metrics",
-                                  "plots", "baselines"])
-def test_plants_io_metrics_and_baselines_do_not_reach_the_controller(name):
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if LAYER[n] in ("formats", "simulation") and n != "sim")
+                         + ["plots"])
+def test_formats_simulation_and_plots_do_not_reach_the_controller(name):
+    """Only the closed loop (simulation.sim) runs the controller below the front ends; plants,
+    logs, metrics, baselines and the formats know its outputs only."""
     assert "controller" not in closure(name), closure(name)
 
 
-FRONT_ENDS = {"cli", "ros2node"}  # programs around the controller: nothing but cli imports them
+FRONT_ENDS = sorted(n for n in MODULES if LAYER[n] == "front")  # programs around the controller
 
 
-@pytest.mark.parametrize("name", sorted(FRONT_ENDS))
+@pytest.mark.parametrize("name", FRONT_ENDS)
 def test_front_ends_are_imported_by_the_command_line_only(name):
     users = {m for m in MODULES if name in package_imports(m)}
     assert users <= {"cli"}, users
 
 
 def test_cyclonedds_only_in_the_ros2_modules():
-    for path in SRC.glob("*.py"):
+    for path in SRC.rglob("*.py"):
         if path.stem in ("ros2msgs", "ros2node"):
             continue
         for node in ast.walk(ast.parse(path.read_text())):
@@ -140,7 +184,7 @@ def test_ros2_node_loads_dds_only_when_a_node_is_made():
 
 
 def test_matplotlib_only_in_plots():
-    for path in SRC.glob("*.py"):
+    for path in SRC.rglob("*.py"):
         if path.stem == "plots":
             continue
         tree = ast.parse(path.read_text())
@@ -151,9 +195,9 @@ def test_matplotlib_only_in_plots():
                 assert not node.module.startswith("matplotlib"), path.name
 
 
-@pytest.mark.parametrize("name", sorted(CORE | {"controller"}))
-def test_control_step_modules_do_not_use_numpy(name):
-    for node in ast.walk(ast.parse((SRC / f"{name}.py").read_text())):
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if LAYER[n] == "core"))
+def test_control_core_modules_do_not_use_numpy(name):
+    for node in ast.walk(ast.parse(PATHS[name].read_text())):
         if isinstance(node, ast.Import):
             assert not any(a.name.split(".")[0] == "numpy" for a in node.names), name
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -163,7 +207,7 @@ def test_control_step_modules_do_not_use_numpy(name):
 def test_no_function_in_the_package_is_longer_than_100_lines():
     """Docstrings excluded: a function's statements span at most 100 lines."""
     long = []
-    for path in SRC.glob("*.py"):
+    for path in SRC.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 body = node.body
@@ -171,14 +215,14 @@ def test_no_function_in_the_package_is_longer_than_100_lines():
                     body = body[1:] or body
                 length = body[-1].end_lineno - body[0].lineno + 1
                 if length > 100:
-                    long.append(f"{path.stem}.{node.name}: {length} lines")
+                    long.append(f"{path.parent.name}.{path.stem}.{node.name}: {length} lines")
     assert not long, long
 
 
 def test_step_reads_as_a_short_sequence_of_stages():
-    from swmr import controller
+    from swmr.core import controller
 
-    tree = ast.parse((SRC / "controller.py").read_text())
+    tree = ast.parse(PATHS["controller"].read_text())
     (fn,) = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "step"]
     body = fn.body[1:]  # without the docstring
     assert body[-1].end_lineno - body[0].lineno + 1 <= 90  # comments and wrapped arguments included
@@ -190,3 +234,47 @@ def test_submodules_load_on_first_access():
             "swmr.baselines.PerWheelIK; swmr.sweep.run_sweep; print('ok')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "ok"
+
+
+def test_every_module_has_its_short_name():
+    """The import finder's table in swmr/__init__.py is the folders: a module added to a layer
+    is importable as swmr.<name> too."""
+    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES}
+
+
+def test_short_names_are_the_same_module_objects():
+    """Every ``swmr.<name>`` users import today is the module ``swmr.<layer>.<name>`` itself,
+    however it is reached and whichever is imported first."""
+    code = ("import importlib, sys, swmr\n"
+            "names = sorted(swmr._HOME)\n"
+            "for k, name in enumerate(names):\n"
+            "    home = swmr._HOME[name]\n"
+            "    first, second = (f'swmr.{name}', home) if k % 2 else (home, f'swmr.{name}')\n"
+            "    a = importlib.import_module(first)\n"
+            "    b = importlib.import_module(second)\n"
+            "    assert a is b is sys.modules[f'swmr.{name}'] is sys.modules[home], name\n"
+            "    assert getattr(swmr, name) is a, name\n"
+            "    assert a.__name__ == home and a.__spec__.name == home, (name, a.__spec__)\n"
+            "    exec(f'from swmr import {name} as c; import swmr.{name} as d; assert c is d is a')\n"
+            "print(len(names))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.strip() == str(len(MODULES))
+
+
+def test_a_monkeypatch_through_the_short_name_reaches_the_step(monkeypatch):
+    import swmr.controller as c
+    import swmr.core.controller
+
+    assert c is swmr.core.controller
+    monkeypatch.setattr(c, "resolve_backend", lambda backend: "python")
+    assert swmr.core.controller.resolve_backend("native") == "python"
+    monkeypatch.setattr("swmr.kinematics.odometry", None)
+    assert swmr.core.kinematics.odometry is None
+
+
+def test_a_name_outside_the_table_is_not_found():
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("swmr.nonexistent")
+    with pytest.raises(AttributeError, match="nonexistent"):
+        swmr.nonexistent  # noqa: B018

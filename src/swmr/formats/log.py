@@ -18,6 +18,10 @@ import numpy as np
 from ..core.errors import ConfigError
 from ..core.types import JointState, StepOutput
 
+# A segment of a run (or of a recorded twist stream) starts at each command jump; a smaller
+# command change is not a jump [m/s, rad/s]. Read by the metrics (as swmr.metrics.JUMP_MIN).
+JUMP_MIN = 0.01
+
 
 # The log schema, defined once: every column group of a :class:`SimLog`, in file order, with
 # its CSV column suffixes (``WHEELS``: one column per wheel, ``_1`` .. ``_N``; ``()``: a single

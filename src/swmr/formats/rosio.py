@@ -39,8 +39,7 @@ import numpy as np
 from ..core.types import Status
 from ..core.errors import ConfigError, require
 from ..core.model import RobotModel
-from .log import SimLog
-from ..simulation.metrics import JUMP_MIN
+from .log import JUMP_MIN, SimLog
 
 # ROS 2 .msg definitions, each message once (the same from ROS 2 Humble to Rolling): fields
 # in ROS order, constants as ``type NAME=value``; a field type without a package is of the

@@ -10,11 +10,10 @@ from ..core.types import Status
 from ..core.geometry import wrap_to_pi
 from ..core.kinematics import contact_slip, contact_twist
 from ..core.model import RobotModel
-from ..formats.log import LOG_SCHEMA, SimLog
+from ..formats.log import JUMP_MIN, LOG_SCHEMA, SimLog
 
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump
-JUMP_MIN = 0.01  # a segment start with a smaller command change is not a jump [m/s, rad/s]
 
 
 def steer_accelerations(steer_rates: np.ndarray, dt: float) -> np.ndarray:
