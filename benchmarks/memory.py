@@ -43,7 +43,7 @@ print(json.dumps({"rc": rc, "base": base, "peak": peak}))
 
 def measure(steps: int, dt: float) -> dict:
     """One run in a fresh interpreter: its peak RSS, import baseline, log size and time."""
-    from swmr.log import log_bytes_per_step
+    from swmr.formats.log import log_bytes_per_step
 
     with tempfile.TemporaryDirectory(prefix="swmr-memory-") as tmp:
         t0 = time.perf_counter()

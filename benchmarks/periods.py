@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 import swmr
-from swmr.compare import PERIOD_VIOLATIONS, period_row
+from swmr.front.compare import PERIOD_VIOLATIONS, period_row
 
 DTS = (0.001, 0.002, 0.005, 0.01, 0.025)
 LAG_TAU = 0.05  # [s] the 50 ms first-order steer lag

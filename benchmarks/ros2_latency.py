@@ -35,7 +35,7 @@ import time
 def node_role(args) -> None:
     """The node: run until the driver stops sending, then write the step links."""
     import swmr
-    from swmr.ros2node import NodeConfig, Ros2Node
+    from swmr.front.ros2node import NodeConfig, Ros2Node
 
     model = swmr.robots.mpo700()
     params = swmr.ControllerParams(dt=args.dt)
@@ -70,8 +70,8 @@ def drive(dt: float, periods: int, domain_id: int) -> dict:
     from cyclonedds.util import duration
 
     import swmr
-    from swmr import ros2msgs as msgs
-    from swmr.ros2node import LOCALHOST_CONFIG, NodeConfig
+    from swmr.formats import ros2msgs as msgs
+    from swmr.front.ros2node import LOCALHOST_CONFIG, NodeConfig
 
     model = swmr.robots.mpo700()
     topics = NodeConfig(domain_id=domain_id).topics

@@ -41,8 +41,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import swmr  # noqa: E402
 import swmr.controller as ctl  # noqa: E402
-from swmr.qp import project_onto_polygon  # noqa: E402
-from swmr import wedges  # noqa: E402
+from swmr.core.qp import project_onto_polygon  # noqa: E402
+from swmr.core import wedges  # noqa: E402
 
 
 def polygon_robot(n: int) -> swmr.RobotModel:
@@ -258,7 +258,7 @@ _CG_FLOOR = """
 import sys
 sys.path.insert(0, sys.argv[3])
 import floor, swmr
-from swmr import controller as ctl
+from swmr.core import controller as ctl
 m, p = swmr.robots.mpo700(), swmr.ControllerParams()
 tr = swmr.BenchmarkTrajectory(m)
 covered = floor.covered_steps(m, p, [tr(k * 0.025) for k in range(1200)])

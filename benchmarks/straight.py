@@ -37,8 +37,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import swmr
-from swmr.geometry import reduce_mod_pi
-from swmr.kinematics import odometry
+from swmr.core.geometry import reduce_mod_pi
+from swmr.core.kinematics import odometry
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import six_wheel, three_wheel  # noqa: E402
@@ -226,8 +226,8 @@ def flip_figure(path: str, dt: float = 0.025) -> str:
     ``robust()`` on the projective plane and with the planar ICR of the same stages
     (``robust(**PLANAR_ROBUST)``): ICR_curr on the base plane, on the projective plane, and
     the forward speed."""
-    from swmr import plots
-    from swmr.projective import sphere_length
+    from swmr.front import plots
+    from swmr.core.projective import sphere_length
 
     model = swmr.robots.mpo700()
     v = SPEED["mpo700"]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import re
+import types
 
 import swmr
 
@@ -69,20 +70,26 @@ def _escape_bars(app, what, name, obj, options, lines: list[str]) -> None:
 
 
 def _canonical(target: str) -> str | None:
-    """``swmr.Controller`` -> ``swmr.controller.Controller``: the name a re-exported object
-    is documented under (where it is defined); None if ``target`` is not a swmr object."""
+    """``swmr.Controller`` -> ``swmr.core.controller.Controller``, ``swmr.metrics.JUMP_MIN`` ->
+    ``swmr.simulation.metrics.JUMP_MIN``: the name a re-exported object, or one reached by a
+    module's short import name, is documented under (where it is defined); None if ``target``
+    is not a swmr object."""
     parts = target.split(".")
     if parts[0] != "swmr":
         return None
-    obj = swmr
+    obj, canonical = swmr, ["swmr"]
     for k, part in enumerate(parts[1:], 1):
         if not hasattr(obj, part):
             return None
         obj = getattr(obj, part)
-        if getattr(obj, "__module__", None) and hasattr(obj, "__qualname__"):
+        if isinstance(obj, types.ModuleType):
+            canonical = [obj.__name__]
+        elif getattr(obj, "__module__", None) and hasattr(obj, "__qualname__"):
             rest = parts[k + 1:]
             return ".".join([obj.__module__, obj.__qualname__, *rest])
-    return None
+        else:
+            canonical.append(part)
+    return ".".join(canonical)
 
 
 def _resolve_reexports(app, env, node, contnode):

@@ -116,7 +116,7 @@ def _draw_stops(rng: random.Random) -> tuple[float, float]:
 
 def draw_model(rng: random.Random) -> swmr.RobotModel:
     """A random robot of 3-12 wheels, every field across the range validation accepts."""
-    from swmr.model import MODEL_RANGES
+    from swmr.core.model import MODEL_RANGES
 
     typical = dict(steer_offset=0.03, wheel_radius=0.08, steer_rate_max=2.0, steer_accel_max=20.0,
                    drive_rate_max=20.0, drive_accel_max=60.0, steer_jerk_max=1000.0)
@@ -135,7 +135,7 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
     """ControllerParams with every field drawn: numeric fields across their validated ranges
     (edges, inf where allowed), every choice and every switch; redrawn until it accepts
     ``model`` (check_against)."""
-    from swmr.params import PARAM_RANGES
+    from swmr.core.params import PARAM_RANGES
 
     defaults = swmr.ControllerParams()
     robust = swmr.ControllerParams.robust()

@@ -15,8 +15,8 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
-from swmr import ros2msgs as msgs
-from swmr.ros2node import LOCALHOST_CONFIG
+from swmr.formats import ros2msgs as msgs
+from swmr.front.ros2node import LOCALHOST_CONFIG
 
 # Domain ids of this run: apart from a concurrent run's (by process id), one per test.
 _DOMAINS = itertools.count(1 + (os.getpid() % 40) * 5)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import swmr
-from swmr.baselines import (
+from swmr.simulation.baselines import (
     CosineScaled,
     PerWheelIK,
     SetpointGenerator,
@@ -17,7 +17,7 @@ from swmr.baselines import (
     optimize,
     servo_rate,
 )
-from swmr.metrics import compute_metrics
+from swmr.simulation.metrics import compute_metrics
 
 DT = 0.025
 
@@ -118,7 +118,7 @@ import sys  # noqa: E402
 
 from conftest import six_wheel, three_wheel  # noqa: E402
 
-from swmr.baselines import HANDWRITTEN, PathPlannerSetpoint, _HandwrittenIK, _WpimathIK  # noqa: E402
+from swmr.simulation.baselines import HANDWRITTEN, PathPlannerSetpoint, _HandwrittenIK, _WpimathIK  # noqa: E402
 
 
 def _same_direction(a, b):
@@ -243,9 +243,9 @@ def test_pathplanner_baseline_runs_the_real_generator(mpo700):
 
 def test_pathplanner_config_maps_the_model(mpo700):
     pytest.importorskip("pathplannerlib")
-    from swmr.baselines import pathplanner_config
+    from swmr.simulation.baselines import pathplanner_config
 
-    from swmr.mjsim import MujocoOptions
+    from swmr.simulation.mjsim import MujocoOptions
 
     cfg = pathplanner_config(mpo700)
     o = MujocoOptions()  # the defaults are the MuJoCo plant's body
@@ -261,7 +261,7 @@ def test_pathplanner_config_maps_the_model(mpo700):
 
 
 def test_compare_records_each_controllers_backend(mpo700):
-    from swmr.compare import compare
+    from swmr.front.compare import compare
 
     rows = compare(mpo700, {"wpilib": PerWheelIK, "setpoint": SetpointGenerator, "paper": swmr.ControllerParams()},
                    plants=("ideal",), scenarios=("benchmark",))
@@ -272,7 +272,7 @@ def test_compare_records_each_controllers_backend(mpo700):
 
 
 def test_cli_pathplanner_without_the_extra_says_what_to_install(monkeypatch, tmp_path, capsys):
-    from swmr.cli import main
+    from swmr.front.cli import main
 
     monkeypatch.setitem(sys.modules, "pathplannerlib", None)
     code = main(["compare", "pathplanner", "--plants", "ideal", "--stress-steps", "10", "--no-plots",

@@ -5,8 +5,8 @@ import sys
 import pytest
 
 import swmr
-from swmr.cli import main
-from swmr.urdf import mpo700_urdf_path
+from swmr.front.cli import main
+from swmr.formats.urdf import mpo700_urdf_path
 
 
 def test_benchmark_writes_metrics_log_and_figures(tmp_path, capsys):

@@ -12,9 +12,9 @@ import time
 import pytest
 
 import swmr
-from swmr import cli, sweep
-from swmr.cli import main
-from swmr.urdf import mpo700_urdf_path
+from swmr.front import cli, sweep
+from swmr.front.cli import main
+from swmr.formats.urdf import mpo700_urdf_path
 
 PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x01\x00" + bytes(range(256)) * 4
 

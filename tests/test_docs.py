@@ -22,7 +22,7 @@ MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES]
 
 # Modules documented on purpose elsewhere or not part of the API: the entry points and the
 # private validation helpers; the ROS 2 node's DDS types are documented by swmr.ros2node.
-UNDOCUMENTED = {"__init__", "__main__", "_validate", "cli", "ros2msgs"}
+UNDOCUMENTED = {"__init__", "_validate", "cli", "ros2msgs"}
 
 
 def _require_sphinx() -> None:
@@ -48,7 +48,7 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
     step = (out / "reference" / "api" / "controller.html").read_text()
     assert "One control period of the ICR controller" in step
     limits = (out / "reference" / "api" / "limits.html").read_text()
-    assert 'id="swmr.limits.steer_rate_bounds"' in limits
+    assert 'id="swmr.core.limits.steer_rate_bounds"' in limits
     # The parameter table is generated from the schema: every field, none left out.
     table = (out / "reference" / "parameters.html").read_text()
     assert "swmr-parameter-table" not in table
@@ -57,12 +57,16 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
 
 
 def test_every_public_module_has_an_api_page():
-    modules = {p.stem for p in (ROOT / "src" / "swmr").glob("*.py")} - UNDOCUMENTED
+    layer = {p.stem: p.parent.name for p in (ROOT / "src" / "swmr").glob("*/*.py")}
+    modules = set(layer) - UNDOCUMENTED
     pages = {p.stem for p in (DOCS / "reference" / "api").glob("*.md")}
     assert modules <= pages, f"modules without a page in docs/reference/api/: {sorted(modules - pages)}"
     for name in pages - {"index", "swmr"}:
         text = (DOCS / "reference" / "api" / f"{name}.md").read_text()
-        assert f".. automodule:: swmr.{name}" in text, name
+        # autodoc documents a module's own members under the path where they are defined; the
+        # page names the short import name users write.
+        assert f".. automodule:: swmr.{layer[name]}.{name}\n" in text, name
+        assert f"imported as `swmr.{name}`" in text, name
 
 
 def test_readme_is_short_and_keeps_the_two_command_quick_start():

@@ -12,9 +12,9 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 import swmr
-from swmr.cli import main
-from swmr.rosio import ReplayTrajectory, read_twist_stream, write_mcap
-from swmr.urdf import mpo700_urdf_path
+from swmr.front.cli import main
+from swmr.formats.rosio import ReplayTrajectory, read_twist_stream, write_mcap
+from swmr.formats.urdf import mpo700_urdf_path
 
 STEER = ["fl_steer", "fr_steer", "rr_steer", "rl_steer"]
 DRIVE = ["fl_drive", "fr_drive", "rr_drive", "rl_drive"]

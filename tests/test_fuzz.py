@@ -140,8 +140,8 @@ def _param_edges(name, spec):
 
 
 def _edge_cases():
-    from swmr.model import MODEL_RANGES
-    from swmr.params import PARAM_RANGES
+    from swmr.core.model import MODEL_RANGES
+    from swmr.core.params import PARAM_RANGES
 
     for name, spec in sorted(PARAM_RANGES.items()):
         for value in _param_edges(name, spec):

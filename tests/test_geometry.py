@@ -2,7 +2,7 @@ import math
 
 from hypothesis import given, settings, strategies as st
 
-from swmr.geometry import integrate_pose_se2, reduce_mod_pi, wrap_to_pi
+from swmr.core.geometry import integrate_pose_se2, reduce_mod_pi, wrap_to_pi
 
 angles = st.floats(-50.0, 50.0, allow_nan=False)
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import swmr
-from swmr.cli import main
-from swmr.metrics import compute_metrics
-from swmr.mjsim import MujocoOptions, MujocoPlant, robot_to_mjcf
+from swmr.front.cli import main
+from swmr.simulation.metrics import compute_metrics
+from swmr.simulation.mjsim import MujocoOptions, MujocoPlant, robot_to_mjcf
 from conftest import ROBOTS
 
 DT = 0.025
@@ -87,7 +87,7 @@ def test_export_mjcf_and_animate_cli(tmp_path, capsys):
 def test_compare_reports_ground_truth_tracking_on_the_benchmark_only():
     """The stress run commands up to 1e12 m/s: a twist error measured against that is ~1e11
     for every controller and says nothing, so the stress rows leave it out."""
-    from swmr.compare import compare
+    from swmr.front.compare import compare
 
     model = swmr.robots.mpo700()
     rows = compare(model, {"robust": swmr.ControllerParams.robust()}, plants=("mujoco",), stress_steps=80)

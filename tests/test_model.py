@@ -3,7 +3,7 @@ import dataclasses
 import pytest
 
 import swmr
-from swmr.io import robot_to_toml
+from swmr.formats.io import robot_to_toml
 
 
 def test_mpo700_matches_table_1(mpo700):

@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import swmr
-from swmr.braking import (
+from swmr.core.braking import (
     angles_toward,
     approach_rate,
     stop_distance,
@@ -23,10 +23,10 @@ from swmr.braking import (
     translation_projection_angles,
     wheels_nearly_parallel,
 )
-from swmr.icr import current_icr, is_exact_translation, is_pure_translation, least_squares_icr
-from swmr.kinematics import project_to_null_space
-from swmr.limits import eq12_rate_interval, jerk_rate_interval
-from swmr.metrics import JUMP_MIN, steer_accelerations
+from swmr.core.icr import current_icr, is_exact_translation, is_pure_translation, least_squares_icr
+from swmr.core.kinematics import project_to_null_space
+from swmr.core.limits import eq12_rate_interval, jerk_rate_interval
+from swmr.simulation.metrics import JUMP_MIN, steer_accelerations
 
 PERIODS = (0.001, 0.002, 0.005, 0.01, 0.025)
 HIPS = swmr.robots.mpo700().hip_positions
@@ -274,7 +274,7 @@ def test_a_wheel_driven_at_its_stop_never_dead_ends_with_the_planned_jerk():
     viability brakes at the full jerk, so the planned ramp-down must not apply to wheels with
     stops (with it this drive reached a state with no viable command after 18 steps, and the
     fallback braked beyond the jerk limit: a fuzz finding)."""
-    from swmr.limits import steer_rate_bounds
+    from swmr.core.limits import steer_rate_bounds
 
     vmax, amax, jerk, dt, top = 4.3916, 58.383, 2335.33, 0.025, 1.5 * math.pi
     angle, rate, accel = 3.0, 0.0, 0.0

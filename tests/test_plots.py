@@ -6,7 +6,7 @@ import pytest
 import swmr
 
 pytest.importorskip("matplotlib")
-from swmr import plots  # noqa: E402
+from swmr.front import plots  # noqa: E402
 
 
 def _boxes_overlap(a, b) -> bool:

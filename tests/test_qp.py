@@ -7,8 +7,8 @@ from hypothesis import given, settings, strategies as st
 daqp = pytest.importorskip("daqp", reason="the QP oracle is a test dependency: pip install daqp")
 from scipy.optimize import linprog  # noqa: E402
 
-from swmr.qp import least_violation_point, project_onto_polygon  # noqa: E402
-from swmr.wedges import wedge_halfplanes  # noqa: E402
+from swmr.core.qp import least_violation_point, project_onto_polygon  # noqa: E402
+from swmr.core.wedges import wedge_halfplanes  # noqa: E402
 
 
 def daqp_project(point, hps):
@@ -162,7 +162,7 @@ def test_degenerate_fans_match_the_enumeration(monkeypatch):
     to the exhaustive KKT enumeration where round-off leaves its own candidate in doubt."""
     import random
 
-    from swmr import qp
+    from swmr.core import qp
 
     fallbacks = []
     real = qp._nearest_feasible_vertex
@@ -196,7 +196,7 @@ def test_skipping_segments_emptied_by_the_last_killers_changes_nothing(monkeypat
     bit for bit, to clipping every line in full."""
     import random
 
-    from swmr import qp
+    from swmr.core import qp
 
     rng = random.Random(11)
     cases = []

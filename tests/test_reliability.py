@@ -5,9 +5,9 @@ import math
 import pytest
 
 import swmr
-from swmr.controller import Status
-from swmr.metrics import compute_metrics
-from swmr.trajectories import RandomCommands
+from swmr.core.controller import Status
+from swmr.simulation.metrics import compute_metrics
+from swmr.simulation.trajectories import RandomCommands
 from conftest import six_wheel
 
 TOL = 1e-9

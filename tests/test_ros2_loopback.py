@@ -22,7 +22,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.topic import Topic
 
 import swmr
-from swmr.ros2node import NodeConfig, Ros2Node
+from swmr.front.ros2node import NodeConfig, Ros2Node
 
 Status = swmr.Status
 ROOT = pathlib.Path(__file__).parent.parent
@@ -265,7 +265,7 @@ def test_cli_node_stops_with_a_zero_command_and_its_log_replays(mpo700, tmp_path
     assert 0 <= counts["/swmr/joint_commands"] - len(jc) <= 3
     assert counts["/odom"] > 50 and counts["/diagnostics"] >= 2
     assert (twist.linear.x, twist.angular.z) == (0.3, 0.2)
-    from swmr import cli
+    from swmr.front import cli
 
     rc = cli.main(["replay", str(log), "--no-plots", "-q", "--out", str(tmp_path / "replay")])
     assert rc == 0 and (tmp_path / "replay" / "metrics.json").exists()

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 from rosbags.typesys import Stores, get_typestore
 
-from swmr import ros2msgs as msgs
-from swmr import rosio
+from swmr.formats import ros2msgs as msgs
+from swmr.formats import rosio
 
 STORE = get_typestore(Stores.ROS2_HUMBLE)
 ALL = sorted(msgs.TYPES)

@@ -6,7 +6,7 @@ import math
 import pytest
 
 import swmr
-from swmr.ros2node import (
+from swmr.front.ros2node import (
     AT_REST, DEFAULT_TOPICS, ERROR, OK, WARN, NodeConfig, NodeCore, diagnose, domain_id_from_env,
     resolve_topics,
 )
@@ -290,7 +290,7 @@ def test_diagnostics_levels(core, mpo700):
 
 
 def test_a_sample_that_cannot_be_decoded_is_dropped_and_counted():
-    from swmr.ros2node import _take
+    from swmr.front.ros2node import _take
 
     class Broken:
         def take(self, n):

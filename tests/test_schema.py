@@ -9,7 +9,7 @@ import re
 import pytest
 
 import swmr
-from swmr.params import CHOICES, PARAM_RANGES, SWITCHES, field_comment, schema, schema_markdown
+from swmr.core.params import CHOICES, PARAM_RANGES, SWITCHES, field_comment, schema, schema_markdown
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 MODEL_HPP = ROOT / "cpp" / "include" / "swmr" / "model.hpp"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import swmr
-from swmr.metrics import compute_metrics
+from swmr.simulation.metrics import compute_metrics
 
 
 def test_lag_plant_is_the_exact_first_order_response():
@@ -87,7 +87,7 @@ LOG_KEYS = [
 
 
 def test_log_keys_and_columns_come_from_the_one_schema(tmp_path, mpo700):
-    from swmr.sim import LOG_SCHEMA, log_bytes_per_step
+    from swmr.simulation.sim import LOG_SCHEMA, log_bytes_per_step
 
     log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=0.5)
     assert list(log.data) == LOG_KEYS == [f.key for f in LOG_SCHEMA if not f.truth]
@@ -109,7 +109,7 @@ def test_log_keys_and_columns_come_from_the_one_schema(tmp_path, mpo700):
 
 
 def test_run_too_large_for_memory_is_refused_up_front(mpo700):
-    from swmr.sim import LOG_BYTES_MAX, check_log_size
+    from swmr.simulation.sim import LOG_BYTES_MAX, check_log_size
 
     with pytest.raises(swmr.ConfigError, match=r"is 4e\+10 steps x 384 B per step = 15.4 TB of log"):
         swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=1e9)
@@ -168,7 +168,7 @@ def test_every_field_is_documented_in_the_toml_files():
     `swmr robot export` carries its unit or meaning as a comment."""
     import dataclasses
 
-    from swmr.io import params_to_toml, robot_to_toml
+    from swmr.formats.io import params_to_toml, robot_to_toml
 
     text = params_to_toml(swmr.ControllerParams.robust())
     for f in dataclasses.fields(swmr.ControllerParams):

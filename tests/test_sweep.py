@@ -6,8 +6,8 @@ import math
 import pytest
 
 import swmr
-from swmr.cli import main
-from swmr.sweep import expand, run_sweep, validate_spec, write_rows
+from swmr.front.cli import main
+from swmr.front.sweep import expand, run_sweep, validate_spec, write_rows
 
 SPEC = {
     "robots": ["mpo700"],

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 import swmr
-from swmr.trajectories import tc4b
+from swmr.simulation.trajectories import tc4b
 
 
 def test_tc4b_endpoints_and_c2_joins():

@@ -16,7 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from swmr.cli import main as swmr_main
+from swmr.front.cli import main as swmr_main
 
 ROOT = Path(__file__).resolve().parent.parent
 IMG = ROOT / "docs" / "img"

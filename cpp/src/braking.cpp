@@ -1,4 +1,4 @@
-// Mirror of src/swmr/braking.py.
+// Mirror of src/swmr/core/braking.py.
 #include "swmr/braking.hpp"
 
 #include <cmath>

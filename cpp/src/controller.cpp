@@ -1,4 +1,4 @@
-// Mirror of src/swmr/controller.py: Controller::step is controller.step, stage by stage.
+// Mirror of src/swmr/core/controller.py: Controller::step is controller.step, stage by stage.
 #include "swmr/controller.hpp"
 
 #include <cmath>

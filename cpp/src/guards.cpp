@@ -1,4 +1,4 @@
-// Mirror of src/swmr/guards.py (after the conversion to floats).
+// Mirror of src/swmr/core/guards.py (after the conversion to floats).
 #include "swmr/guards.hpp"
 
 #include <cmath>

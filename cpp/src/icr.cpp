@@ -1,4 +1,4 @@
-// Mirror of src/swmr/icr.py.
+// Mirror of src/swmr/core/icr.py.
 #include "swmr/icr.hpp"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Mirror of src/swmr/kinematics.py (the functions the control step uses).
+// Mirror of src/swmr/core/kinematics.py (the functions the control step uses).
 #include "swmr/kinematics.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Mirror of src/swmr/limits.py.
+// Mirror of src/swmr/core/limits.py.
 #include "swmr/limits.hpp"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Mirror of src/swmr/projective.py.
+// Mirror of src/swmr/core/projective.py.
 #include "swmr/projective.hpp"
 
 #include <cmath>

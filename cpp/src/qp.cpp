@@ -1,4 +1,4 @@
-// Mirror of src/swmr/qp.py.
+// Mirror of src/swmr/core/qp.py.
 #include "swmr/qp.hpp"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Mirror of src/swmr/wedges.py.
+// Mirror of src/swmr/core/wedges.py.
 #include "swmr/wedges.hpp"
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // Braking-aware steering and re-synchronisation for short control periods (beyond the paper);
-// mirror of src/swmr/braking.py.
+// mirror of src/swmr/core/braking.py.
 #pragma once
 
 #include "swmr/types.hpp"

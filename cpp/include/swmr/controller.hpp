@@ -1,5 +1,5 @@
 // The motion-discontinuity-robust ICR controller (paper section III, Fig. 2); mirror of
-// src/swmr/controller.py. Controller::step runs the same stages, in the same order, with the
+// src/swmr/core/controller.py. Controller::step runs the same stages, in the same order, with the
 // same names; every buffer is allocated once, at construction, for the model's N wheels, so
 // step() allocates nothing and (noexcept) throws nothing.
 #pragma once

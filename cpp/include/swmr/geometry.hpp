@@ -1,4 +1,4 @@
-// Planar geometry helpers (mirror of src/swmr/geometry.py); inline: they run in O(N^2) loops.
+// Planar geometry helpers (mirror of src/swmr/core/geometry.py); inline: they run in O(N^2) loops.
 #pragma once
 
 #include "swmr/pymath.hpp"

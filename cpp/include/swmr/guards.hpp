@@ -1,4 +1,4 @@
-// The guards at the control step's boundary (beyond the paper); mirror of src/swmr/guards.py.
+// The guards at the control step's boundary (beyond the paper); mirror of src/swmr/core/guards.py.
 // The conversion of arbitrary objects to floats (guards.as_vec3 / as_floats) stays in Python:
 // these take what it produced (finite floats, or "malformed").
 #pragma once

@@ -1,5 +1,5 @@
 // The instantaneous centre of rotation in the base frame (paper section III-A/B); mirror of
-// src/swmr/icr.py. Points are icr_in_base = (X [m], Y [m]).
+// src/swmr/core/icr.py. Points are icr_in_base = (X [m], Y [m]).
 #pragma once
 
 #include <optional>

@@ -1,4 +1,4 @@
-// Cartesian-space kinematics of an SWMR (paper section II); mirror of src/swmr/kinematics.py.
+// Cartesian-space kinematics of an SWMR (paper section II); mirror of src/swmr/core/kinematics.py.
 // Twists are twist_base_in_base = (x_dot [m/s], y_dot [m/s], theta_dot [rad/s]); one row per
 // wheel, in model order. Sequences of per-wheel values are zipped: the shortest one decides.
 #pragma once

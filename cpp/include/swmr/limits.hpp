@@ -1,5 +1,5 @@
 // Joint limits beyond the paper: steer jerk, steer range, drive rate and acceleration; mirror
-// of src/swmr/limits.py. Each narrows a wheel's steer-rate interval (eq. 12) or scales the
+// of src/swmr/core/limits.py. Each narrows a wheel's steer-rate interval (eq. 12) or scales the
 // base twist uniformly.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The ICR on the projective plane (icr_space = projective, beyond the paper); mirror of
-// src/swmr/projective.py, function for function, in the Python's operation order.
+// src/swmr/core/projective.py, function for function, in the Python's operation order.
 //
 // A sphere point s = (s_x, s_y, s_w) is a unit vector, one of two antipodal representatives:
 // the planar ICR L (s_x, s_y) / s_w [m], or for s_w = 0 the point at infinity of a translation.

@@ -1,5 +1,5 @@
 // Exact 2-D quadratic program of section III-C: project a point onto a convex polygon given by
-// half-planes a . P <= b (unit normals); mirror of src/swmr/qp.py. Knows nothing of robots.
+// half-planes a . P <= b (unit normals); mirror of src/swmr/core/qp.py. Knows nothing of robots.
 #pragma once
 
 #include <array>

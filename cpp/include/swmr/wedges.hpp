@@ -1,5 +1,5 @@
 // The ICR-space QP of section III-C: wedges of reachable ICRs and the fallback ladder; mirror
-// of src/swmr/wedges.py. Buffers are the caller's (sized once for N wheels: WedgeWorkspace).
+// of src/swmr/core/wedges.py. Buffers are the caller's (sized once for N wheels: WedgeWorkspace).
 #pragma once
 
 #include <array>
