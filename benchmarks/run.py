@@ -17,12 +17,8 @@ Measures, in one run, with ratios against baselines measured in the same run:
   machine.
 
 * the compiled core (``swmr._core``): the step from Python and the C++ step alone for every
-  N, with the ratios of issue 16 (against the Python step, one quadprog solve, the floor), the
-  whole benchmark and ``swmr benchmark --dt 0.002`` end to end, native against Python;
-* a lower bound (``floor.py``): the paper's arithmetic for N = 4 unrolled into straight-line
-  code with no checks and no QP, bit-identical to the step on the steps it answers, timed on
-  those steps beside the step; and the same arithmetic with numpy (any N), the numpy
-  implementation of the step's cheapest path (swmr's step itself is plain floats by design).
+  N, with its ratios against the Python step and one quadprog solve, the whole benchmark and
+  ``swmr benchmark --dt 0.002`` end to end, native against Python.
  Needs the ``bench`` extra for the baselines: ``pip install ".[bench]"``.
 """
 
@@ -40,7 +36,6 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import swmr  # noqa: E402
-import swmr.controller as ctl  # noqa: E402
 from swmr.core.qp import project_onto_polygon  # noqa: E402
 from swmr.core import wedges  # noqa: E402
 
@@ -147,38 +142,6 @@ def collect_qps(model, params, every_step=True):
     return seen
 
 
-def floor_comparison(model, params, repeat, with_float=True) -> dict:
-    """The floor kernels (``floor.py``) against ``swmr.controller.step`` on the steps they
-    answer, each timed in sequence as in ``step_times``; per step the best of ``repeat``.
-    The plain-float kernel (N = 4 only) is checked equal to the step bit for bit, the numpy
-    kernel to round-off; both answer the same steps."""
-    import floor
-
-    traj = swmr.BenchmarkTrajectory(model)
-    cmds = [traj(k * params.dt) for k in range(int(round(30.0 / params.dt)))]
-    covered = floor.covered_steps_numpy(model, params, cmds)
-    kernels = {"numpy": floor.make_numpy_floor_step(model, params),
-               "step": lambda s, c, a: ctl.step(model, params, s, c, a, s)}
-    if with_float:
-        if floor.covered_steps(model, params, cmds) != covered:
-            raise AssertionError("the float and numpy floor kernels answer different steps")
-        kernels["floor"] = floor.make_floor_step(model, params)
-    clock = time.perf_counter_ns
-    best = {name: [math.inf] * len(covered) for name in kernels}
-    for _ in range(repeat):
-        for name, fn in kernels.items():
-            times = best[name]
-            for k, (s, c, a) in enumerate(covered):
-                t0 = clock()
-                fn(s, c, a)
-                t = (clock() - t0) / 1e3
-                if t < times[k]:
-                    times[k] = t
-    res = {"covered": len(covered), "steps": len(cmds)}
-    res.update({f"{name}_median": statistics.median(t) for name, t in best.items()})
-    return res
-
-
 def quadprog_project(point, hps):
     import numpy as np
     import quadprog
@@ -254,21 +217,6 @@ ctrl = swmr.Controller(m, p, backend="python"); ctrl.reset()
 for c, a in (cmds * 3)[: int(sys.argv[1])]:
     ctrl.step(c, a)
 """
-_CG_FLOOR = """
-import sys
-sys.path.insert(0, sys.argv[3])
-import floor, swmr
-from swmr.core import controller as ctl
-m, p = swmr.robots.mpo700(), swmr.ControllerParams()
-tr = swmr.BenchmarkTrajectory(m)
-covered = floor.covered_steps(m, p, [tr(k * 0.025) for k in range(1200)])
-kernel = floor.make_floor_step(m, p)
-for s, c, a in covered * int(sys.argv[1]):
-    if sys.argv[2] == "floor":
-        kernel(s, c, a)
-    else:
-        ctl.step(m, p, s, c, a, s)
-"""
 _CG_CALIB = "import sys\nfor _ in range(int(sys.argv[1])): sum(range(1000))\n"
 
 
@@ -296,9 +244,9 @@ def cli_benchmark_seconds(backend: str, dt: float, out_dir: Path) -> float:
 
 
 def native_figures(fleet, res, rep, calib, quick) -> dict:
-    """The compiled core (issue 16's targets), ratios measured in this run: the N = 4 step from
-    Python against the Python step and one quadprog solve; p99/median; the C++ step alone
-    against the CPython floor; growth in N; the whole benchmark at 2 ms and the CLI end to end."""
+    """The compiled core, ratios measured in this run: the N = 4 step from Python against the
+    Python step and one quadprog solve; p99/median; growth in N; the whole benchmark at 2 ms
+    and the CLI end to end."""
     if not swmr.native.available():
         print("\ncompiled core: not built (pip install . without SWMR_NATIVE=OFF)")
         return {}
@@ -324,15 +272,13 @@ def native_figures(fleet, res, rep, calib, quick) -> dict:
     }
     if "quadprog_us" in res["qp"]["all"]:
         ratios["native_over_one_quadprog_solve"] = s4["median"] / res["qp"]["all"]["quadprog_us"]
-    ratios["cpp_over_cpython_floor"] = c4["median"] / res["floor"]["25ms"]["floor_median"]
     out["ratios"] = ratios
     out["growth_vs_N4"] = {n: out["steps"][f"paper_{n}"]["median"] / s4["median"] for n in fleet}
     out["cpp_growth_vs_N4"] = {n: out["cpp"][f"paper_{n}"]["median"] / c4["median"] for n in fleet}
     print(f"  N = 4 paper: step from Python {ratios['native_over_python_step']:.3f} x the Python step "
           f"(target <= 0.1)" + (f"; {ratios['native_over_one_quadprog_solve']:.2f} x one quadprog solve "
                                 "(target <= 0.5)" if "native_over_one_quadprog_solve" in ratios else "")
-          + f"; p99/median {ratios['p99_over_median']:.2f} (target <= 3); C++ step alone "
-          f"{ratios['cpp_over_cpython_floor']:.3f} x the CPython floor (target <= 0.05)")
+          + f"; p99/median {ratios['p99_over_median']:.2f} (target <= 3)")
     print("  growth relative to N = 4, from Python:", "  ".join(
         f"N={n}: {g:.2f}x" for n, g in out["growth_vs_N4"].items()), "; C++ alone:", "  ".join(
         f"N={n}: {g:.2f}x" for n, g in out["cpp_growth_vs_N4"].items()), " (linear: N/4)")
@@ -390,14 +336,6 @@ def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 3600) -> dict:
         return (run_ - setup) / steps
 
     res: dict = {"paper": {n: per_step("paper", n) for n in wheels}, "robust": {4: per_step("robust", 4)}}
-    # The floor kernel and the step on the steps the kernel answers (N = 4, paper, 25 ms).
-    none = _callgrind(_CG_FLOOR, "0", "floor", here)
-    import floor
-
-    traj = swmr.BenchmarkTrajectory(swmr.robots.mpo700())
-    calls = 3 * len(floor.covered_steps(swmr.robots.mpo700(), swmr.ControllerParams(),
-                                        [traj(k * 0.025) for k in range(1200)]))
-    res["floor"] = {kind: (_callgrind(_CG_FLOOR, "3", kind, here) - none) / calls for kind in ("floor", "step")}
     res["calibration"] = (_callgrind(_CG_CALIB, "1000") - _callgrind(_CG_CALIB, "0")) / 1000
     return res
 
@@ -480,30 +418,6 @@ def main(argv=None) -> int:
     for r in runs:
         print(f"30 s benchmark at t_s = {r['dt'] * 1e3:g} ms: {r['steps']} steps, controller "
               f"{r['controller_s']:.3f} s, simulate() {r['simulate_s']:.3f} s")
-    print("\nlower bound in CPython (benchmarks/floor.py: the paper's arithmetic for N = 4 unrolled, no checks, "
-          "no QP; equal to the step bit for bit where it answers), and the same arithmetic with numpy:")
-    floor_res = {}
-    for r in runs:
-        p = with_dt(swmr.ControllerParams(), r["dt"])
-        f = floor_res[f"{r['dt'] * 1e3:g}ms"] = floor_comparison(mpo, p, rep)
-        print(f"  t_s = {r['dt'] * 1e3:g} ms, the {f['covered']} of {f['steps']} steps it answers: floor median "
-              f"{f['floor_median']:.1f} us ({f['floor_median'] / calib:.2f} calib); the step on the same steps "
-              f"{f['step_median']:.1f} us ({f['step_median'] / f['floor_median']:.2f}x the floor); numpy "
-              f"{f['numpy_median']:.1f} us ({f['numpy_median'] / f['floor_median']:.2f}x the floor)")
-        if r["dt"] < 0.025:
-            problems = collect_qps(mpo, p, every_step=False)
-            qp_us = time_qp(lambda q, h: project_onto_polygon(q, h), problems, rep)
-            bound = (f["floor_median"] * r["steps"] + qp_us * len(problems)) / 1e6
-            f.update(qps=len(problems), qp_us=qp_us, run_bound_s=bound)
-            print(f"  t_s = {r['dt'] * 1e3:g} ms run: {len(problems)} QPs ({len(problems) / r['steps']:.2f} per step, "
-                  f"{qp_us:.2f} us each alone); floor x steps + QPs = {bound:.3f} s of controller time "
-                  f"(measured {r['controller_s']:.3f} s)")
-    big = max(fleet)
-    if big > 4:
-        f = floor_res[f"numpy_N{big}"] = floor_comparison(fleet[big], swmr.ControllerParams(), rep, with_float=False)
-        print(f"  N = {big}, the {f['covered']} steps the numpy kernel answers: numpy {f['numpy_median']:.1f} us, "
-              f"the step {f['step_median']:.1f} us ({f['numpy_median'] / f['step_median']:.2f}x the step)")
-    res["floor"] = floor_res
     res["native"] = native_figures(fleet, res, rep, calib, args.quick)
     if args.instructions:
         ic = instruction_counts(wheels=tuple(fleet))
@@ -515,9 +429,6 @@ def main(argv=None) -> int:
               f"({ic['robust'][4] / cal:.2f} calib)")
         print("  paper, relative to N = 4:", "  ".join(
             f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
-        fl = ic["floor"]
-        print(f"  floor kernel {fl['floor']:,.0f} ({fl['floor'] / cal:.2f} calib), the step on the same steps "
-              f"{fl['step']:,.0f} ({fl['step'] / fl['floor']:.2f}x the floor)")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     return 0

@@ -5,9 +5,6 @@ import pathlib
 import subprocess
 import sys
 
-import pytest
-from conftest import six_wheel
-
 import swmr
 
 SCRIPT = pathlib.Path(__file__).parent.parent / "benchmarks" / "run.py"
@@ -27,36 +24,6 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
     by_qp = res["paper_4_by_qp_calls"]
     assert "0" in by_qp and sum(g["steps"] for g in by_qp.values()) == 1200
     assert "x slower" in proc.stdout and "calibration" in proc.stdout
-    floor = res["floor"]["25ms"]
-    assert 0 < floor["covered"] < floor["steps"] == 1200
-    assert floor["floor_median"] > 0 and floor["numpy_median"] > 0 and floor["step_median"] > 0
-
-
-def test_floor_kernel_equals_the_step_where_it_answers():
-    """The floor kernel of benchmarks/floor.py is only a lower bound if it computes the same
-    step: bit for bit on every step it answers (covered_steps raises otherwise), and it must
-    answer a good share of the benchmark and also decline (the QP steps)."""
-    sys.path.insert(0, str(SCRIPT.parent))
-    try:
-        import floor
-    finally:
-        sys.path.remove(str(SCRIPT.parent))
-    model = swmr.robots.mpo700()
-    for dt in (0.025, 0.01):
-        params = swmr.ControllerParams(dt=dt)
-        traj = swmr.BenchmarkTrajectory(model)
-        cmds = [traj(k * dt) for k in range(int(round(30.0 / dt)))]
-        covered = floor.covered_steps(model, params, cmds)
-        assert 0.1 * len(cmds) < len(covered) < len(cmds)
-        assert floor.covered_steps_numpy(model, params, cmds) == covered
-    hexa = six_wheel()
-    traj = swmr.BenchmarkTrajectory(hexa)
-    covered = floor.covered_steps_numpy(hexa, swmr.ControllerParams(), [traj(k * 0.025) for k in range(1200)])
-    assert 100 < len(covered) < 1200
-    with pytest.raises(ValueError, match="paper's configuration"):
-        floor.make_floor_step(model, swmr.ControllerParams.robust())
-    with pytest.raises(ValueError, match="4 wheels"):
-        floor.make_floor_step(six_wheel(), swmr.ControllerParams())
 
 
 def test_memory_benchmark_runs_with_tiny_counts():
