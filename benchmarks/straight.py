@@ -37,8 +37,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import swmr
-from swmr.core.geometry import reduce_mod_pi
-from swmr.core.kinematics import odometry
+from swmr.core.kinematics import no_skid_steer_angles, odometry
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import six_wheel, three_wheel  # noqa: E402
@@ -81,20 +80,6 @@ class Run:
     cmd: list[tuple[float, float, float]]
 
 
-def exact_ik(model: swmr.RobotModel, twist, prev: tuple[float, ...]) -> tuple[float, ...]:
-    """The unlimited inverse kinematics: each wheel along its contact velocity, the pi-flip
-    nearest the previous angle; a wheel with no velocity keeps its angle."""
-    vx, vy, w = twist
-    out = []
-    for (hx, hy), b in zip(model.hip_positions, prev):
-        ux, uy = vx - w * hy, vy + w * hx
-        if ux == 0.0 and uy == 0.0:
-            out.append(b)
-        else:
-            out.append(b + reduce_mod_pi(math.atan2(uy, ux) - b))
-    return tuple(out)
-
-
 def run(model, params, plant_name, command, duration) -> Run:
     """Closed loop: ``command(t, heading) -> twist``; the plant's joints give the measured
     twist (eq. 6) and the heading."""
@@ -115,7 +100,7 @@ def run(model, params, plant_name, command, duration) -> Run:
         tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates,
                       params.odometry_damping)
         heading += dt * tw[2]
-        ik = exact_ik(model, cmd, ik)
+        ik = no_skid_steer_angles(model, cmd, reference=ik)  # the unlimited IK, pi-flip nearest
         r.t.append(t + dt)
         r.vx.append(tw[0])
         r.w.append(tw[2])

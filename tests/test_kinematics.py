@@ -73,14 +73,6 @@ def test_flip_reverses_drive(mpo700):
         assert y == pytest.approx(-x + 2 * 0.045 * tw[2] / 0.09)
 
 
-@given(st.floats(-10, 10), st.floats(-1, 1), st.floats(-1, 1))
-def test_dg_dbeta_finite_difference(beta, hx, hy):
-    h = 1e-6
-    gp, gm = K.g_row((hx, hy), beta + h), K.g_row((hx, hy), beta - h)
-    num = [(a - b) / (2 * h) for a, b in zip(gp, gm)]
-    assert K.dg_dbeta((hx, hy), beta) == pytest.approx(num, abs=1e-7)
-
-
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 @settings(max_examples=300, deadline=None)
 @given(tw=twists, steer_rates=st.lists(st.floats(-2, 2), min_size=6, max_size=6))
@@ -117,21 +109,6 @@ def test_inverse_model_has_no_skid(name, tw, flips):
     betas = K.no_skid_steer_angles(model, tw)
     betas = tuple(b + k * math.pi for b, k in zip(betas, flips))
     assert K.no_skid_residual(model, betas, tw) <= 1e-12 * (1 + max(map(abs, tw)))
-
-
-@settings(max_examples=300, deadline=None)
-@given(tw=twists, acc=twists)
-def test_eq4_steer_rate_matches_finite_difference(tw, acc):
-    mpo700 = swmr.robots.mpo700()
-    assume(abs(tw[2]) > 0.05 or math.hypot(*tw[:2]) > 0.05)
-    assume(far_from_hips(mpo700, tw, 0.05))
-    h = 1e-6
-    b0 = K.no_skid_steer_angles(mpo700, tw)
-    b1 = K.no_skid_steer_angles(mpo700, tuple(v + h * a for v, a in zip(tw, acc)), reference=b0)
-    rates = K.steer_rates_from_twist(mpo700, b0, tw, acc)
-    num = [(x - y) / h for x, y in zip(b1, b0)]
-    for r, n_ in zip(rates, num):
-        assert r == pytest.approx(n_, rel=1e-3, abs=1e-3)
 
 
 @settings(max_examples=300, deadline=None)

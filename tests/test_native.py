@@ -314,7 +314,7 @@ def test_icr_leaves():
     rng = random.Random(4)
     ci = _core.icr
     names = ("desired_icr", "desired_icr_rate", "axle_intersection", "current_icr",
-             "side_of_axle", "nearest_hip", "singularity_push", "steer_angle_to_icr")
+             "side_of_axle", "singularity_push", "steer_angle_to_icr")
     t = {n: Tally(n) for n in names}
     for _ in range(6000):
         twist, acc = vec3(rng), vec3(rng, 5.0)
@@ -336,7 +336,6 @@ def test_icr_leaves():
         thr = rng.choice((0.005, rng.uniform(1e-4, 1.5)))
         t["current_icr"].check(icr.current_icr, ci.current_icr, m.hip_positions, betas, thr, r_inf)
         t["side_of_axle"].check(icr.side_of_axle, ci.side_of_axle, hi, bi, p)
-        t["nearest_hip"].check(icr.nearest_hip, ci.nearest_hip, m.hip_positions, p)
         t["singularity_push"].check(icr.singularity_push, ci.singularity_push, p, hi, bi,
                                     rng.choice((0.015, rng.uniform(0.0, 0.2))))
         q = p if rng.random() > 0.1 else (hi[0] + rng.choice((0.0, 1e-9, -1e-9, 2e-9)),

@@ -126,10 +126,9 @@ def test_icr_reference_settles_when_both_are_in_the_zone():
     assert singular and math.dist(p, h) == pytest.approx(0.015)
 
 
-def test_hips_by_distance_and_nearest_hip():
+def test_hips_by_distance():
     order = icr.hips_by_distance(HIPS, (0.3, 0.2))
     assert [i for _, i in order][0] == 0 and order == sorted(order)
-    assert icr.nearest_hip(HIPS, (0.3, 0.2)) == (order[0][1], order[0][0])
 
 
 # ----- eqs. (13), (14) ------------------------------------------------------------------

@@ -184,10 +184,6 @@ NB_MODULE(_core, m) {
   ic.def("side_of_axle", [](const Pair& hip, double beta, const Pair& p) {
     return swmr::icr::side_of_axle(pt(hip), beta, pt(p));
   });
-  ic.def("nearest_hip", [](const std::vector<Pair>& hips, const Pair& p) {
-    const std::vector<Point> h = points(hips);
-    return swmr::icr::nearest_hip(cspan(h), pt(p));
-  });
   ic.def("singularity_push", [](const Pair& c, const Pair& hip, double beta, double zone) {
     return tup(swmr::icr::singularity_push(pt(c), pt(hip), beta, zone));
   });

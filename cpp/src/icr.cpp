@@ -99,19 +99,6 @@ double side_of_axle(Point hip, double beta, Point icr) noexcept {
   return sign(-std::sin(beta) * (icr.x - hip.x) + std::cos(beta) * (icr.y - hip.y));
 }
 
-std::pair<int, double> nearest_hip(Span<const Point> hips, Point icr) noexcept {
-  int best_i = 0;
-  double best_d = pymath::inf;
-  for (std::size_t i = 0; i < hips.size(); ++i) {
-    const double dd = py_hypot(icr.x - hips[i].x, icr.y - hips[i].y);
-    if (dd < best_d) {
-      best_i = static_cast<int>(i);
-      best_d = dd;
-    }
-  }
-  return {best_i, best_d};
-}
-
 Point singularity_push(Point icr_curr, Point hip, double beta_s, double zone_radius) noexcept {
   const double nx = -std::sin(beta_s), ny = std::cos(beta_s);
   const double sgm = sign(nx * (hip.x - icr_curr.x) + ny * (hip.y - icr_curr.y));

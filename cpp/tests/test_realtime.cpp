@@ -117,6 +117,7 @@ int main() {
   std::vector<Vec3> rows(N);
   std::vector<HalfPlane> hps(2 * N);
   std::vector<qp::Violation> scratch(2 * N);
+  std::vector<icr::HipDistance> near(N);
   for (std::size_t i = 0; i < N; ++i) {
     const double a = 6.283185307179586 * static_cast<double>(i) / N;
     hips[i] = {0.3 * std::cos(a), 0.3 * std::sin(a)};
@@ -132,7 +133,7 @@ int main() {
     const Point want = icr::desired_icr(twist, 10.0, 1e-9, icr::Saturation::norm);
     const Point rate = icr::desired_icr_rate(twist, Vec3{0.1, 0.0, -0.2}, 10.0, 1e-9);
     const Point cur = icr::current_icr(hips, beta, 0.005, 10.0);
-    const auto nh = icr::nearest_hip(hips, cur);
+    icr::hips_by_distance(hips, cur, near);
     const Point ref{cur.x + 0.025 * rate.x, cur.y + 0.025 * rate.y};
     for (std::size_t i = 0; i < N; ++i) {
       const auto iv = limits::eq12_rate_interval(rates[i], 2.0, 25.0, 0.025);
@@ -167,7 +168,7 @@ int main() {
     kinematics::drive_rates(hips, 0.05, 0.1, beta, rates, proj, out);
     const Vec3 odo = kinematics::odometry(hips, 0.05, 0.1, beta, rates, drive, 1e-3);
     const auto s = limits::drive_scale(out, coupled, prev, 50.0, 100.0, 0.025);
-    sink += (p ? p->x : 0.0) + lv.second + odo[0] + s.value_or(0.0) + nh.second + want.x;
+    sink += (p ? p->x : 0.0) + lv.second + odo[0] + s.value_or(0.0) + near[0].distance + want.x;
   }
   long allocated = g_allocations - before;
   std::printf("allocations during 1000 x (N = %zu leaves): %ld (sink %g)\n", N, allocated, sink);

@@ -40,9 +40,6 @@ Point current_icr(Span<const Point> hips, Span<const double> steer_angles,
 /// epsilon_i = sign(n(beta_i) . (ICR - h_i)): +1 if the ICR is on the positive axle ray.
 double side_of_axle(Point hip, double beta, Point icr) noexcept;
 
-/// Index of the hip nearest to icr and its distance [m] (hips not empty).
-std::pair<int, double> nearest_hip(Span<const Point> hips, Point icr) noexcept;
-
 /// ICR_ref when ICR_curr is inside a hip's singular zone (eq. 11, corrected).
 Point singularity_push(Point icr_curr, Point hip, double beta_s, double zone_radius) noexcept;
 

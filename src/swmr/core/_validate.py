@@ -68,25 +68,6 @@ def in_range(
     return x
 
 
-def positive_or_inf(owner: str, field: str, value: object, unit: str = "") -> float:
-    """A number > 0, where +inf means "no limit"."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and value == math.inf:
-        return math.inf
-    x = finite_float(owner, field, value)
-    if x <= 0.0:
-        raise ConfigError(
-            f"{owner}.{field} = {x!r}{unit}: must be > 0, or inf for no limit (valid range: (0, inf])"
-        )
-    return x
-
-
-def non_negative(owner: str, field: str, value: object, unit: str = "") -> float:
-    x = finite_float(owner, field, value)
-    if x < 0.0:
-        raise ConfigError(f"{owner}.{field} = {x!r}{unit}: must be >= 0 (valid range: [0, inf))")
-    return x
-
-
 def check_keys(owner: str, given: Iterable[str], allowed: Iterable[str]) -> None:
     """Reject unknown keys of a configuration table, suggesting the nearest valid key."""
     allowed = list(allowed)

@@ -42,16 +42,6 @@ def reduce_mod_pi(angle: float, turns: int | None = None) -> float:
     return angle - math.pi * turns if turns else angle  # angle - 0.0 is angle, bit for bit
 
 
-def heading(beta: float) -> tuple[float, float]:
-    """Wheel heading t(beta) = (cos beta, sin beta) in the base frame."""
-    return (math.cos(beta), math.sin(beta))
-
-
-def axle(beta: float) -> tuple[float, float]:
-    """Wheel axle direction n(beta) = (-sin beta, cos beta) in the base frame."""
-    return (-math.sin(beta), math.cos(beta))
-
-
 def sign(x: float) -> float:
     """Sign with sign(0) = +1, as in the paper's eq. (7)."""
     return 1.0 if x >= 0.0 else -1.0

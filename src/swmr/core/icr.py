@@ -135,12 +135,6 @@ def hips_by_distance(hips: Sequence[Point], icr: Point) -> list[tuple[float, int
     return sorted([(math.hypot(icr[0] - h[0], icr[1] - h[1]), i) for i, h in enumerate(hips)])
 
 
-def nearest_hip(hips: Sequence[Point], icr: Point) -> tuple[int, float]:
-    """Index of the hip nearest to ``icr`` and its distance [m]."""
-    d, i = hips_by_distance(hips, icr)[0]
-    return i, d
-
-
 def singularity_push(icr_current: Point, hip: Point, beta_s: float, zone_radius: float) -> Point:
     """ICR_ref when ICR_curr is inside a hip's singular zone (eq. 11, corrected).
 

@@ -19,8 +19,7 @@ def f_row(hip: tuple[float, float], steer_offset: float, beta: float) -> Vec3:
 
     f(beta) = [cos beta, sin beta, d - h_y cos beta + h_x sin beta].
     """
-    c, s = math.cos(beta), math.sin(beta)
-    return (c, s, steer_offset - hip[1] * c + hip[0] * s)
+    return _f_row(hip, steer_offset, math.cos(beta), math.sin(beta))
 
 
 def g_row(hip: tuple[float, float], beta: float) -> Vec3:
@@ -28,14 +27,17 @@ def g_row(hip: tuple[float, float], beta: float) -> Vec3:
 
     g(beta) = [-sin beta, cos beta, h_x cos beta + h_y sin beta].
     """
-    c, s = math.cos(beta), math.sin(beta)
+    return _g_row(hip, math.cos(beta), math.sin(beta))
+
+
+def _f_row(hip: tuple[float, float], d: float, c: float, s: float) -> Vec3:
+    """f(beta) of eq. (1) from c = cos beta and s = sin beta (shared with g by wheel_rows)."""
+    return (c, s, d - hip[1] * c + hip[0] * s)
+
+
+def _g_row(hip: tuple[float, float], c: float, s: float) -> Vec3:
+    """g(beta) of eq. (2) from c = cos beta and s = sin beta."""
     return (-s, c, hip[0] * c + hip[1] * s)
-
-
-def dg_dbeta(hip: tuple[float, float], beta: float) -> Vec3:
-    """Derivative dg/dbeta used in eq. (4): [-cos beta, -sin beta, -h_x sin beta + h_y cos beta]."""
-    c, s = math.cos(beta), math.sin(beta)
-    return (-c, -s, -hip[0] * s + hip[1] * c)
 
 
 def rolling_matrix(model: RobotModel, steer_angles: Sequence[float]) -> tuple[Vec3, ...]:
@@ -113,10 +115,10 @@ def wheel_rows(
     each wheel's cos and sin (the values of :func:`f_row` and :func:`g_row`)."""
     d = model.steer_offset
     f_rows, g_rows = [], []
-    for (hx, hy), b in zip(model.hip_positions, steer_angles):
+    for h, b in zip(model.hip_positions, steer_angles):
         c, s = math.cos(b), math.sin(b)
-        f_rows.append((c, s, d - hy * c + hx * s))
-        g_rows.append((-s, c, hx * c + hy * s))
+        f_rows.append(_f_row(h, d, c, s))
+        g_rows.append(_g_row(h, c, s))
     return f_rows, g_rows
 
 
@@ -196,26 +198,6 @@ def bound_twist_correction(
     return (out[0], out[1], out[2]), held
 
 
-def steer_rates_from_twist(
-    model: RobotModel,
-    steer_angles: Sequence[float],
-    twist: Sequence[float],
-    twist_acc: Sequence[float],
-) -> tuple[float, ...]:
-    """Steer rates [rad/s] of eq. (4): beta_dot_i = -g(beta_i) xi_ddot / (dg/dbeta xi_dot).
-
-    Undefined (returned as NaN) where the denominator vanishes: zero twist or the ICR on the
-    wheel's steer axis (kinematic singularity). This is exactly the weakness the ICR
-    controller avoids; the function is provided for analysis and baselines.
-    """
-    out = []
-    for h, b in zip(model.hip_positions, steer_angles):
-        den = _dot3(dg_dbeta(h, b), twist)
-        num = -_dot3(g_row(h, b), twist_acc)
-        out.append(num / den if den != 0.0 else math.nan)
-    return tuple(out)
-
-
 def no_skid_steer_angles(
     model: RobotModel, twist: Sequence[float], reference: Sequence[float] | None = None
 ) -> tuple[float, ...]:
@@ -254,14 +236,8 @@ def odometry(
     translation.
     """
     d, rw = model.steer_offset, model.wheel_radius
-    # rolling_matrix and the right-hand side built in one loop (f_row inlined): this runs
-    # every control step.
-    rows, rhs = [], []
-    for (hx, hy), b, p, bd in zip(model.hip_positions, steer_angles, drive_rates_, steer_rates):
-        c, s = math.cos(b), math.sin(b)
-        rows.append((c, s, d - hy * c + hx * s))
-        rhs.append(rw * p - d * bd)
-    return damped_least_squares(rows, rhs, damping)
+    rhs = [rw * p - d * bd for p, bd in zip(drive_rates_, steer_rates)]
+    return damped_least_squares(rolling_matrix(model, steer_angles), rhs, damping)
 
 
 def no_skid_residual(
