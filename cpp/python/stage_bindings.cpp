@@ -1,4 +1,4 @@
-// swmr._core.stages: the step's stage functions (beyond the leaves), with the Python
+// swmr._core_testing.stages: the step's stage functions (beyond the leaves), with the Python
 // signatures' argument order, so tests/test_native.py can compare each stage with its Python
 // function directly (the whole step is compared through swmr.Controller(backend="native")).
 // Python None for an optional argument or result; per-wheel lists; NamedTuples as tuples.
@@ -19,6 +19,7 @@
 #include <tuple>
 #include <vector>
 
+#include "convert.hpp"
 #include "swmr/braking.hpp"
 #include "swmr/guards.hpp"
 #include "swmr/icr.hpp"
@@ -32,30 +33,8 @@ using namespace nb::literals;
 
 namespace {
 
-using swmr::Point;
-using swmr::Span;
-using swmr::Vec3;
-using Pair = std::tuple<double, double>;
-using Triple = std::tuple<double, double, double>;
-using Floats = std::vector<double>;
+using namespace swmr_py;
 
-Point pt(const Pair& p) { return {std::get<0>(p), std::get<1>(p)}; }
-Pair tup(const Point& p) { return {p.x, p.y}; }
-Vec3 v3(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple tup3(const Vec3& v) { return {v[0], v[1], v[2]}; }
-std::vector<Point> points(const std::vector<Pair>& ps) {
-  std::vector<Point> out;
-  for (const Pair& p : ps) out.push_back(pt(p));
-  return out;
-}
-template <class T>
-Span<const T> cs(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-Span<T> ms(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 swmr::wedges::Switchable switchable(const std::vector<int>& s) {
   swmr::wedges::Switchable out;
   for (int i : s) {
@@ -70,10 +49,7 @@ std::unique_ptr<bool[]> bools(std::size_t n, const std::map<int, double>& m) {
 }
 
 using OptFloats = std::vector<std::optional<double>>;
-using Sphere = swmr::projective::Sphere;
 using ChartT = std::tuple<Triple, Triple, Triple>;
-Sphere sp(const Triple& t) { return {std::get<0>(t), std::get<1>(t), std::get<2>(t)}; }
-Triple stup(const Sphere& s) { return {s[0], s[1], s[2]}; }
 
 // Python's list of float | None as values and validity (None: false, value 0.0).
 struct Optionals {
@@ -236,14 +212,15 @@ void bind_stages(nb::module_& m) {
   });
   s.def("limit_drive_rates", [](Floats drives, const Floats& steer_rates, const Triple& twist,
                                 const Floats& prev, double d, double rw, double vmax, double amax,
-                                double dt) {
+                                double dt, bool brake) {
     const std::size_t n = drives.size();
     Floats coupled(n), free(n), p = prev.size() == n ? prev : Floats(n, 0.0);
     Vec3 t = v3(twist);
     const auto rep = swmr::limits::limit_drive_rates(ms(drives), cs(steer_rates), t, cs(p), d, rw,
-                                                     vmax, amax, dt, ms(coupled), ms(free));
+                                                     vmax, amax, dt, ms(coupled), ms(free), brake);
     return std::make_tuple(tup3(t), drives, rep.scaled, rep.clamped);
-  });
+  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, "steer_offset"_a,
+     "wheel_radius"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
   s.def("twist_init", [](const Triple& prev, const Triple& des, const Triple& meas, double gain,
                          double dt, std::optional<Triple> acc) {
     const Vec3 a = acc ? v3(*acc) : Vec3{};
