@@ -1,4 +1,4 @@
-// Mirror of src/swmr/icr.py.
+// Mirror of src/swmr/core/icr.py.
 #include "swmr/icr.hpp"
 
 #include <cmath>
@@ -97,19 +97,6 @@ Point current_icr(Span<const Point> hips, Span<const double> steer_angles,
 
 double side_of_axle(Point hip, double beta, Point icr) noexcept {
   return sign(-std::sin(beta) * (icr.x - hip.x) + std::cos(beta) * (icr.y - hip.y));
-}
-
-std::pair<int, double> nearest_hip(Span<const Point> hips, Point icr) noexcept {
-  int best_i = 0;
-  double best_d = pymath::inf;
-  for (std::size_t i = 0; i < hips.size(); ++i) {
-    const double dd = py_hypot(icr.x - hips[i].x, icr.y - hips[i].y);
-    if (dd < best_d) {
-      best_i = static_cast<int>(i);
-      best_d = dd;
-    }
-  }
-  return {best_i, best_d};
 }
 
 Point singularity_push(Point icr_curr, Point hip, double beta_s, double zone_radius) noexcept {

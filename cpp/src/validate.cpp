@@ -1,6 +1,7 @@
-// Mirror of the validation in src/swmr/model.py (RobotModel.__post_init__), src/swmr/params.py
-// (ControllerParams.__post_init__, check_against) and src/swmr/_validate.py (in_range): the
-// same checks in the same order, each message the Python's text for the same value.
+// Mirror of the validation in src/swmr/core/model.py (RobotModel.__post_init__),
+// src/swmr/core/params.py (ControllerParams.__post_init__, check_against) and
+// src/swmr/core/_validate.py (in_range): the same checks in the same order, each message the
+// Python's text for the same value.
 #include "swmr/validate.hpp"
 
 #include <charconv>
