@@ -131,6 +131,11 @@ def draw_model(rng: random.Random) -> swmr.RobotModel:
     raise RuntimeError("no valid robot drawn in 1000 tries")
 
 
+# Fields added after the recorded fuzz findings: drawn from their own generator, seeded by the
+# other draws, so every earlier seed still draws the same robots, parameters and commands.
+LATE_FIELDS = ("contact_accel_max",)
+
+
 def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerParams:
     """ControllerParams with every field drawn: numeric fields across their validated ranges
     (edges, inf where allowed), every choice and every switch; redrawn until it accepts
@@ -147,6 +152,8 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
         base = rng.random()
         fields = {}
         for name, spec in PARAM_RANGES.items():
+            if name in LATE_FIELDS:
+                continue
             if base < 0.2:  # the paper's or the robust value, the others drawn
                 src = defaults if rng.random() < 0.5 else robust
                 if rng.random() < 0.5:
@@ -162,6 +169,9 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
             fields[name] = rng.random() < 0.5
         if rng.random() < 0.5:  # dt: a period a real loop runs at
             fields["dt"] = rng.choice([1e-4, 1e-3, 2e-3, 0.01, 0.025, 0.1, rng.uniform(1e-4, 0.05)])
+        late = random.Random(repr(sorted(fields.items())))  # leaves rng's sequence as it was
+        for name in LATE_FIELDS:
+            fields[name] = draw_in_range(late, PARAM_RANGES[name], getattr(defaults, name))
         for _ in range(50):
             try:
                 with warnings.catch_warnings():  # idle switches are drawn on purpose

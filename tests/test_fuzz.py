@@ -204,7 +204,8 @@ def _companions(name, value, base):
         return {"stall_time": math.inf} if name == "twist_correction_max" and value == math.inf else {}
     return {"jerk_plan_share": {"enforce_steer_jerk": True},
             "reference_sync_time": {"anchor": "reference"},
-            "stall_time": {"twist_correction_max": 0.2}}.get(name, {})
+            "stall_time": {"twist_correction_max": 0.2},
+            "contact_accel_max": {"icr_space": "projective"}}.get(name, {})
 
 
 def test_a_setting_alone_is_warned_about_where_it_needs_a_companion(recwarn):
