@@ -43,6 +43,10 @@ def _param(
     return field(default=default, metadata=MappingProxyType(meta))
 
 
+# The named configurations (ControllerParams.<name>()), resolved by ControllerParams.preset.
+PRESETS = ("paper", "robust")
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ControllerParams:
     """Controller parameters; the defaults are the paper's Table I.
@@ -281,6 +285,14 @@ class ControllerParams:
         return cls(**values)  # type: ignore[arg-type]
 
     @classmethod
+    def preset(cls, name: str, **overrides: object) -> "ControllerParams":
+        """The named configuration (:data:`PRESETS`: ``"paper"`` or ``"robust"``) with
+        ``overrides``; the one place presets are resolved by name."""
+        if name not in PRESETS:
+            raise ConfigError(f"preset = {name!r}: expected one of {', '.join(map(repr, PRESETS))}")
+        return getattr(cls, name)(**overrides)
+
+    @classmethod
     def from_dict(cls, data: dict, *, source: str = "params") -> "ControllerParams":
         """Build from plain data (e.g. a TOML table); unknown keys get a "did you mean".
 
@@ -289,9 +301,9 @@ class ControllerParams:
         data = dict(data)
         preset = data.pop("preset", "paper")
         check_keys(source, data.keys(), list(cls.__dataclass_fields__))
-        if preset not in ("paper", "robust"):
+        if preset not in PRESETS:
             raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
-        return cls.robust(**data) if preset == "robust" else cls.paper(**data)
+        return cls.preset(preset, **data)
 
     def check_against(self, model: RobotModel) -> None:
         """Raise :class:`ConfigError` if these parameters cannot control ``model``."""

@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 
 from .. import __version__
-from ..core.params import ControllerParams
+from ..core.params import PRESETS as PARAM_PRESETS, ControllerParams
 from ..simulation.baselines import BASELINES
 from .compare import CONFIG_NAMES, compare, compare_periods, format_period_table, format_table, preset
 from ..core.errors import ConfigError, MissingDependencyError, SwmrError
@@ -401,7 +401,7 @@ def _add_config_command(sub) -> None:
                        description="Print a controller configuration (defaults: the paper's Table I) "
                        "as TOML with units, to edit and pass with --config.")
     k.add_argument("--dump", action="store_true", help="print the configuration (the default action)")
-    k.add_argument("--preset", "--config", dest="preset", choices=("paper", "robust"),
+    k.add_argument("--preset", "--config", dest="preset", choices=PARAM_PRESETS,
                    default="paper", help="configuration to print (default: paper)")
     k.set_defaults(func=cmd_config)
 
@@ -553,13 +553,13 @@ def build_parser() -> argparse.ArgumentParser:
 def _config(spec: str, baselines: bool = False):
     """A configuration named on the command line (``--config`` of benchmark/simulate/replay,
     or a positional CONFIG of compare when ``baselines``)."""
-    if spec in ("paper", "robust"):
+    if spec in PARAM_PRESETS:
         return preset(spec)
     if baselines and spec in BASELINES:
         return BASELINES[spec]
     if spec.endswith(".toml") or Path(spec).exists():
         return load_params(spec)
-    names = "', '".join(CONFIG_NAMES if baselines else ("paper", "robust"))
+    names = "', '".join(CONFIG_NAMES if baselines else PARAM_PRESETS)
     what = "configuration" if baselines else "--config"
     raise ConfigError(f"{what} {spec!r}: expected '{names}' or a TOML file (no such file)")
 

@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 from ..simulation.baselines import BASELINES
 from ..core.controller import Controller
-from ..core.params import ControllerParams
+from ..core.params import PRESETS, ControllerParams
 from ..core.errors import ConfigError
 from ..simulation.metrics import JUMP_MIN, compute_metrics
 from ..core.model import RobotModel
@@ -45,16 +45,14 @@ COLUMNS = (
     ("odometry_drift_max", "odometry drift max [m]", ".4f"),
 )
 
-CONFIG_NAMES = ("paper", "robust", *BASELINES)
+CONFIG_NAMES = (*PRESETS, *BASELINES)
 
 
 def preset(name: str) -> ControllerParams:
-    """A named configuration of our controller: ``"paper"`` or ``"robust"``."""
-    if name == "paper":
-        return ControllerParams.paper()
-    if name == "robust":
-        return ControllerParams.robust()
-    raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
+    """A named configuration of our controller (:data:`swmr.params.PRESETS`)."""
+    if name not in PRESETS:
+        raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
+    return ControllerParams.preset(name)
 
 
 def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
@@ -62,7 +60,7 @@ def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
     (``wpilib``, ``cosine``, ``setpoint``; see :mod:`swmr.baselines`)."""
     if name in BASELINES:
         return BASELINES[name]
-    if name in ("paper", "robust"):
+    if name in PRESETS:
         return preset(name)
     raise ConfigError(
         f"configuration {name!r}: expected one of {', '.join(CONFIG_NAMES)} or a TOML file"

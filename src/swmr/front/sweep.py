@@ -36,7 +36,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..core._validate import check_keys
-from ..core.params import ControllerParams
+from ..core.params import PRESETS as PARAM_PRESETS, ControllerParams
 from ..core.errors import ConfigError, require
 from ..formats.io import load_robot, read_toml
 from ..simulation.metrics import compute_metrics
@@ -105,7 +105,7 @@ def validate_spec(spec: dict, *, source: str = "sweep", base: Path | None = None
         if p not in PLANTS:
             raise ConfigError(f"{source}: plant {p!r}: expected one of {PLANTS}")
     for c in out["configs"]:
-        if c not in ("paper", "robust"):
+        if c not in PARAM_PRESETS:
             raise ConfigError(f"{source}: config {c!r}: expected 'paper' or 'robust'")
     if out["mode"] not in ("grid", "random"):
         raise ConfigError(f"{source}: mode = {out['mode']!r}: expected 'grid' or 'random'")
@@ -160,7 +160,7 @@ def _param_sets(spec: dict) -> list[dict]:
 
 def _task_params(task: dict) -> ControllerParams:
     """The controller parameters of a task: its base configuration with the swept fields."""
-    base = ControllerParams.robust() if task["config"] == "robust" else ControllerParams()
+    base = ControllerParams.preset(task["config"])
     fields = {f: getattr(base, f) for f in ControllerParams.__dataclass_fields__}
     return ControllerParams(**{**fields, **task["params"]})
 
