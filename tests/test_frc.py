@@ -442,6 +442,25 @@ def test_frc_comparison_harness_runs_the_driver_scripts():
     assert bad.returncode == 2 and 'pip install "swmr[sim]"' in bad.stderr
 
 
+def test_harness_writes_its_table_into_the_how_to(tmp_path):
+    """``compare_frc.py --write-docs`` replaces the block between the how-to's markers with the
+    measured table (the machine line, a row per script, the targets); the how-to has the block."""
+    pytest.importorskip("pathplannerlib")
+    import runpy
+
+    ns = runpy.run_path(str(EXAMPLE / "compare_frc.py"), run_name="compare_frc_test")
+    assert ns["DOC"].read_text().count(ns["DOC_START"]) == 1 and ns["DOC_END"] in ns["DOC"].read_text()
+    script = next(s for s in ns["scripts"]() if s.name == "rotation-flip@3m/s")
+    rows = [ns["run"](script, ns["CONTROLLERS"][n], "kinematic") for n in ("swmr.frc", "pathplanner")]
+    page = tmp_path / "frc.md"
+    page.write_text(f"intro\n{ns['DOC_START']}\nold table\n{ns['DOC_END']}\noutro\n")
+    ns["write_docs"](ns["markdown"](rows, ["kinematic"], ["swmr.frc", "pathplanner"], "a test machine"), page)
+    text = page.read_text()
+    assert "old table" not in text and text.startswith("intro\n") and text.endswith("outro\n")
+    assert "on a test machine" in text and "| rotation flip at 3 m/s | " in text
+    assert "kinematic: swmr.frc side slip <= PathPlannerLib's" in text
+
+
 def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
     """benchmarks/frc_speed.py (figures not asserted: timing belongs to the benchmark)."""
     script = EXAMPLE.parent.parent / "benchmarks" / "frc_speed.py"

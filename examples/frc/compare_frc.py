@@ -456,6 +456,71 @@ def targets(rows: list[dict], plant: str) -> list[tuple[str, bool, str]]:
     return out
 
 
+DOC = pathlib.Path(__file__).resolve().parents[2] / "docs" / "howto" / "frc.md"
+DOC_START, DOC_END = "<!-- compare_frc: start -->", "<!-- compare_frc: end -->"
+DOC_SCRIPTS = {"forward>sideways": "forward → sideways", "forward>backward": "forward → backward",
+               "spin>forward": "spin → forward", "forward>fwd+spin": "forward → forward + spin",
+               "rotation-flip@3m/s": "rotation flip at 3 m/s", "zero>diagonal": "zero → full diagonal",
+               "noisy-stick": "noisy stick (10 s)", "heading-hold": "heading hold: RMS after 4 s, side slip"}
+
+
+def machine_line() -> str:
+    """The machine, the software and the date the figures were measured on."""
+    import datetime
+    import os
+    import platform
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = f", load average {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""
+    return (f"{cpu}, {os.cpu_count()} cores{load}; Python {platform.python_version()}; "
+            f"swmr {swmr.__version__}, {_version('robotpy-wpimath')}, {_version('robotpy-pathplannerlib')}; "
+            f"{datetime.date.today().isoformat()}")
+
+
+def markdown(rows: list[dict], plants: list[str], names: list[str], machine: str) -> str:
+    """The per-script table (side slip [m], time to the new command, reversals) of every
+    controller on every plant, and the targets, as the how-to shows them."""
+    def cell(r):
+        slip = f"{r['side_slip']:.2g}" if r["side_slip"] >= 1e-4 else f"{r['side_slip']:.4f}"
+        if r["heading_rms_deg"] is not None:
+            return f"{r['heading_rms_deg']:.3f}°, {slip}"
+        t = "" if r["time_to_command"] is None else f", {_num(r['time_to_command'], '.2f')} s"
+        return f"{slip}{t}, {r['reversals']}"
+
+    by = {(r["plant"], r["script"], r["controller"]): r for r in rows}
+    cols = [(p, n) for p in plants for n in names]
+    head = "| script | " + " | ".join(f"{p}: {n}" for p, n in cols) + " |"
+    lines = [f"Measured with `python examples/frc/compare_frc.py --write-docs` on {machine}. "
+             "Cells: side slip [m], time to 10 % of the new command [s], wheel reversals "
+             "(heading hold: RMS heading error after 4 s, side slip).", "", head,
+             "|" + "---|" * (len(cols) + 1)]
+    for script, label in DOC_SCRIPTS.items():
+        if any((p, script, n) in by for p, n in cols):
+            lines.append(f"| {label} | " + " | ".join(cell(by[(p, script, n)]) if (p, script, n) in by else "—"
+                                                     for p, n in cols) + " |")
+    lines.append("")
+    for p in plants:
+        for name, met, why in targets(rows, p):
+            lines.append(f"* {p}: {name}: **{'met' if met else 'not met'}**" + (f" ({why})" if why else ""))
+    return "\n".join(lines)
+
+
+def write_docs(text: str, doc: pathlib.Path = DOC) -> None:
+    """Replace the measured block of the FRC how-to (between its two markers) with ``text``."""
+    page = doc.read_text()
+    a, b = page.find(DOC_START), page.find(DOC_END)
+    if a < 0 or b < a:
+        raise SystemExit(f"compare_frc.py: {doc} has no {DOC_START} ... {DOC_END} block")
+    doc.write_text(page[: a + len(DOC_START)] + "\n" + text + "\n" + page[b:])
+
+
 def installed_plants() -> tuple[list[str], list[str]]:
     """The plants that can run here, and the skipped ones with the reason."""
     try:
@@ -517,6 +582,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scripts", help="a subset of the script names (default: all)")
     ap.add_argument("--benchmark", action="store_true", help="also the paper benchmark and a stress run (swmr.compare)")
     ap.add_argument("--stress-steps", type=int, default=2000)
+    ap.add_argument("--write-docs", action="store_true",
+                    help="also write the table into docs/howto/frc.md (between its markers)")
     args = ap.parse_args(argv)
     available, skipped = installed_plants()
     if args.plants:
@@ -550,6 +617,9 @@ def main(argv=None) -> int:
         print(table([r for r in rows if r["plant"] == p]))
         for name, met, why in targets(rows, p):
             print(f"  target: {name}: {'met' if met else 'not met'}" + (f" ({why})" if why else ""))
+    if args.write_docs:
+        write_docs(markdown(rows, plants, names, machine_line()))
+        print(f"\nwrote the table into {DOC}")
     if args.benchmark:
         swmr_plants = ["ideal", "lag"] + (["mujoco"] if "mujoco" in available else [])
         print("\nswmr's harness (steer-rate plants): paper benchmark and random stress")
