@@ -75,9 +75,13 @@ from .kinematics import (
 )
 from .limits import (
     ClampedRates,
+    JerkLimit,
+    RangeLimit,
+    SteerLimit,
     SteerRateBounds,
     clamp_steer_rates,
     limit_drive_rates,
+    steer_limits,
     steer_rate_bounds,
     unwinding_from_angles,
     unwinding_targets,
@@ -112,31 +116,32 @@ __all__ = [
 
 
 class EnforcedLimits(NamedTuple):
-    """The model's limits beyond eq. (12) that ``params`` enforces (inf where none)."""
+    """The model's limits that ``params`` enforces: the steer limits (:func:`steer_limits`,
+    eq. 12 first) and whether the drive limits are."""
 
-    steer_jerk_max: float  # [rad/s^3]
-    steer_angle_min: float  # [rad]
-    steer_angle_max: float  # [rad]
+    steer: tuple[SteerLimit, ...]
     drive_limited: bool  # drive rate/acceleration limits enforced and finite
 
     @property
-    def steer_ranged(self) -> bool:
-        """Steer stops are enforced."""
-        return math.isfinite(self.steer_angle_min) or math.isfinite(self.steer_angle_max)
+    def stops(self) -> RangeLimit | None:
+        """The enforced steer stops, if any."""
+        return next((lim for lim in self.steer if isinstance(lim, RangeLimit)), None)
+
+    @property
+    def steer_jerk_max(self) -> float:
+        """The enforced steer-jerk limit J (inf: none): the jerk braking is planned with."""
+        return next((lim.jerk_max for lim in self.steer if isinstance(lim, JerkLimit)), math.inf)
 
     @property
     def steer_narrowed(self) -> bool:
-        """Eq. (12) is narrowed by a jerk or range limit."""
-        return self.steer_ranged or math.isfinite(self.steer_jerk_max)
+        """Eq. (12) is narrowed by another limit."""
+        return len(self.steer) > 1
 
 
 def enforced_limits(model: RobotModel, params: ControllerParams) -> EnforcedLimits:
-    """Which of the model's limits beyond eq. (12) the step enforces with ``params``."""
-    ranged = params.enforce_steer_range
+    """Which of the model's limits the step enforces with ``params``."""
     return EnforcedLimits(
-        model.steer_jerk_max if params.enforce_steer_jerk else math.inf,
-        model.steer_angle_min if ranged else -math.inf,
-        model.steer_angle_max if ranged else math.inf,
+        steer_limits(model, params),
         params.enforce_drive_limits
         and (model.drive_rate_max != math.inf or model.drive_accel_max != math.inf),
     )
@@ -373,14 +378,15 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
         rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
     )
     # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)
+    bounds = _bounds(params, state, inp, anchor, lim)
     anchor = bounds.anchor
     # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
     # the base is brought to rest), the wheels that may switch side, and the QP ladder.
     sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
+    stops = lim.stops
     unwind = (
-        unwinding_targets(hips, anchor, icr_desired, lim.steer_angle_min, lim.steer_angle_max)
-        if lim.steer_ranged else {}
+        unwinding_targets(hips, anchor, icr_desired, stops.angle_min, stops.angle_max)
+        if stops is not None else {}
     )
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
     translation, resync, icr_next = _icr_next(
@@ -404,13 +410,11 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
                      translation, at_hip, clamp, near[0][1], projection, bounds.beyond_stop)
 
 
-def _bounds(params, state, inp, anchor, lim, vmax, amax) -> SteerRateBounds:
+def _bounds(params, state, inp, anchor, lim) -> SteerRateBounds:
     """Eq. (12), narrowed by the enforced jerk and range limits."""
     return steer_rate_bounds(
-        anchor, state.steer_rates, state.steer_accels, rate_max=vmax, accel_max=amax,
-        dt=params.dt, jerk_max=lim.steer_jerk_max, angle_min=lim.steer_angle_min,
-        angle_max=lim.steer_angle_max, fallback_anchor=state.steer_angles if inp.synced else None,
-        jerk_plan=params.jerk_plan_share * lim.steer_jerk_max if params.jerk_plan_share < 1.0 else None,
+        anchor, state.steer_rates, state.steer_accels, lim.steer,
+        fallback_anchor=state.steer_angles if inp.synced else None,
         accept_roundoff=params.steer_braking,
     )
 
@@ -457,14 +461,15 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                        params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = _bounds(params, state, inp, anchor, lim, vmax, amax)
+    bounds = _bounds(params, state, inp, anchor, lim)
     anchor = bounds.anchor
     # Section III-C in the gnomonic chart centred at ICR_curr.
     sides = [pj.side_of_axle(h, b, icr_current, length) for h, b in zip(hips, anchor)]
+    stops = lim.stops
     unwind = (
         unwinding_from_angles(pj.steer_angles_to_icr(hips, icr_desired, length), anchor,
-                              lim.steer_angle_min, lim.steer_angle_max)
-        if lim.steer_ranged else {}
+                              stops.angle_min, stops.angle_max)
+        if stops is not None else {}
     )
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
     holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST

@@ -11,17 +11,28 @@ Discrete time, period t_s: a steer-rate command r_k has acceleration a_k = (r_k 
 and jerk (a_k - a_{k-1})/t_s. "Viable" below means: after this command, braking as hard as the
 limits allow still keeps the joint inside its bounds, so the next step always has an
 admissible command (no dead end one sample later).
+
+The steer limits are objects (:class:`SteerLimit`): each narrows a wheel's steer-rate interval
+(``interval``) and says what it allows a wheel left without a viable command (``braking``).
+:func:`steer_limits` builds the tuple the step enforces from (model, params), eq. (12) first;
+:func:`steer_rate_bounds` intersects their intervals in that order. Adding a limit is a class
+here and a line in :func:`steer_limits` (and its mirror in ``cpp/src/limits.cpp``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 from .braking import approach_rate, largest_true
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
+
+if TYPE_CHECKING:
+    from .model import RobotModel
+    from .params import ControllerParams
 
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
 _SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
@@ -212,15 +223,170 @@ def drive_scale(
 ROUNDOFF_EMPTY = 1e-12  # relative: an interval empty by less is a bound reached exactly
 
 
-def _keeps_stops(
-    angle: float, prev_rate: float, rate: float, angle_min: float, angle_max: float,
-    accel_max: float, jerk_max: float, dt: float,
-) -> bool:
-    """Whether the command ``rate`` keeps the steer angle within the stops now and while
-    braking afterwards (:func:`range_rate_interval` on the single rate)."""
-    lo, hi = range_rate_interval(angle, prev_rate, rate, rate, angle_min, angle_max, accel_max,
-                                 jerk_max, dt)
-    return lo <= hi
+class SteerLimit:
+    """One enforced steer limit: what it allows a wheel's steer-rate command this step.
+
+    ``interval`` narrows the wheel's interval [lo, hi] (the limits before it in
+    :func:`steer_limits`) to the commands this limit admits and keeps viable; lo > hi: none.
+    ``braking`` is the limit's rule for a wheel left without a viable command (a dead end,
+    :func:`braking_rate`): the interval it still allows within [lo, hi], and whether it left
+    none (then lo = hi is the rate that steers the wheel back within it, and the others after
+    it are not asked). Without a braking rule of its own a limit brakes within its interval.
+
+    ``anchor`` is the angle the interval starts from [rad], ``prev_rate`` the previous
+    steer-rate command [rad/s] (each limit clamps it to its +-v_max where it needs to),
+    ``prev_accel`` its acceleration [rad/s^2]. ``uses_anchor``: the interval depends on the
+    anchor, so a synchronised anchor that leaves none may fall back to the un-synchronised one.
+    """
+
+    __slots__ = ()
+    uses_anchor: ClassVar[bool] = False
+
+    def interval(
+        self, anchor: float, prev_rate: float, prev_accel: float, lo: float, hi: float
+    ) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def braking(
+        self, anchor: float, prev_rate: float, prev_accel: float, lo: float, hi: float
+    ) -> tuple[float, float, bool]:
+        lo, hi = self.interval(anchor, prev_rate, prev_accel, lo, hi)
+        return lo, hi, False
+
+
+@dataclass(frozen=True, slots=True)
+class RateAccelLimit(SteerLimit):
+    """The steer-rate and steer-acceleration limits (the paper's eq. 12, always enforced)."""
+
+    rate_max: float  # v_max [rad/s]
+    accel_max: float  # a_max [rad/s^2]
+    dt: float  # t_s [s]
+
+    def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+        e_lo, e_hi = eq12_rate_interval(prev_rate, self.rate_max, self.accel_max, self.dt)
+        return max(e_lo, lo), min(e_hi, hi)
+
+
+@dataclass(frozen=True, slots=True)
+class JerkLimit(SteerLimit):
+    """The steer-jerk limit, viable for the rate limit (:func:`jerk_rate_interval`).
+
+    Braking: within the jerk interval if it meets [lo, hi]; else (a viability bound missed by
+    round-off, a state the controller did not leave) the jerk limit alone,
+    |r - r_prev - t_s a_prev| <= J t_s^2; if even that misses [lo, hi], the rate of [lo, hi]
+    nearest to it (the rate and acceleration limits come first), except a gap of round-off
+    only, which keeps the jerk (the smaller relative break)."""
+
+    rate_max: float  # v_max [rad/s]
+    accel_max: float  # a_max [rad/s^2]
+    jerk_max: float  # J [rad/s^3]
+    dt: float  # t_s [s]
+    plan_jerk: float | None = None  # the jerk the ramp-down before v_max is planned at
+
+    def _rates(self, prev_rate, prev_accel):
+        prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+        return jerk_rate_interval(prev, prev_accel, self.rate_max, self.accel_max,
+                                  self.jerk_max, self.dt, self.plan_jerk)
+
+    def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+        jlo, jhi = self._rates(prev_rate, prev_accel)
+        return max(lo, jlo), min(hi, jhi)
+
+    def braking(self, anchor, prev_rate, prev_accel, lo, hi):
+        jlo, jhi = self._rates(prev_rate, prev_accel)
+        if max(lo, jlo) <= min(hi, jhi):
+            return max(lo, jlo), min(hi, jhi), False
+        prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+        dt, jerk_max = self.dt, self.jerk_max
+        step = dt * jerk_max * dt
+        box_lo = prev + dt * prev_accel - step
+        box_hi = prev + dt * prev_accel + step
+        # A jerk box beyond eq. (12) by round-off only (a ramp to v_max riding its bound
+        # at the shortest periods): the gap d breaks the rate limit by d / v_max at the box
+        # and the jerk limit by d / (J t_s^2) at eq. (12)'s edge; the smaller one is taken
+        # (the rate limit met to round-off, _SLACK, when J t_s^2 < v_max).
+        keep_jerk = jerk_max * dt * dt < self.rate_max
+        if box_lo > hi:
+            near = keep_jerk and box_lo - hi <= _SLACK * (1.0 + abs(hi))
+            lo = hi = box_lo if near else hi
+        elif box_hi < lo:
+            near = keep_jerk and lo - box_hi <= _SLACK * (1.0 + abs(lo))
+            lo = hi = box_hi if near else lo
+        else:
+            lo, hi = max(lo, box_lo), min(hi, box_hi)
+        return lo, hi, False
+
+
+@dataclass(frozen=True, slots=True)
+class RangeLimit(SteerLimit):
+    """The steer stops [angle_min, angle_max], kept now and while braking afterwards
+    (:func:`range_rate_interval`, braking as hard as ``accel_max`` and ``jerk_max`` allow).
+
+    Braking: a wheel the stops leave no rate (beyond a stop, e.g. measured there, or unable to
+    stop before one) takes the rate of the time-optimal approach to that stop under the
+    acceleration and jerk limits (:func:`swmr.braking.approach_rate`): it is steered back
+    inside and comes to rest at the stop, braking as hard as allowed while it still moves
+    outward."""
+
+    angle_min: float  # [rad], -inf: none
+    angle_max: float  # [rad], inf: none
+    rate_max: float  # v_max [rad/s]
+    accel_max: float  # a_max [rad/s^2]
+    jerk_max: float  # J [rad/s^3], inf: no jerk limit
+    dt: float  # t_s [s]
+
+    uses_anchor: ClassVar[bool] = True
+
+    def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+        prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+        return range_rate_interval(anchor, prev, lo, hi, self.angle_min, self.angle_max,
+                                   self.accel_max, self.jerk_max, self.dt)
+
+    def braking(self, anchor, prev_rate, prev_accel, lo, hi):
+        nlo, nhi = self.interval(anchor, prev_rate, prev_accel, lo, hi)
+        if nlo > nhi:
+            stop = self.angle_max if nhi < lo else self.angle_min  # the upper stop left none
+            prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+            r = approach_rate(stop - anchor, prev, lo, hi, self.accel_max, self.jerk_max,
+                              self.dt)
+            return r, r, True
+        return nlo, nhi, False
+
+
+def steer_limits(model: RobotModel, params: ControllerParams) -> tuple[SteerLimit, ...]:
+    """The steer limits the step enforces with ``params``, in intersection order: eq. (12)
+    (the paper), then the model's jerk limit (``enforce_steer_jerk``, if finite) and its steer
+    stops (``enforce_steer_range``, if finite). The jerk limit's ramp-down is planned at
+    ``jerk_plan_share`` J only without stops: their viability brakes at the full jerk, which a
+    planned ramp-down may forbid (a wheel left at its stop with no viable command)."""
+    vmax, amax, dt = model.steer_rate_max, model.steer_accel_max, params.dt
+    jerk = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
+    amin_, amax_ = ((model.steer_angle_min, model.steer_angle_max) if params.enforce_steer_range
+                    else (-math.inf, math.inf))
+    ranged = math.isfinite(amin_) or math.isfinite(amax_)
+    out: list[SteerLimit] = [RateAccelLimit(vmax, amax, dt)]
+    if math.isfinite(jerk):
+        plan = None if ranged or params.jerk_plan_share >= 1.0 else params.jerk_plan_share * jerk
+        out.append(JerkLimit(vmax, amax, jerk, dt, plan))
+    if ranged:
+        out.append(RangeLimit(amin_, amax_, vmax, amax, jerk, dt))
+    return tuple(out)
+
+
+def braking_rate(
+    limits: Sequence[SteerLimit], anchor: float, prev_rate: float, prev_accel: float
+) -> tuple[float, bool]:
+    """The steer-rate command of a wheel left without a viable command (a dead end), and
+    whether a limit left it none at all (a steer stop: the wheel is steered back inside).
+
+    Each limit's ``braking`` rule narrows the interval in turn; the rate is the one a limit
+    left as its only one, else the allowed rate nearest 0 (the hardest braking allowed)."""
+    lo, hi = -math.inf, math.inf
+    for lim in limits:
+        lo, hi, stop = lim.braking(anchor, prev_rate, prev_accel, lo, hi)
+        if stop:
+            return lo, True
+    return min(max(0.0, lo), hi), False
 
 
 def dead_end_rate(
@@ -236,55 +402,16 @@ def dead_end_rate(
     angle_max: float = math.inf,
     plan_jerk: float | None = None,
 ) -> tuple[float, bool]:
-    """The steer-rate command of a wheel left without a viable command (a dead end), and
-    whether a steer stop left it there. It brakes within every limit of this step.
-
-    The rates allowed are eq. (12) narrowed, with a finite ``jerk_max``, by
-    :func:`jerk_rate_interval` (jerk limit and rate-limit viability); if that is empty (a
-    viability bound missed by round-off, or a state the controller did not leave), by the jerk
-    limit alone, |r - r_prev - t_s a_prev| <= J t_s^2; if even that misses eq. (12), the
-    eq. (12) rate nearest to it (the rate and acceleration limits come first). Within them:
-
-    * if the stops ``angle_min``/``angle_max`` leave no rate (the wheel is beyond a stop, e.g.
-      measured there, or cannot stop before one), the rate of the time-optimal approach to that
-      stop under the acceleration and jerk limits (:func:`swmr.braking.approach_rate`): the
-      wheel is steered back inside and comes to rest at the stop, braking as hard as allowed
-      while it still moves outward; returns (rate, True);
-    * else the allowed rate nearest 0 (the hardest braking the jerk limit allows).
-
-    ``prev_rate`` is the previous command clamped to +-v_max, ``prev_accel`` its acceleration.
-    """
-    lo, hi = eq12_rate_interval(prev_rate, rate_max, accel_max, dt)
+    """:func:`braking_rate` of eq. (12), a finite ``jerk_max`` (:class:`JerkLimit`, its
+    ramp-down planned at ``plan_jerk``) and finite stops (:class:`RangeLimit`), from their
+    values: the rate of a wheel left without a viable command, and whether a steer stop left
+    it there. It brakes within every limit of this step."""
+    limits: list[SteerLimit] = [RateAccelLimit(rate_max, accel_max, dt)]
     if math.isfinite(jerk_max):
-        jlo, jhi = jerk_rate_interval(prev_rate, prev_accel, rate_max, accel_max, jerk_max, dt,
-                                      plan_jerk)
-        if max(lo, jlo) <= min(hi, jhi):
-            lo, hi = max(lo, jlo), min(hi, jhi)
-        else:
-            step = dt * jerk_max * dt
-            box_lo = prev_rate + dt * prev_accel - step
-            box_hi = prev_rate + dt * prev_accel + step
-            # A jerk box beyond eq. (12) by round-off only (a ramp to v_max riding its bound
-            # at the shortest periods): the gap d breaks the rate limit by d / v_max at the box
-            # and the jerk limit by d / (J t_s^2) at eq. (12)'s edge; the smaller one is taken
-            # (the rate limit met to round-off, _SLACK, when J t_s^2 < v_max).
-            keep_jerk = jerk_max * dt * dt < rate_max
-            if box_lo > hi:
-                near = keep_jerk and box_lo - hi <= _SLACK * (1.0 + abs(hi))
-                lo = hi = box_lo if near else hi
-            elif box_hi < lo:
-                near = keep_jerk and lo - box_hi <= _SLACK * (1.0 + abs(lo))
-                lo = hi = box_hi if near else lo
-            else:
-                lo, hi = max(lo, box_lo), min(hi, box_hi)
+        limits.append(JerkLimit(rate_max, accel_max, jerk_max, dt, plan_jerk))
     if math.isfinite(angle_min) or math.isfinite(angle_max):
-        nlo, nhi = range_rate_interval(angle, prev_rate, lo, hi, angle_min, angle_max,
-                                       accel_max, jerk_max, dt)
-        if nlo > nhi:
-            stop = angle_max if nhi < lo else angle_min  # the upper stop left no rate at all
-            return approach_rate(stop - angle, prev_rate, lo, hi, accel_max, jerk_max, dt), True
-        lo, hi = nlo, nhi
-    return min(max(0.0, lo), hi), False
+        limits.append(RangeLimit(angle_min, angle_max, rate_max, accel_max, jerk_max, dt))
+    return braking_rate(limits, angle, prev_rate, prev_accel)
 
 
 class SteerRateBounds(NamedTuple):
@@ -293,7 +420,7 @@ class SteerRateBounds(NamedTuple):
     lo: list[float]  # [rad/s]
     hi: list[float]  # [rad/s]
     anchor: list[float]  # the angle each interval starts from [rad]
-    dead_end: bool  # some wheel had no viable command: it brakes instead (dead_end_rate)
+    dead_end: bool  # some wheel had no viable command: it brakes instead (braking_rate)
     beyond_stop: bool = False  # ... because of a steer stop: it is steered back inside
 
 
@@ -301,100 +428,74 @@ def steer_rate_bounds(
     anchor: Sequence[float],
     prev_rates: Sequence[float],
     prev_accels: Sequence[float],
+    limits: Sequence[SteerLimit],
     *,
-    rate_max: float,
-    accel_max: float,
-    dt: float,
-    jerk_max: float = math.inf,
-    angle_min: float = -math.inf,
-    angle_max: float = math.inf,
     fallback_anchor: Sequence[float] | None = None,
-    jerk_plan: float | None = None,
     accept_roundoff: bool = False,
 ) -> SteerRateBounds:
-    """Each wheel's steer-rate interval: eq. (12), narrowed by a finite ``jerk_max``
-    (:func:`jerk_rate_interval`) and finite stops ``angle_min``/``angle_max``
-    (:func:`range_rate_interval`).
+    """Each wheel's steer-rate interval: the intervals of ``limits`` (:func:`steer_limits`:
+    eq. 12, then the enforced jerk and range limits) intersected in order; a limit is asked
+    only while the interval is not empty.
 
-    If the stops leave no viable command from ``anchor[i]`` but do from
-    ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the fallback
-    anchor this step: the synchronisation never breaks a limit. If no command is viable at
-    all (a wheel measured beyond a stop, a bound missed by round-off, a state corrupted from
-    outside), the wheel brakes instead (``dead_end``, below). ``jerk_plan``: the jerk at which
-    the rate limit's ramp-down is planned (:func:`jerk_rate_interval`'s ``plan_jerk``), for
-    wheels without steer stops. ``accept_roundoff``: an
-    interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
-    bound reached exactly) is the single rate ``lo`` rather than a dead end, if that rate
-    keeps the stops.
+    If a limit that depends on the anchor leaves no viable command from ``anchor[i]`` but
+    does from ``fallback_anchor[i]`` (the un-synchronised reference), that wheel keeps the
+    fallback anchor this step: the synchronisation never breaks a limit. ``accept_roundoff``:
+    an interval empty by round-off only (``lo <= hi + ROUNDOFF_EMPTY (1 + |hi|)``, a viability
+    bound reached exactly) is the single rate ``lo`` rather than a dead end, if that rate is
+    within the limits not asked. ``prev_accels`` may be empty (zeros).
 
-    A wheel left without a viable command (``dead_end``) gets the single rate of
-    :func:`dead_end_rate`: it brakes within the rate, acceleration and jerk limits, and a wheel
-    beyond a stop (``beyond_stop``) is steered back inside within them.
+    A wheel left without a viable command (``dead_end``: a wheel measured beyond a stop, a
+    bound missed by round-off, a state corrupted from outside) gets the single rate of
+    :func:`braking_rate`: it brakes within every limit, and a wheel beyond a stop
+    (``beyond_stop``) is steered back inside within them; from the fallback anchor, if the
+    synchronisation put it beyond the stop.
     """
     n = len(anchor)
-    jerk = math.isfinite(jerk_max)
-    ranged = math.isfinite(angle_min) or math.isfinite(angle_max)
     accels = prev_accels if len(prev_accels) == n else (0.0,) * n
     dead_end = beyond_stop = False
     rate_lo, rate_hi = [], []
     used = list(anchor)
     for i in range(n):
-        rl, rh = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt)
-        if jerk or ranged:
-            prev = min(max(prev_rates[i], -rate_max), rate_max)
-            lo, hi = rl, rh
-            if jerk:
-                # The planned ramp-down only without steer stops: the stops' viability
-                # (range_rate_interval) brakes at the full jerk, which a planned ramp-down may
-                # forbid (a wheel left at its stop with no viable command; found by fuzzing).
-                jlo, jhi = jerk_rate_interval(
-                    prev, accels[i], rate_max, accel_max, jerk_max, dt,
-                    None if ranged else jerk_plan,
-                )
-                lo, hi = max(lo, jlo), min(hi, jhi)
-            stops_checked = not ranged
-            if ranged and lo <= hi:
-                stops_checked = True
-                narrowed = range_rate_interval(
-                    anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt
-                )
-                if narrowed[0] > narrowed[1] and fallback_anchor is not None:
-                    from_fallback = range_rate_interval(
-                        fallback_anchor[i], prev, lo, hi, angle_min, angle_max,
-                        accel_max, jerk_max, dt,
-                    )
-                    if from_fallback[0] <= from_fallback[1]:
-                        narrowed = from_fallback
-                        used[i] = fallback_anchor[i]
-                lo, hi = narrowed
-            if lo <= hi:
-                rl, rh = lo, hi
-            elif accept_roundoff and lo <= hi + ROUNDOFF_EMPTY * (1.0 + abs(hi)) and (
-                stops_checked
-                or _keeps_stops(anchor[i], prev, lo, angle_min, angle_max, accel_max, jerk_max, dt)
-            ):
-                rl = rh = lo
-            else:
-                dead_end = True
-                rl, stop = dead_end_rate(
-                    anchor[i], prev, accels[i], rate_max=rate_max, accel_max=accel_max, dt=dt,
-                    jerk_max=jerk_max, angle_min=angle_min, angle_max=angle_max,
-                    plan_jerk=None if ranged else jerk_plan,
-                )
-                if stop and fallback_anchor is not None:  # the synchronisation broke a stop
-                    r, stop = dead_end_rate(
-                        fallback_anchor[i], prev, accels[i], rate_max=rate_max,
-                        accel_max=accel_max, dt=dt, jerk_max=jerk_max, angle_min=angle_min,
-                        angle_max=angle_max, plan_jerk=None if ranged else jerk_plan,
-                    )
-                    if not stop:
-                        rl = r
-                        used[i] = fallback_anchor[i]
-                rh = rl
-                beyond_stop = beyond_stop or stop
-        rate_lo.append(rl)
-        rate_hi.append(rh)
+        prev, acc = prev_rates[i], accels[i]
+        lo, hi = -math.inf, math.inf
+        asked = 0
+        for lim in limits:
+            if not lo <= hi:
+                break
+            nlo, nhi = lim.interval(used[i], prev, acc, lo, hi)
+            if nlo > nhi and lim.uses_anchor and fallback_anchor is not None:
+                flo, fhi = lim.interval(fallback_anchor[i], prev, acc, lo, hi)
+                if flo <= fhi:
+                    nlo, nhi = flo, fhi
+                    used[i] = fallback_anchor[i]
+            lo, hi = nlo, nhi
+            asked += 1
+        if lo <= hi:
+            pass
+        elif accept_roundoff and lo <= hi + ROUNDOFF_EMPTY * (1.0 + abs(hi)) and all(
+            _admits(lim, anchor[i], prev, acc, lo) for lim in limits[asked:]
+        ):
+            hi = lo
+        else:
+            dead_end = True
+            lo, stop = braking_rate(limits, anchor[i], prev, acc)
+            if stop and fallback_anchor is not None:  # the synchronisation broke a stop
+                r, stop = braking_rate(limits, fallback_anchor[i], prev, acc)
+                if not stop:
+                    lo = r
+                    used[i] = fallback_anchor[i]
+            hi = lo
+            beyond_stop = beyond_stop or stop
+        rate_lo.append(lo)
+        rate_hi.append(hi)
     return SteerRateBounds(rate_lo, rate_hi, used, dead_end, beyond_stop)
+
+
+def _admits(lim: SteerLimit, anchor: float, prev_rate: float, prev_accel: float,
+            rate: float) -> bool:
+    """Whether ``lim`` admits the single command ``rate`` (its interval on [rate, rate])."""
+    lo, hi = lim.interval(anchor, prev_rate, prev_accel, rate, rate)
+    return lo <= hi
 
 
 CLAMP_REPORT_TOL = 1e-9  # [rad/s] a steer rate beyond its interval by more is reported clamped
