@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -85,6 +86,30 @@ std::unique_ptr<bool[]> index_set(std::size_t n, const std::vector<int>& indices
   std::unique_ptr<bool[]> b(new bool[n]());
   for (int i : indices) b[static_cast<std::size_t>(i)] = true;
   return b;
+}
+
+// swmr.limits' steer limit objects (RateAccelLimit, JerkLimit, RangeLimit) as the C++ structs
+// of the same names and fields.
+swmr::limits::SteerLimits steer_limits_from(nb::handle limits) {
+  namespace li = swmr::limits;
+  const auto f = [](nb::handle o, const char* name) { return nb::cast<double>(o.attr(name)); };
+  li::SteerLimits out;
+  for (nb::handle o : limits) {
+    if (out.size() == li::SteerLimits::capacity) throw nb::value_error("too many steer limits");
+    const std::string kind = nb::cast<std::string>(o.type().attr("__name__"));
+    if (kind == "RateAccelLimit") {
+      out.push(li::RateAccelLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "dt")});
+    } else if (kind == "JerkLimit") {
+      out.push(li::JerkLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt"),
+                             nb::cast<std::optional<double>>(o.attr("plan_jerk"))});
+    } else if (kind == "RangeLimit") {
+      out.push(li::RangeLimit{f(o, "angle_min"), f(o, "angle_max"), f(o, "rate_max"),
+                              f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt")});
+    } else {
+      throw nb::type_error(("steer limit " + kind + ": not in the C++ core").c_str());
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -168,18 +193,18 @@ void bind_stages(nb::module_& m) {
   s.def("is_exact_translation", [](const Triple& t, const Pair& c, double r) {
     return swmr::icr::is_exact_translation(v3(t), pt(c), r);
   });
-  s.def("steer_rate_bounds", [](const Floats& anchor, const Floats& prev, const Floats& accels,
-                                double vmax, double amax, double dt, double jmax, double amin_,
-                                double amax_, std::optional<Floats> fallback,
-                                std::optional<double> jerk_plan, bool accept_roundoff) {
+  s.def("steer_rate_bounds", [](const Floats& anchor, const Floats& prev_rates,
+                                const Floats& prev_accels, nb::handle limits,
+                                std::optional<Floats> fallback_anchor, bool accept_roundoff) {
     const std::size_t n = anchor.size();
     Floats lo(n), hi(n), used(n);
     const auto rep = swmr::limits::steer_rate_bounds(
-        cs(anchor), cs(prev), cs(accels), vmax, amax, dt, jmax, amin_, amax_,
-        fallback ? cs(*fallback) : Span<const double>(), ms(lo), ms(hi), ms(used),
-        jerk_plan ? &*jerk_plan : nullptr, accept_roundoff);
+        cs(anchor), cs(prev_rates), cs(prev_accels), steer_limits_from(limits),
+        fallback_anchor ? cs(*fallback_anchor) : Span<const double>(), accept_roundoff, ms(lo),
+        ms(hi), ms(used));
     return std::make_tuple(lo, hi, used, rep.dead_end, rep.beyond_stop);
-  });
+  }, "anchor"_a, "prev_rates"_a, "prev_accels"_a, "limits"_a, nb::kw_only(),
+     "fallback_anchor"_a = nb::none(), "accept_roundoff"_a = false);
   s.def("clamp_steer_rates", [](const std::vector<std::optional<double>>& rates, const Floats& lo,
                                 const Floats& hi, const Floats& prev, double vmax, double amax,
                                 double dt, bool narrowed, bool braking, bool fixed_aim,

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <utility>
+#include <variant>
 
 #include "swmr/braking.hpp"
 #include "swmr/kinematics.hpp"
@@ -24,18 +25,24 @@ Span<T> mv(std::vector<T>& v, std::size_t n) noexcept {
 }
 }  // namespace
 
-bool EnforcedLimits::steer_ranged() const noexcept {
-  return std::isfinite(steer_angle_min) || std::isfinite(steer_angle_max);
+const limits::RangeLimit* EnforcedLimits::stops() const noexcept {
+  for (const limits::SteerLimit& l : steer) {
+    if (const auto* r = std::get_if<limits::RangeLimit>(&l)) return r;
+  }
+  return nullptr;
 }
 
-bool EnforcedLimits::steer_narrowed() const noexcept {
-  return steer_ranged() || std::isfinite(steer_jerk_max);
+double EnforcedLimits::steer_jerk_max() const noexcept {
+  for (const limits::SteerLimit& l : steer) {
+    if (const auto* j = std::get_if<limits::JerkLimit>(&l)) return j->jerk_max;
+  }
+  return inf;
 }
+
+bool EnforcedLimits::steer_narrowed() const noexcept { return steer.size() > 1; }
 
 EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept {
-  const bool ranged = params.enforce_steer_range;
-  return {params.enforce_steer_jerk ? model.steer_jerk_max : inf,
-          ranged ? model.steer_angle_min : -inf, ranged ? model.steer_angle_max : inf,
+  return {limits::steer_limits(model, params),
           params.enforce_drive_limits &&
               (model.drive_rate_max != inf || model.drive_accel_max != inf)};
 }
@@ -339,14 +346,10 @@ limits::SteerRateBoundsReport Controller::_bounds(const GuardedInputs& inp,
   // Eq. (12), narrowed by the enforced jerk and range limits: rate_lo_, rate_hi_ and the
   // anchor used (anchor_used_) from anchor_; reports dead_end and beyond_stop.
   const std::size_t n = n_;
-  const double jerk_plan = params_.jerk_plan_share * lim.steer_jerk_max;
   return limits::steer_rate_bounds(
-      cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(),
-      model_.steer_rate_max, model_.steer_accel_max, params_.dt, lim.steer_jerk_max,
-      lim.steer_angle_min, lim.steer_angle_max,
-      inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), mv(rate_lo_, n),
-      mv(rate_hi_, n), mv(anchor_used_, n), params_.jerk_plan_share < 1.0 ? &jerk_plan : nullptr,
-      params_.steer_braking);
+      cv(anchor_, n), cv(state_.steer_rates, n), state_.steer_accels.view(), lim.steer,
+      inp.synced ? cv(state_.steer_angles, n) : Span<const double>(), params_.steer_braking,
+      mv(rate_lo_, n), mv(rate_hi_, n), mv(anchor_used_, n));
 }
 
 wedges::Switchable Controller::_switchable() const noexcept {
@@ -398,9 +401,9 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   // side, and the QP ladder.
   for (std::size_t i = 0; i < n; ++i) sides_[i] = icr::side_of_axle(hips[i], anchor[i], icr_current);
   int n_unwind = 0;
-  if (lim.steer_ranged()) {
-    n_unwind = limits::unwinding_targets(hips, anchor, icr_desired, lim.steer_angle_min,
-                                         lim.steer_angle_max, Span<bool>(unwind_has_.get(), n),
+  if (const limits::RangeLimit* stops = lim.stops()) {
+    n_unwind = limits::unwinding_targets(hips, anchor, icr_desired, stops->angle_min,
+                                         stops->angle_max, Span<bool>(unwind_has_.get(), n),
                                          mv(unwind_target_, n));
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
@@ -413,7 +416,7 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   // Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
   SteerRates sr;
   _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0,
-               translation || resync, lim.steer_jerk_max, sr);
+               translation || resync, lim.steer_jerk_max(), sr);
   ic.projection = false;
   if (resync && !translation) {
     braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
@@ -483,9 +486,9 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
     }
     const double arc_rate = pj::arc_rate(
         hips, icr_current, tangent, arc, cv(state_.steer_rates, n), vmax, amax,
-        lim.steer_jerk_max, params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
+        lim.steer_jerk_max(), params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
     double brake =
-        pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max, length);
+        pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max(), length);
     if (params_.contact_accel_max != pymath::inf && state_.drive_rates.size == n) {
       const double grip = pj::grip_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
                                             model_.wheel_radius, params_.contact_accel_max, length);
@@ -504,10 +507,10 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
     sides_[i] = pj::side_of_axle(hips[i], anchor[i], icr_current, length);
   }
   int n_unwind = 0;
-  if (lim.steer_ranged()) {
+  if (const limits::RangeLimit* stops = lim.stops()) {
     pj::steer_angles_to_icr(hips, icr_desired, length, mv(proj_angles_, n), proj_valid);
     n_unwind = limits::unwinding_from_angles(
-        cv(proj_angles_, n), proj_valid, anchor, lim.steer_angle_min, lim.steer_angle_max,
+        cv(proj_angles_, n), proj_valid, anchor, stops->angle_min, stops->angle_max,
         Span<bool>(unwind_has_.get(), n), mv(unwind_target_, n));
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
@@ -543,7 +546,7 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   ic.clamp = limits::clamp_steer_rates(mv(rates_, n), toward_valid, cv(rate_lo_, n),
                                        cv(rate_hi_, n), cv(state_.steer_rates, n), vmax, amax, dt,
                                        lim.steer_narrowed(), params_.steer_braking, resync,
-                                       lim.steer_jerk_max);
+                                       lim.steer_jerk_max());
   ic.clamp_given = true;
   ic.projection = resync;
   if (resync) {

@@ -117,127 +117,195 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
   return py_min(py_max(1.0, s_lo), s_hi);  // the s nearest to 1 (> 1: braking at accel_max)
 }
 
-bool _keeps_stops(double angle, double prev_rate, double rate, double angle_min,
-                  double angle_max, double accel_max, double jerk_max, double dt) noexcept {
-  const auto r = range_rate_interval(angle, prev_rate, rate, rate, angle_min, angle_max,
-                                     accel_max, jerk_max, dt);
-  return r.first <= r.second;
+std::pair<double, double> RateAccelLimit::interval(double, double prev_rate, double, double lo,
+                                                   double hi) const noexcept {
+  const auto e = eq12_rate_interval(prev_rate, rate_max, accel_max, dt);
+  return {py_max(e.first, lo), py_min(e.second, hi)};
+}
+
+Braking RateAccelLimit::braking(double anchor, double prev_rate, double prev_accel, double lo,
+                                double hi) const noexcept {
+  const auto r = interval(anchor, prev_rate, prev_accel, lo, hi);
+  return {r.first, r.second, false};
+}
+
+namespace {
+std::pair<double, double> jerk_rates(const JerkLimit& j, double prev_rate,
+                                     double prev_accel) noexcept {
+  const double prev = py_min(py_max(prev_rate, -j.rate_max), j.rate_max);
+  return jerk_rate_interval(prev, prev_accel, j.rate_max, j.accel_max, j.jerk_max, j.dt,
+                            j.plan_jerk ? &*j.plan_jerk : nullptr);
+}
+}  // namespace
+
+std::pair<double, double> JerkLimit::interval(double, double prev_rate, double prev_accel,
+                                              double lo, double hi) const noexcept {
+  const auto j = jerk_rates(*this, prev_rate, prev_accel);
+  return {py_max(lo, j.first), py_min(hi, j.second)};
+}
+
+Braking JerkLimit::braking(double, double prev_rate, double prev_accel, double lo,
+                           double hi) const noexcept {
+  const auto j = jerk_rates(*this, prev_rate, prev_accel);
+  if (py_max(lo, j.first) <= py_min(hi, j.second)) {
+    return {py_max(lo, j.first), py_min(hi, j.second), false};
+  }
+  const double prev = py_min(py_max(prev_rate, -rate_max), rate_max);
+  const double step = dt * jerk_max * dt;
+  const double box_lo = prev + dt * prev_accel - step;
+  const double box_hi = prev + dt * prev_accel + step;
+  // A jerk box beyond eq. (12) by round-off only: the smaller relative break is taken,
+  // the rate limit (to round-off, _SLACK) when J t_s^2 < v_max (see limits.py).
+  const bool keep_jerk = jerk_max * dt * dt < rate_max;
+  if (box_lo > hi) {
+    const bool near = keep_jerk && box_lo - hi <= _SLACK * (1.0 + std::fabs(hi));
+    lo = hi = near ? box_lo : hi;
+  } else if (box_hi < lo) {
+    const bool near = keep_jerk && lo - box_hi <= _SLACK * (1.0 + std::fabs(lo));
+    lo = hi = near ? box_hi : lo;
+  } else {
+    lo = py_max(lo, box_lo);
+    hi = py_min(hi, box_hi);
+  }
+  return {lo, hi, false};
+}
+
+std::pair<double, double> RangeLimit::interval(double anchor, double prev_rate, double,
+                                               double lo, double hi) const noexcept {
+  const double prev = py_min(py_max(prev_rate, -rate_max), rate_max);
+  return range_rate_interval(anchor, prev, lo, hi, angle_min, angle_max, accel_max, jerk_max,
+                             dt);
+}
+
+Braking RangeLimit::braking(double anchor, double prev_rate, double prev_accel, double lo,
+                            double hi) const noexcept {
+  const auto nr = interval(anchor, prev_rate, prev_accel, lo, hi);
+  if (nr.first > nr.second) {
+    const double stop = nr.second < lo ? angle_max : angle_min;  // the upper stop left none
+    const double prev = py_min(py_max(prev_rate, -rate_max), rate_max);
+    const double r = braking::approach_rate(stop - anchor, prev, lo, hi, accel_max, jerk_max, dt);
+    return {r, r, true};
+  }
+  return {nr.first, nr.second, false};
+}
+
+std::pair<double, double> interval(const SteerLimit& limit, double anchor, double prev_rate,
+                                   double prev_accel, double lo, double hi) noexcept {
+  return std::visit(
+      [&](const auto& l) { return l.interval(anchor, prev_rate, prev_accel, lo, hi); }, limit);
+}
+
+Braking braking(const SteerLimit& limit, double anchor, double prev_rate, double prev_accel,
+                double lo, double hi) noexcept {
+  return std::visit(
+      [&](const auto& l) { return l.braking(anchor, prev_rate, prev_accel, lo, hi); }, limit);
+}
+
+bool uses_anchor(const SteerLimit& limit) noexcept {
+  return std::visit([](const auto& l) { return l.uses_anchor; }, limit);
+}
+
+SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept {
+  const double vmax = model.steer_rate_max, amax = model.steer_accel_max, dt = params.dt;
+  const double jerk = params.enforce_steer_jerk ? model.steer_jerk_max : pymath::inf;
+  const double amin_ = params.enforce_steer_range ? model.steer_angle_min : -pymath::inf;
+  const double amax_ = params.enforce_steer_range ? model.steer_angle_max : pymath::inf;
+  const bool ranged = std::isfinite(amin_) || std::isfinite(amax_);
+  SteerLimits out;
+  out.push(RateAccelLimit{vmax, amax, dt});
+  if (std::isfinite(jerk)) {
+    std::optional<double> plan;
+    if (!(ranged || params.jerk_plan_share >= 1.0)) plan = params.jerk_plan_share * jerk;
+    out.push(JerkLimit{vmax, amax, jerk, dt, plan});
+  }
+  if (ranged) out.push(RangeLimit{amin_, amax_, vmax, amax, jerk, dt});
+  return out;
+}
+
+std::pair<double, bool> braking_rate(const SteerLimits& limits, double anchor, double prev_rate,
+                                     double prev_accel) noexcept {
+  double lo = -pymath::inf, hi = pymath::inf;
+  for (const SteerLimit& l : limits) {
+    const Braking b = braking(l, anchor, prev_rate, prev_accel, lo, hi);
+    if (b.stop) return {b.lo, true};
+    lo = b.lo;
+    hi = b.hi;
+  }
+  return {py_min(py_max(0.0, lo), hi), false};
 }
 
 std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
                                       double rate_max, double accel_max, double dt,
                                       double jerk_max, double angle_min, double angle_max,
                                       const double* plan_jerk) noexcept {
-  auto [lo, hi] = eq12_rate_interval(prev_rate, rate_max, accel_max, dt);
+  SteerLimits limits;
+  limits.push(RateAccelLimit{rate_max, accel_max, dt});
   if (std::isfinite(jerk_max)) {
-    const auto j = jerk_rate_interval(prev_rate, prev_accel, rate_max, accel_max, jerk_max, dt,
-                                      plan_jerk);
-    if (py_max(lo, j.first) <= py_min(hi, j.second)) {
-      lo = py_max(lo, j.first);
-      hi = py_min(hi, j.second);
-    } else {
-      const double step = dt * jerk_max * dt;
-      const double box_lo = prev_rate + dt * prev_accel - step;
-      const double box_hi = prev_rate + dt * prev_accel + step;
-      // A jerk box beyond eq. (12) by round-off only: the smaller relative break is taken,
-      // the rate limit (to round-off, _SLACK) when J t_s^2 < v_max (see limits.py).
-      const bool keep_jerk = jerk_max * dt * dt < rate_max;
-      if (box_lo > hi) {
-        const bool near = keep_jerk && box_lo - hi <= _SLACK * (1.0 + std::fabs(hi));
-        lo = hi = near ? box_lo : hi;
-      } else if (box_hi < lo) {
-        const bool near = keep_jerk && lo - box_hi <= _SLACK * (1.0 + std::fabs(lo));
-        lo = hi = near ? box_hi : lo;
-      } else {
-        lo = py_max(lo, box_lo);
-        hi = py_min(hi, box_hi);
-      }
-    }
+    limits.push(JerkLimit{rate_max, accel_max, jerk_max, dt,
+                          plan_jerk ? std::optional<double>(*plan_jerk) : std::nullopt});
   }
   if (std::isfinite(angle_min) || std::isfinite(angle_max)) {
-    const auto nr = range_rate_interval(angle, prev_rate, lo, hi, angle_min, angle_max,
-                                        accel_max, jerk_max, dt);
-    if (nr.first > nr.second) {
-      const double stop = nr.second < lo ? angle_max : angle_min;  // the upper stop left none
-      return {braking::approach_rate(stop - angle, prev_rate, lo, hi, accel_max, jerk_max, dt),
-              true};
-    }
-    lo = nr.first;
-    hi = nr.second;
+    limits.push(RangeLimit{angle_min, angle_max, rate_max, accel_max, jerk_max, dt});
   }
-  return {py_min(py_max(0.0, lo), hi), false};
+  return braking_rate(limits, angle, prev_rate, prev_accel);
 }
 
 SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
-                                        Span<const double> prev_accels, double rate_max,
-                                        double accel_max, double dt, double jerk_max,
-                                        double angle_min, double angle_max,
-                                        Span<const double> fallback_anchor, Span<double> rate_lo,
-                                        Span<double> rate_hi, Span<double> anchor_used,
-                                        const double* jerk_plan, bool accept_roundoff) noexcept {
+                                        Span<const double> prev_accels, const SteerLimits& limits,
+                                        Span<const double> fallback_anchor, bool accept_roundoff,
+                                        Span<double> rate_lo, Span<double> rate_hi,
+                                        Span<double> anchor_used) noexcept {
   const std::size_t n = anchor.size();
-  const bool jerk = std::isfinite(jerk_max);
-  const bool ranged = std::isfinite(angle_min) || std::isfinite(angle_max);
   const bool accels_given = prev_accels.size() == n;
+  const bool fallback = !fallback_anchor.empty();
   SteerRateBoundsReport rep;
   for (std::size_t i = 0; i < n; ++i) anchor_used[i] = anchor[i];
   for (std::size_t i = 0; i < n; ++i) {
-    auto [rl, rh] = eq12_rate_interval(prev_rates[i], rate_max, accel_max, dt);
-    if (jerk || ranged) {
-      const double prev = py_min(py_max(prev_rates[i], -rate_max), rate_max);
-      double lo = rl, hi = rh;
-      if (jerk) {
-        // The planned ramp-down only without steer stops (as limits.py explains).
-        const auto j = jerk_rate_interval(prev, accels_given ? prev_accels[i] : 0.0, rate_max,
-                                          accel_max, jerk_max, dt, ranged ? nullptr : jerk_plan);
-        lo = py_max(lo, j.first);
-        hi = py_min(hi, j.second);
-      }
-      bool stops_checked = !ranged;
-      if (ranged && lo <= hi) {
-        stops_checked = true;
-        std::pair<double, double> narrowed = range_rate_interval(
-            anchor[i], prev, lo, hi, angle_min, angle_max, accel_max, jerk_max, dt);
-        if (narrowed.first > narrowed.second && !fallback_anchor.empty()) {
-          const auto from_fallback = range_rate_interval(fallback_anchor[i], prev, lo, hi,
-                                                         angle_min, angle_max, accel_max,
-                                                         jerk_max, dt);
-          if (from_fallback.first <= from_fallback.second) {
-            narrowed = from_fallback;
-            anchor_used[i] = fallback_anchor[i];
-          }
+    const double prev = prev_rates[i];
+    const double acc = accels_given ? prev_accels[i] : 0.0;
+    double lo = -pymath::inf, hi = pymath::inf;
+    std::size_t asked = 0;
+    for (const SteerLimit& l : limits) {
+      if (!(lo <= hi)) break;
+      std::pair<double, double> nr = interval(l, anchor_used[i], prev, acc, lo, hi);
+      if (nr.first > nr.second && uses_anchor(l) && fallback) {
+        const auto f = interval(l, fallback_anchor[i], prev, acc, lo, hi);
+        if (f.first <= f.second) {
+          nr = f;
+          anchor_used[i] = fallback_anchor[i];
         }
-        lo = narrowed.first;
-        hi = narrowed.second;
       }
-      if (lo <= hi) {
-        rl = lo;
-        rh = hi;
-      } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi)) &&
-                 (stops_checked || _keeps_stops(anchor[i], prev, lo, angle_min, angle_max,
-                                                accel_max, jerk_max, dt))) {
-        rl = rh = lo;
-      } else {
-        rep.dead_end = true;
-        const double acc = accels_given ? prev_accels[i] : 0.0;
-        const double* plan = ranged ? nullptr : jerk_plan;
-        auto [r, stop] = dead_end_rate(anchor[i], prev, acc, rate_max, accel_max, dt, jerk_max,
-                                       angle_min, angle_max, plan);
-        if (stop && !fallback_anchor.empty()) {  // the synchronisation broke a stop
-          const auto f = dead_end_rate(fallback_anchor[i], prev, acc, rate_max, accel_max, dt,
-                                       jerk_max, angle_min, angle_max, plan);
-          if (!f.second) {
-            r = f.first;
-            stop = false;
-            anchor_used[i] = fallback_anchor[i];
-          }
-        }
-        rl = rh = r;
-        rep.beyond_stop = rep.beyond_stop || stop;
-      }
+      lo = nr.first;
+      hi = nr.second;
+      ++asked;
     }
-    rate_lo[i] = rl;
-    rate_hi[i] = rh;
+    if (lo <= hi) {
+      // the interval
+    } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi)) &&
+               [&] {
+                 for (std::size_t k = asked; k < limits.size(); ++k) {  // the limits not asked
+                   const auto r = interval(limits.items[k], anchor[i], prev, acc, lo, lo);
+                   if (!(r.first <= r.second)) return false;
+                 }
+                 return true;
+               }()) {
+      hi = lo;
+    } else {
+      rep.dead_end = true;
+      auto [r, stop] = braking_rate(limits, anchor[i], prev, acc);
+      if (stop && fallback) {  // the synchronisation broke a stop
+        const auto f = braking_rate(limits, fallback_anchor[i], prev, acc);
+        stop = f.second;
+        if (!f.second) {
+          r = f.first;
+          anchor_used[i] = fallback_anchor[i];
+        }
+      }
+      lo = hi = r;
+      rep.beyond_stop = rep.beyond_stop || stop;
+    }
+    rate_lo[i] = lo;
+    rate_hi[i] = hi;
   }
   return rep;
 }

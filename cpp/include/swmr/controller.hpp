@@ -69,12 +69,14 @@ struct StepOutput {
 /// are in the output now, and state() stays the controller's memory).
 using StepResult = StepOutput;
 
-/// The model's limits beyond eq. (12) that params enforces (inf where none).
+/// The model's limits that params enforces: the steer limits (limits::steer_limits, eq. 12
+/// first) and whether the drive limits are.
 struct EnforcedLimits {
-  double steer_jerk_max, steer_angle_min, steer_angle_max;
+  limits::SteerLimits steer;
   bool drive_limited;
-  bool steer_ranged() const noexcept;
-  bool steer_narrowed() const noexcept;
+  const limits::RangeLimit* stops() const noexcept;  // the enforced steer stops, or nullptr
+  double steer_jerk_max() const noexcept;  // the enforced steer-jerk limit (inf: none)
+  bool steer_narrowed() const noexcept;    // eq. (12) is narrowed by another limit
 };
 EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept;
 

@@ -1,14 +1,19 @@
 // Joint limits beyond the paper: steer jerk, steer range, drive rate and acceleration; mirror
 // of src/swmr/core/limits.py. Each narrows a wheel's steer-rate interval (eq. 12) or scales the
-// base twist uniformly.
+// base twist uniformly. The steer limits are structs with the Python classes' names, fields
+// and methods (interval, braking), held in a fixed-size SteerLimits (no allocation).
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <utility>
+#include <variant>
 
 #include "swmr/braking.hpp"
+#include "swmr/model.hpp"
 #include "swmr/pymath.hpp"
 #include "swmr/types.hpp"
 
@@ -63,41 +68,105 @@ std::optional<double> drive_scale(Span<const double> free, Span<const double> co
                                   double dt, bool brake = false) noexcept;
 
 
-/// Whether the command rate keeps the steer angle within the stops now and while braking.
-bool _keeps_stops(double angle, double prev_rate, double rate, double angle_min,
-                  double angle_max, double accel_max, double jerk_max, double dt) noexcept;
+inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
+inline constexpr double ROUNDOFF_EMPTY = 1e-12;          // relative
+inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
 
-/// The steer-rate command of a wheel left without a viable command (a dead end), and whether
-/// a steer stop left it there (.second): within eq. (12) and the jerk limit (its rate-limit
-/// viability where possible); beyond a stop, the time-optimal approach back to it
-/// (braking::approach_rate); else the allowed rate nearest 0. prev_rate: clamped to +-v_max.
-/// plan_jerk (nullptr: J): jerk_rate_interval's.
+/// What a limit's braking rule leaves (SteerLimit.braking): the interval, and whether the
+/// limit left none (then lo = hi is the rate steering the wheel back within it).
+struct Braking {
+  double lo, hi;
+  bool stop;
+};
+
+/// The steer-rate and steer-acceleration limits (eq. 12, always enforced).
+struct RateAccelLimit {
+  static constexpr bool uses_anchor = false;
+  double rate_max, accel_max, dt;
+  std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
+                                     double lo, double hi) const noexcept;
+  Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
+                  double hi) const noexcept;
+};
+
+/// The steer-jerk limit, viable for the rate limit (jerk_rate_interval); braking: the jerk
+/// limit alone where the jerk interval misses [lo, hi] (see limits.py).
+struct JerkLimit {
+  static constexpr bool uses_anchor = false;
+  double rate_max, accel_max, jerk_max, dt;
+  std::optional<double> plan_jerk;  // the jerk the ramp-down before v_max is planned at
+  std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
+                                     double lo, double hi) const noexcept;
+  Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
+                  double hi) const noexcept;
+};
+
+/// The steer stops, kept now and while braking (range_rate_interval); braking: beyond a stop,
+/// the time-optimal approach back to it (braking::approach_rate).
+struct RangeLimit {
+  static constexpr bool uses_anchor = true;
+  double angle_min, angle_max, rate_max, accel_max, jerk_max, dt;
+  std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
+                                     double lo, double hi) const noexcept;
+  Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
+                  double hi) const noexcept;
+};
+
+/// One enforced steer limit (limits.SteerLimit). A new limit: a struct above, an alternative
+/// here, and its line in steer_limits.
+using SteerLimit = std::variant<RateAccelLimit, JerkLimit, RangeLimit>;
+
+/// The enforced steer limits in intersection order, eq. (12) first: a fixed array.
+struct SteerLimits {
+  static constexpr std::size_t capacity = std::variant_size_v<SteerLimit>;
+  std::array<SteerLimit, capacity> items{};
+  std::size_t count = 0;
+  void push(const SteerLimit& limit) noexcept {
+    if (count < capacity) items[count++] = limit;
+  }
+  const SteerLimit* begin() const noexcept { return items.data(); }
+  const SteerLimit* end() const noexcept { return items.data() + count; }
+  std::size_t size() const noexcept { return count; }
+};
+
+/// SteerLimit.interval / .braking / .uses_anchor of whichever limit it holds.
+std::pair<double, double> interval(const SteerLimit& limit, double anchor, double prev_rate,
+                                   double prev_accel, double lo, double hi) noexcept;
+Braking braking(const SteerLimit& limit, double anchor, double prev_rate, double prev_accel,
+                double lo, double hi) noexcept;
+bool uses_anchor(const SteerLimit& limit) noexcept;
+
+/// The steer limits the step enforces with params, eq. (12) first (limits.steer_limits).
+SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept;
+
+/// The steer-rate command of a wheel left without a viable command, and whether a limit left
+/// it none at all (.second: a steer stop; the wheel is steered back inside).
+std::pair<double, bool> braking_rate(const SteerLimits& limits, double anchor, double prev_rate,
+                                     double prev_accel) noexcept;
+
+/// braking_rate of eq. (12), a finite jerk_max (ramp-down planned at plan_jerk, nullptr: J)
+/// and finite stops, from their values.
 std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
                                       double rate_max, double accel_max, double dt,
                                       double jerk_max, double angle_min, double angle_max,
                                       const double* plan_jerk = nullptr) noexcept;
 
-inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
-inline constexpr double ROUNDOFF_EMPTY = 1e-12;          // relative
-inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
-
 /// What steer_rate_bounds reports besides the intervals.
 struct SteerRateBoundsReport {
-  bool dead_end = false;     // some wheel had no viable command: it brakes (dead_end_rate)
+  bool dead_end = false;     // some wheel had no viable command: it brakes (braking_rate)
   bool beyond_stop = false;  // ... because of a steer stop: it is steered back inside
 };
 
-/// Each wheel's steer-rate interval: eq. (12), narrowed by a finite jerk_max and finite stops;
-/// writes rate_lo, rate_hi and the anchor used (fallback_anchor empty: none); a wheel without
-/// a viable command gets dead_end_rate's single rate. prev_accels may be empty (zeros).
-/// jerk_plan (nullptr: none): jerk_rate_interval's plan_jerk; accept_roundoff: an interval
-/// empty by round-off only is the single rate lo, if that rate keeps the stops.
+/// Each wheel's steer-rate interval: the intervals of limits intersected in order (a limit is
+/// asked only while the interval is not empty); writes rate_lo, rate_hi and the anchor used
+/// (fallback_anchor empty: none). A wheel without a viable command gets braking_rate's single
+/// rate. prev_accels may be empty (zeros). accept_roundoff: an interval empty by round-off
+/// only is the single rate lo, if the limits not asked admit it.
 SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
-                       Span<const double> prev_accels, double rate_max, double accel_max,
-                       double dt, double jerk_max, double angle_min, double angle_max,
-                       Span<const double> fallback_anchor, Span<double> rate_lo,
-                       Span<double> rate_hi, Span<double> anchor_used,
-                       const double* jerk_plan = nullptr, bool accept_roundoff = false) noexcept;
+                                        Span<const double> prev_accels, const SteerLimits& limits,
+                                        Span<const double> fallback_anchor, bool accept_roundoff,
+                                        Span<double> rate_lo, Span<double> rate_hi,
+                                        Span<double> anchor_used) noexcept;
 
 /// What clamp_steer_rates reports.
 struct ClampReport {
