@@ -872,73 +872,24 @@ def _stage_calls(per_stage: int = 400):
     return {name: (originals[name], calls[name]) for name in modules}
 
 
-def _cpp_stage(name, args, kw):
-    """The C++ stage called with the Python stage's arguments."""
-    cs = _core_testing.stages
-    from swmr import guards
-
-    if name.startswith("projective."):
-        return getattr(_core_testing.projective, name.rpartition(".")[2])(*args, **kw)
-    if name == "sphere_length":
-        return _core_testing.projective.sphere_length(*args)
-    if name == "qp_ladder":
-        args = list(args)
-        if len(args) > 6:
-            args[6] = list(args[6])  # skip: a set or the unwinding wheels' dict keys
-        kw = {k: list(v) if k == "skip" else v for k, v in kw.items()}
-        return cs.qp_ladder(*args, **kw)
-    if name == "next_icr_projective":
-        return cs.next_icr_projective(*args, skip=list(kw.get("skip", ())))
-    if name == "icr_reference":
-        return cs.icr_reference(*args, kw["gain"], kw["dt"], kw["zone_radius"],
-                                kw.get("settle", False), kw.get("rate_max"), kw.get("radius_max"),
-                                kw.get("settle_own_hip", False))
-    if name == "steer_rate_bounds":
-        return cs.steer_rate_bounds(*args, kw["rate_max"], kw["accel_max"], kw["dt"],
-                                    kw.get("jerk_max", math.inf), kw.get("angle_min", -math.inf),
-                                    kw.get("angle_max", math.inf), kw.get("fallback_anchor"),
-                                    kw.get("jerk_plan"), kw.get("accept_roundoff", False))
-    if name == "jerk_rate_interval":
-        return _core_testing.limits.jerk_rate_interval(*args, **kw)
-    if name == "next_icr":
-        skip = kw.get("skip", args[10] if len(args) > 10 else ())
-        return cs.next_icr(*args[:9], {i: 0.0 for i in skip})
-    if name == "steer_rates_toward":
-        targets = args[4] if len(args) > 4 else kw.get("targets")
-        return cs.steer_rates_toward(*args[:4], targets or {})
-    if name == "clamp_steer_rates":
-        return cs.clamp_steer_rates(*args, kw["rate_max"], kw["accel_max"], kw["dt"], kw["narrowed"],
-                                    kw.get("braking", False), kw.get("fixed_aim", False),
-                                    kw.get("jerk_max", math.inf))
-    if name == "wheel_rows":
-        model, betas = args
-        return cs.wheel_rows(model.hip_positions, model.steer_offset, betas)
-    if name == "limit_drive_rates":
-        return cs.limit_drive_rates(*args, kw["steer_offset"], kw["wheel_radius"], kw["rate_max"],
-                                    kw["accel_max"], kw["dt"], kw.get("brake", False))
-    if name == "check_command":
-        twist_des, acc_des, last, age = args
-        cmd = None if twist_des is None else guards.as_vec3(twist_des)
-        acc = (0.0, 0.0, 0.0) if acc_des is None else guards.as_vec3(acc_des)
-        return cs.check_command(cmd, acc, twist_des is not None, last, age, kw["dt"],
-                                kw["command_timeout"], kw["linear_speed_max"],
-                                kw["angular_speed_max"])
-    if name == "twist_init":
-        return cs.twist_init(*args, **kw)
-    if name in ("icr_velocity_step",):
-        return cs.icr_velocity_step(*args, **kw)
-    return getattr(cs, name)(*args, **kw)
+def _cpp_stage(name, py_fn):
+    """The C++ function of the stage recorded as ``name``: the step's stages are in
+    ``_core_testing.stages``, the others (``projective.<name>``, the leaves) in the
+    ``_core_testing`` module named as the Python function's module. It takes the Python
+    function's arguments, in its order and by its names."""
+    core = _core_testing
+    stage = None if name.startswith("projective.") else getattr(core.stages, name, None)
+    return stage or getattr(getattr(core, py_fn.__module__.rpartition(".")[2]), py_fn.__name__)
 
 
 @needs_test_bindings
 def test_every_stage_matches_its_python_function():
     compared = {}
     for name, (py_fn, recorded) in _stage_calls().items():
+        cpp_fn = _cpp_stage(name, py_fn)
         for args, kw in recorded:
             want = _normal(py_fn(*args, **kw))
-            got = _normal(_cpp_stage(name, args, kw))
-            if name == "check_command":
-                want = [want[0], want[1], want[2], want[3], want[4]]
+            got = _normal(cpp_fn(*args, **kw))
             assert same(want, got), (name, args, kw, want, got)
         compared[name] = len(recorded)
     # Every stage was reached, the rare ones too (robust limits, faults, the settling rule).

@@ -7,6 +7,7 @@
 #include <nanobind/stl/map.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
@@ -27,6 +28,7 @@
 #include "swmr/kinematics.hpp"
 #include "swmr/limits.hpp"
 #include "swmr/projective.hpp"
+#include "swmr/pymath.hpp"
 #include "swmr/wedges.hpp"
 
 namespace nb = nanobind;
@@ -88,6 +90,13 @@ std::unique_ptr<bool[]> index_set(std::size_t n, const std::vector<int>& indices
   return b;
 }
 
+// Any Python collection of ints (a list, a set, a dict's keys).
+std::vector<int> ints(nb::handle collection) {
+  std::vector<int> out;
+  for (nb::handle i : collection) out.push_back(nb::cast<int>(i));
+  return out;
+}
+
 // swmr.limits' steer limit objects (RateAccelLimit, JerkLimit, RangeLimit) as the C++ structs
 // of the same names and fields.
 swmr::limits::SteerLimits steer_limits_from(nb::handle limits) {
@@ -142,18 +151,21 @@ void bind_stages(nb::module_& m) {
   s.def("icr_reference", [](const Pair& cur, const Pair& want, const Pair& rate,
                             const std::vector<Pair>& hips, const Floats& anchor,
                             const std::pair<double, int>& nearest, double gain, double dt,
-                            double zone, bool settle, std::optional<double> vmax,
-                            std::optional<double> rmax, bool settle_own_hip) {
+                            double zone, bool settle, bool settle_own_hip,
+                            std::optional<double> vmax, std::optional<double> rmax) {
     const std::vector<Point> h = points(hips);
     const auto r = swmr::icr::icr_reference(
         pt(cur), pt(want), pt(rate), cs(h), cs(anchor), {nearest.first, nearest.second}, gain,
-        dt, zone, settle, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr, settle_own_hip);
+        dt, zone, settle, settle_own_hip, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr);
     return std::make_tuple(tup(r.first), r.second);
-  });
+  }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "hips"_a, "anchor"_a, "nearest"_a,
+     nb::kw_only(), "gain"_a, "dt"_a, "zone_radius"_a, "settle"_a = false,
+     "settle_own_hip"_a = false, "rate_max"_a = nb::none(), "radius_max"_a = nb::none());
   s.def("steer_rates_toward", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
-                                 double inv_dt, const std::map<int, double>& targets) {
+                                 double inv_dt, std::optional<std::map<int, double>> targets_) {
     const std::vector<Point> h = points(hips);
     const std::size_t n = h.size();
+    const std::map<int, double> targets = targets_.value_or(std::map<int, double>());
     const auto has = bools(n, targets);
     Floats target(n, 0.0), out(n, 0.0);
     for (const auto& kv : targets) target[static_cast<std::size_t>(kv.first)] = kv.second;
@@ -164,7 +176,7 @@ void bind_stages(nb::module_& m) {
     std::vector<std::optional<double>> r;
     for (std::size_t i = 0; i < n; ++i) r.push_back(valid[i] ? std::optional<double>(out[i]) : std::nullopt);
     return r;
-  });
+  }, "icr"_a, "hips"_a, "anchor"_a, "inv_dt"_a, "targets"_a = nb::none());
   s.def("is_pure_translation", [](const Triple& t) { return swmr::icr::is_pure_translation(v3(t)); });
   s.def("least_squares_icr", [](const std::vector<Pair>& hips, const Floats& betas, double thr,
                                 double r) {
@@ -220,7 +232,9 @@ void bind_stages(nb::module_& m) {
                                                      cs(hi), cs(prev), vmax, amax, dt, narrowed,
                                                      braking, fixed_aim, jerk_max);
     return std::make_tuple(r, rep.clamped, rep.limited);
-  });
+  }, "rates"_a, "rate_lo"_a, "rate_hi"_a, "prev_rates"_a, nb::kw_only(), "rate_max"_a,
+     "accel_max"_a, "dt"_a, "narrowed"_a, "braking"_a = false, "fixed_aim"_a = false,
+     "jerk_max"_a = swmr::pymath::inf);
   s.def("unwinding_targets", [](const std::vector<Pair>& hips, const Floats& anchor, const Pair& want,
                                 double amin_, double amax_) {
     const std::vector<Point> h = points(hips);
@@ -244,8 +258,8 @@ void bind_stages(nb::module_& m) {
     const auto rep = swmr::limits::limit_drive_rates(ms(drives), cs(steer_rates), t, cs(p), d, rw,
                                                      vmax, amax, dt, ms(coupled), ms(free), brake);
     return std::make_tuple(tup3(t), drives, rep.scaled, rep.clamped);
-  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, "steer_offset"_a,
-     "wheel_radius"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
+  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, nb::kw_only(),
+     "steer_offset"_a, "wheel_radius"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
   s.def("twist_init", [](const Triple& prev, const Triple& des, const Triple& meas, double gain,
                          double dt, std::optional<Triple> acc) {
     const Vec3 a = acc ? v3(*acc) : Vec3{};
@@ -253,18 +267,20 @@ void bind_stages(nb::module_& m) {
                                              acc ? &a : nullptr));
   }, "twist_prev"_a, "twist_des"_a, "twist_measured"_a, "gain"_a, "dt"_a,
      "twist_acc_des"_a = nb::none());
-  s.def("wheel_rows", [](const std::vector<Pair>& hips, double d, const Floats& betas) {
-    const std::vector<Point> h = points(hips);
-    const std::size_t n = std::min(h.size(), betas.size());
+  s.def("wheel_rows", [](nb::handle model, const Floats& steer_angles) {
+    swmr::RobotModel m;  // the fields wheel_rows reads
+    m.hip_positions = points(nb::cast<std::vector<Pair>>(model.attr("hip_positions")));
+    m.steer_offset = nb::cast<double>(model.attr("steer_offset"));
+    const std::size_t n = std::min(m.hip_positions.size(), steer_angles.size());
     std::vector<Vec3> f(n), g(n);
-    swmr::kinematics::wheel_rows(cs(h), d, cs(betas), ms(f), ms(g));
+    swmr::kinematics::wheel_rows(m, cs(steer_angles), ms(f), ms(g));
     std::vector<Triple> ft, gt;
     for (std::size_t i = 0; i < n; ++i) {
       ft.push_back(tup3(f[i]));
       gt.push_back(tup3(g[i]));
     }
     return std::make_tuple(ft, gt);
-  });
+  }, "model"_a, "steer_angles"_a);
   s.def("drive_rates_from_rows", [](const std::vector<Triple>& rows, const Floats& rates,
                                     const Triple& twist, double d, double rw) {
     std::vector<Vec3> r;
@@ -287,28 +303,29 @@ void bind_stages(nb::module_& m) {
   });
   s.def("next_icr", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
                        const Floats& lo, const Floats& hi, const Floats& sides,
-                       const std::vector<int>& sw, int drop, double dt,
-                       const std::map<int, double>& skip) {
+                       const std::vector<int>& sw, int drop, double dt, nb::handle skip) {
     const std::vector<Point> h = points(hips);
     const std::size_t n = h.size();
     swmr::wedges::WedgeWorkspace ws(n);
-    const auto has = bools(n, skip);
+    const std::vector<int> skipped = ints(skip);
+    const auto has = index_set(n, skipped);
     Floats used(n), rates(n);
     const auto r = swmr::wedges::next_icr(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
                                           switchable(sw), drop, dt, Span<const bool>(has.get(), n),
-                                          !skip.empty(), ws, ms(used), ms(rates));
+                                          !skipped.empty(), ws, ms(used), ms(rates));
     return std::make_tuple(tup(r.icr), used, static_cast<unsigned>(r.level),
                            r.has_rates ? std::optional<Floats>(rates) : std::nullopt,
                            r.relaxation);
-  });
+  }, "icr_ref"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a, "switchable"_a,
+     "drop"_a, "dt"_a, "skip"_a = nb::tuple());
   s.def("next_icr_projective", [](const Triple& ref, const ChartT& c, const std::vector<Pair>& hips,
                                   const Floats& anchor, const Floats& lo, const Floats& hi,
                                   const Floats& sides, const std::vector<int>& sw, int drop,
-                                  double dt, double length, const std::vector<int>& skip) {
+                                  double dt, double length, nb::handle skip) {
     const std::vector<Point> h = points(hips);
     const std::size_t n = h.size();
     swmr::wedges::WedgeWorkspace ws(n);
-    const auto skipped = index_set(n, skip);
+    const auto skipped = index_set(n, ints(skip));
     Floats used(n);
     const swmr::projective::Chart ch{sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
     const auto r = swmr::wedges::next_icr_projective(
@@ -317,11 +334,11 @@ void bind_stages(nb::module_& m) {
     return std::make_tuple(stup(r.icr), used, static_cast<unsigned>(r.level), nb::none(),
                            r.relaxation);
   }, "icr_ref"_a, "chart"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a,
-     "switchable"_a, "drop"_a, "dt"_a, "length"_a, "skip"_a = std::vector<int>());
+     "switchable"_a, "drop"_a, "dt"_a, "length"_a, "skip"_a = nb::tuple());
   s.def("qp_ladder", [](const Pair& ref, std::size_t num_wheels,
                         const std::function<std::vector<Triple>(int, double)>& wedge,
                         const Floats& sides, const std::vector<int>& sw, int drop,
-                        const std::vector<int>& skip, double relax_first) {
+                        nb::handle skip, double relax_first) {
     // The Python wedge(i, side) called from the C++ ladder; an exception it raises (or more
     // half-planes than a Wedge holds) is raised once the ladder returns.
     std::exception_ptr error;
@@ -338,7 +355,7 @@ void bind_stages(nb::module_& m) {
       return w;
     };
     swmr::wedges::WedgeWorkspace ws(num_wheels);
-    const auto skipped = index_set(num_wheels, skip);
+    const auto skipped = index_set(num_wheels, ints(skip));
     Floats used(num_wheels);
     const auto r = swmr::wedges::qp_ladder(pt(ref), num_wheels, fn, cs(sides), switchable(sw),
                                            drop, Span<const bool>(skipped.get(), num_wheels),
@@ -346,7 +363,7 @@ void bind_stages(nb::module_& m) {
     if (error) std::rethrow_exception(error);
     return std::make_tuple(tup(r.point), used, static_cast<unsigned>(r.level), r.relaxation);
   }, "icr_ref"_a, "num_wheels"_a, "wedge"_a, "sides"_a, "switchable"_a, "drop"_a,
-     "skip"_a = std::vector<int>(), "relax_first"_a = 0.0);
+     "skip"_a = nb::tuple(), "relax_first"_a = 0.0);
   s.def("zone_reference", [](const Pair& cur, const Pair& want, const std::vector<Pair>& hips,
                              const Floats& anchor, const std::pair<double, int>& nearest,
                              double zone_radius, bool settle, bool settle_own_hip) {
@@ -397,10 +414,15 @@ void bind_stages(nb::module_& m) {
                                                             length);
     return std::make_tuple(tup3(r.first), r.second);
   });
-  s.def("check_command", [](std::optional<Triple> cmd, std::optional<Triple> acc, bool given,
-                            const Triple& last, double age, double dt, double timeout,
-                            double vmax, double wmax) {
-    // given: twist_des is not None; cmd/acc None: as_vec3 rejected it (acc: zero if absent).
+  s.def("check_command", [](nb::handle twist_des, nb::handle twist_acc_des, const Triple& last,
+                            double age, double dt, double timeout, double vmax, double wmax) {
+    // guards.as_vec3 reads the commands (None where it rejects one); an absent
+    // twist_acc_des is zero.
+    const nb::object as_vec3 = nb::module_::import_("swmr.guards").attr("as_vec3");
+    const bool given = !twist_des.is_none();
+    std::optional<Triple> cmd, acc = Triple{0.0, 0.0, 0.0};
+    if (given) cmd = nb::cast<std::optional<Triple>>(as_vec3(twist_des));
+    if (given && !twist_acc_des.is_none()) acc = nb::cast<std::optional<Triple>>(as_vec3(twist_acc_des));
     swmr::guards::Command kind = !given ? swmr::guards::Command::none
                                  : (cmd && acc) ? swmr::guards::Command::given
                                                 : swmr::guards::Command::rejected;
@@ -408,7 +430,8 @@ void bind_stages(nb::module_& m) {
                                                v3(last), age, dt, timeout, vmax, wmax);
     return std::make_tuple(tup3(c.twist), tup3(c.twist_acc), tup3(c.accepted), c.age,
                            static_cast<unsigned>(c.status));
-  });
+  }, "twist_des"_a.none(), "twist_acc_des"_a.none(), "last_command"_a, "command_age"_a,
+     nb::kw_only(), "dt"_a, "command_timeout"_a, "linear_speed_max"_a, "angular_speed_max"_a);
   s.def("saturation_scale", [](const Triple& t, double v, double w) {
     return swmr::guards::saturation_scale(v3(t), v, w);
   });

@@ -390,8 +390,8 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   const auto [icr_ref, singular] = icr::icr_reference(
       icr_current, icr_desired, icr_rate_desired, hips, cv(anchor_, n), near_[0],
       params_.icr_gain, dt, params_.singular_zone_radius,
-      params_.singular_mode == SingularMode::settle, bounded ? &params_.icr_rate_max : nullptr,
-      bounded ? &params_.icr_radius_max : nullptr, params_.settle_own_hip);
+      params_.singular_mode == SingularMode::settle, params_.settle_own_hip,
+      bounded ? &params_.icr_rate_max : nullptr, bounded ? &params_.icr_radius_max : nullptr);
   // Eq. (12), narrowed by the enforced jerk and range limits.
   const limits::SteerRateBoundsReport bounds = _bounds(inp, lim);
   ic.dead_end = bounds.dead_end;
@@ -571,7 +571,6 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
                                    const Vec3& twist_acc_des,
                                    const Measurement& measured) noexcept {
   const std::size_t n = n_;
-  const Span<const Point> hips = cv(model_.hip_positions, n);
   const double dt = params_.dt, inv_dt = 1.0 / params_.dt;
   const EnforcedLimits lim = enforced_limits(model_, params_);
 
@@ -607,8 +606,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
     stall_age = held ? state_.stall_age + dt : 0.0;
     if (stall_age > params_.stall_time + guards::TIME_ROUNDOFF) st |= status::TWIST_STALLED;
   }
-  kinematics::wheel_rows(hips, model_.steer_offset, cv(betas_, n), mv(f_rows_, n),
-                         mv(g_rows_, n));
+  kinematics::wheel_rows(model_, cv(betas_, n), mv(f_rows_, n), mv(g_rows_, n));
   Vec3 twist = kinematics::project_to_null_space(_projection_rows(ic), xi_init,
                                                  params_.projection_damping);
   const double d = model_.steer_offset, rw = model_.wheel_radius;

@@ -202,8 +202,8 @@ std::pair<std::optional<Point>, std::optional<Point>> zone_reference(
 std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point icr_rate_desired,
                                      Span<const Point> hips, Span<const double> anchor,
                                      HipDistance nearest, double gain, double dt,
-                                     double zone_radius, bool settle, const double* rate_max,
-                                     const double* radius_max, bool settle_own_hip) noexcept {
+                                     double zone_radius, bool settle, bool settle_own_hip,
+                                     const double* rate_max, const double* radius_max) noexcept {
   const auto [zoned, settled] = zone_reference(icr_current, icr_desired, hips, anchor, nearest,
                                                zone_radius, settle, settle_own_hip);
   if (zoned) return {*zoned, true};

@@ -101,10 +101,11 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
 }
 
 
-void wheel_rows(Span<const Point> hips, double steer_offset, Span<const double> steer_angles,
-                Span<Vec3> f_rows, Span<Vec3> g_rows) noexcept {
-  const std::size_t n = std::min(hips.size(), steer_angles.size());
-  const double d = steer_offset;
+void wheel_rows(const RobotModel& model, Span<const double> steer_angles, Span<Vec3> f_rows,
+                Span<Vec3> g_rows) noexcept {
+  const Point* hips = model.hip_positions.data();
+  const std::size_t n = std::min(model.hip_positions.size(), steer_angles.size());
+  const double d = model.steer_offset;
   for (std::size_t i = 0; i < n; ++i) {
     const double hx = hips[i].x, hy = hips[i].y;
     const double c = std::cos(steer_angles[i]), s = std::sin(steer_angles[i]);

@@ -87,9 +87,9 @@ std::pair<Point, bool> icr_reference(Point icr_current, Point icr_desired, Point
                                      Span<const Point> hips, Span<const double> anchor,
                                      HipDistance nearest, double gain, double dt,
                                      double zone_radius, bool settle = false,
+                                     bool settle_own_hip = false,
                                      const double* rate_max = nullptr,
-                                     const double* radius_max = nullptr,
-                                     bool settle_own_hip = false) noexcept;
+                                     const double* radius_max = nullptr) noexcept;
 
 /// Eq. (14) from eq. (13)'s angles (angle_valid[i] false: None, the ICR on the hip):
 /// reduce_mod_pi(angles[i] - anchor_i) / t_s into out[i] (valid[i] false where None); a wheel

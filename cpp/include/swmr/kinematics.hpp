@@ -5,6 +5,7 @@
 
 #include <utility>
 
+#include "swmr/model.hpp"
 #include "swmr/types.hpp"
 
 namespace swmr {
@@ -41,9 +42,9 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
 
 
 /// (F rows, G rows) of eqs. (1), (2) for every wheel, sharing each wheel's cos and sin; written
-/// to f_rows[0 .. n), g_rows[0 .. n), n = min(hips, steer_angles).
-void wheel_rows(Span<const Point> hips, double steer_offset, Span<const double> steer_angles,
-                Span<Vec3> f_rows, Span<Vec3> g_rows) noexcept;
+/// to f_rows[0 .. n), g_rows[0 .. n), n = min(model's hips, steer_angles).
+void wheel_rows(const RobotModel& model, Span<const double> steer_angles, Span<Vec3> f_rows,
+                Span<Vec3> g_rows) noexcept;
 
 /// Drive rates of eq. (5) from the rows f_i of F: (f_i xi_dot + d beta_dot_i) / r_w.
 void drive_rates_from_rows(Span<const Vec3> rolling_rows, Span<const double> steer_rates,
