@@ -10,13 +10,21 @@ import pytest
 from hypothesis import given, strategies as st
 
 import swmr
+from swmr.braking import approach_rate
 from swmr.limits import (
+    JerkLimit,
+    RangeLimit,
+    RateAccelLimit,
+    SteerLimit,
+    braking_rate,
     braking_travel,
     dead_end_rate,
     drive_scale,
     eq12_rate_interval,
     jerk_rate_interval,
     range_rate_interval,
+    steer_limits,
+    steer_limits_of,
     steer_rate_bounds,
 )
 from swmr.metrics import compute_metrics
@@ -250,7 +258,7 @@ def test_a_bound_missed_by_round_off_brakes_within_the_jerk_limit():
     vmax, amax, jmax = 0.001, 2.2206143174550976, 0.20726930369603816
     lo, hi = jerk_rate_interval(prev, acc, vmax, amax, jmax, dt)
     assert lo > hi  # by round-off only
-    bounds = steer_rate_bounds([1.79], [prev], [acc], rate_max=vmax, accel_max=amax, dt=dt, jerk_max=jmax)
+    bounds = steer_rate_bounds([1.79], [prev], [acc], steer_limits_of(vmax, amax, dt, jerk_max=jmax))
     assert bounds.dead_end and not bounds.beyond_stop
     r = bounds.lo[0]
     assert bounds.lo == bounds.hi and vmax <= r <= vmax * (1 + 1e-15)  # v_max, to round-off
@@ -422,3 +430,133 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
         assert first is None
     if "range" in record.stem:
         assert BEYOND in flags
+
+
+# ----- the steer limits as objects (SteerLimit.interval / .braking) ---------------------------
+def test_rate_accel_limit_is_eq12_intersected():
+    lim = RateAccelLimit(2.0, 25.0, DT)
+    assert lim.interval(0.3, 1.9, 7.0, -math.inf, math.inf) == eq12_rate_interval(1.9, 2.0, 25.0, DT)
+    assert lim.interval(0.3, 0.0, 0.0, -0.1, 0.2) == (-0.1, 0.2)  # within eq. (12)'s +-0.625
+    assert lim.interval(0.3, 0.0, 0.0, 0.5, 3.0) == (0.5, 0.625)
+    assert lim.braking(0.3, 5.0, 0.0, -math.inf, math.inf) == (1.375, 2.0, False)
+    assert not RateAccelLimit.uses_anchor
+
+
+def test_jerk_limit_is_the_jerk_interval_of_the_clamped_rate():
+    lim = JerkLimit(2.0, 25.0, 100.0, DT)
+    lo, hi = lim.interval(0.0, 0.0, 0.0, -math.inf, math.inf)
+    assert (lo, hi) == jerk_rate_interval(0.0, 0.0, 2.0, 25.0, 100.0, DT)
+    assert hi == pytest.approx(100.0 * DT * DT) and lo == pytest.approx(-hi)
+    # the previous command is clamped to +-v_max first (as eq. 12 does)
+    assert lim.interval(0.0, 3.0, 0.0, -9.0, 9.0) == jerk_rate_interval(2.0, 0.0, 2.0, 25.0, 100.0, DT)
+    assert lim.interval(0.0, 0.0, 0.0, 0.01, 1.0) == (0.01, hi)
+    assert lim.interval(0.0, 0.0, 0.0, 0.01, 0.02) == (0.01, 0.02)
+    planned = JerkLimit(2.0, 25.0, 100.0, DT, plan_jerk=10.0)
+    assert planned.interval(0.0, 1.9, 2.0, -9.0, 9.0) == jerk_rate_interval(1.9, 2.0, 2.0, 25.0, 100.0, DT, 10.0)
+    assert not JerkLimit.uses_anchor
+
+
+def test_jerk_limit_braking_keeps_the_jerk_box_or_the_nearest_rate():
+    lim = JerkLimit(2.0, 25.0, 100.0, DT)
+    step = 100.0 * DT * DT  # the jerk box's half-width around r_prev + t_s a_prev
+    # where the jerk interval meets [lo, hi]: that intersection, as the interval
+    assert lim.braking(0.0, 0.0, 0.0, -1.0, 1.0) == (*lim.interval(0.0, 0.0, 0.0, -1.0, 1.0), False)
+    # no viable jerk command (too fast toward v_max to ramp down), [lo, hi] meets the box:
+    # the box within [lo, hi]
+    jlo, jhi = lim.interval(0.0, 1.9, 20.0, -1.0, 2.35)
+    assert jlo > jhi
+    lo, hi, stop = lim.braking(0.0, 1.9, 20.0, -1.0, 2.35)
+    box = (1.9 + DT * 20.0 - step, 1.9 + DT * 20.0 + step)
+    assert not stop and (lo, hi) == (box[0], 2.35)
+    # [lo, hi] entirely below the box: its top (the rate and acceleration limits come first)
+    assert lim.braking(0.0, 0.0, 20.0, -0.5, 0.1) == (0.1, 0.1, False)
+    # ... by round-off only: the box's edge (the jerk kept, the rate limit met to round-off)
+    edge = 0.0 + DT * 20.0 - step
+    assert lim.braking(0.0, 0.0, 20.0, -0.5, edge * (1 - 1e-14)) == (edge, edge, False)
+
+
+def test_range_limit_keeps_the_stops_while_braking():
+    lim = RangeLimit(-1.0, 1.0, 2.0, 25.0, math.inf, DT)
+    lo, hi = lim.interval(0.95, 1.0, 0.0, 0.375, 1.625)
+    assert (lo, hi) == range_rate_interval(0.95, 1.0, 0.375, 1.625, -1.0, 1.0, 25.0, math.inf, DT)
+    assert lo == 0.375 and hi < 1.625
+    assert 0.95 + DT * hi + braking_travel(hi, (hi - 1.0) / DT, 25.0, math.inf, DT) <= 1.0 + TOL
+    assert lim.interval(0.0, 0.0, 0.0, -0.1, 0.1) == (-0.1, 0.1)  # far from both stops
+    assert lim.braking(0.0, 0.0, 0.0, -0.1, 0.1) == (-0.1, 0.1, False)
+    assert RangeLimit.uses_anchor
+
+
+def test_range_limit_braking_steers_a_wheel_beyond_a_stop_back():
+    lim = RangeLimit(-1.0, 1.0, 2.0, 25.0, math.inf, DT)
+    lo, hi = eq12_rate_interval(0.0, 2.0, 25.0, DT)
+    assert lim.interval(1.5, 0.0, 0.0, lo, hi)[0] > lim.interval(1.5, 0.0, 0.0, lo, hi)[1]
+    r, r2, stop = lim.braking(1.5, 0.0, 0.0, lo, hi)
+    assert stop and r == r2 == approach_rate(1.0 - 1.5, 0.0, lo, hi, 25.0, math.inf, DT)
+    assert lo <= r < 0.0  # back toward the inside, within eq. (12)
+    r, _, stop = lim.braking(-1.5, 0.0, 0.0, lo, hi)  # beyond the lower stop: upward
+    assert stop and 0.0 < r <= hi
+
+
+def test_braking_rate_is_the_rate_nearest_zero_unless_a_limit_leaves_none():
+    limits = steer_limits_of(2.0, 25.0, DT, angle_min=-1.0, angle_max=1.0)
+    assert braking_rate(limits, 0.0, 1.0, 0.0) == (0.375, False)  # eq. (12)'s hardest braking
+    assert braking_rate(limits, 0.0, -0.2, 0.0) == (0.0, False)
+    r, stop = braking_rate(limits, 1.5, 0.0, 0.0)
+    assert stop and r == limits[1].braking(1.5, 0.0, 0.0, -0.625, 0.625)[0]
+    assert dead_end_rate(1.5, 0.0, 0.0, rate_max=2.0, accel_max=25.0, dt=DT, angle_min=-1.0,
+                         angle_max=1.0) == (r, True)
+
+
+def _with_limits(model, **fields):
+    return dataclasses.replace(model, **fields)
+
+
+@pytest.mark.parametrize("params, model_fields, want", [
+    (swmr.ControllerParams(), {}, [RateAccelLimit]),  # the paper: eq. (12) only
+    (swmr.ControllerParams(), dict(steer_angle_min=-3.0, steer_angle_max=3.0),
+     [RateAccelLimit, RangeLimit]),  # enforce_steer_range is on by default
+    (swmr.ControllerParams(enforce_steer_range=False), dict(steer_angle_max=3.0), [RateAccelLimit]),
+    (swmr.ControllerParams.robust(), {}, [RateAccelLimit, JerkLimit]),
+    (swmr.ControllerParams.robust(), dict(steer_angle_min=-3.0),
+     [RateAccelLimit, JerkLimit, RangeLimit]),
+    (swmr.ControllerParams.robust(), dict(steer_jerk_max=math.inf), [RateAccelLimit]),
+    (swmr.ControllerParams.robust(enforce_steer_jerk=False, jerk_plan_share=1.0),
+     dict(steer_angle_max=3.0), [RateAccelLimit, RangeLimit]),
+])
+def test_the_active_steer_limits_follow_model_and_params(mpo700, params, model_fields, want):
+    model = _with_limits(mpo700, **model_fields)
+    limits = steer_limits(model, params)
+    assert [type(lim) for lim in limits] == want
+    vmax, amax, dt = model.steer_rate_max, model.steer_accel_max, params.dt
+    assert limits[0] == RateAccelLimit(vmax, amax, dt)
+    jerk = model.steer_jerk_max if JerkLimit in want else math.inf
+    ranged = RangeLimit in want
+    for lim in limits[1:]:
+        if isinstance(lim, JerkLimit):
+            plan = None if ranged else params.jerk_plan_share * jerk  # planned only without stops
+            assert lim == JerkLimit(vmax, amax, jerk, dt, plan)
+        else:
+            assert lim == RangeLimit(model.steer_angle_min, model.steer_angle_max, vmax, amax, jerk, dt)
+    lim = swmr.controller.enforced_limits(model, params)
+    assert lim.steer == limits and lim.steer_jerk_max == jerk
+    assert lim.steer_narrowed == (len(want) > 1) and (lim.stops is not None) == ranged
+
+
+def test_a_new_steer_limit_plugs_in_through_the_interface():
+    """A limit written outside the module (a symmetric cap |r| <= c) narrows the intervals
+    and is braked within by the same steer_rate_bounds, through interval() alone."""
+
+    @dataclasses.dataclass(frozen=True)
+    class Cap(SteerLimit):
+        cap: float
+
+        def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+            return max(lo, -self.cap), min(hi, self.cap)
+
+    limits = (RateAccelLimit(2.0, 25.0, DT), Cap(0.3))
+    b = steer_rate_bounds([0.0, 0.0], [0.0, 0.4], [], limits)
+    assert b.lo == [-0.3, eq12_rate_interval(0.4, 2.0, 25.0, DT)[0]] and b.hi == [0.3, 0.3]
+    assert not b.dead_end
+    # eq. (12) leaves [1.375, 2], the cap none of it: braking keeps eq. (12) (it comes first)
+    b = steer_rate_bounds([0.0], [2.0], [], limits)
+    assert b.dead_end and b.lo == b.hi == [1.375] and not b.beyond_stop

@@ -7,6 +7,7 @@ Unit tests of :mod:`swmr.braking` and :func:`swmr.icr.least_squares_icr`, the ne
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -274,14 +275,19 @@ def test_a_wheel_driven_at_its_stop_never_dead_ends_with_the_planned_jerk():
     viability brakes at the full jerk, so the planned ramp-down must not apply to wheels with
     stops (with it this drive reached a state with no viable command after 18 steps, and the
     fallback braked beyond the jerk limit: a fuzz finding)."""
-    from swmr.core.limits import steer_rate_bounds
+    from swmr.core.limits import JerkLimit, steer_limits, steer_rate_bounds
 
     vmax, amax, jerk, dt, top = 4.3916, 58.383, 2335.33, 0.025, 1.5 * math.pi
+    model = dataclasses.replace(swmr.robots.mpo700(), steer_rate_max=vmax, steer_accel_max=amax,
+                                steer_jerk_max=jerk, steer_angle_min=-math.pi, steer_angle_max=top)
+    params = swmr.ControllerParams.robust(dt=dt)
+    assert params.jerk_plan_share == 0.1
+    limits = steer_limits(model, params)
+    jerk_limit = next(lim for lim in limits if isinstance(lim, JerkLimit))
+    assert jerk_limit.plan_jerk is None  # not planned: the wheel has stops
     angle, rate, accel = 3.0, 0.0, 0.0
     for _ in range(400):
-        b = steer_rate_bounds([angle], [rate], [accel], rate_max=vmax, accel_max=amax, dt=dt,
-                              jerk_max=jerk, angle_min=-math.pi, angle_max=top,
-                              jerk_plan=0.1 * jerk, accept_roundoff=True)
+        b = steer_rate_bounds([angle], [rate], [accel], limits, accept_roundoff=True)
         assert not b.dead_end
         r = b.hi[0]  # as fast toward the stop as allowed
         assert abs((r - rate) / dt - accel) <= jerk * dt * (1 + 1e-9) + 1e-6

@@ -159,33 +159,33 @@ def test_is_exact_translation():
 
 # ----- eq. (12) and the limits ------------------------------------------------------------
 def test_steer_rate_bounds_is_eq12_without_other_limits():
-    b = limits.steer_rate_bounds([0.0, 1.0, 2.0], [0.0, 1.9, -3.0], [], rate_max=2.0,
-                                 accel_max=25.0, dt=0.025)
+    b = limits.steer_rate_bounds([0.0, 1.0, 2.0], [0.0, 1.9, -3.0], [],
+                                 limits.steer_limits_of(2.0, 25.0, 0.025))
     assert b.lo == [-0.625, 1.275, -2.0] and b.hi == [0.625, 2.0, -1.375]
     assert b.anchor == [0.0, 1.0, 2.0] and not b.dead_end
 
 
 def test_steer_rate_bounds_jerk_narrows_and_range_stays_viable():
-    b = limits.steer_rate_bounds([0.0], [0.0], [0.0], rate_max=2.0, accel_max=25.0, dt=0.025,
-                                 jerk_max=100.0)
+    b = limits.steer_rate_bounds([0.0], [0.0], [0.0],
+                                 limits.steer_limits_of(2.0, 25.0, 0.025, jerk_max=100.0))
     assert b.hi[0] == pytest.approx(100.0 * 0.025 ** 2) and b.lo[0] == pytest.approx(-b.hi[0])
-    b = limits.steer_rate_bounds([0.95], [1.0], [0.0], rate_max=2.0, accel_max=25.0, dt=0.025,
-                                 angle_max=1.0)
+    b = limits.steer_rate_bounds([0.95], [1.0], [0.0],
+                                 limits.steer_limits_of(2.0, 25.0, 0.025, angle_max=1.0))
     assert not b.dead_end and b.hi[0] < 1.625  # narrowed below eq. (12)'s 1 + 25 * 0.025
     travel = 0.025 * b.hi[0] + limits.braking_travel(b.hi[0], (b.hi[0] - 1.0) / 0.025, 25.0, math.inf, 0.025)
     assert 0.95 + travel <= 1.0 + 1e-9
 
 
 def test_steer_rate_bounds_uses_the_fallback_anchor_or_brakes():
-    args = dict(rate_max=2.0, accel_max=25.0, dt=0.025, angle_max=1.0)
-    b = limits.steer_rate_bounds([1.5], [2.0], [0.0], fallback_anchor=[0.0], **args)
+    stop = limits.steer_limits_of(2.0, 25.0, 0.025, angle_max=1.0)
+    b = limits.steer_rate_bounds([1.5], [2.0], [0.0], stop, fallback_anchor=[0.0])
     assert b.anchor == [0.0] and not b.dead_end
-    b = limits.steer_rate_bounds([1.5], [2.0], [0.0], **args)
+    b = limits.steer_rate_bounds([1.5], [2.0], [0.0], stop)
     # Beyond the stop and moving outward: eq. (12)'s hardest braking, toward the inside.
     assert b.dead_end and b.beyond_stop and b.lo == b.hi == [1.375]
-    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], **args)  # at rest beyond it: back inside
+    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], stop)  # at rest beyond it: back inside
     assert b.dead_end and b.beyond_stop and -0.625 <= b.lo[0] == b.hi[0] < 0.0
-    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], fallback_anchor=[1.2], **args)
+    b = limits.steer_rate_bounds([1.5], [0.0], [0.0], stop, fallback_anchor=[1.2])
     assert b.anchor == [1.5] and b.beyond_stop  # the fallback beyond the stop too: no help
 
 
@@ -335,12 +335,13 @@ def test_steer_rate_bounds_accepts_a_round_off_interval_only_within_the_stops():
     upper stop it is a dead end, steered back (STEER_BEYOND_STOP)."""
     prev, acc = -12.367036645675357, -343.72556994288317
     lim = dict(rate_max=12.37562978492392, accel_max=86343.0598328873, dt=1e-4,
-               jerk_max=2577941.774571571, accept_roundoff=True)
+               jerk_max=2577941.774571571)
     lo, hi = limits.jerk_rate_interval(prev, acc, lim["rate_max"], lim["accel_max"],
                                        lim["jerk_max"], lim["dt"])
     assert hi < lo <= hi + 1e-12 * abs(hi)
-    b = limits.steer_rate_bounds([0.5], [prev], [acc], angle_max=1.2015670767103985, **lim)
+    stop = limits.steer_limits_of(lim["rate_max"], lim["accel_max"], lim["dt"],
+                                  jerk_max=lim["jerk_max"], angle_max=1.2015670767103985)
+    b = limits.steer_rate_bounds([0.5], [prev], [acc], stop, accept_roundoff=True)
     assert not b.dead_end and b.lo == b.hi == [lo]  # inside: the round-off is accepted
-    b = limits.steer_rate_bounds([3.211777694868393], [prev], [acc],
-                                 angle_max=1.2015670767103985, **lim)
+    b = limits.steer_rate_bounds([3.211777694868393], [prev], [acc], stop, accept_roundoff=True)
     assert b.dead_end and b.beyond_stop and b.lo == b.hi and b.lo[0] <= lo

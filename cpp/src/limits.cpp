@@ -206,19 +206,28 @@ bool uses_anchor(const SteerLimit& limit) noexcept {
 }
 
 SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept {
-  const double vmax = model.steer_rate_max, amax = model.steer_accel_max, dt = params.dt;
   const double jerk = params.enforce_steer_jerk ? model.steer_jerk_max : pymath::inf;
   const double amin_ = params.enforce_steer_range ? model.steer_angle_min : -pymath::inf;
   const double amax_ = params.enforce_steer_range ? model.steer_angle_max : pymath::inf;
   const bool ranged = std::isfinite(amin_) || std::isfinite(amax_);
+  const double plan = params.jerk_plan_share * jerk;
+  const bool planned = !(ranged || params.jerk_plan_share >= 1.0);
+  return steer_limits_of(model.steer_rate_max, model.steer_accel_max, params.dt, jerk, amin_,
+                         amax_, planned ? &plan : nullptr);
+}
+
+SteerLimits steer_limits_of(double rate_max, double accel_max, double dt, double jerk_max,
+                            double angle_min, double angle_max,
+                            const double* plan_jerk) noexcept {
   SteerLimits out;
-  out.push(RateAccelLimit{vmax, amax, dt});
-  if (std::isfinite(jerk)) {
-    std::optional<double> plan;
-    if (!(ranged || params.jerk_plan_share >= 1.0)) plan = params.jerk_plan_share * jerk;
-    out.push(JerkLimit{vmax, amax, jerk, dt, plan});
+  out.push(RateAccelLimit{rate_max, accel_max, dt});
+  if (std::isfinite(jerk_max)) {
+    out.push(JerkLimit{rate_max, accel_max, jerk_max, dt,
+                       plan_jerk ? std::optional<double>(*plan_jerk) : std::nullopt});
   }
-  if (ranged) out.push(RangeLimit{amin_, amax_, vmax, amax, jerk, dt});
+  if (std::isfinite(angle_min) || std::isfinite(angle_max)) {
+    out.push(RangeLimit{angle_min, angle_max, rate_max, accel_max, jerk_max, dt});
+  }
   return out;
 }
 
@@ -238,16 +247,9 @@ std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double pre
                                       double rate_max, double accel_max, double dt,
                                       double jerk_max, double angle_min, double angle_max,
                                       const double* plan_jerk) noexcept {
-  SteerLimits limits;
-  limits.push(RateAccelLimit{rate_max, accel_max, dt});
-  if (std::isfinite(jerk_max)) {
-    limits.push(JerkLimit{rate_max, accel_max, jerk_max, dt,
-                          plan_jerk ? std::optional<double>(*plan_jerk) : std::nullopt});
-  }
-  if (std::isfinite(angle_min) || std::isfinite(angle_max)) {
-    limits.push(RangeLimit{angle_min, angle_max, rate_max, accel_max, jerk_max, dt});
-  }
-  return braking_rate(limits, angle, prev_rate, prev_accel);
+  return braking_rate(steer_limits_of(rate_max, accel_max, dt, jerk_max, angle_min, angle_max,
+                                      plan_jerk),
+                      angle, prev_rate, prev_accel);
 }
 
 SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,

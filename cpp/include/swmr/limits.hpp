@@ -113,7 +113,7 @@ struct RangeLimit {
 };
 
 /// One enforced steer limit (limits.SteerLimit). A new limit: a struct above, an alternative
-/// here, and its line in steer_limits.
+/// here, and its line in steer_limits_of (limits.cpp).
 using SteerLimit = std::variant<RateAccelLimit, JerkLimit, RangeLimit>;
 
 /// The enforced steer limits in intersection order, eq. (12) first: a fixed array.
@@ -136,8 +136,15 @@ Braking braking(const SteerLimit& limit, double anchor, double prev_rate, double
                 double lo, double hi) noexcept;
 bool uses_anchor(const SteerLimit& limit) noexcept;
 
-/// The steer limits the step enforces with params, eq. (12) first (limits.steer_limits).
+/// The steer limits the step enforces with params (limits.steer_limits).
 SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept;
+
+/// The steer limits of these values, eq. (12) first, then a finite jerk_max (ramp-down
+/// planned at plan_jerk, nullptr: J), then finite stops (limits.steer_limits_of).
+SteerLimits steer_limits_of(double rate_max, double accel_max, double dt,
+                            double jerk_max = pymath::inf, double angle_min = -pymath::inf,
+                            double angle_max = pymath::inf,
+                            const double* plan_jerk = nullptr) noexcept;
 
 /// The steer-rate command of a wheel left without a viable command, and whether a limit left
 /// it none at all (.second: a steer stop; the wheel is steered back inside).

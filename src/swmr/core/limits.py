@@ -16,7 +16,7 @@ The steer limits are objects (:class:`SteerLimit`): each narrows a wheel's steer
 (``interval``) and says what it allows a wheel left without a viable command (``braking``).
 :func:`steer_limits` builds the tuple the step enforces from (model, params), eq. (12) first;
 :func:`steer_rate_bounds` intersects their intervals in that order. Adding a limit is a class
-here and a line in :func:`steer_limits` (and its mirror in ``cpp/src/limits.cpp``).
+here and its line in :func:`steer_limits_of` (and their mirrors in ``cpp/src/limits.cpp``).
 """
 
 from __future__ import annotations
@@ -231,7 +231,9 @@ class SteerLimit:
     ``braking`` is the limit's rule for a wheel left without a viable command (a dead end,
     :func:`braking_rate`): the interval it still allows within [lo, hi], and whether it left
     none (then lo = hi is the rate that steers the wheel back within it, and the others after
-    it are not asked). Without a braking rule of its own a limit brakes within its interval.
+    it are not asked). Without a braking rule of its own a limit brakes within its interval,
+    or, if that misses [lo, hi], at the rate of [lo, hi] nearest to it (the limits before it
+    come first).
 
     ``anchor`` is the angle the interval starts from [rad], ``prev_rate`` the previous
     steer-rate command [rad/s] (each limit clamps it to its +-v_max where it needs to),
@@ -250,8 +252,11 @@ class SteerLimit:
     def braking(
         self, anchor: float, prev_rate: float, prev_accel: float, lo: float, hi: float
     ) -> tuple[float, float, bool]:
-        lo, hi = self.interval(anchor, prev_rate, prev_accel, lo, hi)
-        return lo, hi, False
+        nlo, nhi = self.interval(anchor, prev_rate, prev_accel, lo, hi)
+        if nlo <= nhi:
+            return nlo, nhi, False
+        r = hi if nlo > hi else lo
+        return r, r, False
 
 
 @dataclass(frozen=True, slots=True)
@@ -265,6 +270,10 @@ class RateAccelLimit(SteerLimit):
     def interval(self, anchor, prev_rate, prev_accel, lo, hi):
         e_lo, e_hi = eq12_rate_interval(prev_rate, self.rate_max, self.accel_max, self.dt)
         return max(e_lo, lo), min(e_hi, hi)
+
+    def braking(self, anchor, prev_rate, prev_accel, lo, hi):
+        lo, hi = self.interval(anchor, prev_rate, prev_accel, lo, hi)  # never empty
+        return lo, hi, False
 
 
 @dataclass(frozen=True, slots=True)
@@ -354,22 +363,38 @@ class RangeLimit(SteerLimit):
 
 
 def steer_limits(model: RobotModel, params: ControllerParams) -> tuple[SteerLimit, ...]:
-    """The steer limits the step enforces with ``params``, in intersection order: eq. (12)
-    (the paper), then the model's jerk limit (``enforce_steer_jerk``, if finite) and its steer
-    stops (``enforce_steer_range``, if finite). The jerk limit's ramp-down is planned at
-    ``jerk_plan_share`` J only without stops: their viability brakes at the full jerk, which a
-    planned ramp-down may forbid (a wheel left at its stop with no viable command)."""
-    vmax, amax, dt = model.steer_rate_max, model.steer_accel_max, params.dt
+    """The steer limits the step enforces with ``params`` (:func:`steer_limits_of`): eq. (12)
+    (the paper), the model's jerk limit with ``enforce_steer_jerk`` and its steer stops with
+    ``enforce_steer_range``. The jerk limit's ramp-down is planned at ``jerk_plan_share`` J
+    only without stops: their viability brakes at the full jerk, which a planned ramp-down may
+    forbid (a wheel left at its stop with no viable command)."""
     jerk = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
     amin_, amax_ = ((model.steer_angle_min, model.steer_angle_max) if params.enforce_steer_range
                     else (-math.inf, math.inf))
     ranged = math.isfinite(amin_) or math.isfinite(amax_)
-    out: list[SteerLimit] = [RateAccelLimit(vmax, amax, dt)]
-    if math.isfinite(jerk):
-        plan = None if ranged or params.jerk_plan_share >= 1.0 else params.jerk_plan_share * jerk
-        out.append(JerkLimit(vmax, amax, jerk, dt, plan))
-    if ranged:
-        out.append(RangeLimit(amin_, amax_, vmax, amax, jerk, dt))
+    plan = None if ranged or params.jerk_plan_share >= 1.0 else params.jerk_plan_share * jerk
+    return steer_limits_of(model.steer_rate_max, model.steer_accel_max, params.dt,
+                           jerk_max=jerk, angle_min=amin_, angle_max=amax_, plan_jerk=plan)
+
+
+def steer_limits_of(
+    rate_max: float,
+    accel_max: float,
+    dt: float,
+    *,
+    jerk_max: float = math.inf,
+    angle_min: float = -math.inf,
+    angle_max: float = math.inf,
+    plan_jerk: float | None = None,
+) -> tuple[SteerLimit, ...]:
+    """The steer limits of these values, in intersection order: eq. (12)
+    (:class:`RateAccelLimit`), a finite ``jerk_max`` (:class:`JerkLimit`, its ramp-down planned
+    at ``plan_jerk``), finite stops (:class:`RangeLimit`, braking within the jerk limit)."""
+    out: list[SteerLimit] = [RateAccelLimit(rate_max, accel_max, dt)]
+    if math.isfinite(jerk_max):
+        out.append(JerkLimit(rate_max, accel_max, jerk_max, dt, plan_jerk))
+    if math.isfinite(angle_min) or math.isfinite(angle_max):
+        out.append(RangeLimit(angle_min, angle_max, rate_max, accel_max, jerk_max, dt))
     return tuple(out)
 
 
@@ -402,15 +427,11 @@ def dead_end_rate(
     angle_max: float = math.inf,
     plan_jerk: float | None = None,
 ) -> tuple[float, bool]:
-    """:func:`braking_rate` of eq. (12), a finite ``jerk_max`` (:class:`JerkLimit`, its
-    ramp-down planned at ``plan_jerk``) and finite stops (:class:`RangeLimit`), from their
-    values: the rate of a wheel left without a viable command, and whether a steer stop left
-    it there. It brakes within every limit of this step."""
-    limits: list[SteerLimit] = [RateAccelLimit(rate_max, accel_max, dt)]
-    if math.isfinite(jerk_max):
-        limits.append(JerkLimit(rate_max, accel_max, jerk_max, dt, plan_jerk))
-    if math.isfinite(angle_min) or math.isfinite(angle_max):
-        limits.append(RangeLimit(angle_min, angle_max, rate_max, accel_max, jerk_max, dt))
+    """:func:`braking_rate` of the limits of these values (:func:`steer_limits_of`): the
+    rate of a wheel left without a viable command, and whether a steer stop left it there. It
+    brakes within every limit of this step."""
+    limits = steer_limits_of(rate_max, accel_max, dt, jerk_max=jerk_max, angle_min=angle_min,
+                             angle_max=angle_max, plan_jerk=plan_jerk)
     return braking_rate(limits, angle, prev_rate, prev_accel)
 
 
