@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "check.hpp"
@@ -49,6 +51,12 @@ static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::dead_end_rate(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
+static_assert(noexcept(limits::steer_limits(RobotModel{}, ControllerParams{})));
+static_assert(noexcept(limits::braking_rate(limits::SteerLimits{}, 0, 0, 0)));
+// The enforced steer limits are a fixed array of plain values: building, copying and visiting
+// them allocates nothing.
+static_assert(std::is_trivially_copyable_v<limits::SteerLimits>);
+static_assert(limits::SteerLimits::capacity == std::variant_size_v<limits::SteerLimit>);
 static_assert(noexcept(std::declval<Controller&>().step(guards::Command::given, Vec3{}, Vec3{},
                                                        Measurement{})));
 
