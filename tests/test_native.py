@@ -17,6 +17,7 @@ bound in the test-only extension ``swmr._core_testing``, built with
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import random
@@ -887,10 +888,14 @@ def test_every_stage_matches_its_python_function():
     compared = {}
     for name, (py_fn, recorded) in _stage_calls().items():
         cpp_fn = _cpp_stage(name, py_fn)
+        signature = inspect.signature(py_fn)
         for args, kw in recorded:
             want = _normal(py_fn(*args, **kw))
             got = _normal(cpp_fn(*args, **kw))
             assert same(want, got), (name, args, kw, want, got)
+            if cpp_fn is getattr(_core.stages, name, None):  # every argument by its name
+                by_name = signature.bind(*args, **kw).arguments
+                assert same(want, _normal(cpp_fn(**by_name))), (name, by_name)
         compared[name] = len(recorded)
     # Every stage was reached, the rare ones too (robust limits, faults, the settling rule).
     assert min(compared.values()) >= 20, {k: v for k, v in compared.items() if v < 20}

@@ -1,6 +1,7 @@
 // swmr._core_testing.stages: the step's stage functions (beyond the leaves), with the Python
-// signatures' argument order, so tests/test_native.py can compare each stage with its Python
-// function directly (the whole step is compared through swmr.Controller(backend="native")).
+// signatures' argument order, names and defaults, so tests/test_native.py calls each stage
+// by name with its Python function's arguments, positional or named (the whole step is
+// compared through swmr.Controller(backend="native")).
 // Python None for an optional argument or result; per-wheel lists; NamedTuples as tuples.
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/function.h>
@@ -133,7 +134,7 @@ void bind_stages(nb::module_& m) {
     std::vector<std::pair<double, int>> r;
     for (const auto& e : out) r.emplace_back(e.distance, e.index);
     return r;
-  });
+  }, "hips"_a, "icr"_a);
   s.def("settle_target", [](const Pair& want, const Pair& cur, const std::vector<Pair>& hips,
                             const Floats& anchor, double zone)
             -> std::optional<std::tuple<Pair, int>> {
@@ -141,7 +142,7 @@ void bind_stages(nb::module_& m) {
     const auto t = swmr::icr::settle_target(pt(want), pt(cur), cs(h), cs(anchor), zone);
     if (!t) return std::nullopt;
     return std::make_tuple(tup(t->first), t->second);
-  });
+  }, "icr_desired"_a, "icr_current"_a, "hips"_a, "anchor"_a, "zone_radius"_a);
   s.def("icr_velocity_step", [](const Pair& cur, const Pair& want, const Pair& rate, double gain,
                                 double dt, std::optional<double> vmax, std::optional<double> rmax) {
     return tup(swmr::icr::icr_velocity_step(pt(cur), pt(want), pt(rate), gain, dt,
@@ -177,34 +178,37 @@ void bind_stages(nb::module_& m) {
     for (std::size_t i = 0; i < n; ++i) r.push_back(valid[i] ? std::optional<double>(out[i]) : std::nullopt);
     return r;
   }, "icr"_a, "hips"_a, "anchor"_a, "inv_dt"_a, "targets"_a = nb::none());
-  s.def("is_pure_translation", [](const Triple& t) { return swmr::icr::is_pure_translation(v3(t)); });
+  s.def("is_pure_translation", [](const Triple& t) { return swmr::icr::is_pure_translation(v3(t)); },
+        "twist_des"_a);
   s.def("least_squares_icr", [](const std::vector<Pair>& hips, const Floats& betas, double thr,
                                 double r) {
     const std::vector<Point> h = points(hips);
     return tup(swmr::icr::least_squares_icr(cs(h), cs(betas), thr, r));
-  });
-  s.def("stop_distance", &swmr::braking::stop_distance);
-  s.def("approach_rate", &swmr::braking::approach_rate);
+  }, "hips"_a, "steer_angles"_a, "parallel_threshold"_a, "icr_radius_max"_a);
+  s.def("stop_distance", &swmr::braking::stop_distance, "rate"_a, "accel"_a, "accel_max"_a,
+        "jerk_max"_a);
+  s.def("approach_rate", &swmr::braking::approach_rate, "delta"_a, "prev_rate"_a, "lo"_a, "hi"_a,
+        "accel_max"_a, "jerk_max"_a, "dt"_a);
   s.def("angles_toward", [](const std::vector<Pair>& aims, const Floats& anchor, const Pair& p) {
     const std::vector<Point> a = points(aims);
     Floats out(std::min(a.size(), anchor.size()));
     swmr::braking::angles_toward(cs(a), cs(anchor), pt(p), ms(out));
     return out;
-  });
+  }, "aim_points"_a, "anchor"_a, "icr"_a);
   s.def("translation_projection_angles", [](const Floats& anchor, const Pair& p) {
     Floats out(anchor.size());
     swmr::braking::translation_projection_angles(cs(anchor), pt(p), ms(out));
     return out;
-  });
+  }, "anchor"_a, "icr_des"_a);
   s.def("wheels_nearly_parallel", [](const std::vector<Pair>& hips, const Floats& anchor,
                                      const Pair& p, double r) {
     const std::vector<Point> h = points(hips);
     Floats scratch(anchor.size());
     return swmr::braking::wheels_nearly_parallel(cs(h), cs(anchor), pt(p), r, ms(scratch));
-  });
+  }, "hips"_a, "anchor"_a, "icr_desired"_a, "icr_radius_max"_a);
   s.def("is_exact_translation", [](const Triple& t, const Pair& c, double r) {
     return swmr::icr::is_exact_translation(v3(t), pt(c), r);
-  });
+  }, "twist_des"_a, "icr_current"_a, "icr_radius_max"_a);
   s.def("steer_rate_bounds", [](const Floats& anchor, const Floats& prev_rates,
                                 const Floats& prev_accels, nb::handle limits,
                                 std::optional<Floats> fallback_anchor, bool accept_roundoff) {
@@ -248,7 +252,7 @@ void bind_stages(nb::module_& m) {
       if (has[i]) out[static_cast<int>(i)] = target[i];
     }
     return out;
-  });
+  }, "hips"_a, "anchor"_a, "icr_desired"_a, "angle_min"_a, "angle_max"_a);
   s.def("limit_drive_rates", [](Floats drives, const Floats& steer_rates, const Triple& twist,
                                 const Floats& prev, double d, double rw, double vmax, double amax,
                                 double dt, bool brake) {
@@ -288,7 +292,7 @@ void bind_stages(nb::module_& m) {
     Floats out(std::min(r.size(), rates.size()));
     swmr::kinematics::drive_rates_from_rows(cs(r), cs(rates), v3(twist), d, rw, ms(out));
     return out;
-  });
+  }, "rolling_rows"_a, "steer_rates"_a, "twist"_a, "steer_offset"_a, "wheel_radius"_a);
   s.def("reachable_rates", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
                               const Floats& lo, const Floats& hi, const Floats& sides,
                               const std::vector<int>& sw, double inv_dt)
@@ -300,7 +304,8 @@ void bind_stages(nb::module_& m) {
       return std::nullopt;
     }
     return std::make_tuple(rates, used);
-  });
+  }, "icr"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a, "switchable"_a,
+     "inv_dt"_a);
   s.def("next_icr", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
                        const Floats& lo, const Floats& hi, const Floats& sides,
                        const std::vector<int>& sw, int drop, double dt, nb::handle skip) {
@@ -401,19 +406,19 @@ void bind_stages(nb::module_& m) {
     swmr::limits::unwinding_from_angles(cs(a.values), a.flags(), cs(anchor), amin_, amax_,
                                         Span<bool>(has.get(), n), ms(target));
     return targets_map(n, has.get(), target);
-  });
+  }, "angles"_a, "anchor"_a, "angle_min"_a, "angle_max"_a);
   s.def("nearest_angles", [](const OptFloats& angles, const Floats& anchor) {
     const Optionals a(angles);
     Floats out(std::min(a.n, anchor.size()));
     swmr::braking::nearest_angles(cs(a.values), a.flags(), cs(anchor), ms(out));
     return out;
-  });
+  }, "angles"_a, "anchor"_a);
   s.def("bound_twist_correction", [](const Triple& init, const Triple& prev, const Triple& des,
                                      double share, double length) {
     const auto r = swmr::kinematics::bound_twist_correction(v3(init), v3(prev), v3(des), share,
                                                             length);
     return std::make_tuple(tup3(r.first), r.second);
-  });
+  }, "twist_init"_a, "twist_prev"_a, "twist_des"_a, "share"_a, "length"_a);
   s.def("check_command", [](nb::handle twist_des, nb::handle twist_acc_des, const Triple& last,
                             double age, double dt, double timeout, double vmax, double wmax) {
     // guards.as_vec3 reads the commands (None where it rejects one); an absent
@@ -434,8 +439,8 @@ void bind_stages(nb::module_& m) {
      nb::kw_only(), "dt"_a, "command_timeout"_a, "linear_speed_max"_a, "angular_speed_max"_a);
   s.def("saturation_scale", [](const Triple& t, double v, double w) {
     return swmr::guards::saturation_scale(v3(t), v, w);
-  });
+  }, "twist"_a, "linear_speed_max"_a, "angular_speed_max"_a);
   s.def("overflowed", [](const Triple& t, const Floats& d) {
     return swmr::guards::overflowed(v3(t), cs(d));
-  });
+  }, "twist"_a, "drive_rates"_a);
 }
