@@ -560,3 +560,16 @@ def test_a_new_steer_limit_plugs_in_through_the_interface():
     # eq. (12) leaves [1.375, 2], the cap none of it: braking keeps eq. (12) (it comes first)
     b = steer_rate_bounds([0.0], [2.0], [], limits)
     assert b.dead_end and b.lo == b.hi == [1.375] and not b.beyond_stop
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_nan_previous_rate_set_from_outside_brakes(mpo700, backend):
+    """A state corrupted from outside (a previous steer rate of NaN) leaves eq. (12) no rate:
+    a dead end, braked at the rate nearest 0, on both backends."""
+    c = swmr.Controller(mpo700, swmr.ControllerParams(), backend=backend)
+    c.reset()
+    c.state = dataclasses.replace(c.state, steer_rates=(math.nan, 0.0, 0.0, 0.0))
+    out = c.step((0.3, 0.0, 0.2), None, swmr.JointState([0.0] * 4))
+    assert out.steer_rates[0] == 0.0 and all(map(math.isfinite, out.steer_rates))
+    assert swmr.Status.STEER_LIMITED in out.status
+    assert all(abs(r) <= mpo700.steer_accel_max * 0.025 + TOL for r in out.steer_rates[1:])
