@@ -1,10 +1,11 @@
 // The Python <-> C++ converters of the bindings (swmr._core and swmr._core_testing), once:
-// points as (x, y) tuples, twists and half-planes as 3-tuples, per-wheel lists, and the
+// points as (x, y) tuples, twists and half-planes as 3-tuples, per-wheel lists, the
 // RobotModel / ControllerParams dataclasses read field by field (their list is generated from
-// the Python schema: swmr/param_ranges.hpp).
+// the Python schema: swmr/param_ranges.hpp) and swmr.limits' steer limits.
 #pragma once
 
 #include <nanobind/nanobind.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 
 #include <optional>
@@ -12,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "swmr/limits.hpp"
 #include "swmr/model.hpp"
 #include "swmr/param_ranges.hpp"
 #include "swmr/projective.hpp"
@@ -132,6 +134,30 @@ inline nb::tuple params_fields() {
 #undef SWMR_NAME
 #undef SWMR_CHOICE_NAME
   return nb::tuple(names);
+}
+
+/// swmr.limits' steer limit objects (RateAccelLimit, JerkLimit, RangeLimit) as the C++
+/// structs of the same names and fields (a new limit: its line here).
+inline swmr::limits::SteerLimits steer_limits_from(nb::handle limits) {
+  namespace li = swmr::limits;
+  const auto f = [](nb::handle o, const char* name) { return nb::cast<double>(o.attr(name)); };
+  li::SteerLimits out;
+  for (nb::handle o : limits) {
+    if (out.size() == li::SteerLimits::capacity) throw nb::value_error("too many steer limits");
+    const std::string kind = nb::cast<std::string>(o.type().attr("__name__"));
+    if (kind == "RateAccelLimit") {
+      out.push(li::RateAccelLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "dt")});
+    } else if (kind == "JerkLimit") {
+      out.push(li::JerkLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt"),
+                             nb::cast<std::optional<double>>(o.attr("plan_jerk"))});
+    } else if (kind == "RangeLimit") {
+      out.push(li::RangeLimit{f(o, "angle_min"), f(o, "angle_max"), f(o, "rate_max"),
+                              f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt")});
+    } else {
+      throw nb::type_error(("steer limit " + kind + ": not in the C++ core").c_str());
+    }
+  }
+  return out;
 }
 
 }  // namespace swmr_py

@@ -8,7 +8,6 @@
 #include <nanobind/stl/map.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
-#include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
@@ -18,7 +17,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <string>
 #include <tuple>
 #include <vector>
 
@@ -95,30 +93,6 @@ std::unique_ptr<bool[]> index_set(std::size_t n, const std::vector<int>& indices
 std::vector<int> ints(nb::handle collection) {
   std::vector<int> out;
   for (nb::handle i : collection) out.push_back(nb::cast<int>(i));
-  return out;
-}
-
-// swmr.limits' steer limit objects (RateAccelLimit, JerkLimit, RangeLimit) as the C++ structs
-// of the same names and fields.
-swmr::limits::SteerLimits steer_limits_from(nb::handle limits) {
-  namespace li = swmr::limits;
-  const auto f = [](nb::handle o, const char* name) { return nb::cast<double>(o.attr(name)); };
-  li::SteerLimits out;
-  for (nb::handle o : limits) {
-    if (out.size() == li::SteerLimits::capacity) throw nb::value_error("too many steer limits");
-    const std::string kind = nb::cast<std::string>(o.type().attr("__name__"));
-    if (kind == "RateAccelLimit") {
-      out.push(li::RateAccelLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "dt")});
-    } else if (kind == "JerkLimit") {
-      out.push(li::JerkLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt"),
-                             nb::cast<std::optional<double>>(o.attr("plan_jerk"))});
-    } else if (kind == "RangeLimit") {
-      out.push(li::RangeLimit{f(o, "angle_min"), f(o, "angle_max"), f(o, "rate_max"),
-                              f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt")});
-    } else {
-      throw nb::type_error(("steer limit " + kind + ": not in the C++ core").c_str());
-    }
-  }
   return out;
 }
 
@@ -272,9 +246,7 @@ void bind_stages(nb::module_& m) {
   }, "twist_prev"_a, "twist_des"_a, "twist_measured"_a, "gain"_a, "dt"_a,
      "twist_acc_des"_a = nb::none());
   s.def("wheel_rows", [](nb::handle model, const Floats& steer_angles) {
-    swmr::RobotModel m;  // the fields wheel_rows reads
-    m.hip_positions = points(nb::cast<std::vector<Pair>>(model.attr("hip_positions")));
-    m.steer_offset = nb::cast<double>(model.attr("steer_offset"));
+    const swmr::RobotModel m = model_from(model);
     const std::size_t n = std::min(m.hip_positions.size(), steer_angles.size());
     std::vector<Vec3> f(n), g(n);
     swmr::kinematics::wheel_rows(m, cs(steer_angles), ms(f), ms(g));
