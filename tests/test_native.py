@@ -893,7 +893,7 @@ def test_every_stage_matches_its_python_function():
             want = _normal(py_fn(*args, **kw))
             got = _normal(cpp_fn(*args, **kw))
             assert same(want, got), (name, args, kw, want, got)
-            if cpp_fn is getattr(_core.stages, name, None):  # every argument by its name
+            if cpp_fn is getattr(_core_testing.stages, name, None):  # every argument by its name
                 by_name = signature.bind(*args, **kw).arguments
                 assert same(want, _normal(cpp_fn(**by_name))), (name, by_name)
         compared[name] = len(recorded)
