@@ -51,7 +51,8 @@ static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::dead_end_rate(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
-static_assert(noexcept(limits::steer_limits(RobotModel{}, ControllerParams{})));
+static_assert(noexcept(limits::steer_limits(std::declval<const RobotModel&>(),
+                                            std::declval<const ControllerParams&>())));
 static_assert(noexcept(limits::braking_rate(limits::SteerLimits{}, 0, 0, 0)));
 // The enforced steer limits are a fixed array of plain values: building, copying and visiting
 // them allocates nothing.
