@@ -112,7 +112,7 @@ struct Controller::IcrStages {
   limits::ClampReport clamp;
   int dropped = 0;          // the wheel the QP drops first (nearest ICR_curr)
   bool projection = false;  // eq. (16) projects on the lines at aim_angles_
-  bool beyond_stop = false;  // a wheel beyond a steer stop is steered back (dead_end_rate)
+  bool beyond_stop = false;  // a wheel beyond a steer stop is steered back (braking_rate)
 };
 
 Controller::Controller(RobotModel model, ControllerParams params)

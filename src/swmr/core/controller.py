@@ -352,7 +352,7 @@ class IcrStages(NamedTuple):
     clamp: ClampedRates | None
     dropped: int  # the wheel the QP drops first (nearest ICR_curr)
     projection_angles: list[float] | None  # the lines eq. (16) projects on, if not beta_ref
-    beyond_stop: bool = False  # a wheel beyond a steer stop is steered back (dead_end_rate)
+    beyond_stop: bool = False  # a wheel beyond a steer stop is steered back (braking_rate)
 
 
 def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
