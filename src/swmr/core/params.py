@@ -286,7 +286,7 @@ class ControllerParams:
 
     @classmethod
     def preset(cls, name: str, **overrides: object) -> "ControllerParams":
-        """The named configuration (:data:`PRESETS`: ``"paper"`` or ``"robust"``) with
+        """The named configuration (``PRESETS``: ``"paper"`` or ``"robust"``) with
         ``overrides``; the one place presets are resolved by name."""
         if name not in PRESETS:
             raise ConfigError(f"preset = {name!r}: expected one of {', '.join(map(repr, PRESETS))}")

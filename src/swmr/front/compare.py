@@ -49,7 +49,7 @@ CONFIG_NAMES = (*PRESETS, *BASELINES)
 
 
 def preset(name: str) -> ControllerParams:
-    """A named configuration of our controller (:data:`swmr.params.PRESETS`)."""
+    """A named configuration of our controller (``swmr.params.PRESETS``)."""
     if name not in PRESETS:
         raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
     return ControllerParams.preset(name)
