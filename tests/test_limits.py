@@ -128,6 +128,17 @@ def test_limit_drive_rates_brakes_with_a_consistent_twist():
     assert old.clamped and old.drive_rates == pytest.approx([49.0, 49.0]) and old.twist == (0.5, 0.0, 0.0)
 
 
+def test_a_braking_scale_beyond_the_doubles_falls_back_to_clamping():
+    """A twist so small that the braking scale overflows (free drives of 1e-320 against
+    wheels at speed): the [0, 1] search and the per-wheel clamp instead, every output finite."""
+    from swmr.limits import limit_drive_rates
+
+    out = limit_drive_rates([1e-320, -1e-320], [0.0, 0.0], (1e-320, 0.0, 0.0), [5.0, -5.0], steer_offset=0.0,
+                            wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT, brake=True)
+    assert all(math.isfinite(x) for x in (*out.twist, *out.drive_rates)) and out.clamped
+    assert out.drive_rates == pytest.approx([4.0, -4.0])
+
+
 def test_a_drive_limited_robot_brakes_rigidly_to_a_reversed_command(mpo700):
     """Full speed forward, then full speed backward: the drive limit brakes the base at its
     acceleration limit with every wheel on the twist (no DRIVE_CLAMPED, drives = f(beta) xi)."""

@@ -417,6 +417,7 @@ DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer
     return drive_scale(fr, co, prev_drive_rates, rate_max, amax, dt, b);
   };
   std::optional<double> s = scale(accel_max, brake);
+  if (brake && s && !std::isfinite(*s)) s = scale(accel_max, false);  // a near-zero twist
   if (s && *s == 1.0) return {};
   DriveReport rep;
   rep.scaled = s.has_value();

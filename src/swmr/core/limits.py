@@ -659,6 +659,8 @@ def limit_drive_rates(
     coupled = [steer_offset * r / wheel_radius for r in steer_rates]
     free = [dv - c for dv, c in zip(drive_rates, coupled)]
     s = drive_scale(free, coupled, prev, rate_max, accel_max, dt, brake)
+    if brake and s is not None and not math.isfinite(s):  # a near-zero twist: no braking scale
+        s = drive_scale(free, coupled, prev, rate_max, accel_max, dt)
     if s == 1.0:
         return LimitedDrives(twist, list(drive_rates), False, False)
     scaled, clamped = s is not None, s is None
