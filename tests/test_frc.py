@@ -55,25 +55,32 @@ def _discontinuous_commands(seed, steps):
         yield ChassisSpeeds(*cmd)
 
 
-def test_module_states_are_one_rigid_twist_and_steer_limits_hold():
+def test_module_states_are_one_rigid_twist_and_steer_and_drive_limits_hold():
     """4,000 periods of step commands (reversals, zero, random jumps every 1-25 periods),
-    modules following their targets with a lag and reporting wrapped angles."""
+    modules following their targets with a lag and reporting wrapped angles: every steer and
+    drive limit holds on every period; the module states are one rigid twist on every period
+    but those where no twist fits the drives' acceleration limits (DRIVE_CLAMPED)."""
     ctrl = _controller()
     measured = [SwerveModuleState(0.0, Rotation2d(0.0))] * 4
     actual = [0.0] * 4
-    prev_angles, prev_rates = [0.0] * 4, [0.0] * 4
-    residuals = []
+    prev_angles, prev_rates, prev_speeds = [0.0] * 4, [0.0] * 4, [0.0] * 4
+    residuals, clamped = [], 0
     for speeds in _discontinuous_commands(3, 4000):
         states, rates = ctrl.calculate(speeds, measured)
         assert len(states) == 4 and len(rates) == 4
-        residuals.append(_rigid_residual(states))
+        if ctrl.status & swmr.Status.DRIVE_CLAMPED:
+            clamped += 1
+        else:
+            residuals.append(_rigid_residual(states))
         for i, (s, r) in enumerate(zip(states, rates)):
             assert abs(r) <= RATE + 1e-9 and abs(r - prev_rates[i]) <= ACCEL * DT + 1e-9
             step = math.remainder(s.angle.radians() - prev_angles[i], 2 * math.pi)
             assert step == pytest.approx(DT * r, abs=1e-9)  # the angle moves by the rate, no more
             assert -math.pi < s.angle.radians() <= math.pi
+            assert abs(s.speed) <= 3.0 + 1e-9 and abs(s.speed - prev_speeds[i]) <= 8.0 * DT + 1e-9
             actual[i] += 0.7 * math.remainder(s.angle.radians() - actual[i], 2 * math.pi)  # a lagging module
         prev_angles, prev_rates = [s.angle.radians() for s in states], rates
+        prev_speeds = [s.speed for s in states]
         measured = [SwerveModuleState(s.speed, Rotation2d(a)) for s, a in zip(states, actual)]
     # One rigid twist, to the controller's no-skid residual: ~1e-7 m/s on most periods; on the
     # few where the steer limits leave no exactly concurrent angles (measured here: 1 % above
@@ -82,6 +89,9 @@ def test_module_states_are_one_rigid_twist_and_steer_limits_hold():
     assert residuals[len(residuals) // 2] < 1e-6
     assert residuals[int(0.99 * len(residuals))] < 1e-4
     assert residuals[-1] < 5e-3
+    # Clamped (speeds within the limits, not one rigid twist) on 354 of these 4,000 periods of
+    # jumps at up to 3 m/s and 2 pi rad/s; on the FRC harness's driver scripts 4 of 1,900.
+    assert 0 < clamped < 0.1 * 4000
 
 
 class Clock:

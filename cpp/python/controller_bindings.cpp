@@ -485,10 +485,10 @@ class FrcController : public PyController {
       meas.steer_angles = angles_.data();
       meas.steer_rates = zeros_.data();
       meas.drive_rates = drives_.data();
-      const swmr::StepResult& r = ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected,
-                                             twist, Vec3{0.0, 0.0, 0.0}, meas);
+      ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected, twist,
+                 Vec3{0.0, 0.0, 0.0}, meas);
       held_ = false;
-      speeds_of(r.twist);
+      speeds_of_drives();
       bool rest = true;
       for (std::size_t i = 0; i < n_; ++i) {
         if (!(std::fabs(out_[2 * i]) <= REST_SPEED)) rest = false;
@@ -530,6 +530,16 @@ class FrcController : public PyController {
       const Vec3 f = swmr::kinematics::f_row(hips_[i], 0.0, b);
       out_[2 * i] = f[0] * t[0] + f[1] * t[1] + f[2] * t[2];
       out_[2 * i + 1] = swmr::geometry::wrap_to_pi(b);
+    }
+  }
+
+  // frc.frc_step's speeds: the step's drive rates (within the drive limits) times r_w, and
+  // the wrapped angles.
+  void speeds_of_drives() {
+    const swmr::ControllerState& s = ctrl_.state();
+    for (std::size_t i = 0; i < n_; ++i) {
+      out_[2 * i] = s.drive_rates.values[i] * rw_;
+      out_[2 * i + 1] = swmr::geometry::wrap_to_pi(s.steer_angles[i]);
     }
   }
 

@@ -626,6 +626,11 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
                                       model_.drive_rate_max, model_.drive_accel_max, dt,
                                       mv(coupled_, n), mv(free_, n), _concurrent(ic));
     drive_given = true;
+    if (drive.clamped) {  // no twist fits the clamped drives: the one fitting them best (eq. 6)
+      for (std::size_t i = 0; i < n; ++i) coupled_[i] = rw * drives_[i] - d * rates_[i];
+      twist = kinematics::damped_least_squares(cv(f_rows_, n), cv(coupled_, n),
+                                               params_.odometry_damping);
+    }
   }
 
   st |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, ic.n_unwind > 0, ic.level,

@@ -45,7 +45,8 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
         DriverStationSim.setEnabled(True)
         DriverStationSim.notifyNewData()
         stepTiming(0.2)
-        previous, worst_rigid, worst_step, n = None, 0.0, 0.0, 0
+        previous, worst_rigid, worst_step, worst_accel, n = None, 0.0, 0.0, 0.0, 0
+        status = nt.getStringTopic("/swerve/status").subscribe("")
         path, last = 0.0, robot.drive.odometry.getPose()
         for k in range(400):  # 8 s
             if k % 10 == 0:  # a new stick position every 0.2 s, a step each time
@@ -57,10 +58,12 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
             stepTiming(PERIOD)
             states = setpoints.get()
             assert len(states) == 4
-            worst_rigid = max(worst_rigid, _twist_residual(states))
+            if "DRIVE_CLAMPED" not in status.get():  # no twist fits the drive limits: speeds within them
+                worst_rigid = max(worst_rigid, _twist_residual(states))
             if previous is not None:
                 for a, b in zip(states, previous):
                     worst_step = max(worst_step, abs(math.remainder(a.angle.radians() - b.angle.radians(), 2 * math.pi)))
+                    worst_accel = max(worst_accel, abs(a.speed - b.speed) / PERIOD)
             previous, n = states, n + 1
             pose = robot.drive.odometry.getPose()
             path, last = path + math.hypot(pose.x - last.x, pose.y - last.y), pose
@@ -68,10 +71,12 @@ def test_discontinuous_sticks_give_rigid_limited_module_states(control, robot):
         assert nt.getTopic("/swerve/setpoints").getTypeString() == "struct:SwerveModuleState[]"
         assert len(measured.get()) == 4
     assert n == 400
-    # One rigid twist on every period, to within the controller's no-skid residual (steps
-    # where the steer limits leave no exactly concurrent angles: < 1 mm/s at 3 m/s).
+    # One rigid twist on every period where a twist fits the drive limits, to within the
+    # controller's no-skid residual (steps where the steer limits leave no exactly concurrent
+    # angles: < 1 mm/s at 3 m/s).
     assert worst_rigid < 1e-3
     assert worst_step <= drivetrain.STEER_RATE_MAX * PERIOD + 1e-9  # the steer-rate limit
+    assert worst_accel <= drivetrain.DRIVE_ACCEL_MAX * (1 + 1e-9)  # the drive-acceleration limit
     assert path > 3.0  # it drove: path length (stick steps every 0.2 s, re-steering braked)
 
 

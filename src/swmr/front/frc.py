@@ -5,9 +5,11 @@
 it takes the desired ``ChassisSpeeds`` (robot-relative) and the measured
 ``SwerveModuleState`` of each module, and returns the module states for the next period and
 the steer-rate feed-forward of each module. Underneath is the ICR controller of Sorour et al.
-(RA-L 2017, :func:`swmr.controller.step`, with :func:`default_params`), so the module states
-always form one rigid twist (no wheel scrubs against the others, eqs. 2 and 16) and every
-steer rate and acceleration limit holds (eq. 12), whatever the driver does with the sticks.
+(RA-L 2017, :func:`swmr.controller.step`, with :func:`default_params`), so every steer rate
+and acceleration limit holds (eq. 12) and so do the module speed and acceleration limits given,
+whatever the driver does with the sticks, and the module states form one rigid twist (no wheel
+scrubs against the others, eqs. 2 and 16) on every period where a twist fits those drive
+limits (the others, status ``DRIVE_CLAMPED``: each speed clamped to its limits).
 
 What a drivetrain can rely on:
 
@@ -232,7 +234,8 @@ def frc_step(
 
     ``twist_des``: the ChassisSpeeds (vx, vy, omega); ``raw_angles`` [rad] and ``speeds``
     [m/s]: the measured module states. Returns the step's output, each module's speed [m/s]
-    (f(beta_i) xi_dot at the returned angles), and the new state. The compiled core's
+    (its drive rate times r_w: f(beta_i) xi_dot at the returned angles, within the drive
+    limits; where no twist fits them, ``DRIVE_CLAMPED``, the clamped drives), and the new state. The compiled core's
     ``FrcController.calculate`` is this function, bit for bit.
 
     * the raw angles are unwrapped onto the controller's (:func:`unwrap`);
@@ -259,7 +262,7 @@ def frc_step(
     twist = hold_twist(model, params, state.core.steer_angles) if zero and params.icr_space == "planar" else twist_des
     js = JointState(angles, None, drives)
     out, core = controller_step(model, params, state.core, twist, _ZERO, js)
-    v = module_speeds(model, out.steer_angles, out.twist)
+    v = [d * rw for d in out.drive_rates]  # eq. (5) within the drive limits (rigid unless DRIVE_CLAMPED)
     at_rest = all(abs(s) <= REST_SPEED for s in v)
     return out, v, FrcState(core=core, turns=turns, at_rest=at_rest)
 
@@ -541,9 +544,10 @@ class SwerveController:
         ``SwerveModuleState`` (speed [m/s], angle from the steer encoder, any 2 pi wrap).
         Returns ``(states, steer_rates)``: ``states[i].angle`` is where module i points at
         the end of the period (wrapped to (-pi, pi]), ``states[i].speed`` its wheel speed
-        [m/s] for the period (eq. 16's twist at those angles: one rigid twist for all
-        modules), and ``steer_rates[i]`` the rate that gets it there, within the steer
-        limits (feed it forward to the steer motor's controller).
+        [m/s] for the period (eq. 16's twist at those angles, within the drive limits: one
+        rigid twist for all modules unless ``DRIVE_CLAMPED``), and ``steer_rates[i]`` the
+        rate that gets it there, within the steer limits (a feed-forward for a steer loop
+        whose drive loop tracks as fast; see the how-to).
 
         The first call, and the first after a gap longer than ``params.command_timeout``,
         starts from ``measured`` (:meth:`reset`). A zero command holds the modules (see the
