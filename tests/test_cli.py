@@ -41,6 +41,15 @@ def test_simulate_any_robot_file(tmp_path, capsys):
     assert met["robot"] == "tri" and met["num_wheels"] == 3 and met["steps"] == 200
 
 
+def test_robot_option_takes_a_preset_name_or_names_both_kinds(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "--robot", "mpo700", "--duration", "0.5", "--no-plots", "--out", "o"]) == 0
+    capsys.readouterr()
+    assert main(["simulate", "--robot", "nosuch", "--duration", "0.5", "--no-plots", "--out", "p"]) == 1
+    err = capsys.readouterr().err
+    assert "--robot 'nosuch'" in err and "preset (mpo700)" in err and err.count("\n") == 1
+
+
 def test_robot_export_and_check(tmp_path, capsys):
     assert main(["robot", "export", "mpo700", "-o", str(tmp_path / "m.toml")]) == 0
     assert swmr.load_robot(tmp_path / "m.toml") == swmr.robots.mpo700()

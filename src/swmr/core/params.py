@@ -226,37 +226,39 @@ class ControllerParams:
     def robust(cls, **overrides: object) -> "ControllerParams":
         """The improvements beyond the paper, all on:
 
+        * ``icr_space="projective"``: the ICR on the projective plane (eqs. 7-14 on the unit
+          sphere, :mod:`swmr.projective`): no R_inf, a translation is the ICR at infinity, a
+          rotation that changes sign while translating passes through infinity instead of
+          through the base; ``icr_gain`` = 20/s and ``icr_rate_max`` = 30 (its speed on the
+          sphere of radius L), the approach to ICR* planned from the wheels' motion;
         * ``anchor="reference"``: eqs. (9), (12), (13) use the controller's own reference
           angles, so the wheel lines are always concurrent and the QP never becomes infeasible
           under joint lag; the reference is pulled toward the measured angles with time
           constant ``reference_sync_time`` = 2 s (so the position drift of velocity-controlled
           joints does not accumulate) and they detect divergence (``measurement_tolerance``);
         * ``twist_feedforward``: xi_ddot* is fed forward in eq. (15), with ``twist_gain`` =
-          10/s (the drive limits, enforced, bound how fast the twist may then change);
-        * ``icr_saturation="norm"``: eq. (7) saturates the ICR's distance, keeping its
-          direction, so a pure translation keeps its heading; the ICR velocity of eq. (10) is
-          bounded as a whole by ``icr_rate_max`` and ICR_ref kept within ``icr_radius_max``,
-          which lets ``icr_gain`` be 20/s (paper 3.7/s) without the ICR jumping through
-          infinity;
-        * ``exact_translation``: a pure translation, once its ICR reaches R_inf, is driven
-          with parallel wheels, so it is a straight line and not an arc of radius R_inf;
+          10/s (the drive limits, enforced, bound how fast the twist may then change); the
+          correction beyond xi_dot* bounded (``twist_correction_max`` = 0.2, ``TWIST_STALLED``
+          after ``stall_time`` = 0.5 s);
         * ``project_without_dropped``: when the QP had to drop the wheel nearest the ICR,
           eq. (16) projects on the other wheels' constraints, so the base keeps moving (that
           wheel, the slowest contact, slips slightly) instead of freezing;
-        * ``singular_mode="settle"``: rotation about a hip settles on the singular zone's
-          boundary instead of being thrown across it every few samples;
+        * ``singular_mode="settle"`` with ``settle_own_hip``: rotation about a hip settles on
+          the singular zone's boundary (only for ICR*'s own hip) instead of being thrown across
+          it every few samples;
         * every limit of the model is enforced (drive rate and acceleration, steer jerk and
           range);
         * control at every period 1-25 ms (docs/howto/short-periods.md):
           ``steer_braking`` (a clamped eq. 14 rate follows the time-optimal stop at its eq. 13
           angle, :func:`swmr.braking.approach_rate`), ``jerk_plan_share`` = 0.1 (the jerk
           limit's v_max ramp-down planned at 10 % of the jerk, so the wheels coupled through
-          the ICR can follow), ``icr_least_squares`` (eq. 9 nearest to all axle lines),
-          ``steer_resync`` (after a dropped or relaxed QP, and for a zero command, the wheels
-          brake onto ICR_curr and eq. 16 projects on those lines), ``translation_handover``
-          (exact translation engaged on the wheels' spread, eq. 16 along their mean heading
-          meanwhile), ``settle_own_hip`` (the settling rule only for ICR*'s own hip) and
+          the ICR can follow), ``steer_resync`` (after a dropped or relaxed QP, and for a zero
+          command, the wheels brake onto ICR_curr and eq. 16 projects on those lines) and
           ``odometry_reference_rates`` (eq. 6's d beta_dot term from the commands).
+
+        The planar ICR's own options (``icr_saturation``, ``exact_translation``,
+        ``translation_handover``, ``icr_least_squares``) stay at the paper's values: the
+        projective ICR has no R_inf to saturate at.
 
         ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
         """

@@ -97,8 +97,9 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
 
 def _add_robot_options(p: argparse.ArgumentParser, with_preset: bool = True) -> None:
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--robot", metavar="ROBOT.toml|ROBOT.urdf",
-                   help="robot model file: TOML (see `swmr robot export`) or URDF (extra swmr[urdf])")
+    g.add_argument("--robot", metavar="ROBOT.toml|ROBOT.urdf|PRESET",
+                   help="robot model file: TOML (see `swmr robot export`) or URDF (extra swmr[urdf]), "
+                        f"or a preset name ({', '.join(sorted(PRESETS))})")
     if with_preset:
         g.add_argument("--preset", choices=sorted(PRESETS), help="built-in robot (default: mpo700)")
     _add_urdf_options(p)
@@ -304,8 +305,14 @@ def _check_scheduler(address: str) -> None:
 
 
 def _model(args):
-    if getattr(args, "robot", None):
-        return _model_from(args.robot, args)
+    robot = getattr(args, "robot", None)
+    if robot:
+        if robot in PRESETS and not Path(robot).exists():  # --robot mpo700: the preset, as in `swmr ros2`
+            return PRESETS[robot]()
+        if not Path(robot).exists():
+            raise ConfigError(f"--robot {robot!r}: neither an existing robot file (.toml or .urdf) "
+                              f"nor a preset ({', '.join(sorted(PRESETS))})")
+        return _model_from(robot, args)
     return PRESETS[getattr(args, "preset", None) or "mpo700"]()
 
 

@@ -116,13 +116,13 @@ def default_params(dt: float = 0.02) -> ControllerParams:
       steer rate (eq. 12's limits hold on the angle sequence itself; the robust default
       pulls the reference toward the encoders, which a position loop makes unnecessary;
       :class:`SwerveController` re-synchronises on the measurements after a gap instead);
-    * ``project_without_dropped=False``, ``steer_resync=False``, ``translation_handover=False``:
-      eq. (16) always projects on every wheel's no-skid constraint at the returned angles, so
-      the module states form one rigid twist (those robust options project on the lines the
-      wheels are converging to, which keeps the base moving at the price of a brief slip).
+    * ``project_without_dropped=False``, ``steer_resync=False``: eq. (16) always projects on
+      every wheel's no-skid constraint at the returned angles, so the module states form one
+      rigid twist (those robust options project on the lines the wheels are converging to,
+      which keeps the base moving at the price of a brief slip).
     """
     return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf,
-                                   steer_resync=False, translation_handover=False)
+                                   steer_resync=False)
 
 
 def hold_twist(model: RobotModel, params: ControllerParams, steer_angles: Sequence[float]) -> tuple[float, float, float]:
