@@ -50,6 +50,20 @@ def test_robot_option_takes_a_preset_name_or_names_both_kinds(tmp_path, capsys, 
     assert "--robot 'nosuch'" in err and "preset (mpo700)" in err and err.count("\n") == 1
 
 
+def test_an_unknown_option_is_reported_by_its_command_with_the_nearest_one(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["simulate", "--durration", "3"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("swmr simulate: error: unrecognized arguments: --durration 3 (did you mean --duration?)")
+    assert "see `swmr simulate --help`" in err and err.count("\n") == 1
+    with pytest.raises(SystemExit) as e:
+        main(["benchmark", "--nosuch"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "swmr benchmark: error:" in err and "did you mean" not in err
+
+
 def test_robot_export_and_check(tmp_path, capsys):
     assert main(["robot", "export", "mpo700", "-o", str(tmp_path / "m.toml")]) == 0
     assert swmr.load_robot(tmp_path / "m.toml") == swmr.robots.mpo700()

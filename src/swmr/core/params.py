@@ -302,7 +302,7 @@ class ControllerParams:
         """
         data = dict(data)
         preset = data.pop("preset", "paper")
-        check_keys(source, data.keys(), list(cls.__dataclass_fields__))
+        check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__])
         if preset not in PRESETS:
             raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
         return cls.preset(preset, **data)

@@ -1014,9 +1014,35 @@ def run_command(args) -> int:
         return EXIT_ERROR
 
 
+def _parse(argv: list[str] | None) -> argparse.Namespace:
+    """parse_args, with an unrecognised option reported by the command it was given to (its
+    usage pointer, and the nearest option it has)."""
+    import difflib
+
+    parser = build_parser()
+    args, extra = parser.parse_known_args(argv)
+    if not extra:
+        return args
+    sub = parser
+    for name in ("command", "robot_command"):
+        chosen = getattr(args, name, None)
+        actions = [a for a in sub._actions if isinstance(a, argparse._SubParsersAction)]
+        if chosen is None or not actions or chosen not in actions[0].choices:
+            break
+        sub = actions[0].choices[chosen]
+    message = f"unrecognized arguments: {' '.join(extra)}"
+    options = [o for a in sub._actions for o in a.option_strings if o.startswith("--")]
+    close = (difflib.get_close_matches(extra[0].split("=", 1)[0], options, n=1, cutoff=0.75)
+             if extra[0].startswith("-") else [])
+    if close:
+        message += f" (did you mean {close[0]}?)"
+    sub.error(message)
+    raise AssertionError("unreachable")  # pragma: no cover - error() exits
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args = _parse(argv)
     except KeyboardInterrupt:
         print("swmr: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
