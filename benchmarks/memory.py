@@ -11,6 +11,7 @@ arrays are all that grows; the CSV used to add ~6.5 kB per step, a ratio of ~18)
 
     python benchmarks/memory.py                       # 10k, 100k and 1M steps (~3 min here)
     python benchmarks/memory.py --steps 1000,20000    # quicker
+    python benchmarks/memory.py --write-docs          # the table into docs/concepts/_measured/memory.md
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import measured
 
 CHILD = r"""
 import json, resource, sys
@@ -86,7 +89,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="comma-separated run lengths in control periods (default: 10000,100000,1000000)")
     ap.add_argument("--dt", type=float, default=0.025, help="control period [s] (default: 0.025)")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON")
+    ap.add_argument("--write-docs", nargs="?", const=str(measured.MEASURED / "memory.md"), metavar="FILE",
+                    help="also write the table as Markdown, headed by the machine and the command "
+                         "(default FILE: docs/concepts/_measured/memory.md)")
     a = ap.parse_args(argv)
+    machine = measured.Machine()
     steps = sorted(int(float(s)) for s in a.steps.split(",") if s.strip())
     if not steps or steps[0] < 1:
         ap.error(f"--steps {a.steps!r}: give positive step counts")
@@ -96,6 +103,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{k:,} steps: peak {rows[-1]['peak'] / 1e6:.0f} MB ({rows[-1]['seconds']:.1f} s)",
               file=sys.stderr, flush=True)
     print(json.dumps(rows, indent=2) if a.json else table(rows))
+    if a.write_docs:
+        body = (f"One run per row: `swmr simulate --scenario random --no-plots` of the MPO-700 at "
+                f"t_s = {a.dt * 1e3:g} ms (metrics, log.npz and log.csv written) in a fresh process; time is "
+                "the whole process, start to exit.\n\n" + table(rows))
+        path = measured.write(a.write_docs, machine, measured.command_line(__file__), body)
+        print(f"wrote {path}", file=sys.stderr)
     return 0
 
 

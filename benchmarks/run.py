@@ -1,6 +1,9 @@
 """swmr performance benchmarks (not part of the unit tests: this machine is shared and noisy).
 
-    python benchmarks/run.py [--repeat 5] [--json results.json]
+    python benchmarks/run.py [--repeat 5] [--json results.json] [--write-docs [FILE]]
+
+``--write-docs`` writes the tables as Markdown, under a line naming the machine and the
+command, to docs/concepts/_measured/speed.md (included by docs/concepts/performance.md).
 
 Measures, in one run, with ratios against baselines measured in the same run:
 
@@ -35,6 +38,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
+import measured  # noqa: E402
 import swmr  # noqa: E402
 from swmr.core.qp import project_onto_polygon  # noqa: E402
 from swmr.core import wedges  # noqa: E402
@@ -54,6 +58,27 @@ def robots() -> dict[int, swmr.RobotModel]:
     from conftest import six_wheel, three_wheel
 
     return {3: three_wheel(), 4: swmr.robots.mpo700(), 6: six_wheel(), 8: polygon_robot(8), 12: polygon_robot(12)}
+
+
+# Where the robust configuration's cost goes (N = 4 only): robust() with the paper's planar ICR
+# instead of the projective one, and robust() without the steer-jerk limit and braking-aware
+# steering (the bisections).
+VARIANTS = {
+    "robust_planar": ("robust() with the planar ICR", {"icr_space": "planar"}),
+    "robust_nojerk": ("robust() without steer jerk and braking",
+                      {"enforce_steer_jerk": False, "steer_braking": False, "jerk_plan_share": 1.0}),
+}
+
+
+def configurations(n: int) -> list[tuple[str, swmr.ControllerParams]]:
+    """paper and robust for every N; the robust variants for N = 4."""
+    import dataclasses
+
+    robust = swmr.ControllerParams.robust()
+    out = [("paper", swmr.ControllerParams()), ("robust", robust)]
+    if n == 4:
+        out += [(name, dataclasses.replace(robust, **change)) for name, (_, change) in VARIANTS.items()]
+    return out
 
 
 def step_times(model, params, dt=0.025, backend="python") -> list[float]:
@@ -252,18 +277,18 @@ def native_figures(fleet, res, rep, calib, quick) -> dict:
         return {}
     out: dict = {"steps": {}, "cpp": {}}
     print("\ncompiled core (swmr._core), best of", rep, "runs, same steps as above:")
-    print(f"{'N':>3} {'config':>7} {'from Python median us':>22} {'p99 us':>8} {'p99/median':>10} "
+    print(f"{'N':>3} {'config':>13} {'from Python median us':>22} {'p99 us':>8} {'p99/median':>10} "
           f"{'C++ alone median us':>20} {'python/native':>13}")
     for n, model in fleet.items():
-        for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):
-            if name == "robust" and n != 4:
+        for name, params in configurations(n):
+            if name != "paper" and n != 4:
                 continue
             s = best_of(lambda: step_times(model, params, backend="native"), rep)
             c = best_of(lambda: cpp_step_times(model, params), rep)
             key = f"{name}_{n}"
             out["steps"][key], out["cpp"][key] = s, c
             py = res["steps"][key]["median"]
-            print(f"{n:>3} {name:>7} {s['median']:>22.2f} {s['p99']:>8.2f} {s['p99'] / s['median']:>10.2f} "
+            print(f"{n:>3} {name:>13} {s['median']:>22.2f} {s['p99']:>8.2f} {s['p99'] / s['median']:>10.2f} "
                   f"{c['median']:>20.3f} {py / s['median']:>12.1f}x")
     s4, c4 = out["steps"]["paper_4"], out["cpp"]["paper_4"]
     ratios = {
@@ -322,6 +347,48 @@ def _callgrind(code: str, *args: str) -> int:
     return int(re.search(r"Collected : (\d+)", out).group(1))
 
 
+_CG_NATIVE = """
+import sys, swmr
+m = swmr.robots.mpo700()
+tr = swmr.BenchmarkTrajectory(m)
+p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
+ctrl = swmr.Controller(m, p, backend="native"); ctrl.reset()
+ctrl._native.time_steps([tr(k * 0.025) for k in range(1200)] * (int(sys.argv[1]) // 1200))
+"""
+
+
+def native_instruction_counts(steps: int = 3600) -> dict:
+    """Instructions per C++ step (N = 4, paper and robust), counted by callgrind inside
+    ``swmr::Controller::step`` only, and the share of them spent in libm (sin, cos, atan2,
+    tanh, pow, ...)."""
+    import os
+    import re
+    import subprocess
+    import tempfile
+
+    res = {}
+    for cfg in ("paper", "robust"):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "cg.out")
+            subprocess.run(["valgrind", "--tool=callgrind", "--toggle-collect=swmr::Controller::step*",
+                            f"--callgrind-out-file={out}", sys.executable, "-c", _CG_NATIVE, str(steps), cfg],
+                           capture_output=True, text=True, check=True)
+            text = subprocess.run(["callgrind_annotate", "--inclusive=no", "--threshold=100", out],
+                                  capture_output=True, text=True, check=True).stdout
+        total = libm = 0
+        for line in text.splitlines():
+            m = re.match(r"\s*([\d,]+) \(\s*[\d.]+%\)\s+(.*)", line)
+            if not m:
+                continue
+            n, name = int(m.group(1).replace(",", "")), m.group(2)
+            if "PROGRAM TOTALS" in name:
+                total = n
+            elif "libm.so" in name or "/math/" in name or "ieee754" in name or "/fpu/" in name:
+                libm += n
+        res[cfg] = {"per_step": total / steps, "libm_share": libm / total if total else math.nan}
+    return res
+
+
 def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 3600) -> dict:
     """Instructions per benchmark step (paper for every N in ``wheels``, robust for N = 4) and
     per sum(range(1000)): independent of the machine's load, so comparable across runs and
@@ -340,6 +407,96 @@ def instruction_counts(wheels=(3, 4, 6, 8, 12), steps: int = 3600) -> dict:
     return res
 
 
+def _us(x: float) -> str:
+    """A time in microseconds with three significant figures."""
+    return f"{x:.2f}" if x < 10 else f"{x:.1f}" if x < 100 else f"{x:.0f}"
+
+
+def _s(x: float) -> str:
+    return f"{x:.3f}" if x < 1 else f"{x:.2f}"
+
+
+def markdown(res: dict, rep: int) -> str:
+    """The run's figures as Markdown tables (docs/concepts/_measured/speed.md)."""
+    nat = res.get("native") or {}
+    steps, nsteps, cpp = res["steps"], nat.get("steps", {}), nat.get("cpp", {})
+    dash = "—"
+    lines = [f"Best of {rep} runs; machine calibration `sum(range(1000))` = "
+             f"{res['calibration_sum_range_1000_us']:.2f} µs.", "",
+             "| measurement | Python step | compiled core, from Python | C++ step alone |",
+             "|---|---|---|---|"]
+    labels = {"paper": "paper", "robust": "robust", **{k: v[0] for k, v in VARIANTS.items()}}
+    for cfg, label in labels.items():
+        key = f"{cfg}_4"
+        if key not in steps:
+            continue
+        py = steps[key]
+        row = [f"N = 4 step, {label}: median / p99", f"{_us(py['median'])} / {_us(py['p99'])} µs"]
+        if key in nsteps:
+            s = nsteps[key]
+            row += [f"{_us(s['median'])} / {_us(s['p99'])} µs ({s['median'] / py['median']:.3f}×)",
+                    f"{_us(cpp[key]['median'])} µs"]
+        else:
+            row += [dash, dash]
+        lines.append("| " + " | ".join(row) + " |")
+    row = ["median, robust / paper (N = 4)", f"{steps['robust_4']['median'] / steps['paper_4']['median']:.1f}×"]
+    for table in (nsteps, cpp):
+        row.append(f"{table['robust_4']['median'] / table['paper_4']['median']:.1f}×"
+                   if {"robust_4", "paper_4"} <= set(table) else dash)
+    lines.append("| " + " | ".join(row) + " |")
+    others = [n for n in res["growth_vs_N4"] if int(n) != 4]
+    if others:
+        row = ["median relative to N = 4 (paper), N = " + ", ".join(str(n) for n in others),
+               ", ".join(f"{res['growth_vs_N4'][n]:.2f}" for n in others)]
+        for g in ("growth_vs_N4", "cpp_growth_vs_N4"):
+            row.append(", ".join(f"{nat[g][n]:.2f}" for n in others) if g in nat else dash)
+        lines.append("| " + " | ".join(row) + " |")
+    native_runs = {r["dt"]: r for r in nat.get("whole_benchmark", [])}
+    for r in res["whole_benchmark"]:
+        row = [f"30 s benchmark at {r['dt'] * 1e3:g} ms ({r['steps']:,} steps): controller time / "
+               "`simulate()`", f"{_s(r['controller_s'])} s / {_s(r['simulate_s'])} s"]
+        n = native_runs.get(r["dt"])
+        row += [f"{_s(n['controller_s'])} s / {_s(n['simulate_s'])} s" if n else dash, dash]
+        lines.append("| " + " | ".join(row) + " |")
+    if "cli_benchmark_2ms_s" in nat:
+        cli = nat["cli_benchmark_2ms_s"]
+        lines.append(f"| `swmr benchmark --dt 0.002` end to end | {cli['python']:.2f} s | "
+                     f"{cli['native']:.2f} s | {dash} |")
+
+    qp = res["qp"]
+    lines += ["", "The QP alone (Python, mean per problem) on the QPs of the N = 4 paper benchmark, and the "
+              "N = 4 paper step (Python) with each solver in place of the exact projection:", "",
+              "| | problems | exact projection (`swmr.qp`) | quadprog | daqp |", "|---|---|---|---|---|"]
+    for key, label in (("all", "every step's QP"), ("hard", "the QPs the reachable-ICR shortcut leaves")):
+        q = qp[key]
+        row = [label, f"{q['problems']:,}", f"{q['exact_us']:.2f} µs"]
+        for name in ("quadprog", "daqp"):
+            t = q.get(f"{name}_us")
+            row.append(f"{t:.2f} µs ({t / q['exact_us']:.1f}×)" if t else "not installed")
+        lines.append("| " + " | ".join(row) + " |")
+    base = steps["paper_4"]["median"]
+    row = ["N = 4 step, median", dash, f"{_us(base)} µs"]
+    for name in ("quadprog", "daqp"):
+        s = steps.get(f"paper_4_{name}")
+        row.append(f"{_us(s['median'])} µs ({s['median'] / base:.2f}×)" if s else "not installed")
+    lines.append("| " + " | ".join(row) + " |")
+    by_qp = res["paper_4_by_qp_calls"]
+    lines += ["", "N = 4 paper step (Python) by the number of QPs it solved: " + "; ".join(
+        f"{q}{'+' if int(q) == 3 else ''} QP{'s' if int(q) != 1 else ''}: {g['steps']:,} steps, median "
+        f"{_us(g['median'])} µs" for q, g in by_qp.items()) + "."]
+    ic = res.get("instructions_per_step")
+    if ic:
+        p4 = ic["paper"][4]
+        lines += ["", f"Instructions per Python step (callgrind; `sum(range(1000))` = {ic['calibration']:,.0f}): "
+                  f"N = 4 paper {p4:,.0f}, robust {ic['robust'][4]:,.0f}; paper relative to N = 4: "
+                  + ", ".join(f"N = {n}: {c / p4:.2f}" for n, c in ic["paper"].items()) + "."]
+        if "native" in ic:
+            lines += ["", "Instructions per C++ step alone, N = 4 (callgrind, inside `swmr::Controller::step`): "
+                      + "; ".join(f"{cfg} {c['per_step']:,.0f}, {c['libm_share']:.0%} of them in libm"
+                                  for cfg, c in ic["native"].items()) + "."]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -348,7 +505,11 @@ def main(argv=None) -> int:
                     help="also count instructions per step with valgrind's callgrind (deterministic; slow)")
     ap.add_argument("--quick", action="store_true",
                     help="one repeat, N = 3 and 4 only, no 2 ms run: checks the script, not the speed")
+    ap.add_argument("--write-docs", nargs="?", const=str(measured.MEASURED / "speed.md"), metavar="FILE",
+                    help="write the tables as Markdown, headed by the machine and the command "
+                         "(default FILE: docs/concepts/_measured/speed.md)")
     args = ap.parse_args(argv)
+    machine = measured.Machine()
     if args.quick:
         args.repeat = 1
     rep = args.repeat
@@ -358,10 +519,10 @@ def main(argv=None) -> int:
 
     print("controller step on the benchmark trajectory (ideal tracking), best of", rep,
           "(runs interleaved across N and configurations, so load changes hit all alike)")
-    print(f"{'N':>3} {'config':>7} {'median us':>10} {'p99 us':>8} {'max us':>8} {'median/calib':>13} {'median/N us':>12}")
+    print(f"{'N':>3} {'config':>13} {'median us':>10} {'p99 us':>8} {'max us':>8} {'median/calib':>13} {'median/N us':>12}")
     fleet = {n: m for n, m in robots().items() if not args.quick or n <= 4}
     cases = [(n, name, model, params) for n, model in fleet.items()
-             for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust()))]
+             for name, params in configurations(n)]
     best: dict = {}
     for _ in range(rep):
         for n, name, model, params in cases:
@@ -371,7 +532,7 @@ def main(argv=None) -> int:
                 best[key] = s
     for n, name, _, _ in cases:
         s = res["steps"][f"{name}_{n}"] = best[f"{name}_{n}"]
-        print(f"{n:>3} {name:>7} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
+        print(f"{n:>3} {name:>13} {s['median']:>10.1f} {s['p99']:>8.1f} {s['max']:>8.1f} "
               f"{s['median'] / calib:>13.2f} {s['median'] / n:>12.2f}")
     base = res["steps"]["paper_4"]["median"]
     growth = {n: res["steps"][f"paper_{n}"]["median"] / base for n in fleet}
@@ -429,8 +590,15 @@ def main(argv=None) -> int:
               f"({ic['robust'][4] / cal:.2f} calib)")
         print("  paper, relative to N = 4:", "  ".join(
             f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
+        if swmr.native.available():
+            ic["native"] = native_instruction_counts()
+            print("  C++ step alone, N = 4:", "; ".join(
+                f"{cfg} {c['per_step']:,.0f} ({c['libm_share']:.0%} in libm)" for cfg, c in ic["native"].items()))
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
+    if args.write_docs:
+        path = measured.write(args.write_docs, machine, measured.command_line(__file__), markdown(res, rep))
+        print(f"\nwrote {path}")
     return 0
 
 

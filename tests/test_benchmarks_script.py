@@ -11,8 +11,8 @@ SCRIPT = pathlib.Path(__file__).parent.parent / "benchmarks" / "run.py"
 
 
 def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
-    out = tmp_path / "r.json"
-    proc = subprocess.run([sys.executable, str(SCRIPT), "--quick", "--json", str(out)],
+    out, md = tmp_path / "r.json", tmp_path / "speed.md"
+    proc = subprocess.run([sys.executable, str(SCRIPT), "--quick", "--json", str(out), "--write-docs", str(md)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     res = json.loads(out.read_text())
@@ -24,9 +24,16 @@ def test_benchmark_script_runs_and_reports_every_measurement(tmp_path):
     by_qp = res["paper_4_by_qp_calls"]
     assert "0" in by_qp and sum(g["steps"] for g in by_qp.values()) == 1200
     assert "x slower" in proc.stdout and "calibration" in proc.stdout
+    # --write-docs: the machine line with the command, then the tables with this run's figures.
+    lines = md.read_text().splitlines()
+    assert lines[0].startswith("*Measured ") and " cores, " in lines[0] and "load average" in lines[0]
+    assert f"--write-docs {md}`" in lines[0] and f"swmr {swmr.__version__}" in lines[0]
+    text = md.read_text()
+    assert f"| {res['qp']['all']['problems']:,} | {res['qp']['all']['exact_us']:.2f} µs |" in text
+    assert "| N = 4 step, robust: median / p99 |" in text and "30 s benchmark at 25 ms (1,200 steps)" in text
 
 
-def test_memory_benchmark_runs_with_tiny_counts():
+def test_memory_benchmark_runs_with_tiny_counts(tmp_path):
     script = pathlib.Path(__file__).parent.parent / "benchmarks" / "memory.py"
     proc = subprocess.run([sys.executable, str(script), "--steps", "100,400", "--json"],
                           capture_output=True, text=True, timeout=120)
@@ -36,6 +43,10 @@ def test_memory_benchmark_runs_with_tiny_counts():
     per_step = swmr.log.log_bytes_per_step(4)
     for r in rows:
         assert r["peak"] > r["base"] > 0 and r["arrays"] == per_step * r["steps"] and r["csv"] > 0
-    proc = subprocess.run([sys.executable, str(script), "--steps", "100,400"], capture_output=True, text=True,
-                          timeout=120)
+    md = tmp_path / "memory.md"
+    proc = subprocess.run([sys.executable, str(script), "--steps", "100,400", "--write-docs", str(md)],
+                          capture_output=True, text=True, timeout=120)
     assert "| 400 |" in proc.stdout and "growth / arrays' growth" in proc.stdout
+    lines = md.read_text().splitlines()
+    assert lines[0].startswith("*Measured ") and "memory.py --steps 100,400 --write-docs" in lines[0]
+    assert "| 400 |" in md.read_text() and "| 10,000 |" not in md.read_text()

@@ -17,8 +17,12 @@ import swmr
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 README = ROOT / "README.md"
-PAGES = sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts)
-MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES]
+# Figures written by scripts (benchmarks/run.py --write-docs, benchmarks/memory.py --write-docs,
+# tools/time_quickstart.py), included by the pages rather than built as pages.
+MEASURED_DIR = DOCS / "concepts" / "_measured"
+MEASURED = sorted(MEASURED_DIR.glob("*.md"))
+PAGES = sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts and MEASURED_DIR not in p.parents)
+MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES, *MEASURED]
 
 # Modules documented on purpose elsewhere or not part of the API: the entry points and the
 # private validation helpers; the ROS 2 node's DDS types are documented by swmr.ros2node.
@@ -82,6 +86,38 @@ def test_readme_is_short_and_keeps_the_two_command_quick_start():
     ci = (ROOT / ".ci" / "run").read_text()
     assert commands[1].split("&& ", 1)[1] in ci, ".ci/run runs the README's test command"
 
+
+
+# benchmarks/measured.py writes this line first: date, command, CPU, cores, RAM, load, versions.
+_MACHINE_LINE = re.compile(
+    r"\*Measured \d{4}-\d{2}-\d{2} \d{2}:\d{2} UTC by `python (benchmarks|tools)/\w+\.py[^`]*` on .+, "
+    r"\d+ cores, \d+\.\d GiB RAM, load average \d+\.\d\d at the start; Python 3\.\d+\.\d+, swmr \S+\.\*")
+_INCLUDE = re.compile(r"^```\{include\}\s+(\S+)\s*$", re.M)
+
+
+def test_measured_files_name_their_machine_and_are_included():
+    names = {p.name for p in MEASURED}
+    assert {"speed.md", "memory.md", "quickstart.md"} <= names, sorted(names)
+    included = {(page.parent / target).resolve() for page in PAGES
+                for target in _INCLUDE.findall(page.read_text())}
+    for path in MEASURED:
+        first = path.read_text().splitlines()[0]
+        assert _MACHINE_LINE.fullmatch(first), f"{path.name}: first line is not the machine line: {first}"
+        assert path.resolve() in included, f"{path.name} is included by no page of docs/"
+    assert not _MACHINE_LINE.fullmatch("*Measured 2026-12-16 18:00 UTC by `python run.py` on a machine.*")
+
+
+_HAND_COPIED = re.compile(r"\d[\d.,]*\s*(µs|us|min|MB|GB)\b|\d-core")
+
+
+@pytest.mark.parametrize("path", [README, DOCS / "install.md", DOCS / "concepts" / "performance.md"],
+                         ids=lambda p: str(p.relative_to(ROOT)))
+def test_timings_come_from_the_measured_files(path):
+    """The README and the pages on installing and performance quote no timing or memory figure
+    of their own: those are in the measured files the scripts write."""
+    text = _FENCE.sub("", path.read_text())
+    hits = [line.strip() for line in text.splitlines() if _HAND_COPIED.search(line)]
+    assert not hits, f"{path.relative_to(ROOT)}: figures not written by a script: {hits}"
 
 
 _ISSUE = re.compile(r"\bissues?\s*#?\s*\d+|(?<![\w&/])#\d+\b", re.I)
