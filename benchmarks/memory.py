@@ -9,7 +9,7 @@ not grow with the run. The table prints, per run, the peak, the arrays, the rest
 ratio of the peak's growth to the arrays' growth from the shortest run (1.0 would mean the
 arrays are all that grows; the CSV used to add ~6.5 kB per step, a ratio of ~18).
 
-    python benchmarks/memory.py                       # 10k, 100k and 1M steps (~3 min here)
+    python benchmarks/memory.py                       # 10k, 100k and 1M steps (minutes: see the time column)
     python benchmarks/memory.py --steps 1000,20000    # quicker
     python benchmarks/memory.py --write-docs          # the table into docs/concepts/_measured/memory.md
 """

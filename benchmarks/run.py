@@ -135,7 +135,8 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
 
 def summary(samples: list[float]) -> dict:
     s = sorted(samples)
-    return {"median": statistics.median(s), "p99": s[int(0.99 * (len(s) - 1))], "max": s[-1]}
+    return {"median": statistics.median(s), "p99": s[int(0.99 * (len(s) - 1))], "max": s[-1],
+            "mean": statistics.fmean(s)}
 
 
 def best_of(fn, repeat):
@@ -474,11 +475,11 @@ def markdown(res: dict, rep: int) -> str:
             t = q.get(f"{name}_us")
             row.append(f"{t:.2f} µs ({t / q['exact_us']:.1f}×)" if t else "not installed")
         lines.append("| " + " | ".join(row) + " |")
-    base = steps["paper_4"]["median"]
-    row = ["N = 4 step, median", dash, f"{_us(base)} µs"]
+    base = steps["paper_4_exact_swap_baseline"]["mean"]
+    row = ["N = 4 step, mean (runs interleaved)", dash, f"{_us(base)} µs"]
     for name in ("quadprog", "daqp"):
         s = steps.get(f"paper_4_{name}")
-        row.append(f"{_us(s['median'])} µs ({s['median'] / base:.2f}×)" if s else "not installed")
+        row.append(f"{_us(s['mean'])} µs ({s['mean'] / base:.2f}×)" if s else "not installed")
     lines.append("| " + " | ".join(row) + " |")
     by_qp = res["paper_4_by_qp_calls"]
     lines += ["", "N = 4 paper step (Python) by the number of QPs it solved: " + "; ".join(
@@ -565,14 +566,29 @@ def main(argv=None) -> int:
             line += f"; {name} {t:.2f} us ({t / ours:.1f}x slower)"
         print(line)
     res["qp"] = qp_res
-    for name, fn in (("quadprog", quadprog_project), ("daqp", daqp_project)):
-        try:
-            s = best_of(lambda: with_solver(fn, lambda: step_times(mpo, swmr.ControllerParams())), rep)
-        except ImportError:
-            continue
-        res["steps"][f"paper_4_{name}"] = s
-        print(f"N = 4 step with the QP by {name}: median {s['median']:.1f} us "
-              f"({s['median'] / base:.2f}x the exact-QP step)")
+    # The exact-QP step again, interleaved with the swapped-solver runs so that the ratio's
+    # baseline is measured under the same load, compared by the mean over the steps of each
+    # step's best time over the runs: more than half the steps solve no QP, so the median hardly
+    # depends on the solver, and the best of each step drops the load's spikes.
+    swaps = {"exact": None, "quadprog": quadprog_project, "daqp": daqp_project}
+    per_step: dict = {}
+    for _ in range(rep):
+        for name, fn in list(swaps.items()):
+            try:
+                t = (step_times(mpo, swmr.ControllerParams()) if fn is None else
+                     with_solver(fn, lambda: step_times(mpo, swmr.ControllerParams())))
+            except ImportError:
+                del swaps[name]
+                continue
+            per_step[name] = [min(a, b) for a, b in zip(per_step[name], t)] if name in per_step else t
+    swapped = {name: summary(t) for name, t in per_step.items()}
+    res["steps"]["paper_4_exact_swap_baseline"] = swapped["exact"]
+    for name in ("quadprog", "daqp"):
+        if name in swapped:
+            s = res["steps"][f"paper_4_{name}"] = swapped[name]
+            print(f"N = 4 step with the QP by {name}: mean {s['mean']:.1f} us "
+                  f"({s['mean'] / swapped['exact']['mean']:.2f}x the exact-QP step measured alongside, "
+                  f"{swapped['exact']['mean']:.1f} us), median {s['median']:.1f} us")
     print()
     runs = [whole_run(mpo, swmr.ControllerParams(), dt) for dt in ((0.025,) if args.quick else (0.025, 0.002))]
     res["whole_benchmark"] = runs

@@ -31,7 +31,8 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "Thumbs.db", ".DS_Store"]
+# concepts/_measured/: figures written by the benchmark scripts, included by the pages.
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "concepts/_measured"]
 
 # MyST: heading anchors so that [text](page.md#a-heading) works here and on GitHub alike.
 myst_enable_extensions = ["colon_fence", "dollarmath", "deflist"]

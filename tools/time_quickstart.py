@@ -8,7 +8,9 @@ Quick start block there with bash, exactly as written (a fresh ``.venv``; pip us
 index and cache the machine is configured with), and times every ``&&``-separated part.
 Writes a Markdown table, headed by the machine line, to the output file (included by
 docs/concepts/performance.md). A failing command stops the script (exit 1) and writes nothing.
-Runs the whole test suite once: several minutes.
+Runs the whole test suite once: several minutes. On the very first run, when the repository has
+no such file yet, the copy gets a one-line stand-in so that the documentation the test suite
+builds has the page it includes.
 """
 
 from __future__ import annotations
@@ -93,6 +95,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         repo = tmp / "swmr"
         copy_tracked(repo)
+        out = Path(a.out).resolve()
+        if out.is_relative_to(ROOT) and not (repo / out.relative_to(ROOT)).exists():
+            measured.write(repo / out.relative_to(ROOT), machine, measured.command_line(__file__),
+                           "Not measured yet.")
         # A new user's shell: no virtual environment active, no swmr variables.
         env = {k: v for k, v in os.environ.items() if k != "VIRTUAL_ENV" and not k.startswith(("SWMR_", "PYTHON"))}
         venv_bin = os.environ.get("VIRTUAL_ENV")
