@@ -283,3 +283,10 @@ def test_the_compiled_controller_refuses_what_validate_refuses():
     params.dt = 0.0
     with pytest.raises(ValueError, match=r"ControllerParams\.dt = 0\.0 s: out of range"):
         _core.Controller(swmr.robots.mpo700(), params)
+
+
+def test_a_misspelt_preset_override_names_the_nearest_field():
+    for make in (swmr.ControllerParams.robust, swmr.ControllerParams.paper):
+        with pytest.raises(swmr.UnknownFieldError, match="did you mean 'dt'") as e:
+            make(dtt=0.01)
+        assert isinstance(e.value, TypeError) and isinstance(e.value, swmr.ConfigError)

@@ -27,7 +27,7 @@ from .core.controller import (
     initial_state,
     step,
 )
-from .core.errors import ConfigError, MissingDependencyError, SwmrError
+from .core.errors import ConfigError, MissingDependencyError, SwmrError, UnknownFieldError
 from .formats.io import load_robot, save_robot
 from .simulation.metrics import compute_metrics
 from .core.model import RobotModel
@@ -106,6 +106,7 @@ __all__ = [
     "IdealPlant",
     "JointState",
     "MissingDependencyError",
+    "UnknownFieldError",
     "Plant",
     "RandomCommands",
     "RobotModel",

@@ -14,6 +14,12 @@ class ConfigError(SwmrError, ValueError):
     """
 
 
+class UnknownFieldError(ConfigError, TypeError):
+    """A keyword that names no field (``ControllerParams.robust(dtt=...)``): a
+    :class:`ConfigError` with the nearest field's name, and the ``TypeError`` Python raises
+    for an unexpected keyword argument."""
+
+
 class MissingDependencyError(SwmrError, ImportError):
     """An optional extra is not installed; the message says what to install.
 

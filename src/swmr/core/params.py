@@ -14,7 +14,7 @@ from types import MappingProxyType
 from typing import Any
 
 from ._validate import check_keys, in_range
-from .errors import ConfigError
+from .errors import ConfigError, UnknownFieldError
 from .model import RobotModel
 
 _OWNER = "ControllerParams"
@@ -220,6 +220,7 @@ class ControllerParams:
 
         Same as ``ControllerParams()``; ``overrides`` replace fields by name.
         """
+        cls._check_overrides("paper", overrides)
         return cls(**overrides)  # type: ignore[arg-type]
 
     @classmethod
@@ -283,8 +284,20 @@ class ControllerParams:
             twist_correction_max=0.2,
             stall_time=0.5,
         )
+        cls._check_overrides("robust", overrides)
         values.update(overrides)
         return cls(**values)  # type: ignore[arg-type]
+
+    @classmethod
+    def _check_overrides(cls, method: str, overrides: dict) -> None:
+        """Unknown override names: :class:`UnknownFieldError` with the nearest field."""
+        import difflib
+
+        for key in overrides:
+            if key not in cls.__dataclass_fields__:
+                close = difflib.get_close_matches(key, list(cls.__dataclass_fields__), n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                raise UnknownFieldError(f"ControllerParams.{method}({key}=...): no such field{hint}")
 
     @classmethod
     def preset(cls, name: str, **overrides: object) -> "ControllerParams":
