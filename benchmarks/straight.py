@@ -201,8 +201,8 @@ SCENARIOS = {"steady": (steady, check_steady), "flip": (flip, check_flip),
              "stop": (stop, check_stop)}
 
 
-PLANAR_ROBUST = dict(icr_space="planar", icr_saturation="norm", exact_translation=True,
-                     translation_handover=True, icr_least_squares=True, reference_sync_time=2.0,
+PLANAR_ROBUST = dict(icr_space="planar", icr_saturation="norm", translation="handover",
+                     icr_least_squares=True, reference_sync_time=2.0,
                      twist_correction_max=float("inf"), stall_time=float("inf"))
 
 

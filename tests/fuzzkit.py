@@ -146,8 +146,12 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
     robust = swmr.ControllerParams.robust()
     choices = {"icr_saturation": ("component", "norm"), "anchor": ("measured", "reference"),
                "singular_mode": ("push", "settle"), "icr_space": ("planar", "projective")}
+    # The switches in the order they are drawn (fixed, so every seed draws what it always
+    # did): the boolean pair translation replaced is still drawn, and mapped onto it.
     bools = [f for f in swmr.ControllerParams.__dataclass_fields__
              if isinstance(getattr(defaults, f), bool)]
+    bools.insert(bools.index("project_without_dropped"), "exact_translation")
+    bools.insert(bools.index("odometry_reference_rates"), "translation_handover")
     for _ in range(1000):
         base = rng.random()
         fields = {}
@@ -167,6 +171,8 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
             fields[name] = rng.choice(options)
         for name in bools:
             fields[name] = rng.random() < 0.5
+        exact, handover = fields.pop("exact_translation"), fields.pop("translation_handover")
+        fields["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
         if rng.random() < 0.5:  # dt: a period a real loop runs at
             fields["dt"] = rng.choice([1e-4, 1e-3, 2e-3, 0.01, 0.025, 0.1, rng.uniform(1e-4, 0.05)])
         late = random.Random(repr(sorted(fields.items())))  # leaves rng's sequence as it was

@@ -653,8 +653,7 @@ def test_native_step_is_the_python_step_on_fuzz_sequences(data):
         space = data.draw(st.sampled_from(["projective", "planar"]))
         planar = dict(  # the planar options beyond the paper (no effect on the projective plane)
             icr_saturation=data.draw(st.sampled_from(["norm", "component"])),
-            exact_translation=True, icr_least_squares=True,
-            translation_handover=data.draw(st.booleans()),
+            icr_least_squares=True, translation=data.draw(st.sampled_from(["exact", "handover"])),
         ) if space == "planar" else {}
         bound = data.draw(st.sampled_from([0.2, 0.01, math.inf]))
         anchor = data.draw(st.sampled_from(["reference", "measured"]))
@@ -835,9 +834,9 @@ def _stage_calls(per_stage: int = 400):
             return fn(*args, **kwargs)
         return wrapped
 
-    planar = dict(icr_space="planar", icr_saturation="norm", exact_translation=True,
-                  icr_least_squares=True, translation_handover=True)
-    configs = (None, {}, planar, dict(planar, translation_handover=False))
+    planar = dict(icr_space="planar", icr_saturation="norm", translation="handover",
+                  icr_least_squares=True)
+    configs = (None, {}, planar, dict(planar, translation="exact"))
     for name, mod in modules.items():
         setattr(mod, attr[name], recorder(name, originals[name]))
     try:

@@ -130,15 +130,16 @@ def test_the_drift_check_catches_a_missing_field():
 
 
 @pytest.mark.parametrize("kwargs,needs", [
-    (dict(translation_handover=True), "exact_translation"),
+    (dict(translation_handover=True), "exact_translation"),  # the deprecated pair
     (dict(odometry_reference_rates=True), "anchor"),
     (dict(reference_sync_time=2.0), "anchor"),
     (dict(settle_own_hip=True), "singular_mode"),
     (dict(jerk_plan_share=0.5), "enforce_steer_jerk"),
     (dict(stall_time=0.5), "a finite twist_correction_max"),
-    (dict(icr_space="projective", exact_translation=True), "icr_space"),
+    (dict(icr_space="projective", translation="exact"), "icr_space"),
     (dict(icr_space="projective", icr_saturation="norm"), "icr_space"),
 ])
+@pytest.mark.filterwarnings("ignore:ControllerParams.*is deprecated:FutureWarning")
 def test_a_setting_without_effect_is_warned_about_naming_what_it_needs(kwargs, needs):
     name = next(iter(kwargs)) if "icr_space" not in kwargs else [k for k in kwargs if k != "icr_space"][0]
     with pytest.warns(FutureWarning, match=rf"{name} = .* has no effect without {needs}"):
@@ -290,3 +291,28 @@ def test_a_misspelt_preset_override_names_the_nearest_field():
         with pytest.raises(swmr.UnknownFieldError, match="did you mean 'dt'") as e:
             make(dtt=0.01)
         assert isinstance(e.value, TypeError) and isinstance(e.value, swmr.ConfigError)
+
+
+def test_the_translation_choice_replaces_its_deprecated_boolean_pair(recwarn):
+    """translation = saturated | exact | handover is the one choice the pair
+    (exact_translation, translation_handover) encoded: the old names still build it (a
+    FutureWarning naming the new value), from keywords, dataclasses.replace and TOML, and read
+    back as properties."""
+    import dataclasses
+
+    for old, new in ((dict(exact_translation=True), "exact"),
+                     (dict(exact_translation=True, translation_handover=True), "handover"),
+                     (dict(exact_translation=False, translation_handover=False), "saturated")):
+        with pytest.warns(FutureWarning, match=f"deprecated: use translation = '{new}'"):
+            p = swmr.ControllerParams(**old)
+        assert p.translation == new and p == swmr.ControllerParams(translation=new)
+        assert p.exact_translation == (new != "saturated") and p.translation_handover == (new == "handover")
+    with pytest.warns(FutureWarning):
+        q = dataclasses.replace(swmr.ControllerParams(translation="exact"), translation_handover=True)
+    assert q.translation == "handover"
+    with pytest.warns(FutureWarning):
+        assert swmr.ControllerParams.from_dict({"exact_translation": True}).translation == "exact"
+    recwarn.clear()
+    assert swmr.ControllerParams(translation="handover").translation_handover and not recwarn.list
+    with pytest.raises(swmr.ConfigError, match="translation"):
+        swmr.ControllerParams(translation="straight")

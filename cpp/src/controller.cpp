@@ -294,7 +294,7 @@ wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point ic
   const Span<const Point> hips = cv(model_.hip_positions, n);
   const Span<const double> anchor = cv(anchor_used_, n);
   const double r_inf = params_.icr_radius_max;
-  const bool handover = params_.exact_translation && params_.translation_handover;
+  const bool handover = params_.translation == Translation::handover;
   const bool translating = handover && icr::is_pure_translation(twist_cmd) &&
                            braking::wheels_nearly_parallel(hips, anchor, icr_desired, r_inf,
                                                            mv(aim_angles_, n));
@@ -310,7 +310,7 @@ wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point ic
                                 Span<const bool>(unwind_has_.get(), n), any_unwind, wedge_ws_,
                                 mv(sides_used_, n), mv(rates_, n));
   }
-  translation = translating || (params_.exact_translation && !params_.translation_handover &&
+  translation = translating || (params_.translation == Translation::exact &&
                                 icr::is_exact_translation(twist_cmd, icr_current, r_inf));
   resync = params_.steer_resync && (holding || icr_next.level == status::DROPPED_WHEEL ||
                                     icr_next.level == status::RELAXED);
@@ -421,7 +421,7 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   if (resync && !translation) {
     braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
     ic.projection = true;
-  } else if (translation && params_.translation_handover) {
+  } else if (translation && params_.translation == Translation::handover) {
     braking::translation_projection_angles(anchor, icr_desired, mv(aim_angles_, n));
     ic.projection = true;
   }

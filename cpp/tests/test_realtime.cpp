@@ -78,7 +78,8 @@ static long controller_allocations(std::size_t n, Config config, int steps) {
     params = ControllerParams::robust();
     if (config == Config::planar_robust) {  // and the planar options beyond the paper
       params.icr_space = IcrSpace::planar;
-      params.exact_translation = params.icr_least_squares = params.translation_handover = true;
+      params.icr_least_squares = true;
+      params.translation = swmr::Translation::handover;
       params.icr_saturation = icr::Saturation::norm;
     }
     model.drive_rate_max = 10.0;

@@ -31,6 +31,9 @@ enum class Anchor { measured, reference };
 enum class SingularMode { push, settle };
 /// The ICR's space: the paper's plane (X, Y) [m], or the projective plane (swmr.projective).
 enum class IcrSpace { planar, projective };
+/// Planar ICR, a pure translation: the paper's ICR saturated at R_inf (an arc), the wheels
+/// steered parallel at R_inf (a straight line), or that engaged on the wheels' spread.
+enum class Translation { saturated, exact, handover };
 
 /// swmr.ControllerParams; the defaults are the paper's Table I.
 struct ControllerParams {
@@ -55,7 +58,7 @@ struct ControllerParams {
   Anchor anchor = Anchor::measured;
   double reference_sync_time = std::numeric_limits<double>::infinity();
   bool twist_feedforward = false;
-  bool exact_translation = false;
+  Translation translation = Translation::saturated;  // planar ICR: a pure translation
   bool project_without_dropped = false;
   SingularMode singular_mode = SingularMode::push;
   bool enforce_drive_limits = false;
@@ -65,7 +68,6 @@ struct ControllerParams {
   bool steer_braking = false;            // clamped eq. (14) rates follow the time-optimal stop
   bool icr_least_squares = false;        // eq. (9) as the point nearest all axle lines
   bool steer_resync = false;             // re-converge on ICR_curr after a dropped/relaxed QP
-  bool translation_handover = false;     // exact translation engaged on the wheels' spread
   bool odometry_reference_rates = false; // eq. (6)'s d beta_dot term from the commands
   bool settle_own_hip = false;           // the settling rule only for ICR*'s own hip
   double jerk_plan_share = 1.0;          // share of J at which the v_max ramp-down is planned

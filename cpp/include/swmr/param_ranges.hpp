@@ -26,7 +26,7 @@ struct Range {
 /// A choice field: its values in the order of the C++ enumeration, and the Python tuple's repr.
 struct Choice {
   const char* name;
-  const char* values[2];
+  const char* values[3];
   int count;
   const char* text;
 };
@@ -75,6 +75,7 @@ inline constexpr Range<ControllerParams> PARAM_RANGES[] = {
 inline constexpr Choice CHOICES[] = {
     {"icr_saturation", {"component", "norm"}, 2, "('component', 'norm')"},
     {"anchor", {"measured", "reference"}, 2, "('measured', 'reference')"},
+    {"translation", {"saturated", "exact", "handover"}, 3, "('saturated', 'exact', 'handover')"},
     {"singular_mode", {"push", "settle"}, 2, "('push', 'settle')"},
     {"icr_space", {"planar", "projective"}, 2, "('planar', 'projective')"},
 };
@@ -105,20 +106,19 @@ inline constexpr Choice CHOICES[] = {
   CHOICE(anchor, 1) \
   FLOAT(reference_sync_time) \
   SWITCH(twist_feedforward) \
-  SWITCH(exact_translation) \
+  CHOICE(translation, 2) \
   SWITCH(project_without_dropped) \
-  CHOICE(singular_mode, 2) \
+  CHOICE(singular_mode, 3) \
   SWITCH(enforce_drive_limits) \
   SWITCH(enforce_steer_jerk) \
   SWITCH(enforce_steer_range) \
   SWITCH(steer_braking) \
   SWITCH(icr_least_squares) \
   SWITCH(steer_resync) \
-  SWITCH(translation_handover) \
   SWITCH(odometry_reference_rates) \
   SWITCH(settle_own_hip) \
   FLOAT(jerk_plan_share) \
-  CHOICE(icr_space, 3) \
+  CHOICE(icr_space, 4) \
   FLOAT(twist_correction_max) \
   FLOAT(stall_time) \
   FLOAT(contact_accel_max)

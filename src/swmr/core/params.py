@@ -7,6 +7,7 @@ the value and its valid range. ``ControllerParams()`` is the paper's configurati
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field, fields
@@ -45,6 +46,10 @@ def _param(
 
 # The named configurations (ControllerParams.<name>()), resolved by ControllerParams.preset.
 PRESETS = ("paper", "robust")
+# ControllerParams.translation's choices; the boolean pair it replaces (deprecated names):
+# exact_translation = translation != "saturated", translation_handover = translation == "handover".
+TRANSLATIONS = ("saturated", "exact", "handover")
+DEPRECATED_SWITCHES = ("exact_translation", "translation_handover")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -114,8 +119,11 @@ class ControllerParams:
         _INF, "anchor reference: time constant pulling it toward the measurement", unit="s",
         low=0.0, high=_INF, low_open=True, inf_ok=True)
     twist_feedforward: bool = _param(False, "add t_s xi_ddot* to eq. (15)")
-    exact_translation: bool = _param(
-        False, "planar ICR: steer the wheels parallel for a pure translation at R_inf")
+    translation: str = _param(
+        "saturated", "planar ICR, a pure translation: 'saturated' (paper: the ICR at R_inf, an "
+        "arc), 'exact' (the wheels steered parallel at R_inf: a straight line) or 'handover' "
+        "(exact, engaged on the wheels' spread, eq. 16 along their mean heading meanwhile)",
+        choices=TRANSLATIONS)
     project_without_dropped: bool = _param(False, "eq. (16) without the wheel the QP dropped")
     singular_mode: str = _param("push", "in a singular zone: eq. (11) (paper) or settle on its "
                                 "boundary", choices=("push", "settle"))
@@ -129,8 +137,6 @@ class ControllerParams:
     steer_resync: bool = _param(
         False, "after a dropped or relaxed QP and for a zero command the wheels re-converge on "
         "ICR_curr")
-    translation_handover: bool = _param(
-        False, "planar ICR, with exact_translation: engaged on the wheels' spread")
     odometry_reference_rates: bool = _param(
         False, "anchor reference: eq. (6)'s d beta_dot from the commanded rates")
     settle_own_hip: bool = _param(
@@ -152,6 +158,18 @@ class ControllerParams:
         _INF, "projective ICR: the sideways acceleration a moving wheel's ground contact takes "
         "(friction, mu g): the ICR turns a wheel at speed v by at most this / v rad/s",
         unit="m/s^2", low=0.0, high=_INF, low_open=True, inf_ok=True)
+
+    @property
+    def exact_translation(self) -> bool:
+        """Deprecated (``translation != "saturated"``): a pure translation is steered with
+        parallel wheels."""
+        return self.translation != "saturated"
+
+    @property
+    def translation_handover(self) -> bool:
+        """Deprecated (``translation == "handover"``): the exact translation engaged on the
+        wheels' spread."""
+        return self.translation == "handover"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -180,8 +198,6 @@ class ControllerParams:
         """Warn about a switch or choice that has no effect with the other fields."""
         projective = self.icr_space == "projective"
         needs = [
-            ("translation_handover", self.translation_handover, "exact_translation = true",
-             self.exact_translation),
             ("odometry_reference_rates", self.odometry_reference_rates, 'anchor = "reference"',
              self.anchor == "reference"),
             ("reference_sync_time", self.reference_sync_time != _INF, 'anchor = "reference"',
@@ -193,8 +209,7 @@ class ControllerParams:
             ("stall_time", self.stall_time != _INF, "a finite twist_correction_max",
              self.twist_correction_max != _INF),
         ]
-        for name, on in (("exact_translation", self.exact_translation),
-                         ("translation_handover", self.translation_handover),
+        for name, on in (("translation", self.translation != "saturated"),
                          ("icr_least_squares", self.icr_least_squares),
                          ("icr_saturation", self.icr_saturation != "component")):
             needs.append((name, on, 'icr_space = "planar"', not projective))
@@ -294,7 +309,7 @@ class ControllerParams:
         import difflib
 
         for key in overrides:
-            if key not in cls.__dataclass_fields__:
+            if key not in cls.__dataclass_fields__ and key not in DEPRECATED_SWITCHES:
                 close = difflib.get_close_matches(key, list(cls.__dataclass_fields__), n=1)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
                 raise UnknownFieldError(f"ControllerParams.{method}({key}=...): no such field{hint}")
@@ -315,7 +330,7 @@ class ControllerParams:
         """
         data = dict(data)
         preset = data.pop("preset", "paper")
-        check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__])
+        check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__, *DEPRECATED_SWITCHES])
         if preset not in PRESETS:
             raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
         return cls.preset(preset, **data)
@@ -401,3 +416,31 @@ def schema_markdown() -> str:
         rows.append(f"| `{r['name']}` | `{r['default']!r}` | {r['unit']} | {r['symbol']} | "
                     f"{valid} | {doc} |")
     return "\n".join(rows) + "\n"
+
+
+def _accept_deprecated_switches(init):
+    """ControllerParams(exact_translation=..., translation_handover=...): the boolean pair
+    ``translation`` replaces, mapped onto it with a FutureWarning (saved configurations and
+    ``dataclasses.replace`` with the old names keep working)."""
+
+    @functools.wraps(init)
+    def __init__(self, **kwargs):
+        given = {k: kwargs.pop(k) for k in DEPRECATED_SWITCHES if k in kwargs}
+        if given:
+            current = kwargs.get("translation", "saturated")
+            exact = bool(given.get("exact_translation", current != "saturated"))
+            handover = bool(given.get("translation_handover", current == "handover"))
+            kwargs["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
+            names = ", ".join(f"{k} = {v!r}" for k, v in given.items())
+            warnings.warn(f"{_OWNER}: {names} is deprecated: use translation = {kwargs['translation']!r} "
+                          f"(one of {TRANSLATIONS})", FutureWarning, stacklevel=2)
+            if handover and not exact:
+                warnings.warn(f"{_OWNER}.translation_handover = True has no effect without "
+                              "exact_translation = true: use translation = 'handover'", FutureWarning,
+                              stacklevel=2)
+        init(self, **kwargs)
+
+    return __init__
+
+
+ControllerParams.__init__ = _accept_deprecated_switches(ControllerParams.__init__)
