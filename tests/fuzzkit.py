@@ -171,13 +171,13 @@ def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerPa
             fields[name] = rng.choice(options)
         for name in bools:
             fields[name] = rng.random() < 0.5
-        exact, handover = fields.pop("exact_translation"), fields.pop("translation_handover")
-        fields["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
         if rng.random() < 0.5:  # dt: a period a real loop runs at
             fields["dt"] = rng.choice([1e-4, 1e-3, 2e-3, 0.01, 0.025, 0.1, rng.uniform(1e-4, 0.05)])
         late = random.Random(repr(sorted(fields.items())))  # leaves rng's sequence as it was
         for name in LATE_FIELDS:
             fields[name] = draw_in_range(late, PARAM_RANGES[name], getattr(defaults, name))
+        exact, handover = fields.pop("exact_translation"), fields.pop("translation_handover")
+        fields["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
         for _ in range(50):
             try:
                 with warnings.catch_warnings():  # idle switches are drawn on purpose
