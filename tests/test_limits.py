@@ -584,3 +584,21 @@ def test_a_nan_previous_rate_set_from_outside_brakes(mpo700, backend):
     assert out.steer_rates[0] == 0.0 and all(map(math.isfinite, out.steer_rates))
     assert swmr.Status.STEER_LIMITED in out.status
     assert all(abs(r) <= mpo700.steer_accel_max * 0.025 + TOL for r in out.steer_rates[1:])
+
+
+def test_the_jerk_box_starts_from_a_rate_beyond_its_limit_by_round_off():
+    """Recorded by the wide fuzz (seed 707, sequence 3272; dt = 1e-4, J = 1.07e7 rad/s^3): a
+    dead end kept the jerk and met v_max = 1000 rad/s to round-off (1000.0000000001648); the
+    next jerk box must start from that rate, not from v_max, or the jerk limit breaks by that
+    round-off / t_s^2 (1.5e-9 relative)."""
+    from swmr.limits import JerkLimit
+
+    lim = JerkLimit(rate_max=1000.0, accel_max=352563.29234942247, jerk_max=10711968.855108887, dt=1e-4)
+    prev_rate, prev_accel = 1000.0000000001648, 257.8824961437931
+    lo, hi = lim.interval(0.0, prev_rate, prev_accel, -math.inf, math.inf)
+    step = lim.jerk_max * lim.dt
+    assert (lo - prev_rate) / lim.dt - prev_accel >= -step * (1 + 1e-12)
+    assert hi <= 1000.0 * (1 + 1e-12)
+    # a rate beyond the limit by more than round-off (not ours) is still brought back to it
+    lo, hi = lim.interval(0.0, 1000.5, 0.0, -math.inf, math.inf)
+    assert hi <= 1000.0 * (1 + 1e-12)

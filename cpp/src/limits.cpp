@@ -130,9 +130,16 @@ Braking RateAccelLimit::braking(double anchor, double prev_rate, double prev_acc
 }
 
 namespace {
+// limits._jerk_base_rate: the previous rate, clamped into the rate limit unless beyond it by
+// round-off only (_SLACK), where the jerk box must start from it as it is.
+double jerk_base_rate(double prev_rate, double rate_max) noexcept {
+  if (std::fabs(prev_rate) - rate_max <= _SLACK * (1.0 + rate_max)) return prev_rate;
+  return py_min(py_max(prev_rate, -rate_max), rate_max);
+}
+
 std::pair<double, double> jerk_rates(const JerkLimit& j, double prev_rate,
                                      double prev_accel) noexcept {
-  const double prev = py_min(py_max(prev_rate, -j.rate_max), j.rate_max);
+  const double prev = jerk_base_rate(prev_rate, j.rate_max);
   return jerk_rate_interval(prev, prev_accel, j.rate_max, j.accel_max, j.jerk_max, j.dt,
                             j.plan_jerk ? &*j.plan_jerk : nullptr);
 }
@@ -150,7 +157,7 @@ Braking JerkLimit::braking(double, double prev_rate, double prev_accel, double l
   if (py_max(lo, j.first) <= py_min(hi, j.second)) {
     return {py_max(lo, j.first), py_min(hi, j.second), false};
   }
-  const double prev = py_min(py_max(prev_rate, -rate_max), rate_max);
+  const double prev = jerk_base_rate(prev_rate, rate_max);
   const double step = dt * jerk_max * dt;
   const double box_lo = prev + dt * prev_accel - step;
   const double box_hi = prev + dt * prev_accel + step;

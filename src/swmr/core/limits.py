@@ -293,7 +293,7 @@ class JerkLimit(SteerLimit):
     plan_jerk: float | None = None  # the jerk the ramp-down before v_max is planned at
 
     def _rates(self, prev_rate, prev_accel):
-        prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+        prev = _jerk_base_rate(prev_rate, self.rate_max)
         return jerk_rate_interval(prev, prev_accel, self.rate_max, self.accel_max,
                                   self.jerk_max, self.dt, self.plan_jerk)
 
@@ -305,7 +305,7 @@ class JerkLimit(SteerLimit):
         jlo, jhi = self._rates(prev_rate, prev_accel)
         if max(lo, jlo) <= min(hi, jhi):
             return max(lo, jlo), min(hi, jhi), False
-        prev = min(max(prev_rate, -self.rate_max), self.rate_max)
+        prev = _jerk_base_rate(prev_rate, self.rate_max)
         dt, jerk_max = self.dt, self.jerk_max
         step = dt * jerk_max * dt
         box_lo = prev + dt * prev_accel - step
@@ -324,6 +324,16 @@ class JerkLimit(SteerLimit):
         else:
             lo, hi = max(lo, box_lo), min(hi, box_hi)
         return lo, hi, False
+
+
+def _jerk_base_rate(prev_rate: float, rate_max: float) -> float:
+    """The rate the jerk box starts from: the previous rate, clamped into the rate limit
+    unless it is beyond it by round-off only (_SLACK, the dead end's own allowance when it
+    keeps the jerk): clamping that would shift the box and break the jerk limit by the same
+    round-off divided by t_s^2 at the next sample."""
+    if abs(prev_rate) - rate_max <= _SLACK * (1.0 + rate_max):
+        return prev_rate
+    return min(max(prev_rate, -rate_max), rate_max)
 
 
 @dataclass(frozen=True, slots=True)
