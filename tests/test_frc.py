@@ -482,3 +482,9 @@ def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
 
     res = json.loads((tmp_path / "r.json").read_text())
     assert res["ratio"] > 0 and res["per_call_us"]["wpimath"] > 0 and res["alone_ratio"] > 0
+
+
+def test_the_controller_says_what_it_is():
+    text = repr(_controller())
+    assert text.startswith("SwerveController(4 modules, steer 12 rad/s, 150 rad/s^2, drive 3 m/s, 8 m/s^2")
+    assert "dt = 0.02 s" in text and "backend" in text

@@ -501,7 +501,7 @@ def _add_ros2_command(sub) -> None:
                        "publishes swmr/steer_commands, swmr/drive_commands (Float64MultiArray, for "
                        "forward_command_controller), swmr/joint_commands (JointState), odom and "
                        "/diagnostics. Ctrl-C or SIGTERM brakes, publishes a zero command and exits.")
-    r.add_argument("--robot", default="mpo700", metavar="PRESET|ROBOT.toml|ROBOT.urdf",
+    r.add_argument("--robot", "--preset", dest="robot", default="mpo700", metavar="PRESET|ROBOT.toml|ROBOT.urdf",
                    help=f"robot: a preset ({', '.join(sorted(PRESETS))}) or a model file (default: mpo700)")
     _add_urdf_options(r)
     r.add_argument("--config", default="paper", metavar="NAME|FILE.toml",

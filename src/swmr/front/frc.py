@@ -405,6 +405,13 @@ class SwerveController:
         self._output_step = -1  # ... and the period it belongs to
         self._push()
 
+    def __repr__(self) -> str:
+        m = self.model
+        return (f"SwerveController({m.num_wheels} modules, steer {m.steer_rate_max:g} rad/s, "
+                f"{m.steer_accel_max:g} rad/s^2, drive {m.drive_rate_max * m.wheel_radius:g} m/s, "
+                f"{m.drive_accel_max * m.wheel_radius:g} m/s^2, dt = {self.params.dt:g} s, "
+                f"backend {self.backend!r})")
+
     @property
     def num_modules(self) -> int:
         return self.model.num_wheels
