@@ -264,7 +264,8 @@ def figure_slip(logs: dict, title: str = ""):
     """Wheel slip over time for several runs (``logs[(config, plant)]``): RMS over wheels of
     the lateral contact velocity (:func:`swmr.metrics.wheel_slip`), small multiples — one row
     per configuration, one column per plant, the same axes everywhere — so any number of
-    configurations stays readable; each panel names its configuration and its RMS and max."""
+    configurations stays readable; each panel names its configuration, the RMS, the curve's
+    peak and the worst single wheel (the ``wheel slip max`` of ``swmr compare``'s table)."""
     plt = _pyplot()
     known = ["ideal", "lag", "mujoco"]
     plants = sorted({p for _, p in logs}, key=lambda p: (known.index(p) if p in known else len(known), p))
@@ -293,7 +294,9 @@ def figure_slip(logs: dict, title: str = ""):
             ax.fill_between(log.t, 0.0, rms, color=colors[name], alpha=0.25, lw=0)
             if finite.size:
                 top = max(top, float(finite.max()))
-                summary = f"{name}: RMS {np.sqrt(np.mean(finite**2)):.2g}, max {finite.max():.2g} m/s"
+                worst = np.abs(lat[np.isfinite(lat)])
+                summary = (f"{name}: RMS {np.sqrt(np.mean(finite**2)):.2g}, peak of the curve "
+                           f"{finite.max():.2g}, worst wheel {worst.max():.2g} m/s")
             else:
                 summary = f"{name}: no finite slip"
             ax.set_title(summary, loc="left", fontsize=8, color=colors[name], pad=2)
