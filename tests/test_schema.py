@@ -111,11 +111,11 @@ def test_the_choices_are_the_cpp_enumerations_in_order():
         assert enums[types[name].rsplit("::", 1)[-1]] == list(values), name
 
 
+@pytest.mark.skipif(swmr.native.disabled_at_install(),
+                    reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core")
 def test_the_binding_lists_every_field():
-    try:
-        from swmr import _core
-    except ImportError:
-        pytest.skip("no compiled core (SWMR_NATIVE=OFF)")
+    from swmr import _core  # a core that fails to import fails here (test_native names why)
+
     assert list(_core.CONTROLLER_PARAMS_FIELDS) == [f.name for f in dataclasses.fields(swmr.ControllerParams)]
 
 
@@ -269,7 +269,8 @@ def test_py_repr_is_pythons_repr():
         assert _core_testing.py_repr(x) == repr(x), x
 
 
-@pytest.mark.skipif(not swmr.native.available(), reason="no compiled core (SWMR_NATIVE=OFF)")
+@pytest.mark.skipif(swmr.native.disabled_at_install(),
+                    reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core")
 def test_the_compiled_controller_refuses_what_validate_refuses():
     """swmr._core.Controller's constructor throws swmr::InvalidArgument: a ValueError here,
     with the Python's message."""
