@@ -467,7 +467,9 @@ def test_harness_writes_its_table_into_the_how_to(tmp_path):
     ns["write_docs"](ns["markdown"](rows, ["kinematic"], ["swmr.frc", "pathplanner"], "a test machine"), page)
     text = page.read_text()
     assert "old table" not in text and text.startswith("intro\n") and text.endswith("outro\n")
-    assert "on a test machine" in text and "| rotation flip at 3 m/s | " in text
+    assert "\na test machine\n" in text and "| rotation flip at 3 m/s | " in text
+    line = ns["machine_line"]()
+    assert line.startswith("*Measured ") and "robotpy-pathplannerlib" in line and line.endswith(".*")
     assert "kinematic: swmr.frc side slip <= PathPlannerLib's" in text
 
 

@@ -18,7 +18,6 @@ from swmr.limits import (
     SteerLimit,
     braking_rate,
     braking_travel,
-    dead_end_rate,
     drive_scale,
     eq12_rate_interval,
     jerk_rate_interval,
@@ -33,6 +32,11 @@ from swmr.trajectories import BenchmarkTrajectory, RandomCommands
 DT = 0.025
 TOL = 1e-9
 
+
+
+def dead_end_rate(angle, prev_rate, prev_accel, *, rate_max, accel_max, dt, **limits):
+    """The dead-end rate of the limits of these values: braking_rate(steer_limits_of(...))."""
+    return braking_rate(steer_limits_of(rate_max, accel_max, dt, **limits), angle, prev_rate, prev_accel)
 
 def test_eq12_interval_canonical():
     assert eq12_rate_interval(0.0, 2.0, 25.0, DT) == pytest.approx((-0.625, 0.625))
@@ -514,8 +518,6 @@ def test_braking_rate_is_the_rate_nearest_zero_unless_a_limit_leaves_none():
     assert braking_rate(limits, 0.0, -0.2, 0.0) == (0.0, False)
     r, stop = braking_rate(limits, 1.5, 0.0, 0.0)
     assert stop and r == limits[1].braking(1.5, 0.0, 0.0, -0.625, 0.625)[0]
-    assert dead_end_rate(1.5, 0.0, 0.0, rate_max=2.0, accel_max=25.0, dt=DT, angle_min=-1.0,
-                         angle_max=1.0) == (r, True)
 
 
 def _with_limits(model, **fields):

@@ -571,12 +571,11 @@ def test_limits_leaves():
     rng = random.Random(6)
     cl = _core_testing.limits
     names = ("eq12_rate_interval", "_rise_after", "jerk_rate_interval", "braking_travel",
-             "range_rate_interval", "dead_end_rate", "drive_scale", "_bisect_last")
+             "range_rate_interval", "braking_rate_of", "drive_scale", "_bisect_last")
 
-    def dead_end_rate(angle, prev, acc, vmax, amax, dt, jmax, amin_, amax_, plan):
-        return limits.dead_end_rate(angle, prev, acc, rate_max=vmax, accel_max=amax, dt=dt,
-                                    jerk_max=jmax, angle_min=amin_, angle_max=amax_,
-                                    plan_jerk=plan)
+    def braking_rate_of(angle, prev, acc, vmax, amax, dt, jmax, amin_, amax_, plan):
+        return limits.braking_rate(limits.steer_limits_of(vmax, amax, dt, jerk_max=jmax, angle_min=amin_,
+                                                          angle_max=amax_, plan_jerk=plan), angle, prev, acc)
 
     t = {n: Tally(n) for n in names}
     for _ in range(3000):
@@ -600,7 +599,7 @@ def test_limits_leaves():
         # A dead end: beyond a stop, near one, or a state off the jerk limit's viable set.
         beyond = rng.choice((beta, 1.6 + rng.uniform(-0.1, 1.0), -1.6 - rng.uniform(-0.1, 1.0)))
         stops = rng.choice(((-math.inf, math.inf), (-1.6, 1.6), (-math.inf, 1.6), (amin_, amax_)))
-        t["dead_end_rate"].check(dead_end_rate, cl.dead_end_rate, beyond,
+        t["braking_rate_of"].check(braking_rate_of, cl.braking_rate_of, beyond,
                                  min(max(prev, -vmax), vmax),
                                  rng.choice((acc, 3.0 * acc, rnd_float(rng, 1e3))), vmax, amax, dt,
                                  jmax, *stops, rng.choice((None, 0.1 * jmax)))

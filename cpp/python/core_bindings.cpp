@@ -324,11 +324,14 @@ NB_MODULE(_core_testing, m) {
      "plan_jerk"_a = nb::none());
   li.def("_bisect_last", [](const std::function<double(double)>& fn, double bound, double lo,
                             double hi) { return swmr::limits::_bisect_last(fn, bound, lo, hi); });
-  li.def("dead_end_rate", [](double angle, double prev, double acc, double vmax, double amax,
-                             double dt, double jmax, double amin_, double amax_,
-                             std::optional<double> plan) {
-    return swmr::limits::dead_end_rate(angle, prev, acc, vmax, amax, dt, jmax, amin_, amax_,
-                                       plan ? &*plan : nullptr);
+  // braking_rate(steer_limits_of(values), ...): the dead-end chain from limit values.
+  li.def("braking_rate_of", [](double angle, double prev, double acc, double vmax, double amax,
+                               double dt, double jmax, double amin_, double amax_,
+                               std::optional<double> plan) {
+    namespace lm = swmr::limits;
+    return lm::braking_rate(lm::steer_limits_of(vmax, amax, dt, jmax, amin_, amax_,
+                                                plan ? &*plan : nullptr),
+                            angle, prev, acc);
   }, "angle"_a, "prev_rate"_a, "prev_accel"_a, "rate_max"_a, "accel_max"_a, "dt"_a,
      "jerk_max"_a = swmr::pymath::inf, "angle_min"_a = -swmr::pymath::inf,
      "angle_max"_a = swmr::pymath::inf, "plan_jerk"_a = nb::none());

@@ -627,9 +627,8 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
                                       mv(coupled_, n), mv(free_, n), _concurrent(ic));
     drive_given = true;
     if (drive.clamped) {  // no twist fits the clamped drives: the one fitting them best (eq. 6)
-      for (std::size_t i = 0; i < n; ++i) coupled_[i] = rw * drives_[i] - d * rates_[i];
-      twist = kinematics::damped_least_squares(cv(f_rows_, n), cv(coupled_, n),
-                                               params_.odometry_damping);
+      twist = kinematics::odometry_from_rows(cv(f_rows_, n), cv(rates_, n), cv(drives_, n), d, rw,
+                                             params_.odometry_damping);
     }
   }
 

@@ -100,6 +100,15 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
       [&](std::size_t k) { return rw * drive_rates[k] - d * steer_rates[k]; }, damping);
 }
 
+Vec3 odometry_from_rows(Span<const Vec3> rolling_rows, Span<const double> steer_rates,
+                        Span<const double> drive_rates, double steer_offset, double wheel_radius,
+                        double damping) noexcept {
+  const std::size_t n = std::min({rolling_rows.size(), drive_rates.size(), steer_rates.size()});
+  const double d = steer_offset, rw = wheel_radius;
+  return dls(
+      n, [&](std::size_t k) { return rolling_rows[k]; },
+      [&](std::size_t k) { return rw * drive_rates[k] - d * steer_rates[k]; }, damping);
+}
 
 void wheel_rows(const RobotModel& model, Span<const double> steer_angles, Span<Vec3> f_rows,
                 Span<Vec3> g_rows) noexcept {

@@ -250,15 +250,6 @@ std::pair<double, bool> braking_rate(const SteerLimits& limits, double anchor, d
   return {py_min(py_max(0.0, lo), hi), false};
 }
 
-std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
-                                      double rate_max, double accel_max, double dt,
-                                      double jerk_max, double angle_min, double angle_max,
-                                      const double* plan_jerk) noexcept {
-  return braking_rate(steer_limits_of(rate_max, accel_max, dt, jerk_max, angle_min, angle_max,
-                                      plan_jerk),
-                      angle, prev_rate, prev_accel);
-}
-
 SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const double> prev_rates,
                                         Span<const double> prev_accels, const SteerLimits& limits,
                                         Span<const double> fallback_anchor, bool accept_roundoff,

@@ -157,14 +157,14 @@ static void test_limits() {
                                              pymath::inf, 0.025);
   CHECK(r.second < 2.0 && r.first > -2.0);
   // A wheel at 1.75 rad, beyond its stop at 1.6, at rest: steered back inside within eq. (12).
-  const auto back = limits::dead_end_rate(1.75, 0.0, 0.0, 2.0, 25.0, 0.025, pymath::inf, -1.6,
-                                          1.6);
+  const auto back = limits::braking_rate(
+      limits::steer_limits_of(2.0, 25.0, 0.025, pymath::inf, -1.6, 1.6), 1.75, 0.0, 0.0);
   CHECK(back.second && back.first < 0.0 && back.first >= -0.025 * 25.0);
   // The jerk limit's interval missing v_max by round-off: v_max to round-off, not 0 (the jerk
-  // limit holds; the rate limit is met to round-off, as the Python's dead_end_rate).
-  const auto edge = limits::dead_end_rate(1.79, 0.0009815044393604803, 0.003922249100912377,
-                                          0.001, 2.2206143174550976, 0.01, 0.20726930369603816,
-                                          -pymath::inf, pymath::inf);
+  // limit holds; the rate limit is met to round-off, as the Python's braking_rate).
+  const auto edge = limits::braking_rate(
+      limits::steer_limits_of(0.001, 2.2206143174550976, 0.01, 0.20726930369603816), 1.79,
+      0.0009815044393604803, 0.003922249100912377);
   CHECK(!edge.second);
   CHECK_NEAR(edge.first, 0.001, 1e-18);
   CHECK(edge.first >= 0.001);

@@ -49,7 +49,6 @@ static_assert(noexcept(qp::least_violation_point({}, {})));
 static_assert(noexcept(projective::current_icr({}, {}, 0.0)));
 static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
-static_assert(noexcept(limits::dead_end_rate(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
 static_assert(noexcept(limits::steer_limits(std::declval<const RobotModel&>(),
                                             std::declval<const ControllerParams&>())));

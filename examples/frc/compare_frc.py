@@ -465,23 +465,13 @@ DOC_SCRIPTS = {"forward>sideways": "forward → sideways", "forward>backward": "
 
 
 def machine_line() -> str:
-    """The machine, the software and the date the figures were measured on."""
-    import datetime
-    import os
-    import platform
+    """The machine, the software and the date the figures were measured on
+    (benchmarks/measured.py's machine line, with the peer libraries' versions)."""
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "benchmarks"))
+    from measured import Machine
 
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = f", load average {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""
-    return (f"{cpu}, {os.cpu_count()} cores{load}; Python {platform.python_version()}; "
-            f"swmr {swmr.__version__}, {_version('robotpy-wpimath')}, {_version('robotpy-pathplannerlib')}; "
-            f"{datetime.date.today().isoformat()}")
+    return Machine().line("python examples/frc/compare_frc.py --write-docs").rstrip("*").rstrip(".") + \
+        f"; {_version('robotpy-wpimath')}, {_version('robotpy-pathplannerlib')}.*"
 
 
 def markdown(rows: list[dict], plants: list[str], names: list[str], machine: str) -> str:
@@ -497,8 +487,7 @@ def markdown(rows: list[dict], plants: list[str], names: list[str], machine: str
     by = {(r["plant"], r["script"], r["controller"]): r for r in rows}
     cols = [(p, n) for p in plants for n in names]
     head = "| script | " + " | ".join(f"{p}: {n}" for p, n in cols) + " |"
-    lines = [f"Measured with `python examples/frc/compare_frc.py --write-docs` on {machine}. "
-             "Cells: side slip [m], time to 10 % of the new command [s], wheel reversals "
+    lines = [machine, "", "Cells: side slip [m], time to 10 % of the new command [s], wheel reversals "
              "(heading hold: RMS heading error after 4 s, side slip).", "", head,
              "|" + "---|" * (len(cols) + 1)]
     for script, label in DOC_SCRIPTS.items():

@@ -40,6 +40,11 @@ Vec3 odometry(Span<const Point> hips, double steer_offset, double wheel_radius,
               Span<const double> steer_angles, Span<const double> steer_rates,
               Span<const double> drive_rates, double damping = 1e-3) noexcept;
 
+/// Eq. (6) given the rows f_i of F (wheel_rows): F_(d)^+ (r_w phi_dot - d beta_dot).
+Vec3 odometry_from_rows(Span<const Vec3> rolling_rows, Span<const double> steer_rates,
+                        Span<const double> drive_rates, double steer_offset, double wheel_radius,
+                        double damping) noexcept;
+
 
 /// (F rows, G rows) of eqs. (1), (2) for every wheel, sharing each wheel's cos and sin; written
 /// to f_rows[0 .. n), g_rows[0 .. n), n = min(model's hips, steer_angles).

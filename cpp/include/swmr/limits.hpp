@@ -151,13 +151,6 @@ SteerLimits steer_limits_of(double rate_max, double accel_max, double dt,
 std::pair<double, bool> braking_rate(const SteerLimits& limits, double anchor, double prev_rate,
                                      double prev_accel) noexcept;
 
-/// braking_rate of eq. (12), a finite jerk_max (ramp-down planned at plan_jerk, nullptr: J)
-/// and finite stops, from their values.
-std::pair<double, bool> dead_end_rate(double angle, double prev_rate, double prev_accel,
-                                      double rate_max, double accel_max, double dt,
-                                      double jerk_max, double angle_min, double angle_max,
-                                      const double* plan_jerk = nullptr) noexcept;
-
 /// What steer_rate_bounds reports besides the intervals.
 struct SteerRateBoundsReport {
   bool dead_end = false;     // some wheel had no viable command: it brakes (braking_rate)

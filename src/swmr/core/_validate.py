@@ -68,13 +68,15 @@ def in_range(
     return x
 
 
-def check_keys(owner: str, given: Iterable[str], allowed: Iterable[str]) -> None:
-    """Reject unknown keys of a configuration table, suggesting the nearest valid key."""
+def check_keys(owner: str, given: Iterable[str], allowed: Iterable[str],
+               error: type[ConfigError] = ConfigError) -> None:
+    """Reject unknown keys of a configuration table, suggesting the nearest valid key
+    (``error``: the ConfigError subclass to raise)."""
     allowed = list(allowed)
     for key in given:
         if key not in allowed:
             close = difflib.get_close_matches(key, allowed, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ConfigError(
+            raise error(
                 f"{owner}: unknown key '{key}'{hint} (valid keys: {', '.join(sorted(allowed))})"
             )

@@ -67,9 +67,9 @@ from .icr import (
 from .kinematics import (
     bound_twist_correction,
     constraint_matrix,
-    damped_least_squares,
     drive_rates_from_rows,
     odometry,
+    odometry_from_rows,
     project_to_null_space,
     twist_init,
     wheel_rows,
@@ -579,9 +579,8 @@ def step(
         )
         twist, drives = drive.twist, drive.drive_rates
         if drive.clamped:  # no twist fits the clamped drives: report (and continue eq. 15 from) the
-            # one that fits them best, eq. (6)'s least squares on the commanded joints
-            rhs = [rw * p - d * bd for p, bd in zip(drives, rates)]
-            twist = damped_least_squares(f_rows, rhs, params.odometry_damping)
+            # one that fits them best, eq. (6) on the commanded joints
+            twist = odometry_from_rows(f_rows, rates, drives, d, rw, params.odometry_damping)
 
     status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
                             ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)

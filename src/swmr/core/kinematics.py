@@ -235,9 +235,23 @@ def odometry(
     ``damping`` is delta of Table I (0.001); it regularises the rank loss of F in pure
     translation.
     """
-    d, rw = model.steer_offset, model.wheel_radius
+    return odometry_from_rows(rolling_matrix(model, steer_angles), steer_rates, drive_rates_,
+                              model.steer_offset, model.wheel_radius, damping)
+
+
+def odometry_from_rows(
+    rolling_rows: Sequence[Sequence[float]],
+    steer_rates: Sequence[float],
+    drive_rates_: Sequence[float],
+    steer_offset: float,
+    wheel_radius: float,
+    damping: float,
+) -> Vec3:
+    """Eq. (6) given the rows f_i of F (:func:`wheel_rows`): the twist that best fits the
+    joints, F_(d)^+ (r_w phi_dot - d beta_dot)."""
+    d, rw = steer_offset, wheel_radius
     rhs = [rw * p - d * bd for p, bd in zip(drive_rates_, steer_rates)]
-    return damped_least_squares(rolling_matrix(model, steer_angles), rhs, damping)
+    return damped_least_squares(rolling_rows, rhs, damping)
 
 
 def no_skid_residual(

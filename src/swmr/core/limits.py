@@ -424,27 +424,6 @@ def braking_rate(
     return min(max(0.0, lo), hi), False
 
 
-def dead_end_rate(
-    angle: float,
-    prev_rate: float,
-    prev_accel: float,
-    *,
-    rate_max: float,
-    accel_max: float,
-    dt: float,
-    jerk_max: float = math.inf,
-    angle_min: float = -math.inf,
-    angle_max: float = math.inf,
-    plan_jerk: float | None = None,
-) -> tuple[float, bool]:
-    """:func:`braking_rate` of the limits of these values (:func:`steer_limits_of`): the
-    rate of a wheel left without a viable command, and whether a steer stop left it there. It
-    brakes within every limit of this step."""
-    limits = steer_limits_of(rate_max, accel_max, dt, jerk_max=jerk_max, angle_min=angle_min,
-                             angle_max=angle_max, plan_jerk=plan_jerk)
-    return braking_rate(limits, angle, prev_rate, prev_accel)
-
-
 class SteerRateBounds(NamedTuple):
     """Each wheel's admissible steer-rate interval for this step (:func:`steer_rate_bounds`)."""
 

@@ -306,13 +306,8 @@ class ControllerParams:
     @classmethod
     def _check_overrides(cls, method: str, overrides: dict) -> None:
         """Unknown override names: :class:`UnknownFieldError` with the nearest field."""
-        import difflib
-
-        for key in overrides:
-            if key not in cls.__dataclass_fields__ and key not in DEPRECATED_SWITCHES:
-                close = difflib.get_close_matches(key, list(cls.__dataclass_fields__), n=1)
-                hint = f"; did you mean '{close[0]}'?" if close else ""
-                raise UnknownFieldError(f"ControllerParams.{method}({key}=...): no such field{hint}")
+        check_keys(f"ControllerParams.{method}()", overrides, [*cls.__dataclass_fields__, *DEPRECATED_SWITCHES],
+                   UnknownFieldError)
 
     @classmethod
     def preset(cls, name: str, **overrides: object) -> "ControllerParams":
