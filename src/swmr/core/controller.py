@@ -69,8 +69,8 @@ from .kinematics import (
     constraint_matrix,
     drive_rates_from_rows,
     odometry,
-    odometry_from_rows,
     project_to_null_space,
+    stall_judged,
     twist_init,
     wheel_rows,
 )
@@ -81,7 +81,10 @@ from .limits import (
     SteerLimit,
     SteerRateBounds,
     clamp_steer_rates,
+    braking_twist,
     limit_drive_rates,
+    stop_deceleration,
+    stop_rate_cap,
     steer_limits,
     steer_rate_bounds,
     unwinding_from_angles,
@@ -118,10 +121,12 @@ __all__ = [
 
 class EnforcedLimits(NamedTuple):
     """The model's limits that ``params`` enforces: the steer limits (:func:`steer_limits`,
-    eq. 12 first) and whether the drive limits are."""
+    eq. 12 first), whether the drive limits are, and how a zero command brakes."""
 
     steer: tuple[SteerLimit, ...]
     drive_limited: bool  # drive rate/acceleration limits enforced and finite
+    drive_accel_max: float  # the enforced drive acceleration limit [rad/s^2] (inf: none)
+    stop_decel: float  # a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
 
     @property
     def stops(self) -> RangeLimit | None:
@@ -140,11 +145,16 @@ class EnforcedLimits(NamedTuple):
 
 
 def enforced_limits(model: RobotModel, params: ControllerParams) -> EnforcedLimits:
-    """Which of the model's limits the step enforces with ``params``."""
+    """Which of the model's limits the step enforces with ``params``. With the drive limits
+    enforced a zero command brakes the drives at :func:`swmr.limits.stop_deceleration`;
+    without (the paper's configuration) eq. (15) stops the base, guarded
+    (:func:`swmr.limits.stop_rate_cap`)."""
+    drive = params.enforce_drive_limits
     return EnforcedLimits(
         steer_limits(model, params),
-        params.enforce_drive_limits
-        and (model.drive_rate_max != math.inf or model.drive_accel_max != math.inf),
+        drive and (model.drive_rate_max != math.inf or model.drive_accel_max != math.inf),
+        model.drive_accel_max if drive else math.inf,
+        stop_deceleration(model) if drive else 0.0,
     )
 
 
@@ -354,6 +364,9 @@ class IcrStages(NamedTuple):
     dropped: int  # the wheel the QP drops first (nearest ICR_curr)
     projection_angles: list[float] | None  # the lines eq. (16) projects on, if not beta_ref
     beyond_stop: bool = False  # a wheel beyond a steer stop is steered back (braking_rate)
+    # Projective: the oriented ICR_curr whose drive direction the step keeps (eq. 10 heads for
+    # ICR*, not its antipode); None where the base may reverse (or is at rest).
+    orientation: tuple[float, float, float] | None = None
 
 
 def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
@@ -439,6 +452,7 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
     )
     singular = zoned is not None
+    orientation = None
     if singular:
         icr_ref = pj.from_planar(zoned, length)
     else:
@@ -446,6 +460,8 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         if settled is not None:
             target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
         tangent, arc = pj.arc_toward(icr_current, target)
+        if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, target):
+            orientation = icr_current
         near_icr = [i for d, i in near[:2] if d < params.side_switch_radius]
         arc_rate = pj.arc_rate(
             hips, icr_current, tangent, arc, state.steer_rates, rate_max=vmax, accel_max=amax,
@@ -459,6 +475,13 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
                                     params.contact_accel_max, length)
             if grip < brake:
                 brake = grip
+        if lim.drive_accel_max != math.inf and len(state.drive_rates) == len(hips):
+            # Beyond the paper: the ICR moves no faster than the drives can follow.
+            share = pj.drive_arc_share(state.drive_rates, model.drive_rate_max)
+            drive = pj.drive_arc_rate(hips, icr_current, tangent, state.drive_rates,
+                                      share * lim.drive_accel_max, length)
+            if drive < brake:
+                brake = drive
         icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                        params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.
@@ -501,7 +524,8 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     return IcrStages(desired_p, current_p, pj.reported(icr_ref, length),
                      pj.reported(aim, length), anchor, clamp.rates, singular, bounds.dead_end,
                      unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), translation,
-                     None in toward, clamp, near[0][1], projection, bounds.beyond_stop)
+                     None in toward, clamp, near[0][1], projection, bounds.beyond_stop,
+                     orientation)
 
 
 def step(
@@ -548,39 +572,57 @@ def step(
     # Eq. (15), then eq. (16) at beta_ref (without the dropped wheel if asked), eq. (5).
     if ic.unwind:
         twist_cmd, twist_acc_cmd = ZERO_TWIST, ZERO_TWIST  # bring the base to rest
-    xi_init = twist_init(
-        state.twist, twist_cmd, inp.twist_measured, params.twist_gain, dt,
-        twist_acc_cmd if params.twist_feedforward else None,
-    )
+    stopping = twist_cmd == ZERO_TWIST
     stall_age = 0.0
-    if params.twist_correction_max != math.inf:
-        xi_init, held = bound_twist_correction(xi_init, state.twist, twist_cmd,
-                                               params.twist_correction_max,
-                                               sphere_length(hips))
-        stall_age = state.stall_age + dt if held else 0.0
-        if stall_age > params.stall_time + TIME_ROUNDOFF:
-            status |= Status.TWIST_STALLED
-    f_rows, g_rows = wheel_rows(model, betas)
-    twist = project_to_null_space(
-        _projection_rows(model, params, g_rows, ic), xi_init, params.projection_damping,
-    )
     d, rw = model.steer_offset, model.wheel_radius
+    if stopping and lim.stop_decel > 0.0:
+        # Beyond the paper: a stop brakes along the ICR at the drive limit, not by eq. (15).
+        xi_init = braking_twist(state.twist, state.drive_rates, lim.stop_decel, dt)
+    else:
+        xi_init = twist_init(
+            state.twist, twist_cmd, inp.twist_measured, params.twist_gain, dt,
+            twist_acc_cmd if params.twist_feedforward else None,
+        )
+        if params.twist_correction_max != math.inf:
+            length = sphere_length(hips)
+            xi_init, held = bound_twist_correction(xi_init, state.twist, twist_cmd,
+                                                   params.twist_correction_max, length,
+                                                   lim.stop_decel * rw * dt)
+            if held and stall_judged(twist_cmd, length):
+                stall_age = state.stall_age + dt
+                if stall_age > params.stall_time + TIME_ROUNDOFF:
+                    status |= Status.TWIST_STALLED
+    f_rows, g_rows = wheel_rows(model, betas)
+    rows = _projection_rows(model, params, g_rows, ic)
+    twist = project_to_null_space(rows, xi_init, params.projection_damping)
+    if ic.orientation is not None and pj.against(twist, ic.orientation, sphere_length(hips)):
+        # Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
+        # direction (the rotation changing sign before the wheels have turned): the base
+        # brakes along its ICR instead, so the motion never runs against the command.
+        twist = ZERO_TWIST if lim.stop_decel == 0.0 else project_to_null_space(
+            rows, braking_twist(state.twist, state.drive_rates, lim.stop_decel, dt),
+            params.projection_damping)
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
     if overflowed(twist, drives):
         status |= Status.NUMERIC_OVERFLOW
         twist = ZERO_TWIST
         drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
+    # The drive limits; a zero command (or a timed-out one) also lowers the drives' peak every
+    # period (beyond the paper: a stop is a stop whatever the measurements say).
     drive = None
-    if lim.drive_limited:
+    if lim.drive_limited or stopping:
+        rate_max, accel_max = (model.drive_rate_max, model.drive_accel_max) if lim.drive_limited \
+            else (math.inf, math.inf)
+        if stopping:
+            cap = stop_rate_cap(state.drive_rates, decel=lim.stop_decel,
+                                decay=0.5 * params.twist_gain, dt=dt, wheel_radius=rw)
+            if cap < rate_max:
+                rate_max = cap
         drive = limit_drive_rates(
             drives, rates, twist, state.drive_rates, steer_offset=d, wheel_radius=rw,
-            rate_max=model.drive_rate_max, accel_max=model.drive_accel_max, dt=dt,
-            brake=_concurrent(ic),
+            rate_max=rate_max, accel_max=accel_max, dt=dt, brake=stopping or _concurrent(ic),
         )
         twist, drives = drive.twist, drive.drive_rates
-        if drive.clamped:  # no twist fits the clamped drives: report (and continue eq. 15 from) the
-            # one that fits them best, eq. (6) on the commanded joints
-            twist = odometry_from_rows(f_rows, rates, drives, d, rw, params.odometry_damping)
 
     status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
                             ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)

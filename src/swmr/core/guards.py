@@ -34,6 +34,16 @@ def as_vec3(v: object) -> Vec3 | None:
     return None
 
 
+def not_measured(v: object) -> bool:
+    """Whether a measurement field is absent: an empty sequence (never raises)."""
+    if type(v) is tuple:
+        return not v
+    try:
+        return v is not None and not isinstance(v, (str, bytes)) and len(v) == 0  # type: ignore[arg-type]
+    except Exception:  # noqa: BLE001 - anything without a length is not "absent"
+        return False
+
+
 def as_floats(v: object, n: int) -> tuple[float, ...] | None:
     """``n`` finite floats, or None for anything else (never raises)."""
     if type(v) is tuple and len(v) == n:  # the common case: a tuple of finite floats
@@ -146,6 +156,7 @@ def check_measurement(
     tolerance: float,
     freeze_angle: float,
     dt: float,
+    own_drive_rates: Sequence[float] = (),
 ) -> MeasurementCheck:
     """Validate one measurement against the controller's own reference; never raises.
 
@@ -160,12 +171,21 @@ def check_measurement(
     * a reading bit-identical while the joint was commanded to travel more than
       ``freeze_angle`` -> ``ENCODER_FROZEN``.
 
+    Steer or drive rates given as an empty sequence are not measured (position-only
+    hardware): the commanded ones stand in, ``reference_rates`` and ``own_drive_rates`` (the
+    last drive commands), so eq. (6) reads the controller's own motion there.
+
     ``raw`` is (steer angles, steer rates, drive rates) as read, for odometry (eq. 6).
     """
     n = len(reference_angles)
     meas_b = as_floats(getattr(measured, "steer_angles", None), n)
-    meas_bd = as_floats(getattr(measured, "steer_rates", None), n)
-    meas_pd = as_floats(getattr(measured, "drive_rates", None), n)
+    bd = getattr(measured, "steer_rates", None)
+    pd = getattr(measured, "drive_rates", None)
+    # Position-only hardware: rates not measured (an empty sequence) are the commanded ones.
+    meas_bd = tuple(reference_rates) if not_measured(bd) else as_floats(bd, n)
+    if not_measured(pd):
+        pd = own_drive_rates if len(own_drive_rates) == n else (0.0,) * n
+    meas_pd = as_floats(pd, n)
     if meas_b is None or meas_bd is None or meas_pd is None:
         return MeasurementCheck(
             None, None, tuple(raw_steer_angles), tuple(unseen_travel), Status.MEASUREMENT_FAULT

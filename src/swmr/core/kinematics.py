@@ -177,17 +177,26 @@ def twist_init(
     )
 
 
+def twist_speed(twist: Sequence[float], length: float) -> float:
+    """The speed measure of a twist [m/s]: max(|v|, L |theta_dot|) (the fastest a point at
+    distance L from the base origin moves, within a factor 2)."""
+    return max(math.hypot(twist[0], twist[1]), length * abs(twist[2]))
+
+
 def bound_twist_correction(
-    twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float
+    twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float,
+    pull: float = 0.0,
 ) -> tuple[Vec3, bool]:
     """Anti-windup of eq. (15) (beyond the paper): (the twist, whether it was held).
 
-    Each component may lie beyond xi_dot* by at most D = ``share`` max(|v*|, L |theta_dot*|)
-    (linear components [m/s]; D / L for theta_dot): beyond that band it may still move
-    toward xi_dot*, never further out than the band's edge or the last command. A robot that
-    cannot move then holds its twist command instead of integrating it up to the limits."""
-    vx, vy, w = twist_des
-    band = share * max(math.hypot(vx, vy), length * abs(w))
+    Each component may lie beyond xi_dot* by at most D = ``share`` |xi_dot*| (the speed
+    measure :func:`twist_speed`; linear components [m/s], D / L for theta_dot): beyond that
+    band it may still move toward xi_dot*, never further out than the band's edge or the last
+    command. A robot that cannot move then holds its twist command instead of integrating it
+    up to the limits. And a twist faster than the command by more than D (a measurement that
+    under-reads, then a slower command) is pulled back toward that speed by at least ``pull``
+    [m/s] per period (the drive deceleration), not held there."""
+    band = share * twist_speed(twist_des, length)
     out = []
     held = False
     for x, p, c, d in zip(twist_init, twist_prev, twist_des, (band, band, band / length)):
@@ -195,7 +204,25 @@ def bound_twist_correction(
         y = max(hi, min(p, x)) if x > hi else min(lo, max(p, x)) if x < lo else x
         held = held or y != x
         out.append(y)
+    allowed = twist_speed(twist_des, length) + band
+    speed = twist_speed(out, length)
+    if pull > 0.0 and speed > allowed:
+        target = max(allowed, twist_speed(twist_prev, length) - pull)
+        if target < speed:
+            k = target / speed
+            out = [k * y for y in out]
     return (out[0], out[1], out[2]), held
+
+
+# [m/s] a command slower than this (max(|v*|, L |theta_dot*|)) is not judged for a stall: its
+# miss is within ordinary sensor noise.
+STALL_SPEED_MIN = 0.05
+
+
+def stall_judged(twist_des: Vec3, length: float) -> bool:
+    """Whether a bounded eq. (15) correction counts toward ``TWIST_STALLED``: only for a
+    command of at least :data:`STALL_SPEED_MIN` (never at a zero command, never on noise)."""
+    return twist_speed(twist_des, length) >= STALL_SPEED_MIN
 
 
 def no_skid_steer_angles(

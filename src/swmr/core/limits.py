@@ -619,6 +619,64 @@ class LimitedDrives(NamedTuple):
     clamped: bool  # no uniform scale sufficed: some drive was clamped (no-skid broken)
 
 
+STOP_DECEL_DEFAULT = 9.81  # [m/s^2] a zero command's braking at the contact (1 g) without drive_accel_max
+STOP_SPEED = 1e-3  # [m/s] eq. (15)'s decay stops a wheel slower than this (no drive limits)
+
+
+def stop_deceleration(model) -> float:
+    """The drive deceleration [rad/s^2] a zero command brakes at with the drive limits
+    enforced: the model's ``drive_accel_max``, or :data:`STOP_DECEL_DEFAULT` at the contact
+    (/ r_w) where it has none."""
+    if model.drive_accel_max != math.inf:
+        return model.drive_accel_max
+    return STOP_DECEL_DEFAULT / model.wheel_radius
+
+
+def stop_rate_cap(
+    prev_drive_rates: Sequence[float], *, decel: float, decay: float, dt: float,
+    wheel_radius: float,
+) -> float:
+    """The largest drive rate |phi_dot_i| [rad/s] a zero command allows this period (beyond
+    the paper): whatever the measurements, the drives' peak falls every period, so the wheels
+    stop and stay stopped.
+
+    With ``decel`` > 0 (the drive limits enforced) the previous peak less ``decel`` t_s:
+    every drive reaches 0 within peak / decel + one period, braking at that limit. With
+    ``decel`` = 0 (the paper's configuration) the previous peak times 1 - ``decay`` t_s (eq.
+    15 with K_p = 2 ``decay`` stops the base faster than that, so the guard leaves it alone),
+    and 0 below :data:`STOP_SPEED`."""
+    peak = 0.0
+    for p in prev_drive_rates:
+        a = abs(p)
+        if a > peak:
+            peak = a
+    if not peak < math.inf:  # a state that is not ours: stop now
+        return 0.0
+    if decel > 0.0:
+        return max(0.0, peak - decel * dt)
+    cap = peak * max(0.0, 1.0 - decay * dt)
+    return cap if cap * wheel_radius >= STOP_SPEED else 0.0
+
+
+def braking_twist(
+    twist_prev: tuple[float, float, float], prev_drive_rates: Sequence[float], decel: float,
+    dt: float,
+) -> tuple[float, float, float]:
+    """A zero command's twist with the drive limits enforced (beyond the paper, in place of
+    eq. 15): the previous twist scaled down so that the fastest drive slows by ``decel`` t_s
+    (:func:`stop_rate_cap`) and every other by less: the base brakes along its ICR at the
+    drive deceleration limit, whatever the measurements say."""
+    peak = 0.0
+    for p in prev_drive_rates:
+        a = abs(p)
+        if a > peak:
+            peak = a
+    k = 1.0 - decel * dt / peak if 0.0 < peak < math.inf else 0.0
+    if k <= 0.0:
+        return (0.0, 0.0, 0.0)
+    return (k * twist_prev[0], k * twist_prev[1], k * twist_prev[2])
+
+
 def limit_drive_rates(
     drive_rates: Sequence[float],
     steer_rates: Sequence[float],
@@ -652,7 +710,7 @@ def limit_drive_rates(
         s = drive_scale(free, coupled, prev, rate_max, accel_max, dt)
     if s == 1.0:
         return LimitedDrives(twist, list(drive_rates), False, False)
-    scaled, clamped = s is not None, s is None
+    scaled, clamped = s is not None, False
     if s is None:
         s = drive_scale(free, coupled, prev, rate_max, math.inf, dt) or 0.0
     twist = (twist[0] * s, twist[1] * s, twist[2] * s)

@@ -194,11 +194,45 @@ def oriented(s: Sphere, twist: Sequence[float], length: float) -> Sphere:
     return s
 
 
-def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
-    """(unit tangent at ``c`` toward ``target``'s nearer representative, the arc [rad] in
-    [0, pi/2]); the tangent is zero when they coincide."""
+# ICR*'s antipode is taken (the wheels keep their lines and the base reverses through zero
+# speed) only when it is nearer than ICR* itself by more than this (cosine of the arc), and
+# only when the reversal cannot drive against both commands (:func:`flips_toward`).
+ARC_FLIP_TOL = 0.05
+
+
+def flips_toward(c: Sphere, target: Sphere) -> bool:
+    """Whether eq. (10) heads for ``target``'s antipode from the oriented ``c`` (beyond the
+    paper's nearer-representative rule): only when it is nearer by more than
+    :data:`ARC_FLIP_TOL` and the translations of the two (a point s = (-y_dot, x_dot,
+    L theta_dot) translates by (s_1, -s_0)) are both there and opposed, or both below
+    ARC_FLIP_TOL (a spin reversing). On the
+    way to the antipode the base's translation is a blend of the old one and the reversed new
+    one, which opposes both commands when one of them has no translation or they point the
+    same way; toward ``target`` itself it is a positive blend of both, never against both."""
     k = _dot(c, target)
-    if k < 0.0:
+    if not k < -ARC_FLIP_TOL:
+        return False
+    tol = ARC_FLIP_TOL * ARC_FLIP_TOL
+    moving_c = c[0] * c[0] + c[1] * c[1] > tol  # |t_c|^2: translating
+    moving_t = target[0] * target[0] + target[1] * target[1] > tol
+    if moving_c and moving_t:
+        return c[1] * target[1] + c[0] * target[0] < 0.0  # t_c . t_target
+    return not moving_c and not moving_t
+
+
+def against(twist: Sequence[float], s: Sphere, length: float) -> bool:
+    """Whether ``twist`` runs against the oriented ICR ``s``: its own ICR (-y_dot, x_dot,
+    L theta_dot) lies in the opposite hemisphere (the wheels' drives reversed)."""
+    vx, vy, w = twist
+    return -vy * s[0] + vx * s[1] + length * w * s[2] < 0.0
+
+
+def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
+    """(unit tangent at ``c`` toward the representative of ``target`` that eq. (10) heads for
+    (:func:`flips_toward`), the arc [rad] in [0, pi]); the tangent is zero when they coincide
+    (and undefined, zero, when they are antipodal)."""
+    k = _dot(c, target)
+    if flips_toward(c, target):
         target, k = (-target[0], -target[1], -target[2]), -k
     t = (target[0] - k * c[0], target[1] - k * c[1], target[2] - k * c[2])
     n = math.sqrt(_dot(t, t))
@@ -279,6 +313,61 @@ def grip_arc_rate(
     return accel_max / m
 
 
+def speed_sensitivity(hip: Point, s: Sphere, tangent: Sphere, length: float) -> float:
+    """d ln|v_i| / d arc [1/rad]: how fast wheel i's speed changes, relative to itself, as the
+    ICR moves along the great circle from ``s`` in the unit ``tangent`` direction with the
+    base's speed along the ICR held (|v_i| is proportional to the hip's distance from the ICR,
+    the d0 of :func:`steer_sensitivity`); inf on the hip."""
+    d0x, d0y = length * s[0] - hip[0] * s[2], length * s[1] - hip[1] * s[2]
+    d1x, d1y = length * tangent[0] - hip[0] * tangent[2], length * tangent[1] - hip[1] * tangent[2]
+    n = d0x * d0x + d0y * d0y
+    if n == 0.0:
+        return math.inf
+    return (d0x * d1x + d0y * d1y) / n
+
+
+def drive_arc_share(drive_rates: Sequence[float], rate_max: float) -> float:
+    """The share of the drive acceleration limit the ICR's motion may use
+    (:func:`drive_arc_rate`): 1 - u / 2 for the wheels' use u = max |phi_dot_i| / phi_dot_max
+    of their rate limit (in [0, 1]). Near the rate limit the base must also slow down while
+    the ICR moves (the wheels farther from the new ICR speed up), and that takes the rest of
+    the acceleration box; far from it the ICR may use most of it. Measured on the transition
+    pairs at full speed and the paper benchmark: a fixed 1/2 slows the benchmark's settling by
+    0.25 s, a fixed 1 leaves 2.8 % of the periods drive-clamped."""
+    peak = 0.0
+    for p in drive_rates:
+        a = abs(p)
+        if a > peak:
+            peak = a
+    use = min(1.0, peak / rate_max) if rate_max != math.inf else 0.0
+    return 1.0 - 0.5 * use
+
+
+def drive_arc_rate(
+    hips: Sequence[Point],
+    s: Sphere,
+    tangent: Sphere,
+    drive_rates: Sequence[float],
+    accel_max: float,
+    length: float,
+) -> float:
+    """The fastest arc rate [rad/s] at which the ICR changes no moving wheel's drive rate
+    faster than ``accel_max`` [rad/s^2] (beyond the paper: the ICR planner within the drives'
+    acceleration box): with the base's speed along the ICR held, wheel i's drive rate changes
+    by phi_dot_i k_i x arc rate (:func:`speed_sensitivity`), so the bound is ``accel_max`` /
+    max_i |phi_dot_i k_i| (inf for wheels at rest; 0 with a moving wheel's hip on the ICR).
+    The speed change (eq. 15) comes on top: the drive limits scale it uniformly."""
+    m = 0.0
+    for h, p in zip(hips, drive_rates):
+        if p != 0.0:
+            q = abs(p * speed_sensitivity(h, s, tangent, length))
+            if q > m:
+                m = q
+    if m == 0.0:
+        return math.inf
+    return accel_max / m
+
+
 # Within this arc [rad] of ICR* the approach is planned from the wheels' motion
 # (:func:`arc_rate`); farther away eq. (10)'s lambda x arc, bounded for braking, drives it.
 ARC_PLAN = 0.15
@@ -347,7 +436,7 @@ def icr_velocity_step(
     (:func:`braking_arc_rate`) and by :data:`ARC_STEP_MAX` per period; ICR_ref is the point that far along the great circle."""
     c = icr_current
     tangent, _ = arc_toward(c, icr_desired)
-    fs = -1.0 if _dot(c, icr_desired) < 0.0 else 1.0
+    fs = -1.0 if flips_toward(c, icr_desired) else 1.0
     r = icr_rate_desired
     k = _dot(c, r)
     vx = fs * (r[0] - k * c[0]) + arc_rate * tangent[0]

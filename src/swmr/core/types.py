@@ -93,12 +93,14 @@ class JointState:
 
     Values are converted to floats; non-finite values and wrong lengths are kept (the control
     step reports them as a ``MEASUREMENT_FAULT``), but something that is not a number raises
-    :class:`~swmr.ConfigError` naming the field.
+    :class:`~swmr.ConfigError` naming the field. Steer or drive rates left out (``None``, the
+    default, or empty) are not measured: position-only hardware is a supported input, and the
+    control step uses its own commanded rates in their place.
     """
 
     steer_angles: tuple[float, ...]  # beta_hat [rad]
-    steer_rates: tuple[float, ...]  # beta_dot_hat [rad/s]
-    drive_rates: tuple[float, ...]  # phi_dot_hat [rad/s]
+    steer_rates: tuple[float, ...]  # beta_dot_hat [rad/s]; () not measured
+    drive_rates: tuple[float, ...]  # phi_dot_hat [rad/s]; () not measured
 
     def __init__(
         self,
@@ -111,9 +113,10 @@ class JointState:
         n = len(angles)
         set_(self, "steer_angles", angles)
         # Lengths are not checked here: the control step reports a mismatch as a
-        # MEASUREMENT_FAULT, as it does for non-finite values.
+        # MEASUREMENT_FAULT, as it does for non-finite values. Rates left out (None or empty)
+        # are not measured: the step uses the commanded ones (position-only hardware).
         for name, values in (("steer_rates", steer_rates), ("drive_rates", drive_rates)):
-            vals = _float_tuple("JointState", name, values) if values is not None else (0.0,) * n
+            vals = _float_tuple("JointState", name, values) if values is not None else ()
             set_(self, name, vals)
 
 
