@@ -24,7 +24,7 @@ ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots"
          "kinematics", "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
          "controller",  # core
          "log", "urdf", "io", "rosio", "ros2msgs",  # formats
-         "baselines", "trajectories", "mjsim", "plants", "sim", "metrics",  # simulation
+         "baselines", "trajectories", "mjsim", "plants", "sensors", "sim", "metrics",  # simulation
          "compare", "sweep", "ros2node", "plots", "frc", "cli"]  # front
 PATHS = {p.stem: p for layer in LAYERS for p in (SRC / layer).glob("*.py") if p.stem != "__init__"}
 LAYER = {name: path.parent.name for name, path in PATHS.items()}

@@ -31,6 +31,7 @@ from .core.errors import ConfigError, MissingDependencyError, SwmrError, Unknown
 from .formats.io import load_robot, save_robot
 from .simulation.metrics import compute_metrics
 from .core.model import RobotModel
+from .simulation.sensors import SensedPlant, SensorModel
 from .simulation.sim import IdealPlant, Plant, SimLog, SteerLagPlant, simulate
 from .simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
@@ -44,7 +45,7 @@ _LAYERS = {
     "core": ("errors", "_validate", "geometry", "model", "types", "params", "robots", "kinematics",
              "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
              "controller"),
-    "simulation": ("plants", "mjsim", "trajectories", "sim", "metrics", "baselines"),
+    "simulation": ("plants", "sensors", "mjsim", "trajectories", "sim", "metrics", "baselines"),
     "formats": ("log", "io", "urdf", "rosio", "ros2msgs"),
     "front": ("cli", "compare", "sweep", "plots", "frc", "ros2node"),
 }
@@ -110,6 +111,8 @@ __all__ = [
     "Plant",
     "RandomCommands",
     "RobotModel",
+    "SensedPlant",
+    "SensorModel",
     "SimLog",
     "Status",
     "SteerLagPlant",

@@ -20,6 +20,7 @@ from ..core.errors import ConfigError, MissingDependencyError, SwmrError
 from ..formats.io import load_params, load_robot, params_to_toml, robot_to_toml
 from ..simulation.metrics import compute_metrics, summary_rows
 from ..core.robots import PRESETS
+from ..simulation.sensors import SENSOR_PRESETS, SensorModel, resolve_sensors
 from ..simulation.sim import PLANTS, SimLog, check_log_size, make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
@@ -82,6 +83,7 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    help="steer lag time constant of --plant lag [s] (default: 0.05)")
     p.add_argument("--dt", type=_period, default=None, metavar="S",
                    help="control period t_s [s], in [0.0001, 1] (default: 0.025, Table I)")
+    _add_sensors_option(p)
     p.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
                    help="controller configuration: 'paper' (Table I, default), 'robust' "
                    "(the improvements beyond the paper) or a TOML file (see `swmr config --dump`)")
@@ -93,6 +95,42 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures (no matplotlib needed)")
     p.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON instead of the table")
+
+
+SENSORS_HELP = ("joint sensors the controller is fed: 'ideal' (the plant's exact joints, default), "
+                "'realistic' (4096-count steer encoder with 0.1 deg noise, steer rate differenced, "
+                "drive speed +-2 %% + 0.05 rad/s, one period old) or a TOML file ([sensors] table; "
+                "see docs/howto/sensors.md)")
+
+
+def _add_sensors_option(p: argparse.ArgumentParser, many: bool = False) -> None:
+    if many:
+        p.add_argument("--sensors", type=_sensor_list, default=["ideal"], metavar="LIST",
+                       help="comma-separated sensor models, each run with every configuration "
+                       "and plant: " + SENSORS_HELP)
+    else:
+        p.add_argument("--sensors", default="ideal", metavar="ideal|realistic|FILE.toml",
+                       help=SENSORS_HELP)
+
+
+def _sensor_list(text: str) -> list[str]:
+    items = [x.strip() for x in text.split(",")]
+    if not all(items):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a comma-separated list of "
+                                         f"{', '.join(SENSOR_PRESETS)} or TOML files")
+    return items
+
+
+def _sensors(spec: str) -> SensorModel:
+    """The sensor model named on the command line (``--sensors``)."""
+    try:
+        return resolve_sensors(spec)
+    except ConfigError as exc:
+        if spec in SENSOR_PRESETS or spec.endswith(".toml") or Path(spec).exists():
+            raise
+        raise ConfigError(f"--sensors {spec!r}: expected one of "
+                          f"{', '.join(repr(p) for p in SENSOR_PRESETS)} or a TOML file "
+                          "(no such file)") from exc
 
 
 def _add_robot_options(p: argparse.ArgumentParser, with_preset: bool = True) -> None:
@@ -386,6 +424,7 @@ def _add_compare_command(sub) -> None:
                    help="comma-separated plants: ideal, lag, mujoco (default: ideal,lag)")
     c.add_argument("--lag-tau", type=_positive_float, default=0.05, metavar="S",
                    help="steer lag time constant [s] (default: 0.05)")
+    _add_sensors_option(c, many=True)
     c.add_argument("--stress-steps", type=int, default=10_000, metavar="N",
                    help="control periods of the random stress run (default: 10000)")
     c.add_argument("--seed", type=int, default=0, help="seed of the stress run (default: 0)")
@@ -440,6 +479,9 @@ def _add_sweep_command(sub) -> None:
     w.add_argument("--workers", type=int, default=None, metavar="N",
                    help="local worker processes (default: all cores; 1 = sequential)")
     w.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask distributed scheduler")
+    w.add_argument("--sensors", default=None, metavar="ideal|realistic|FILE.toml",
+                   help="run every task with this sensor model instead of the spec's `sensors` "
+                   "(default: the spec's, else ideal): " + SENSORS_HELP.split(": ", 1)[1])
     w.add_argument("--dry-run", action="store_true", help="print the number of tasks and exit")
     w.add_argument("--quiet", "-q", action="store_true", help="print nothing on success (no progress bar)")
     w.set_defaults(func=cmd_sweep)
@@ -578,6 +620,8 @@ def _params(args) -> ControllerParams:
 
 # The files a benchmark / simulate / replay run writes in --out (figures unless --no-plots).
 RUN_FILES = ("metrics.json", "log.npz", "log.csv", "log.meta.json", "robot.toml", "config.toml")
+# Written too when --sensors is not ideal: `swmr simulate --sensors sensors.toml` reproduces it.
+SENSORS_FILE = "sensors.toml"
 RUN_FIGURES = ("fig8.png", "icr_path.png")
 # Below this control period [s] the paper's configuration limit-cycles on the benchmark
 # (jumps that never settle: 1 of 13 at 10 ms, 7 of 13 at 2 ms); robust() is made for them.
@@ -607,18 +651,21 @@ def _run(args, model, trajectory, duration=None) -> int:
 
         require("mcap_ros2.writer", "log", "Writing MCAP logs")  # fail before the run
     params = _params(args)
+    sensors = _sensors(args.sensors)
     plant = make_plant(args.plant, args.lag_tau)
     check_log_size(model.num_wheels, params.dt, duration or trajectory.duration,
                    truth=hasattr(plant, "ground_truth"))
     # Every output location is checked before the run: a bad one fails in no time.
     mcap = _out_file(args.log, "--log") if args.log else None
-    names = list(RUN_FILES) + ([] if args.no_plots else list(RUN_FIGURES))
+    names = (list(RUN_FILES) + ([] if sensors.is_ideal else [SENSORS_FILE])
+             + ([] if args.no_plots else list(RUN_FIGURES)))
     out = _OutDir(args.out)
     _short_period_hint(args, params)
     bar = _Progress(args, f"{args.command} ({args.plant})")
     try:
         out.check(names)
-        log = simulate(model, trajectory, params=params, plant=plant, duration=duration, progress=bar)
+        log = simulate(model, trajectory, params=params, plant=plant, duration=duration, progress=bar,
+                       sensors=None if sensors.is_ideal else sensors)
         metrics = compute_metrics(log, model)
     except BaseException:
         out.discard()  # nothing written yet: leave nothing behind
@@ -632,11 +679,14 @@ def _run(args, model, trajectory, duration=None) -> int:
         # The two files that reproduce the run: `swmr simulate --robot robot.toml --config config.toml`.
         (out.path / "robot.toml").write_text(robot_to_toml(model))
         (out.path / "config.toml").write_text(params_to_toml(params, header=f"--config {args.config}"))
+        if not sensors.is_ideal:
+            (out.path / SENSORS_FILE).write_text(sensors.to_toml(header=f"--sensors {args.sensors}"))
         if not args.no_plots:
             from .plots import plot_fig8, plot_icr_path
 
             title = (f"{model.name}, {type(trajectory).__name__}, {args.plant} plant, "
-                     f"config {args.config}, t_s = {params.dt} s")
+                     f"config {args.config}, t_s = {params.dt} s"
+                     + ("" if sensors.is_ideal else f", sensors {args.sensors}"))
             plot_fig8(log, out.path / "fig8.png", title)
             plot_icr_path(log, out.path / "icr_path.png", title)
     elsewhere = []
@@ -725,6 +775,12 @@ def cmd_compare(args) -> int:
         raise ConfigError(f"--plants: {twice!r} is given twice: each plant runs once")
     if args.stress_steps < 1:
         raise ConfigError(f"--stress-steps = {args.stress_steps}: must be >= 1")
+    sensors = {}
+    for spec in args.sensors:
+        name = Path(spec).stem if spec.endswith(".toml") else spec
+        if name in sensors:
+            raise ConfigError(f"--sensors: {spec!r} is given twice: each sensor model runs once")
+        sensors[name] = _sensors(spec)
     configs = {}
     for spec in args.configs:
         name = Path(spec).stem if spec.endswith(".toml") else spec
@@ -739,10 +795,10 @@ def cmd_compare(args) -> int:
     mcap = _out_file(args.log, "--log") if args.log else None
     out = _OutDir(args.out)
     if args.dt is not None:
-        return _compare_periods(args, model, configs, plants, out)
+        return _compare_periods(args, model, configs, plants, out, sensors)
     names = ["compare.json"] + ([] if args.no_plots else ["compare.png", "slip.png"])
     logs: dict = {}
-    runs = len(configs) * len(plants) * 2
+    runs = len(configs) * len(plants) * len(sensors) * 2
     done = [0]
     bar = _Progress(args, "compare")
 
@@ -756,7 +812,8 @@ def cmd_compare(args) -> int:
     try:
         out.check(names)
         rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
-                       seed=args.seed, lag_time_constant=args.lag_tau, logs=logs, on_run=on_run)
+                       seed=args.seed, lag_time_constant=args.lag_tau, logs=logs, on_run=on_run,
+                       sensors=sensors)
     except BaseException:
         out.discard()
         raise
@@ -782,9 +839,9 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
-def _compare_periods(args, model, configs, plants, out: _OutDir) -> int:
+def _compare_periods(args, model, configs, plants, out: _OutDir, sensors) -> int:
     """``swmr compare --dt LIST``: the benchmark at every period; writes periods.json."""
-    runs, done = len(configs) * len(plants) * len(args.dt), [0]
+    runs, done = len(configs) * len(plants) * len(args.dt) * len(sensors), [0]
     bar = _Progress(args, "compare --dt")
 
     def on_run(name, scenario, plant):
@@ -797,7 +854,7 @@ def _compare_periods(args, model, configs, plants, out: _OutDir) -> int:
     try:
         out.check(["periods.json"])
         rows = compare_periods(model, configs, args.dt, plants=plants,
-                               lag_time_constant=args.lag_tau, on_run=on_run)
+                               lag_time_constant=args.lag_tau, on_run=on_run, sensors=sensors)
     except BaseException:
         out.discard()
         raise
@@ -824,7 +881,13 @@ def cmd_sweep(args) -> int:
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers = {args.workers}: must be >= 1")
-    tasks = expand(load_spec(args.spec))  # every task checked: parameters and run size
+    from .sweep import sensor_models
+
+    spec = load_spec(args.spec)
+    if args.sensors is not None:
+        _sensors(args.sensors)  # a bad value fails with the --sensors message
+        spec["sensor_models"] = sensor_models([args.sensors], source="--sensors")
+    tasks = expand(spec)  # every task checked: parameters and run size
     if args.dry_run:
         print(f"{len(tasks)} tasks")  # each checked by expand(): parameters and log size
         return EXIT_OK

@@ -16,6 +16,7 @@ from ..core.params import PRESETS, ControllerParams
 from ..core.errors import ConfigError
 from ..simulation.metrics import JUMP_MIN, compute_metrics
 from ..core.model import RobotModel
+from ..simulation.sensors import SensorModel
 from ..simulation.sim import make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
@@ -127,21 +128,26 @@ def compare(
     scenarios: Sequence[str] = SCENARIOS,
     logs: dict | None = None,
     on_run: Callable[[str, str, str], None] | None = None,
+    sensors: Mapping[str, SensorModel] | None = None,
 ) -> list[dict]:
-    """Run every configuration on every scenario and plant; one metrics row per run.
+    """Run every configuration on every scenario, plant and sensor model; one metrics row
+    per run.
 
     A configuration is a :class:`ControllerParams` (our controller) or a factory
     ``model -> controller`` (e.g. a class of :mod:`swmr.baselines`). The stress run is
     :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control periods (seeded by
     ``seed``, the same for every configuration). If ``logs`` is a dict, the benchmark logs
-    are stored in it by (config, plant). ``on_run(config, scenario, plant)`` is called after
-    each run.
+    are stored in it by (config, plant) (by (config, "plant/sensors") for sensors other than
+    ideal). ``on_run(config, scenario, plant)`` is called after each run. ``sensors`` maps a
+    name to a :class:`~swmr.sensors.SensorModel` (default: ``{"ideal": SensorModel()}``, the
+    plant's exact joints); each row names its ``sensors``.
     """
     for s in scenarios:
         if s not in SCENARIOS:
             raise ConfigError(f"scenario {s!r}: expected one of {SCENARIOS}")
     if not isinstance(stress_steps, int) or stress_steps < 1:
         raise ConfigError(f"stress_steps = {stress_steps!r}: must be an integer >= 1")
+    sensors = _sensor_models(sensors)
     rows = []
     for name, config in configs.items():
         make = _factory(model, config)
@@ -153,15 +159,29 @@ def compare(
             else:
                 traj = RandomCommands(model, duration=stress_steps * dt, seed=seed)
             for plant in plants:
-                log = simulate(
-                    model, traj, controller=make(), plant=make_plant(plant, lag_time_constant)
-                )
-                if logs is not None and scenario == "benchmark":
-                    logs[(name, plant)] = log
-                rows.append({**_row(name, scenario, plant, compute_metrics(log, model)), "backend": backend})
-                if on_run is not None:
-                    on_run(name, scenario, plant)
+                for sname, smodel in sensors.items():
+                    log = simulate(
+                        model, traj, controller=make(), plant=make_plant(plant, lag_time_constant),
+                        sensors=None if smodel.is_ideal else smodel,
+                    )
+                    if logs is not None and scenario == "benchmark":
+                        logs[(name, plant) if sname == "ideal" else (name, f"{plant}/{sname}")] = log
+                    rows.append({**_row(name, scenario, plant, compute_metrics(log, model)),
+                                 "sensors": sname, "backend": backend})
+                    if on_run is not None:
+                        on_run(name, scenario, plant)
     return rows
+
+
+def _sensor_models(sensors: Mapping[str, SensorModel] | None) -> dict[str, SensorModel]:
+    if sensors is None:
+        return {"ideal": SensorModel()}
+    if not sensors:
+        raise ConfigError("sensors: give at least one sensor model")
+    for k, v in sensors.items():
+        if not isinstance(v, SensorModel):
+            raise ConfigError(f"sensors[{k!r}] = {v!r}: expected a SensorModel")
+    return dict(sensors)
 
 
 def _cell(row: dict, key: str, fmt: str) -> str:
@@ -186,10 +206,10 @@ def format_table(rows: Sequence[dict], width: int | None = None) -> str:
         width = shutil.get_terminal_size((100, 24)).columns or 100
     width = max(width, 40)
     columns = [c for c in COLUMNS if c[0] != "unsettled_segments"]  # shown in the settle cell
-    groups = list(dict.fromkeys((r["scenario"], r["plant"]) for r in rows))
+    groups = list(dict.fromkeys((r["scenario"], r["plant"], r.get("sensors", "ideal")) for r in rows))
     blocks = []
-    for scenario, plant in groups:
-        sel = [r for r in rows if (r["scenario"], r["plant"]) == (scenario, plant)]
+    for scenario, plant, sensors in groups:
+        sel = [r for r in rows if (r["scenario"], r["plant"], r.get("sensors", "ideal")) == (scenario, plant, sensors)]
         names = [str(r["config"]) for r in sel]
         name_w = max(len("config"), *(len(n) for n in names))
         cols = []
@@ -199,7 +219,7 @@ def format_table(rows: Sequence[dict], width: int | None = None) -> str:
                 continue
             w = max(len(title), *(len(c) for c in cells))
             cols.append((title.rjust(w), [c.rjust(w) for c in cells]))
-        lines = [f"{scenario} / {plant}"]
+        lines = [f"{scenario} / {plant}" + ("" if sensors == "ideal" else f" / sensors {sensors}")]
         chunk: list = []
         used = name_w
         for col in cols + [None]:
@@ -236,7 +256,8 @@ def with_period(config: ControllerParams | Callable[[RobotModel], object], dt: f
     return lambda model, f=config: f(model, params=ControllerParams(dt=dt))
 
 
-def period_row(config: str, plant: str, dt: float, m: dict, model: RobotModel) -> dict:
+def period_row(config: str, plant: str, dt: float, m: dict, model: RobotModel,
+               sensors: str = "ideal") -> dict:
     """One row of the period table from a benchmark run's metrics: the settling-time sum
     over the jumps (a jump never settled counts as its whole segment), the jumps never
     settled, each jump's settling time and rebound (the largest error once it first fell
@@ -247,6 +268,7 @@ def period_row(config: str, plant: str, dt: float, m: dict, model: RobotModel) -
     return {
         "config": config,
         "plant": plant,
+        "sensors": sensors,
         "dt": dt,
         "steps": m["steps"],
         "settle_sum": m["settle_time_sum"],
@@ -270,20 +292,24 @@ def compare_periods(
     plants: Sequence[str] = ("ideal", "lag"),
     lag_time_constant: float = 0.05,
     on_run: Callable[[str, str, str], None] | None = None,
+    sensors: Mapping[str, SensorModel] | None = None,
 ) -> list[dict]:
-    """The paper's benchmark for every configuration x plant x control period ``dts`` [s]:
-    one :func:`period_row` per run."""
+    """The paper's benchmark for every configuration x plant x sensor model x control period
+    ``dts`` [s]: one :func:`period_row` per run (``sensors`` as in :func:`compare`)."""
+    sensors = _sensor_models(sensors)
     rows = []
     traj = BenchmarkTrajectory(model)
     for dt in dts:
         for name, config in configs.items():
             make = _factory(model, with_period(config, dt))
             for plant in plants:
-                log = simulate(model, traj, controller=make(),
-                               plant=make_plant(plant, lag_time_constant))
-                rows.append(period_row(name, plant, dt, compute_metrics(log, model), model))
-                if on_run is not None:
-                    on_run(name, f"benchmark at {dt * 1000:g} ms", plant)
+                for sname, smodel in sensors.items():
+                    log = simulate(model, traj, controller=make(),
+                                   plant=make_plant(plant, lag_time_constant),
+                                   sensors=None if smodel.is_ideal else smodel)
+                    rows.append(period_row(name, plant, dt, compute_metrics(log, model), model, sname))
+                    if on_run is not None:
+                        on_run(name, f"benchmark at {dt * 1000:g} ms", plant)
     return rows
 
 
@@ -292,15 +318,18 @@ def format_period_table(rows: Sequence[dict]) -> str:
     def s(x, fmt=".2f"):
         return "never" if x is None else format(x, fmt)
 
+    # The sensors column only when some run is not on ideal sensors (the table is unchanged otherwise).
+    with_sensors = any(r.get("sensors", "ideal") != "ideal" for r in rows)
     lines = [
-        "| config | plant | dt [ms] | settle sum [s] | never | max rebound | frozen | RELAXED steps | "
-        "violations rate/acc/jerk/range/drv rate/drv acc |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| config | plant | " + ("sensors | " if with_sensors else "") + "dt [ms] | settle sum [s] | "
+        "never | max rebound | frozen | RELAXED steps | violations rate/acc/jerk/range/drv rate/drv acc |",
+        "|---|---|---|---|---|---|---|---|---|" + ("---|" if with_sensors else ""),
     ]
     for r in rows:
         viol = " / ".join(str(r[k]) for k, _ in PERIOD_VIOLATIONS)
+        sensors = f" {r.get('sensors', 'ideal')} |" if with_sensors else ""
         lines.append(
-            f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | {r['settle_sum']:.2f} | "
+            f"| {r['config']} | {r['plant']} |{sensors} {r['dt'] * 1000:g} | {r['settle_sum']:.2f} | "
             f"{r['never']} of {r['jumps']} | {s(r['rebound_max'])} | {100 * r['frozen']:.2f} % | "
             f"{r['relaxed']} of {r['steps']} | {viol} |"
         )

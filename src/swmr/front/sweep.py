@@ -12,6 +12,8 @@ A sweep is described by a TOML file (``swmr sweep SPEC.toml``)::
     mode = "grid"                            # or "random": `samples` draws from the ranges
     samples = 16
     seed = 0                                 # of the random draws
+    sensors = ["ideal", "realistic"]         # optional: sensor models (names or TOML files);
+                                             # rows then name theirs (column `sensors`)
 
     [sweep.params]                           # ControllerParams fields to vary
     icr_gain = [3.7, 10.0, 20.0]             # grid values
@@ -42,11 +44,12 @@ from ..formats.io import load_robot, read_toml
 from ..simulation.metrics import compute_metrics
 from ..core.model import RobotModel
 from ..core.robots import PRESETS
+from ..simulation.sensors import SensorModel, resolve_sensors
 from ..simulation.sim import PLANTS, check_log_size, make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 _SPEC_KEYS = ("robots", "configs", "scenarios", "plants", "stress_steps", "seeds", "mode",
-              "samples", "seed", "params")
+              "samples", "seed", "params", "sensors")
 # Metrics copied into each row (scalars only).
 ROW_METRICS = (
     "steer_rate_violations", "steer_accel_violations", "steer_jerk_violations",
@@ -132,7 +135,28 @@ def validate_spec(spec: dict, *, source: str = "sweep", base: Path | None = None
             p = Path(r) if base is None or Path(r).is_absolute() else base / r
             robots.append(load_robot(p).to_dict())
     out["robot_models"] = robots
+    out["sensor_models"] = None
+    if "sensors" in spec:
+        out["sensor_models"] = sensor_models(_list(source, "sensors", spec["sensors"]), base, source)
     out["source"] = source
+    return out
+
+
+def sensor_models(names: Sequence[str], base: Path | None = None, source: str = "sweep") -> list:
+    """(name, fields) of each sensor model named (a preset or a TOML file, relative to
+    ``base``), as plain data for the tasks."""
+    out = []
+    for name in names:
+        if not isinstance(name, str):
+            raise ConfigError(f"{source}: sensors entry {name!r}: expected 'ideal', 'realistic' or a TOML file")
+        spec = name
+        if name.endswith(".toml") and base is not None and not Path(name).is_absolute():
+            spec = str(base / name)
+        try:
+            model = resolve_sensors(spec)
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: sensors entry {name!r}: {exc}") from None
+        out.append((Path(name).stem if name.endswith(".toml") else name, model.to_dict()))
     return out
 
 
@@ -198,8 +222,10 @@ def expand(spec: dict) -> list[dict]:
     tasks = []
     checked = set()
     source = spec.get("source", "sweep")
-    for r, (robot, config, params, scenario, plant) in enumerate(itertools.product(
-        spec["robot_models"], spec["configs"], _param_sets(spec), spec["scenarios"], spec["plants"]
+    sensors = spec.get("sensor_models") or [None]
+    for r, (robot, config, params, scenario, plant, sensed) in enumerate(itertools.product(
+        spec["robot_models"], spec["configs"], _param_sets(spec), spec["scenarios"], spec["plants"],
+        sensors,
     )):
         seeds = spec["seeds"] if scenario == "stress" else [None]
         for seed in seeds:
@@ -208,6 +234,8 @@ def expand(spec: dict) -> list[dict]:
                 "scenario": scenario, "plant": plant, "seed": seed,
                 "stress_steps": spec["stress_steps"],
             }
+            if sensed is not None:
+                task["sensors"], task["sensor_model"] = sensed
             # The checks depend on the robot, the parameters, the scenario and whether the
             # plant has a ground truth, not on the seed: once per combination.
             key = (robot["name"], id(robot), config, repr(sorted(params.items())), scenario, plant == "mujoco")
@@ -226,11 +254,15 @@ def run_task(task: dict) -> dict:
         traj = BenchmarkTrajectory(model)
     else:
         traj = RandomCommands(model, duration=task["stress_steps"] * params.dt, seed=task["seed"])
-    log = simulate(model, traj, params=params, plant=make_plant(task["plant"]))
+    sensors = SensorModel(**task["sensor_model"]) if "sensor_model" in task else None
+    log = simulate(model, traj, params=params, plant=make_plant(task["plant"]),
+                   sensors=None if sensors is None or sensors.is_ideal else sensors)
     m = compute_metrics(log, model)
     row = {
         "task": task["task"], "robot": model.name, "config": task["config"],
-        "scenario": task["scenario"], "plant": task["plant"], "seed": task["seed"],
+        "scenario": task["scenario"], "plant": task["plant"],
+        **({"sensors": task["sensors"]} if "sensors" in task else {}),
+        "seed": task["seed"],
         **{f"param.{k}": v for k, v in sorted(task["params"].items())},
     }
     row.update({k: m.get(k) for k in ROW_METRICS})

@@ -4,12 +4,14 @@ A plant implements :class:`Plant`: ``reset(model, steer_angles) -> JointState`` 
 ``step(steer_rates, drive_rates, dt) -> JointState`` (the measured state after applying the
 commands for ``dt`` seconds). :func:`simulate` returns a time-major :class:`SimLog` whose
 keys, CSV columns and per-step values are defined once, in :data:`LOG_SCHEMA`; its size is
-checked before the run (:func:`check_log_size`).
+checked before the run (:func:`check_log_size`). ``sensors=`` (a :class:`SensorModel`) feeds the
+controller what real sensors make of the plant's joints (:mod:`swmr.sensors`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from array import array
 from collections.abc import Callable, Sequence
 
@@ -23,11 +25,14 @@ from ..formats.log import LOG_BYTES_MAX, LOG_SCHEMA, WHEELS, LogField, SimLog, _
 from ..core.model import RobotModel
 from ..core.params import ControllerParams
 from .plants import PLANTS, IdealPlant, Plant, SteerLagPlant, make_plant
+from .sensors import SensedPlant, SensorModel
+from ..core.types import JointState
 from ..core.types import Status
 
 __all__ = [
-    "LOG_BYTES_MAX", "LOG_SCHEMA", "PLANTS", "WHEELS", "IdealPlant", "LogField", "Plant", "SimLog",
-    "SteerLagPlant", "check_log_size", "log_bytes_per_step", "make_plant", "simulate",
+    "LOG_BYTES_MAX", "LOG_SCHEMA", "PLANTS", "WHEELS", "IdealPlant", "LogField", "Plant", "SensedPlant",
+    "SensorModel", "SimLog", "SteerLagPlant", "check_log_size", "log_bytes_per_step", "make_plant",
+    "simulate",
 ]
 
 
@@ -42,6 +47,7 @@ def simulate(
     controller: Controller | None = None,
     progress: Callable[[int, int], None] | None = None,
     max_log_bytes: float = LOG_BYTES_MAX,
+    sensors: SensorModel | None = None,
 ) -> SimLog:
     """Run ``controller`` (default: the paper's ICR controller) against ``plant`` in closed loop.
 
@@ -50,10 +56,21 @@ def simulate(
     every 100 steps and at the end (e.g. to drive a progress bar). A run whose log would
     exceed ``max_log_bytes`` (:func:`log_bytes_per_step` x K; default :data:`LOG_BYTES_MAX`,
     1 GiB) is refused up front with :class:`ConfigError` giving the figure.
+
+    ``sensors`` (default: none, the plant's joints are the measurement) measures the plant
+    through a :class:`SensorModel`: the controller gets the sensed joints, and the log's
+    ``*_meas`` columns record them (NaN for a field or a sample the sensors did not deliver:
+    ``"absent"`` rates, a ``"missing"`` dropout); the odometry pose integrates the plant's true
+    joints. ``SensorModel.ideal()`` gives the run without sensors, bit for bit.
     """
     params = params or (controller.params if controller is not None else ControllerParams())
     if isinstance(plant, str):
         plant = make_plant(plant)
+    if sensors is not None and not isinstance(sensors, SensorModel):
+        raise ConfigError(f"simulate: sensors = {sensors!r}: expected a SensorModel or None")
+    sensed = None
+    if sensors is not None and not sensors.is_ideal:
+        plant = sensed = SensedPlant(plant, sensors)
     if duration is None:
         duration = getattr(trajectory, "duration", None)
         if duration is None:
@@ -71,13 +88,17 @@ def simulate(
     buffers = {f.key: array("q" if f.integer else "d") for f in fields}
     appends = [(buffers[f.key].extend, f.value) for f in fields]
     pose = (0.0, 0.0, 0.0)
+    missing = JointState((math.nan,) * n, (math.nan,) * n, (math.nan,) * n)
     for k in range(steps):
         twist_des, acc_des = trajectory(k * dt)
         out = ctrl.step(twist_des, acc_des, meas)
         gt = truth() if truth else None  # ground truth at this row's measurement
         measured = meas
+        if sensed is not None:
+            measured = _loggable(meas, missing)
         meas = plant.step(out.steer_rates, out.drive_rates, dt)
-        tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates, params.odometry_damping)
+        joints = meas if sensed is None else sensed.true_state
+        tw = odometry(model, joints.steer_angles, joints.steer_rates, joints.drive_rates, params.odometry_damping)
         pose = integrate_pose_se2(pose, tw, dt)
         record = _StepRecord(twist_des, acc_des, out, measured, gt, pose)
         for extend, value in appends:
@@ -99,3 +120,14 @@ def simulate(
         "status_flags": {m.name: m.value for m in Status},
     }
     return SimLog(t=np.arange(steps) * dt, data=data, meta=meta)
+
+
+def _loggable(meas: JointState | None, missing: JointState) -> JointState:
+    """A sensed measurement as a log row: NaN for what the sensors did not deliver."""
+    if meas is None:
+        return missing
+    n = len(missing.steer_angles)
+    if len(meas.steer_rates) == n and len(meas.drive_rates) == n:
+        return meas
+    return JointState(meas.steer_angles, meas.steer_rates or missing.steer_rates,
+                      meas.drive_rates or missing.drive_rates)
