@@ -24,6 +24,7 @@ damped pseudo-inverse of Table I). Steer travel is sum |delta beta| over every w
     python benchmarks/straight.py                     # everything, exit 1 if a target is missed
     python benchmarks/straight.py --robots mpo700 --dts usual --scenarios flip
     python benchmarks/straight.py --config paper      # the paper's planar ICR, for comparison
+    python benchmarks/straight.py --sensors realistic # the controller fed swmr.SensorModel.realistic()
 """
 
 from __future__ import annotations
@@ -80,13 +81,18 @@ class Run:
     cmd: list[tuple[float, float, float]]
 
 
-def run(model, params, plant_name, command, duration) -> Run:
+def run(model, params, plant_name, command, duration, sensors=None) -> Run:
     """Closed loop: ``command(t, heading) -> twist``; the plant's joints give the measured
-    twist (eq. 6) and the heading."""
+    twist (eq. 6) and the heading. With ``sensors`` (a ``swmr.SensorModel``) the controller
+    is fed the sensed joints; the figures stay on the plant's true joints."""
     dt = params.dt
     plant = swmr.IdealPlant() if plant_name == "ideal" else swmr.SteerLagPlant(LAG_TAU)
+    sensed = None
+    if sensors is not None and not sensors.is_ideal:
+        plant = sensed = swmr.SensedPlant(plant, sensors)
     ctrl = swmr.Controller(model, params)
-    meas = plant.reset(model, [0.0] * model.num_wheels)
+    fed = plant.reset(model, [0.0] * model.num_wheels)
+    meas = fed if sensed is None else sensed.true_state
     ctrl.reset(meas.steer_angles)
     r = Run([], [], [], [], [], [], [], [], [])
     heading = 0.0
@@ -95,8 +101,9 @@ def run(model, params, plant_name, command, duration) -> Run:
     for k in range(steps):
         t = k * dt
         cmd = command(t, heading)
-        out = ctrl.step(cmd, (0.0, 0.0, 0.0), meas)
-        meas = plant.step(out.steer_rates, out.drive_rates, dt)
+        out = ctrl.step(cmd, (0.0, 0.0, 0.0), fed)
+        fed = plant.step(out.steer_rates, out.drive_rates, dt)
+        meas = fed if sensed is None else sensed.true_state
         tw = odometry(model, meas.steer_angles, meas.steer_rates, meas.drive_rates,
                       params.odometry_damping)
         heading += dt * tw[2]
@@ -263,9 +270,15 @@ def main(argv=None) -> int:
     ap.add_argument("--scenarios", default=",".join(SCENARIOS),
                     help="comma-separated: " + ", ".join(SCENARIOS))
     ap.add_argument("--config", default="robust", choices=("robust", "paper"))
+    ap.add_argument("--sensors", default="ideal", metavar="ideal|realistic|FILE.toml",
+                    help="the joint sensors the controller is fed (default: ideal; the figures "
+                    "are measured on the plant's true joints either way)")
     ap.add_argument("--figure", metavar="PNG",
                     help="also draw the ICR paths of the flip on the MPO-700, planar vs projective")
     args = ap.parse_args(argv)
+    from swmr.sensors import resolve_sensors
+
+    sensors = resolve_sensors(args.sensors)
     if args.figure:
         print(f"figure: {flip_figure(args.figure)}")
     start = time.perf_counter()
@@ -283,7 +296,7 @@ def main(argv=None) -> int:
                 for sc in args.scenarios.split(","):
                     make, check = SCENARIOS[sc]
                     duration, cmd = make(v)
-                    r = run(model, params, plant, cmd, duration)
+                    r = run(model, params, plant, cmd, duration, sensors=sensors)
                     for fig, value, target, met in check(r, v):
                         missed += not met
                         key = (sc, fig)
