@@ -16,6 +16,7 @@ test robots (``tests/conftest.py``'s ``ROBOTS``) on the lag plant at every perio
     python benchmarks/periods.py --configs robust --plants ideal --dts 0.002
     python benchmarks/periods.py --stress --configs robust
     python benchmarks/periods.py --plants mujoco --dts 0.002 --configs robust   # the sim extra
+    python benchmarks/periods.py --sensors ideal,realistic --configs robust   # a sensors column
 """
 
 from __future__ import annotations
@@ -54,15 +55,24 @@ def plant_for(name: str):
     return name  # "ideal" or "mujoco" (physics at 1 ms)
 
 
-def benchmark_row(config: str, plant: str, dt: float) -> dict:
+def sensors_for(name: str) -> swmr.SensorModel:
+    from swmr.sensors import resolve_sensors
+
+    return resolve_sensors(name)
+
+
+def benchmark_row(config: str, plant: str, dt: float, sensors: str = "ideal") -> dict:
     """The benchmark at ``dt``: :func:`swmr.compare.period_row` (the ``swmr compare --dt`` row)
-    plus the largest jerk beyond the model's limit."""
+    plus the largest jerk beyond the model's limit; the controller fed the plant's joints
+    through ``sensors`` (``ideal``, ``realistic`` or a TOML file)."""
     model = swmr.robots.mpo700()
+    s = sensors_for(sensors)
     log = swmr.simulate(
-        model, swmr.BenchmarkTrajectory(model), params=params_for(config, dt), plant=plant_for(plant)
+        model, swmr.BenchmarkTrajectory(model), params=params_for(config, dt), plant=plant_for(plant),
+        sensors=None if s.is_ideal else s,
     )
     m = swmr.compute_metrics(log, model)
-    return {**period_row(config, plant, dt, m, model),
+    return {**period_row(config, plant, dt, m, model, sensors),
             "jerk_excess": max(0.0, (m["steer_jerk_max"] or 0.0) - model.steer_jerk_max)}
 
 
@@ -129,20 +139,22 @@ def targets(row: dict, own25: dict | None, paper25: dict | None) -> list[str]:
 
 
 def print_benchmark(rows: list[dict]) -> None:
-    key = {(r["config"], r["plant"], r["dt"]): r for r in rows}
+    key = {(r["config"], r["plant"], r["sensors"], r["dt"]): r for r in rows}
     print(
-        "| config | plant | dt [ms] | settle sum [s] | never (of 13) | max rebound | frozen | "
+        "| config | plant | sensors | dt [ms] | settle sum [s] | never (of 13) | max rebound | frozen | "
         "RELAXED steps | violations rate/acc/jerk/range/drv rate/drv acc | max jerk excess "
         "[rad/s^3] | targets |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         tgt = ""
         if r["config"] == "robust":
-            miss = targets(r, key.get(("robust", r["plant"], 0.025)), key.get(("paper", r["plant"], 0.025)))
+            # Against the runs on the same sensors.
+            miss = targets(r, key.get(("robust", r["plant"], r["sensors"], 0.025)),
+                           key.get(("paper", r["plant"], r["sensors"], 0.025)))
             tgt = "met" if not miss else "; ".join(miss)
         print(
-            f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | {r['settle_sum']:.2f} | "
+            f"| {r['config']} | {r['plant']} | {r['sensors']} | {r['dt'] * 1000:g} | {r['settle_sum']:.2f} | "
             f"{r['never']} | {_s(r['rebound_max'])} | {100 * r['frozen']:.2f} % | "
             f"{r['relaxed']} of {r['steps']} | {_viol(r)} | {r['jerk_excess']:.2g} | {tgt} |"
         )
@@ -156,10 +168,10 @@ def print_benchmark(rows: list[dict]) -> None:
 
 def _per_segment(rows: list[dict], starts: list[float], key: str, title: str) -> None:
     print(title)
-    print("| config | plant | dt [ms] | " + " | ".join(f"{t:g}" for t in starts) + " |")
-    print("|---|---|---|" + "---|" * len(starts))
+    print("| config | plant | sensors | dt [ms] | " + " | ".join(f"{t:g}" for t in starts) + " |")
+    print("|---|---|---|---|" + "---|" * len(starts))
     for r in rows:
-        print(f"| {r['config']} | {r['plant']} | {r['dt'] * 1000:g} | "
+        print(f"| {r['config']} | {r['plant']} | {r['sensors']} | {r['dt'] * 1000:g} | "
               + " | ".join(_s(x) for x in r[key]) + " |")
 
 
@@ -178,6 +190,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--configs", default="paper,robust")
     ap.add_argument("--plants", default="ideal,lag", help="ideal, lag (50 ms), mujoco")
     ap.add_argument("--dts", default=",".join(str(d) for d in DTS), help="control periods [s]")
+    ap.add_argument("--sensors", default="ideal",
+                    help="comma-separated sensor models the controller is fed: ideal, realistic "
+                    "(swmr.SensorModel.realistic()) or TOML files (default: ideal)")
     ap.add_argument("--stress", action="store_true", help="also the 10,000-step lag stress runs")
     ap.add_argument("--no-benchmark", action="store_true", help="only the stress runs")
     ap.add_argument("--stress-steps", type=int, default=10_000)
@@ -191,9 +206,10 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     if not a.no_benchmark:
         for plant in plants:
-            for config in configs:
-                for dt in dts:
-                    out["benchmark"].append(benchmark_row(config, plant, dt))
+            for sensors in a.sensors.split(","):
+                for config in configs:
+                    for dt in dts:
+                        out["benchmark"].append(benchmark_row(config, plant, dt, sensors))
         print_benchmark(out["benchmark"])
     if a.stress:
         print()
