@@ -883,9 +883,10 @@ def cmd_sweep(args) -> int:
         raise ConfigError(f"--workers = {args.workers}: must be >= 1")
     from .sweep import sensor_models
 
+    if args.sensors is not None:
+        _sensors(args.sensors)  # a bad value fails first, with the --sensors message
     spec = load_spec(args.spec)
     if args.sensors is not None:
-        _sensors(args.sensors)  # a bad value fails with the --sensors message
         spec["sensor_models"] = sensor_models([args.sensors], source="--sensors")
     tasks = expand(spec)  # every task checked: parameters and run size
     if args.dry_run:

@@ -46,7 +46,7 @@ from types import MappingProxyType
 from typing import Any
 
 from ..core._validate import check_keys
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, UnknownFieldError
 from ..core.model import RobotModel
 from ..core.types import JointState
 from ..formats.io import read_toml
@@ -192,7 +192,7 @@ class SensorModel:
             drive_rate_noise=0.05,
             delay_periods=1,
         )
-        check_keys("SensorModel.realistic()", overrides, cls.__dataclass_fields__)
+        check_keys("SensorModel.realistic()", overrides, cls.__dataclass_fields__, UnknownFieldError)
         if overrides.get("drive_rate_source") in ("zero", "absent"):
             values.update(drive_rate_noise_share=0.0, drive_rate_noise=0.0)
         values.update(overrides)
@@ -206,7 +206,7 @@ class SensorModel:
                 f"sensors = {name!r}: expected one of {', '.join(map(repr, SENSOR_PRESETS))} "
                 "or a TOML file")
         if name == "ideal":
-            check_keys("SensorModel.ideal()", overrides, cls.__dataclass_fields__)
+            check_keys("SensorModel.ideal()", overrides, cls.__dataclass_fields__, UnknownFieldError)
             return cls(**overrides)  # type: ignore[arg-type]
         return cls.realistic(**overrides)
 
