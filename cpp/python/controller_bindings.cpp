@@ -86,6 +86,7 @@ class PyController {
     status_type_ = types.attr("Status");
     as_vec3_ = guards.attr("as_vec3");
     as_floats_ = guards.attr("as_floats");
+    not_measured_ = guards.attr("not_measured");
     for (const char* f : {"steer_rates", "drive_rates", "steer_angles", "twist", "icr_ref",
                           "icr_next", "status", "icr_desired", "icr_current", "twist_measured"}) {
       out_slots_.push_back(step_output_.attr(f));
@@ -116,13 +117,18 @@ class PyController {
     if (!measured.is_none()) {
       meas.kind = swmr::Measurement::Kind::given;
       const char* fields[3] = {"steer_angles", "steer_rates", "drive_rates"};
+      bool given[3] = {true, true, true};
       for (int f = 0; f < 3; ++f) {
         nb::object v = nb::getattr(measured, fields[f], nb::none());
-        if (!floats(v, buf_.data() + f * n_)) meas.kind = swmr::Measurement::Kind::malformed;
+        if (f > 0 && nb::cast<bool>(not_measured_(v))) {
+          given[f] = false;  // position-only hardware (guards.not_measured)
+        } else if (!floats(v, buf_.data() + f * n_)) {
+          meas.kind = swmr::Measurement::Kind::malformed;
+        }
       }
       meas.steer_angles = buf_.data();
-      meas.steer_rates = buf_.data() + n_;
-      meas.drive_rates = buf_.data() + 2 * n_;
+      meas.steer_rates = given[1] ? buf_.data() + n_ : nullptr;
+      meas.drive_rates = given[2] ? buf_.data() + 2 * n_ : nullptr;
     }
     const swmr::StepResult& r = ctrl_.step(kind, cmd, acc, meas);
     return output(r);
@@ -268,7 +274,7 @@ class PyController {
 
   swmr::Controller ctrl_;
   std::size_t n_;
-  nb::object step_output_, state_type_, status_type_, as_vec3_, as_floats_;
+  nb::object step_output_, state_type_, status_type_, as_vec3_, as_floats_, not_measured_;
   std::vector<nb::object> out_slots_, state_slots_;
   nb::dict status_cache_;
   std::vector<double> buf_;

@@ -42,9 +42,10 @@ double EnforcedLimits::steer_jerk_max() const noexcept {
 bool EnforcedLimits::steer_narrowed() const noexcept { return steer.size() > 1; }
 
 EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept {
+  const bool drive = params.enforce_drive_limits;
   return {limits::steer_limits(model, params),
-          params.enforce_drive_limits &&
-              (model.drive_rate_max != inf || model.drive_accel_max != inf)};
+          drive && (model.drive_rate_max != inf || model.drive_accel_max != inf),
+          drive ? model.drive_accel_max : inf, drive ? limits::stop_deceleration(model) : 0.0};
 }
 
 namespace {
@@ -113,6 +114,9 @@ struct Controller::IcrStages {
   int dropped = 0;          // the wheel the QP drops first (nearest ICR_curr)
   bool projection = false;  // eq. (16) projects on the lines at aim_angles_
   bool beyond_stop = false;  // a wheel beyond a steer stop is steered back (braking_rate)
+  // Projective: the oriented ICR_curr whose drive direction the step keeps (when `oriented`).
+  bool oriented = false;
+  projective::Sphere orientation{0.0, 0.0, 0.0};
 };
 
 Controller::Controller(RobotModel model, ControllerParams params)
@@ -220,10 +224,14 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
       meas_pd_[i] = well_formed ? state_.drive_rates.values[i] : 0.0;
     }
   } else if (well_formed) {
+    // Position-only hardware: rates not measured (nullptr) are the commanded ones.
+    const bool own_drives = state_.drive_rates.size == n;
     for (std::size_t i = 0; i < n; ++i) {
       meas_b_[i] = measured.steer_angles[i];
-      meas_bd_[i] = measured.steer_rates[i];
-      meas_pd_[i] = measured.drive_rates[i];
+      meas_bd_[i] = measured.steer_rates ? measured.steer_rates[i] : state_.steer_rates[i];
+      meas_pd_[i] = measured.drive_rates   ? measured.drive_rates[i]
+                    : own_drives           ? state_.drive_rates.values[i]
+                                           : 0.0;
     }
   }
   Status meas_status = status::MEASUREMENT_FAULT;
@@ -479,6 +487,10 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
       target_rate = {0.0, 0.0, 0.0};
     }
     const auto [tangent, arc] = pj::arc_toward(icr_current, target);
+    if (!(state_.twist == guards::ZERO_TWIST) && !pj::flips_toward(icr_current, target)) {
+      ic.oriented = true;
+      ic.orientation = icr_current;
+    }
     int near_icr[2] = {0, 0};
     std::size_t n_near = 0;
     for (std::size_t k = 0; k < 2 && k < n; ++k) {
@@ -493,6 +505,13 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
       const double grip = pj::grip_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
                                             model_.wheel_radius, params_.contact_accel_max, length);
       if (grip < brake) brake = grip;
+    }
+    if (lim.drive_accel_max != pymath::inf && state_.drive_rates.size == n) {
+      // Beyond the paper: the ICR moves no faster than the drives can follow.
+      const double share = pj::drive_arc_share(state_.drive_rates.view(), model_.drive_rate_max);
+      const double drive = pj::drive_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
+                                              share * lim.drive_accel_max, length);
+      if (drive < brake) brake = drive;
     }
     icr_ref = pj::icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                     params_.icr_rate_max, length, brake);
@@ -595,21 +614,42 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
     twist_cmd = guards::ZERO_TWIST;  // bring the base to rest
     twist_acc_cmd = guards::ZERO_TWIST;
   }
-  Vec3 xi_init = kinematics::twist_init(state_.twist, twist_cmd, inp.twist_measured,
-                                        params_.twist_gain, dt,
-                                        params_.twist_feedforward ? &twist_acc_cmd : nullptr);
+  const bool stopping = twist_cmd == guards::ZERO_TWIST;
   double stall_age = 0.0;
-  if (params_.twist_correction_max != pymath::inf) {
-    const auto [bounded, held] = kinematics::bound_twist_correction(
-        xi_init, state_.twist, twist_cmd, params_.twist_correction_max, length_);
-    xi_init = bounded;
-    stall_age = held ? state_.stall_age + dt : 0.0;
-    if (stall_age > params_.stall_time + guards::TIME_ROUNDOFF) st |= status::TWIST_STALLED;
+  const double d = model_.steer_offset, rw = model_.wheel_radius;
+  Vec3 xi_init;
+  if (stopping && lim.stop_decel > 0.0) {
+    // Beyond the paper: a stop brakes along the ICR at the drive limit, not by eq. (15).
+    xi_init = limits::braking_twist(state_.twist, state_.drive_rates.view(), lim.stop_decel, dt);
+  } else {
+    xi_init = kinematics::twist_init(state_.twist, twist_cmd, inp.twist_measured,
+                                     params_.twist_gain, dt,
+                                     params_.twist_feedforward ? &twist_acc_cmd : nullptr);
+    if (params_.twist_correction_max != pymath::inf) {
+      const auto [bounded, held] = kinematics::bound_twist_correction(
+          xi_init, state_.twist, twist_cmd, params_.twist_correction_max, length_,
+          lim.stop_decel * rw * dt);
+      xi_init = bounded;
+      if (held && kinematics::stall_judged(twist_cmd, length_)) {
+        stall_age = state_.stall_age + dt;
+        if (stall_age > params_.stall_time + guards::TIME_ROUNDOFF) st |= status::TWIST_STALLED;
+      }
+    }
   }
   kinematics::wheel_rows(model_, cv(betas_, n), mv(f_rows_, n), mv(g_rows_, n));
-  Vec3 twist = kinematics::project_to_null_space(_projection_rows(ic), xi_init,
-                                                 params_.projection_damping);
-  const double d = model_.steer_offset, rw = model_.wheel_radius;
+  const Span<const Vec3> rows = _projection_rows(ic);
+  Vec3 twist = kinematics::project_to_null_space(rows, xi_init, params_.projection_damping);
+  if (ic.oriented && projective::against(twist, ic.orientation, length_)) {
+    // Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
+    // direction: the base brakes along its ICR instead.
+    twist = lim.stop_decel == 0.0
+                ? guards::ZERO_TWIST
+                : kinematics::project_to_null_space(
+                      rows,
+                      limits::braking_twist(state_.twist, state_.drive_rates.view(),
+                                            lim.stop_decel, dt),
+                      params_.projection_damping);
+  }
   kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw, mv(drives_, n));
   if (guards::overflowed(twist, cv(drives_, n))) {
     st |= status::NUMERIC_OVERFLOW;
@@ -617,19 +657,24 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
     kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw,
                                       mv(drives_, n));
   }
+  // The drive limits; a zero command (or a timed-out one) also lowers the drives' peak every
+  // period (beyond the paper: a stop is a stop whatever the measurements say).
   bool drive_given = false;
   limits::DriveReport drive;
-  if (lim.drive_limited) {
+  if (lim.drive_limited || stopping) {
     const Span<const double> prev =
         state_.drive_rates.size == n ? state_.drive_rates.view() : cv(zeros_, n);
-    drive = limits::limit_drive_rates(mv(drives_, n), cv(rates_, n), twist, prev, d, rw,
-                                      model_.drive_rate_max, model_.drive_accel_max, dt,
-                                      mv(coupled_, n), mv(free_, n), _concurrent(ic));
-    drive_given = true;
-    if (drive.clamped) {  // no twist fits the clamped drives: the one fitting them best (eq. 6)
-      twist = kinematics::odometry_from_rows(cv(f_rows_, n), cv(rates_, n), cv(drives_, n), d, rw,
-                                             params_.odometry_damping);
+    double rate_max = lim.drive_limited ? model_.drive_rate_max : pymath::inf;
+    const double accel_max = lim.drive_limited ? model_.drive_accel_max : pymath::inf;
+    if (stopping) {
+      const double cap = limits::stop_rate_cap(state_.drive_rates.view(), lim.stop_decel,
+                                               0.5 * params_.twist_gain, dt, rw);
+      if (cap < rate_max) rate_max = cap;
     }
+    drive = limits::limit_drive_rates(mv(drives_, n), cv(rates_, n), twist, prev, d, rw,
+                                      rate_max, accel_max, dt, mv(coupled_, n), mv(free_, n),
+                                      stopping || _concurrent(ic));
+    drive_given = true;
   }
 
   st |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, ic.n_unwind > 0, ic.level,

@@ -146,11 +146,14 @@ Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist
           p[2] + dt * (a[2] + gain * (c[2] - m[2]))};
 }
 
+double twist_speed(const Vec3& twist, double length) noexcept {
+  return pymath::py_max(pymath::py_hypot(twist[0], twist[1]), length * std::fabs(twist[2]));
+}
+
 std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
                                              const Vec3& twist_des, double share,
-                                             double length) noexcept {
-  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
-  const double band = share * pymath::py_max(pymath::py_hypot(vx, vy), length * std::fabs(w));
+                                             double length, double pull) noexcept {
+  const double band = share * twist_speed(twist_des, length);
   const double bands[3] = {band, band, band / length};
   Vec3 out{};
   bool held = false;
@@ -163,7 +166,20 @@ std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3&
     held = held || y != x;
     out[k] = y;
   }
+  const double allowed = twist_speed(twist_des, length) + band;
+  const double speed = twist_speed(out, length);
+  if (pull > 0.0 && speed > allowed) {
+    const double target = pymath::py_max(allowed, twist_speed(twist_prev, length) - pull);
+    if (target < speed) {
+      const double k = target / speed;
+      out = Vec3{k * out[0], k * out[1], k * out[2]};
+    }
+  }
   return {out, held};
+}
+
+bool stall_judged(const Vec3& twist_des, double length) noexcept {
+  return twist_speed(twist_des, length) >= STALL_SPEED_MIN;
 }
 
 }  // namespace kinematics

@@ -400,6 +400,39 @@ int unwinding_from_angles(Span<const double> angles, Span<const bool> angle_vali
   return count;
 }
 
+double stop_deceleration(const RobotModel& model) noexcept {
+  if (model.drive_accel_max != pymath::inf) return model.drive_accel_max;
+  return STOP_DECEL_DEFAULT / model.wheel_radius;
+}
+
+namespace {
+double _peak(Span<const double> values) noexcept {
+  double peak = 0.0;
+  for (const double p : values) {
+    const double a = std::fabs(p);
+    if (a > peak) peak = a;
+  }
+  return peak;
+}
+}  // namespace
+
+double stop_rate_cap(Span<const double> prev_drive_rates, double decel, double decay, double dt,
+                     double wheel_radius) noexcept {
+  const double peak = _peak(prev_drive_rates);
+  if (!(peak < pymath::inf)) return 0.0;  // a state that is not ours: stop now
+  if (decel > 0.0) return py_max(0.0, peak - decel * dt);
+  const double cap = peak * py_max(0.0, 1.0 - decay * dt);
+  return cap * wheel_radius >= STOP_SPEED ? cap : 0.0;
+}
+
+Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_drive_rates, double decel,
+                   double dt) noexcept {
+  const double peak = _peak(prev_drive_rates);
+  const double k = (0.0 < peak && peak < pymath::inf) ? 1.0 - decel * dt / peak : 0.0;
+  if (k <= 0.0) return Vec3{0.0, 0.0, 0.0};
+  return Vec3{k * twist_prev[0], k * twist_prev[1], k * twist_prev[2]};
+}
+
 DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer_rates,
                               Vec3& twist, Span<const double> prev_drive_rates,
                               double steer_offset, double wheel_radius, double rate_max,
@@ -419,7 +452,7 @@ DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer
   if (s && *s == 1.0) return {};
   DriveReport rep;
   rep.scaled = s.has_value();
-  rep.clamped = !s.has_value();
+  rep.clamped = false;  // reported where a drive is clamped by more than round-off
   double k;
   if (s) {
     k = *s;

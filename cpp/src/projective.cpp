@@ -139,10 +139,20 @@ Sphere oriented(const Sphere& s, const Vec3& twist, double length) noexcept {
   return s;
 }
 
+bool flips_toward(const Sphere& c, const Sphere& target) noexcept {
+  const double k = _dot(c, target);
+  if (!(k < -ARC_FLIP_TOL)) return false;
+  const double tol = ARC_FLIP_TOL * ARC_FLIP_TOL;
+  const bool moving_c = c[0] * c[0] + c[1] * c[1] > tol;  // |t_c|^2: translating
+  const bool moving_t = target[0] * target[0] + target[1] * target[1] > tol;
+  if (moving_c && moving_t) return c[1] * target[1] + c[0] * target[0] < 0.0;
+  return !moving_c && !moving_t;
+}
+
 std::pair<Sphere, double> arc_toward(const Sphere& c, const Sphere& target_in) noexcept {
   Sphere target = target_in;
   double k = _dot(c, target);
-  if (k < 0.0) {
+  if (flips_toward(c, target)) {
     target = {-target[0], -target[1], -target[2]};
     k = -k;
   }
@@ -198,6 +208,45 @@ double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tang
   return accel_max / m;
 }
 
+double speed_sensitivity(Point hip, const Sphere& s, const Sphere& tangent,
+                         double length) noexcept {
+  const double d0x = length * s[0] - hip.x * s[2], d0y = length * s[1] - hip.y * s[2];
+  const double d1x = length * tangent[0] - hip.x * tangent[2];
+  const double d1y = length * tangent[1] - hip.y * tangent[2];
+  const double n = d0x * d0x + d0y * d0y;
+  if (n == 0.0) return inf;
+  return (d0x * d1x + d0y * d1y) / n;
+}
+
+double drive_arc_share(Span<const double> drive_rates, double rate_max) noexcept {
+  double peak = 0.0;
+  for (const double p : drive_rates) {
+    const double a = std::fabs(p);
+    if (a > peak) peak = a;
+  }
+  const double use = rate_max != inf ? py_min(1.0, peak / rate_max) : 0.0;
+  return 1.0 - 0.5 * use;
+}
+
+double drive_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                      Span<const double> drive_rates, double accel_max, double length) noexcept {
+  double m = 0.0;
+  const std::size_t n = hips.size() < drive_rates.size() ? hips.size() : drive_rates.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double p = drive_rates[i];
+    if (p != 0.0) {
+      const double q = std::fabs(p * speed_sensitivity(hips[i], s, tangent, length));
+      if (q > m) m = q;
+    }
+  }
+  if (m == 0.0) return inf;
+  return accel_max / m;
+}
+
+bool against(const Vec3& twist, const Sphere& s, double length) noexcept {
+  return -twist[1] * s[0] + twist[0] * s[1] + length * twist[2] * s[2] < 0.0;
+}
+
 namespace {
 bool listed(Span<const int> indices, int i) noexcept {
   for (const int j : indices) {
@@ -242,7 +291,7 @@ Sphere icr_velocity_step(const Sphere& icr_current, const Sphere& icr_desired,
                          double rate_max, double length, double braking_rate) noexcept {
   const Sphere& c = icr_current;
   const Sphere tangent = arc_toward(c, icr_desired).first;
-  const double fs = _dot(c, icr_desired) < 0.0 ? -1.0 : 1.0;
+  const double fs = flips_toward(c, icr_desired) ? -1.0 : 1.0;
   const Sphere& r = icr_rate_desired;
   const double k = _dot(c, r);
   const double vx = fs * (r[0] - k * c[0]) + arc_rate * tangent[0];

@@ -48,8 +48,8 @@ struct ControllerState {
 struct Measurement {
   enum class Kind { given, malformed, from_state } kind = Kind::from_state;
   const double* steer_angles = nullptr;  // N each when given
-  const double* steer_rates = nullptr;
-  const double* drive_rates = nullptr;
+  const double* steer_rates = nullptr;   // nullptr: not measured (the commanded rates are used)
+  const double* drive_rates = nullptr;   // nullptr: not measured (the commanded rates are used)
 };
 
 /// The commands of one step and the intermediate quantities of Fig. 2 (swmr.StepOutput, field
@@ -74,6 +74,8 @@ using StepResult = StepOutput;
 struct EnforcedLimits {
   limits::SteerLimits steer;
   bool drive_limited;
+  double drive_accel_max;  // the enforced drive acceleration limit [rad/s^2] (inf: none)
+  double stop_decel;       // a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
   const limits::RangeLimit* stops() const noexcept;  // the enforced steer stops, or nullptr
   double steer_jerk_max() const noexcept;  // the enforced steer-jerk limit (inf: none)
   bool steer_narrowed() const noexcept;    // eq. (12) is narrowed by another limit

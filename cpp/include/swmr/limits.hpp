@@ -196,6 +196,18 @@ int unwinding_from_angles(Span<const double> angles, Span<const bool> angle_vali
                           Span<const double> anchor, double angle_min, double angle_max,
                           Span<bool> has_target, Span<double> target) noexcept;
 
+inline constexpr double STOP_DECEL_DEFAULT = 9.81;  // [m/s^2] at the contact, no drive_accel_max
+inline constexpr double STOP_SPEED = 1e-3;  // [m/s] eq. (15)'s guarded decay stops below this
+
+/// The drive deceleration [rad/s^2] a zero command brakes at with the drive limits enforced.
+double stop_deceleration(const RobotModel& model) noexcept;
+/// The largest |drive rate| [rad/s] a zero command allows this period (limits.stop_rate_cap).
+double stop_rate_cap(Span<const double> prev_drive_rates, double decel, double decay, double dt,
+                     double wheel_radius) noexcept;
+/// A zero command's twist with the drive limits enforced (limits.braking_twist).
+Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_drive_rates, double decel,
+                   double dt) noexcept;
+
 /// What limit_drive_rates reports (the twist and drives are written in place).
 struct DriveReport {
   bool scaled = false;

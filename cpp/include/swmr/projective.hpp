@@ -21,6 +21,7 @@ using Sphere = std::array<double, 3>;
 
 inline constexpr Sphere ORIGIN{0.0, 0.0, 1.0};  // the ICR at the base origin (a pure rotation)
 inline constexpr double ARC_STEP_MAX = 0.5;     // [rad] ICR_ref moves at most this per period
+inline constexpr double ARC_FLIP_TOL = 0.05;    // ICR*'s antipode only when nearer by more
 inline constexpr double REPORT_RADIUS = 1e9;    // [m] a planar ICR beyond is reported this far
 inline constexpr double AT_INFINITY_TOL = 1e-12;  // |s_w| at most this: at infinity (TRANSLATION)
 inline constexpr double RANK_TOL = 1e-12;  // eq. (9): minors below this share of trace^2: one line
@@ -68,6 +69,8 @@ Sphere current_icr(Span<const Point> hips, Span<const double> steer_angles,
 Sphere oriented(const Sphere& s, const Vec3& twist, double length) noexcept;
 
 /// (unit tangent at c toward target's nearer representative, the arc [rad] in [0, pi/2]).
+/// Whether eq. (10) heads for target's antipode from the oriented c (c . target < -ARC_FLIP_TOL).
+bool flips_toward(const Sphere& c, const Sphere& target) noexcept;
 std::pair<Sphere, double> arc_toward(const Sphere& c, const Sphere& target) noexcept;
 
 /// d beta_i / d arc [rad/rad] of wheel i's eq. (13) angle along tangent from s; inf on the hip.
@@ -85,6 +88,17 @@ double braking_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& t
 
 /// The fastest arc rate [rad/s] at which the ICR turns no moving wheel faster than its
 /// contact's grip allows: accel_max / max_i |r_w phi_dot_i k_i| (inf with every wheel at rest).
+/// d ln|v_i| / d arc: wheel i's relative speed change as the ICR moves (inf on the hip).
+double speed_sensitivity(Point hip, const Sphere& s, const Sphere& tangent,
+                         double length) noexcept;
+/// The share of drive_accel_max the ICR's motion may use: 1 - u / 2 for the wheels' rate use u.
+double drive_arc_share(Span<const double> drive_rates, double rate_max) noexcept;
+/// The fastest arc rate at which the ICR changes no moving wheel's drive rate faster than
+/// accel_max [rad/s^2], the base's speed along the ICR held.
+double drive_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                      Span<const double> drive_rates, double accel_max, double length) noexcept;
+/// Whether twist runs against the oriented ICR s (its own ICR in the opposite hemisphere).
+bool against(const Vec3& twist, const Sphere& s, double length) noexcept;
 double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
                      Span<const double> drive_rates, double wheel_radius, double accel_max,
                      double length) noexcept;
