@@ -309,7 +309,7 @@ class FrcController : public PyController {
   // most gap seconds of clock() since the last) with a ChassisSpeeds and a list or tuple of N
   // SwerveModuleState; otherwise what fallback(speeds, measured) returns (swmr.frc re-synchronises
   // there, or raises the error naming what is wrong).
-  nb::object calculate(nb::handle speeds, nb::handle measured) {
+  nb::object calculate(nb::handle speeds, nb::handle measured, nb::handle accel) {
     if (!clock_.is_valid() || !fallback_.is_valid()) throw nb::type_error("FrcController: cleared");
     PyObject* t = PyObject_CallNoArgs(clock_.ptr());
     if (t == nullptr) throw nb::python_error();
@@ -317,20 +317,29 @@ class FrcController : public PyController {
     Py_DECREF(t);
     if (now == -1.0 && PyErr_Occurred()) throw nb::python_error();
     if (now - last_call_ <= gap_) {
-      nb::object out = calculate_now(speeds, measured);
+      nb::object out = calculate_now(speeds, measured, accel);
       if (!out.is_none()) {
         last_call_ = now;
         return out;
       }
     }
-    return fallback_(speeds, measured);
+    return accel.is_none() ? fallback_(speeds, measured) : fallback_(speeds, measured, accel);
   }
 
-  // frc_step on (speeds, measured), without the clock: None when they are not exactly the types
-  // it reads.
-  nb::object calculate_now(nb::handle speeds, nb::handle measured) {
-    if (!PyObject_TypeCheck(speeds.ptr(), reinterpret_cast<PyTypeObject*>(speeds_type_.ptr()))) {
-      return nb::none();
+  // frc_step on (speeds, measured, accel), without the clock: None when they are not exactly the
+  // types it reads (accel: None, or a ChassisSpeeds; its use checked by swmr.frc's fallback).
+  nb::object calculate_now(nb::handle speeds, nb::handle measured, nb::handle accel) {
+    PyTypeObject* st = reinterpret_cast<PyTypeObject*>(speeds_type_.ptr());
+    if (!PyObject_TypeCheck(speeds.ptr(), st)) return nb::none();
+    Vec3 acc{0.0, 0.0, 0.0};
+    if (!accel.is_none()) {
+      if (!accel_ok_ || !PyObject_TypeCheck(accel.ptr(), st)) return nb::none();
+      const double* a = direct_ && Py_TYPE(accel.ptr()) == st ? wrapped(accel.ptr(), speeds_simple_) : nullptr;
+      if (a != nullptr) {
+        acc = Vec3{a[0], a[1], a[2]};
+      } else {
+        read_doubles(pack_(accel), 3, acc.data());
+      }
     }
     PyObject* seq = measured.ptr();
     PyObject** items;
@@ -354,7 +363,7 @@ class FrcController : public PyController {
       read_doubles(pack_(speeds), 3, cmd.data());  // one call, cheaper than three properties
       read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
     }
-    step(cmd);
+    step(cmd, acc);
     nb::object bytes = nb::steal(PyBytes_FromStringAndSize(reinterpret_cast<const char*>(out_.data()),
                                                            static_cast<Py_ssize_t>(2 * n_ * sizeof(double))));
     nb::object states = unpack_array_(unpack_type_, bytes);
@@ -370,8 +379,13 @@ class FrcController : public PyController {
     return nb::steal(pair);
   }
 
-  nb::object last_output() { return output(held_ ? held_result_ : ctrl_.result()); }
-  nb::object last_status() { return status(held_ ? held_result_.status : ctrl_.result().status); }
+  nb::object last_output() {
+    if (held_) return output(held_result_);
+    swmr::StepResult r = ctrl_.result();
+    r.status = r.status | zone_status_;
+    return output(r);
+  }
+  nb::object last_status() { return status(held_ ? held_result_.status : (ctrl_.result().status | zone_status_)); }
 
   std::vector<double> turns() const { return turns_; }
   void set_turns(const std::vector<double>& t) {
@@ -451,14 +465,15 @@ class FrcController : public PyController {
   }
 
   // frc_step on out_ = (speed, raw angle) per module and cmd; leaves (speed, wrapped angle).
-  void step(const Vec3& cmd) {
+  void step(const Vec3& cmd, const Vec3& acc) {
     using swmr::geometry::PI;
     using swmr::geometry::TWO_PI;
     const swmr::ControllerState& s0 = ctrl_.state();
     bool finite_meas = true;
+    const double nan = std::nan("");
     for (std::size_t i = 0; i < n_; ++i) {  // unwrap
       double a = out_[2 * i + 1];
-      if (std::isfinite(a)) {
+      if (std::fabs(a) <= ANGLE_MAX) {
         double u = a + turns_[i];
         const double ref = s0.steer_angles[i];
         if (!(std::fabs(u - ref) <= PI)) {
@@ -467,17 +482,21 @@ class FrcController : public PyController {
         }
         a = u;
       } else {
+        a = nan;
         finite_meas = false;
       }
       angles_[i] = a;
-      drives_[i] = out_[2 * i] / rw_;
+      // eq. (15)'s measured twist from the controller's own drive rates (frc_step)
+      drives_[i] = std::fabs(out_[2 * i]) <= SPEED_MAX ? s0.drive_rates.values[i] : nan;
       if (!std::isfinite(drives_[i])) finite_meas = false;
     }
-    const bool zero = cmd[0] == 0.0 && cmd[1] == 0.0 && cmd[2] == 0.0;
+    const bool zero = cmd[0] == 0.0 && cmd[1] == 0.0 && cmd[2] == 0.0 && acc[0] == 0.0 && acc[1] == 0.0 &&
+                      acc[2] == 0.0;
     if (zero && at_rest_) {
       hold(finite_meas);
     } else {
-      const bool finite = std::isfinite(cmd[0]) && std::isfinite(cmd[1]) && std::isfinite(cmd[2]);
+      const bool finite = std::isfinite(cmd[0]) && std::isfinite(cmd[1]) && std::isfinite(cmd[2]) &&
+                          std::isfinite(acc[0]) && std::isfinite(acc[1]) && std::isfinite(acc[2]);
       const Vec3 twist = zero && ctrl_.params().icr_space == swmr::IcrSpace::planar ? hold_twist() : cmd;
       swmr::Measurement meas;
       // What swmr.guards.as_floats decides: N finite floats per field, else malformed.
@@ -485,9 +504,9 @@ class FrcController : public PyController {
       meas.steer_angles = angles_.data();
       meas.steer_rates = zeros_.data();
       meas.drive_rates = drives_.data();
-      ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected, twist,
-                 Vec3{0.0, 0.0, 0.0}, meas);
+      ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected, twist, acc, meas);
       held_ = false;
+      zone_status_ = settled_in_zone() ? swmr::status::SINGULAR_ZONE : swmr::Status{0};
       speeds_of_drives();
       bool rest = true;
       for (std::size_t i = 0; i < n_; ++i) {
@@ -497,11 +516,26 @@ class FrcController : public PyController {
     }
   }
 
+  // frc.settled_in_zone: ICR* inside a hip's singular zone, ICR_next held elsewhere (settle mode).
+  bool settled_in_zone() const {
+    const swmr::ControllerParams& p = ctrl_.params();
+    if (p.singular_mode != swmr::SingularMode::settle) return false;
+    const swmr::StepResult& r = ctrl_.result();
+    const double x = r.icr_desired.x, y = r.icr_desired.y;
+    if ((r.icr_next.x == x && r.icr_next.y == y) || !(std::isfinite(x) && std::isfinite(y))) return false;
+    for (const Point& h : hips_) {
+      if (swmr::pymath::py_hypot(x - h.x, y - h.y) < p.singular_zone_radius) return true;
+    }
+    return false;
+  }
+
   // frc._held: every module keeps its angle, a turning steer motor braked toward 0 (eq. 12).
   void hold(bool finite_meas) {
     swmr::ControllerState& s = ctrl_.mutable_state();
     const double dt = ctrl_.params().dt;
     const double inv_dt = 1.0 / dt;
+    bool sync = true;  // every steer rate 0, every module measured at rest, one turned: hold the measured angles
+    bool turned = false;
     for (std::size_t i = 0; i < n_; ++i) {
       const double r = s.steer_rates[i];
       const double nr = std::min(std::max(0.0, r - accel_step_), r + accel_step_);
@@ -509,6 +543,11 @@ class FrcController : public PyController {
       s.steer_rates[i] = nr;
       s.steer_accels.values[i] = (nr - r) * inv_dt;
       s.drive_rates.values[i] = 0.0;
+      if (!(nr == 0.0 && std::fabs(out_[2 * i]) <= REST_SPEED && std::isfinite(angles_[i]))) sync = false;
+      if (std::fabs(angles_[i] - s.steer_angles[i]) > HOLD_SYNC_ANGLE) turned = true;
+    }
+    if (sync && turned) {
+      for (std::size_t i = 0; i < n_; ++i) s.steer_angles[i] = angles_[i];
     }
     s.steer_accels.size = n_;
     s.drive_rates.size = n_;
@@ -577,6 +616,10 @@ class FrcController : public PyController {
  public:
   static constexpr double REST_SPEED = 1e-3;  // swmr.frc.REST_SPEED [m/s]
   static constexpr double HOLD_SPEED = 1e-4;  // swmr.frc.HOLD_SPEED [m/s, rad/s]
+  static constexpr double HOLD_SYNC_ANGLE = 0.05;  // swmr.frc.HOLD_SYNC_ANGLE [rad]
+  static constexpr double ANGLE_MAX = 1e9;    // swmr.frc.MEASURED_ANGLE_MAX [rad]
+  static constexpr double SPEED_MAX = 1e6;    // swmr.frc.MEASURED_SPEED_MAX [m/s]
+  bool accel_ok_ = false;  // params.twist_feedforward: calculate may take an acceleration
   bool at_rest_ = true;
   double last_call_ = std::nan("");  // clock() at the last period [s] (nan: none yet)
   long long steps_ = 0;              // periods stepped
@@ -588,6 +631,7 @@ class FrcController : public PyController {
  private:
   double gap_;
   bool held_ = false;
+  swmr::Status zone_status_ = 0;  // SINGULAR_ZONE when settled_in_zone() (or'ed into the step's status)
   swmr::StepResult held_result_;
   nb::object pack_, pack_array_, unpack_array_, unpack_type_, speeds_type_, module_type_;
   std::vector<Point> hips_;
@@ -649,8 +693,11 @@ static void bind_controller(nb::module_& m) {
       .def(nb::init<nb::handle, nb::handle, nb::handle, nb::handle, double>(), "model"_a, "params"_a,
            "wpi"_a, "clock"_a, "gap"_a)
       .def("calculate", &FrcController::calculate, "speeds"_a.none(), "measured"_a.none(),
-           "SwerveController.calculate(speeds, measured) -> (states, steer_rates); see swmr.frc.")
-      .def("calculate_now", &FrcController::calculate_now, "speeds"_a.none(), "measured"_a.none())
+           "accel"_a.none() = nb::none(),
+           "SwerveController.calculate(speeds, measured, accel=None) -> (states, steer_rates); see swmr.frc.")
+      .def("calculate_now", &FrcController::calculate_now, "speeds"_a.none(), "measured"_a.none(),
+           "accel"_a.none() = nb::none())
+      .def_rw("accel_ok", &FrcController::accel_ok_)
       .def_rw("fallback", &FrcController::fallback_)
       .def("last_output", &FrcController::last_output)
       .def("last_status", &FrcController::last_status)

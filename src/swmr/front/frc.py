@@ -89,8 +89,8 @@ ChassisSpeeds = _kinematics.ChassisSpeeds
 SwerveModuleState = _kinematics.SwerveModuleState
 SwerveModulePosition = _kinematics.SwerveModulePosition
 
-__all__ = ["FrcState", "HOLD_SPEED", "InputTypeError", "REST_SPEED", "SwerveController", "default_params", "frc_step",
-           "hold_twist"]
+__all__ = ["FrcState", "GRIP_DEFAULT", "HOLD_SPEED", "HOLD_SYNC_ANGLE", "InputTypeError", "MEASURED_ANGLE_MAX", "MEASURED_SPEED_MAX",
+           "REST_SPEED", "SwerveController", "default_params", "frc_step", "hold_twist", "robot_relative_acceleration"]
 
 # [m/s] every module slower than this: the robot is at rest, and a zero command then holds
 # each module where it is (no ICR is steered toward). Braking to it from the twist loop is
@@ -100,6 +100,18 @@ REST_SPEED = 1e-3
 # above eq. (7)'s delta_1 (1e-9), so the held ICR is the current one.
 HOLD_SPEED = 1e-4
 _ZERO = (0.0, 0.0, 0.0)
+# [rad] a steer reading beyond this magnitude is a fault (as a non-finite one): past it a double
+# cannot tell angles 1e-7 rad apart, and unwrapping it by 2 pi k is meaningless.
+MEASURED_ANGLE_MAX = 1e9
+# [m/s] a module speed reading beyond this magnitude is a fault (as a non-finite one).
+MEASURED_SPEED_MAX = 1e6
+# [rad] at rest, a module measured this far from its held angle was turned (by hand): held there.
+HOLD_SYNC_ANGLE = 0.05
+# [m] default_params' singular zone: a rotation about a module settles this far from its hip.
+SINGULAR_ZONE_RADIUS = 2e-4
+# [m/s^2] the wheels' grip when none is given: mu = 1 on carpet (PathPlannerLib's default
+# wheelCOF, 1.0) times g.
+GRIP_DEFAULT = 9.81
 
 
 class InputTypeError(ConfigError, TypeError):
@@ -110,7 +122,15 @@ class InputTypeError(ConfigError, TypeError):
 
 def default_params(dt: float = 0.02) -> ControllerParams:
     """``ControllerParams.robust()`` at period ``dt`` [s], with these changes for a module whose
-    steer motor runs a position loop on the returned angle:
+    steer motor runs a position loop on the returned angle and whose drive motor runs its own
+    velocity loop on the returned speed:
+
+    * ``singular_zone_radius = 2e-4`` m: a rotation about a module (WPILib's centre of rotation
+      at a module) settles 0.2 mm from its hip (0.06 in/s off at 2 pi rad/s; the robust 15 mm
+      would be 3.7 in/s), and ``SINGULAR_ZONE`` says so (:func:`settled_in_zone`);
+    * ``twist_gain = 1 / dt``: eq. (15) reaches the command in one period (the drive limits
+      shape it), since :func:`frc_step` closes eq. (15) on the controller's own twist (the
+      module velocity loops close on the wheel speeds; see :func:`frc_step`);
 
     * ``reference_sync_time=inf``: the reference angles move exactly by dt x the returned
       steer rate (eq. 12's limits hold on the angle sequence itself; the robust default
@@ -122,7 +142,24 @@ def default_params(dt: float = 0.02) -> ControllerParams:
       which keeps the base moving at the price of a brief slip).
     """
     return ControllerParams.robust(dt=dt, project_without_dropped=False, reference_sync_time=math.inf,
-                                   steer_resync=False)
+                                   steer_resync=False, twist_gain=1.0 / dt,
+                                   singular_zone_radius=SINGULAR_ZONE_RADIUS)
+
+
+def robot_relative_acceleration(ax: float, ay: float, alpha: float, speeds: object, heading: object) -> object:
+    """The ``accel`` of :meth:`SwerveController.calculate` from a field-relative acceleration.
+
+    ``ax``, ``ay`` [m/s^2] and ``alpha`` [rad/s^2]: the trajectory's acceleration in the field
+    frame (Choreo's sample ``ax, ay, alpha``; WPILib's ``Trajectory.State``: ``acceleration``
+    along the path plus ``velocity**2 * curvature`` across it); ``speeds``: the robot-relative
+    ``ChassisSpeeds`` being commanded; ``heading``: the robot's ``Rotation2d`` (or radians).
+    The derivative of the robot-relative velocity v_r = R(theta)^T v_f is R(theta)^T a_f
+    + omega (v_ry, -v_rx) [m/s^2] (the frame turns under the velocity); alpha is unchanged.
+    Returns a ``ChassisSpeeds`` (ax, ay, alpha) in the robot frame."""
+    theta = heading if isinstance(heading, (int, float)) else heading.radians()
+    c, s = math.cos(theta), math.sin(theta)
+    w = speeds.omega
+    return ChassisSpeeds(c * ax + s * ay + w * speeds.vy, -s * ax + c * ay - w * speeds.vx, alpha)
 
 
 def hold_twist(model: RobotModel, params: ControllerParams, steer_angles: Sequence[float]) -> tuple[float, float, float]:
@@ -181,30 +218,44 @@ def unwrap(raw: Sequence[float], reference: Sequence[float], turns: Sequence[flo
     Each raw angle gets its offset 2 pi k_i, re-chosen (nearest k) only when it leaves the
     half-turn around the reference: an unchanged reading stays bit-identical (the frozen-
     encoder check compares readings) and a reading equal to the reference mod 2 pi is not a
-    jump (no ``MEASUREMENT_WRAPPED``). Non-finite readings pass unchanged (a fault)."""
+    jump (no ``MEASUREMENT_WRAPPED``). A reading that is not finite or beyond
+    ``MEASURED_ANGLE_MAX`` is a fault: NaN (the step reports ``MEASUREMENT_FAULT``)."""
     out, new_turns = [], []
     for a, ref, k in zip(raw, reference, turns):
-        if math.isfinite(a):
+        if abs(a) <= MEASURED_ANGLE_MAX:
             u = a + k
             if not abs(u - ref) <= math.pi:
                 k = round((ref - a) / TWO_PI) * TWO_PI
                 u = a + k
             a = u
+        else:
+            a = math.nan
         out.append(a)
         new_turns.append(k)
     return out, tuple(new_turns)
 
 
-def _held(state: ControllerState, model: RobotModel, params: ControllerParams) -> ControllerState:
+def _held(state: ControllerState, model: RobotModel, params: ControllerParams, angles: Sequence[float],
+          speeds: Sequence[float]) -> ControllerState:
     """A robot at rest with a zero command: every module keeps its angle; a steer rate still
-    non-zero is braked toward 0 within the acceleration limit (eq. 12)."""
+    non-zero is braked toward 0 within the acceleration limit (eq. 12). Once every steer rate
+    is 0 and every measured module is at rest (``speeds`` within REST_SPEED, ``angles`` the
+    unwrapped readings, all finite), a module measured more than ``HOLD_SYNC_ANGLE`` from its
+    held angle makes the held angles the measured ones: a module turned while the robot stood
+    (by hand, disabled, with calls every period) is held where it is, not steered back. (A
+    position loop's lag at rest stays far below that: the targets then move by the rates.)"""
     dt, step_max = params.dt, model.steer_accel_max * params.dt
     inv_dt = 1.0 / dt
     rates = [min(max(0.0, r - step_max), r + step_max) for r in state.steer_rates]
     n = len(rates)
+    held = [b + dt * r for b, r in zip(state.steer_angles, rates)]
+    if all(r == 0.0 for r in rates) and all(abs(s) <= REST_SPEED for s in speeds) \
+            and all(math.isfinite(a) for a in angles) \
+            and any(abs(a - b) > HOLD_SYNC_ANGLE for a, b in zip(angles, held)):
+        held = list(angles)
     return dataclasses.replace(
         state,
-        steer_angles=tuple([b + dt * r for b, r in zip(state.steer_angles, rates)]),
+        steer_angles=tuple(held),
         steer_rates=tuple(rates),
         twist=_ZERO,
         drive_rates=(0.0,) * n,
@@ -229,16 +280,26 @@ def frc_step(
     twist_des: tuple[float, float, float],
     raw_angles: Sequence[float],
     speeds: Sequence[float],
+    twist_acc_des: tuple[float, float, float] = _ZERO,
 ) -> tuple[StepOutput, list[float], FrcState]:
     """One period of :meth:`SwerveController.calculate` on plain floats; never raises.
 
     ``twist_des``: the ChassisSpeeds (vx, vy, omega); ``raw_angles`` [rad] and ``speeds``
-    [m/s]: the measured module states. Returns the step's output, each module's speed [m/s]
+    [m/s]: the measured module states; ``twist_acc_des``: its derivative (ax, ay, alpha) [m/s^2,
+    rad/s^2], fed forward in eq. (15) (a trajectory sample's acceleration; zero for a stick). Returns the step's output, each module's speed [m/s]
     (its drive rate times r_w: f(beta_i) xi_dot at the returned angles, within the drive
     limits; where no twist fits them, ``DRIVE_CLAMPED``, the clamped drives), and the new state. The compiled core's
     ``FrcController.calculate`` is this function, bit for bit.
 
     * the raw angles are unwrapped onto the controller's (:func:`unwrap`);
+    * eq. (15)'s measured twist xi_dot (eq. 6) is that of the controller's own drive rates at
+      the measured angles, not of the measured speeds: each module's velocity loop closes on
+      its wheel speed, and a second loop on the same speeds would integrate their lag (a
+      brownout: the command wound up to 1.2 x, the bound of ``twist_correction_max``; a
+      disabled robot whose wheels were braked: the internal twist kept while the command was
+      zero). A zero command thus stops within the drive deceleration limit whatever the
+      measured speeds say; a speed reading that is not finite or beyond
+      ``MEASURED_SPEED_MAX`` is still a ``MEASUREMENT_FAULT``;
     * a zero command with the robot at rest holds every module (:func:`_held`, no ICR
       stage: status ``UNCONSTRAINED``, plus ``MEASUREMENT_FAULT`` if a reading is not
       finite);
@@ -251,20 +312,38 @@ def frc_step(
     """
     angles, turns = unwrap(raw_angles, state.core.steer_angles, state.turns)
     rw = model.wheel_radius
-    drives = [s / rw for s in speeds]
-    zero = twist_des[0] == 0.0 and twist_des[1] == 0.0 and twist_des[2] == 0.0
+    drives = [d if abs(s) <= MEASURED_SPEED_MAX else math.nan for d, s in zip(state.core.drive_rates, speeds)]
+    zero = twist_des[0] == 0.0 and twist_des[1] == 0.0 and twist_des[2] == 0.0 \
+        and twist_acc_des[0] == 0.0 and twist_acc_des[1] == 0.0 and twist_acc_des[2] == 0.0
     if zero and state.at_rest:
-        core = _held(state.core, model, params)
+        core = _held(state.core, model, params, angles, speeds)
         finite = all(math.isfinite(x) for x in angles) and all(math.isfinite(x) for x in drives)
         status = Status.UNCONSTRAINED if finite else Status.UNCONSTRAINED | Status.MEASUREMENT_FAULT
         out = _held_output(core, status)
         return out, module_speeds(model, out.steer_angles, out.twist), FrcState(core=core, turns=turns, at_rest=True)
     twist = hold_twist(model, params, state.core.steer_angles) if zero and params.icr_space == "planar" else twist_des
     js = JointState(angles, None, drives)
-    out, core = controller_step(model, params, state.core, twist, _ZERO, js)
+    out, core = controller_step(model, params, state.core, twist, twist_acc_des, js)
+    if settled_in_zone(model, params, out):
+        out = dataclasses.replace(out, status=out.status | Status.SINGULAR_ZONE)
     v = [d * rw for d in out.drive_rates]  # eq. (5) within the drive limits (rigid unless DRIVE_CLAMPED)
     at_rest = all(abs(s) <= REST_SPEED for s in v)
     return out, v, FrcState(core=core, turns=turns, at_rest=at_rest)
+
+
+def settled_in_zone(model: RobotModel, params: ControllerParams, out: StepOutput) -> bool:
+    """ICR* lies inside a hip's singular zone (within ``singular_zone_radius`` of it) and
+    ICR_next is not ICR*: with ``singular_mode="settle"`` the ICR is held on the zone's
+    boundary, so the module states are off the command by up to R_zone |omega| (at most that
+    on every module's speed and on the base's velocity). :func:`frc_step` reports it as
+    ``SINGULAR_ZONE`` (the core sets it only while ICR_curr is inside a zone)."""
+    if params.singular_mode != "settle":
+        return False
+    x, y = out.icr_desired
+    if out.icr_next == out.icr_desired or not (math.isfinite(x) and math.isfinite(y)):
+        return False
+    r = params.singular_zone_radius
+    return any(math.hypot(x - hx, y - hy) < r for hx, hy in model.hip_positions)
 
 
 def resync_state(model: RobotModel, params: ControllerParams, angles: Sequence[float],
@@ -273,12 +352,15 @@ def resync_state(model: RobotModel, params: ControllerParams, angles: Sequence[f
     rest): the steer angles as measured, not turning; the twist eq. (6) fits to the
     measured wheel speeds, and the drive rates of that twist at those angles."""
     core = initial_state(model, angles)
+    if speeds is not None and not all(abs(s) <= MEASURED_SPEED_MAX for s in speeds):
+        speeds = None  # a faulty reading: nothing to start from but rest
     if speeds is not None and any(s != 0.0 for s in speeds):
         rw, n = model.wheel_radius, model.num_wheels
         twist = odometry(model, core.steer_angles, (0.0,) * n, [s / rw for s in speeds], params.odometry_damping)
         f_rows, _ = wheel_rows(model, core.steer_angles)
         drives = drive_rates_from_rows(f_rows, (0.0,) * n, twist, 0.0, rw)
-        core = dataclasses.replace(core, twist=twist, drive_rates=tuple(drives))
+        if all(math.isfinite(x) for x in (*twist, *drives)):  # else (absurd radii): from rest
+            core = dataclasses.replace(core, twist=twist, drive_rates=tuple(drives))
     v = module_speeds(model, core.steer_angles, core.twist)
     return FrcState(core=core, turns=(0.0,) * model.num_wheels, at_rest=all(abs(s) <= REST_SPEED for s in v))
 
@@ -333,12 +415,18 @@ class SwerveController:
     :class:`swmr.ControllerParams` (default :func:`default_params`; its ``dt`` is replaced
     by ``dt``). ``drive_speed_max`` [m/s] and ``drive_accel_max`` [m/s^2] bound each
     module's wheel speed and its change (robust preset: the twist is scaled, ICR kept).
-    ``contact_accel_max`` [m/s^2]: the sideways acceleration the wheels' grip takes, mu g
-    (PathPlannerLib's ``wheelCOF`` x 9.81): at speed the ICR then turns the modules no faster
-    than the carpet lets the robot turn its velocity (``ControllerParams.contact_accel_max``;
-    default inf: the steer limits only). ``clock``: a function returning the time [s], for the re-synchronisation after a gap
-    (default: ``wpilib.Timer.getFPGATimestamp`` when wpilib is installed, which is the
-    simulated time in RobotPy's simulation, else ``time.monotonic``).
+    They are enforced whatever ``params`` says (its ``enforce_drive_limits`` is set when one
+    is finite). ``contact_accel_max`` [m/s^2]: the sideways acceleration the wheels' grip
+    takes, mu g (PathPlannerLib's ``wheelCOF`` x 9.81): at speed the ICR then turns the
+    modules no faster than the carpet lets the robot turn its velocity
+    (``ControllerParams.contact_accel_max``); None (default): ``GRIP_DEFAULT`` = 9.81 (mu = 1)
+    with the default params, the value in ``params`` when they are given; ``math.inf``: the
+    steer limits only. ``clock``: a function returning the time [s], for the
+    re-synchronisation after a gap (default: ``wpilib.Timer.getFPGATimestamp`` when wpilib
+    is installed: the simulated time wherever wpilib's HAL is simulated, i.e. ``robotpy
+    sim`` / ``robotpy test`` and any script that pauses and steps it with
+    ``wpilib.simulation.pauseTiming`` / ``stepTiming``, the wall time in a script that does
+    not; else ``time.monotonic``; a script that simulates time itself passes its own).
     """
 
     def __init__(
@@ -353,7 +441,7 @@ class SwerveController:
         drive_speed_max: float = math.inf,
         drive_accel_max: float = math.inf,
         clock: Callable[[], float] | None = None,
-        contact_accel_max: float = math.inf,
+        contact_accel_max: float | None = None,
     ) -> None:
         hips = []
         for i, t in enumerate(module_locations):
@@ -365,8 +453,8 @@ class SwerveController:
         if params is not None and not isinstance(params, ControllerParams):
             raise ConfigError(f"SwerveController.params = {params!r}: expected a swmr.ControllerParams or None")
         for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max),
-                            ("contact_accel_max", contact_accel_max)):
-            if not (isinstance(value, (int, float)) and value > 0):
+                            ("contact_accel_max", GRIP_DEFAULT if contact_accel_max is None else contact_accel_max)):
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and value > 0):
                 raise ConfigError(f"SwerveController.{name} = {value!r}: must be > 0 (inf for no limit)")
         if clock is not None and not callable(clock):
             raise ConfigError(f"SwerveController.clock = {clock!r}: expected a function returning seconds, or None")
@@ -379,14 +467,27 @@ class SwerveController:
             steer_accel_max=steer_accel_max,
         )
         # Module speed limits [m/s, m/s^2] as the model's drive limits [rad/s, rad/s^2].
-        self.model = dataclasses.replace(
-            model,
-            drive_rate_max=drive_speed_max / model.wheel_radius,
-            drive_accel_max=drive_accel_max / model.wheel_radius,
-        )
-        self.params = dataclasses.replace(params, dt=dt) if params is not None else default_params(dt)
-        if contact_accel_max != math.inf:
-            self.params = dataclasses.replace(self.params, contact_accel_max=contact_accel_max)
+        rw = model.wheel_radius
+        for name, value in (("drive_speed_max", drive_speed_max), ("drive_accel_max", drive_accel_max)):
+            if value != math.inf and not math.isfinite(value / rw):
+                raise ConfigError(f"SwerveController.{name} = {value!r}: over wheel_radius = {rw!r} m it overflows; "
+                                  f"valid range: (0, {rw * 1.7e308:.3g}] or inf for no limit")
+        self.model = dataclasses.replace(model, drive_rate_max=drive_speed_max / rw, drive_accel_max=drive_accel_max / rw)
+        if params is None:
+            self.params = default_params(dt)
+            grip = GRIP_DEFAULT if contact_accel_max is None else contact_accel_max
+        else:
+            self.params = dataclasses.replace(params, dt=dt)
+            grip = contact_accel_max
+        if grip is not None and grip != math.inf and self.params.icr_space != "projective":
+            raise ConfigError(f"SwerveController.contact_accel_max = {grip!r} needs params.icr_space = "
+                              f"'projective' (params has {self.params.icr_space!r}); pass contact_accel_max=math.inf "
+                              "or projective params")
+        if grip is not None:
+            self.params = dataclasses.replace(self.params, contact_accel_max=grip)
+        if (drive_speed_max != math.inf or drive_accel_max != math.inf) and not self.params.enforce_drive_limits:
+            # drive_speed_max / drive_accel_max are limits the caller asked for: enforced.
+            self.params = dataclasses.replace(self.params, enforce_drive_limits=True)
         self.params.check_against(self.model)
         self._clock = clock if clock is not None else _default_clock()
         self._core = None  # the compiled FrcController, or None: frc_step in Python
@@ -397,12 +498,14 @@ class SwerveController:
             # calculate() is then the compiled method itself (one call per period); it calls
             # self._calculate for what it does not do (the first call, after a gap, errors).
             self._core.fallback = self._calculate
+            self._core.accel_ok = self.params.twist_feedforward  # else calculate(accel=) raises, in Python
             self.calculate = self._core.calculate
         self._state = resync_state(self.model, self.params, (0.0,) * self.model.num_wheels, None)
         self._python_last_call = math.nan  # the Python backend's clock time of the last call
         self._python_steps = 0  # the Python backend's number of periods
         self._output: StepOutput | None = None  # a step's output made in Python (Python backend, x_lock)
         self._output_step = -1  # ... and the period it belongs to
+        self._positions: tuple[float, list[float]] | None = None  # (clock, distances) of the last position-only call
         self._push()
 
     def __repr__(self) -> str:
@@ -503,14 +606,36 @@ class SwerveController:
                 raise InputTypeError(f"SwerveController.{what}[{i}] = {m!r}: expected a {names}")
         return list(measured)
 
-    def _inputs(self, speeds: object, measured: object) -> _Inputs:
+    def _inputs(self, speeds: object, measured: object, now: float = math.nan) -> _Inputs:
         if not isinstance(speeds, ChassisSpeeds):
             raise InputTypeError(
                 f"SwerveController.calculate(speeds = {speeds!r}): expected a wpimath.kinematics.ChassisSpeeds"
             )
-        states = self._check_measured(measured, "calculate(measured)", (SwerveModuleState,))
+        items = self._check_measured(measured, "calculate(measured)", (SwerveModuleState, SwerveModulePosition))
+        if any(isinstance(m, SwerveModulePosition) for m in items):
+            if not all(isinstance(m, SwerveModulePosition) for m in items):
+                raise InputTypeError("SwerveController.calculate(measured): mixes SwerveModuleState and "
+                                     "SwerveModulePosition; give one kind for every module")
+            rates = self._position_rates(items, now)
+            states = [SwerveModuleState(v, m.angle) for v, m in zip(rates, items)]
+        else:
+            self._positions = None
+            states = items
         return _Inputs((speeds.vx, speeds.vy, speeds.omega), [m.angle.radians() for m in states],
                        [m.speed for m in states], states)
+
+    def _position_rates(self, positions: Sequence[object], now: float) -> list[float]:
+        """Module speeds [m/s] from positions differenced over the clock: (d - d_prev) / (t - t_prev)
+        since the last call; 0 (at rest) for the first call, after a gap longer than
+        ``params.command_timeout``, or a clock that did not advance."""
+        distances = [m.distance for m in positions]
+        last, self._positions = self._positions, (now, distances)
+        if last is None:
+            return [0.0] * len(distances)
+        elapsed = now - last[0]
+        if not 0.0 < elapsed <= self.params.command_timeout:
+            return [0.0] * len(distances)
+        return [(d - p) / elapsed for d, p in zip(distances, last[1])]
 
     def _resync_if_stale(self, now: float, inp: _Inputs) -> None:
         """The first call, or the first after a gap > command_timeout: start from ``inp``."""
@@ -519,8 +644,8 @@ class SwerveController:
         self._set_last_call(now)
 
     def _resync(self, angles: Sequence[float], speeds: Sequence[float] | None) -> None:
-        if all(math.isfinite(a) for a in angles):
-            if speeds is not None and not all(math.isfinite(s) for s in speeds):
+        if all(abs(a) <= MEASURED_ANGLE_MAX for a in angles):
+            if speeds is not None and not all(abs(s) <= MEASURED_SPEED_MAX for s in speeds):
                 speeds = None
             self._state = resync_state(self.model, self.params, angles, speeds)
             self._push()
@@ -536,19 +661,27 @@ class SwerveController:
         items = self._check_measured(modules, "reset(modules)", (Rotation2d, SwerveModuleState, SwerveModulePosition))
         angles = [(m if isinstance(m, Rotation2d) else m.angle).radians() for m in items]
         for i, a in enumerate(angles):
-            if not math.isfinite(a):
-                raise ConfigError(f"SwerveController.reset(modules[{i}]): angle {a!r} rad must be finite")
+            if not abs(a) <= MEASURED_ANGLE_MAX:
+                raise ConfigError(f"SwerveController.reset(modules[{i}]): angle {a!r} rad must be finite, "
+                                  f"within +-{MEASURED_ANGLE_MAX:g} rad")
         speeds = None
         if all(isinstance(m, SwerveModuleState) for m in items):
             speeds = [m.speed for m in items]
         self._resync(angles, speeds)
+        self._positions = None
         self._set_last_call(self._clock())
 
-    def calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
+    def calculate(self, speeds: object, measured: Sequence[object],
+                  accel: object = None) -> tuple[list[object], list[float]]:
         """The module states for the next period and the steer-rate feed-forward [rad/s].
 
         ``speeds``: the desired robot-relative ``ChassisSpeeds``; ``measured``: each module's
-        ``SwerveModuleState`` (speed [m/s], angle from the steer encoder, any 2 pi wrap).
+        ``SwerveModuleState`` (speed [m/s], angle from the steer encoder, any 2 pi wrap), or
+        each module's ``SwerveModulePosition`` for hardware that reports positions only (the
+        speeds are then the distances differenced over the clock; see :meth:`_position_rates`);
+        ``accel``: optional, the derivative of ``speeds`` as a ``ChassisSpeeds`` (ax, ay, alpha
+        [m/s^2, rad/s^2], robot-relative, :func:`robot_relative_acceleration`), fed forward in
+        eq. (15): a trajectory sample's acceleration (None: zero, as for a stick).
         Returns ``(states, steer_rates)``: ``states[i].angle`` is where module i points at
         the end of the period (wrapped to (-pi, pi]), ``states[i].speed`` its wheel speed
         [m/s] for the period (eq. 16's twist at those angles, within the drive limits: one
@@ -562,18 +695,29 @@ class SwerveController:
         :class:`~swmr.ConfigError` for the wrong number of states; non-finite values brake
         and set ``COMMAND_REJECTED`` / ``MEASUREMENT_FAULT`` in :attr:`status`.
         """
-        return self._calculate(speeds, measured)
+        return self._calculate(speeds, measured, accel)
 
-    def _calculate(self, speeds: object, measured: Sequence[object]) -> tuple[list[object], list[float]]:
+    def _calculate(self, speeds: object, measured: Sequence[object],
+                   accel: object = None) -> tuple[list[object], list[float]]:
         """calculate() in Python: all of it for the Python backend; for the compiled one, what
-        its calculate() hands back (the first call, after a gap, any other Sequence, errors)."""
+        its calculate() hands back (the first call, after a gap, positions, any other Sequence,
+        errors)."""
         now = self._clock()
-        inp = self._inputs(speeds, measured)
+        inp = self._inputs(speeds, measured, now)
+        acc = _ZERO
+        if accel is not None:
+            if not isinstance(accel, ChassisSpeeds):
+                raise InputTypeError(f"SwerveController.calculate(accel = {accel!r}): expected a "
+                                     "wpimath.kinematics.ChassisSpeeds (ax, ay, alpha) or None")
+            if not self.params.twist_feedforward:
+                raise ConfigError("SwerveController.calculate(accel=...) needs params.twist_feedforward = True "
+                                  "(the given params do not feed an acceleration forward)")
+            acc = (accel.vx, accel.vy, accel.omega)
         self._resync_if_stale(now, inp)
         core = self._core
         if core is not None:
-            return core.calculate_now(speeds, inp.states)
-        out, v, self._state = frc_step(self.model, self.params, self._state, inp.twist, inp.angles, inp.speeds)
+            return core.calculate_now(speeds, inp.states, accel)
+        out, v, self._state = frc_step(self.model, self.params, self._state, inp.twist, inp.angles, inp.speeds, acc)
         self._python_steps += 1
         self._output, self._output_step = out, self._python_steps
         return [SwerveModuleState(s, Rotation2d(wrap_to_pi(b))) for s, b in zip(v, out.steer_angles)], list(out.steer_rates)
@@ -586,7 +730,7 @@ class SwerveController:
         rate and acceleration limits. Returns what :meth:`calculate` returns (speeds 0 once
         at rest); call it every period while the lock is wanted, :meth:`calculate` to drive."""
         now = self._clock()
-        inp = self._inputs(ChassisSpeeds(), measured)
+        inp = self._inputs(ChassisSpeeds(), measured, now)
         fs = self._frc_state()
         if not (fs.at_rest and now - self._get_last_call() <= self.params.command_timeout):
             return self.calculate(ChassisSpeeds(), inp.states)  # re-sync / brake first
