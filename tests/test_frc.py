@@ -408,7 +408,7 @@ def test_example_robot_runs_headless_in_robotpy_simulation():
     out = subprocess.run([sys.executable, "-m", "robotpy", "test"], cwd=EXAMPLE, capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    assert "2 passed" in out.stdout  # incl. the enable / disable / re-enable test
+    assert "3 passed" in out.stdout  # incl. the enable / disable / re-enable and the safety tests
 
 
 def _harness(*args, hide_mujoco=False):
@@ -444,10 +444,14 @@ def test_frc_comparison_harness_runs_the_driver_scripts():
     assert float(rows[("spin>forward", "wpilib")][2]) > 0.01
     for ctrl in ("swmr.frc", "wpilib", "pathplanner"):
         assert rows[("forward>backward", ctrl)][6] == "0.0"  # peak steer rate
-    assert float(rows[("heading-hold", "pathplanner")][-1]) < 0.2
+    assert float(rows[("heading-hold", "pathplanner")][9]) < 0.2  # heading RMS [deg]
     assert float(rows[("forward>sideways", "swmr.frc")][2]) < 1e-3  # rigid module states
     targets = [line for line in out.stdout.splitlines() if line.strip().startswith("target:")]
-    assert len(targets) == 4 and all(t.endswith("met") or "not met (" in t for t in targets)
+    # six targets per robot (example, mk4i) and module setting (soft, stiff)
+    assert len(targets) == 6 * 4 and all(t.endswith("met") or "not met (" in t for t in targets)
+    assert "plant: kinematic, robot: mk4i, modules: stiff" in out.stdout
+    for name in ("full:spin>forward", "full:fwd>half+spin", "full:noisy-stick"):
+        assert (name, "swmr.frc") in rows and (name, "pathplanner") in rows
     bad = _harness("--plants", "mujoco", hide_mujoco=True)
     assert bad.returncode == 2 and 'pip install "swmr[sim]"' in bad.stderr
 
@@ -470,7 +474,8 @@ def test_harness_writes_its_table_into_the_how_to(tmp_path):
     assert "\na test machine\n" in text and "| rotation flip at 3 m/s | " in text
     line = ns["machine_line"]()
     assert line.startswith("*Measured ") and "robotpy-pathplannerlib" in line and line.endswith(".*")
-    assert "kinematic: swmr.frc side slip <= PathPlannerLib's" in text
+    assert "kinematic, example, soft: swmr.frc side slip <= PathPlannerLib's" in text
+    assert "DRIVE_CLAMPED <= 1 % of periods" in text and "no backward motion on spin -> forward" in text
 
 
 def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):

@@ -1,50 +1,62 @@
 """swmr.frc against WPILib and PathPlannerLib on the scripts a driver produces.
 
     python examples/frc/compare_frc.py [--plants kinematic,mujoco] [--controllers swmr.frc,wpilib,pathplanner]
-                                       [--scripts NAME,...] [--benchmark]
+                                       [--robots example,mk4i] [--modules soft,stiff] [--scripts NAME,...]
+                                       [--write-docs] [--benchmark]
 
-The robot is drivetrain.py's (hips +-0.29 m, r_w = 0.0508 m, steer 12 rad/s and 150 rad/s^2,
-3 m/s, 8 m/s^2), driven at the TimedRobot period (20 ms) by each controller as a team would
-use it, in wpimath's types:
+Two robots: ``example``, drivetrain.py's (hips +-0.29 m, r_w = 0.0508 m, steer 12 rad/s and
+150 rad/s^2, 3 m/s, 8 m/s^2), and ``mk4i``, MK4i-like (hips +-0.26 m, steer 20 rad/s and
+400 rad/s^2, 4.4 m/s, 12 m/s^2); each driven at the TimedRobot period (20 ms) by each
+controller as a team would use it, in wpimath's types. Every controller gets the same command,
+desaturated as a team desaturates a stick: scaled uniformly (ICR kept) so that no module
+exceeds the free speed (:func:`achievable`).
 
-* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)`` with the wheels' grip
-  (``contact_accel_max`` = 9.81 m/s^2, the friction PathPlannerLib is configured with), its
-  states given to the module loops as the others' are; ``swmr.frc+ff``: the same, plus its steer-rate
-  feed-forward added to the steer loop (which makes the steer lead a drive loop that is not
-  fed forward: more side slip here, see the table);
+* ``swmr.frc``: ``SwerveController.calculate(speeds, measured)`` built exactly as the how-to's
+  snippet and drivetrain.py build it (the default grip, mu = 1), its states given to the module
+  loops as the others' are, without its steer-rate feed-forward (the headline column, ``HEADLINE``);
+  ``swmr.frc+ff``: the same plus the feed-forward added to the steer loop (which makes the steer
+  lead a drive loop that is not fed forward: more side slip, see the table);
 * ``wpilib``: ``toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize`` (real
   wpimath); ``cosine``: the same with ``cosineScale``;
 * ``pathplanner``: PathPlannerLib's ``SwerveSetpointGenerator.generateSetpoint`` (real
   robotpy-pathplannerlib, configured by ``swmr.baselines.pathplanner_config``), its previous
-  setpoint fed back as PathPlannerLib documents.
+  setpoint fed back as PathPlannerLib documents (a period where it raises is counted and its
+  previous setpoint held).
 
 Each module (``ModuleModel``), at 1 ms substeps: a steer position loop on the returned angle
-(the feed-forward plus min(K_p |e|, sqrt(2 a_max |e|)) toward the target, K_p = 25 /s, then the
-motor's rate and acceleration limits) and a drive velocity loop, a first-order lag of 50 ms on
-the returned speed (clamped at the 3 m/s free speed). The chassis is either ``kinematic``
-(the base twist is the least-squares fit of the module velocities, the misfit is the side slip)
-or ``mujoco`` (swmr's MuJoCo plant, the loops' rates as its joint velocity set-points; needs the
-``sim`` extra). By default every plant that is installed runs, and the ones skipped are named.
+(the feed-forward plus min(K_p |e|, sqrt(2 a_max |e|)) toward the target, then the motor's rate
+and acceleration limits) and a drive velocity loop, a first-order lag on the returned speed
+(clamped at the free speed) whose change is clamped at the robot's drive_accel_max (the current
+limit); two settings (``--modules``): ``soft`` (K_p = 20 /s, 40 ms) and ``stiff`` (50 /s, 20 ms).
+The chassis is either ``kinematic`` (the base twist is the least-squares fit of the module
+velocities, the misfit is the slip) or ``mujoco`` (swmr's MuJoCo plant, the loops' rates as its
+joint velocity set-points; needs the ``sim`` extra). By default every plant that is installed
+runs, and the ones skipped are named.
 
-The scripts (robot-relative unless said; v = 2.5 m/s): six steps held 2 s each after 2 s of
-the first command (forward -> sideways, forward -> backward, spin -> forward, forward ->
-forward + spin, a rotation sign flip at 3 m/s, zero -> full diagonal), a 10 s noisy stick
-(forward at v, rotation redrawn every 0.1 s in +-v/6 rad/s), and a field-relative heading-hold
-loop (field-relative v along the field's x, rotation = 4 /s x heading error, from 5 deg).
+The scripts (robot-relative unless said): on the example robot at v = 2.5 m/s, six steps held
+2 s each after 2 s of the first command (forward -> sideways, forward -> backward, spin ->
+forward, forward -> forward + spin, a rotation sign flip at 3 m/s, zero -> full diagonal), a
+10 s noisy stick (forward at v, rotation redrawn every 0.1 s in +-v/6 rad/s, the same draws for
+every controller) and a field-relative heading-hold loop (field-relative v along the field's x,
+rotation = 4 /s x heading error, from 5 deg); on both robots at full speed V (``full:``):
+(V, 0, 0) -> (V/2, 0, 2 pi), spin 2 pi -> forward V, forward V -> spin 2 pi, sideways <->
+forward, the noisy stick and the heading hold at V.
 
 Printed per script and controller: side slip [m] (per module, the integral of |lateral contact
-velocity|, averaged over the modules), the time to 10 % of the new command [s] (after the
-step, from when on the base twist stays within 10 % of the command as the drive limit scales
-it, ||(vx, vy, rho omega)||, rho the hip radius), wheel reversals (a module's wheel speed
-changing sign, beyond +-0.05 m/s), stopped time [s] (commanded to move, base slower than 5 %
-of that), peak steer rate [rad/s] and acceleration [rad/s^2] of the modules (as the plant
-reports them: on MuJoCo the joints' velocities, whose differences at 1 ms include the servo's
-own overshoot of the commanded rate), and the RMS
-heading error [deg] of the heading hold after 4 s. Then the targets, met or not met:
-swmr.frc's side slip <= PathPlannerLib's on every script (to 1 um), its time to the new
-command <= PathPlannerLib's on every step script (to the 1 ms substep), heading-hold RMS <= 0.2
-deg, no reversal where the command does not reverse (no module's exact velocity turning by
-more than 90 deg).
+velocity|, averaged over the modules) and slip along the wheel [m] (the same of the hip
+velocity along the wheel minus the wheel speed), the time to 10 % of the new command [s]
+(after the step, from when on the base twist stays within 10 % of the command,
+||(vx, vy, rho omega)||, rho the hip radius), wheel reversals (a module's wheel speed changing
+sign, beyond +-0.05 m/s), stopped time [s] (commanded to move, base slower than 5 % of that),
+peak steer rate [rad/s] and acceleration [rad/s^2] of the modules (as the plant reports them),
+the RMS heading error [deg] of the heading hold after 4 s, backward travel [m] (after the
+step, the most the base went against the new command's direction) and swmr.frc's share of
+``DRIVE_CLAMPED`` periods. Then the targets for the headline column, per plant, robot and
+module setting, met or not met: side slip <= PathPlannerLib's on every script (to 1 um), time
+to the new command <= PathPlannerLib's on every step script (to the 1 ms substep),
+heading-hold RMS <= 0.2 deg, no reversal where the command does not reverse (no module's exact
+velocity turning by more than 90 deg), no backward motion on spin -> forward (beyond 1 mm),
+``DRIVE_CLAMPED`` <= 1 % of the periods of all scripts.
 
 ``--benchmark`` also runs the paper's benchmark, a random stress run and 60 s of full-stick
 steps in swmr's own harness (``swmr.compare``, steer-rate plants ideal / lag / mujoco).
@@ -71,9 +83,7 @@ from wpimath.kinematics import ChassisSpeeds, SwerveDrive4Kinematics, SwerveModu
 
 DT = 0.02  # [s] the TimedRobot period
 SUBSTEP = 0.001  # [s] module loops and chassis
-V = 2.5  # [m/s] the scripts' speed
-STEER_KP = 25.0  # [1/s] steer position loop gain
-DRIVE_TAU = 0.05  # [s] drive velocity loop time constant
+V = 2.5  # [m/s] the example robot's driver scripts' speed
 REVERSAL_SPEED = 0.05  # [m/s] a wheel speed beyond +-this counts for reversals
 STOPPED_SHARE = 0.05  # base slower than this share of the command: stopped
 SETTLE_SHARE = 0.10  # "time to 10 % of the new command"
@@ -81,22 +91,68 @@ HEADING_KP = 4.0  # [1/s] heading-hold loop
 HEADING_START = math.radians(5.0)  # [rad]
 HEADING_RMS_FROM = 4.0  # [s]
 SLIP_RESOLUTION = 1e-6  # [m] side slips closer than this are equal (round-off of the chassis fit)
-GRIP = 9.81 * 1.0  # [m/s^2] mu g: the wheels' grip, PathPlannerLib's wheelCOF (1.0) x g, for swmr.frc too
-HIPS = [(t.x, t.y) for t in drivetrain.LOCATIONS]
-RHO = max(math.hypot(x, y) for x, y in HIPS)  # [m] weight of omega in the twist norm
+BACKWARD_RESOLUTION = 1e-3  # [m] backward travel below this is none
+CLAMPED_SHARE_MAX = 0.01  # DRIVE_CLAMPED on at most this share of swmr.frc's periods
 
 
-def frc_model() -> swmr.RobotModel:
-    r = drivetrain.WHEEL_RADIUS
+@dataclasses.dataclass(frozen=True)
+class Robot:
+    """A swerve drivetrain: module locations and what its motors can do."""
+
+    name: str
+    hip: float  # [m] modules at (+-hip, +-hip)
+    wheel_radius: float  # [m]
+    steer_rate_max: float  # [rad/s]
+    steer_accel_max: float  # [rad/s^2]
+    speed_max: float  # [m/s] the drive's free speed at the wheel
+    drive_accel_max: float  # [m/s^2] at the wheel (current limit)
+
+    @property
+    def hips(self) -> list[tuple[float, float]]:
+        h = self.hip
+        return [(h, h), (h, -h), (-h, h), (-h, -h)]
+
+    @property
+    def locations(self) -> list[Translation2d]:
+        return [Translation2d(x, y) for x, y in self.hips]
+
+    @property
+    def rho(self) -> float:
+        """[m] the weight of omega in the twist norm (the hip radius)."""
+        return math.hypot(self.hip, self.hip)
+
+
+EXAMPLE = Robot("example", drivetrain.LOCATIONS[0].x, drivetrain.WHEEL_RADIUS, drivetrain.STEER_RATE_MAX,
+                drivetrain.STEER_ACCEL_MAX, drivetrain.MAX_SPEED, drivetrain.DRIVE_ACCEL_MAX)
+MK4I = Robot("mk4i", 0.26, 0.0508, 20.0, 400.0, 4.4, 12.0)
+ROBOTS = {r.name: r for r in (EXAMPLE, MK4I)}
+
+
+@dataclasses.dataclass(frozen=True)
+class ModuleSetting:
+    """The module loops: a steer position loop of gain ``steer_kp`` and a first-order drive
+    velocity loop of time constant ``drive_tau``, its acceleration clamped at the robot's
+    ``drive_accel_max`` (the current limit)."""
+
+    name: str
+    steer_kp: float  # [1/s]
+    drive_tau: float  # [s]
+
+
+MODULES = {m.name: m for m in (ModuleSetting("soft", 20.0, 0.04), ModuleSetting("stiff", 50.0, 0.02))}
+
+
+def frc_model(robot: Robot = EXAMPLE) -> swmr.RobotModel:
+    r = robot.wheel_radius
     return swmr.RobotModel(
-        name="frc_example",
-        hip_positions=HIPS,
+        name=f"frc_{robot.name}",
+        hip_positions=robot.hips,
         steer_offset=0.0,
         wheel_radius=r,
-        steer_rate_max=drivetrain.STEER_RATE_MAX,
-        steer_accel_max=drivetrain.STEER_ACCEL_MAX,
-        drive_rate_max=drivetrain.MAX_SPEED / r,
-        drive_accel_max=drivetrain.DRIVE_ACCEL_MAX / r,
+        steer_rate_max=robot.steer_rate_max,
+        steer_accel_max=robot.steer_accel_max,
+        drive_rate_max=robot.speed_max / r,
+        drive_accel_max=robot.drive_accel_max / r,
     )
 
 
@@ -117,13 +173,12 @@ class Script:
     heading0: float = 0.0  # [rad]
     heading_hold: bool = False
 
-    @property
-    def reverses(self) -> bool:
+    def reverses(self, robot: Robot) -> bool:
         """Some module's exact velocity turns by more than 90 deg between the commands (or a
         noisy stick / heading hold: never)."""
         if self.step_time is None:
             return False
-        return any(dot(hip_velocity(self.before, h), hip_velocity(self.after, h)) < 0.0 for h in HIPS)
+        return any(dot(hip_velocity(self.before, h), hip_velocity(self.after, h)) < 0.0 for h in robot.hips)
 
 
 def hip_velocity(twist: Twist, hip: tuple[float, float]) -> tuple[float, float]:
@@ -135,11 +190,11 @@ def dot(a, b) -> float:
     return a[0] * b[0] + a[1] * b[1]
 
 
-def achievable(twist: Twist) -> Twist:
-    """The command scaled uniformly (ICR kept) so no module exceeds the 3 m/s free speed: what
-    every controller here aims for."""
-    top = max(math.hypot(*hip_velocity(twist, h)) for h in HIPS)
-    k = drivetrain.MAX_SPEED / top if top > drivetrain.MAX_SPEED else 1.0
+def achievable(twist: Twist, robot: Robot) -> Twist:
+    """The command scaled uniformly (ICR kept) so no module exceeds the free speed, as a team
+    desaturates a stick (``desaturateWheelSpeeds`` on the chassis): what every controller gets."""
+    top = max(math.hypot(*hip_velocity(twist, h)) for h in robot.hips)
+    k = robot.speed_max / top if top > robot.speed_max else 1.0
     return (k * twist[0], k * twist[1], k * twist[2])
 
 
@@ -147,33 +202,49 @@ def step_script(name: str, before: Twist, after: Twist, hold: float = 2.0) -> Sc
     return Script(name, 2 * hold, lambda t, _h: before if t < hold else after, hold, before, after)
 
 
-def noisy_stick(duration: float = 10.0, seed: int = 0) -> Script:
+def noisy_stick(v: float = V, duration: float = 10.0, seed: int = 0, name: str = "noisy-stick") -> Script:
+    """Forward at v, rotation redrawn every 0.1 s within +-v/6 rad/s: the same draws (seed) for
+    every controller."""
     rng = random.Random(seed)
-    draws = [rng.uniform(-V / 6, V / 6) for _ in range(int(duration / 0.1) + 1)]
-    return Script("noisy-stick", duration, lambda t, _h: (V, 0.0, draws[int(t / 0.1 + 1e-9)]))
+    draws = [rng.uniform(-v / 6, v / 6) for _ in range(int(duration / 0.1) + 1)]
+    return Script(name, duration, lambda t, _h: (v, 0.0, draws[int(t / 0.1 + 1e-9)]))
 
 
-def heading_hold(duration: float = 8.0) -> Script:
+def heading_hold(v: float = V, duration: float = 8.0, name: str = "heading-hold") -> Script:
     def command(t: float, heading: float) -> Twist:
         omega = max(-math.pi, min(math.pi, HEADING_KP * math.remainder(0.0 - heading, 2 * math.pi)))
-        c = ChassisSpeeds.fromFieldRelativeSpeeds(V, 0.0, omega, Rotation2d(heading))
+        c = ChassisSpeeds.fromFieldRelativeSpeeds(v, 0.0, omega, Rotation2d(heading))
         return (c.vx, c.vy, c.omega)
 
-    return Script("heading-hold", duration, command, heading0=HEADING_START, heading_hold=True)
+    return Script(name, duration, command, heading0=HEADING_START, heading_hold=True)
 
 
-def scripts() -> list[Script]:
-    full = drivetrain.MAX_SPEED / math.sqrt(2.0)
-    return [
-        step_script("forward>sideways", (V, 0.0, 0.0), (0.0, V, 0.0)),
-        step_script("forward>backward", (V, 0.0, 0.0), (-V, 0.0, 0.0)),
-        step_script("spin>forward", (0.0, 0.0, math.pi), (V, 0.0, 0.0)),
-        step_script("forward>fwd+spin", (V, 0.0, 0.0), (V, 0.0, math.pi)),
-        step_script("rotation-flip@3m/s", (3.0, 0.0, 3.0 / 6), (3.0, 0.0, -3.0 / 6)),
-        step_script("zero>diagonal", (0.0, 0.0, 0.0), (full, full, 0.0)),
-        noisy_stick(),
-        heading_hold(),
+def scripts(robot: Robot = EXAMPLE) -> list[Script]:
+    """The driver's scripts at V (the example robot) and at the robot's full speed (every robot)."""
+    full, spin = robot.speed_max, 2 * math.pi
+    out = []
+    if robot is EXAMPLE:
+        diag = robot.speed_max / math.sqrt(2.0)
+        out += [
+            step_script("forward>sideways", (V, 0.0, 0.0), (0.0, V, 0.0)),
+            step_script("forward>backward", (V, 0.0, 0.0), (-V, 0.0, 0.0)),
+            step_script("spin>forward", (0.0, 0.0, math.pi), (V, 0.0, 0.0)),
+            step_script("forward>fwd+spin", (V, 0.0, 0.0), (V, 0.0, math.pi)),
+            step_script("rotation-flip@3m/s", (3.0, 0.0, 3.0 / 6), (3.0, 0.0, -3.0 / 6)),
+            step_script("zero>diagonal", (0.0, 0.0, 0.0), (diag, diag, 0.0)),
+            noisy_stick(),
+            heading_hold(),
+        ]
+    out += [
+        step_script("full:fwd>half+spin", (full, 0.0, 0.0), (full / 2, 0.0, spin)),
+        step_script("full:spin>forward", (0.0, 0.0, spin), (full, 0.0, 0.0)),
+        step_script("full:forward>spin", (full, 0.0, 0.0), (0.0, 0.0, spin)),
+        step_script("full:sideways>fwd", (0.0, full, 0.0), (full, 0.0, 0.0)),
+        step_script("full:fwd>sideways", (full, 0.0, 0.0), (0.0, full, 0.0)),
+        noisy_stick(full, name="full:noisy-stick"),
+        heading_hold(full, name="full:heading-hold"),
     ]
+    return out
 
 
 # --- the controllers, as a drivetrain calls them ------------------------------------------------
@@ -183,35 +254,38 @@ class SwmrFrc:
     """swmr.frc.SwerveController: its module states (and, with ``feedforward``, its steer-rate
     feed-forward for the steer loop)."""
 
-    def __init__(self, feedforward: bool = False) -> None:
+    def __init__(self, robot: Robot = EXAMPLE, feedforward: bool = False) -> None:
         self.feedforward = feedforward
         self.name = "swmr.frc+ff" if feedforward else "swmr.frc"
         self.t = 0.0
-        self.ctrl = SwerveController(drivetrain.LOCATIONS, steer_rate_max=drivetrain.STEER_RATE_MAX,
-                                     steer_accel_max=drivetrain.STEER_ACCEL_MAX, wheel_radius=drivetrain.WHEEL_RADIUS,
-                                     dt=DT, drive_speed_max=drivetrain.MAX_SPEED,
-                                     drive_accel_max=drivetrain.DRIVE_ACCEL_MAX, clock=lambda: self.t,
-                                     contact_accel_max=GRIP)
+        # As the how-to's snippet and drivetrain.py build it: the default grip (mu = 1).
+        self.ctrl = SwerveController(robot.locations, steer_rate_max=robot.steer_rate_max,
+                                     steer_accel_max=robot.steer_accel_max, wheel_radius=robot.wheel_radius,
+                                     dt=DT, drive_speed_max=robot.speed_max,
+                                     drive_accel_max=robot.drive_accel_max, clock=lambda: self.t)
         self.backend = f"swmr {swmr.__version__} ({self.ctrl.backend})"
+        self.clamped = 0  # periods with DRIVE_CLAMPED
 
     def __call__(self, speeds, measured, t):
         self.t = t
         states, rates = self.ctrl.calculate(speeds, measured)
+        if self.ctrl.status & swmr.Status.DRIVE_CLAMPED:
+            self.clamped += 1
         return states, (rates if self.feedforward else [0.0] * len(rates))
 
 
 class Wpilib:
     """toSwerveModuleStates + desaturateWheelSpeeds + optimize (+ cosineScale), real wpimath."""
 
-    def __init__(self, cosine: bool = False) -> None:
-        self.kin = SwerveDrive4Kinematics(*drivetrain.LOCATIONS)
+    def __init__(self, robot: Robot = EXAMPLE, cosine: bool = False) -> None:
+        self.kin = SwerveDrive4Kinematics(*robot.locations)
+        self.speed_max = robot.speed_max
         self.cosine = cosine
         self.name = "cosine" if cosine else "wpilib"
         self.backend = _version("robotpy-wpimath")
 
     def __call__(self, speeds, measured, t):
-        states = SwerveDrive4Kinematics.desaturateWheelSpeeds(self.kin.toSwerveModuleStates(speeds),
-                                                              drivetrain.MAX_SPEED)
+        states = SwerveDrive4Kinematics.desaturateWheelSpeeds(self.kin.toSwerveModuleStates(speeds), self.speed_max)
         for s, m in zip(states, measured):
             s.optimize(m.angle)
             if self.cosine:
@@ -224,29 +298,36 @@ class PathPlanner:
 
     name = "pathplanner"
 
-    def __init__(self) -> None:
+    def __init__(self, robot: Robot = EXAMPLE) -> None:
         from pathplannerlib.util import DriveFeedforwards
         from pathplannerlib.util.swerve import SwerveSetpoint, SwerveSetpointGenerator
         from swmr.baselines import pathplanner_config
 
-        self.gen = SwerveSetpointGenerator(pathplanner_config(frc_model()), drivetrain.STEER_RATE_MAX)
+        self.gen = SwerveSetpointGenerator(pathplanner_config(frc_model(robot)), robot.steer_rate_max)
         zeros = [0.0] * 4
         self.prev = SwerveSetpoint(ChassisSpeeds(), [SwerveModuleState(0.0, Rotation2d(0.0)) for _ in range(4)],
                                    DriveFeedforwards(zeros, zeros, zeros, zeros, zeros))
         self.backend = _version("robotpy-pathplannerlib")
 
+    errors = 0  # periods where generateSetpoint raised (its previous setpoint is then held)
+
     def __call__(self, speeds, measured, t):
-        self.prev = self.gen.generateSetpoint(self.prev, speeds, DT)
+        try:
+            self.prev = self.gen.generateSetpoint(self.prev, speeds, DT)
+        except ValueError:  # "math domain error" in its _findDriveMaxS, seen at full speed
+            self.errors += 1
         return list(self.prev.module_states), [0.0] * 4
 
 
-CONTROLLERS: dict[str, Callable[[], object]] = {
+CONTROLLERS: dict[str, Callable[[Robot], object]] = {
     "swmr.frc": SwmrFrc,
-    "swmr.frc+ff": lambda: SwmrFrc(feedforward=True),
+    "swmr.frc+ff": lambda robot: SwmrFrc(robot, feedforward=True),
     "wpilib": Wpilib,
-    "cosine": lambda: Wpilib(cosine=True),
+    "cosine": lambda robot: Wpilib(robot, cosine=True),
     "pathplanner": PathPlanner,
 }
+# The column the targets are for: swmr.frc wired as the how-to's snippet and drivetrain.py are.
+HEADLINE = "swmr.frc"
 
 
 def _version(dist: str) -> str:
@@ -259,26 +340,33 @@ def _version(dist: str) -> str:
 
 
 class ModuleModel:
-    """The steer position loop and the drive velocity loop of every module (1 ms substeps)."""
+    """The steer position loop and the drive velocity loop of every module (1 ms substeps): the
+    steer rate is the feed-forward plus min(K_p |e|, sqrt(2 a_max |e|)) toward the target, then
+    the motor's rate and acceleration limits; the wheel speed a first-order lag on the target
+    (clamped at the free speed), its change clamped at drive_accel_max (the current limit)."""
 
-    def __init__(self, n: int) -> None:
+    def __init__(self, robot: Robot = EXAMPLE, setting: ModuleSetting = MODULES["soft"]) -> None:
+        n = len(robot.hips)
+        self.robot, self.setting = robot, setting
         self.steer_rates = [0.0] * n  # [rad/s] the steer motors' rates
         self.speeds = [0.0] * n  # [m/s] the drive loops' set-points after the lag
 
     def commands(self, angles, targets, ff) -> tuple[list[float], list[float]]:
         """Steer rates [rad/s] and wheel speed set-points [m/s] for the next substep."""
-        vmax, amax, h = drivetrain.STEER_RATE_MAX, drivetrain.STEER_ACCEL_MAX, SUBSTEP
-        lag = 1.0 - math.exp(-h / DRIVE_TAU)
+        rb, h = self.robot, SUBSTEP
+        vmax, amax, kp = rb.steer_rate_max, rb.steer_accel_max, self.setting.steer_kp
+        lag = 1.0 - math.exp(-h / self.setting.drive_tau)
+        dv_max = rb.drive_accel_max * h
         rates = []
         for i, (a, (target_angle, target_speed), f) in enumerate(zip(angles, targets, ff)):
             e = math.remainder(target_angle - a, 2.0 * math.pi)
-            want = f + math.copysign(min(STEER_KP * abs(e), math.sqrt(2.0 * amax * abs(e))), e)
+            want = f + math.copysign(min(kp * abs(e), math.sqrt(2.0 * amax * abs(e))), e)
             prev = self.steer_rates[i]
             rate = max(-vmax, min(vmax, max(prev - amax * h, min(prev + amax * h, want))))
             self.steer_rates[i] = rate
             rates.append(rate)
-            goal = max(-drivetrain.MAX_SPEED, min(drivetrain.MAX_SPEED, target_speed))
-            self.speeds[i] += (goal - self.speeds[i]) * lag
+            goal = max(-rb.speed_max, min(rb.speed_max, target_speed))
+            self.speeds[i] += max(-dv_max, min(dv_max, (goal - self.speeds[i]) * lag))
         return rates, list(self.speeds)
 
 
@@ -288,14 +376,16 @@ class KinematicChassis:
 
     name = "kinematic"
 
-    def __init__(self, heading: float) -> None:
-        n = len(HIPS)
+    def __init__(self, heading: float, robot: Robot = EXAMPLE) -> None:
+        self.hips = robot.hips
+        n = len(self.hips)
         self.angles, self.speeds = [0.0] * n, [0.0] * n
         self.pose = [0.0, 0.0, heading]
         self.twist = (0.0, 0.0, 0.0)
         self.lateral = [0.0] * n
+        self.longitudinal = [0.0] * n  # [m/s] hip velocity along the wheel minus the wheel speed
         self.steer_rates = [0.0] * n
-        self._den = sum(x * x + y * y for x, y in HIPS)
+        self._den = sum(x * x + y * y for x, y in self.hips)
 
     def step(self, steer_rates, speeds) -> None:
         h = SUBSTEP
@@ -304,9 +394,11 @@ class KinematicChassis:
         u = [(s * math.cos(a), s * math.sin(a)) for s, a in zip(speeds, self.angles)]
         n = len(u)
         vx, vy = sum(x for x, _ in u) / n, sum(y for _, y in u) / n  # hips centred on the base
-        w = sum(hx * uy - hy * ux for (hx, hy), (ux, uy) in zip(HIPS, u)) / self._den
+        w = sum(hx * uy - hy * ux for (hx, hy), (ux, uy) in zip(self.hips, u)) / self._den
         self.twist = (vx, vy, w)
-        self.lateral = [dot(hip_velocity(self.twist, hp), (-math.sin(a), math.cos(a))) for hp, a in zip(HIPS, self.angles)]
+        hv = [hip_velocity(self.twist, hp) for hp in self.hips]
+        self.lateral = [dot(v, (-math.sin(a), math.cos(a))) for v, a in zip(hv, self.angles)]
+        self.longitudinal = [dot(v, (math.cos(a), math.sin(a))) - s for v, a, s in zip(hv, self.angles, speeds)]
         x, y, th = self.pose
         c, s = math.cos(th + 0.5 * h * w), math.sin(th + 0.5 * h * w)
         self.pose = [x + h * (c * vx - s * vy), y + h * (s * vx + c * vy), th + h * w]
@@ -317,12 +409,12 @@ class MujocoChassis:
 
     name = "mujoco"
 
-    def __init__(self, heading: float) -> None:
+    def __init__(self, heading: float, robot: Robot = EXAMPLE) -> None:
         from swmr.mjsim import MujocoPlant
 
-        self.model = frc_model()
+        self.model = frc_model(robot)
         self.plant = MujocoPlant()
-        js = self.plant.reset(self.model, [0.0] * len(HIPS))
+        js = self.plant.reset(self.model, [0.0] * len(robot.hips))
         self.heading0 = heading
         self._read(js)
 
@@ -336,6 +428,7 @@ class MujocoChassis:
         x, y, yaw = gt["pose"]
         self.pose = [x, y, yaw + self.heading0]
         self.lateral = gt["slip_lateral"]
+        self.longitudinal = gt.get("slip_longitudinal", [0.0] * len(self.lateral))
 
     def step(self, steer_rates, speeds) -> None:
         rw = self.model.wheel_radius
@@ -348,14 +441,22 @@ PLANTS = {"kinematic": KinematicChassis, "mujoco": MujocoChassis}
 # --- a run and its figures -----------------------------------------------------------------------
 
 
-def run(script: Script, make_controller, plant: str) -> dict:
-    ctrl = make_controller()
-    chassis = PLANTS[plant](script.heading0)
-    modules = ModuleModel(len(HIPS))
+def run(script: Script, make_controller, plant: str, robot: Robot = EXAMPLE,
+        setting: ModuleSetting = MODULES["soft"]) -> dict:
+    ctrl = make_controller(robot)
+    chassis = PLANTS[plant](script.heading0, robot)
+    modules = ModuleModel(robot, setting)
+    n = len(robot.hips)
     steps = int(round(script.duration / DT))
     sub = int(round(DT / SUBSTEP))
-    slip = [0.0] * len(HIPS)
-    signs = [0] * len(HIPS)
+    slip, slip_along = [0.0] * n, [0.0] * n
+    signs = [0] * n
+    # travel along the new command's direction after the step [m] (its minimum: backward motion)
+    along = (0.0, 0.0)
+    if script.step_time is not None and math.hypot(script.after[0], script.after[1]) > 0.0:
+        k = math.hypot(script.after[0], script.after[1])
+        along = (script.after[0] / k, script.after[1] / k)
+    travel, backward = 0.0, 0.0
     reversals = 0
     stopped = 0.0
     peak_rate = peak_accel = 0.0
@@ -363,18 +464,19 @@ def run(script: Script, make_controller, plant: str) -> dict:
     settle_at = None  # the last substep time the twist was outside the band (after the step)
     heading_sq, heading_n = 0.0, 0
     t = 0.0
+    rho = robot.rho
     for _ in range(steps):
-        cmd = script.command(t, chassis.pose[2])
+        goal = achievable(script.command(t, chassis.pose[2]), robot)  # the same command for every controller
         measured = [SwerveModuleState(s, Rotation2d(a)) for s, a in zip(chassis.speeds, chassis.angles)]
-        states, ff = ctrl(ChassisSpeeds(*cmd), measured, t)
+        states, ff = ctrl(ChassisSpeeds(*goal), measured, t)
         targets = [(s.angle.radians(), s.speed) for s in states]
-        goal = achievable(cmd)
-        goal_norm = math.hypot(goal[0], goal[1], RHO * goal[2])
+        goal_norm = math.hypot(goal[0], goal[1], rho * goal[2])
         for _ in range(sub):
             rates, speeds = modules.commands(chassis.angles, targets, ff)
             chassis.step(rates, speeds)
             t += SUBSTEP
             slip = [s + SUBSTEP * abs(lat) for s, lat in zip(slip, chassis.lateral)]
+            slip_along = [s + SUBSTEP * abs(lon) for s, lon in zip(slip_along, chassis.longitudinal)]
             for i, v in enumerate(chassis.speeds):
                 sign = 1 if v > REVERSAL_SPEED else -1 if v < -REVERSAL_SPEED else 0
                 if sign and signs[i] and sign != signs[i]:
@@ -386,11 +488,14 @@ def run(script: Script, make_controller, plant: str) -> dict:
             peak_accel = max(peak_accel, max(abs(a - b) / SUBSTEP for a, b in zip(r, prev_rates)))
             prev_rates = list(r)
             tw = chassis.twist
-            norm = math.hypot(tw[0], tw[1], RHO * tw[2])
+            if script.step_time is not None and t > script.step_time + 1e-9:  # robot frame (small turn)
+                travel += SUBSTEP * (tw[0] * along[0] + tw[1] * along[1])
+                backward = min(backward, travel)
+            norm = math.hypot(tw[0], tw[1], rho * tw[2])
             if goal_norm > 0.0 and norm < STOPPED_SHARE * goal_norm:
                 stopped += SUBSTEP
             if script.step_time is not None and t > script.step_time + 1e-9:
-                err = math.hypot(tw[0] - goal[0], tw[1] - goal[1], RHO * (tw[2] - goal[2]))
+                err = math.hypot(tw[0] - goal[0], tw[1] - goal[1], rho * (tw[2] - goal[2]))
                 if err > SETTLE_SHARE * goal_norm:
                     settle_at = t
             if script.heading_hold and t >= HEADING_RMS_FROM - 1e-9:
@@ -398,9 +503,11 @@ def run(script: Script, make_controller, plant: str) -> dict:
                 heading_n += 1
     out = {
         "script": script.name, "controller": ctrl.name, "plant": plant, "backend": ctrl.backend,
-        "side_slip": sum(slip) / len(slip), "reversals": reversals, "stopped": stopped,
-        "peak_steer_rate": peak_rate, "peak_steer_accel": peak_accel, "reverses": script.reverses,
+        "robot": robot.name, "modules": setting.name,
+        "side_slip": sum(slip) / n, "along_slip": sum(slip_along) / n, "reversals": reversals, "stopped": stopped,
+        "peak_steer_rate": peak_rate, "peak_steer_accel": peak_accel, "reverses": script.reverses(robot),
         "time_to_command": None, "heading_rms_deg": None, "step": script.step_time is not None,
+        "backward": -backward, "errors": getattr(ctrl, "errors", 0), "clamped_share": getattr(ctrl, "clamped", 0) / steps if hasattr(ctrl, "clamped") else None,
     }
     if script.step_time is not None:
         end = script.duration
@@ -422,37 +529,54 @@ def _num(x, fmt: str) -> str:
 
 def table(rows: list[dict]) -> str:
     head = (f"{'script':19} {'controller':12} {'side slip [m]':>13} {'t 10% [s]':>9} {'reversals':>9} "
-            f"{'stopped [s]':>11} {'peak steer [rad/s, rad/s2]':>26} {'heading RMS [deg]':>17}")
+            f"{'stopped [s]':>11} {'peak steer [rad/s, rad/s2]':>26} {'heading RMS [deg]':>17} "
+            f"{'along slip [m]':>14} {'backward [m]':>12} {'clamped':>7}")
     lines = [head]
     for r in rows:
         peak = f"{r['peak_steer_rate']:.1f} / {r['peak_steer_accel']:.0f}"
+        clamped = "-" if r["clamped_share"] is None else f"{100 * r['clamped_share']:.1f}%"
         lines.append(
             f"{r['script']:19} {r['controller']:12} {r['side_slip']:13.4f} {_num(r['time_to_command'], '9.2f'):>9} "
-            f"{r['reversals']:9d} {r['stopped']:11.2f} {peak:>26} {_num(r['heading_rms_deg'], '.3f'):>17}"
+            f"{r['reversals']:9d} {r['stopped']:11.2f} {peak:>26} {_num(r['heading_rms_deg'], '.3f'):>17} "
+            f"{r['along_slip']:14.4f} {r['backward']:12.4f} {clamped:>7}"
         )
     return "\n".join(lines)
 
 
-def targets(rows: list[dict], plant: str) -> list[tuple[str, bool, str]]:
-    """(target, met, the scripts that miss it) for swmr.frc against PathPlannerLib."""
-    ours = {r["script"]: r for r in rows if r["controller"] == "swmr.frc" and r["plant"] == plant}
-    pp = {r["script"]: r for r in rows if r["controller"] == "pathplanner" and r["plant"] == plant}
+def targets(rows: list[dict], plant: str, robot: str = "example", modules: str = "soft",
+            headline: str | None = None) -> list[tuple[str, bool, str]]:
+    """(target, met, the scripts that miss it) for the headline swmr.frc column against
+    PathPlannerLib, on one plant, robot and module setting."""
+    name = headline or HEADLINE
+    mine = [r for r in rows if r["plant"] == plant and r.get("robot", "example") == robot
+            and r.get("modules", "soft") == modules]
+    ours = {r["script"]: r for r in mine if r["controller"] == name}
+    pp = {r["script"]: r for r in mine if r["controller"] == "pathplanner"}
     out = []
     if ours and pp:
         miss = [f"{s} {ours[s]['side_slip']:.2g} > {pp[s]['side_slip']:.2g} m" for s in ours
                 if s in pp and ours[s]["side_slip"] > pp[s]["side_slip"] + SLIP_RESOLUTION]
-        out.append(("swmr.frc side slip <= PathPlannerLib's on every script", not miss, "; ".join(miss)))
+        out.append((f"{name} side slip <= PathPlannerLib's on every script", not miss, "; ".join(miss)))
         miss = [f"{s} {_num(ours[s]['time_to_command'], '.3f')} > {_num(pp[s]['time_to_command'], '.3f')} s"
                 for s in ours if ours[s]["step"] and s in pp
                 and ours[s]["time_to_command"] > pp[s]["time_to_command"] + SUBSTEP + 1e-9]
-        out.append(("swmr.frc time to 10 % of the new command <= PathPlannerLib's on every step script",
+        out.append((f"{name} time to 10 % of the new command <= PathPlannerLib's on every step script",
                     not miss, "; ".join(miss)))
     if ours:
         hold = [r for r in ours.values() if r["heading_rms_deg"] is not None]
         miss = [f"{r['heading_rms_deg']:.3f} deg" for r in hold if r["heading_rms_deg"] > 0.2]
-        out.append(("swmr.frc heading-hold RMS error <= 0.2 deg", bool(hold) and not miss, "; ".join(miss)))
+        out.append((f"{name} heading-hold RMS error <= 0.2 deg", bool(hold) and not miss, "; ".join(miss)))
         miss = [f"{s} {r['reversals']}" for s, r in ours.items() if not r["reverses"] and r["reversals"]]
-        out.append(("swmr.frc: no wheel reversal where the command does not reverse", not miss, "; ".join(miss)))
+        out.append((f"{name}: no wheel reversal where the command does not reverse", not miss, "; ".join(miss)))
+        miss = [f"{s} {r['backward']:.3f} m" for s, r in ours.items()
+                if "spin>forward" in s and r["backward"] > BACKWARD_RESOLUTION]
+        out.append((f"{name}: no backward motion on spin -> forward", not miss, "; ".join(miss)))
+        total = [r["clamped_share"] for r in ours.values() if r["clamped_share"] is not None]
+        share = sum(total) / len(total) if total else 0.0
+        worst = [f"{s} {100 * r['clamped_share']:.1f} %" for s, r in ours.items()
+                 if r["clamped_share"] is not None and r["clamped_share"] > CLAMPED_SHARE_MAX]
+        out.append((f"{name}: DRIVE_CLAMPED <= 1 % of periods (all scripts: {100 * share:.2f} %)",
+                    share <= CLAMPED_SHARE_MAX, "; ".join(worst)))
     return out
 
 
@@ -461,7 +585,11 @@ DOC_START, DOC_END = "<!-- compare_frc: start -->", "<!-- compare_frc: end -->"
 DOC_SCRIPTS = {"forward>sideways": "forward → sideways", "forward>backward": "forward → backward",
                "spin>forward": "spin → forward", "forward>fwd+spin": "forward → forward + spin",
                "rotation-flip@3m/s": "rotation flip at 3 m/s", "zero>diagonal": "zero → full diagonal",
-               "noisy-stick": "noisy stick (10 s)", "heading-hold": "heading hold: RMS after 4 s, side slip"}
+               "noisy-stick": "noisy stick (10 s)", "heading-hold": "heading hold: RMS after 4 s, side slip",
+               "full:fwd>half+spin": "full: forward → half + spin 2π", "full:spin>forward": "full: spin 2π → forward",
+               "full:forward>spin": "full: forward → spin 2π", "full:sideways>fwd": "full: sideways → forward",
+               "full:fwd>sideways": "full: forward → sideways", "full:noisy-stick": "full: noisy stick (10 s)",
+               "full:heading-hold": "full: heading hold, RMS after 4 s, side slip"}
 
 
 def machine_line() -> str:
@@ -476,7 +604,8 @@ def machine_line() -> str:
 
 def markdown(rows: list[dict], plants: list[str], names: list[str], machine: str) -> str:
     """The per-script table (side slip [m], time to the new command, reversals) of every
-    controller on every plant, and the targets, as the how-to shows them."""
+    controller on every plant, a block per robot and module setting, and the targets, as the
+    how-to shows them."""
     def cell(r):
         slip = f"{r['side_slip']:.2g}" if r["side_slip"] >= 1e-4 else f"{r['side_slip']:.4f}"
         if r["heading_rms_deg"] is not None:
@@ -484,21 +613,28 @@ def markdown(rows: list[dict], plants: list[str], names: list[str], machine: str
         t = "" if r["time_to_command"] is None else f", {_num(r['time_to_command'], '.2f')} s"
         return f"{slip}{t}, {r['reversals']}"
 
-    by = {(r["plant"], r["script"], r["controller"]): r for r in rows}
+    groups = list(dict.fromkeys((r.get("robot", "example"), r.get("modules", "soft")) for r in rows))
+    by = {(r["plant"], r.get("robot", "example"), r.get("modules", "soft"), r["script"], r["controller"]): r for r in rows}
     cols = [(p, n) for p in plants for n in names]
     head = "| script | " + " | ".join(f"{p}: {n}" for p, n in cols) + " |"
     lines = [machine, "", "Cells: side slip [m], time to 10 % of the new command [s], wheel reversals "
-             "(heading hold: RMS heading error after 4 s, side slip).", "", head,
-             "|" + "---|" * (len(cols) + 1)]
-    for script, label in DOC_SCRIPTS.items():
-        if any((p, script, n) in by for p, n in cols):
-            lines.append(f"| {label} | " + " | ".join(cell(by[(p, script, n)]) if (p, script, n) in by else "—"
-                                                     for p, n in cols) + " |")
-    lines.append("")
-    for p in plants:
-        for name, met, why in targets(rows, p):
-            lines.append(f"* {p}: {name}: **{'met' if met else 'not met'}**" + (f" ({why})" if why else ""))
-    return "\n".join(lines)
+             "(heading hold: RMS heading error after 4 s, side slip).", ""]
+    for robot, modules in groups:
+        setting = MODULES[modules]
+        lines += [f"**{robot} robot, {modules} modules** (steer loop {setting.steer_kp:g} /s, drive "
+                  f"{1000 * setting.drive_tau:g} ms):", "", head, "|" + "---|" * (len(cols) + 1)]
+        for script, label in DOC_SCRIPTS.items():
+            if any((p, robot, modules, script, n) in by for p, n in cols):
+                lines.append(f"| {label} | " + " | ".join(
+                    cell(by[(p, robot, modules, script, n)]) if (p, robot, modules, script, n) in by else "—"
+                    for p, n in cols) + " |")
+        lines.append("")
+        for p in plants:
+            for name, met, why in targets(rows, p, robot, modules):
+                lines.append(f"* {p}, {robot}, {modules}: {name}: **{'met' if met else 'not met'}**"
+                             + (f" ({why})" if why else ""))
+        lines.append("")
+    return "\n".join(lines).rstrip("\n")
 
 
 def write_docs(text: str, doc: pathlib.Path = DOC) -> None:
@@ -569,6 +705,8 @@ def main(argv=None) -> int:
     ap.add_argument("--controllers", default="swmr.frc,swmr.frc+ff,wpilib,pathplanner",
                     help=f"a subset of {','.join(CONTROLLERS)}")
     ap.add_argument("--scripts", help="a subset of the script names (default: all)")
+    ap.add_argument("--robots", default=",".join(ROBOTS), help=f"a subset of {','.join(ROBOTS)}")
+    ap.add_argument("--modules", default=",".join(MODULES), help=f"module settings, a subset of {','.join(MODULES)}")
     ap.add_argument("--benchmark", action="store_true", help="also the paper benchmark and a stress run (swmr.compare)")
     ap.add_argument("--stress-steps", type=int, default=2000)
     ap.add_argument("--write-docs", action="store_true",
@@ -589,23 +727,37 @@ def main(argv=None) -> int:
     for n in names:
         if n not in CONTROLLERS:
             ap.error(f"--controllers: {n!r} is not one of {', '.join(CONTROLLERS)}")
-    chosen = scripts()
-    if args.scripts:
-        wanted = args.scripts.split(",")
-        unknown = [w for w in wanted if w not in {s.name for s in chosen}]
+    robots = args.robots.split(",")
+    for r in robots:
+        if r not in ROBOTS:
+            ap.error(f"--robots: {r!r} is not one of {', '.join(ROBOTS)}")
+    settings = args.modules.split(",")
+    for m in settings:
+        if m not in MODULES:
+            ap.error(f"--modules: {m!r} is not one of {', '.join(MODULES)}")
+    known = {s.name for r in robots for s in scripts(ROBOTS[r])}
+    wanted = args.scripts.split(",") if args.scripts else None
+    if wanted:
+        unknown = [w for w in wanted if w not in known]
         if unknown:
-            ap.error(f"--scripts: unknown {', '.join(unknown)} (known: {', '.join(s.name for s in chosen)})")
-        chosen = [s for s in chosen if s.name in wanted]
-    rows = [run(s, CONTROLLERS[n], p) for p in plants for s in chosen for n in names]
+            ap.error(f"--scripts: unknown {', '.join(unknown)} (known: {', '.join(sorted(known))})")
+    rows = [run(s, CONTROLLERS[n], p, ROBOTS[r], MODULES[m]) for p in plants for r in robots for m in settings
+            for s in scripts(ROBOTS[r]) if not wanted or s.name in wanted for n in names]
     backends = {r["controller"]: r["backend"] for r in rows}
     print("controllers: " + "; ".join(f"{k}: {v}" for k, v in backends.items()))
+    for r in rows:
+        if r["errors"]:
+            print(f"note: {r['controller']} raised ValueError on {r['errors']} periods of {r['script']} "
+                  f"({r['plant']}, {r['robot']}, {r['modules']}); its previous setpoint was held")
     if skipped:
         print("skipped: " + "; ".join(skipped))
     for p in plants:
-        print(f"\nplant: {p}")
-        print(table([r for r in rows if r["plant"] == p]))
-        for name, met, why in targets(rows, p):
-            print(f"  target: {name}: {'met' if met else 'not met'}" + (f" ({why})" if why else ""))
+        for r in robots:
+            for m in settings:
+                print(f"\nplant: {p}, robot: {r}, modules: {m}")
+                print(table([x for x in rows if x["plant"] == p and x["robot"] == r and x["modules"] == m]))
+                for name, met, why in targets(rows, p, r, m):
+                    print(f"  target: {name}: {'met' if met else 'not met'}" + (f" ({why})" if why else ""))
     if args.write_docs:
         write_docs(markdown(rows, plants, names, machine_line()))
         print(f"\nwrote the table into {DOC}")

@@ -4,7 +4,7 @@ Compared with the WPILib swerve example, the lines that change are marked ``# sw
 controller built from the module locations and the steer motors' limits, and in ``drive()``
 one call, ``calculate(speeds, measured states)``, in place of ``toSwerveModuleStates`` +
 ``desaturateWheelSpeeds`` + ``optimize``. Each module then gets its target angle and wheel
-speed, and the steer-rate feed-forward. ``x_lock()`` is the defensive X; a disabled robot
+speed (the steer-rate feed-forward it also returns is left out: see ``_apply``). ``x_lock()`` is the defensive X; a disabled robot
 simply stops calling the controller (``robot.py``).
 
 The module "hardware" here is the simulated module of ``physics.py`` (a steer position loop
@@ -110,8 +110,11 @@ class Drivetrain:
         self.controller.reset([m.get_state() for m in self.modules])  # swmr
 
     def _apply(self, states: list[SwerveModuleState], steer_rates: list[float]) -> None:
-        for module, state, rate in zip(self.modules, states, steer_rates):
-            module.set(state, rate)
+        # The steer-rate feed-forward is not given to the steer loops: with a drive loop that is
+        # not fed forward it makes the steer lead the wheel speed, and the wheels scrub
+        # (measured by compare_frc.py: 2-10 x the side slip on the noisy stick).
+        for module, state in zip(self.modules, states):
+            module.set(state, 0.0)
         self.pub_setpoints.set(states)
         self.pub_status.set(str(self.controller.status))
 

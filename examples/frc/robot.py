@@ -27,8 +27,23 @@ class MyRobot(wpilib.TimedRobot):
         omega = -applyDeadband(self.controller.getRightX(), 0.05) * drivetrain.MAX_ANGULAR_SPEED
         self.drive.drive(vx, vy, omega)
 
+    def teleopInit(self) -> None:
+        # Enabled: start from the measured modules (a module turned by hand since the last
+        # disabled period is not steered back; cheap, and calculate() would re-sync by itself
+        # after a gap).
+        self.drive.resync()
+
+    def autonomousInit(self) -> None:
+        self.drive.resync()
+
     def disabledInit(self) -> None:
-        # The motors are off while disabled: no calculate() then. The first calculate() after
-        # the robot is enabled again starts from the measured modules by itself (the gap is
-        # longer than the command timeout); drive.resync() would do it explicitly.
+        # The motors are off while disabled (brake mode).
         self.drive.stop()
+
+    def disabledPeriodic(self) -> None:
+        # Either pattern is safe: calling drive(0, 0, 0) while disabled (as here: the
+        # controller brakes its own twist within the drive deceleration limit and, once the
+        # modules are at rest, holds them where they are, even if turned by hand), or not
+        # calling it at all (the first calculate() after the gap starts from the measured
+        # modules by itself; drive.resync() would do it explicitly).
+        self.drive.drive(0.0, 0.0, 0.0)

@@ -135,3 +135,59 @@ def test_enable_disable_reenable_starts_from_the_modules(control, robot):
         for s, h in zip(setpoints.get(), drivetrain.LOCATIONS):
             assert s.speed == 0.0
             assert abs(math.remainder(s.angle.radians() - math.atan2(h.y, h.x), math.pi)) < 1e-3
+
+
+def test_stop_enable_and_spin_to_forward_are_safe(control, robot):
+    """The harness's safety properties on the simulated HAL: releasing the sticks at full speed
+    brakes within the drive deceleration limit with the modules held; after 2 s disabled
+    (drive(0, 0, 0) every disabledPeriodic, the wheels braked) the first enabled period with the
+    sticks centred commands 0; a full spin followed by full forward never drives backward."""
+    nt = ntcore.NetworkTableInstance.getDefault()
+    setpoints = nt.getStructArrayTopic("/swerve/setpoints", SwerveModuleState).subscribe([])
+    stick = XboxControllerSim(0)
+    kin = SwerveDrive4Kinematics(*drivetrain.LOCATIONS)
+    with control.run_robot():
+        _enable(True)
+        stick.setLeftY(-1.0)  # full forward
+        DriverStationSim.notifyNewData()
+        stepTiming(2.0)
+        held = [s.angle.radians() for s in setpoints.get()]
+        assert min(s.speed for s in setpoints.get()) > 2.9
+        stick.setLeftY(0.0)  # released
+        DriverStationSim.notifyNewData()
+        previous = max(abs(s.speed) for s in setpoints.get())
+        for _ in range(50):
+            stepTiming(PERIOD)
+            states = setpoints.get()
+            top = max(abs(s.speed) for s in states)
+            assert top <= previous + 1e-9 and previous - top <= drivetrain.DRIVE_ACCEL_MAX * PERIOD * (1 + 1e-6) + 1e-9
+            assert all(abs(math.remainder(s.angle.radians() - a, 2 * math.pi)) < 1e-6 for s, a in zip(states, held))
+            previous = top
+        assert previous == 0.0
+        # Drive, disable for 2 s (disabledPeriodic calls drive(0, 0, 0)), enable, sticks centred.
+        stick.setLeftY(-1.0)
+        DriverStationSim.notifyNewData()
+        stepTiming(1.0)
+        _enable(False)
+        stick.setLeftY(0.0)
+        DriverStationSim.notifyNewData()
+        stepTiming(2.0)
+        assert max(abs(m.speed) for m in robot.drive.modules) < 1e-3  # braked
+        _enable(True)
+        stepTiming(PERIOD)
+        assert all(s.speed == 0.0 for s in setpoints.get())  # no lurch at enable
+        # Full spin, then full forward: the base never moves backward (robot frame).
+        stick.setRightX(-1.0)
+        DriverStationSim.notifyNewData()
+        stepTiming(2.0)
+        stick.setRightX(0.0)
+        stick.setLeftY(-1.0)
+        DriverStationSim.notifyNewData()
+        travel = backward = 0.0
+        for _ in range(100):
+            stepTiming(PERIOD)
+            c = kin.toChassisSpeeds(tuple(m.get_state() for m in robot.drive.modules))
+            travel += c.vx * PERIOD
+            backward = min(backward, travel)
+        print(f"spin -> forward: backward {-backward:.4f} m, forward {travel:.3f} m")
+        assert backward > -1e-3 and travel > 2.0
