@@ -134,7 +134,7 @@ Controller::Controller(RobotModel model, ControllerParams params)
   for (auto* v : {&meas_b_, &meas_bd_, &meas_pd_, &meas_angles_, &unseen_new_, &raw_new_,
                   &anchor_, &anchor_used_, &rate_lo_, &rate_hi_, &sides_, &sides_used_,
                   &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_,
-                  &aim_angles_, &proj_angles_}) {
+                  &rolling_, &aim_angles_, &proj_angles_}) {
     v->assign(n, 0.0);
   }
   for (auto* v : {&result_.steer_rates, &result_.drive_rates, &result_.steer_angles}) {
@@ -618,9 +618,12 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
   double stall_age = 0.0;
   const double d = model_.steer_offset, rw = model_.wheel_radius;
   Vec3 xi_init;
+  const Span<const double> prev_rolling(
+      rolling_.data(), limits::rolling_rates(state_.drive_rates.view(), cv(state_.steer_rates, n),
+                                             d, rw, mv(rolling_, n)));
   if (stopping && lim.stop_decel > 0.0) {
     // Beyond the paper: a stop brakes along the ICR at the drive limit, not by eq. (15).
-    xi_init = limits::braking_twist(state_.twist, state_.drive_rates.view(), lim.stop_decel, dt);
+    xi_init = limits::braking_twist(state_.twist, prev_rolling, lim.stop_decel, dt);
   } else {
     xi_init = kinematics::twist_init(state_.twist, twist_cmd, inp.twist_measured,
                                      params_.twist_gain, dt,
@@ -646,8 +649,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
                 ? guards::ZERO_TWIST
                 : kinematics::project_to_null_space(
                       rows,
-                      limits::braking_twist(state_.twist, state_.drive_rates.view(),
-                                            lim.stop_decel, dt),
+                      limits::braking_twist(state_.twist, prev_rolling, lim.stop_decel, dt),
                       params_.projection_damping);
   }
   kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw, mv(drives_, n));
@@ -657,25 +659,26 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
     kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw,
                                       mv(drives_, n));
   }
-  // The drive limits; a zero command (or a timed-out one) also lowers the drives' peak every
-  // period (beyond the paper: a stop is a stop whatever the measurements say).
+  // A zero command (or a timed-out one) lowers the wheels' rolling peak every period (beyond
+  // the paper: a stop is a stop whatever the measurements say); then the drive limits.
+  bool capped = false;
+  if (stopping) {
+    const double cap =
+        limits::stop_rate_cap(prev_rolling, lim.stop_decel, 0.5 * params_.twist_gain, dt, rw);
+    capped = limits::cap_rolling_rates(mv(drives_, n), cv(rates_, n), twist, cap, d, rw,
+                                       mv(free_, n));
+  }
   bool drive_given = false;
   limits::DriveReport drive;
-  if (lim.drive_limited || stopping) {
+  if (lim.drive_limited) {
     const Span<const double> prev =
         state_.drive_rates.size == n ? state_.drive_rates.view() : cv(zeros_, n);
-    double rate_max = lim.drive_limited ? model_.drive_rate_max : pymath::inf;
-    const double accel_max = lim.drive_limited ? model_.drive_accel_max : pymath::inf;
-    if (stopping) {
-      const double cap = limits::stop_rate_cap(state_.drive_rates.view(), lim.stop_decel,
-                                               0.5 * params_.twist_gain, dt, rw);
-      if (cap < rate_max) rate_max = cap;
-    }
     drive = limits::limit_drive_rates(mv(drives_, n), cv(rates_, n), twist, prev, d, rw,
-                                      rate_max, accel_max, dt, mv(coupled_, n), mv(free_, n),
-                                      stopping || _concurrent(ic));
+                                      model_.drive_rate_max, model_.drive_accel_max, dt,
+                                      mv(coupled_, n), mv(free_, n), stopping || _concurrent(ic));
     drive_given = true;
   }
+  if (capped) st |= status::DRIVE_SCALED;
 
   st |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, ic.n_unwind > 0, ic.level,
                       ic.side_switched, ic.translation, ic.at_hip,

@@ -416,18 +416,43 @@ double _peak(Span<const double> values) noexcept {
 }
 }  // namespace
 
-double stop_rate_cap(Span<const double> prev_drive_rates, double decel, double decay, double dt,
+std::size_t rolling_rates(Span<const double> drive_rates, Span<const double> steer_rates,
+                          double steer_offset, double wheel_radius, Span<double> out) noexcept {
+  std::size_t m = drive_rates.size() < steer_rates.size() ? drive_rates.size() : steer_rates.size();
+  if (out.size() < m) m = out.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    out[i] = drive_rates[i] - steer_offset * steer_rates[i] / wheel_radius;
+  }
+  return m;
+}
+
+bool cap_rolling_rates(Span<double> drive_rates, Span<const double> steer_rates, Vec3& twist,
+                       double cap, double steer_offset, double wheel_radius,
+                       Span<double> free) noexcept {
+  const std::size_t m = rolling_rates(Span<const double>(drive_rates.data(), drive_rates.size()),
+                                      steer_rates, steer_offset, wheel_radius, free);
+  const double peak = _peak(Span<const double>(free.data(), m));
+  if (peak <= cap) return false;
+  const double k = cap / peak;
+  for (std::size_t i = 0; i < m; ++i) {
+    drive_rates[i] = k * free[i] + steer_offset * steer_rates[i] / wheel_radius;
+  }
+  twist = Vec3{k * twist[0], k * twist[1], k * twist[2]};
+  return true;
+}
+
+double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double decay, double dt,
                      double wheel_radius) noexcept {
-  const double peak = _peak(prev_drive_rates);
+  const double peak = _peak(prev_rolling_rates);
   if (!(peak < pymath::inf)) return 0.0;  // a state that is not ours: stop now
   if (decel > 0.0) return py_max(0.0, peak - decel * dt);
   const double cap = peak * py_max(0.0, 1.0 - decay * dt);
   return cap * wheel_radius >= STOP_SPEED ? cap : 0.0;
 }
 
-Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_drive_rates, double decel,
+Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_rolling_rates, double decel,
                    double dt) noexcept {
-  const double peak = _peak(prev_drive_rates);
+  const double peak = _peak(prev_rolling_rates);
   const double k = (0.0 < peak && peak < pymath::inf) ? 1.0 - decel * dt / peak : 0.0;
   if (k <= 0.0) return Vec3{0.0, 0.0, 0.0};
   return Vec3{k * twist_prev[0], k * twist_prev[1], k * twist_prev[2]};

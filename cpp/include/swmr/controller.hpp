@@ -147,7 +147,7 @@ class Controller {
   std::vector<icr::HipDistance> near_;
   std::unique_ptr<bool[]> unwind_has_, toward_valid_, proj_valid_;  // N each (no vector<bool>)
   std::vector<double> unwind_target_;
-  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, aim_angles_;
+  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, rolling_, aim_angles_;
   std::vector<double> proj_angles_;  // eq. (13)'s angles toward a sphere point (proj_valid_)
   std::vector<Point> origin_hips_;
   std::vector<Vec3> f_rows_, g_rows_, g_proj_;

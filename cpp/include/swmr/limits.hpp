@@ -201,11 +201,20 @@ inline constexpr double STOP_SPEED = 1e-3;  // [m/s] eq. (15)'s guarded decay st
 
 /// The drive deceleration [rad/s^2] a zero command brakes at with the drive limits enforced.
 double stop_deceleration(const RobotModel& model) noexcept;
-/// The largest |drive rate| [rad/s] a zero command allows this period (limits.stop_rate_cap).
-double stop_rate_cap(Span<const double> prev_drive_rates, double decel, double decay, double dt,
+/// phi_dot_i - d beta_dot_i / r_w into out (min of the sizes; limits.rolling_rates); returns
+/// how many were written.
+std::size_t rolling_rates(Span<const double> drive_rates, Span<const double> steer_rates,
+                          double steer_offset, double wheel_radius, Span<double> out) noexcept;
+/// The twist scaled down uniformly so that no wheel's rolling rate exceeds cap (drive_rates
+/// and twist in place; free: an N-sized scratch buffer); whether it scaled.
+bool cap_rolling_rates(Span<double> drive_rates, Span<const double> steer_rates, Vec3& twist,
+                       double cap, double steer_offset, double wheel_radius,
+                       Span<double> free) noexcept;
+/// The largest rolling rate [rad/s] a zero command allows this period (limits.stop_rate_cap).
+double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double decay, double dt,
                      double wheel_radius) noexcept;
 /// A zero command's twist with the drive limits enforced (limits.braking_twist).
-Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_drive_rates, double decel,
+Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_rolling_rates, double decel,
                    double dt) noexcept;
 
 /// What limit_drive_rates reports (the twist and drives are written in place).

@@ -82,7 +82,9 @@ from .limits import (
     SteerRateBounds,
     clamp_steer_rates,
     braking_twist,
+    cap_rolling_rates,
     limit_drive_rates,
+    rolling_rates,
     stop_deceleration,
     stop_rate_cap,
     steer_limits,
@@ -575,9 +577,10 @@ def step(
     stopping = twist_cmd == ZERO_TWIST
     stall_age = 0.0
     d, rw = model.steer_offset, model.wheel_radius
+    prev_rolling = rolling_rates(state.drive_rates, state.steer_rates, d, rw)
     if stopping and lim.stop_decel > 0.0:
         # Beyond the paper: a stop brakes along the ICR at the drive limit, not by eq. (15).
-        xi_init = braking_twist(state.twist, state.drive_rates, lim.stop_decel, dt)
+        xi_init = braking_twist(state.twist, prev_rolling, lim.stop_decel, dt)
     else:
         xi_init = twist_init(
             state.twist, twist_cmd, inp.twist_measured, params.twist_gain, dt,
@@ -600,29 +603,31 @@ def step(
         # direction (the rotation changing sign before the wheels have turned): the base
         # brakes along its ICR instead, so the motion never runs against the command.
         twist = ZERO_TWIST if lim.stop_decel == 0.0 else project_to_null_space(
-            rows, braking_twist(state.twist, state.drive_rates, lim.stop_decel, dt),
+            rows, braking_twist(state.twist, prev_rolling, lim.stop_decel, dt),
             params.projection_damping)
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
     if overflowed(twist, drives):
         status |= Status.NUMERIC_OVERFLOW
         twist = ZERO_TWIST
         drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
-    # The drive limits; a zero command (or a timed-out one) also lowers the drives' peak every
-    # period (beyond the paper: a stop is a stop whatever the measurements say).
+    # A zero command (or a timed-out one) lowers the wheels' rolling peak every period (beyond
+    # the paper: a stop is a stop whatever the measurements say); then the drive limits.
+    capped = False
+    if stopping:
+        cap = stop_rate_cap(prev_rolling, decel=lim.stop_decel, decay=0.5 * params.twist_gain,
+                            dt=dt, wheel_radius=rw)
+        twist, drives, capped = cap_rolling_rates(drives, rates, twist, cap, steer_offset=d,
+                                                  wheel_radius=rw)
     drive = None
-    if lim.drive_limited or stopping:
-        rate_max, accel_max = (model.drive_rate_max, model.drive_accel_max) if lim.drive_limited \
-            else (math.inf, math.inf)
-        if stopping:
-            cap = stop_rate_cap(state.drive_rates, decel=lim.stop_decel,
-                                decay=0.5 * params.twist_gain, dt=dt, wheel_radius=rw)
-            if cap < rate_max:
-                rate_max = cap
+    if lim.drive_limited:
         drive = limit_drive_rates(
             drives, rates, twist, state.drive_rates, steer_offset=d, wheel_radius=rw,
-            rate_max=rate_max, accel_max=accel_max, dt=dt, brake=stopping or _concurrent(ic),
+            rate_max=model.drive_rate_max, accel_max=model.drive_accel_max, dt=dt,
+            brake=stopping or _concurrent(ic),
         )
         twist, drives = drive.twist, drive.drive_rates
+    if capped:
+        status |= Status.DRIVE_SCALED
 
     status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
                             ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)

@@ -632,13 +632,42 @@ def stop_deceleration(model) -> float:
     return STOP_DECEL_DEFAULT / model.wheel_radius
 
 
+def rolling_rates(
+    drive_rates: Sequence[float], steer_rates: Sequence[float], steer_offset: float,
+    wheel_radius: float,
+) -> list[float]:
+    """phi_dot_i - d beta_dot_i / r_w [rad/s]: the part of eq. (5) that scales with the base
+    twist (the rest turns the wheel with its own steering, the steer offset's coupling)."""
+    return [p - steer_offset * b / wheel_radius for p, b in zip(drive_rates, steer_rates)]
+
+
+def cap_rolling_rates(
+    drive_rates: Sequence[float], steer_rates: Sequence[float], twist: tuple[float, float, float],
+    cap: float, *, steer_offset: float, wheel_radius: float,
+) -> tuple[tuple[float, float, float], list[float], bool]:
+    """(twist, drive rates, scaled): the twist scaled down uniformly, ICR kept, so that no
+    wheel's rolling rate (:func:`rolling_rates`) exceeds ``cap`` [rad/s]."""
+    free = rolling_rates(drive_rates, steer_rates, steer_offset, wheel_radius)
+    peak = 0.0
+    for f in free:
+        a = abs(f)
+        if a > peak:
+            peak = a
+    if peak <= cap:
+        return twist, list(drive_rates), False
+    k = cap / peak
+    drives = [k * f + steer_offset * b / wheel_radius for f, b in zip(free, steer_rates)]
+    return (k * twist[0], k * twist[1], k * twist[2]), drives, True
+
+
 def stop_rate_cap(
-    prev_drive_rates: Sequence[float], *, decel: float, decay: float, dt: float,
+    prev_rolling_rates: Sequence[float], *, decel: float, decay: float, dt: float,
     wheel_radius: float,
 ) -> float:
-    """The largest drive rate |phi_dot_i| [rad/s] a zero command allows this period (beyond
-    the paper): whatever the measurements, the drives' peak falls every period, so the wheels
-    stop and stay stopped.
+    """The largest rolling rate (:func:`rolling_rates`) [rad/s] a zero command allows this
+    period (beyond the paper): whatever the measurements, the wheels' rolling peak falls every
+    period, so they stop and stay stopped (a steering wheel with a steer offset still turns
+    with its steering, without scrubbing, until the steering is at rest too).
 
     With ``decel`` > 0 (the drive limits enforced) the previous peak less ``decel`` t_s:
     every drive reaches 0 within peak / decel + one period, braking at that limit. With
@@ -646,7 +675,7 @@ def stop_rate_cap(
     15 with K_p = 2 ``decay`` stops the base faster than that, so the guard leaves it alone),
     and 0 below :data:`STOP_SPEED`."""
     peak = 0.0
-    for p in prev_drive_rates:
+    for p in prev_rolling_rates:
         a = abs(p)
         if a > peak:
             peak = a
@@ -659,15 +688,15 @@ def stop_rate_cap(
 
 
 def braking_twist(
-    twist_prev: tuple[float, float, float], prev_drive_rates: Sequence[float], decel: float,
+    twist_prev: tuple[float, float, float], prev_rolling_rates: Sequence[float], decel: float,
     dt: float,
 ) -> tuple[float, float, float]:
     """A zero command's twist with the drive limits enforced (beyond the paper, in place of
-    eq. 15): the previous twist scaled down so that the fastest drive slows by ``decel`` t_s
-    (:func:`stop_rate_cap`) and every other by less: the base brakes along its ICR at the
-    drive deceleration limit, whatever the measurements say."""
+    eq. 15): the previous twist scaled down so that the fastest rolling wheel slows by
+    ``decel`` t_s (:func:`stop_rate_cap`) and every other by less: the base brakes along its
+    ICR at the drive deceleration limit, whatever the measurements say."""
     peak = 0.0
-    for p in prev_drive_rates:
+    for p in prev_rolling_rates:
         a = abs(p)
         if a > peak:
             peak = a
