@@ -27,11 +27,12 @@ where ``mujoco`` is importable), with perfect and realistic sensors
 * ``against``: every ordered pair of (forward, sideways, diagonal, spin +, spin -, forward +
   spin, zero), each at full speed (scaled so the fastest wheel reaches drive_rate_max), 3 s of A
   then 3 s of B, on the MPO-700, a 3-wheel robot and an FRC-size swerve, at the robot's period
-  and 2 ms: the worst output-translation component opposing every non-zero translation among
-  A and B, / the commanded speed (target <= 5 %), and the drive-direction reversals of the
-  commanded wheels beyond those of the exact inverse kinematics of A -> B (target 0).
-* ``rigid``: over those pairs and a noisy stick (a seeded random-walk joystick, 20 s at full
-  speed): the share of periods flagged ``DRIVE_CLAMPED`` (target <= 1 %) and, on the other
+  and 2 ms: after the switch from A to B, the worst output-translation component opposing
+  every non-zero translation among A and B, / the commanded speed (target <= 5 %), and the
+  drive-direction reversals of the commanded wheels beyond those of the exact inverse
+  kinematics of A -> B (target 0). The start from rest is the pairs zero -> A.
+* ``rigid``: over those pairs (after the switch) and a noisy stick (a seeded random-walk
+  joystick, 20 s at full speed): the share of periods flagged ``DRIVE_CLAMPED`` (target <= 1 %) and, on the other
   periods, the worst residual of one rigid twist fitted to the commanded module velocities
   (``swmr.kinematics.contact_twist`` / ``contact_slip`` of the commanded steer angles, steer
   rates and drive rates; target <= 1e-4 m/s).
@@ -304,16 +305,17 @@ def noise_figure(tr: Trace, window: float = 3.0) -> dict:
     return {"stalled": stalled, "travel": worst}
 
 
-def opposing_figure(tr: Trace, a, b) -> float | None:
+def opposing_figure(tr: Trace, a, b, since: int = 0) -> float | None:
     """The worst output-translation component opposing every non-zero translation among
-    commands ``a`` and ``b``, / the larger commanded speed; None when neither translates."""
+    commands ``a`` and ``b`` from period ``since`` on (the switch from ``a`` to ``b``), / the
+    larger commanded speed; None when neither translates."""
     dirs = [(c[0] / math.hypot(c[0], c[1]), c[1] / math.hypot(c[0], c[1]))
             for c in (a, b) if math.hypot(c[0], c[1]) > 1e-12]
     if not dirs:
         return None
     speed = max(math.hypot(c[0], c[1]) for c in (a, b))
     worst = 0.0
-    for o in tr.twist:
+    for o in tr.twist[since:]:
         worst = max(worst, min(max(0.0, -(o[0] * u + o[1] * v)) for u, v in dirs))
     return worst / speed
 
@@ -330,9 +332,13 @@ def reversals(seq, threshold: float) -> int:
     return count
 
 
-def extra_reversals(tr: Trace, model, a, b) -> int:
-    """Drive-direction reversals of the commanded wheels beyond those of the exact inverse
-    kinematics of rest -> ``a`` -> ``b`` (steer angles on the pi-flip nearest the last)."""
+def extra_reversals(tr: Trace, model, a, b, since: int = 0) -> int:
+    """Drive-direction reversals of the commanded wheels from period ``since`` on (the switch
+    from ``a`` to ``b``; the period before it included) beyond those of the exact inverse
+    kinematics of ``a`` -> ``b`` (steer angles on the pi-flip nearest the last). A wheel's
+    direction is that of its rolling over the ground, phi_dot - d beta_dot / r_w
+    (``swmr.limits.rolling_rates``): with a steer offset d the drive also turns to steer the
+    wheel, which is no reversal of its motion."""
     n = model.num_wheels
     thr = REVERSAL_SHARE * model.drive_rate_max
     beta_a = kinematics.no_skid_steer_angles(model, a, reference=(0.0,) * n)
@@ -342,23 +348,25 @@ def extra_reversals(tr: Trace, model, a, b) -> int:
     extra = 0
     for i in range(n):
         ik = reversals((ik_a[i], ik_b[i]), thr)
-        extra += max(0, reversals([p[i] for p in tr.drive_rates], thr) - ik)
+        rolling = [p[i] - model.steer_offset * bd[i] / model.wheel_radius
+                   for p, bd in zip(tr.drive_rates, tr.steer_rates)]
+        extra += max(0, reversals(rolling[max(0, since - 1):], thr) - ik)
     return extra
 
 
-def rigid_figure(tr: Trace, model) -> dict:
+def rigid_figure(tr: Trace, model, since: int = 0) -> dict:
     """Periods flagged DRIVE_CLAMPED, and the worst residual [m/s] of one rigid twist fitted to
     the commanded module velocities on the other periods (the largest wheel slip of
     ``kinematics.contact_twist`` of the commanded steer angles, steer and drive rates)."""
     clamped, worst = 0, 0.0
-    for st, b, bd, p in zip(tr.status, tr.steer_angles, tr.steer_rates, tr.drive_rates):
+    for st, b, bd, p in list(zip(tr.status, tr.steer_angles, tr.steer_rates, tr.drive_rates))[since:]:
         if st & swmr.Status.DRIVE_CLAMPED:
             clamped += 1
             continue
         tw = kinematics.contact_twist(model, b, bd, p, 1e-9)
         lat, lon = kinematics.contact_slip(model, b, bd, p, tw)
         worst = max(worst, max(math.hypot(x, y) for x, y in zip(lat, lon)))
-    return {"clamped": clamped, "periods": len(tr.status), "rigid": worst}
+    return {"clamped": clamped, "periods": len(tr.status) - since, "rigid": worst}
 
 
 def settle_sum(model, params, plant: str, sensors: SensorModel) -> float:
@@ -521,14 +529,15 @@ def fig_pairs(rows, plants, quick, sensors_names):
                     pairs = [(a, b) for a in cmds for b in cmds if a != b]
                     for a, b in pairs:
                         tr = run(model, params, plant, SENSORS[sname], two_phase(cmds[a], cmds[b]), 6.0)
-                        o = opposing_figure(tr, cmds[a], cmds[b])
+                        since = int(round(3.0 / dt))  # the switch (two_phase's default)
+                        o = opposing_figure(tr, cmds[a], cmds[b], since)
                         if o is not None and o > opp:
                             opp, opp_at = o, f"{a} -> {b}"
-                        e = extra_reversals(tr, model, cmds[a], cmds[b])
+                        e = extra_reversals(tr, model, cmds[a], cmds[b], since)
                         if e:
                             extra += e
                             extra_at.append(f"{a}->{b}")
-                        g = rigid_figure(tr, model)
+                        g = rigid_figure(tr, model, since)
                         clamped += g["clamped"]
                         periods += g["periods"]
                         if g["rigid"] > rigid:

@@ -480,6 +480,10 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   pj::Sphere icr_ref;
   if (ic.singular) {
     icr_ref = pj::from_planar(*zoned, length);
+    if (!(state_.twist == guards::ZERO_TWIST) && !pj::flips_toward(icr_current, icr_desired)) {
+      ic.oriented = true;
+      ic.orientation = icr_current;
+    }
   } else {
     pj::Sphere target = icr_desired, target_rate = icr_rate_desired;
     if (settled) {
@@ -630,8 +634,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
                                      params_.twist_feedforward ? &twist_acc_cmd : nullptr);
     if (params_.twist_correction_max != pymath::inf) {
       const auto [bounded, held] = kinematics::bound_twist_correction(
-          xi_init, state_.twist, twist_cmd, params_.twist_correction_max, length_,
-          lim.stop_decel * rw * dt);
+          xi_init, state_.twist, twist_cmd, params_.twist_correction_max, length_);
       xi_init = bounded;
       if (held && kinematics::stall_judged(twist_cmd, length_)) {
         stall_age = state_.stall_age + dt;
@@ -642,15 +645,18 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
   kinematics::wheel_rows(model_, cv(betas_, n), mv(f_rows_, n), mv(g_rows_, n));
   const Span<const Vec3> rows = _projection_rows(ic);
   Vec3 twist = kinematics::project_to_null_space(rows, xi_init, params_.projection_damping);
+  if (params_.twist_correction_max != pymath::inf && !stopping) {
+    twist = kinematics::pull_to_band(twist, state_.twist, twist_cmd, params_.twist_correction_max,
+                                     length_, lim.stop_decel * rw * dt);
+  }
   if (ic.oriented && projective::against(twist, ic.orientation, length_)) {
     // Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
-    // direction: the base brakes along its ICR instead.
-    twist = lim.stop_decel == 0.0
-                ? guards::ZERO_TWIST
-                : kinematics::project_to_null_space(
-                      rows,
-                      limits::braking_twist(state_.twist, prev_rolling, lim.stop_decel, dt),
-                      params_.projection_damping);
+    // direction: the base brakes along its ICR instead, down to a creep that keeps the drive
+    // direction until the wheels have turned.
+    const double creep = kinematics::CREEP_SHARE * kinematics::twist_speed(twist_cmd, length_);
+    twist = kinematics::project_to_null_space(
+        rows, limits::braking_twist(state_.twist, prev_rolling, lim.stop_decel, dt, creep, length_),
+        params_.projection_damping);
   }
   kinematics::drive_rates_from_rows(cv(f_rows_, n), cv(rates_, n), twist, d, rw, mv(drives_, n));
   if (guards::overflowed(twist, cv(drives_, n))) {

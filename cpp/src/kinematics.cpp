@@ -152,8 +152,9 @@ double twist_speed(const Vec3& twist, double length) noexcept {
 
 std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
                                              const Vec3& twist_des, double share,
-                                             double length, double pull) noexcept {
-  const double band = share * twist_speed(twist_des, length);
+                                             double length) noexcept {
+  const double vx = twist_des[0], vy = twist_des[1], w = twist_des[2];
+  const double band = share * pymath::py_max(pymath::py_hypot(vx, vy), length * std::fabs(w));
   const double bands[3] = {band, band, band / length};
   Vec3 out{};
   bool held = false;
@@ -166,16 +167,18 @@ std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3&
     held = held || y != x;
     out[k] = y;
   }
-  const double allowed = twist_speed(twist_des, length) + band;
-  const double speed = twist_speed(out, length);
-  if (pull > 0.0 && speed > allowed) {
-    const double target = pymath::py_max(allowed, twist_speed(twist_prev, length) - pull);
-    if (target < speed) {
-      const double k = target / speed;
-      out = Vec3{k * out[0], k * out[1], k * out[2]};
-    }
-  }
   return {out, held};
+}
+
+Vec3 pull_to_band(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des, double share,
+                  double length, double pull) noexcept {
+  const double allowed = (1.0 + share) * twist_speed(twist_des, length);
+  const double speed = twist_speed(twist, length);
+  if (!(speed > allowed)) return twist;
+  const double target = pymath::py_max(allowed, twist_speed(twist_prev, length) - pull);
+  if (!(target < speed)) return twist;
+  const double k = target / speed;
+  return Vec3{k * twist[0], k * twist[1], k * twist[2]};
 }
 
 bool stall_judged(const Vec3& twist_des, double length) noexcept {

@@ -451,9 +451,14 @@ double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double
 }
 
 Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_rolling_rates, double decel,
-                   double dt) noexcept {
+                   double dt, double creep, double length) noexcept {
   const double peak = _peak(prev_rolling_rates);
-  const double k = (0.0 < peak && peak < pymath::inf) ? 1.0 - decel * dt / peak : 0.0;
+  double k = (decel > 0.0 && 0.0 < peak && peak < pymath::inf) ? 1.0 - decel * dt / peak : 0.0;
+  if (creep > 0.0) {
+    const double speed =
+        py_max(pymath::py_hypot(twist_prev[0], twist_prev[1]), length * std::fabs(twist_prev[2]));
+    if (speed > 0.0 && k * speed < creep) k = creep / speed;
+  }
   if (k <= 0.0) return Vec3{0.0, 0.0, 0.0};
   return Vec3{k * twist_prev[0], k * twist_prev[1], k * twist_prev[2]};
 }

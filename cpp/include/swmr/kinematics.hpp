@@ -64,15 +64,19 @@ Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist
 /// Anti-windup of eq. (15) (beyond the paper): (the twist, whether it was held). Each component
 /// may lie beyond xi_dot* by at most D = share max(|v*|, L |theta_dot*|) (D / L for
 /// theta_dot): beyond that band it may still move toward xi_dot*, never further out than the
-/// band's edge or the last command; a twist faster than the command by more than D is pulled
-/// back toward that speed by at least `pull` [m/s] per period.
+/// band's edge or the last command.
 std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
                                              const Vec3& twist_des, double share,
-                                             double length, double pull = 0.0) noexcept;
+                                             double length) noexcept;
+/// A twist faster than (1 + share) |xi_dot*| scaled down toward it by at least `pull` [m/s] a
+/// period below the previous twist's speed (kinematics.pull_to_band).
+Vec3 pull_to_band(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des, double share,
+                  double length, double pull) noexcept;
 
 /// The speed measure max(|v|, L |theta_dot|) [m/s] (kinematics.twist_speed).
 double twist_speed(const Vec3& twist, double length) noexcept;
 
+inline constexpr double CREEP_SHARE = 1e-6;  // of the command's speed: a braking base's creep
 inline constexpr double STALL_SPEED_MIN = 0.05;  // [m/s] slower commands are not judged
 /// Whether a bounded eq. (15) correction counts toward TWIST_STALLED (kinematics.stall_judged).
 bool stall_judged(const Vec3& twist_des, double length) noexcept;

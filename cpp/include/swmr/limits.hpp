@@ -215,7 +215,7 @@ double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double
                      double wheel_radius) noexcept;
 /// A zero command's twist with the drive limits enforced (limits.braking_twist).
 Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_rolling_rates, double decel,
-                   double dt) noexcept;
+                   double dt, double creep = 0.0, double length = 1.0) noexcept;
 
 /// What limit_drive_rates reports (the twist and drives are written in place).
 struct DriveReport {

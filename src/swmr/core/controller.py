@@ -65,13 +65,16 @@ from .icr import (
     zone_reference,
 )
 from .kinematics import (
+    CREEP_SHARE,
     bound_twist_correction,
     constraint_matrix,
     drive_rates_from_rows,
     odometry,
     project_to_null_space,
+    pull_to_band,
     stall_judged,
     twist_init,
+    twist_speed,
     wheel_rows,
 )
 from .limits import (
@@ -232,7 +235,7 @@ def _guarded_inputs(
     meas = check_measurement(
         measured, state.steer_angles, state.steer_rates, state.raw_steer_angles,
         state.unseen_travel, tolerance=params.measurement_tolerance,
-        freeze_angle=params.encoder_freeze_angle, dt=dt,
+        freeze_angle=params.encoder_freeze_angle, dt=dt, own_drive_rates=state.drive_rates,
     )
     twist, twist_acc, status = command.twist, command.twist_acc, command.status | meas.status
     twist_measured = _measured_twist(model, params, state, meas)
@@ -457,6 +460,8 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     orientation = None
     if singular:
         icr_ref = pj.from_planar(zoned, length)
+        if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, icr_desired):
+            orientation = icr_current
     else:
         target, target_rate = icr_desired, icr_rate_desired
         if settled is not None:
@@ -589,8 +594,7 @@ def step(
         if params.twist_correction_max != math.inf:
             length = sphere_length(hips)
             xi_init, held = bound_twist_correction(xi_init, state.twist, twist_cmd,
-                                                   params.twist_correction_max, length,
-                                                   lim.stop_decel * rw * dt)
+                                                   params.twist_correction_max, length)
             if held and stall_judged(twist_cmd, length):
                 stall_age = state.stall_age + dt
                 if stall_age > params.stall_time + TIME_ROUNDOFF:
@@ -598,12 +602,18 @@ def step(
     f_rows, g_rows = wheel_rows(model, betas)
     rows = _projection_rows(model, params, g_rows, ic)
     twist = project_to_null_space(rows, xi_init, params.projection_damping)
+    if params.twist_correction_max != math.inf and not stopping:
+        twist = pull_to_band(twist, state.twist, twist_cmd, params.twist_correction_max,
+                             sphere_length(hips), lim.stop_decel * rw * dt)
     if ic.orientation is not None and pj.against(twist, ic.orientation, sphere_length(hips)):
         # Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
         # direction (the rotation changing sign before the wheels have turned): the base
-        # brakes along its ICR instead, so the motion never runs against the command.
-        twist = ZERO_TWIST if lim.stop_decel == 0.0 else project_to_null_space(
-            rows, braking_twist(state.twist, prev_rolling, lim.stop_decel, dt),
+        # brakes along its ICR instead, so the motion never runs against the command, down to
+        # a creep that keeps the drive direction until the wheels have turned.
+        twist = project_to_null_space(
+            rows, braking_twist(state.twist, prev_rolling, lim.stop_decel, dt,
+                                creep=CREEP_SHARE * twist_speed(twist_cmd, sphere_length(hips)),
+                                length=sphere_length(hips)),
             params.projection_damping)
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
     if overflowed(twist, drives):
@@ -700,6 +710,11 @@ def _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_
 class Controller:
     """Stateful holder around :func:`step` (like ruckig's online object).
 
+    Without ``params`` it runs :meth:`ControllerParams.robust`, the configuration a robot is
+    driven with (a zero command stops it within the drive deceleration limit whatever the
+    measurements, noise is neither motion nor a fault, the motion never runs against the
+    command); ``ControllerParams.paper()`` is the paper's formulation.
+
     ``backend="auto"`` runs the step in the compiled core (``swmr._core``, C++17, the same
     stages, bit-identical outputs) when it is built, else in Python; ``"native"`` requires the
     core, ``"python"`` runs :func:`step`; ``SWMR_BACKEND=python`` in the environment forces
@@ -714,7 +729,7 @@ class Controller:
     """
 
     model: RobotModel
-    params: ControllerParams = field(default_factory=ControllerParams)
+    params: ControllerParams = field(default_factory=ControllerParams.robust)
     state: ControllerState | None = None
     backend: str = "auto"
 

@@ -184,19 +184,16 @@ def twist_speed(twist: Sequence[float], length: float) -> float:
 
 
 def bound_twist_correction(
-    twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float,
-    pull: float = 0.0,
+    twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float
 ) -> tuple[Vec3, bool]:
     """Anti-windup of eq. (15) (beyond the paper): (the twist, whether it was held).
 
-    Each component may lie beyond xi_dot* by at most D = ``share`` |xi_dot*| (the speed
-    measure :func:`twist_speed`; linear components [m/s], D / L for theta_dot): beyond that
-    band it may still move toward xi_dot*, never further out than the band's edge or the last
-    command. A robot that cannot move then holds its twist command instead of integrating it
-    up to the limits. And a twist faster than the command by more than D (a measurement that
-    under-reads, then a slower command) is pulled back toward that speed by at least ``pull``
-    [m/s] per period (the drive deceleration), not held there."""
-    band = share * twist_speed(twist_des, length)
+    Each component may lie beyond xi_dot* by at most D = ``share`` max(|v*|, L |theta_dot*|)
+    (linear components [m/s]; D / L for theta_dot): beyond that band it may still move
+    toward xi_dot*, never further out than the band's edge or the last command. A robot that
+    cannot move then holds its twist command instead of integrating it up to the limits."""
+    vx, vy, w = twist_des
+    band = share * max(math.hypot(vx, vy), length * abs(w))
     out = []
     held = False
     for x, p, c, d in zip(twist_init, twist_prev, twist_des, (band, band, band / length)):
@@ -204,15 +201,32 @@ def bound_twist_correction(
         y = max(hi, min(p, x)) if x > hi else min(lo, max(p, x)) if x < lo else x
         held = held or y != x
         out.append(y)
-    allowed = twist_speed(twist_des, length) + band
-    speed = twist_speed(out, length)
-    if pull > 0.0 and speed > allowed:
-        target = max(allowed, twist_speed(twist_prev, length) - pull)
-        if target < speed:
-            k = target / speed
-            out = [k * y for y in out]
     return (out[0], out[1], out[2]), held
 
+
+def pull_to_band(
+    twist: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float, pull: float
+) -> Vec3:
+    """A twist faster than the command by more than the correction band (beyond the paper):
+    scaled down uniformly (ICR kept) toward (1 + ``share``) |xi_dot*| (the speed measure
+    :func:`twist_speed`) by at least ``pull`` [m/s] a period below the previous twist's speed
+    (the drive deceleration), so a measurement that under-reads cannot hold the command there
+    (:func:`bound_twist_correction` holds it at the band's edge, not beyond)."""
+    allowed = (1.0 + share) * twist_speed(twist_des, length)
+    speed = twist_speed(twist, length)
+    if not speed > allowed:
+        return twist
+    target = max(allowed, twist_speed(twist_prev, length) - pull)
+    if not target < speed:
+        return twist
+    k = target / speed
+    return (k * twist[0], k * twist[1], k * twist[2])
+
+
+# A base braking while its wheels turn (the step's direction rule) keeps at least this share of
+# the command's speed along its ICR: its drive direction stays defined until the wheels have
+# turned (1e-6 of 1 m/s is 1 um/s).
+CREEP_SHARE = 1e-6
 
 # [m/s] a command slower than this (max(|v*|, L |theta_dot*|)) is not judged for a stall: its
 # miss is within ordinary sensor noise.

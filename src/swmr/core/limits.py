@@ -689,18 +689,24 @@ def stop_rate_cap(
 
 def braking_twist(
     twist_prev: tuple[float, float, float], prev_rolling_rates: Sequence[float], decel: float,
-    dt: float,
+    dt: float, *, creep: float = 0.0, length: float = 1.0,
 ) -> tuple[float, float, float]:
     """A zero command's twist with the drive limits enforced (beyond the paper, in place of
     eq. 15): the previous twist scaled down so that the fastest rolling wheel slows by
     ``decel`` t_s (:func:`stop_rate_cap`) and every other by less: the base brakes along its
-    ICR at the drive deceleration limit, whatever the measurements say."""
+    ICR at the drive deceleration limit, whatever the measurements say. ``decel`` = 0: at
+    once. With ``creep`` > 0 [m/s] it keeps at least that speed (the speed measure
+    max(|v|, L |theta_dot|), L = ``length``) along the previous twist."""
     peak = 0.0
     for p in prev_rolling_rates:
         a = abs(p)
         if a > peak:
             peak = a
-    k = 1.0 - decel * dt / peak if 0.0 < peak < math.inf else 0.0
+    k = 1.0 - decel * dt / peak if decel > 0.0 and 0.0 < peak < math.inf else 0.0
+    if creep > 0.0:
+        speed = max(math.hypot(twist_prev[0], twist_prev[1]), length * abs(twist_prev[2]))
+        if speed > 0.0 and k * speed < creep:
+            k = creep / speed
     if k <= 0.0:
         return (0.0, 0.0, 0.0)
     return (k * twist_prev[0], k * twist_prev[1], k * twist_prev[2])

@@ -75,7 +75,7 @@ def _period(text: str) -> float:
     return values[0]
 
 
-def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
+def _add_run_options(p: argparse.ArgumentParser, default_out: str, config: str = "robust") -> None:
     p.add_argument("--plant", choices=PLANTS, default="ideal",
                    help="plant: ideal joint tracking, first-order steer lag, or MuJoCo physics "
                    "(extra swmr[sim]) (default: ideal)")
@@ -84,9 +84,10 @@ def _add_run_options(p: argparse.ArgumentParser, default_out: str) -> None:
     p.add_argument("--dt", type=_period, default=None, metavar="S",
                    help="control period t_s [s], in [0.0001, 1] (default: 0.025, Table I)")
     _add_sensors_option(p)
-    p.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
-                   help="controller configuration: 'paper' (Table I, default), 'robust' "
-                   "(the improvements beyond the paper) or a TOML file (see `swmr config --dump`)")
+    p.add_argument("--config", default=config, metavar="NAME|FILE.toml",
+                   help=f"controller configuration: 'paper' (Table I), 'robust' (the improvements "
+                   "beyond the paper: the stop, drive and steer limits, noise and direction "
+                   f"guarantees) or a TOML file (see `swmr config --dump`) (default: {config})")
     p.add_argument("--out", default=default_out, metavar="DIR",
                    help=f"output directory (default: {default_out})")
     p.add_argument("--log", metavar="FILE.mcap",
@@ -389,7 +390,7 @@ def _add_benchmark_command(sub) -> None:
     b = sub.add_parser("benchmark", help="run the paper's 30 s benchmark on the MPO-700",
                        description="Run the paper's 5-part benchmark (section IV-A) on the built-in "
                        "MPO-700 and write metrics.json, the log (npz + csv) and Fig. 8-style PNGs.")
-    _add_run_options(b, "benchmark_out")
+    _add_run_options(b, "benchmark_out", config="paper")  # Fig. 8 as the paper has it
     b.set_defaults(func=cmd_benchmark)
 
 
@@ -546,8 +547,9 @@ def _add_ros2_command(sub) -> None:
     r.add_argument("--robot", "--preset", dest="robot", default="mpo700", metavar="PRESET|ROBOT.toml|ROBOT.urdf",
                    help=f"robot: a preset ({', '.join(sorted(PRESETS))}) or a model file (default: mpo700)")
     _add_urdf_options(r)
-    r.add_argument("--config", default="paper", metavar="NAME|FILE.toml",
-                   help="controller configuration: 'paper' (default), 'robust' or a TOML file")
+    r.add_argument("--config", default="robust", metavar="NAME|FILE.toml",
+                   help="controller configuration: 'robust' (default: the stop, limit, noise and "
+                   "direction guarantees), 'paper' or a TOML file")
     r.add_argument("--dt", type=_period, default=None, metavar="S",
                    help="control period t_s [s], in [0.0001, 1] (default: the configuration's)")
     g = r.add_argument_group("ROS 2")
