@@ -302,7 +302,7 @@ def test_summaries_print_unsettled_jumps(tmp_path, capsys):
 def test_simulate_random_is_plausible_and_stress_is_not(tmp_path, capsys):
     for scenario in ("random", "stress"):
         assert main(["simulate", "--scenario", scenario, "--duration", "60", "--seed", "1", "--no-plots",
-                     "--quiet", "--out", str(tmp_path / scenario)]) == 0
+                     "--config", "paper", "--quiet", "--out", str(tmp_path / scenario)]) == 0
     plausible = json.loads((tmp_path / "random" / "metrics.json").read_text())
     stress = json.loads((tmp_path / "stress" / "metrics.json").read_text())
     limit = swmr.robots.mpo700().drive_rate_max

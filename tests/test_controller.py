@@ -36,7 +36,7 @@ def test_step_is_pure(mpo700):
 
 
 def test_first_step_from_rest_respects_acceleration(mpo700):
-    ctrl = swmr.Controller(mpo700)
+    ctrl = swmr.Controller(mpo700, swmr.ControllerParams.paper())
     ctrl.reset()
     out = ctrl.step((0.0, 0.0, 1.0))  # spin in place: every wheel wants to turn ~pi/4
     amax_dt = mpo700.steer_accel_max * 0.025

@@ -222,10 +222,8 @@ def _stops_on_position_only(sensors):
     return faults, moving, max(abs(p) for p in out.drive_rates)
 
 
-# Needs the core's position-only support (a JointState with empty steer_rates / drive_rates as
-# a supported input): today the step reports it as MEASUREMENT_FAULT and stops. Remove the
-# xfail once the control step takes position-only measurements.
-@pytest.mark.xfail(strict=True, reason="needs the core's position-only support (empty rates are a MEASUREMENT_FAULT today)")
+# Position-only hardware (a JointState with empty steer_rates / drive_rates) is a supported
+# input: the step uses its own commanded rates there.
 @pytest.mark.parametrize("sensors", [
     SensorModel(steer_rate_source="absent"),
     SensorModel(drive_rate_source="absent"),

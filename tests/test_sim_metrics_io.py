@@ -100,7 +100,7 @@ def test_log_keys_and_columns_come_from_the_one_schema(tmp_path, mpo700):
     # The memory estimate is exact: 8 bytes per logged value.
     assert sum(a.nbytes for a in log.data.values()) == 20 * log_bytes_per_step(4)
     # Each schema entry records what it names.
-    ctrl = swmr.Controller(mpo700)
+    ctrl = swmr.Controller(mpo700, swmr.ControllerParams.paper())  # simulate()'s default
     ctrl.reset([0.0] * 4)
     js = swmr.JointState(steer_angles=(0.0,) * 4, steer_rates=(0.0,) * 4, drive_rates=(0.0,) * 4)
     first = ctrl.step(*swmr.BenchmarkTrajectory(mpo700)(0.0), js)

@@ -681,7 +681,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
         state_.drive_rates.size == n ? state_.drive_rates.view() : cv(zeros_, n);
     drive = limits::limit_drive_rates(mv(drives_, n), cv(rates_, n), twist, prev, d, rw,
                                       model_.drive_rate_max, model_.drive_accel_max, dt,
-                                      mv(coupled_, n), mv(free_, n), stopping || _concurrent(ic));
+                                      mv(coupled_, n), mv(free_, n), _concurrent(ic));
     drive_given = true;
   }
   if (capped) st |= status::DRIVE_SCALED;

@@ -445,7 +445,7 @@ double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double
                      double wheel_radius) noexcept {
   const double peak = _peak(prev_rolling_rates);
   if (!(peak < pymath::inf)) return 0.0;  // a state that is not ours: stop now
-  if (decel > 0.0) return py_max(0.0, peak - decel * dt);
+  if (decel > 0.0) return py_max(0.0, peak - STOP_MARGIN * decel * dt);
   const double cap = peak * py_max(0.0, 1.0 - decay * dt);
   return cap * wheel_radius >= STOP_SPEED ? cap : 0.0;
 }
@@ -453,7 +453,9 @@ double stop_rate_cap(Span<const double> prev_rolling_rates, double decel, double
 Vec3 braking_twist(const Vec3& twist_prev, Span<const double> prev_rolling_rates, double decel,
                    double dt, double creep, double length) noexcept {
   const double peak = _peak(prev_rolling_rates);
-  double k = (decel > 0.0 && 0.0 < peak && peak < pymath::inf) ? 1.0 - decel * dt / peak : 0.0;
+  double k = (decel > 0.0 && 0.0 < peak && peak < pymath::inf)
+                 ? 1.0 - STOP_MARGIN * decel * dt / peak
+                 : 0.0;
   if (creep > 0.0) {
     const double speed =
         py_max(pymath::py_hypot(twist_prev[0], twist_prev[1]), length * std::fabs(twist_prev[2]));

@@ -198,6 +198,7 @@ int unwinding_from_angles(Span<const double> angles, Span<const bool> angle_vali
 
 inline constexpr double STOP_DECEL_DEFAULT = 9.81;  // [m/s^2] at the contact, no drive_accel_max
 inline constexpr double STOP_SPEED = 1e-3;  // [m/s] eq. (15)'s guarded decay stops below this
+inline constexpr double STOP_MARGIN = 1.0 - 1e-6;  // a stop brakes at this share of the limit
 
 /// The drive deceleration [rad/s^2] a zero command brakes at with the drive limits enforced.
 double stop_deceleration(const RobotModel& model) noexcept;

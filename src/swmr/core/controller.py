@@ -633,7 +633,7 @@ def step(
         drive = limit_drive_rates(
             drives, rates, twist, state.drive_rates, steer_offset=d, wheel_radius=rw,
             rate_max=model.drive_rate_max, accel_max=model.drive_accel_max, dt=dt,
-            brake=stopping or _concurrent(ic),
+            brake=_concurrent(ic),
         )
         twist, drives = drive.twist, drive.drive_rates
     if capped:

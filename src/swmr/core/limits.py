@@ -621,6 +621,9 @@ class LimitedDrives(NamedTuple):
 
 STOP_DECEL_DEFAULT = 9.81  # [m/s^2] a zero command's braking at the contact (1 g) without drive_accel_max
 STOP_SPEED = 1e-3  # [m/s] eq. (15)'s decay stops a wheel slower than this (no drive limits)
+# A stop brakes at this share of the drive deceleration: the new steer angles' rounding then
+# stays within the drives' acceleration box (no DRIVE_CLAMPED for 1e-9 rad/s).
+STOP_MARGIN = 1.0 - 1e-6
 
 
 def stop_deceleration(model) -> float:
@@ -682,7 +685,7 @@ def stop_rate_cap(
     if not peak < math.inf:  # a state that is not ours: stop now
         return 0.0
     if decel > 0.0:
-        return max(0.0, peak - decel * dt)
+        return max(0.0, peak - STOP_MARGIN * decel * dt)
     cap = peak * max(0.0, 1.0 - decay * dt)
     return cap if cap * wheel_radius >= STOP_SPEED else 0.0
 
@@ -702,7 +705,7 @@ def braking_twist(
         a = abs(p)
         if a > peak:
             peak = a
-    k = 1.0 - decel * dt / peak if decel > 0.0 and 0.0 < peak < math.inf else 0.0
+    k = 1.0 - STOP_MARGIN * decel * dt / peak if decel > 0.0 and 0.0 < peak < math.inf else 0.0
     if creep > 0.0:
         speed = max(math.hypot(twist_prev[0], twist_prev[1]), length * abs(twist_prev[2]))
         if speed > 0.0 and k * speed < creep:
