@@ -2,9 +2,11 @@
 answering joint_states, readers of everything the node publishes. Cyclone DDS on 127.0.0.1
 only (swmr.ros2node.LOCALHOST_CONFIG), a domain id of its own per test of a run."""
 
+import fcntl
 import itertools
 import math
 import os
+import tempfile
 import threading
 import time
 
@@ -18,12 +20,24 @@ from cyclonedds.util import duration
 from swmr.formats import ros2msgs as msgs
 from swmr.front.ros2node import LOCALHOST_CONFIG
 
-# Domain ids of this run: apart from a concurrent run's (by process id), one per test.
-_DOMAINS = itertools.count(1 + (os.getpid() % 40) * 5)
+# Domain ids of this run, one per test, each held by an exclusive lock file for the whole run:
+# two suites running at once on one host (or a test's subprocess) never share a domain.
+_CANDIDATES = itertools.count((os.getpid() * 7) % 229)
+_HELD = []
 
 
 def next_domain() -> int:
-    return next(_DOMAINS) % 230 + 1
+    for _ in range(230):
+        domain = next(_CANDIDATES) % 229 + 1  # 1..229 (0 is ROS 2's default: never in tests)
+        fh = open(os.path.join(tempfile.gettempdir(), f"swmr-test-dds-domain-{domain}.lock"), "w")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        _HELD.append(fh)  # released when this process exits
+        return domain
+    raise RuntimeError("no free DDS domain id for a test: 229 are held by running suites")
 
 
 def qos(depth: int) -> Qos:

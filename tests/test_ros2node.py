@@ -287,14 +287,3 @@ def test_diagnostics_levels(core, mpo700):
     core.step(0.01)
     d = diagnose(core)
     assert d.level == WARN and "COMMAND_REJECTED" in d.message
-
-
-def test_a_sample_that_cannot_be_decoded_is_dropped_and_counted():
-    from swmr.front.ros2node import _take
-
-    class Broken:
-        def take(self, n):
-            raise ValueError("bad CDR")
-
-    counts = {}
-    assert _take(Broken(), 10, counts) == [] and counts["samples_dropped"] == 1

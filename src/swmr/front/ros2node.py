@@ -33,6 +33,7 @@ most ``brake_time``, publishes a zero command (steer held, every velocity 0) and
 
 from __future__ import annotations  # no DDS type is declared here (see swmr.ros2msgs)
 
+import logging
 import math
 import os
 import re
@@ -63,6 +64,14 @@ DEFAULT_TOPICS = {
 }
 DOMAIN_ID_MAX = 232  # the largest DDS domain id with valid RTPS ports
 QOS_DEPTH_MAX = 10_000
+# A received sample (cmd_vel, joint_states) larger than max_sample_size is dropped unread:
+# decoding costs about 1 us per joint name, so 16 KiB (some 500 joints of 20-character names,
+# at worst 2,000 empty ones) fits in a 2 ms period. Bounds of the parameter [bytes]:
+SAMPLE_SIZE_MIN, SAMPLE_SIZE_MAX = 256, 16 * 1024 * 1024
+DISCOVERY_CHECK_PERIOD = 0.5  # [s] between looks at the discovered endpoints (mismatches)
+PROBLEM_WARN_TIME = 2.0  # [s] /diagnostics stays WARN this long after an input problem
+
+_log = logging.getLogger("swmr.ros2")
 DIAGNOSTICS_PERIOD = 1.0  # [s]
 AT_REST = 1e-3  # |steer rate| and |drive rate| below this [rad/s]: braking is done
 
@@ -80,6 +89,8 @@ LOCALHOST_CONFIG = (
 _TOKEN = r"[A-Za-z_][A-Za-z0-9_]*"
 _NAME = re.compile(rf"^/?{_TOKEN}(/{_TOKEN})*$")
 _NAMESPACE = re.compile(rf"^(/|(/{_TOKEN})+)$")
+_NODE_NAME = re.compile(rf"^{_TOKEN}$")
+_SPECIAL = ("__ns", "__node", "__name")  # ROS 2's special remapping rules (namespace, node name)
 
 
 def _check_name(name: str, what: str) -> None:
@@ -100,6 +111,8 @@ def resolve_topics(namespace: str = "/", remap: Sequence[str] = ()) -> dict[str,
             raise ConfigError(f"remap {rule!r}: expected FROM:=TO, e.g. cmd_vel:=/robot/cmd_vel")
         if src == "__ns":
             namespace = dst
+        elif src in _SPECIAL:
+            continue  # the node name: node_name_from_remap
         else:
             rules.append((src, dst))
     if not isinstance(namespace, str) or not _NAMESPACE.match(namespace):
@@ -118,6 +131,102 @@ def resolve_topics(namespace: str = "/", remap: Sequence[str] = ()) -> dict[str,
         for k in keys:
             topics[k] = qualify(dst)
     return topics
+
+
+def node_name_from_remap(remap: Sequence[str] = (), default: str = "swmr") -> str:
+    """The node name: the last ``__node:=NAME`` (or ``__name:=NAME``) rule, else ``default``."""
+    name = default
+    for rule in remap:
+        src, sep, dst = str(rule).partition(":=")
+        if sep and src in ("__node", "__name"):
+            name = dst
+    if not isinstance(name, str) or not _NODE_NAME.match(name):
+        raise ConfigError(f"node name {name!r}: expected letters, digits and '_', not starting with a "
+                          "digit, no '/' (e.g. -r __node:=swmr_front)")
+    return name
+
+
+# -- discovery as rmw_cyclonedds configures it ----------------------------------------------
+STATIC_PEER_LENGTH_MAX = 255  # rmw's RMW_DISCOVERY_OPTIONS_STATIC_PEERS_MAX_LENGTH - 1
+DISCOVERY_RANGES = ("SUBNET", "LOCALHOST", "OFF", "SYSTEM_DEFAULT")
+
+
+def discovery_from_env(environ: dict | None = None) -> tuple[str, tuple[str, ...], tuple[str, ...]]:
+    """(range, static peers, warnings) from ``ROS_LOCALHOST_ONLY``,
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE`` and ``ROS_STATIC_PEERS``, as rcl reads them for
+    rmw_cyclonedds (Jazzy and later): ``ROS_LOCALHOST_ONLY=1`` means the range LOCALHOST and
+    no static peers; the range is SUBNET when unset, LOCALHOST (with a warning) when not one of
+    :data:`DISCOVERY_RANGES`; the peers are the ``;``-separated entries (longer than 255
+    characters: skipped with a warning), none with the range OFF."""
+    env = os.environ if environ is None else environ
+    warnings = []
+    if env.get("ROS_LOCALHOST_ONLY", "").startswith("1"):
+        return "LOCALHOST", (), ("ROS_LOCALHOST_ONLY=1: discovery on localhost only; "
+                                 "ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_STATIC_PEERS are ignored",)
+    text = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
+    if text == "":
+        rng = "SUBNET"
+    elif text in DISCOVERY_RANGES:
+        rng = text
+    else:
+        rng = "LOCALHOST"
+        warnings.append(f"ROS_AUTOMATIC_DISCOVERY_RANGE={text!r}: not one of "
+                        f"{', '.join(DISCOVERY_RANGES)}; assuming LOCALHOST (as rcl does)")
+    peers = []
+    if rng != "OFF":
+        for peer in env.get("ROS_STATIC_PEERS", "").split(";"):
+            if not peer:
+                continue
+            if len(peer) > STATIC_PEER_LENGTH_MAX:
+                warnings.append(f"ROS_STATIC_PEERS: a peer of {len(peer)} characters is longer than "
+                                f"{STATIC_PEER_LENGTH_MAX}; skipped")
+                continue
+            peers.append(peer)
+    if peers and rng == "SYSTEM_DEFAULT":
+        warnings.append(f"ROS_STATIC_PEERS: {len(peers)} peer(s) ignored with "
+                        "ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT")
+        peers = []
+    return rng, tuple(peers), tuple(warnings)
+
+
+def _xml_attr(text: str) -> str:
+    return (text.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+            .replace(">", "&gt;"))
+
+
+def dds_config(localhost: bool = False, environ: dict | None = None) -> tuple[str | None, tuple[str, ...]]:
+    """(the Cyclone DDS configuration of the node's domain, warnings): what rmw_cyclonedds
+    puts before ``$CYCLONEDDS_URI`` for the ``ROS_*`` discovery variables
+    (:func:`discovery_from_env`), then :data:`LOCALHOST_CONFIG` with ``localhost``, then
+    ``$CYCLONEDDS_URI`` (later settings win, so the user's file has the last word). None when
+    nothing is added to ``$CYCLONEDDS_URI`` (Cyclone DDS reads it itself)."""
+    env = os.environ if environ is None else environ
+    rng, peers, warnings = discovery_from_env(env)
+    parts = []
+    add_localhost = rng == "LOCALHOST"
+    no_multicast = rng in ("LOCALHOST", "OFF")
+    if rng in ("SUBNET", "LOCALHOST") and (peers or add_localhost) or no_multicast:
+        xml = "<CycloneDDS><Domain>"
+        if no_multicast:
+            xml += "<General><AllowMulticast>false</AllowMulticast></General>"
+        if rng == "OFF":
+            # No automatic discovery: a domain tag no other process has.
+            xml += f"<Discovery><ParticipantIndex>none</ParticipantIndex><Tag>ros_discovery_off_{os.getpid()}</Tag>"
+        else:
+            xml += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>"
+        if rng != "OFF" and (peers or add_localhost):
+            xml += "<Peers>" + ('<Peer address="localhost"/>' if add_localhost else "")
+            xml += "".join(f'<Peer address="{_xml_attr(p)}"/>' for p in peers) + "</Peers>"
+        xml += "</Discovery></Domain></CycloneDDS>"
+        parts.append(xml)
+    if localhost:
+        parts.append(LOCALHOST_CONFIG)
+    if not parts:
+        return None, warnings
+    uri = env.get("CYCLONEDDS_URI", "").strip()
+    if uri:
+        parts.append(uri)
+    return ",".join(parts), warnings
 
 
 def domain_id_from_env(environ: dict | None = None) -> int:
@@ -149,8 +258,12 @@ class NodeConfig:
     namespace: str = "/"  # relative topic names are put in it
     remap: tuple[str, ...] = ()  # ROS 2 rules "FROM:=TO" (and "__ns:=/NS")
     domain_id: int | None = None  # None: $ROS_DOMAIN_ID, else 0
-    qos_depth: int = 10  # keep-last depth of every topic (reliable, volatile: ROS 2's default)
+    qos_depth: int = 10  # keep-last depth of every topic (see the module's QoS table)
     stamped: bool = False  # cmd_vel is geometry_msgs/TwistStamped
+    # TwistStamped only: a cmd_vel stamped more than this before (or after) the node's clock is
+    # rejected (diff_drive_controller's cmd_vel_timeout); a zero stamp means "now"; inf: no check.
+    cmd_vel_timeout: float = 0.5  # [s]
+    max_sample_size: int = 16 * 1024  # a larger cmd_vel or joint_states sample is dropped unread [bytes]
     steer_command: str = "position"  # swmr/steer_commands carries "position" or "velocity"
     odom_frame: str = "odom"
     base_frame: str = "base_link"
@@ -162,11 +275,16 @@ class NodeConfig:
     pose_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
     twist_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
     topics: dict[str, str] = field(init=False, hash=False)  # key -> fully qualified name
+    node_name: str = field(init=False)  # from "__node:=NAME" in remap, else "swmr"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "remap", (self.remap,) if isinstance(self.remap, str) else tuple(self.remap))
+        set_(self, "remap", (self.remap,) if isinstance(self.remap, str) else tuple(str(r) for r in self.remap))
         set_(self, "topics", resolve_topics(self.namespace, self.remap))
+        set_(self, "node_name", node_name_from_remap(self.remap))
+        for rule in self.remap:
+            if rule.startswith("__ns:="):
+                set_(self, "namespace", rule.partition(":=")[2])
         if self.domain_id is None:
             set_(self, "domain_id", domain_id_from_env())
         elif isinstance(self.domain_id, bool) or not isinstance(self.domain_id, int) \
@@ -183,10 +301,28 @@ class NodeConfig:
                 raise ConfigError(f"{name} = {value!r}: expected a frame id without spaces, e.g. 'odom'")
         if not (isinstance(self.joint_state_timeout, (int, float)) and 0 < self.joint_state_timeout < math.inf):
             raise ConfigError(f"joint_state_timeout = {self.joint_state_timeout!r}: expected a finite number > 0 [s]")
+        if not (isinstance(self.cmd_vel_timeout, (int, float)) and self.cmd_vel_timeout > 0):
+            raise ConfigError(f"cmd_vel_timeout = {self.cmd_vel_timeout!r}: expected a number > 0 [s] (inf: no check)")
+        if isinstance(self.max_sample_size, bool) or not isinstance(self.max_sample_size, int) \
+                or not SAMPLE_SIZE_MIN <= self.max_sample_size <= SAMPLE_SIZE_MAX:
+            raise ConfigError(f"max_sample_size = {self.max_sample_size!r}: expected an integer in "
+                              f"[{SAMPLE_SIZE_MIN}, {SAMPLE_SIZE_MAX}] [bytes]")
         if not (isinstance(self.brake_time, (int, float)) and 0 <= self.brake_time < math.inf):
             raise ConfigError(f"brake_time = {self.brake_time!r}: expected a finite number >= 0 [s]")
         _diagonal(self.pose_covariance, "pose_covariance")
         _diagonal(self.twist_covariance, "twist_covariance")
+
+    @property
+    def node_fqn(self) -> str:
+        """The fully qualified node name, e.g. ``/robot1/swmr``."""
+        return self.namespace.rstrip("/") + "/" + self.node_name
+
+    @property
+    def diagnostic_name(self) -> str:
+        """``DiagnosticStatus.name``: the node's name without the leading '/' and the task, as
+        ROS 2's diagnostic_updater names it (``swmr: controller``, ``robot1/swmr: controller``):
+        two nodes' statuses are two statuses."""
+        return self.node_fqn.lstrip("/") + ": controller"
 
 
 class Command(NamedTuple):
@@ -254,6 +390,38 @@ class NodeCore:
         self._drive_angles = [0.0] * n
         self.counts = {"steps": 0, "cmd_vel": 0, "joint_states": 0, "joint_states_malformed": 0,
                        "joint_states_foreign": 0, "commands_rejected": 0, "late_periods": 0}
+        self.problem_time = -math.inf  # when the last input problem was counted [s]
+        self.mismatches: tuple[str, ...] = ()  # endpoints that cannot match (set by the DDS node)
+        self._logged: set[str] = set()
+
+    def problem(self, kind: str, detail: str, t: float | None = None) -> None:
+        """Count an input problem of ``kind`` (a key of :attr:`counts`, in /diagnostics); the
+        first of each kind is logged (``logging`` name ``swmr.ros2``), later ones only counted."""
+        self.counts[kind] = self.counts.get(kind, 0) + 1
+        if t is not None:
+            self.problem_time = t
+        if kind not in self._logged:
+            self._logged.add(kind)
+            _log.warning("%s: %s (further ones are counted in /diagnostics as %s)", kind, detail, kind)
+
+    def command_stamped(self, twist: Sequence[float], stamp: int, frame_id: str, now: int,
+                        t: float | None = None) -> bool:
+        """A ``TwistStamped`` sample: taken as :meth:`command` unless its stamp [ns] is more
+        than ``cmd_vel_timeout`` away from ``now`` [ns] (a zero stamp is "now", as
+        diff_drive_controller reads it) or its frame is neither empty nor ``base_frame``.
+        Returns whether it was taken."""
+        cfg = self.config
+        age = 0.0 if stamp == 0 else (now - stamp) * 1e-9
+        if not abs(age) <= cfg.cmd_vel_timeout:
+            self.problem("cmd_vel_stale", f"a TwistStamped stamped {age:+.3f} s from the node's clock "
+                         f"(|age| > cmd_vel_timeout = {cfg.cmd_vel_timeout} s) was ignored", t)
+            return False
+        if frame_id not in ("", cfg.base_frame):
+            self.problem("cmd_vel_wrong_frame", f"a TwistStamped in frame {frame_id!r} was ignored "
+                         f"(expected {cfg.base_frame!r} or empty)", t)
+            return False
+        self.command(twist, stamp or now)
+        return True
 
     # -- samples in ----------------------------------------------------------------------
     def command(self, twist: Sequence[float], stamp: int | None = None) -> None:
@@ -272,10 +440,11 @@ class NodeCore:
         self.counts["joint_states"] += 1
         names = list(names)
         arrays = []
-        for values in (position, velocity):
+        for what, values in (("position", position), ("velocity", velocity)):
             values = list(values)
             if values and len(values) != len(names):
-                self.counts["joint_states_malformed"] += 1
+                self.problem("joint_states_malformed", f"a joint_states with {len(names)} names and "
+                             f"{len(values)} {what} values: its {what} was ignored", t)
                 values = []
             arrays.append(values)
         pos, vel = arrays
@@ -292,7 +461,7 @@ class NodeCore:
                     if values:
                         joint.value, joint.time = float(values[j]), t
         if not matched:
-            self.counts["joint_states_foreign"] += 1
+            self.counts["joint_states_foreign"] += 1  # another robot's or an arm's: not a problem
 
     def _fresh(self, joints: list[_Joint], t: float) -> tuple[float, ...]:
         limit = self.config.joint_state_timeout
@@ -373,25 +542,31 @@ class Diagnostic(NamedTuple):
     values: tuple[tuple[str, str], ...]
 
 
-def diagnose(core: NodeCore, late: bool = False) -> Diagnostic:
+def diagnose(core: NodeCore, late: bool = False, now: float | None = None) -> Diagnostic:
     """The node's condition: ERROR on a measurement timeout or overflow, WARN on a
-    measurement fault, a rejected command, late periods or while waiting for joint_states;
-    the message lists the status flags of the last step."""
+    measurement fault, a rejected command, late periods, while waiting for joint_states, while
+    an endpoint on a topic of the node cannot match it (:attr:`NodeCore.mismatches`) and for
+    :data:`PROBLEM_WARN_TIME` after a dropped input sample (at time ``now`` [s]); the message
+    lists the status flags of the last step and those conditions."""
     counts = tuple((k, str(v)) for k, v in core.counts.items())
+    notes = "".join(f"; {m}" for m in core.mismatches)
+    if now is not None and now - core.problem_time <= PROBLEM_WARN_TIME:
+        notes += "; input samples dropped (see the counts)"
     if not core.started:
         names = ", ".join(core.model.steer_joint_names)
-        return Diagnostic(WARN, f"waiting for joint_states with the steer joints {names}", counts)
+        return Diagnostic(WARN, f"waiting for joint_states with the steer joints {names}" + notes, counts)
     status = core.last.out.status if core.last is not None else Status(0)
-    level = ERROR if status & _ERROR_FLAGS else WARN if (status & _WARN_FLAGS or late) else OK
+    level = ERROR if status & _ERROR_FLAGS else WARN if (status & _WARN_FLAGS or late or notes) else OK
     flags = "|".join(m.name for m in Status if status & m)
-    message = flags + (" (late periods)" if late else "")
+    message = flags + (" (late periods)" if late else "") + notes
     return Diagnostic(level, message, (("status", flags),) + counts)
 
 
-def _condition(core: NodeCore, late: bool) -> tuple:
+def _condition(core: NodeCore, late: bool, now: float) -> tuple:
     """What a change of publishes /diagnostics at once: the notable flags, the level."""
     status = core.last.out.status if core.last is not None else None
-    return (core.started, late, (status & _NOTABLE_FLAGS) if status is not None else None)
+    return (core.started, late, (status & _NOTABLE_FLAGS) if status is not None else None,
+            core.mismatches, now - core.problem_time <= PROBLEM_WARN_TIME)
 
 
 # -- the DDS node --------------------------------------------------------------------------
@@ -434,14 +609,37 @@ class McapRecorder:
             self._fh = None
 
 
-def _take(reader, limit: int, counts: dict) -> list:
-    """The valid samples waiting in ``reader`` (never raises: samples that cannot be decoded
-    are dropped with their batch and counted in ``counts["samples_dropped"]``)."""
-    try:
-        return [s for s in reader.take(limit) if hasattr(s, "sample_info") and s.sample_info.valid_data]
-    except Exception:  # noqa: BLE001 - a bad sample must never stop the node
-        counts["samples_dropped"] = counts.get("samples_dropped", 0) + 1
+def _take_raw(reader, limit: int) -> list:
+    """Up to ``limit`` samples waiting in ``reader``, as (serialized bytes, sample info), none
+    decoded (Cyclone DDS's Python take without its deserialization)."""
+    from cyclonedds._clayer import ddspy_take
+    from cyclonedds.core import InstanceState, SampleState, ViewState
+
+    ret = ddspy_take(reader._ref, SampleState.Any | ViewState.Any | InstanceState.Any, limit)
+    if isinstance(ret, int):
         return []
+    return [(data, info) for data, info in ret if info.valid_data]
+
+
+def _within_budget(samples: list, budget: int) -> tuple[list, int]:
+    """The newest samples whose sizes add up to at most ``budget`` bytes (in arrival order),
+    and how many older ones were left out: a period decodes a bounded amount."""
+    total, first = 0, len(samples)
+    for k in range(len(samples) - 1, -1, -1):
+        total += len(samples[k][0])
+        if total > budget:
+            break
+        first = k
+    return samples[first:], first
+
+
+# The QoS of each endpoint. Readers: best effort, volatile (they match reliable and best-effort,
+# volatile and transient-local writers: drivers and micro-ROS publish joint_states best effort).
+# Command writers: reliable, volatile (ROS 2's default; a late-joining controller gets no old
+# command). Odometry and diagnostics: reliable, transient local (volatile and transient-local
+# readers both match them; a late joiner gets the last qos_depth samples).
+_READERS = ("cmd_vel", "joint_states")
+_LATCHED = ("odom", "diagnostics")
 
 
 class Ros2Node:
@@ -455,6 +653,7 @@ class Ros2Node:
                  *, log: str | Path | None = None, on_step: Callable[[NodeStep], None] | None = None,
                  backend: str = "auto") -> None:
         require("cyclonedds", "ros2", "The ROS 2 node")
+        from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
         from cyclonedds.core import DDSException, Policy, Qos
         from cyclonedds.domain import Domain, DomainParticipant
         from cyclonedds.pub import DataWriter
@@ -478,9 +677,12 @@ class Ros2Node:
         # Keep the domain (its configuration) alive as long as the participant; one already
         # made in this process (by another node, a test's peers) is used as it is.
         self._domain = None
-        if cfg.localhost:
+        xml, warnings = dds_config(cfg.localhost)
+        for w in warnings:
+            _log.warning("%s", w)
+        if xml is not None:
             try:
-                self._domain = Domain(cfg.domain_id, LOCALHOST_CONFIG)
+                self._domain = Domain(cfg.domain_id, xml)
             except DDSException:
                 pass
         try:
@@ -488,14 +690,27 @@ class Ros2Node:
         except DDSException as exc:
             raise ConfigError(f"Cyclone DDS cannot start in domain {cfg.domain_id}: {exc} (is "
                               "CYCLONEDDS_URI a valid configuration?)") from None
-        qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
-                  Policy.History.KeepLast(cfg.qos_depth), Policy.Durability.Volatile,
-                  Policy.DataRepresentation(use_cdrv0_representation=True))
-        topics = {k: Topic(self.participant, msgs.dds_topic(cfg.topics[k]), t, qos=qos)
+        xcdr1 = Policy.DataRepresentation(use_cdrv0_representation=True)
+        history = Policy.History.KeepLast(cfg.qos_depth)
+        reliable = Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100))
+        self.qos = {
+            "reader": Qos(Policy.Reliability.BestEffort, history, Policy.Durability.Volatile, xcdr1),
+            "command": Qos(reliable, history, Policy.Durability.Volatile, xcdr1),
+            "latched": Qos(reliable, history, Policy.Durability.TransientLocal, xcdr1),
+        }
+        kind = {k: "reader" if k in _READERS else "latched" if k in _LATCHED else "command" for k in types}
+        self._kind = kind
+        topics = {k: Topic(self.participant, msgs.dds_topic(cfg.topics[k]), t, qos=self.qos[kind[k]])
                   for k, t in types.items()}
-        self.readers = {k: DataReader(self.participant, topics[k], qos=qos) for k in ("cmd_vel", "joint_states")}
-        self.writers = {k: DataWriter(self.participant, topics[k], qos=qos)
+        self.readers = {k: DataReader(self.participant, topics[k], qos=self.qos["reader"]) for k in _READERS}
+        self.writers = {k: DataWriter(self.participant, topics[k], qos=self.qos[kind[k]])
                         for k in types if k not in self.readers}
+        # Discovery: the endpoints of other participants on the node's topics (mismatches).
+        self._builtin = {"writer": BuiltinDataReader(self.participant, BuiltinTopicDcpsPublication),
+                         "reader": BuiltinDataReader(self.participant, BuiltinTopicDcpsSubscription)}
+        self._dds_topics = {msgs.dds_topic(cfg.topics[k]): k for k in types}
+        self._remote: dict = {}  # endpoint key -> (role, topic key, type name, qos)
+        self._discovery_time = -math.inf
         self.recorder = McapRecorder(log, {cfg.topics[k]: t.ros_type for k, t in types.items()}) if log else None
         self._diag_time, self._diag_condition = -math.inf, None
         self._layout = msgs.MultiArrayLayout(
@@ -505,18 +720,101 @@ class Ros2Node:
         self._pose_covariance = list(_diagonal(cfg.pose_covariance, "pose_covariance"))
         self._twist_covariance = list(_diagonal(cfg.twist_covariance, "twist_covariance"))
 
+    # -- discovery -----------------------------------------------------------------------
+    def check_discovery(self) -> tuple[str, ...]:
+        """Look at the endpoints discovered on the node's topics and set
+        :attr:`NodeCore.mismatches`: a type other than the node's (Twist against TwistStamped
+        on cmd_vel), a reader asking more durability than a writer of the node offers, an
+        endpoint without XCDR1. Each new mismatch is logged once."""
+        from cyclonedds.core import InstanceState, Policy
+
+        own = self.participant.guid
+        for role, reader in self._builtin.items():
+            try:
+                samples = reader.take(256)
+            except Exception:  # noqa: BLE001 - discovery data we cannot read is no reason to stop
+                continue
+            for ep in samples:
+                key = self._dds_topics.get(getattr(ep, "topic_name", None))
+                if key is None or ep.participant_key == own:
+                    continue
+                if ep.sample_info.instance_state == InstanceState.Alive:
+                    self._remote[ep.key] = (role, key, ep.type_name, ep.qos)
+                else:
+                    self._remote.pop(ep.key, None)
+        found = []
+        for role, key, type_name, qos in self._remote.values():
+            ours = self.types[key]
+            topic = self.config.topics[key]
+            theirs = "publisher" if role == "writer" else "subscriber"
+            if type_name != ours.__idl_typename__:
+                found.append(f"{topic}: a {theirs} of {_ros_type(type_name)}, the node's is {ours.ros_type}"
+                             + (" (start the node with --stamped / stamped:=true or without it)"
+                                if key == "cmd_vel" else ""))
+                continue
+            rep = qos[Policy.DataRepresentation] if qos is not None else None
+            if rep is not None and not rep.use_cdrv0_representation:
+                found.append(f"{topic}: a {theirs} without XCDR1 (plain CDR, as ROS 2 uses)")
+            durability = qos[Policy.Durability] if qos is not None else None
+            if role == "reader" and key in self.writers and self._kind[key] == "command" \
+                    and durability is not None and durability != Policy.Durability.Volatile:
+                found.append(f"{topic}: a subscriber asks for {str(durability).rsplit('.', 1)[-1]} "
+                             "durability, the node offers Volatile (a late joiner gets no old command)")
+        mismatches = tuple(sorted(set(found)))
+        for m in mismatches:
+            if m not in self.core.mismatches and m not in self.core._logged:
+                self.core._logged.add(m)
+                _log.warning("%s", m)
+        self.core.mismatches = mismatches
+        return mismatches
+
     # -- one period ----------------------------------------------------------------------
+    def _samples(self, key: str, t: float) -> list:
+        """This period's samples of input ``key``, oversized ones dropped unread, at most
+        ``max_sample_size`` bytes of the newest."""
+        core, limit = self.core, self.config.max_sample_size
+        try:
+            raw = _take_raw(self.readers[key], self.config.qos_depth)
+        except Exception:  # noqa: BLE001 - nothing a peer sends may stop the node
+            core.problem(f"{key}_undecodable", "a take failed", t)
+            return []
+        kept = []
+        for data, info in raw:
+            if len(data) > limit:
+                core.problem(f"{key}_oversized", f"a sample of {len(data)} bytes was dropped unread "
+                             f"(max_sample_size = {limit} bytes)", t)
+            else:
+                kept.append((data, info))
+        kept, skipped = _within_budget(kept, limit)
+        if skipped:
+            core.counts[f"{key}_skipped"] = core.counts.get(f"{key}_skipped", 0) + skipped
+        return kept
+
     def _receive(self, t: float, wall: int) -> None:
-        depth, core, rec, topics = self.config.qos_depth, self.core, self.recorder, self.config.topics
-        for sample in _take(self.readers["cmd_vel"], depth, core.counts):
-            tw = sample.twist if self.config.stamped else sample
-            core.command((tw.linear.x, tw.linear.y, tw.angular.z), sample.sample_info.source_timestamp)
+        from ..formats import cdr
+
+        core, rec, cfg = self.core, self.recorder, self.config
+        for data, info in self._samples("cmd_vel", t):
+            try:
+                if cfg.stamped:
+                    stamp, frame, twist = cdr.decode_twist_stamped(data)
+                    core.command_stamped(twist, stamp, frame, wall, t)
+                else:
+                    core.command(cdr.decode_twist(data), info.source_timestamp)
+            except cdr.CdrError as exc:
+                core.problem("cmd_vel_malformed", f"a cmd_vel that is not a {self.types['cmd_vel'].ros_type}: {exc}", t)
+                continue
             if rec is not None:
-                rec.write(topics["cmd_vel"], sample.serialize(), wall, sample.sample_info.source_timestamp)
-        for sample in _take(self.readers["joint_states"], depth, core.counts):
-            core.joint_states(sample.name, sample.position, sample.velocity, t)
+                rec.write(cfg.topics["cmd_vel"], data, wall, info.source_timestamp)
+        for data, info in self._samples("joint_states", t):
+            try:
+                names, position, velocity = cdr.decode_joint_state(data)
+            except cdr.CdrError as exc:
+                core.problem("joint_states_malformed", f"a joint_states that is not a sensor_msgs/JointState: {exc}", t)
+                continue
+            core.joint_states(names, position, velocity, t)
             if rec is not None:
-                rec.write(topics["joint_states"], sample.serialize(), wall, sample.sample_info.source_timestamp)
+                rec.write(cfg.topics["joint_states"], data, wall, info.source_timestamp)
 
     def _send(self, key: str, msg, wall: int) -> None:
         try:
@@ -554,14 +852,14 @@ class Ros2Node:
 
     def _publish_diagnostics(self, t: float, wall: int, force: bool = False) -> None:
         late = t < self._late_until
-        condition = _condition(self.core, late)
+        condition = _condition(self.core, late, t)
         if not force and condition == self._diag_condition and t - self._diag_time < DIAGNOSTICS_PERIOD:
             return
         self._diag_time, self._diag_condition = t, condition
-        d = diagnose(self.core, late)
+        d = diagnose(self.core, late, t)
         msgs = self.msgs
         status = msgs.DiagnosticStatus(
-            level=d.level, name="swmr: controller", message=d.message, hardware_id=self.core.model.name,
+            level=d.level, name=self.config.diagnostic_name, message=d.message, hardware_id=self.core.model.name,
             values=[msgs.KeyValue(key=k, value=v) for k, v in d.values])
         self._send("diagnostics", msgs.DiagnosticArray(header=msgs.header(wall, ""), status=[status]), wall)
 
@@ -569,6 +867,9 @@ class Ros2Node:
         """One period at monotonic time ``t`` [s]: take the samples, step, publish."""
         wall = time.time_ns()
         self._receive(t, wall)
+        if t - self._discovery_time >= DISCOVERY_CHECK_PERIOD:
+            self._discovery_time = t
+            self.check_discovery()
         step = self.core.step(t, braking=braking, stamp=wall)
         if step is not None:
             self.publish_command(step.command, wall)
@@ -640,6 +941,14 @@ class Ros2Node:
         """Close the log (the DDS entities go with the object)."""
         if self.recorder is not None:
             self.recorder.close()
+
+
+def _ros_type(dds_type: str) -> str:
+    """``pkg::msg::dds_::Msg_`` -> ``pkg/msg/Msg`` (other names as they are)."""
+    parts = dds_type.split("::")
+    if len(parts) == 4 and parts[2] == "dds_" and parts[3].endswith("_"):
+        return f"{parts[0]}/{parts[1]}/{parts[3][:-1]}"
+    return dds_type
 
 
 def serve(model: RobotModel, params: ControllerParams, config: NodeConfig | None = None, *,

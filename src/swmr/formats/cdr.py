@@ -1,0 +1,126 @@
+"""Bounded decoders of the CDR samples the live node receives (no dependency).
+
+The node takes each ``cmd_vel`` and ``joint_states`` sample as its serialized bytes (XCDR1,
+the 4-byte encapsulation header ``00 01 00 00`` little-endian or ``00 00 00 00`` big-endian,
+as ROS 2 sends them), refuses one larger than its ``max_sample_size`` before reading it, and
+decodes the rest here: every count and length is checked against the bytes that remain, so a
+sample costs time in proportion to its size, and a malformed one raises :class:`CdrError`
+naming what is wrong (never an IndexError, MemoryError or a partial result).
+"""
+
+from __future__ import annotations
+
+import struct
+
+_ENCODINGS = {b"\x00\x00": ">", b"\x00\x01": "<"}  # CDR_BE, CDR_LE (XCDR1 plain)
+
+
+class CdrError(ValueError):
+    """A sample that is not the message it claims to be; ``kind`` is a short category."""
+
+    def __init__(self, kind: str, detail: str) -> None:
+        super().__init__(f"{kind}: {detail}")
+        self.kind = kind
+
+
+class _Reader:
+    """A cursor over a CDR payload: alignment is relative to the byte after the 4-byte
+    encapsulation header."""
+
+    __slots__ = ("buf", "pos", "end", "order")
+
+    def __init__(self, data: bytes | bytearray | memoryview) -> None:
+        buf = bytes(data) if not isinstance(data, bytes) else data
+        if len(buf) < 4:
+            raise CdrError("truncated", f"{len(buf)} bytes: shorter than the 4-byte CDR header")
+        order = _ENCODINGS.get(buf[:2])
+        if order is None:
+            raise CdrError("encoding", f"representation 0x{buf[0]:02x}{buf[1]:02x}: expected XCDR1 "
+                           "(0x0000 or 0x0001, as ROS 2 sends)")
+        self.buf, self.pos, self.end, self.order = buf, 4, len(buf), order
+
+    def _align(self, n: int) -> None:
+        self.pos += (-(self.pos - 4)) % n
+
+    def _need(self, n: int, what: str) -> None:
+        if self.pos + n > self.end:
+            raise CdrError("truncated", f"{what}: {n} bytes needed at offset {self.pos - 4}, "
+                           f"{max(self.end - self.pos, 0)} left")
+
+    def u32(self, what: str) -> int:
+        self._align(4)
+        self._need(4, what)
+        (v,) = struct.unpack_from(self.order + "I", self.buf, self.pos)
+        self.pos += 4
+        return v
+
+    def i32(self, what: str) -> int:
+        self._align(4)
+        self._need(4, what)
+        (v,) = struct.unpack_from(self.order + "i", self.buf, self.pos)
+        self.pos += 4
+        return v
+
+    def string(self, what: str) -> str:
+        n = self.u32(what)
+        if n == 0:
+            raise CdrError("string", f"{what}: length 0 (a CDR string carries its NUL)")
+        self._need(n, what)
+        raw = self.buf[self.pos:self.pos + n - 1]
+        self.pos += n
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise CdrError("string", f"{what}: not UTF-8") from None
+
+    def strings(self, what: str) -> list[str]:
+        count = self.u32(what)
+        if count * 5 > self.end - self.pos:  # each string takes at least 5 bytes
+            raise CdrError("truncated", f"{what}: {count} strings declared, {self.end - self.pos} bytes left")
+        return [self.string(what) for _ in range(count)]
+
+    def doubles(self, what: str, count: int | None = None) -> tuple[float, ...]:
+        if count is None:
+            count = self.u32(what)
+        if count == 0:
+            return ()
+        self._align(8)
+        self._need(8 * count, f"{what} ({count} float64)")
+        v = struct.unpack_from(f"{self.order}{count}d", self.buf, self.pos)
+        self.pos += 8 * count
+        return v
+
+    def header(self) -> tuple[int, str]:
+        """A ``std_msgs/Header``: (stamp [ns since the epoch], frame_id)."""
+        sec = self.i32("header.stamp.sec")
+        nanosec = self.u32("header.stamp.nanosec")
+        if nanosec >= 1_000_000_000:
+            raise CdrError("stamp", f"header.stamp.nanosec = {nanosec}: expected < 1e9")
+        return sec * 1_000_000_000 + nanosec, self.string("header.frame_id")
+
+
+def decode_twist(data) -> tuple[float, float, float]:
+    """``geometry_msgs/Twist`` -> (linear.x [m/s], linear.y [m/s], angular.z [rad/s])."""
+    r = _Reader(data)
+    lx, ly, _, _, _, az = r.doubles("twist", 6)
+    return lx, ly, az
+
+
+def decode_twist_stamped(data) -> tuple[int, str, tuple[float, float, float]]:
+    """``geometry_msgs/TwistStamped`` -> (stamp [ns], frame_id, (v_x, v_y, omega_z))."""
+    r = _Reader(data)
+    stamp, frame = r.header()
+    lx, ly, _, _, _, az = r.doubles("twist", 6)
+    return stamp, frame, (lx, ly, az)
+
+
+def decode_joint_state(data) -> tuple[list[str], tuple[float, ...], tuple[float, ...]]:
+    """``sensor_msgs/JointState`` -> (names, positions, velocities) (header and effort read
+    and checked, not returned)."""
+    r = _Reader(data)
+    r.header()
+    names = r.strings("name")
+    position = r.doubles("position")
+    velocity = r.doubles("velocity")
+    r.doubles("effort")
+    return names, position, velocity
