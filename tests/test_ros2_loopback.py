@@ -9,6 +9,7 @@ import math
 import os
 import pathlib
 import signal
+import struct
 import subprocess
 import sys
 import threading
@@ -22,7 +23,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.topic import Topic
 
 import swmr
-from swmr.front.ros2node import NodeConfig, Ros2Node
+from swmr.front.ros2node import LOCALHOST_CONFIG, NodeConfig, Ros2Node
 
 Status = swmr.Status
 ROOT = pathlib.Path(__file__).parent.parent
@@ -298,3 +299,210 @@ def test_latency_benchmark_runs_with_a_tiny_count():
                           capture_output=True, text=True, timeout=120, env={**os.environ})
     assert proc.returncode == 0, proc.stderr
     assert "median" in proc.stdout and "p99" in proc.stdout and "dt = 2 ms" in proc.stdout
+
+
+# -- inputs that cannot stall the loop; QoS; discovery ----------------------------------------------
+_BIG_WRITER = r"""
+import struct, sys, time
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import Domain, DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+from cyclonedds._clayer import ddspy_write
+from swmr.formats import ros2msgs as msgs
+from swmr.front.ros2node import LOCALHOST_CONFIG
+
+domain, n, count = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+dom = Domain(domain, LOCALHOST_CONFIG)
+p = DomainParticipant(domain)
+q = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(seconds=5)), Policy.History.KeepLast(1),
+        Policy.DataRepresentation(use_cdrv0_representation=True))
+w = DataWriter(p, Topic(p, "rt/joint_states", msgs.JointState, qos=q), qos=q)
+# A JointState of n names "joint_000000" (CDR built directly: the Python serializer takes seconds).
+name = b"".join(struct.pack("<I", 13) + b"joint_%06d\x00" % i + b"\x00" * 3 for i in range(n))
+body = struct.pack("<iI", 0, 0) + struct.pack("<I", 1) + b"\x00\x00\x00\x00" + struct.pack("<I", n) + name
+body += struct.pack("<I", n) + struct.pack(f"<{n}d", *([0.0] * n))
+body += struct.pack("<I", 0) + struct.pack("<I", 0)
+data = b"\x00\x01\x00\x00" + body
+time.sleep(1.5)  # discovery
+print(len(data), flush=True)
+for _ in range(count):
+    ddspy_write(w._ref, data)
+    time.sleep(0.3)
+time.sleep(1.0)
+"""
+
+
+def test_huge_joint_states_delay_no_period_by_more_than_one(mpo700):
+    """Three 1.7 MB joint_states (60,000 names: some 70 ms each in Cyclone DDS's Python
+    decoder) from another process while the node runs at 10 ms: dropped unread, the periods
+    that took them on time. (A 5.6 MB one from a reliable writer mostly loses fragments on the
+    way to the best-effort reader on a loaded host: the next test hands one to the node.)"""
+    params = swmr.ControllerParams(dt=0.01)
+    node, peers, steps, stop, thread = start_node(mpo700, params)
+    domain = node.config.domain_id
+    big = subprocess.Popen([sys.executable, "-c", _BIG_WRITER, str(domain), "60000", "3"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    arrivals = []
+    problem = node.core.problem
+    node.core.problem = lambda kind, detail, t=None: (arrivals.append(t), problem(kind, detail, t))
+    player = peers.play(lambda t: (0.2, 0.0, 0.1), 4.5)
+    out, err = big.communicate(timeout=60)
+    player.join(timeout=10)
+    finish(node, peers, stop, thread)
+    assert big.returncode == 0, err
+    assert int(out.split()[0]) > 1_600_000
+    assert node.core.counts.get("joint_states_oversized", 0) >= 1  # arrived, dropped unread
+    # The period that took each one, and the next, started on time (at most one period late:
+    # the machine is shared; decoding one took 18 periods before).
+    times = [s.time for s in steps]
+    assert len(steps) > 300 and arrivals
+    for t in arrivals:
+        k = times.index(t)
+        assert times[k + 1] - times[k - 1] <= 3 * params.dt, (times[k - 1:k + 2], params.dt)
+    diag = [s.status[0] for _, s in peers.received["diagnostics"]]
+    assert any(d.level == 1 and "input samples dropped" in d.message for d in diag)
+
+
+def test_a_5_6_mb_joint_states_taken_costs_less_than_a_period(mpo700, monkeypatch):
+    """The 5.6 MB sample of 200,000 names handed to a running node at 2 ms as its reader's
+    take returns it: that period is not late."""
+    import types
+
+    from swmr.front import ros2node
+
+    n = 200_000
+    names = b"".join(struct.pack("<I", 13) + b"joint_%06d\x00" % i + b"\x00" * 3 for i in range(n))
+    big = (b"\x00\x01\x00\x00" + struct.pack("<iII", 0, 0, 1) + b"\x00" * 4 + struct.pack("<I", n) + names
+           + struct.pack("<I", n) + bytes(8 * n) + struct.pack("<II", 0, 0))
+    assert len(big) > 5_600_000
+    params = swmr.ControllerParams(dt=0.002)
+    node, peers, steps, stop, thread = start_node(mpo700, params)
+    taken = []
+    original = ros2node._take_raw
+
+    def take(reader, limit):
+        got = original(reader, limit)
+        if reader is node.readers["joint_states"] and len(taken) < 2 and len(steps) > 100:
+            taken.append(len(steps))
+            got.append((big, types.SimpleNamespace(source_timestamp=0, valid_data=True)))
+        return got
+
+    monkeypatch.setattr(ros2node, "_take_raw", take)
+    peers.play(lambda t: (0.2, 0.0, 0.1), 1.0).join(timeout=5)
+    finish(node, peers, stop, thread)
+    assert len(taken) == 2 and node.core.counts["joint_states_oversized"] == 2
+    k = taken[0]
+    gaps = [b.time - a.time for a, b in zip(steps[k - 5:k + 5], steps[k - 4:k + 6])]
+    assert max(gaps) <= 2 * params.dt, gaps
+
+
+def _qos(reliable: bool, transient: bool, depth: int = 10):
+    from cyclonedds.core import Policy, Qos
+    from cyclonedds.util import duration
+
+    return Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)) if reliable
+               else Policy.Reliability.BestEffort,
+               Policy.History.KeepLast(depth),
+               Policy.Durability.TransientLocal if transient else Policy.Durability.Volatile,
+               Policy.DataRepresentation(use_cdrv0_representation=True))
+
+
+def test_best_effort_publishers_and_transient_local_subscribers_match(mpo700):
+    """A driver's best-effort joint_states and a best-effort cmd_vel drive the node; monitors
+    reading odom and /diagnostics transient local receive them."""
+    from cyclonedds.sub import DataReader
+
+    domain = kit.next_domain()
+    cfg = NodeConfig(domain_id=domain, localhost=True, brake_time=0.3)
+    peers = kit.Peers(domain, cfg.topics)
+    p = peers.participant
+    be = _qos(False, False)
+    peers.js = DataWriter(p, Topic(p, "rt/joint_states", kit.msgs.JointState, qos=kit.qos(10)), qos=be)
+    peers.cmd = DataWriter(p, Topic(p, "rt/cmd_vel", kit.msgs.Twist, qos=kit.qos(10)), qos=be)
+    latched = _qos(True, True, 1000)
+    monitors = {k: DataReader(p, Topic(p, f"rt{cfg.topics[k]}", t, qos=kit.qos(100_000)), qos=latched)
+                for k, t in (("odom", kit.msgs.Odometry), ("diagnostics", kit.msgs.DiagnosticArray))}
+    params = swmr.ControllerParams(dt=0.01)
+    steps = []
+    node = Ros2Node(mpo700, params, cfg, on_step=steps.append)
+    peers.plant_answer = kit.ideal_answer(mpo700)
+    peers.start()
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop, 20.0), daemon=True)
+    thread.start()
+    kit.kick(peers, mpo700, [0.0] * 4, lambda: node.core.started)
+    peers.play(lambda t: (0.3, 0.0, 0.0), 1.0).join(timeout=5)
+    odom = monitors["odom"].take(1000)
+    diag = monitors["diagnostics"].take(1000)
+    finish(node, peers, stop, thread)
+    assert sum(s.twist_des == (0.3, 0.0, 0.0) for s in steps) >= 30  # best-effort cmd_vel got in
+    assert node.core.counts["joint_states"] > 50  # best-effort joint_states got in
+    assert len(odom) > 50 and odom[-1].pose.pose.position.x > 0.05
+    assert diag and diag[-1].status[0].name == "swmr: controller"
+
+
+def test_a_twist_stamped_publisher_on_a_twist_node_is_reported_within_2_s(mpo700, caplog):
+    params = swmr.ControllerParams(dt=0.01)
+    with caplog.at_level("WARNING", logger="swmr.ros2"):
+        node, peers, steps, stop, thread = start_node(mpo700, params)
+        p = peers.participant
+        t0 = time.monotonic()
+        stamped = DataWriter(p, Topic(p, "rt/cmd_vel", kit.msgs.TwistStamped, qos=kit.qos(10)), qos=kit.qos(10))
+        seen = None
+        while time.monotonic() - t0 < 5.0 and seen is None:
+            stamped.write(kit.msgs.TwistStamped(header=kit.msgs.header(time.time_ns(), "base_link")))
+            time.sleep(0.05)
+            peers.drain()
+            for when, s in peers.received["diagnostics"]:
+                if when >= t0 and "TwistStamped" in s.status[0].message:
+                    seen = (when - t0, s.status[0])
+                    break
+        finish(node, peers, stop, thread)
+    assert seen is not None and seen[0] <= 2.0, seen
+    assert seen[1].level == 1 and "/cmd_vel: a publisher of geometry_msgs/msg/TwistStamped" in seen[1].message
+    lines = [r.getMessage() for r in caplog.records if "TwistStamped" in r.getMessage()]
+    assert len(lines) == 1 and "--stamped" in lines[0]
+    assert node.core.counts["cmd_vel"] == 0  # the two never matched: nothing taken
+
+
+def test_stale_twist_stamped_is_rejected_live(mpo700):
+    params = swmr.ControllerParams(dt=0.01)
+    node, peers, steps, stop, thread = start_node(mpo700, params, stamped=True, cmd_vel_timeout=0.2)
+    tw = kit.msgs.Twist(linear=kit.msgs.Vector3(x=0.4, y=0.0, z=0.0), angular=kit.msgs.Vector3(x=0.0, y=0.0, z=0.0))
+    for _ in range(20):
+        peers.cmd.write(kit.msgs.TwistStamped(header=kit.msgs.header(time.time_ns() - 1_000_000_000, "base_link"), twist=tw))
+        peers.cmd.write(kit.msgs.TwistStamped(header=kit.msgs.header(time.time_ns(), "map"), twist=tw))
+        time.sleep(0.02)
+    peers.play(lambda t: (0.1, 0.0, 0.0), 0.5).join(timeout=5)
+    finish(node, peers, stop, thread)
+    assert node.core.counts["cmd_vel_stale"] >= 15 and node.core.counts["cmd_vel_wrong_frame"] >= 15
+    assert all(s.twist_des != (0.4, 0.0, 0.0) for s in steps)
+    assert sum(s.twist_des == (0.1, 0.0, 0.0) for s in steps) >= 10
+
+
+_TAG = "<CycloneDDS><Domain><Discovery><Tag>swmr_compose_test</Tag></Discovery></Domain></CycloneDDS>"
+
+
+def test_localhost_composes_with_cyclonedds_uri(mpo700):
+    """The node started with --localhost and a CYCLONEDDS_URI setting a domain tag: only peers
+    with that tag discover it, so it took both configurations."""
+    domain = kit.next_domain()
+    proc = _cli(["--localhost", "--domain-id", str(domain), "--dt", "0.01", "--duration", "8",
+                 "--brake-time", "0.1"], env={**os.environ, "CYCLONEDDS_URI": _TAG})
+    try:
+        peers = kit.Peers.__new__(kit.Peers)
+        from cyclonedds.domain import Domain
+
+        dom = Domain(domain, LOCALHOST_CONFIG + "," + _TAG)
+        kit.Peers.__init__(peers, domain, NodeConfig(domain_id=domain).topics)
+        peers.plant_answer = kit.ideal_answer(mpo700)
+        peers.start()
+        kit.kick(peers, mpo700, [0.0] * 4, lambda: peers.received["joint_commands"], timeout=20)
+    finally:
+        proc.kill()
+        proc.communicate(timeout=20)
+    peers.stop()
+    del dom
+    assert peers.received["joint_commands"]
