@@ -286,6 +286,9 @@ def test_cli_without_the_extra_names_the_pip_line():
     (["--domain-id", "300"], 1, "domain_id = 300: expected an integer in [0, 232]"),
     (["-r", "scan:=/x"], 1, "'scan' is not a topic of the node"),
     (["--config", "nope"], 1, "--config 'nope'"),
+    (["--max-sample-size", "3"], 1, r"max_sample_size = 3: expected an integer in [256, 16777216]"),
+    (["--stamped", "--cmd-vel-timeout", "0"], 1, "cmd_vel_timeout = 0.0: expected a number > 0"),
+    (["-r", "__node:=9x"], 1, "node name '9x'"),
 ])
 def test_cli_bad_input_is_one_line(args, code, match):
     proc = subprocess.run([sys.executable, "-m", "swmr", "ros2", *args], capture_output=True, text=True, timeout=60)

@@ -45,7 +45,7 @@ _LAYERS = {
              "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
              "controller"),
     "simulation": ("plants", "mjsim", "trajectories", "sim", "metrics", "baselines"),
-    "formats": ("log", "io", "urdf", "rosio", "ros2msgs"),
+    "formats": ("bounds", "cdr", "log", "io", "urdf", "rosio", "ros2msgs"),
     "front": ("cli", "compare", "sweep", "plots", "frc", "ros2node"),
 }
 _HOME = {name: f"{__name__}.{layer}.{name}" for layer, names in _LAYERS.items() for name in names}

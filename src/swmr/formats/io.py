@@ -12,13 +12,31 @@ import dataclasses
 from ..core.params import ControllerParams, field_comment
 from ..core.errors import ConfigError
 from ..core.model import RobotModel
+from .bounds import TOML_BYTES_MAX, TOML_DEPTH_MAX, check_wheel_count, nesting_depth
 
 
 def read_toml(path: str | Path, what: str) -> dict:
-    """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it."""
+    """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it, as
+    do files larger than :data:`TOML_BYTES_MAX` or nesting deeper than :data:`TOML_DEPTH_MAX`."""
     path = Path(path)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        size = path.stat().st_size
+        if size > TOML_BYTES_MAX:
+            raise ConfigError(f"{path}: {size} bytes: a TOML {what} has at most {TOML_BYTES_MAX} bytes")
+        with path.open("rb") as fh:
+            raw = fh.read(TOML_BYTES_MAX + 1)
+        if len(raw) > TOML_BYTES_MAX:
+            raise ConfigError(f"{path}: more than {TOML_BYTES_MAX} bytes: a TOML {what} has at most that")
+        text = raw.decode("utf-8")
+        try:
+            data = tomllib.loads(text)
+        except RecursionError:
+            raise ConfigError(f"{path}: arrays or tables nested deeper than {TOML_DEPTH_MAX} levels "
+                              f"(a TOML {what} nests 3 at most)") from None
+        if nesting_depth(data, TOML_DEPTH_MAX) > TOML_DEPTH_MAX:
+            raise ConfigError(f"{path}: arrays or tables nested deeper than {TOML_DEPTH_MAX} levels "
+                              f"(a TOML {what} nests 3 at most)")
+        return data
     except IsADirectoryError:
         raise ConfigError(f"cannot read {what} {str(path)!r}: it is a directory, expected a TOML file") from None
     except OSError as exc:
@@ -67,6 +85,9 @@ def load_robot(
     data = read_toml(path, "robot file")
     if set(data) == {"robot"} and isinstance(data["robot"], dict):
         data = data["robot"]
+    hips = data.get("hip_positions")
+    if isinstance(hips, list):
+        check_wheel_count(len(hips), str(path))
     return RobotModel.from_dict(data, source=str(path))
 
 

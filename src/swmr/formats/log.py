@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import ConfigError
+from .bounds import LOG_BYTES_MAX, LOG_MEMBERS_MAX, check_wheel_count
 from ..core.types import JointState, StepOutput
 
 # A segment of a run (or of a recorded twist stream) starts at each command jump; a smaller
@@ -156,6 +157,37 @@ def _strict_dumps(obj, **kw) -> str:
     return json.dumps(obj, allow_nan=False, **kw)
 
 
+def _check_npz(path: Path) -> None:
+    """Before numpy reads a .npz: at most :data:`LOG_MEMBERS_MAX` members of at most
+    :data:`LOG_BYTES_MAX` bytes together (their declared uncompressed sizes), each array's
+    header declaring exactly the bytes its member holds (so no array larger than the file
+    says is allocated) and no object dtype."""
+    with zipfile.ZipFile(path) as zf:
+        infos = zf.infolist()
+        if len(infos) > LOG_MEMBERS_MAX:
+            raise ConfigError(f"{path}: {len(infos)} members: a swmr log has at most {LOG_MEMBERS_MAX}")
+        total = sum(i.file_size for i in infos)
+        if total > LOG_BYTES_MAX:
+            raise ConfigError(f"{path}: {total} bytes uncompressed: a swmr log read here has at most "
+                              f"{LOG_BYTES_MAX} bytes")
+        for info in infos:
+            with zf.open(info) as fh:
+                try:
+                    version = np.lib.format.read_magic(fh)
+                    read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                            else np.lib.format.read_array_header_2_0)
+                    shape, _, dtype = read(fh)
+                except ValueError as exc:
+                    raise ConfigError(f"{path}: member {info.filename!r} is not a numpy array: {exc}") from None
+                header = fh.tell()
+            if dtype.hasobject:
+                raise ConfigError(f"{path}: member {info.filename!r} holds Python objects: not a swmr log")
+            declared = dtype.itemsize * math.prod(shape)
+            if declared != info.file_size - header:
+                raise ConfigError(f"{path}: member {info.filename!r} declares {declared} bytes of data "
+                                  f"{tuple(shape)} but holds {info.file_size - header}: a corrupt log")
+
+
 @dataclass
 class SimLog:
     """Time-major simulation log: every array has one row per control step.
@@ -232,8 +264,12 @@ class SimLog:
                 f"(got a {path.suffix or 'suffix-less'} file; the .csv is for other tools)"
             )
         try:
+            _check_npz(path)
             with np.load(path, allow_pickle=False) as z:
                 meta = _meta_from_json(json.loads(str(z["meta"])))
+                model = meta.get("model") if isinstance(meta, dict) else None
+                if isinstance(model, dict) and isinstance(model.get("hip_positions"), list):
+                    check_wheel_count(len(model["hip_positions"]), f"{path}: its robot model")
                 data = {k: z[k] for k in z.files if k not in ("t", "meta")}
                 return cls(t=z["t"], data=data, meta=meta)
         except FileNotFoundError:

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from ..core.errors import ConfigError, require
 from ..core.model import RobotModel
+from .bounds import check_wheel_count
 
 _TOL = 1e-6  # [m] / [-]: geometry tolerance on what the model assumes exactly
 
@@ -180,6 +181,7 @@ def load_urdf(
         raise ConfigError(f"URDF file {str(path)!r} does not exist")
     _check_xml(path)
     steer_joints, drive_joints = list(steer_joints or []), list(drive_joints or [])
+    check_wheel_count(max(len(steer_joints), len(drive_joints)), str(path))
     try:
         urdf = yourdfpy.URDF.load(
             str(path), build_scene_graph=False, build_collision_scene_graph=False,

@@ -216,9 +216,10 @@ class _OutDir:
 
     While a run writes its files, a marker file ``INCOMPLETE`` says so; it is removed once
     every file is written, so an interrupted or failed run leaves a directory clearly marked
-    incomplete. A hidden manifest lists the files the last run wrote there: a new run removes
-    those it does not write again (e.g. the figures of a previous run, with ``--no-plots``),
-    and never any other file.
+    incomplete. A hidden manifest lists the files the last run wrote there with their SHA-256:
+    a new run removes those it does not write again (e.g. the figures of a previous run, with
+    ``--no-plots``) if they still have the content swmr wrote, and never any other file (one
+    edited since, or listed by a manifest swmr did not write, is kept).
     """
 
     MARKER = "INCOMPLETE"
@@ -250,13 +251,38 @@ class _OutDir:
             with contextlib.suppress(OSError):
                 self.path.rmdir()
 
-    def _previous(self) -> list[str]:
+    @staticmethod
+    def _sha256(path: Path) -> str | None:
+        import hashlib
+
+        if path.is_symlink() or not path.is_file():
+            return None
+        digest = hashlib.sha256()
+        with path.open("rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                digest.update(block)
+        return digest.hexdigest()
+
+    def _previous(self) -> dict[str, str]:
+        """The files of the last run's manifest -> the SHA-256 swmr wrote them with."""
         try:
             files = json.loads((self.path / self.MANIFEST).read_text(encoding="utf-8"))["files"]
         except (OSError, ValueError, KeyError, TypeError):
-            return []
+            return {}
+        if not isinstance(files, dict):
+            return {}  # an older manifest without hashes: nothing is known to be swmr's
         # Plain names only: the manifest never reaches outside the directory.
-        return [f for f in files if isinstance(f, str) and f == Path(f).name and f not in ("", ".", "..")]
+        return {f: h for f, h in files.items() if isinstance(f, str) and isinstance(h, str)
+                and f == Path(f).name and f not in ("", ".", "..")}
+
+    def _write_manifest(self, command: str, names) -> None:
+        files = {}
+        for name in names:
+            digest = self._sha256(self.path / name)
+            if digest is not None:
+                files[name] = digest
+        (self.path / self.MANIFEST).write_text(
+            json.dumps({"command": f"swmr {command}", "files": files}, indent=2), encoding="utf-8")
 
     @contextlib.contextmanager
     def writing(self, command: str, names):
@@ -269,13 +295,16 @@ class _OutDir:
             f"failed): its files ({', '.join(names)}) may be missing, partial or from an earlier "
             "run. Run the command again to replace them.\n", encoding="utf-8")
         try:
-            for name in set(self._previous()) - set(names):
+            previous = self._previous()
+            for name in set(previous) - set(names):
                 stale = self.path / name
-                if stale.is_file() or stale.is_symlink():
+                if self._sha256(stale) == previous[name]:  # as swmr wrote it: swmr's to remove
                     stale.unlink()
-            (self.path / self.MANIFEST).write_text(
-                json.dumps({"command": f"swmr {command}", "files": names}, indent=2), encoding="utf-8")
+            # Until this run has written its files, none is listed (an interrupted run's are
+            # partial: a later run replaces those it writes and removes none of them).
+            self._write_manifest(command, ())
             yield self.path
+            self._write_manifest(command, names)
         except KeyboardInterrupt:
             raise _Interrupted(f"{self.path}/ is incomplete (see {marker})") from None
         marker.unlink()
@@ -515,8 +544,13 @@ def _add_ros2_command(sub) -> None:
     g.add_argument("--domain-id", type=int, default=None, metavar="ID",
                    help="DDS domain id in [0, 232] (default: $ROS_DOMAIN_ID, else 0)")
     g.add_argument("--qos-depth", type=int, default=10, metavar="N",
-                   help="keep-last depth of every topic, reliable and volatile as ROS 2's default (default: 10)")
+                   help="keep-last depth of every topic (default: 10; readers best effort, odom and "
+                   "/diagnostics transient local)")
     g.add_argument("--stamped", action="store_true", help="cmd_vel is geometry_msgs/TwistStamped")
+    g.add_argument("--cmd-vel-timeout", type=float, default=0.5, metavar="S",
+                   help="with --stamped: a cmd_vel stamped further than this from now is ignored; inf: no check (default: 0.5)")
+    g.add_argument("--max-sample-size", type=int, default=16 * 1024, metavar="BYTES",
+                   help="a larger cmd_vel or joint_states sample is dropped unread (default: 16384)")
     g.add_argument("--steer-velocity", action="store_true",
                    help="swmr/steer_commands carries steer velocities [rad/s] instead of positions [rad]")
     g.add_argument("--odom-frame", default="odom", metavar="FRAME", help="odometry frame id (default: odom)")
@@ -895,8 +929,14 @@ def cmd_ros2(args) -> int:
         steer_command="velocity" if args.steer_velocity else "position",
         odom_frame=args.odom_frame, base_frame=args.base_frame,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
-        localhost=args.localhost,
+        localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )
+    if not args.quiet:  # the node's warnings (a dropped sample, a mismatched peer) on stderr
+        import logging
+
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("swmr ros2: %(message)s"))
+        logging.getLogger("swmr.ros2").addHandler(handler)
     if args.log:
         from ..core.errors import require
 
