@@ -132,3 +132,76 @@ def stamp(ns: int):
 def header(ns: int, frame_id: str):
     """A ``std_msgs/Header``."""
     return Header(stamp=stamp(ns), frame_id=frame_id)
+
+
+# -- the ROS 2 graph ----------------------------------------------------------------------------
+# RIHS01 type hashes (ROS 2 Iron and later put "typehash=<hash>;" in every endpoint's USER_DATA;
+# Humble ignores it). From the Jazzy type descriptions; tests/test_ros2graph.py checks each
+# against rosbags' computation.
+TYPE_HASHES: dict[str, str] = {
+    "geometry_msgs/msg/Twist": "RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a",
+    "geometry_msgs/msg/TwistStamped": "RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64",
+    "sensor_msgs/msg/JointState": "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e",
+    "std_msgs/msg/Float64MultiArray": "RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f",
+    "nav_msgs/msg/Odometry": "RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0",
+    "diagnostic_msgs/msg/DiagnosticArray": "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e",
+    "rmw_dds_common/msg/ParticipantEntitiesInfo":
+        "RIHS01_e725f4a506958c79f95dd693b965722c57b19cd18e7eff984f49561b93dc985d",
+}
+
+
+def user_data(ros_type: str) -> bytes:
+    """An endpoint's USER_DATA as rmw_dds_common encodes it: ``typehash=RIHS01_<64 hex>;``."""
+    return f"typehash={TYPE_HASHES[ros_type]};".encode()
+
+
+# The size of a GID in rmw_dds_common/msg/Gid: 24 bytes up to Humble, 16 from Iron on (the DDS
+# GUID, then zeros). The two are different wire types under one name: a node must publish the
+# size of the distribution it meets.
+GID_SIZES = {"foxy": 24, "galactic": 24, "humble": 24, "iron": 16, "jazzy": 16, "kilted": 16, "rolling": 16}
+NODE_NAME_LENGTH_MAX = 256  # rmw_dds_common/msg/NodeEntitiesInfo: string<=256
+
+
+def discovery_types(gid_size: int) -> type:
+    """``rmw_dds_common/msg/ParticipantEntitiesInfo`` with GIDs of ``gid_size`` bytes (16 or
+    24): ``gid``, then ``node_entities_info_seq`` of (``node_namespace``, ``node_name``,
+    ``reader_gid_seq``, ``writer_gid_seq``)."""
+    if gid_size in _DISCOVERY:
+        return _DISCOVERY[gid_size]
+    if gid_size not in (16, 24):
+        raise ConfigError(f"gid_size = {gid_size!r}: expected 16 (Iron and later) or 24 (Humble)")
+
+    gid = types.new_class("Gid", (_idl.IdlStruct,), {"typename": "rmw_dds_common::msg::dds_::Gid_"},
+                          lambda ns: ns.update({"__annotations__": {"data": _T.array[_T.uint8, gid_size]},
+                                                "data": dataclasses.field(default_factory=lambda: [0] * gid_size)}))
+    gid = dataclasses.dataclass(gid)
+    text = _T.bounded_str[NODE_NAME_LENGTH_MAX]
+    node = dataclasses.dataclass(types.new_class(
+        "NodeEntitiesInfo", (_idl.IdlStruct,), {"typename": "rmw_dds_common::msg::dds_::NodeEntitiesInfo_"},
+        lambda ns: ns.update({"__annotations__": {"node_namespace": text, "node_name": text,
+                                                  "reader_gid_seq": _T.sequence[gid],
+                                                  "writer_gid_seq": _T.sequence[gid]},
+                              "node_namespace": "/", "node_name": "",
+                              "reader_gid_seq": dataclasses.field(default_factory=list),
+                              "writer_gid_seq": dataclasses.field(default_factory=list)})))
+    info = dataclasses.dataclass(types.new_class(
+        "ParticipantEntitiesInfo", (_idl.IdlStruct,),
+        {"typename": "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"},
+        lambda ns: ns.update({"__annotations__": {"gid": gid, "node_entities_info_seq": _T.sequence[node]},
+                              "gid": dataclasses.field(default_factory=gid),
+                              "node_entities_info_seq": dataclasses.field(default_factory=list)})))
+    for cls in (gid, node, info):
+        cls.__module__ = __name__
+    info.ros_type = "rmw_dds_common/msg/ParticipantEntitiesInfo"
+    info.Gid, info.NodeEntitiesInfo = gid, node
+    _DISCOVERY[gid_size] = info
+    return info
+
+
+_DISCOVERY: dict[int, type] = {}
+
+
+def gid(guid: bytes, gid_size: int):
+    """The ``Gid`` of a DDS GUID (16 bytes), zero-padded to ``gid_size`` as rmw_cyclonedds does."""
+    cls = discovery_types(gid_size).Gid
+    return cls(data=list(guid) + [0] * (gid_size - len(guid)))

@@ -70,6 +70,10 @@ QOS_DEPTH_MAX = 10_000
 SAMPLE_SIZE_MIN, SAMPLE_SIZE_MAX = 256, 16 * 1024 * 1024
 DISCOVERY_CHECK_PERIOD = 0.5  # [s] between looks at the discovered endpoints (mismatches)
 PROBLEM_WARN_TIME = 2.0  # [s] /diagnostics stays WARN this long after an input problem
+# rmw_dds_common/msg/Gid's size by ROS 2 distribution (a copy of swmr.ros2msgs.GID_SIZES, which
+# needs the extra; tests/test_ros2graph.py checks they agree).
+GID_SIZES = {"foxy": 24, "galactic": 24, "humble": 24, "iron": 16, "jazzy": 16, "kilted": 16, "rolling": 16}
+ENCLAVE = "/"  # the participant's security enclave (rmw's default): USER_DATA "enclave=/;"
 
 _log = logging.getLogger("swmr.ros2")
 DIAGNOSTICS_PERIOD = 1.0  # [s]
@@ -264,6 +268,9 @@ class NodeConfig:
     # rejected (diff_drive_controller's cmd_vel_timeout); a zero stamp means "now"; inf: no check.
     cmd_vel_timeout: float = 0.5  # [s]
     max_sample_size: int = 16 * 1024  # a larger cmd_vel or joint_states sample is dropped unread [bytes]
+    # The ROS 2 distribution met (the GID size of ros_discovery_info: 24 bytes up to Humble,
+    # 16 from Iron on); None: $ROS_DISTRO, else "jazzy".
+    ros_distro: str | None = None
     steer_command: str = "position"  # swmr/steer_commands carries "position" or "velocity"
     odom_frame: str = "odom"
     base_frame: str = "base_link"
@@ -301,6 +308,11 @@ class NodeConfig:
                 raise ConfigError(f"{name} = {value!r}: expected a frame id without spaces, e.g. 'odom'")
         if not (isinstance(self.joint_state_timeout, (int, float)) and 0 < self.joint_state_timeout < math.inf):
             raise ConfigError(f"joint_state_timeout = {self.joint_state_timeout!r}: expected a finite number > 0 [s]")
+        if self.ros_distro is None:
+            env = os.environ.get("ROS_DISTRO", "").strip().lower()
+            set_(self, "ros_distro", env if env in GID_SIZES else "jazzy")
+        elif self.ros_distro not in GID_SIZES:
+            raise ConfigError(f"ros_distro = {self.ros_distro!r}: expected one of {', '.join(GID_SIZES)}")
         if not (isinstance(self.cmd_vel_timeout, (int, float)) and self.cmd_vel_timeout > 0):
             raise ConfigError(f"cmd_vel_timeout = {self.cmd_vel_timeout!r}: expected a number > 0 [s] (inf: no check)")
         if isinstance(self.max_sample_size, bool) or not isinstance(self.max_sample_size, int) \
@@ -311,6 +323,11 @@ class NodeConfig:
             raise ConfigError(f"brake_time = {self.brake_time!r}: expected a finite number >= 0 [s]")
         _diagonal(self.pose_covariance, "pose_covariance")
         _diagonal(self.twist_covariance, "twist_covariance")
+
+    @property
+    def gid_size(self) -> int:
+        """The bytes of a GID in ros_discovery_info for :attr:`ros_distro`."""
+        return GID_SIZES[self.ros_distro]
 
     @property
     def node_fqn(self) -> str:
@@ -686,7 +703,8 @@ class Ros2Node:
             except DDSException:
                 pass
         try:
-            self.participant = DomainParticipant(cfg.domain_id)
+            self.participant = DomainParticipant(
+                cfg.domain_id, qos=Qos(Policy.Userdata(data=f"enclave={ENCLAVE};".encode())))
         except DDSException as exc:
             raise ConfigError(f"Cyclone DDS cannot start in domain {cfg.domain_id}: {exc} (is "
                               "CYCLONEDDS_URI a valid configuration?)") from None
@@ -702,9 +720,31 @@ class Ros2Node:
         self._kind = kind
         topics = {k: Topic(self.participant, msgs.dds_topic(cfg.topics[k]), t, qos=self.qos[kind[k]])
                   for k, t in types.items()}
-        self.readers = {k: DataReader(self.participant, topics[k], qos=self.qos["reader"]) for k in _READERS}
-        self.writers = {k: DataWriter(self.participant, topics[k], qos=self.qos[kind[k]])
+
+        def endpoint_qos(key: str) -> Qos:  # as rmw_cyclonedds: the type hash in USER_DATA
+            return Qos(*self.qos[kind[key]], Policy.Userdata(data=msgs.user_data(types[key].ros_type)))
+
+        self.readers = {k: DataReader(self.participant, topics[k], qos=endpoint_qos(k)) for k in _READERS}
+        self.writers = {k: DataWriter(self.participant, topics[k], qos=endpoint_qos(k))
                         for k in types if k not in self.readers}
+        # The node in the ROS 2 graph (`ros2 node list`, `ros2 topic info -v`): one
+        # ParticipantEntitiesInfo on ros_discovery_info (reliable, transient local, keep last 1),
+        # naming the node and the GIDs of its readers and writers.
+        info_type = msgs.discovery_types(cfg.gid_size)
+        one = Policy.History.KeepLast(1)
+        info_qos = Qos(reliable, one, Policy.Durability.TransientLocal, xcdr1,
+                       Policy.DurabilityService(0, one, -1, -1, -1), Policy.WriterDataLifecycle(autodispose=False))
+        self._graph_writer = DataWriter(
+            self.participant, Topic(self.participant, "ros_discovery_info", info_type, qos=info_qos),
+            qos=Qos(*info_qos, Policy.Userdata(data=msgs.user_data(info_type.ros_type))))
+        size = cfg.gid_size
+        self.graph_info = info_type(
+            gid=msgs.gid(self.participant.guid.bytes, size),
+            node_entities_info_seq=[info_type.NodeEntitiesInfo(
+                node_namespace=cfg.namespace, node_name=cfg.node_name,
+                reader_gid_seq=[msgs.gid(r.guid.bytes, size) for r in self.readers.values()],
+                writer_gid_seq=[msgs.gid(w.guid.bytes, size) for w in self.writers.values()])])
+        self._graph_writer.write(self.graph_info)
         # Discovery: the endpoints of other participants on the node's topics (mismatches).
         self._builtin = {"writer": BuiltinDataReader(self.participant, BuiltinTopicDcpsPublication),
                          "reader": BuiltinDataReader(self.participant, BuiltinTopicDcpsSubscription)}
