@@ -924,7 +924,8 @@ def cmd_ros2(args) -> int:
     model = PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args)
     params = _params(args)
     config = NodeConfig(
-        namespace=args.namespace, remap=tuple(args.remap), domain_id=args.domain_id,
+        namespace=args.namespace, remap=tuple(args.remap) + tuple(getattr(args, "ros_remap", ())),
+        domain_id=args.domain_id,
         qos_depth=args.qos_depth, stamped=args.stamped,
         steer_command="velocity" if args.steer_velocity else "position",
         odom_frame=args.odom_frame, base_frame=args.base_frame,
@@ -1054,12 +1055,89 @@ def run_command(args) -> int:
         return EXIT_ERROR
 
 
+# `swmr ros2` options that are not ROS parameters (the namespace and remapping are ROS
+# arguments: -r __ns:=/NS, -r FROM:=TO).
+_NOT_PARAMETERS = ("help", "func", "quiet", "remap", "namespace")
+
+
+def _ros2_parameters(sub: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    """The ROS parameters of `swmr ros2`: every option, by its long name in snake case."""
+    return {a.dest: a for a in sub._actions if a.option_strings and a.dest not in _NOT_PARAMETERS}
+
+
+def _ros2_defaults(sub: argparse.ArgumentParser, values) -> dict:
+    """ROS parameters (name, value as YAML read it) -> defaults of `swmr ros2`'s options (an
+    option given on the command line still wins)."""
+    import difflib
+
+    actions = _ros2_parameters(sub)
+    out = {}
+    for name, value in values:
+        if name == "use_sim_time":
+            if value is True:
+                raise ConfigError("parameter use_sim_time = true: swmr ros2 runs on the monotonic clock "
+                                  "and stamps with the wall clock (no /clock)")
+            continue
+        action = actions.get(name)
+        if action is None:
+            close = difflib.get_close_matches(name, actions, n=1, cutoff=0.7)
+            hint = f" (did you mean {close[0]}?)" if close else f" (parameters: {', '.join(sorted(actions))})"
+            raise ConfigError(f"parameter {name!r} is not a parameter of swmr ros2{hint}")
+        if isinstance(action, argparse._StoreTrueAction):
+            if not isinstance(value, bool):
+                raise ConfigError(f"parameter {name} = {value!r}: expected true or false")
+            out[name] = value
+            continue
+        if isinstance(value, list) and name in ("steer_joints", "drive_joints"):
+            value = ",".join(str(v) for v in value)
+        if isinstance(value, (list, dict)) or value is None or isinstance(value, bool):
+            raise ConfigError(f"parameter {name} = {value!r}: expected a {'number' if action.type else 'string'}")
+        text = str(value)
+        if action.type is not None:
+            try:
+                out[name] = action.type(text)
+            except (argparse.ArgumentTypeError, ValueError, TypeError) as exc:
+                raise ConfigError(f"parameter {name} = {value!r}: {exc}") from None
+        else:
+            out[name] = text
+    return out
+
+
+def _apply_ros_args(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """``swmr ros2 ... --ros-args -r ... -p NAME:=VALUE --params-file FILE``, as a launch file's
+    Node() starts an executable: the remapping rules join -r's, the parameters (files in
+    order, then -p) become the options' defaults. Returns the command line without them."""
+    from .ros2node import load_params_file, node_name_from_remap, parse_ros_args, split_ros_args
+
+    rest, ros = split_ros_args(argv)
+    if not rest or rest[0] != "ros2":
+        parser.error("--ros-args: only `swmr ros2` takes ROS arguments")
+    (sub_action,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    sub = sub_action.choices["ros2"]
+    try:
+        r = parse_ros_args(ros)
+        namespace = "/"
+        for rule in r.remap:
+            if rule.startswith("__ns:="):
+                namespace = rule.partition(":=")[2]
+        fqn = namespace.rstrip("/") + "/" + node_name_from_remap(r.remap)
+        values = [v for f in r.params_files for v in load_params_file(f, fqn)] + list(r.params)
+        defaults = _ros2_defaults(sub, values)
+    except ConfigError as exc:
+        sub.error(str(exc))
+    sub.set_defaults(**defaults, ros_remap=list(r.remap))
+    return rest
+
+
 def _parse(argv: list[str] | None) -> argparse.Namespace:
     """parse_args, with an unrecognised option reported by the command it was given to (its
     usage pointer, and the nearest option it has)."""
     import difflib
 
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--ros-args" in argv:
+        argv = _apply_ros_args(parser, argv)
     args, extra = parser.parse_known_args(argv)
     if not extra:
         return args

@@ -150,6 +150,177 @@ def node_name_from_remap(remap: Sequence[str] = (), default: str = "swmr") -> st
     return name
 
 
+# -- ROS arguments and parameters (what a launch file's Node() appends) ------------------------
+class RosArgs(NamedTuple):
+    """The ROS arguments of a command line (``--ros-args ... [--]``)."""
+
+    remap: tuple[str, ...]  # "FROM:=TO" rules for this node (node-prefixed rules of others dropped)
+    params: tuple[tuple[str, object], ...]  # -p NAME:=VALUE, in order (values as YAML reads them)
+    params_files: tuple[str, ...]  # --params-file FILE, in order
+    ignored: tuple[str, ...]  # logging and enclave options: accepted, without effect here
+
+
+# ROS arguments that take a value and that swmr accepts without acting on them (rcl's logging
+# and security options: swmr logs through Python's logging, runs in the enclave "/").
+_ROS_IGNORED_WITH_VALUE = ("-e", "--enclave", "--log-level", "--log-config-file", "--log-file-name")
+_ROS_IGNORED_FLAGS = ("--enable-rosout-logs", "--disable-rosout-logs", "--enable-stdout-logs",
+                      "--disable-stdout-logs", "--enable-external-lib-logs", "--disable-external-lib-logs")
+
+
+def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """(the other arguments, the ROS arguments): everything between each ``--ros-args`` and
+    the next ``--`` (or the end) is ROS's, as rcl splits a command line."""
+    rest, ros, inside = [], [], False
+    for a in argv:
+        if a == "--ros-args":
+            inside = True
+        elif inside and a == "--":
+            inside = False
+        elif inside:
+            ros.append(a)
+        else:
+            rest.append(a)
+    return rest, ros
+
+
+def parse_ros_args(ros: Sequence[str], node_name: str | None = None) -> RosArgs:
+    """Parse the ROS arguments (:func:`split_ros_args`): ``-r/--remap [NODE:]FROM:=TO``,
+    ``-p/--param NAME:=VALUE`` (VALUE read as YAML, as rcl does), ``--params-file FILE``, and
+    rcl's logging and enclave options (accepted, no effect). A remap rule prefixed with another
+    node's name is not this node's (``node_name``: None, this node's name from the rules).
+    Anything else raises :class:`ConfigError`."""
+    remap, params, files, ignored = [], [], [], []
+    k = 0
+    ros = list(ros)
+
+    def value(opt: str) -> str:
+        if k + 1 >= len(ros):
+            raise ConfigError(f"--ros-args {opt}: expects a value")
+        return ros[k + 1]
+
+    while k < len(ros):
+        a = ros[k]
+        if a in ("-r", "--remap"):
+            remap.append(value(a))
+            k += 2
+        elif a in ("-p", "--param"):
+            rule = value(a)
+            name, sep, text = rule.partition(":=")
+            if not sep or not name:
+                raise ConfigError(f"--ros-args -p {rule!r}: expected NAME:=VALUE, e.g. -p dt:=0.01")
+            params.append((name, _yaml_value(text, f"-p {rule}")))
+            k += 2
+        elif a == "--params-file":
+            files.append(value(a))
+            k += 2
+        elif a in _ROS_IGNORED_WITH_VALUE:
+            ignored.append(f"{a} {value(a)}")
+            k += 2
+        elif a in _ROS_IGNORED_FLAGS:
+            ignored.append(a)
+            k += 1
+        else:
+            raise ConfigError(f"--ros-args: unknown ROS argument {a!r} (swmr takes -r, -p, --params-file, "
+                              "-e, --log-level and rcl's logging flags)")
+    # Node-prefixed rules ("NODE:FROM:=TO") apply to that node only.
+    own, plain = [], []
+    for rule in remap:
+        head, sep, _ = rule.partition(":=")
+        (own if ":" in head else plain).append(rule)
+    name = node_name or node_name_from_remap([r for r in plain if r.startswith(("__node", "__name"))])
+    mine = list(plain)
+    for rule in own:
+        prefix, _, rest = rule.partition(":")
+        if prefix == name:
+            mine.append(rest)
+    return RosArgs(tuple(mine), tuple(params), tuple(files), tuple(ignored))
+
+
+def _yaml_value(text: str, where: str):
+    try:
+        import yaml
+    except ImportError:  # pragma: no cover - a dependency of the ros2 extra
+        raise ConfigError(f"{where}: reading ROS parameters needs PyYAML: pip install \"swmr[ros2]\"") from None
+    try:
+        return yaml.safe_load(text) if text.strip() else ""
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{where}: not a YAML value: {str(exc).splitlines()[0]}") from None
+
+
+PARAMS_FILE_BYTES_MAX = 1024 * 1024  # [bytes] a ROS 2 parameter file read by swmr ros2
+
+
+def _node_pattern_matches(pattern: str, fqn: str) -> bool:
+    """rcl's node-name patterns in a parameter file: ``/**`` any node, ``*`` one token,
+    ``**`` any tokens; a leading '/' is optional."""
+    pat = [t for t in pattern.strip("/").split("/") if t]
+    name = [t for t in fqn.strip("/").split("/") if t]
+
+    def match(i: int, j: int) -> bool:
+        if i == len(pat):
+            return j == len(name)
+        if pat[i] == "**":
+            return any(match(i + 1, jj) for jj in range(j, len(name) + 1))
+        return j < len(name) and (pat[i] == "*" or pat[i] == name[j]) and match(i + 1, j + 1)
+
+    return match(0, 0)
+
+
+def load_params_file(path: str | Path, node_fqn: str) -> list[tuple[str, object]]:
+    """The parameters of node ``node_fqn`` (e.g. ``/robot1/swmr``) in a ROS 2 parameter file,
+    in file order: each ``<node pattern>: ros__parameters: {...}`` entry whose pattern matches
+    (``/**``, ``/ns/node``, ``node``, nested ``ns: node: ros__parameters``); nested parameter
+    names joined with '.'. Errors are one line naming the file."""
+    try:
+        import yaml
+    except ImportError:  # pragma: no cover
+        raise ConfigError("--params-file: reading ROS parameter files needs PyYAML: pip install \"swmr[ros2]\"") from None
+    path = Path(path)
+    try:
+        if path.stat().st_size > PARAMS_FILE_BYTES_MAX:
+            raise ConfigError(f"--params-file {str(path)!r}: larger than {PARAMS_FILE_BYTES_MAX} bytes")
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ConfigError(f"--params-file {str(path)!r}: cannot read: {exc.strerror or exc}") from None
+    except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError(f"--params-file {path}: not a YAML parameter file: {first}") from None
+    if data is None:
+        return []
+    if not isinstance(data, dict):
+        raise ConfigError(f"--params-file {path}: expected a mapping of node names to ros__parameters")
+    out: list[tuple[str, object]] = []
+    found = [False]
+
+    def flatten(prefix: str, value) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                flatten(f"{prefix}.{k}" if prefix else str(k), v)
+        else:
+            out.append((prefix, value))
+
+    def walk(node_path: list[str], value, depth: int) -> None:
+        if not isinstance(value, dict) or depth > 16:
+            raise ConfigError(f"--params-file {path}: {'/'.join(node_path) or '(top)'}: expected a mapping "
+                              "with ros__parameters")
+        for k, v in value.items():
+            if k == "ros__parameters":
+                found[0] = True
+                if _node_pattern_matches("/".join(node_path), node_fqn):
+                    if not isinstance(v, dict):
+                        raise ConfigError(f"--params-file {path}: ros__parameters of {'/'.join(node_path)} "
+                                          "is not a mapping")
+                    flatten("", v)
+            else:
+                walk(node_path + [str(k)], v, depth + 1)
+
+    walk([], data, 0)
+    if not found[0]:
+        raise ConfigError(f"--params-file {path}: no ros__parameters (expected e.g. '/**:\\n  "
+                          "ros__parameters:\\n    dt: 0.01')")
+    return out
+
+
 # -- discovery as rmw_cyclonedds configures it ----------------------------------------------
 STATIC_PEER_LENGTH_MAX = 255  # rmw's RMW_DISCOVERY_OPTIONS_STATIC_PEERS_MAX_LENGTH - 1
 DISCOVERY_RANGES = ("SUBNET", "LOCALHOST", "OFF", "SYSTEM_DEFAULT")
