@@ -47,7 +47,8 @@ def qos(depth: int) -> Qos:
 
 
 OUTPUTS = {"steer_commands": msgs.Float64MultiArray, "drive_commands": msgs.Float64MultiArray,
-           "joint_commands": msgs.JointState, "odom": msgs.Odometry, "diagnostics": msgs.DiagnosticArray}
+           "joint_commands": msgs.JointState, "odom": msgs.Odometry, "tf": msgs.TFMessage,
+           "diagnostics": msgs.DiagnosticArray}
 
 
 class Peers:

@@ -509,3 +509,32 @@ def test_localhost_composes_with_cyclonedds_uri(mpo700):
     peers.stop()
     del dom
     assert peers.received["joint_commands"]
+
+
+# -- TF --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("namespace, option, prefix, enabled", [
+    ("/", "~", "", True), ("/robot1", "~", "robot1/", True), ("/robot1", "", "", False), ("/", "/a//b", "a/b/", True)])
+def test_odom_to_base_link_on_tf_as_diff_drive_controller(mpo700, namespace, option, prefix, enabled):
+    params = swmr.ControllerParams(dt=0.01)
+    node, peers, steps, stop, thread = start_node(mpo700, params, namespace=namespace, enable_odom_tf=enabled,
+                                                  tf_frame_prefix=option)
+    assert node.config.topics["tf"] == "/tf"  # absolute, as tf2 listeners read it
+    peers.play(lambda t: (0.3, 0.1, 0.2), 1.0).join(timeout=5)
+    finish(node, peers, stop, thread)
+    tf = [s for _, s in peers.received["tf"]]
+    odom = [s for _, s in peers.received["odom"]]
+    assert odom[-1].header.frame_id == prefix + "odom" and odom[-1].child_frame_id == prefix + "base_link"
+    if not enabled:
+        assert tf == [] and "tf" not in node.writers
+        return
+    assert len(tf) == len(odom) > 50
+    for t, o in zip(tf[-20:], odom[-20:]):
+        (tr,) = t.transforms
+        assert tr.header.frame_id == prefix + "odom" and tr.child_frame_id == prefix + "base_link"
+        assert tr.header.stamp == o.header.stamp
+        assert (tr.transform.translation.x, tr.transform.translation.y) == (o.pose.pose.position.x,
+                                                                            o.pose.pose.position.y)
+        assert tr.transform.rotation == o.pose.pose.orientation
+    x, y, theta = steps[-1].pose
+    assert tf[-1].transforms[0].transform.translation.x == x and abs(x) > 0.05
+    assert tf[-1].transforms[0].transform.rotation.z == pytest.approx(math.sin(theta / 2))

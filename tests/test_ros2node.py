@@ -38,7 +38,8 @@ def test_default_topics_are_ros2_names():
     topics = resolve_topics()
     assert topics == {"cmd_vel": "/cmd_vel", "joint_states": "/joint_states",
                       "steer_commands": "/swmr/steer_commands", "drive_commands": "/swmr/drive_commands",
-                      "joint_commands": "/swmr/joint_commands", "odom": "/odom", "diagnostics": "/diagnostics"}
+                      "joint_commands": "/swmr/joint_commands", "odom": "/odom", "tf": "/tf",
+                      "diagnostics": "/diagnostics"}
     assert set(DEFAULT_TOPICS) == set(topics)
 
 

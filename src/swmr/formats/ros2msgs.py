@@ -29,7 +29,7 @@ _T = require("cyclonedds.idl.types", "ros2", "The ROS 2 node")
 NODE_MESSAGES = (
     "geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped", "sensor_msgs/msg/JointState",
     "std_msgs/msg/Float64MultiArray", "nav_msgs/msg/Odometry",
-    "diagnostic_msgs/msg/DiagnosticArray",
+    "diagnostic_msgs/msg/DiagnosticArray", "tf2_msgs/msg/TFMessage",
 )
 
 # ROS 2 base type -> (IDL type, zero value).
@@ -122,6 +122,9 @@ Float64MultiArray = TYPES["std_msgs/msg/Float64MultiArray"]
 KeyValue = TYPES["diagnostic_msgs/msg/KeyValue"]
 DiagnosticStatus = TYPES["diagnostic_msgs/msg/DiagnosticStatus"]
 DiagnosticArray = TYPES["diagnostic_msgs/msg/DiagnosticArray"]
+Transform = TYPES["geometry_msgs/msg/Transform"]
+TransformStamped = TYPES["geometry_msgs/msg/TransformStamped"]
+TFMessage = TYPES["tf2_msgs/msg/TFMessage"]
 
 
 def stamp(ns: int):
@@ -145,6 +148,7 @@ TYPE_HASHES: dict[str, str] = {
     "std_msgs/msg/Float64MultiArray": "RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f",
     "nav_msgs/msg/Odometry": "RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0",
     "diagnostic_msgs/msg/DiagnosticArray": "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e",
+    "tf2_msgs/msg/TFMessage": "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087",
     "rmw_dds_common/msg/ParticipantEntitiesInfo":
         "RIHS01_e725f4a506958c79f95dd693b965722c57b19cd18e7eff984f49561b93dc985d",
 }

@@ -555,10 +555,17 @@ def _add_ros2_command(sub) -> None:
                    help="swmr/steer_commands carries steer velocities [rad/s] instead of positions [rad]")
     g.add_argument("--odom-frame", default="odom", metavar="FRAME", help="odometry frame id (default: odom)")
     g.add_argument("--base-frame", default="base_link", metavar="FRAME", help="base frame id (default: base_link)")
+    g.add_argument("--no-odom-tf", dest="enable_odom_tf", action="store_false",
+                   help="publish no odom -> base frame transform on /tf (parameter enable_odom_tf)")
+    g.add_argument("--tf-frame-prefix", default="~", metavar="PREFIX",
+                   help="prefix of both frame ids, as diff_drive_controller: '~' the namespace (default), '' none")
     g.add_argument("--joint-state-timeout", type=_positive_float, default=0.1, metavar="S",
                    help="a joint value older than this is stale: measurement-fault path (default: 0.1)")
     g.add_argument("--brake-time", type=float, default=2.0, metavar="S",
                    help="longest braking when stopping, before the zero command [s] (default: 2)")
+    g.add_argument("--ros-distro", default=None, metavar="NAME",
+                   help="the ROS 2 distribution met, for ros_discovery_info's GID size (humble: 24 bytes, "
+                   "iron and later: 16; default: $ROS_DISTRO, else jazzy)")
     g.add_argument("--localhost", action="store_true",
                    help="Cyclone DDS on 127.0.0.1 only, no multicast (peers on this machine)")
     r.add_argument("--duration", type=_positive_float, default=None, metavar="S",
@@ -928,7 +935,8 @@ def cmd_ros2(args) -> int:
         domain_id=args.domain_id,
         qos_depth=args.qos_depth, stamped=args.stamped,
         steer_command="velocity" if args.steer_velocity else "position",
-        odom_frame=args.odom_frame, base_frame=args.base_frame,
+        odom_frame=args.odom_frame, base_frame=args.base_frame, enable_odom_tf=args.enable_odom_tf,
+        tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
         localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )
@@ -1083,7 +1091,7 @@ def _ros2_defaults(sub: argparse.ArgumentParser, values) -> dict:
             close = difflib.get_close_matches(name, actions, n=1, cutoff=0.7)
             hint = f" (did you mean {close[0]}?)" if close else f" (parameters: {', '.join(sorted(actions))})"
             raise ConfigError(f"parameter {name!r} is not a parameter of swmr ros2{hint}")
-        if isinstance(action, argparse._StoreTrueAction):
+        if isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction)):
             if not isinstance(value, bool):
                 raise ConfigError(f"parameter {name} = {value!r}: expected true or false")
             out[name] = value

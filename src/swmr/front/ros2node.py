@@ -60,6 +60,7 @@ DEFAULT_TOPICS = {
     "drive_commands": "swmr/drive_commands",
     "joint_commands": "swmr/joint_commands",
     "odom": "odom",
+    "tf": "/tf",
     "diagnostics": "/diagnostics",
 }
 DOMAIN_ID_MAX = 232  # the largest DDS domain id with valid RTPS ports
@@ -445,6 +446,10 @@ class NodeConfig:
     steer_command: str = "position"  # swmr/steer_commands carries "position" or "velocity"
     odom_frame: str = "odom"
     base_frame: str = "base_link"
+    enable_odom_tf: bool = True  # publish odom -> base_link on /tf (tf2_msgs/TFMessage)
+    # Put before both frame ids (in odom and /tf), as diff_drive_controller: "~" is the
+    # namespace ("robot1/" in /robot1, nothing in /), "" no prefix.
+    tf_frame_prefix: str = "~"
     joint_state_timeout: float = 0.1  # a joint value older than this is stale [s]
     brake_time: float = 2.0  # longest braking when stopping, before the zero command [s]
     localhost: bool = False  # Cyclone DDS on 127.0.0.1 only (LOCALHOST_CONFIG)
@@ -494,6 +499,25 @@ class NodeConfig:
             raise ConfigError(f"brake_time = {self.brake_time!r}: expected a finite number >= 0 [s]")
         _diagonal(self.pose_covariance, "pose_covariance")
         _diagonal(self.twist_covariance, "twist_covariance")
+        if not isinstance(self.tf_frame_prefix, str) or any(c.isspace() for c in self.tf_frame_prefix):
+            raise ConfigError(f"tf_frame_prefix = {self.tf_frame_prefix!r}: expected a prefix without spaces "
+                              "('~': the namespace, '': none)")
+
+    @property
+    def frame_prefix(self) -> str:
+        """The resolved prefix of the frame ids (diff_drive_controller's ``tf_frame_prefix``):
+        '~' replaced by the namespace, no leading '/', a trailing '/' unless empty."""
+        prefix = self.tf_frame_prefix.replace("~", self.namespace).strip("/")
+        prefix = re.sub("/+", "/", prefix)
+        return prefix + "/" if prefix else ""
+
+    @property
+    def odom_frame_id(self) -> str:
+        return self.frame_prefix + self.odom_frame
+
+    @property
+    def base_frame_id(self) -> str:
+        return self.frame_prefix + self.base_frame
 
     @property
     def gid_size(self) -> int:
@@ -604,7 +628,7 @@ class NodeCore:
             self.problem("cmd_vel_stale", f"a TwistStamped stamped {age:+.3f} s from the node's clock "
                          f"(|age| > cmd_vel_timeout = {cfg.cmd_vel_timeout} s) was ignored", t)
             return False
-        if frame_id not in ("", cfg.base_frame):
+        if frame_id not in ("", cfg.base_frame, cfg.base_frame_id):
             self.problem("cmd_vel_wrong_frame", f"a TwistStamped in frame {frame_id!r} was ignored "
                          f"(expected {cfg.base_frame!r} or empty)", t)
             return False
@@ -860,7 +884,9 @@ class Ros2Node:
         types = {"cmd_vel": msgs.TwistStamped if cfg.stamped else msgs.Twist,
                  "joint_states": msgs.JointState, "steer_commands": msgs.Float64MultiArray,
                  "drive_commands": msgs.Float64MultiArray, "joint_commands": msgs.JointState,
-                 "odom": msgs.Odometry, "diagnostics": msgs.DiagnosticArray}
+                 "odom": msgs.Odometry, "tf": msgs.TFMessage, "diagnostics": msgs.DiagnosticArray}
+        if not cfg.enable_odom_tf:
+            del types["tf"]
         self.types = types
         # Keep the domain (its configuration) alive as long as the participant; one already
         # made in this process (by another node, a test's peers) is used as it is.
@@ -928,6 +954,7 @@ class Ros2Node:
             dim=[msgs.MultiArrayDimension(label="wheels", size=model.num_wheels, stride=model.num_wheels)],
             data_offset=0)
         self._joint_names = list(model.steer_joint_names) + list(model.drive_joint_names)
+        self._odom_frame, self._base_frame = cfg.odom_frame_id, cfg.base_frame_id
         self._pose_covariance = list(_diagonal(cfg.pose_covariance, "pose_covariance"))
         self._twist_covariance = list(_diagonal(cfg.twist_covariance, "twist_covariance"))
 
@@ -1042,7 +1069,7 @@ class Ros2Node:
         self._send("steer_commands", msgs.Float64MultiArray(layout=self._layout, data=list(steer)), wall)
         self._send("drive_commands", msgs.Float64MultiArray(layout=self._layout, data=list(command.drive_rates)), wall)
         self._send("joint_commands", msgs.JointState(
-            header=msgs.header(wall, cfg.base_frame), name=self._joint_names,
+            header=msgs.header(wall, self._base_frame), name=self._joint_names,
             position=list(command.steer_angles + command.drive_angles),
             velocity=list(command.steer_rates + command.drive_rates), effort=[]), wall)
 
@@ -1050,16 +1077,20 @@ class Ros2Node:
         msgs, cfg = self.msgs, self.config
         x, y, theta = step.pose
         vx, vy, wz = step.out.twist_measured
+        rotation = msgs.Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * theta), w=math.cos(0.5 * theta))
+        header = msgs.header(wall, self._odom_frame)
         self._send("odom", msgs.Odometry(
-            header=msgs.header(wall, cfg.odom_frame), child_frame_id=cfg.base_frame,
+            header=header, child_frame_id=self._base_frame,
             pose=msgs.PoseWithCovariance(
-                pose=msgs.Pose(position=msgs.Point(x=x, y=y, z=0.0),
-                               orientation=msgs.Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * theta),
-                                                           w=math.cos(0.5 * theta))),
+                pose=msgs.Pose(position=msgs.Point(x=x, y=y, z=0.0), orientation=rotation),
                 covariance=self._pose_covariance),
             twist=msgs.TwistWithCovariance(
                 twist=msgs.Twist(linear=msgs.Vector3(x=vx, y=vy, z=0.0), angular=msgs.Vector3(x=0.0, y=0.0, z=wz)),
                 covariance=self._twist_covariance)), wall)
+        if "tf" in self.writers:  # odom -> base_link, as diff_drive_controller's enable_odom_tf
+            self._send("tf", msgs.TFMessage(transforms=[msgs.TransformStamped(
+                header=header, child_frame_id=self._base_frame,
+                transform=msgs.Transform(translation=msgs.Vector3(x=x, y=y, z=0.0), rotation=rotation))]), wall)
 
     def _publish_diagnostics(self, t: float, wall: int, force: bool = False) -> None:
         late = t < self._late_until
