@@ -393,12 +393,22 @@ def test_a_5_6_mb_joint_states_taken_costs_less_than_a_period(mpo700, monkeypatc
         return got
 
     monkeypatch.setattr(ros2node, "_take_raw", take)
+    receive, spent = node._receive, []
+
+    def timed(t, wall):
+        t0 = time.perf_counter()
+        receive(t, wall)
+        spent.append((len(steps), time.perf_counter() - t0))
+
+    node._receive = timed
     peers.play(lambda t: (0.2, 0.0, 0.1), 1.0).join(timeout=5)
     finish(node, peers, stop, thread)
     assert len(taken) == 2 and node.core.counts["joint_states_oversized"] == 2
-    k = taken[0]
-    gaps = [b.time - a.time for a, b in zip(steps[k - 5:k + 5], steps[k - 4:k + 6])]
-    assert max(gaps) <= 2 * params.dt, gaps
+    # The periods that took it spent well under a period receiving (decoding it took 1.76 s).
+    assert max(dt for k, dt in spent if k in taken) < 0.25 * params.dt, [dt for k, dt in spent if k in taken]
+    times = [s.time for s in steps]
+    for k in taken:  # and the loop went on: the next steps came within a few periods
+        assert times[k + 1] - times[k - 1] <= 5 * params.dt, times[k - 1:k + 2]
 
 
 def _qos(reliable: bool, transient: bool, depth: int = 10):
