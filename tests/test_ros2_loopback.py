@@ -548,3 +548,53 @@ def test_odom_to_base_link_on_tf_as_diff_drive_controller(mpo700, namespace, opt
     x, y, theta = steps[-1].pose
     assert tf[-1].transforms[0].transform.translation.x == x and abs(x) > 0.05
     assert tf[-1].transforms[0].transform.rotation.z == pytest.approx(math.sin(theta / 2))
+
+
+# -- use_sim_time ------------------------------------------------------------------------------------
+def test_use_sim_time_stamps_with_clock(mpo700):
+    """Stamps 0 and a WARN until the first /clock, then the newest /clock (Gazebo's time, here
+    from 1000 s); TwistStamped aged against it."""
+    params = swmr.ControllerParams(dt=0.01)
+    domain = kit.next_domain()
+    cfg = NodeConfig(domain_id=domain, localhost=True, brake_time=0.3, use_sim_time=True, stamped=True)
+    peers = kit.Peers(domain, cfg.topics, stamped=True)
+    p = peers.participant
+    be = _qos(False, False, 1)  # rclcpp's ClockQoS: best effort, keep last 1
+    clock = DataWriter(p, Topic(p, "rt/clock", kit.msgs.Clock, qos=be), qos=be)
+    steps = []
+    node = Ros2Node(mpo700, params, cfg, on_step=steps.append)
+    peers.plant_answer = kit.ideal_answer(mpo700)
+    peers.start()
+    stop = threading.Event()
+    thread = threading.Thread(target=node.run, args=(stop, 20.0), daemon=True)
+    thread.start()
+    kit.kick(peers, mpo700, [0.0] * 4, lambda: node.core.started)
+    time.sleep(0.3)
+    peers.drain()
+    before = [s for _, s in peers.received["joint_commands"]]
+    waiting = [s.status[0].message for _, s in peers.received["diagnostics"]]
+    sim = [1000 * 10**9]
+    tw = kit.msgs.Twist(linear=kit.msgs.Vector3(x=0.3, y=0.0, z=0.0), angular=kit.msgs.Vector3())
+    for k in range(60):  # 0.6 s: /clock at 100 Hz, cmd_vel stamped in sim time (and one in wall time)
+        sim[0] += 10_000_000
+        clock.write(kit.msgs.Clock(clock=kit.msgs.stamp(sim[0])))
+        peers.cmd.write(kit.msgs.TwistStamped(header=kit.msgs.header(sim[0], "base_link"), twist=tw))
+        if k == 30:
+            peers.cmd.write(kit.msgs.TwistStamped(header=kit.msgs.header(time.time_ns(), "base_link"),
+                                                  twist=kit.msgs.Twist(linear=kit.msgs.Vector3(x=0.9))))
+        time.sleep(0.01)
+    stop.set()
+    thread.join(timeout=5)
+    node.shutdown()
+    time.sleep(0.1)
+    peers.stop()
+    assert before and all(s.header.stamp.sec == 0 for s in before)  # no /clock yet: time 0
+    assert any("waiting for /clock" in m for m in waiting)
+    after = ([s.header for _, s in peers.received["odom"]][-10:]
+             + [s.transforms[0].header for _, s in peers.received["tf"]][-10:])
+    stamps = [h.stamp.sec + 1e-9 * h.stamp.nanosec for h in after]
+    assert all(1000.0 < x <= sim[0] * 1e-9 for x in stamps), stamps
+    assert sum(s.twist_des == (0.3, 0.0, 0.0) for s in steps) >= 20
+    assert all(s.twist_des != (0.9, 0.0, 0.0) for s in steps) and node.core.counts["cmd_vel_stale"] >= 1
+    last = [s for _, s in peers.received["diagnostics"]][-1].status[0]
+    assert "waiting for /clock" not in last.message

@@ -90,7 +90,7 @@ def test_every_option_of_swmr_ros2_is_a_parameter():
 @pytest.mark.parametrize("values, match", [
     ([("stamped", "yes")], "stamped = 'yes': expected true or false"),
     ([("dt", 0.0)], "parameter dt = 0.0"), ([("dt", [1])], "expected a number"),
-    ([("use_sim_time", True)], "use_sim_time = true"), ([("qos_dept", 3)], "did you mean qos_depth"),
+    ([("use_sim_time", 1)], "use_sim_time = 1: expected true or false"), ([("qos_dept", 3)], "did you mean qos_depth"),
 ])
 def test_bad_parameters_name_the_parameter(values, match):
     with pytest.raises(swmr.ConfigError, match=match):
@@ -102,7 +102,7 @@ def test_parameters_are_defaults_the_command_line_wins(tmp_path):
     f.write_text("/**:\n  ros__parameters:\n    dt: 0.02\n    stamped: true\n    config: robust\n    use_sim_time: false\n")
     args = cli._parse(["ros2", "--dt", "0.005", "--ros-args", "-r", "__node:=base", "-r", "__ns:=/r1",
                        "--params-file", str(f), "-p", "config:=paper", "-r", "cmd_vel:=/nav/cmd_vel"])
-    assert args.dt == 0.005 and args.stamped is True and args.config == "paper"
+    assert args.dt == 0.005 and args.stamped is True and args.config == "paper" and args.use_sim_time is False
     assert args.ros_remap == ["__node:=base", "__ns:=/r1", "cmd_vel:=/nav/cmd_vel"]
 
 

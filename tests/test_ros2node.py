@@ -39,7 +39,7 @@ def test_default_topics_are_ros2_names():
     assert topics == {"cmd_vel": "/cmd_vel", "joint_states": "/joint_states",
                       "steer_commands": "/swmr/steer_commands", "drive_commands": "/swmr/drive_commands",
                       "joint_commands": "/swmr/joint_commands", "odom": "/odom", "tf": "/tf",
-                      "diagnostics": "/diagnostics"}
+                      "diagnostics": "/diagnostics", "clock": "/clock"}
     assert set(DEFAULT_TOPICS) == set(topics)
 
 

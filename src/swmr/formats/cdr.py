@@ -114,6 +114,16 @@ def decode_twist_stamped(data) -> tuple[int, str, tuple[float, float, float]]:
     return stamp, frame, (lx, ly, az)
 
 
+def decode_clock(data) -> int:
+    """``rosgraph_msgs/Clock`` -> its time [ns]."""
+    r = _Reader(data)
+    sec = r.i32("clock.sec")
+    nanosec = r.u32("clock.nanosec")
+    if nanosec >= 1_000_000_000:
+        raise CdrError("stamp", f"clock.nanosec = {nanosec}: expected < 1e9")
+    return sec * 1_000_000_000 + nanosec
+
+
 def decode_joint_state(data) -> tuple[list[str], tuple[float, ...], tuple[float, ...]]:
     """``sensor_msgs/JointState`` -> (names, positions, velocities) (header and effort read
     and checked, not returned)."""

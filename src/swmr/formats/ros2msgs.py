@@ -29,7 +29,7 @@ _T = require("cyclonedds.idl.types", "ros2", "The ROS 2 node")
 NODE_MESSAGES = (
     "geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped", "sensor_msgs/msg/JointState",
     "std_msgs/msg/Float64MultiArray", "nav_msgs/msg/Odometry",
-    "diagnostic_msgs/msg/DiagnosticArray", "tf2_msgs/msg/TFMessage",
+    "diagnostic_msgs/msg/DiagnosticArray", "tf2_msgs/msg/TFMessage", "rosgraph_msgs/msg/Clock",
 )
 
 # ROS 2 base type -> (IDL type, zero value).
@@ -125,6 +125,7 @@ DiagnosticArray = TYPES["diagnostic_msgs/msg/DiagnosticArray"]
 Transform = TYPES["geometry_msgs/msg/Transform"]
 TransformStamped = TYPES["geometry_msgs/msg/TransformStamped"]
 TFMessage = TYPES["tf2_msgs/msg/TFMessage"]
+Clock = TYPES["rosgraph_msgs/msg/Clock"]
 
 
 def stamp(ns: int):
@@ -149,6 +150,7 @@ TYPE_HASHES: dict[str, str] = {
     "nav_msgs/msg/Odometry": "RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0",
     "diagnostic_msgs/msg/DiagnosticArray": "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e",
     "tf2_msgs/msg/TFMessage": "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087",
+    "rosgraph_msgs/msg/Clock": "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564",
     "rmw_dds_common/msg/ParticipantEntitiesInfo":
         "RIHS01_e725f4a506958c79f95dd693b965722c57b19cd18e7eff984f49561b93dc985d",
 }

@@ -78,6 +78,7 @@ MESSAGES: dict[str, str] = {
     "geometry_msgs/msg/Transform": "Vector3 translation\nQuaternion rotation\n",
     "geometry_msgs/msg/TransformStamped": "std_msgs/Header header\nstring child_frame_id\nTransform transform\n",
     "tf2_msgs/msg/TFMessage": "geometry_msgs/TransformStamped[] transforms\n",
+    "rosgraph_msgs/msg/Clock": "builtin_interfaces/Time clock\n",
 }
 BASE_TYPES = ("byte", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
               "float32", "float64", "string")

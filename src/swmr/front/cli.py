@@ -566,6 +566,9 @@ def _add_ros2_command(sub) -> None:
     g.add_argument("--ros-distro", default=None, metavar="NAME",
                    help="the ROS 2 distribution met, for ros_discovery_info's GID size (humble: 24 bytes, "
                    "iron and later: 16; default: $ROS_DISTRO, else jazzy)")
+    g.add_argument("--use-sim-time", action="store_true",
+                   help="stamp messages with /clock (rosgraph_msgs/Clock), as ROS 2's use_sim_time; the "
+                   "loop still runs every dt on the monotonic clock")
     g.add_argument("--localhost", action="store_true",
                    help="Cyclone DDS on 127.0.0.1 only, no multicast (peers on this machine)")
     r.add_argument("--duration", type=_positive_float, default=None, metavar="S",
@@ -936,7 +939,7 @@ def cmd_ros2(args) -> int:
         qos_depth=args.qos_depth, stamped=args.stamped,
         steer_command="velocity" if args.steer_velocity else "position",
         odom_frame=args.odom_frame, base_frame=args.base_frame, enable_odom_tf=args.enable_odom_tf,
-        tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro,
+        tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro, use_sim_time=args.use_sim_time,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
         localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )
@@ -1081,11 +1084,6 @@ def _ros2_defaults(sub: argparse.ArgumentParser, values) -> dict:
     actions = _ros2_parameters(sub)
     out = {}
     for name, value in values:
-        if name == "use_sim_time":
-            if value is True:
-                raise ConfigError("parameter use_sim_time = true: swmr ros2 runs on the monotonic clock "
-                                  "and stamps with the wall clock (no /clock)")
-            continue
         action = actions.get(name)
         if action is None:
             close = difflib.get_close_matches(name, actions, n=1, cutoff=0.7)

@@ -62,6 +62,7 @@ DEFAULT_TOPICS = {
     "odom": "odom",
     "tf": "/tf",
     "diagnostics": "/diagnostics",
+    "clock": "/clock",  # in, with use_sim_time
 }
 DOMAIN_ID_MAX = 232  # the largest DDS domain id with valid RTPS ports
 QOS_DEPTH_MAX = 10_000
@@ -453,6 +454,9 @@ class NodeConfig:
     joint_state_timeout: float = 0.1  # a joint value older than this is stale [s]
     brake_time: float = 2.0  # longest braking when stopping, before the zero command [s]
     localhost: bool = False  # Cyclone DDS on 127.0.0.1 only (LOCALHOST_CONFIG)
+    # Stamp messages (and age TwistStamped) with the newest /clock (rosgraph_msgs/Clock), 0
+    # before the first, as rclcpp's sim time; the loop still runs every dt on the monotonic clock.
+    use_sim_time: bool = False
     # Odometry covariance diagonals (x, y, z, roll, pitch, yaw): planar motion, z/roll/pitch
     # not estimated (large variances, as ROS 2 drive controllers publish).
     pose_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
@@ -850,7 +854,7 @@ def _within_budget(samples: list, budget: int) -> tuple[list, int]:
 # Command writers: reliable, volatile (ROS 2's default; a late-joining controller gets no old
 # command). Odometry and diagnostics: reliable, transient local (volatile and transient-local
 # readers both match them; a late joiner gets the last qos_depth samples).
-_READERS = ("cmd_vel", "joint_states")
+_READERS = ("cmd_vel", "joint_states", "clock")
 _LATCHED = ("odom", "diagnostics")
 
 
@@ -887,6 +891,9 @@ class Ros2Node:
                  "odom": msgs.Odometry, "tf": msgs.TFMessage, "diagnostics": msgs.DiagnosticArray}
         if not cfg.enable_odom_tf:
             del types["tf"]
+        if cfg.use_sim_time:
+            types["clock"] = msgs.Clock
+        self.sim_time: int | None = None  # the newest /clock [ns], with use_sim_time
         self.types = types
         # Keep the domain (its configuration) alive as long as the participant; one already
         # made in this process (by another node, a test's peers) is used as it is.
@@ -921,7 +928,8 @@ class Ros2Node:
         def endpoint_qos(key: str) -> Qos:  # as rmw_cyclonedds: the type hash in USER_DATA
             return Qos(*self.qos[kind[key]], Policy.Userdata(data=msgs.user_data(types[key].ros_type)))
 
-        self.readers = {k: DataReader(self.participant, topics[k], qos=endpoint_qos(k)) for k in _READERS}
+        self.readers = {k: DataReader(self.participant, topics[k], qos=endpoint_qos(k)) for k in _READERS
+                        if k in types}
         self.writers = {k: DataWriter(self.participant, topics[k], qos=endpoint_qos(k))
                         for k in types if k not in self.readers}
         # The node in the ROS 2 graph (`ros2 node list`, `ros2 topic info -v`): one
@@ -948,6 +956,7 @@ class Ros2Node:
         self._dds_topics = {msgs.dds_topic(cfg.topics[k]): k for k in types}
         self._remote: dict = {}  # endpoint key -> (role, topic key, type name, qos)
         self._discovery_time = -math.inf
+        self._mismatches: tuple[str, ...] = ()
         self.recorder = McapRecorder(log, {cfg.topics[k]: t.ros_type for k, t in types.items()}) if log else None
         self._diag_time, self._diag_condition = -math.inf, None
         self._layout = msgs.MultiArrayLayout(
@@ -1003,7 +1012,8 @@ class Ros2Node:
             if m not in self.core.mismatches and m not in self.core._logged:
                 self.core._logged.add(m)
                 _log.warning("%s", m)
-        self.core.mismatches = mismatches
+        self._mismatches = mismatches
+        self._set_notes()
         return mismatches
 
     # -- one period ----------------------------------------------------------------------
@@ -1027,6 +1037,28 @@ class Ros2Node:
         if skipped:
             core.counts[f"{key}_skipped"] = core.counts.get(f"{key}_skipped", 0) + skipped
         return kept
+
+    def now_ns(self) -> int:
+        """The stamp of this period's messages [ns]: the wall clock, or with use_sim_time the
+        newest /clock (0 before the first, as rclcpp)."""
+        if self.config.use_sim_time:
+            return self.sim_time or 0
+        return time.time_ns()
+
+    def _receive_clock(self, t: float) -> None:
+        from ..formats import cdr
+
+        for data, info in self._samples("clock", t):
+            try:
+                self.sim_time = cdr.decode_clock(data)
+            except cdr.CdrError as exc:
+                self.core.problem("clock_malformed", f"a /clock that is not a rosgraph_msgs/Clock: {exc}", t)
+        self._set_notes()
+
+    def _set_notes(self) -> None:
+        """:attr:`NodeCore.mismatches`: the discovered mismatches, and the wait for /clock."""
+        waiting = ("use_sim_time: waiting for /clock",) if self.config.use_sim_time and self.sim_time is None else ()
+        self.core.mismatches = self._mismatches + waiting
 
     def _receive(self, t: float, wall: int) -> None:
         from ..formats import cdr
@@ -1107,7 +1139,9 @@ class Ros2Node:
 
     def tick(self, t: float, *, braking: bool = False) -> NodeStep | None:
         """One period at monotonic time ``t`` [s]: take the samples, step, publish."""
-        wall = time.time_ns()
+        if self.config.use_sim_time:
+            self._receive_clock(t)
+        wall = self.now_ns()
         self._receive(t, wall)
         if t - self._discovery_time >= DISCOVERY_CHECK_PERIOD:
             self._discovery_time = t
@@ -1162,7 +1196,7 @@ class Ros2Node:
                 time.sleep(wait)
             self.tick(time.monotonic(), braking=True)
             k += 1
-        wall = time.time_ns()
+        wall = self.now_ns()
         command = self.core.zero_command()
         if self.core.started or self.config.steer_command == "velocity":
             self.publish_command(command, wall)
