@@ -598,3 +598,93 @@ def test_use_sim_time_stamps_with_clock(mpo700):
     assert all(s.twist_des != (0.9, 0.0, 0.0) for s in steps) and node.core.counts["cmd_vel_stale"] >= 1
     last = [s for _, s in peers.received["diagnostics"]][-1].status[0]
     assert "waiting for /clock" not in last.message
+
+
+# -- the watchdog --------------------------------------------------------------------------------------
+def _watchdog_pids(domain):
+    """Watchdog processes of this domain still running."""
+    pids = []
+    for d in pathlib.Path("/proc").iterdir():
+        try:
+            cmd = (d / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if any(b"_watchdog_main" in c for c in cmd) and any(f'"domain_id": {domain},'.encode() in c for c in cmd):
+            pids.append(int(d.name))
+    return pids
+
+
+@pytest.mark.parametrize("watchdog, stall", [(True, False), (False, False), (True, True)])
+def test_sigkill_stops_the_wheels_within_half_a_second(mpo700, watchdog, stall):
+    """The documented setup (forward_command_controllers, which hold the last command): the
+    node driving at some 4 rad/s is SIGKILLed; its watchdog's zero drive command arrives within
+    0.5 s. Without the watchdog, the last velocity stays. Stopped (SIGSTOP) instead: zeros
+    after watchdog_timeout, then the node's commands again once it goes on (SIGCONT)."""
+    domain = kit.next_domain()
+    args = ["--robot", "mpo700", "--config", "robust", "--dt", "0.01", "--localhost", "--domain-id", str(domain)]
+    proc = _cli(args + ([] if watchdog else ["--no-watchdog"]))
+    try:
+        peers = kit.Peers(domain, NodeConfig(domain_id=domain).topics)
+        peers.plant_answer = kit.ideal_answer(mpo700)
+        peers.start()
+        kit.kick(peers, mpo700, [0.0] * 4, lambda: peers.received["joint_commands"], timeout=20)
+        time.sleep(1.5 if watchdog else 0.0)  # the watchdog process has started and matched
+        player = peers.play(lambda t: (0.4, 0.0, 0.0), 10.0)
+        t_end = time.monotonic() + 5.0
+        while time.monotonic() < t_end:  # driving
+            peers.drain()
+            drive = peers.received["drive_commands"]
+            if drive and min(abs(v) for v in drive[-1][1].data) > 1.0:
+                break
+            time.sleep(0.02)
+        else:
+            raise AssertionError("the node did not drive")
+        killed = time.monotonic()
+        proc.send_signal(signal.SIGSTOP if stall else signal.SIGKILL)
+        stopped = None
+        while time.monotonic() < killed + 1.5 and stopped is None:
+            peers.drain()
+            for when, s in peers.received["drive_commands"]:
+                if when >= killed and tuple(s.data) == (0.0,) * 4:
+                    stopped = when - killed
+                    break
+            time.sleep(0.01)
+        if stall:  # the node goes on: its commands replace the watchdog's zeros
+            proc.send_signal(signal.SIGCONT)
+            time.sleep(1.0)
+            peers.drain()
+            resumed = [s for when, s in peers.received["drive_commands"] if when > killed + 0.5]
+            assert resumed and min(abs(v) for v in resumed[-1].data) > 1.0
+        peers._stop.set()
+        player.join(timeout=5)
+    finally:
+        proc.kill()
+        proc.communicate(timeout=20)
+    peers.stop()
+    print(f"watchdog={watchdog} stall={stall}: zero drive command {stopped} s after the signal")
+    if stall:
+        assert stopped is not None and stopped <= 0.25 + 0.25, stopped  # watchdog_timeout + 0.25 s
+    elif watchdog:
+        assert stopped is not None and stopped <= 0.5, stopped
+        time.sleep(1.0)
+        assert _watchdog_pids(domain) == []  # it ended by itself
+    else:
+        assert stopped is None  # the hazard it removes: the last velocity held
+        assert max(abs(v) for v in peers.received["drive_commands"][-1][1].data) > 1.0
+
+
+def test_a_clean_exit_leaves_no_watchdog_and_no_extra_command(mpo700):
+    domain = kit.next_domain()
+    proc = _cli(["--dt", "0.01", "--localhost", "--domain-id", str(domain), "--duration", "3", "--brake-time", "0.2"])
+    peers = kit.Peers(domain, NodeConfig(domain_id=domain).topics)
+    peers.plant_answer = kit.ideal_answer(mpo700)
+    peers.start()
+    kit.kick(peers, mpo700, [0.0] * 4, lambda: peers.received["joint_commands"], timeout=20)
+    out, err = proc.communicate(timeout=30)
+    time.sleep(0.8)
+    peers.stop()
+    assert proc.returncode == 0, err
+    assert "watchdog" not in err  # released before the exit: it said and sent nothing
+    assert _watchdog_pids(domain) == []
+    n_jc = len(peers.received["joint_commands"])
+    assert len(peers.received["drive_commands"]) == n_jc  # no watchdog zeros besides the node's own

@@ -566,6 +566,10 @@ def _add_ros2_command(sub) -> None:
     g.add_argument("--ros-distro", default=None, metavar="NAME",
                    help="the ROS 2 distribution met, for ros_discovery_info's GID size (humble: 24 bytes, "
                    "iron and later: 16; default: $ROS_DISTRO, else jazzy)")
+    g.add_argument("--no-watchdog", dest="watchdog", action="store_false",
+                   help="no watchdog process (it publishes zero velocity commands when the node dies or stalls)")
+    g.add_argument("--watchdog-timeout", type=_positive_float, default=0.25, metavar="S",
+                   help="no period for this long: the watchdog takes the node as stalled (default: 0.25)")
     g.add_argument("--use-sim-time", action="store_true",
                    help="stamp messages with /clock (rosgraph_msgs/Clock), as ROS 2's use_sim_time; the "
                    "loop still runs every dt on the monotonic clock")
@@ -940,6 +944,7 @@ def cmd_ros2(args) -> int:
         steer_command="velocity" if args.steer_velocity else "position",
         odom_frame=args.odom_frame, base_frame=args.base_frame, enable_odom_tf=args.enable_odom_tf,
         tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro, use_sim_time=args.use_sim_time,
+        watchdog=args.watchdog, watchdog_timeout=args.watchdog_timeout,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
         localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )

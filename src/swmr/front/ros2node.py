@@ -457,6 +457,11 @@ class NodeConfig:
     # Stamp messages (and age TwistStamped) with the newest /clock (rosgraph_msgs/Clock), 0
     # before the first, as rclcpp's sim time; the loop still runs every dt on the monotonic clock.
     use_sim_time: bool = False
+    # A watchdog process (see Ros2Node): when the node dies (SIGKILL, a crash) or stalls for
+    # watchdog_timeout, it publishes zero drive velocities (and zero steer velocities with
+    # steer_command "velocity"). `swmr ros2` starts it unless --no-watchdog.
+    watchdog: bool = False
+    watchdog_timeout: float = 0.25  # [s] no period for this long: the node has stalled
     # Odometry covariance diagonals (x, y, z, roll, pitch, yaw): planar motion, z/roll/pitch
     # not estimated (large variances, as ROS 2 drive controllers publish).
     pose_covariance: tuple[float, ...] = (1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-2)
@@ -493,6 +498,8 @@ class NodeConfig:
             set_(self, "ros_distro", env if env in GID_SIZES else "jazzy")
         elif self.ros_distro not in GID_SIZES:
             raise ConfigError(f"ros_distro = {self.ros_distro!r}: expected one of {', '.join(GID_SIZES)}")
+        if not (isinstance(self.watchdog_timeout, (int, float)) and 0.01 <= self.watchdog_timeout <= 10.0):
+            raise ConfigError(f"watchdog_timeout = {self.watchdog_timeout!r}: expected a number in [0.01, 10] [s]")
         if not (isinstance(self.cmd_vel_timeout, (int, float)) and self.cmd_vel_timeout > 0):
             raise ConfigError(f"cmd_vel_timeout = {self.cmd_vel_timeout!r}: expected a number > 0 [s] (inf: no check)")
         if isinstance(self.max_sample_size, bool) or not isinstance(self.max_sample_size, int) \
@@ -950,6 +957,10 @@ class Ros2Node:
                 reader_gid_seq=[msgs.gid(r.guid.bytes, size) for r in self.readers.values()],
                 writer_gid_seq=[msgs.gid(w.guid.bytes, size) for w in self.writers.values()])])
         self._graph_writer.write(self.graph_info)
+        self._watchdog_fd: int | None = None
+        self.watchdog: "subprocess.Popen | None" = None
+        if cfg.watchdog:
+            self._start_watchdog()
         # Discovery: the endpoints of other participants on the node's topics (mismatches).
         self._builtin = {"writer": BuiltinDataReader(self.participant, BuiltinTopicDcpsPublication),
                          "reader": BuiltinDataReader(self.participant, BuiltinTopicDcpsSubscription)}
@@ -1151,6 +1162,7 @@ class Ros2Node:
             self.publish_command(step.command, wall)
             self._publish_odometry(step, wall)
         self._publish_diagnostics(t, wall)
+        self._heartbeat()
         if step is not None and self.on_step is not None:
             self.on_step(step)
         return step
@@ -1203,6 +1215,7 @@ class Ros2Node:
         else:  # no steer position known: the drives only
             n = self.core.model.num_wheels
             self._send("drive_commands", self.msgs.Float64MultiArray(layout=self._layout, data=[0.0] * n), wall)
+        self._release_watchdog()  # the zero command is out: nothing left to watch
         self._publish_diagnostics(time.monotonic(), wall, force=True)
         from cyclonedds.util import duration
 
@@ -1214,9 +1227,133 @@ class Ros2Node:
         self.close()
 
     def close(self) -> None:
-        """Close the log (the DDS entities go with the object)."""
+        """Close the log and release the watchdog (the DDS entities go with the object)."""
         if self.recorder is not None:
             self.recorder.close()
+        self._release_watchdog()
+
+    def _release_watchdog(self) -> None:
+        """Tell the watchdog the node is leaving cleanly (it then exits without a command)."""
+        if self._watchdog_fd is not None:
+            try:
+                os.write(self._watchdog_fd, b"Q")  # a clean exit: nothing for the watchdog to do
+                os.close(self._watchdog_fd)
+            except OSError:
+                pass
+            self._watchdog_fd = None
+
+    # -- the watchdog ----------------------------------------------------------------------
+    def _start_watchdog(self) -> None:
+        """A process of its own, holding the read end of a pipe the node writes a byte to every
+        period: EOF (the node died: the kernel closes the pipe, at once) or no byte for
+        ``watchdog_timeout`` (the node stalled) -> zero velocity commands on the node's command
+        topics. It runs in a session of its own (Ctrl-C in the terminal does not reach it)."""
+        import json
+        import subprocess
+        import sys
+
+        cfg = self.config
+        read, write = os.pipe()
+        os.set_blocking(write, False)
+        spec = {"fd": read, "domain_id": cfg.domain_id, "localhost": cfg.localhost, "timeout": cfg.watchdog_timeout,
+                "qos_depth": cfg.qos_depth, "wheels": self.core.model.num_wheels,
+                "topics": {k: cfg.topics[k] for k in self._watchdog_keys()}}
+        code = "import sys; from swmr.front.ros2node import _watchdog_main; sys.exit(_watchdog_main(sys.argv[1]))"
+        self.watchdog = subprocess.Popen([sys.executable, "-c", code, json.dumps(spec)], pass_fds=(read,),
+                                         stdin=subprocess.DEVNULL, start_new_session=True)
+        os.close(read)
+        self._watchdog_fd = write
+
+    def _watchdog_keys(self) -> tuple[str, ...]:
+        return ("drive_commands", "steer_commands") if self.config.steer_command == "velocity" else ("drive_commands",)
+
+    def _heartbeat(self) -> None:
+        if self._watchdog_fd is not None:
+            try:
+                os.write(self._watchdog_fd, b".")
+            except (BlockingIOError, InterruptedError):
+                pass  # the pipe is full: the watchdog is behind, and knows we are alive
+            except OSError:
+                self._watchdog_fd = None  # the watchdog is gone
+
+
+WATCHDOG_HOLD = 0.3  # [s] after the node died, the watchdog repeats the zero command this long
+WATCHDOG_REPEAT = 0.02  # [s] ... every this often (a lost sample is replaced)
+
+
+def _watchdog_main(spec_json: str) -> int:
+    """The watchdog process (:meth:`Ros2Node._start_watchdog`): a DDS participant of its own
+    with writers on the node's velocity command topics; zero velocities when the pipe from the
+    node closes without the node's clean-exit byte, or stays silent for the timeout."""
+    import json
+    import select
+    import sys
+
+    spec = json.loads(spec_json)
+    for s in (signal.SIGINT, signal.SIGTERM):  # it ends by itself, after the node
+        signal.signal(s, signal.SIG_IGN)
+    from cyclonedds.core import DDSException, Policy, Qos
+    from cyclonedds.domain import Domain, DomainParticipant
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.topic import Topic
+    from cyclonedds.util import duration
+
+    from ..formats import ros2msgs as msgs
+
+    xml, _ = dds_config(spec["localhost"])
+    domain = None
+    if xml is not None:
+        try:
+            domain = Domain(spec["domain_id"], xml)
+        except DDSException:
+            pass
+    participant = DomainParticipant(spec["domain_id"])
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+              Policy.History.KeepLast(spec["qos_depth"]), Policy.Durability.Volatile,
+              Policy.DataRepresentation(use_cdrv0_representation=True))
+    kind = msgs.Float64MultiArray
+    writers = [DataWriter(participant, Topic(participant, msgs.dds_topic(name), kind, qos=qos),
+                          qos=Qos(*qos, Policy.Userdata(data=msgs.user_data(kind.ros_type))))
+               for name in spec["topics"].values()]
+    n = spec["wheels"]
+    zero = kind(layout=msgs.MultiArrayLayout(dim=[msgs.MultiArrayDimension(label="wheels", size=n, stride=n)],
+                                             data_offset=0), data=[0.0] * n)
+
+    def send(why: str) -> None:
+        for w in writers:
+            try:
+                w.write(zero)
+            except Exception:  # noqa: BLE001 - keep trying the others
+                pass
+
+    fd, stalled, armed = spec["fd"], False, False
+    while True:
+        ready, _, _ = select.select([fd], [], [], spec["timeout"] if armed else None)
+        if not ready:
+            if not stalled:
+                stalled = True
+                print(f"swmr ros2 watchdog: no period for {spec['timeout']} s: zero velocity commands",
+                      file=sys.stderr, flush=True)
+            send("stalled")
+            continue
+        data = os.read(fd, 4096)
+        if b"Q" in data:
+            return 0  # the node exited cleanly, with its own zero command
+        if not data:
+            break  # EOF: the node died
+        stalled, armed = False, True  # a period: alive (stalls count from the first period)
+    print("swmr ros2 watchdog: the node died: zero velocity commands", file=sys.stderr, flush=True)
+    t_end = time.monotonic() + WATCHDOG_HOLD
+    while time.monotonic() < t_end:
+        send("died")
+        time.sleep(WATCHDOG_REPEAT)
+    for w in writers:
+        try:
+            w.wait_for_acks(duration(milliseconds=200))
+        except Exception:  # noqa: BLE001
+            pass
+    del domain
+    return 0
 
 
 def _ros_type(dds_type: str) -> str:
