@@ -939,24 +939,7 @@ class Ros2Node:
                         if k in types}
         self.writers = {k: DataWriter(self.participant, topics[k], qos=endpoint_qos(k))
                         for k in types if k not in self.readers}
-        # The node in the ROS 2 graph (`ros2 node list`, `ros2 topic info -v`): one
-        # ParticipantEntitiesInfo on ros_discovery_info (reliable, transient local, keep last 1),
-        # naming the node and the GIDs of its readers and writers.
-        info_type = msgs.discovery_types(cfg.gid_size)
-        one = Policy.History.KeepLast(1)
-        info_qos = Qos(reliable, one, Policy.Durability.TransientLocal, xcdr1,
-                       Policy.DurabilityService(0, one, -1, -1, -1), Policy.WriterDataLifecycle(autodispose=False))
-        self._graph_writer = DataWriter(
-            self.participant, Topic(self.participant, "ros_discovery_info", info_type, qos=info_qos),
-            qos=Qos(*info_qos, Policy.Userdata(data=msgs.user_data(info_type.ros_type))))
-        size = cfg.gid_size
-        self.graph_info = info_type(
-            gid=msgs.gid(self.participant.guid.bytes, size),
-            node_entities_info_seq=[info_type.NodeEntitiesInfo(
-                node_namespace=cfg.namespace, node_name=cfg.node_name,
-                reader_gid_seq=[msgs.gid(r.guid.bytes, size) for r in self.readers.values()],
-                writer_gid_seq=[msgs.gid(w.guid.bytes, size) for w in self.writers.values()])])
-        self._graph_writer.write(self.graph_info)
+        self._join_graph()
         self._watchdog_fd: int | None = None
         self.watchdog: "subprocess.Popen | None" = None
         if cfg.watchdog:
@@ -977,6 +960,35 @@ class Ros2Node:
         self._odom_frame, self._base_frame = cfg.odom_frame_id, cfg.base_frame_id
         self._pose_covariance = list(_diagonal(cfg.pose_covariance, "pose_covariance"))
         self._twist_covariance = list(_diagonal(cfg.twist_covariance, "twist_covariance"))
+
+    def _join_graph(self) -> None:
+        """The node in the ROS 2 graph (`ros2 node list`, `ros2 topic info -v`), as
+        rmw_cyclonedds puts it there: one ParticipantEntitiesInfo on ros_discovery_info
+        (reliable, transient local, keep last 1), naming the node and the GIDs of its readers
+        and writers."""
+        from cyclonedds.core import Policy, Qos
+        from cyclonedds.pub import DataWriter
+        from cyclonedds.topic import Topic
+        from cyclonedds.util import duration
+
+        msgs, cfg = self.msgs, self.config
+        reliable = Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100))
+        xcdr1 = Policy.DataRepresentation(use_cdrv0_representation=True)
+        info_type = msgs.discovery_types(cfg.gid_size)
+        one = Policy.History.KeepLast(1)
+        info_qos = Qos(reliable, one, Policy.Durability.TransientLocal, xcdr1,
+                       Policy.DurabilityService(0, one, -1, -1, -1), Policy.WriterDataLifecycle(autodispose=False))
+        self._graph_writer = DataWriter(
+            self.participant, Topic(self.participant, "ros_discovery_info", info_type, qos=info_qos),
+            qos=Qos(*info_qos, Policy.Userdata(data=msgs.user_data(info_type.ros_type))))
+        size = cfg.gid_size
+        self.graph_info = info_type(
+            gid=msgs.gid(self.participant.guid.bytes, size),
+            node_entities_info_seq=[info_type.NodeEntitiesInfo(
+                node_namespace=cfg.namespace, node_name=cfg.node_name,
+                reader_gid_seq=[msgs.gid(r.guid.bytes, size) for r in self.readers.values()],
+                writer_gid_seq=[msgs.gid(w.guid.bytes, size) for w in self.writers.values()])])
+        self._graph_writer.write(self.graph_info)
 
     # -- discovery -----------------------------------------------------------------------
     def check_discovery(self) -> tuple[str, ...]:
