@@ -49,10 +49,23 @@ def node_role(args) -> None:
                     on_step=on_step)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    # The node's own share of each period: the time in tick (take the samples, step, publish),
+    # beside the wait for the next period; and the process's CPU (Cyclone DDS's threads too).
+    tick, own = node.tick, []
+
+    def timed_tick(t, **kw):
+        t0 = time.perf_counter()
+        out = tick(t, **kw)
+        own.append(time.perf_counter() - t0)
+        return out
+
+    node.tick = timed_tick
+    cpu0, wall0 = time.process_time(), time.monotonic()
     node.run(stop, duration=args.node_duration)
+    cpu = (time.process_time() - cpu0) / max(time.monotonic() - wall0, 1e-9)
     with open(args.out, "w") as fh:
         json.dump({"links": links, "late_periods": node.late_periods, "steps": node.core.counts["steps"],
-                   "native": node.core.controller.native}, fh)
+                   "native": node.core.controller.native, "own": own, "cpu": cpu}, fh)
 
 
 def percentile(values, q):
@@ -146,7 +159,8 @@ def drive(dt: float, periods: int, domain_id: int) -> dict:
             wait_in.append((stamp - source) * 1e-9)
             step_out.append((arrivals[stamp] - stamp) * 1e-9)
     return {"dt": dt, "sent": sent[0], "used": len(total), "late_periods": node["late_periods"],
-            "native": node["native"], "total": total, "wait_in": wait_in, "step_out": step_out}
+            "native": node["native"], "total": total, "wait_in": wait_in, "step_out": step_out,
+            "own": node["own"][100:], "cpu": node["cpu"]}  # (the first 100 periods: start-up)
 
 
 def report(r: dict) -> str:
@@ -154,7 +168,8 @@ def report(r: dict) -> str:
     lines = [f"dt = {r['dt'] * ms:g} ms: {r['sent']} cmd_vel sent, {r['used']} used by a step "
              f"({'compiled core' if r['native'] else 'Python step'}; {r['late_periods']} late periods)"]
     for key, what in (("total", "cmd_vel -> joint command"), ("wait_in", "  cmd_vel -> step (waiting for the period)"),
-                      ("step_out", "  step -> joint command received")):
+                      ("step_out", "  step -> joint command received"),
+                      ("own", "the node's own share of a period (its tick)")):
         v = r[key]
         if v:
             lines.append(f"  {what:<44} median {statistics.median(v) * ms:7.3f} ms   "
@@ -162,6 +177,7 @@ def report(r: dict) -> str:
     if r["total"]:
         p99 = percentile(r["total"], 0.99)
         lines.append(f"  p99 {'<=' if p99 <= r['dt'] else '>'} one period ({r['dt'] * ms:g} ms)")
+    lines.append(f"  CPU of the node's process: {100 * r['cpu']:.0f} % of one core")
     return "\n".join(lines)
 
 
@@ -188,7 +204,7 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump([{k: v for k, v in r.items() if not isinstance(v, list)} | {
                 f"{k}_{q}": (statistics.median(r[k]) if q == "median" else percentile(r[k], 0.99))
-                for k in ("total", "wait_in", "step_out") for q in ("median", "p99") if r[k]}
+                for k in ("total", "wait_in", "step_out", "own") for q in ("median", "p99") if r[k]}
                 for r in results], fh, indent=2)
 
 

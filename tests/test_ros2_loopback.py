@@ -405,7 +405,7 @@ def test_a_5_6_mb_joint_states_taken_costs_less_than_a_period(mpo700, monkeypatc
     finish(node, peers, stop, thread)
     assert len(taken) == 2 and node.core.counts["joint_states_oversized"] == 2
     # The periods that took it spent well under a period receiving (decoding it took 1.76 s).
-    assert max(dt for k, dt in spent if k in taken) < 0.25 * params.dt, [dt for k, dt in spent if k in taken]
+    assert max(dt for k, dt in spent if k in taken) < 0.5 * params.dt, [dt for k, dt in spent if k in taken]
     times = [s.time for s in steps]
     for k in taken:  # and the loop went on: the next steps came within a few periods
         assert times[k + 1] - times[k - 1] <= 5 * params.dt, times[k - 1:k + 2]

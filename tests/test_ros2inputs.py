@@ -178,3 +178,39 @@ def test_dds_configuration_as_rmw_cyclonedds_builds_it_then_cyclonedds_uri():
     xml, _ = dds_config(True, {"CYCLONEDDS_URI": "file:///etc/dds.xml"})
     assert xml == LOCALHOST_CONFIG + ",file:///etc/dds.xml"  # --localhost composes; the user's file last
     assert dds_config(False, {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT", "ROS_STATIC_PEERS": "h"})[0] is None
+
+
+# -- the encoders of what the node publishes ---------------------------------------------------------
+@pytest.mark.parametrize("frame, names", [("", []), ("b", ["a"]), ("base_link", ["fl_steer", "fr_steer", "x", "yy"]),
+                                          ("robot1/base_link", [f"j{'x' * i}" for i in range(7)])])
+def test_encoders_equal_cyclone_dds_serializer_byte_for_byte(frame, names):
+    import random
+
+    rng = random.Random(len(names))
+    n = len(names)
+    stamp = 1_700_000_000_000_000_000 + rng.randrange(10**9)
+    pos, vel = [rng.uniform(-9, 9) for _ in range(n)], [rng.uniform(-9, 9) for _ in range(n)]
+    assert cdr.joint_state_encoder(frame, names)(stamp, pos, vel) == _js(names, pos, vel, frame=frame,
+                                                                         stamp=stamp).serialize()
+    arr = msgs.Float64MultiArray(layout=msgs.MultiArrayLayout(
+        dim=[msgs.MultiArrayDimension(label="wheels", size=n, stride=n)], data_offset=0), data=pos)
+    assert cdr.float64_multi_array_encoder("wheels", n)(pos) == arr.serialize()
+    values = [rng.uniform(-1, 1) for _ in range(85)]
+    odom = msgs.Odometry(
+        header=msgs.header(stamp, frame), child_frame_id=frame + "_child",
+        pose=msgs.PoseWithCovariance(pose=msgs.Pose(position=msgs.Point(x=values[0], y=values[1], z=values[2]),
+                                                    orientation=msgs.Quaternion(x=values[3], y=values[4], z=values[5],
+                                                                                w=values[6])),
+                                     covariance=values[7:43]),
+        twist=msgs.TwistWithCovariance(twist=msgs.Twist(linear=msgs.Vector3(x=values[43], y=values[44], z=values[45]),
+                                                        angular=msgs.Vector3(x=values[46], y=values[47], z=values[48])),
+                                       covariance=values[49:85]))
+    assert cdr.odometry_encoder(frame, frame + "_child")(stamp, values) == odom.serialize()
+    tf = msgs.TFMessage(transforms=[msgs.TransformStamped(
+        header=msgs.header(stamp, frame), child_frame_id="c" * n,
+        transform=msgs.Transform(translation=msgs.Vector3(x=values[0], y=values[1], z=values[2]),
+                                 rotation=msgs.Quaternion(x=values[3], y=values[4], z=values[5], w=values[6])))])
+    assert cdr.tf_encoder(frame, "c" * n)(stamp, values[:3], values[3:7]) == tf.serialize()
+    # and the node reads back what it writes
+    assert cdr.decode_joint_state(cdr.joint_state_encoder(frame, names)(stamp, pos, vel)) == (names, tuple(pos),
+                                                                                              tuple(vel))

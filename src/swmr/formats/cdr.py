@@ -134,3 +134,121 @@ def decode_joint_state(data) -> tuple[list[str], tuple[float, ...], tuple[float,
     velocity = r.doubles("velocity")
     r.doubles("effort")
     return names, position, velocity
+
+
+# -- encoders of the messages the node publishes every period ---------------------------------
+class Writer:
+    """Builds an XCDR1 little-endian payload (header ``00 01 00 00``); alignment relative to the
+    byte after the header, as :class:`_Reader` reads it. Cyclone DDS's Python serializer takes
+    some 30 us per message; this a few."""
+
+    __slots__ = ("parts", "size")
+
+    def __init__(self) -> None:
+        self.parts, self.size = [b"\x00\x01\x00\x00"], 0
+
+    def _pad(self, n: int) -> None:
+        pad = (-self.size) % n
+        if pad:
+            self.parts.append(b"\x00" * pad)
+            self.size += pad
+
+    def raw(self, data: bytes, align: int = 1) -> None:
+        self._pad(align)
+        self.parts.append(data)
+        self.size += len(data)
+
+    def u32(self, v: int) -> None:
+        self.raw(struct.pack("<I", v), 4)
+
+    def string(self, text: str) -> None:
+        b = text.encode("utf-8") + b"\x00"
+        self.raw(struct.pack("<I", len(b)) + b, 4)
+
+    def strings(self, texts) -> None:
+        self.u32(len(texts))
+        for t in texts:
+            self.string(t)
+
+    def doubles(self, values, *, count: bool = True) -> None:
+        if count:
+            self.u32(len(values))
+        if values:
+            self.raw(struct.pack(f"<{len(values)}d", *values), 8)
+
+    def stamp(self, ns: int) -> None:
+        self.raw(struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000), 4)
+
+    def bytes(self) -> bytes:
+        return b"".join(self.parts)
+
+
+# The node's messages change only in their numbers from one period to the next: each encoder
+# below is made once for its strings and sizes (the constant bytes laid out by Writer), then
+# packs the numbers of each period into it.
+_HEAD = b"\x00\x01\x00\x00"
+
+
+def _stamp(ns: int) -> bytes:
+    return struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def float64_multi_array_encoder(label: str, n: int):
+    """``values -> bytes`` of ``std_msgs/Float64MultiArray`` with one dimension ``label`` of
+    ``n`` (size = stride = n, data_offset 0)."""
+    w = Writer()
+    w.u32(1)
+    w.string(label)
+    w.u32(n)
+    w.u32(n)
+    w.u32(0)
+    w.u32(n)
+    if n:
+        w._pad(8)
+    prefix, fmt = w.bytes(), struct.Struct(f"<{n}d")
+    return lambda values: prefix + fmt.pack(*values)
+
+
+def joint_state_encoder(frame: str, names):
+    """``(stamp [ns], positions, velocities) -> bytes`` of ``sensor_msgs/JointState`` with
+    these names (each array as long as the names; no effort)."""
+    n = len(names)
+    w = Writer()
+    w.stamp(0)
+    w.string(frame)
+    w.strings(list(names))
+    w.u32(n)
+    if n:
+        w._pad(8)
+    middle = w.bytes()[4 + 8:]
+    second = struct.pack("<I", n) + (b"\x00" * 4 if n else b"")  # after n float64: 8-aligned
+    fmt = struct.Struct(f"<{n}d")
+    return lambda stamp, position, velocity: b"".join(
+        (_HEAD, _stamp(stamp), middle, fmt.pack(*position), second, fmt.pack(*velocity), b"\x00" * 4))
+
+
+def odometry_encoder(frame: str, child: str):
+    """``(stamp [ns], 85 float64) -> bytes`` of ``nav_msgs/Odometry``: position (x, y, z),
+    orientation (x, y, z, w), pose covariance (36), linear, angular, twist covariance (36)."""
+    w = Writer()
+    w.stamp(0)
+    w.string(frame)
+    w.string(child)
+    w._pad(8)
+    middle, fmt = w.bytes()[4 + 8:], struct.Struct("<85d")
+    return lambda stamp, values: b"".join((_HEAD, _stamp(stamp), middle, fmt.pack(*values)))
+
+
+def tf_encoder(frame: str, child: str):
+    """``(stamp [ns], translation (3), rotation (4)) -> bytes`` of ``tf2_msgs/TFMessage`` of
+    one transform ``frame -> child``."""
+    w = Writer()
+    w.u32(1)
+    w.stamp(0)
+    w.string(frame)
+    w.string(child)
+    w._pad(8)
+    raw = w.bytes()
+    head, middle, fmt = raw[:4 + 4], raw[4 + 12:], struct.Struct("<7d")
+    return lambda stamp, translation, rotation: b"".join(
+        (head, _stamp(stamp), middle, fmt.pack(*translation, *rotation)))

@@ -958,6 +958,13 @@ class Ros2Node:
             data_offset=0)
         self._joint_names = list(model.steer_joint_names) + list(model.drive_joint_names)
         self._odom_frame, self._base_frame = cfg.odom_frame_id, cfg.base_frame_id
+        from ..formats import cdr
+
+        self._encoders = {
+            "array": cdr.float64_multi_array_encoder("wheels", model.num_wheels),
+            "joint_state": cdr.joint_state_encoder(self._base_frame, self._joint_names),
+            "odom": cdr.odometry_encoder(self._odom_frame, self._base_frame),
+            "tf": cdr.tf_encoder(self._odom_frame, self._base_frame)}
         self._pose_covariance = list(_diagonal(cfg.pose_covariance, "pose_covariance"))
         self._twist_covariance = list(_diagonal(cfg.twist_covariance, "twist_covariance"))
 
@@ -1117,35 +1124,39 @@ class Ros2Node:
         if self.recorder is not None:
             self.recorder.write(self.config.topics[key], msg.serialize(), wall)
 
+    def _send_raw(self, key: str, data: bytes, wall: int) -> None:
+        """Write a serialized sample (swmr.formats.cdr's encoders: a tenth of the Python
+        serializer's time, checked byte for byte against it by the tests)."""
+        from cyclonedds._clayer import ddspy_write
+
+        data = data.ljust((len(data) + 3) & ~3, b"\0")  # to a multiple of 4, as Cyclone DDS's writer pads
+        try:
+            ret = ddspy_write(self.writers[key]._ref, data)
+        except Exception:  # noqa: BLE001 - a failed write (e.g. a full history) is not fatal
+            return
+        if isinstance(ret, int) and ret < 0:
+            return
+        if self.recorder is not None:
+            self.recorder.write(self.config.topics[key], data, wall)
+
     def publish_command(self, command: Command, wall: int) -> None:
         """The joint command on steer_commands, drive_commands and joint_commands."""
-        msgs, cfg = self.msgs, self.config
-        steer = command.steer_angles if cfg.steer_command == "position" else command.steer_rates
-        self._send("steer_commands", msgs.Float64MultiArray(layout=self._layout, data=list(steer)), wall)
-        self._send("drive_commands", msgs.Float64MultiArray(layout=self._layout, data=list(command.drive_rates)), wall)
-        self._send("joint_commands", msgs.JointState(
-            header=msgs.header(wall, self._base_frame), name=self._joint_names,
-            position=list(command.steer_angles + command.drive_angles),
-            velocity=list(command.steer_rates + command.drive_rates), effort=[]), wall)
+        enc = self._encoders
+        steer = command.steer_angles if self.config.steer_command == "position" else command.steer_rates
+        self._send_raw("steer_commands", enc["array"](steer), wall)
+        self._send_raw("drive_commands", enc["array"](command.drive_rates), wall)
+        self._send_raw("joint_commands", enc["joint_state"](
+            wall, command.steer_angles + command.drive_angles, command.steer_rates + command.drive_rates), wall)
 
     def _publish_odometry(self, step: NodeStep, wall: int) -> None:
-        msgs, cfg = self.msgs, self.config
         x, y, theta = step.pose
         vx, vy, wz = step.out.twist_measured
-        rotation = msgs.Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * theta), w=math.cos(0.5 * theta))
-        header = msgs.header(wall, self._odom_frame)
-        self._send("odom", msgs.Odometry(
-            header=header, child_frame_id=self._base_frame,
-            pose=msgs.PoseWithCovariance(
-                pose=msgs.Pose(position=msgs.Point(x=x, y=y, z=0.0), orientation=rotation),
-                covariance=self._pose_covariance),
-            twist=msgs.TwistWithCovariance(
-                twist=msgs.Twist(linear=msgs.Vector3(x=vx, y=vy, z=0.0), angular=msgs.Vector3(x=0.0, y=0.0, z=wz)),
-                covariance=self._twist_covariance)), wall)
+        rotation = (0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta))
+        self._send_raw("odom", self._encoders["odom"](
+            wall, (x, y, 0.0, *rotation, *self._pose_covariance, vx, vy, 0.0, 0.0, 0.0, wz,
+                   *self._twist_covariance)), wall)
         if "tf" in self.writers:  # odom -> base_link, as diff_drive_controller's enable_odom_tf
-            self._send("tf", msgs.TFMessage(transforms=[msgs.TransformStamped(
-                header=header, child_frame_id=self._base_frame,
-                transform=msgs.Transform(translation=msgs.Vector3(x=x, y=y, z=0.0), rotation=rotation))]), wall)
+            self._send_raw("tf", self._encoders["tf"](wall, (x, y, 0.0), rotation), wall)
 
     def _publish_diagnostics(self, t: float, wall: int, force: bool = False) -> None:
         late = t < self._late_until
