@@ -103,9 +103,13 @@ def test_live_benchmark_equals_the_controller_offline_bit_for_bit(mpo700, config
     echoes = sum(steps[k].measured.steer_angles == outs[k - 1].steer_angles for k in range(1, len(steps)))
     assert echoes > 0.3 * len(steps)
     odom = [s for _, s in peers.received["odom"]]
-    assert len(odom) == len(steps) and odom[-1].header.frame_id == "odom"
+    # odom at publish_rate = 50 Hz: every other 10 ms step, each the pose of its step
+    assert abs(len(odom) - len(steps) / 2) <= 2 and odom[-1].header.frame_id == "odom"
     assert odom[-1].child_frame_id == "base_link" and odom[-1].pose.covariance[0] == 1e-3
-    assert (odom[-1].pose.pose.position.x, odom[-1].pose.pose.position.y) == steps[-1].pose[:2]
+    by_stamp = {s.stamp: s for s in steps}
+    for o in odom[-10:]:
+        step = by_stamp[o.header.stamp.sec * 1_000_000_000 + o.header.stamp.nanosec]
+        assert (o.pose.pose.position.x, o.pose.pose.position.y) == step.pose[:2]
     diag = [s for _, s in peers.received["diagnostics"]]
     assert 3 <= len(diag) and diag[-1].status[0].hardware_id == "mpo700"
 
@@ -452,7 +456,7 @@ def test_best_effort_publishers_and_transient_local_subscribers_match(mpo700):
     finish(node, peers, stop, thread)
     assert sum(s.twist_des == (0.3, 0.0, 0.0) for s in steps) >= 30  # best-effort cmd_vel got in
     assert node.core.counts["joint_states"] > 50  # best-effort joint_states got in
-    assert len(odom) > 50 and odom[-1].pose.pose.position.x > 0.05
+    assert len(odom) > 30 and odom[-1].pose.pose.position.x > 0.05
     assert diag and diag[-1].status[0].name == "swmr: controller"
 
 
@@ -537,7 +541,7 @@ def test_odom_to_base_link_on_tf_as_diff_drive_controller(mpo700, namespace, opt
     if not enabled:
         assert tf == [] and "tf" not in node.writers
         return
-    assert len(tf) == len(odom) > 50
+    assert len(tf) == len(odom) > 30
     for t, o in zip(tf[-20:], odom[-20:]):
         (tr,) = t.transforms
         assert tr.header.frame_id == prefix + "odom" and tr.child_frame_id == prefix + "base_link"
@@ -545,7 +549,9 @@ def test_odom_to_base_link_on_tf_as_diff_drive_controller(mpo700, namespace, opt
         assert (tr.transform.translation.x, tr.transform.translation.y) == (o.pose.pose.position.x,
                                                                             o.pose.pose.position.y)
         assert tr.transform.rotation == o.pose.pose.orientation
-    x, y, theta = steps[-1].pose
+    stamp = tf[-1].transforms[0].header.stamp
+    (step,) = [s for s in steps if s.stamp == stamp.sec * 1_000_000_000 + stamp.nanosec]
+    x, y, theta = step.pose
     assert tf[-1].transforms[0].transform.translation.x == x and abs(x) > 0.05
     assert tf[-1].transforms[0].transform.rotation.z == pytest.approx(math.sin(theta / 2))
 

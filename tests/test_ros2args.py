@@ -81,7 +81,7 @@ def test_every_option_of_swmr_ros2_is_a_parameter():
                "duration": 2.0, "log": "x.mcap", "cmd_vel_timeout": 0.3, "max_sample_size": 4096,
                "steer_joints": ["a", "b"], "drive_joints": "c,d", "steer_accel_max": 5.0, "wheel_radius": 0.1,
                "drive_accel_max": 9.0, "steer_jerk_max": 100.0, "tf_frame_prefix": "~", "ros_distro": "humble",
-               "watchdog_timeout": 0.3}
+               "watchdog_timeout": 0.3, "publish_rate": 20.0}
     for name in params:
         value = samples.get(name, True)  # the flags
         assert name in cli._ros2_defaults(_sub(), [(name, value)]), name

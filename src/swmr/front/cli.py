@@ -557,6 +557,8 @@ def _add_ros2_command(sub) -> None:
     g.add_argument("--base-frame", default="base_link", metavar="FRAME", help="base frame id (default: base_link)")
     g.add_argument("--no-odom-tf", dest="enable_odom_tf", action="store_false",
                    help="publish no odom -> base frame transform on /tf (parameter enable_odom_tf)")
+    g.add_argument("--publish-rate", type=float, default=50.0, metavar="HZ",
+                   help="odom and /tf at most this often, as diff_drive_controller (default: 50; inf: every step)")
     g.add_argument("--tf-frame-prefix", default="~", metavar="PREFIX",
                    help="prefix of both frame ids, as diff_drive_controller: '~' the namespace (default), '' none")
     g.add_argument("--joint-state-timeout", type=_positive_float, default=0.1, metavar="S",
@@ -944,7 +946,7 @@ def cmd_ros2(args) -> int:
         steer_command="velocity" if args.steer_velocity else "position",
         odom_frame=args.odom_frame, base_frame=args.base_frame, enable_odom_tf=args.enable_odom_tf,
         tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro, use_sim_time=args.use_sim_time,
-        watchdog=args.watchdog, watchdog_timeout=args.watchdog_timeout,
+        watchdog=args.watchdog, watchdog_timeout=args.watchdog_timeout, publish_rate=args.publish_rate,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
         localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )

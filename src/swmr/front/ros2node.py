@@ -448,6 +448,9 @@ class NodeConfig:
     odom_frame: str = "odom"
     base_frame: str = "base_link"
     enable_odom_tf: bool = True  # publish odom -> base_link on /tf (tf2_msgs/TFMessage)
+    # odom and /tf at most this often (diff_drive_controller's publish_rate), on the steps;
+    # inf: every step. The joint commands go out every step.
+    publish_rate: float = 50.0  # [Hz]
     # Put before both frame ids (in odom and /tf), as diff_drive_controller: "~" is the
     # namespace ("robot1/" in /robot1, nothing in /), "" no prefix.
     tf_frame_prefix: str = "~"
@@ -498,6 +501,8 @@ class NodeConfig:
             set_(self, "ros_distro", env if env in GID_SIZES else "jazzy")
         elif self.ros_distro not in GID_SIZES:
             raise ConfigError(f"ros_distro = {self.ros_distro!r}: expected one of {', '.join(GID_SIZES)}")
+        if not (isinstance(self.publish_rate, (int, float)) and self.publish_rate > 0):
+            raise ConfigError(f"publish_rate = {self.publish_rate!r}: expected a number > 0 [Hz] (inf: every step)")
         if not (isinstance(self.watchdog_timeout, (int, float)) and 0.01 <= self.watchdog_timeout <= 10.0):
             raise ConfigError(f"watchdog_timeout = {self.watchdog_timeout!r}: expected a number in [0.01, 10] [s]")
         if not (isinstance(self.cmd_vel_timeout, (int, float)) and self.cmd_vel_timeout > 0):
@@ -950,6 +955,7 @@ class Ros2Node:
         self._dds_topics = {msgs.dds_topic(cfg.topics[k]): k for k in types}
         self._remote: dict = {}  # endpoint key -> (role, topic key, type name, qos)
         self._discovery_time = -math.inf
+        self._odom_time = -math.inf
         self._mismatches: tuple[str, ...] = ()
         self.recorder = McapRecorder(log, {cfg.topics[k]: t.ros_type for k, t in types.items()}) if log else None
         self._diag_time, self._diag_condition = -math.inf, None
@@ -1183,7 +1189,9 @@ class Ros2Node:
         step = self.core.step(t, braking=braking, stamp=wall)
         if step is not None:
             self.publish_command(step.command, wall)
-            self._publish_odometry(step, wall)
+            if t - self._odom_time >= 1.0 / self.config.publish_rate - 0.5 * self.core.params.dt:
+                self._odom_time = t
+                self._publish_odometry(step, wall)
         self._publish_diagnostics(t, wall)
         self._heartbeat()
         if step is not None and self.on_step is not None:
