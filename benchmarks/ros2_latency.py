@@ -51,12 +51,13 @@ def node_role(args) -> None:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     # The node's own share of each period: the time in tick (take the samples, step, publish),
     # beside the wait for the next period; and the process's CPU (Cyclone DDS's threads too).
-    tick, own = node.tick, []
+    tick, own, own_cpu = node.tick, [], []
 
     def timed_tick(t, **kw):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         out = tick(t, **kw)
         own.append(time.perf_counter() - t0)
+        own_cpu.append(time.thread_time() - c0)
         return out
 
     node.tick = timed_tick
@@ -65,7 +66,7 @@ def node_role(args) -> None:
     cpu = (time.process_time() - cpu0) / max(time.monotonic() - wall0, 1e-9)
     with open(args.out, "w") as fh:
         json.dump({"links": links, "late_periods": node.late_periods, "steps": node.core.counts["steps"],
-                   "native": node.core.controller.native, "own": own, "cpu": cpu}, fh)
+                   "native": node.core.controller.native, "own": own, "own_cpu": own_cpu, "cpu": cpu}, fh)
 
 
 def percentile(values, q):
@@ -160,7 +161,8 @@ def drive(dt: float, periods: int, domain_id: int) -> dict:
             step_out.append((arrivals[stamp] - stamp) * 1e-9)
     return {"dt": dt, "sent": sent[0], "used": len(total), "late_periods": node["late_periods"],
             "native": node["native"], "total": total, "wait_in": wait_in, "step_out": step_out,
-            "own": node["own"][100:], "cpu": node["cpu"]}  # (the first 100 periods: start-up)
+            "own": node["own"][100:], "own_cpu": node["own_cpu"][100:],  # (the first 100: start-up)
+            "cpu": node["cpu"]}
 
 
 def report(r: dict) -> str:
@@ -169,7 +171,8 @@ def report(r: dict) -> str:
              f"({'compiled core' if r['native'] else 'Python step'}; {r['late_periods']} late periods)"]
     for key, what in (("total", "cmd_vel -> joint command"), ("wait_in", "  cmd_vel -> step (waiting for the period)"),
                       ("step_out", "  step -> joint command received"),
-                      ("own", "the node's own share of a period (its tick)")):
+                      ("own", "the node's own share of a period (its tick)"),
+                      ("own_cpu", "  of which on the CPU (the tick's thread time)")):
         v = r[key]
         if v:
             lines.append(f"  {what:<44} median {statistics.median(v) * ms:7.3f} ms   "
@@ -204,7 +207,7 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump([{k: v for k, v in r.items() if not isinstance(v, list)} | {
                 f"{k}_{q}": (statistics.median(r[k]) if q == "median" else percentile(r[k], 0.99))
-                for k in ("total", "wait_in", "step_out", "own") for q in ("median", "p99") if r[k]}
+                for k in ("total", "wait_in", "step_out", "own", "own_cpu") for q in ("median", "p99") if r[k]}
                 for r in results], fh, indent=2)
 
 

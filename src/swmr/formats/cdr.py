@@ -77,7 +77,26 @@ class _Reader:
         count = self.u32(what)
         if count * 5 > self.end - self.pos:  # each string takes at least 5 bytes
             raise CdrError("truncated", f"{what}: {count} strings declared, {self.end - self.pos} bytes left")
-        return [self.string(what) for _ in range(count)]
+        # One loop with local names (this runs once per joint of every joint_states).
+        buf, pos, end, out = self.buf, self.pos, self.end, []
+        unpack = struct.Struct(self.order + "I").unpack_from
+        try:
+            for _ in range(count):
+                pos += (-(pos - 4)) % 4
+                if pos + 4 > end:
+                    raise CdrError("truncated", f"{what}: a string length at offset {pos - 4}, past the end")
+                (n,) = unpack(buf, pos)
+                pos += 4
+                if n == 0 or pos + n > end:
+                    raise CdrError("string" if n == 0 else "truncated",
+                                   f"{what}: a string of {n} bytes at offset {pos - 4} "
+                                   + ("(a CDR string carries its NUL)" if n == 0 else f"({end - pos} left)"))
+                out.append(buf[pos:pos + n - 1].decode("utf-8"))
+                pos += n
+        except UnicodeDecodeError:
+            raise CdrError("string", f"{what}: not UTF-8") from None
+        self.pos = pos
+        return out
 
     def doubles(self, what: str, count: int | None = None) -> tuple[float, ...]:
         if count is None:

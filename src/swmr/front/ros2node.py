@@ -837,13 +837,19 @@ class McapRecorder:
             self._fh = None
 
 
+_TAKE: list = []  # (ddspy_take, the mask of every sample), once the extra is imported
+
+
 def _take_raw(reader, limit: int) -> list:
     """Up to ``limit`` samples waiting in ``reader``, as (serialized bytes, sample info), none
     decoded (Cyclone DDS's Python take without its deserialization)."""
-    from cyclonedds._clayer import ddspy_take
-    from cyclonedds.core import InstanceState, SampleState, ViewState
+    if not _TAKE:
+        from cyclonedds._clayer import ddspy_take
+        from cyclonedds.core import InstanceState, SampleState, ViewState
 
-    ret = ddspy_take(reader._ref, SampleState.Any | ViewState.Any | InstanceState.Any, limit)
+        _TAKE.extend((ddspy_take, int(SampleState.Any | ViewState.Any | InstanceState.Any)))
+    take, mask = _TAKE
+    ret = take(reader._ref, mask, limit)
     if isinstance(ret, int):
         return []
     return [(data, info) for data, info in ret if info.valid_data]
