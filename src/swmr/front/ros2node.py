@@ -2,8 +2,10 @@
 
 ``swmr ros2`` runs one robot and one controller configuration at the period ``dt`` on a
 monotonic clock, speaking ROS 2 topics through Eclipse Cyclone DDS (``pip install
-"swmr[ros2]"``; no ROS installation needed). Topics (names relative to the namespace, each
-remappable with ``-r NAME:=NEW``, as in ROS 2):
+"swmr[ros2]"``; no ROS installation needed), on the wire as rmw_cyclonedds puts a node there
+(enclave, type hashes, ``ros_discovery_info``: ``ros2 node list`` and ``ros2 topic info -v``
+see it). Topics (names relative to the namespace, each remappable with ``-r NAME:=NEW``, as
+in ROS 2):
 
 =========================  ===============================  ==========================================
 topic                      type                             content
@@ -12,23 +14,29 @@ topic                      type                             content
                                                             TwistStamped with ``stamped=True``
 ``joint_states`` (in)      sensor_msgs/msg/JointState       steer positions, velocities; drive
                                                             velocities; matched by joint name
+``/clock`` (in)            rosgraph_msgs/msg/Clock          with ``use_sim_time=True`` only
 ``swmr/steer_commands``    std_msgs/msg/Float64MultiArray   steer positions beta_ref [rad] (or
                                                             velocities [rad/s]), model order
 ``swmr/drive_commands``    std_msgs/msg/Float64MultiArray   wheel velocities phi_dot_ref [rad/s]
 ``swmr/joint_commands``    sensor_msgs/msg/JointState       commanded positions and velocities
-``odom``                   nav_msgs/msg/Odometry            eq. (6) integrated, covariance set
+``odom``                   nav_msgs/msg/Odometry            eq. (6) integrated, covariance set, at
+                                                            ``publish_rate``
+``/tf``                    tf2_msgs/msg/TFMessage           odom -> base_link, with odom
 ``/diagnostics``           diagnostic_msgs/DiagnosticArray  status flags, at 1 Hz and on change
 =========================  ===============================  ==========================================
 
 The node is a deterministic core (:class:`NodeCore`: samples in, one controller step out, no
 DDS, no clock of its own) inside a timing loop (:class:`Ros2Node`). At each period it takes
-the samples that arrived, and steps the controller with the newest ``cmd_vel`` received since
-the last step (``None`` otherwise: the controller holds it for ``command_timeout``, then
-brakes to rest) and the newest value of every joint (a joint missing, older than
-``joint_state_timeout`` or malformed is NaN: the measurement-fault path). It publishes no
-joint command before the first ``joint_states`` giving every steer position (the controller
-starts from them). Stopping (Ctrl-C, SIGTERM, ``duration``) brakes with a zero twist for at
-most ``brake_time``, publishes a zero command (steer held, every velocity 0) and exits.
+the samples that arrived (as bytes: one larger than ``max_sample_size`` is dropped unread, the
+rest decoded by :mod:`swmr.cdr`'s bounded readers), and steps the controller with the newest
+``cmd_vel`` received since the last step (``None`` otherwise: the controller holds it for
+``command_timeout``, then brakes to rest) and the newest value of every joint (a joint
+missing, older than ``joint_state_timeout`` or malformed is NaN: the measurement-fault path).
+It publishes no joint command before the first ``joint_states`` giving every steer position
+(the controller starts from them). Stopping (Ctrl-C, SIGTERM, ``duration``) brakes with a
+zero twist for at most ``brake_time``, publishes a zero command (steer held, every velocity
+0) and exits; a watchdog process (``watchdog=True``, on in ``swmr ros2``) publishes zero
+velocities if the node dies or stalls instead.
 """
 
 from __future__ import annotations  # no DDS type is declared here (see swmr.ros2msgs)
