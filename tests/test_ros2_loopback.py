@@ -694,3 +694,62 @@ def test_a_clean_exit_leaves_no_watchdog_and_no_extra_command(mpo700):
     assert _watchdog_pids(domain) == []
     n_jc = len(peers.received["joint_commands"])
     assert len(peers.received["drive_commands"]) == n_jc  # no watchdog zeros besides the node's own
+
+
+def test_600_malformed_samples_are_counted_not_600_lines(mpo700):
+    """The CLI node fed 300 joint_states with bad array lengths and 300 byte strings that are
+    no JointState: each kind logged once on stderr, all counted in /diagnostics."""
+    from cyclonedds._clayer import ddspy_write
+
+    domain = kit.next_domain()
+    proc = _cli(["--localhost", "--domain-id", str(domain), "--dt", "0.01", "--brake-time", "0.1"])
+    try:
+        peers = kit.Peers(domain, NodeConfig(domain_id=domain).topics)
+        peers.plant_answer = kit.ideal_answer(mpo700)
+        peers.start()
+        kit.kick(peers, mpo700, [0.0] * 4, lambda: peers.received["joint_commands"], timeout=20)
+        names = list(mpo700.steer_joint_names) + list(mpo700.drive_joint_names)
+        for k in range(300):
+            peers.js.write(kit.msgs.JointState(name=names, position=[1.0], velocity=[]))
+            ddspy_write(peers.js._ref, b"\x00\x01\x00\x00" + bytes([k % 256]) * 9)
+            if k % 20 == 0:
+                time.sleep(0.02)
+        time.sleep(1.5)  # a diagnostics period
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    peers.stop()
+    assert proc.returncode == 130, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) <= 4, err  # the start line, one per kind of problem
+    assert sum("joint_states_malformed" in line for line in lines) == 1
+    values = dict((v.key, v.value) for v in peers.received["diagnostics"][-1][1].status[0].values)
+    # the 600 came in 0.3 s: keep-last 10 a period keeps some 150 of them, each counted
+    assert int(values["joint_states_malformed"]) >= 100
+
+
+@pytest.mark.parametrize("env, seen", [({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}, True),
+                                       ({"ROS_LOCALHOST_ONLY": "1"}, True),
+                                       ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}, False)])
+def test_ros_discovery_range_as_rmw_cyclonedds(mpo700, env, seen):
+    """Started without --localhost: LOCALHOST (or ROS_LOCALHOST_ONLY=1) finds peers on this
+    machine by unicast; OFF finds none."""
+    domain = kit.next_domain()
+    proc = _cli(["--domain-id", str(domain), "--dt", "0.01", "--duration", "6", "--brake-time", "0.1"],
+                env={k: v for k, v in os.environ.items() if not k.startswith(("ROS_", "CYCLONEDDS"))} | env)
+    try:
+        peers = kit.Peers(domain, NodeConfig(domain_id=domain).topics)
+        peers.plant_answer = kit.ideal_answer(mpo700)
+        peers.start()
+        try:
+            kit.kick(peers, mpo700, [0.0] * 4, lambda: peers.received["joint_commands"], timeout=4)
+            found = True
+        except TimeoutError:
+            found = False
+    finally:
+        proc.kill()
+        proc.communicate(timeout=20)
+    peers.stop()
+    assert found == seen
