@@ -1352,7 +1352,7 @@ def _watchdog_main(spec_json: str) -> int:
             domain = Domain(spec["domain_id"], xml)
         except DDSException:
             pass
-    participant = DomainParticipant(spec["domain_id"])
+    participant = DomainParticipant(spec["domain_id"], qos=Qos(Policy.Userdata(data=f"enclave={ENCLAVE};".encode())))
     qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
               Policy.History.KeepLast(spec["qos_depth"]), Policy.Durability.Volatile,
               Policy.DataRepresentation(use_cdrv0_representation=True))
