@@ -753,3 +753,34 @@ def test_ros_discovery_range_as_rmw_cyclonedds(mpo700, env, seen):
         proc.communicate(timeout=20)
     peers.stop()
     assert found == seen
+
+
+def test_a_transient_local_subscriber_of_a_command_topic_is_reported(mpo700, caplog):
+    """A subscriber asking transient local of swmr/drive_commands (volatile: a late joiner
+    gets no old command) cannot match: logged once, named in /diagnostics (WARN)."""
+    from cyclonedds.sub import DataReader
+
+    params = swmr.ControllerParams(dt=0.01)
+    with caplog.at_level("WARNING", logger="swmr.ros2"):
+        node, peers, steps, stop, thread = start_node(mpo700, params)
+        p = peers.participant
+        latched = _qos(True, True)
+        monitor = DataReader(p, Topic(p, "rt/swmr/drive_commands", kit.msgs.Float64MultiArray,
+                                      qos=kit.qos(100_000)), qos=latched)
+        time.sleep(1.5)
+        assert monitor.take(10) == []  # it never matched
+        finish(node, peers, stop, thread)
+    messages = [s.status[0].message for _, s in peers.received["diagnostics"]]
+    assert any("/swmr/drive_commands: a subscriber asks for TransientLocal durability" in m for m in messages)
+    assert sum("TransientLocal" in r.getMessage() for r in caplog.records) == 1
+
+
+def test_test_domains_are_not_shared_between_processes():
+    """Another process starting from the very domain this one took next gets other ones."""
+    mine = [kit.next_domain() for _ in range(5)]
+    code = ("import itertools, sys; sys.path.insert(0, 'tests'); import ros2kit; "
+            f"ros2kit._CANDIDATES = itertools.count({mine[0] - 1}); "
+            "print(' '.join(str(ros2kit.next_domain()) for _ in range(5)))")
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    theirs = set(map(int, other.stdout.split()))
+    assert len(theirs) == 5 and not set(mine) & theirs, (mine, theirs)
