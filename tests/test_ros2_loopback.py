@@ -645,14 +645,20 @@ def test_sigkill_stops_the_wheels_within_half_a_second(mpo700, watchdog, stall):
             time.sleep(0.02)
         else:
             raise AssertionError("the node did not drive")
-        killed = time.monotonic()
+        killed, killed_wall = time.monotonic(), time.time_ns()
         proc.send_signal(signal.SIGSTOP if stall else signal.SIGKILL)
-        stopped = None
-        while time.monotonic() < killed + 1.5 and stopped is None:
+        if not stall:
+            proc.wait(timeout=10)
+        exited_wall = time.time_ns()  # the kernel has torn the node down (its pipe closed on the way)
+        stopped = received = None
+        while time.monotonic() < killed + 3.0 and stopped is None:
             peers.drain()
             for when, s in peers.received["drive_commands"]:
                 if when >= killed and tuple(s.data) == (0.0,) * 4:
-                    stopped = when - killed
+                    # when the watchdog wrote it (its DDS source timestamp), and when it was read here
+                    stopped = (s.sample_info.source_timestamp - killed_wall) * 1e-9
+                    after_exit = (s.sample_info.source_timestamp - exited_wall) * 1e-9
+                    received = when - killed
                     break
             time.sleep(0.01)
         if stall:  # the node goes on: its commands replace the watchdog's zeros
@@ -667,11 +673,17 @@ def test_sigkill_stops_the_wheels_within_half_a_second(mpo700, watchdog, stall):
         proc.kill()
         proc.communicate(timeout=20)
     peers.stop()
-    print(f"watchdog={watchdog} stall={stall}: zero drive command {stopped} s after the signal")
+    print(f"watchdog={watchdog} stall={stall}: zero drive command written {stopped} s after the signal "
+          f"({after_exit if stopped is not None else None} s after the node's exit), read here after {received} s")
+    # The bound is on the watchdog's write (what a controller then receives as fast as any
+    # command); reading it here on a loaded machine may take longer. Measured: 12 ms after the
+    # SIGKILL on an idle machine, 21 ms niced with a load average of 4 on 2 cores.
     if stall:
         assert stopped is not None and stopped <= 0.25 + 0.25, stopped  # watchdog_timeout + 0.25 s
+        assert received <= 1.5
     elif watchdog:
         assert stopped is not None and stopped <= 0.5, stopped
+        assert received <= 1.5
         time.sleep(1.0)
         assert _watchdog_pids(domain) == []  # it ended by itself
     else:

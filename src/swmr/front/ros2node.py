@@ -908,6 +908,11 @@ class Ros2Node:
         self.msgs = msgs
         self.config = cfg = config or NodeConfig()
         self.core = NodeCore(model, params, cfg, backend=backend)
+        self._watchdog_fd: int | None = None
+        self._watchdog_ready: int | None = None
+        self.watchdog: "subprocess.Popen | None" = None
+        if cfg.watchdog:  # first: it imports and starts while this node does
+            self._start_watchdog()
         self.on_step = on_step
         self.late_periods = 0
         self._late_until = -math.inf
@@ -959,10 +964,8 @@ class Ros2Node:
         self.writers = {k: DataWriter(self.participant, topics[k], qos=endpoint_qos(k))
                         for k in types if k not in self.readers}
         self._join_graph()
-        self._watchdog_fd: int | None = None
-        self.watchdog: "subprocess.Popen | None" = None
         if cfg.watchdog:
-            self._start_watchdog()
+            self._await_watchdog()
         # Discovery: the endpoints of other participants on the node's topics (mismatches).
         self._builtin = {"writer": BuiltinDataReader(self.participant, BuiltinTopicDcpsPublication),
                          "reader": BuiltinDataReader(self.participant, BuiltinTopicDcpsSubscription)}
@@ -1300,14 +1303,35 @@ class Ros2Node:
         cfg = self.config
         read, write = os.pipe()
         os.set_blocking(write, False)
-        spec = {"fd": read, "domain_id": cfg.domain_id, "localhost": cfg.localhost, "timeout": cfg.watchdog_timeout,
+        ready_read, ready_write = os.pipe()
+        spec = {"fd": read, "ready_fd": ready_write, "domain_id": cfg.domain_id, "localhost": cfg.localhost, "timeout": cfg.watchdog_timeout,
                 "qos_depth": cfg.qos_depth, "wheels": self.core.model.num_wheels,
                 "topics": {k: cfg.topics[k] for k in self._watchdog_keys()}}
         code = "import sys; from swmr.front.ros2node import _watchdog_main; sys.exit(_watchdog_main(sys.argv[1]))"
-        self.watchdog = subprocess.Popen([sys.executable, "-c", code, json.dumps(spec)], pass_fds=(read,),
-                                         stdin=subprocess.DEVNULL, start_new_session=True)
+        self.watchdog = subprocess.Popen([sys.executable, "-c", code, json.dumps(spec)],
+                                         pass_fds=(read, ready_write), stdin=subprocess.DEVNULL,
+                                         start_new_session=True)
         os.close(read)
+        os.close(ready_write)
         self._watchdog_fd = write
+        self._watchdog_ready = ready_read
+
+    def _await_watchdog(self, timeout: float = 20.0) -> bool:
+        """Wait until the watchdog has its DDS writers (it imports and starts beside the node):
+        from the node's first period on, its death is covered."""
+        import select
+
+        fd, self._watchdog_ready = self._watchdog_ready, None
+        if fd is None:
+            return True
+        try:
+            ready, _, _ = select.select([fd], [], [], timeout)
+            ok = bool(ready) and os.read(fd, 1) == b"R"
+        finally:
+            os.close(fd)
+        if not ok:
+            _log.warning("the watchdog did not start within %g s: the node runs without it", timeout)
+        return ok
 
     def _watchdog_keys(self) -> tuple[str, ...]:
         return ("drive_commands", "steer_commands") if self.config.steer_command == "velocity" else ("drive_commands",)
@@ -1361,6 +1385,8 @@ def _watchdog_main(spec_json: str) -> int:
                           qos=Qos(*qos, Policy.Userdata(data=msgs.user_data(kind.ros_type))))
                for name in spec["topics"].values()]
     n = spec["wheels"]
+    os.write(spec["ready_fd"], b"R")
+    os.close(spec["ready_fd"])
     zero = kind(layout=msgs.MultiArrayLayout(dim=[msgs.MultiArrayDimension(label="wheels", size=n, stride=n)],
                                              data_offset=0), data=[0.0] * n)
 
