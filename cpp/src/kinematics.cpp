@@ -146,6 +146,10 @@ Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist
           p[2] + dt * (a[2] + gain * (c[2] - m[2]))};
 }
 
+double twist_speed(const Vec3& twist, double length) noexcept {
+  return pymath::py_max(pymath::py_hypot(twist[0], twist[1]), length * std::fabs(twist[2]));
+}
+
 std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
                                              const Vec3& twist_des, double share,
                                              double length) noexcept {
@@ -164,6 +168,21 @@ std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3&
     out[k] = y;
   }
   return {out, held};
+}
+
+Vec3 pull_to_band(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des, double share,
+                  double length, double pull) noexcept {
+  const double allowed = (1.0 + share) * twist_speed(twist_des, length);
+  const double speed = twist_speed(twist, length);
+  if (!(speed > allowed)) return twist;
+  const double target = pymath::py_max(allowed, twist_speed(twist_prev, length) - pull);
+  if (!(target < speed)) return twist;
+  const double k = target / speed;
+  return Vec3{k * twist[0], k * twist[1], k * twist[2]};
+}
+
+bool stall_judged(const Vec3& twist_des, double length) noexcept {
+  return twist_speed(twist_des, length) >= STALL_SPEED_MIN;
 }
 
 }  // namespace kinematics

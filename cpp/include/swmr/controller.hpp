@@ -48,8 +48,8 @@ struct ControllerState {
 struct Measurement {
   enum class Kind { given, malformed, from_state } kind = Kind::from_state;
   const double* steer_angles = nullptr;  // N each when given
-  const double* steer_rates = nullptr;
-  const double* drive_rates = nullptr;
+  const double* steer_rates = nullptr;   // nullptr: not measured (the commanded rates are used)
+  const double* drive_rates = nullptr;   // nullptr: not measured (the commanded rates are used)
 };
 
 /// The commands of one step and the intermediate quantities of Fig. 2 (swmr.StepOutput, field
@@ -74,6 +74,8 @@ using StepResult = StepOutput;
 struct EnforcedLimits {
   limits::SteerLimits steer;
   bool drive_limited;
+  double drive_accel_max;  // the enforced drive acceleration limit [rad/s^2] (inf: none)
+  double stop_decel;       // a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
   const limits::RangeLimit* stops() const noexcept;  // the enforced steer stops, or nullptr
   double steer_jerk_max() const noexcept;  // the enforced steer-jerk limit (inf: none)
   bool steer_narrowed() const noexcept;    // eq. (12) is narrowed by another limit
@@ -145,7 +147,7 @@ class Controller {
   std::vector<icr::HipDistance> near_;
   std::unique_ptr<bool[]> unwind_has_, toward_valid_, proj_valid_;  // N each (no vector<bool>)
   std::vector<double> unwind_target_;
-  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, aim_angles_;
+  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, rolling_, aim_angles_;
   std::vector<double> proj_angles_;  // eq. (13)'s angles toward a sphere point (proj_valid_)
   std::vector<Point> origin_hips_;
   std::vector<Vec3> f_rows_, g_rows_, g_proj_;

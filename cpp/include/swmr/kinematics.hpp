@@ -68,6 +68,18 @@ Vec3 twist_init(const Vec3& twist_prev, const Vec3& twist_des, const Vec3& twist
 std::pair<Vec3, bool> bound_twist_correction(const Vec3& twist_init, const Vec3& twist_prev,
                                              const Vec3& twist_des, double share,
                                              double length) noexcept;
+/// A twist faster than (1 + share) |xi_dot*| scaled down toward it by at least `pull` [m/s] a
+/// period below the previous twist's speed (kinematics.pull_to_band).
+Vec3 pull_to_band(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des, double share,
+                  double length, double pull) noexcept;
+
+/// The speed measure max(|v|, L |theta_dot|) [m/s] (kinematics.twist_speed).
+double twist_speed(const Vec3& twist, double length) noexcept;
+
+inline constexpr double CREEP_SHARE = 1e-6;  // of the command's speed: a braking base's creep
+inline constexpr double STALL_SPEED_MIN = 0.05;  // [m/s] slower commands are not judged
+/// Whether a bounded eq. (15) correction counts toward TWIST_STALLED (kinematics.stall_judged).
+bool stall_judged(const Vec3& twist_des, double length) noexcept;
 
 }  // namespace kinematics
 }  // namespace swmr

@@ -177,6 +177,12 @@ def twist_init(
     )
 
 
+def twist_speed(twist: Sequence[float], length: float) -> float:
+    """The speed measure of a twist [m/s]: max(|v|, L |theta_dot|) (the fastest a point at
+    distance L from the base origin moves, within a factor 2)."""
+    return max(math.hypot(twist[0], twist[1]), length * abs(twist[2]))
+
+
 def bound_twist_correction(
     twist_init: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float
 ) -> tuple[Vec3, bool]:
@@ -196,6 +202,41 @@ def bound_twist_correction(
         held = held or y != x
         out.append(y)
     return (out[0], out[1], out[2]), held
+
+
+def pull_to_band(
+    twist: Vec3, twist_prev: Vec3, twist_des: Vec3, share: float, length: float, pull: float
+) -> Vec3:
+    """A twist faster than the command by more than the correction band (beyond the paper):
+    scaled down uniformly (ICR kept) toward (1 + ``share``) |xi_dot*| (the speed measure
+    :func:`twist_speed`) by at least ``pull`` [m/s] a period below the previous twist's speed
+    (the drive deceleration), so a measurement that under-reads cannot hold the command there
+    (:func:`bound_twist_correction` holds it at the band's edge, not beyond)."""
+    allowed = (1.0 + share) * twist_speed(twist_des, length)
+    speed = twist_speed(twist, length)
+    if not speed > allowed:
+        return twist
+    target = max(allowed, twist_speed(twist_prev, length) - pull)
+    if not target < speed:
+        return twist
+    k = target / speed
+    return (k * twist[0], k * twist[1], k * twist[2])
+
+
+# A base braking while its wheels turn (the step's direction rule) keeps at least this share of
+# the command's speed along its ICR: its drive direction stays defined until the wheels have
+# turned (1e-6 of 1 m/s is 1 um/s).
+CREEP_SHARE = 1e-6
+
+# [m/s] a command slower than this (max(|v*|, L |theta_dot*|)) is not judged for a stall: its
+# miss is within ordinary sensor noise.
+STALL_SPEED_MIN = 0.05
+
+
+def stall_judged(twist_des: Vec3, length: float) -> bool:
+    """Whether a bounded eq. (15) correction counts toward ``TWIST_STALLED``: only for a
+    command of at least :data:`STALL_SPEED_MIN` (never at a zero command, never on noise)."""
+    return twist_speed(twist_des, length) >= STALL_SPEED_MIN
 
 
 def no_skid_steer_angles(

@@ -619,6 +619,99 @@ class LimitedDrives(NamedTuple):
     clamped: bool  # no uniform scale sufficed: some drive was clamped (no-skid broken)
 
 
+STOP_DECEL_DEFAULT = 9.81  # [m/s^2] a zero command's braking at the contact (1 g) without drive_accel_max
+STOP_SPEED = 1e-3  # [m/s] eq. (15)'s decay stops a wheel slower than this (no drive limits)
+
+
+def stop_deceleration(model) -> float:
+    """The drive deceleration [rad/s^2] a zero command brakes at with the drive limits
+    enforced: the model's ``drive_accel_max``, or :data:`STOP_DECEL_DEFAULT` at the contact
+    (/ r_w) where it has none."""
+    if model.drive_accel_max != math.inf:
+        return model.drive_accel_max
+    return STOP_DECEL_DEFAULT / model.wheel_radius
+
+
+def rolling_rates(
+    drive_rates: Sequence[float], steer_rates: Sequence[float], steer_offset: float,
+    wheel_radius: float,
+) -> list[float]:
+    """phi_dot_i - d beta_dot_i / r_w [rad/s]: the part of eq. (5) that scales with the base
+    twist (the rest turns the wheel with its own steering, the steer offset's coupling)."""
+    return [p - steer_offset * b / wheel_radius for p, b in zip(drive_rates, steer_rates)]
+
+
+def cap_rolling_rates(
+    drive_rates: Sequence[float], steer_rates: Sequence[float], twist: tuple[float, float, float],
+    cap: float, *, steer_offset: float, wheel_radius: float,
+) -> tuple[tuple[float, float, float], list[float], bool]:
+    """(twist, drive rates, scaled): the twist scaled down uniformly, ICR kept, so that no
+    wheel's rolling rate (:func:`rolling_rates`) exceeds ``cap`` [rad/s]."""
+    free = rolling_rates(drive_rates, steer_rates, steer_offset, wheel_radius)
+    peak = 0.0
+    for f in free:
+        a = abs(f)
+        if a > peak:
+            peak = a
+    if peak <= cap:
+        return twist, list(drive_rates), False
+    k = cap / peak
+    drives = [k * f + steer_offset * b / wheel_radius for f, b in zip(free, steer_rates)]
+    return (k * twist[0], k * twist[1], k * twist[2]), drives, True
+
+
+def stop_rate_cap(
+    prev_rolling_rates: Sequence[float], *, decel: float, decay: float, dt: float,
+    wheel_radius: float,
+) -> float:
+    """The largest rolling rate (:func:`rolling_rates`) [rad/s] a zero command allows this
+    period (beyond the paper): whatever the measurements, the wheels' rolling peak falls every
+    period, so they stop and stay stopped (a steering wheel with a steer offset still turns
+    with its steering, without scrubbing, until the steering is at rest too).
+
+    With ``decel`` > 0 (the drive limits enforced) the previous peak less ``decel`` t_s:
+    every drive reaches 0 within peak / decel + one period, braking at that limit. With
+    ``decel`` = 0 (the paper's configuration) the previous peak times 1 - ``decay`` t_s (eq.
+    15 with K_p = 2 ``decay`` stops the base faster than that, so the guard leaves it alone),
+    and 0 below :data:`STOP_SPEED`."""
+    peak = 0.0
+    for p in prev_rolling_rates:
+        a = abs(p)
+        if a > peak:
+            peak = a
+    if not peak < math.inf:  # a state that is not ours: stop now
+        return 0.0
+    if decel > 0.0:
+        return max(0.0, peak - decel * dt)
+    cap = peak * max(0.0, 1.0 - decay * dt)
+    return cap if cap * wheel_radius >= STOP_SPEED else 0.0
+
+
+def braking_twist(
+    twist_prev: tuple[float, float, float], prev_rolling_rates: Sequence[float], decel: float,
+    dt: float, *, creep: float = 0.0, length: float = 1.0,
+) -> tuple[float, float, float]:
+    """A zero command's twist with the drive limits enforced (beyond the paper, in place of
+    eq. 15): the previous twist scaled down so that the fastest rolling wheel slows by
+    ``decel`` t_s (:func:`stop_rate_cap`) and every other by less: the base brakes along its
+    ICR at the drive deceleration limit, whatever the measurements say. ``decel`` = 0: at
+    once. With ``creep`` > 0 [m/s] it keeps at least that speed (the speed measure
+    max(|v|, L |theta_dot|), L = ``length``) along the previous twist."""
+    peak = 0.0
+    for p in prev_rolling_rates:
+        a = abs(p)
+        if a > peak:
+            peak = a
+    k = 1.0 - decel * dt / peak if decel > 0.0 and 0.0 < peak < math.inf else 0.0
+    if creep > 0.0:
+        speed = max(math.hypot(twist_prev[0], twist_prev[1]), length * abs(twist_prev[2]))
+        if speed > 0.0 and k * speed < creep:
+            k = creep / speed
+    if k <= 0.0:
+        return (0.0, 0.0, 0.0)
+    return (k * twist_prev[0], k * twist_prev[1], k * twist_prev[2])
+
+
 def limit_drive_rates(
     drive_rates: Sequence[float],
     steer_rates: Sequence[float],
@@ -652,7 +745,7 @@ def limit_drive_rates(
         s = drive_scale(free, coupled, prev, rate_max, accel_max, dt)
     if s == 1.0:
         return LimitedDrives(twist, list(drive_rates), False, False)
-    scaled, clamped = s is not None, s is None
+    scaled, clamped = s is not None, False
     if s is None:
         s = drive_scale(free, coupled, prev, rate_max, math.inf, dt) or 0.0
     twist = (twist[0] * s, twist[1] * s, twist[2] * s)
