@@ -23,7 +23,7 @@ LAYERS = ["core", "formats", "simulation", "front"]
 ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots",
          "kinematics", "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
          "controller",  # core
-         "bounds", "cdr", "log", "urdf", "io", "rosio", "ros2msgs",  # formats
+         "bounds", "cdr", "log", "joints", "urdf", "io", "rosio", "ros2msgs",  # formats
          "baselines", "trajectories", "mjsim", "plants", "sensors", "sim", "metrics",  # simulation
          "compare", "sweep", "ros2node", "plots", "frc", "cli"]  # front
 PATHS = {p.stem: p for layer in LAYERS for p in (SRC / layer).glob("*.py") if p.stem != "__init__"}

@@ -50,7 +50,9 @@ def _edit(tmp_path, old, new, count=1):
     ('<origin xyz="0 -0.045 0" rpy="0 0 0"/>', '<origin xyz="0.03 -0.045 0" rpy="0 0 0"/>', "caster trail"),
     ('<cylinder radius="0.09" length="0.04"/></geometry></collision>',
      '<cylinder radius="0.1" length="0.04"/></geometry></collision>', "different wheel radius"),
-    ('<origin xyz="0.24 0.19 0.09" rpy="0 0 0"/>', '<origin xyz="0.24 0.19 0.09" rpy="0 0 0.5"/>', "rotated"),
+    ('rpy="0 0 0"/><axis xyz="0 1 0"/>', 'rpy="0 0 0"/><axis xyz="0 1 0.01"/>', "from horizontal"),
+    ('<origin xyz="0.24 0.19 0.09" rpy="0 0 0"/>', '<origin xyz="0.24 0.19 0.09" rpy="0.001 0 0"/>',
+     r"0\.001 rad from vertical.*tolerance 0\.0001 rad"),
 ])
 def test_urdf_that_is_not_a_steerable_base_is_rejected(tmp_path, old, new, match):
     with pytest.raises(swmr.ConfigError, match=match):

@@ -29,6 +29,7 @@ from .core.controller import (
 )
 from .core.errors import ConfigError, MissingDependencyError, SwmrError, UnknownFieldError
 from .formats.io import load_robot, save_robot
+from .formats.joints import JointMap
 from .simulation.metrics import compute_metrics
 from .core.model import RobotModel
 from .simulation.sensors import SensedPlant, SensorModel
@@ -46,7 +47,7 @@ _LAYERS = {
              "icr", "qp", "braking", "projective", "limits", "guards", "wedges", "native",
              "controller"),
     "simulation": ("plants", "sensors", "mjsim", "trajectories", "sim", "metrics", "baselines"),
-    "formats": ("bounds", "cdr", "log", "io", "urdf", "rosio", "ros2msgs"),
+    "formats": ("bounds", "cdr", "log", "joints", "io", "urdf", "rosio", "ros2msgs"),
     "front": ("cli", "compare", "sweep", "plots", "frc", "ros2node"),
 }
 _HOME = {name: f"{__name__}.{layer}.{name}" for layer, names in _LAYERS.items() for name in names}
@@ -80,9 +81,8 @@ if not any(type(f).__name__ == "_ShortNames" for f in _sys.meta_path):
     _sys.meta_path.insert(0, _ShortNames())
 # The modules loaded so far are under their short names at once (as attributes too); the
 # others, e.g. swmr.baselines, swmr.compare, swmr.frc (wpimath), swmr.mjsim (MuJoCo),
-# swmr.plots (matplotlib), swmr.rosio (mcap / rosbags), swmr.sweep (Dask), swmr.urdf
-# (yourdfpy), load on first attribute access (PEP 562) or import, so `import swmr` stays light
-# and loads no optional extra.
+# swmr.plots (matplotlib), swmr.rosio (mcap / rosbags), swmr.sweep (Dask), load on first
+# attribute access (PEP 562) or import, so `import swmr` stays light and loads no optional extra.
 for _name, _home in _HOME.items():
     if _home in _sys.modules:
         _sys.modules.setdefault(f"{__name__}.{_name}", _sys.modules[_home])
@@ -105,6 +105,7 @@ __all__ = [
     "ControllerParams",
     "ControllerState",
     "IdealPlant",
+    "JointMap",
     "JointState",
     "MissingDependencyError",
     "UnknownFieldError",

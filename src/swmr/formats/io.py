@@ -12,6 +12,7 @@ import dataclasses
 from ..core.params import ControllerParams, field_comment
 from ..core.errors import ConfigError
 from ..core.model import RobotModel
+from .joints import JointMap
 from .bounds import TOML_BYTES_MAX, TOML_DEPTH_MAX, check_wheel_count, nesting_depth
 
 
@@ -59,21 +60,28 @@ def load_robot(
     wheel_radius: float | None = None,
     drive_accel_max: float = math.inf,
     steer_jerk_max: float = math.inf,
-) -> RobotModel:
+    with_joint_map: bool = False,
+) -> RobotModel | tuple[RobotModel, JointMap]:
     """Read a robot model from a TOML file (keys as in :meth:`RobotModel.to_dict`) or a URDF.
 
     TOML: a top-level ``[robot]`` table is also accepted; unknown keys are rejected with a
-    "did you mean" suggestion. URDF (``.urdf``, the ``urdf`` extra): name the steer and drive
-    joints, one per wheel in order, and give ``steer_accel_max`` (URDF has no acceleration
-    limits); see :func:`swmr.urdf.load_urdf`.
+    "did you mean" suggestion; a ``[joints]`` table (``steer_signs``, ``steer_offsets`` [rad],
+    ``drive_signs``, one per wheel) gives the joints' convention. URDF (``.urdf``, parsed
+    without the mesh stack): name the steer and drive joints, one per wheel in order, and give
+    ``steer_accel_max`` (URDF has no acceleration limits); the joints' signs and zero offsets
+    are derived from its geometry; see :mod:`swmr.urdf`.
+
+    With ``with_joint_map=True`` the result is ``(model, joint_map)``, the
+    :class:`~swmr.formats.joints.JointMap` relating the robot's joint values to the model's
+    (identity where the file gives none); a ROS 2 node or driver maps joint values through it.
     """
     path = Path(path)
     if path.suffix.lower() == ".xacro":
         raise ConfigError(f"{path}: expand xacro first (`xacro {path.name} > robot.urdf`)")
     if path.suffix.lower() == ".urdf":
-        from .urdf import load_urdf
+        from .urdf import load_urdf_joints
 
-        return load_urdf(
+        model, jmap = load_urdf_joints(
             path,
             steer_joints=steer_joints or (),
             drive_joints=drive_joints or (),
@@ -82,13 +90,22 @@ def load_robot(
             drive_accel_max=drive_accel_max,
             steer_jerk_max=steer_jerk_max,
         )
+        return (model, jmap) if with_joint_map else model
     data = read_toml(path, "robot file")
+    joints = data.pop("joints", None)
     if set(data) == {"robot"} and isinstance(data["robot"], dict):
-        data = data["robot"]
+        data = dict(data["robot"])
+        if "joints" in data:
+            if joints is not None:
+                raise ConfigError(f"{path}: both [joints] and [robot.joints]: give one")
+            joints = data.pop("joints")
     hips = data.get("hip_positions")
     if isinstance(hips, list):
         check_wheel_count(len(hips), str(path))
-    return RobotModel.from_dict(data, source=str(path))
+    model = RobotModel.from_dict(data, source=str(path))
+    jmap = (JointMap.identity(model.num_wheels) if joints is None
+            else JointMap.from_dict(joints, model.num_wheels, source=str(path)))
+    return (model, jmap) if with_joint_map else model
 
 
 def _toml_value(v) -> str:
@@ -121,12 +138,17 @@ _UNITS = {
 }
 
 
-def robot_to_toml(model: RobotModel) -> str:
-    """TOML text of a robot model, with units as comments."""
+def robot_to_toml(model: RobotModel, joints: JointMap | None = None) -> str:
+    """TOML text of a robot model, with units as comments; ``joints`` (unless None or the
+    identity) as a ``[joints]`` table."""
     lines = [f"# swmr robot model '{model.name}'"]
     for k, v in model.to_dict().items():
         unit = _UNITS.get(k)
         lines.append(f"{k} = {_toml_value(v)}" + (f"  # {unit}" if unit else ""))
+    if joints is not None and not joints.is_identity:
+        lines += ["", "# joint = sign * model value (+ offset for steer positions), per wheel",
+                  "[joints]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in joints.to_dict().items()]
     return "\n".join(lines) + "\n"
 
 

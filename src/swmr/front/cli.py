@@ -162,7 +162,7 @@ def _split(text):
     return [x.strip() for x in text.split(",") if x.strip()] if text else None
 
 
-def _model_from(path: str, args):
+def _model_from(path: str, args, *, with_joint_map: bool = False):
     limits = {k: getattr(args, k) for k in ("drive_accel_max", "steer_jerk_max")
               if getattr(args, k, None) is not None}
     return load_robot(
@@ -171,6 +171,7 @@ def _model_from(path: str, args):
         drive_joints=_split(getattr(args, "drive_joints", None)),
         steer_accel_max=getattr(args, "steer_accel_max", None),
         wheel_radius=getattr(args, "wheel_radius", None),
+        with_joint_map=with_joint_map,
         **limits,
     )
 
@@ -1003,7 +1004,8 @@ def cmd_ros2(args) -> int:
     if args.robot not in PRESETS and not Path(args.robot).exists():
         raise ConfigError(f"--robot {args.robot!r}: neither a preset ({', '.join(sorted(PRESETS))}) "
                           "nor an existing robot file (.toml or .urdf)")
-    model = PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args)
+    model, joints = ((PRESETS[args.robot](), None) if args.robot in PRESETS
+                     else _model_from(args.robot, args, with_joint_map=True))
     params = _params(args)
     config = NodeConfig(
         namespace=args.namespace, remap=tuple(args.remap) + tuple(getattr(args, "ros_remap", ())),
@@ -1034,7 +1036,7 @@ def cmd_ros2(args) -> int:
             print(f"swmr ros2: {model.name}, config {args.config}, dt {params.dt} s, domain "
                   f"{config.domain_id}; topics: {topics}; Ctrl-C to stop", file=sys.stderr)
 
-    return serve(model, params, config, duration=args.duration, log=args.log, on_ready=ready)
+    return serve(model, params, config, duration=args.duration, log=args.log, on_ready=ready, joints=joints)
 
 
 def cmd_export_mjcf(args) -> int:
@@ -1098,9 +1100,9 @@ def cmd_robot_export(args) -> int:
 
 
 def cmd_robot_check(args) -> int:
-    model = _model_from(args.file, args)
-    if args.toml:
-        sys.stdout.write(robot_to_toml(model))
+    model, joints = _model_from(args.file, args, with_joint_map=True)
+    if args.toml:  # with the [joints] table when the joints are not as the model's
+        sys.stdout.write(robot_to_toml(model, joints))
         return EXIT_OK
     # Strict JSON: a limit the robot does not have (inf) is omitted, as in the TOML file, so
     # RobotModel.from_dict(d without "min_hip_distance") gives the model back.

@@ -59,6 +59,7 @@ from ..core.geometry import integrate_pose_se2
 from ..core.model import RobotModel
 from ..core.params import ControllerParams
 from ..core.types import JointState, Status, StepOutput
+from ..formats.joints import JointMap
 
 # Topic key -> default name (ROS 2: relative names are resolved in the node's namespace).
 DEFAULT_TOPICS = {
@@ -602,11 +603,16 @@ class NodeCore:
     """
 
     def __init__(self, model: RobotModel, params: ControllerParams, config: NodeConfig | None = None,
-                 *, backend: str = "auto") -> None:
+                 *, backend: str = "auto", joints: JointMap | None = None) -> None:
         self.model, self.params = model, params
         self.config = config or NodeConfig()
         self.controller = Controller(model, params, backend=backend)
         n = model.num_wheels
+        if joints is not None and joints.num_wheels != n:
+            raise ConfigError(f"joints: a JointMap of {joints.num_wheels} wheels for a model of {n}")
+        # The joints' signs and zero offsets (joint_states in, commands out); the steps, the
+        # controller and NodeStep are in the model's convention.
+        self.joints = joints if joints is not None and not joints.is_identity else None
         index = {}
         for i, name in enumerate(model.steer_joint_names):
             index.setdefault(name, []).append(("steer", i))
@@ -690,12 +696,18 @@ class NodeCore:
                 continue
             seen.add(name)
             matched = True
+            jm = self.joints
             for kind, i in self._index[name]:
-                targets = ((self._steer_pos[i], pos), (self._steer_vel[i], vel)) if kind == "steer" \
-                    else ((self._drive_pos[i], pos), (self._drive_vel[i], vel))
-                for joint, values in targets:
+                if kind == "steer":
+                    targets = ((self._steer_pos[i], pos, jm and jm.steer_angle_to_model),
+                               (self._steer_vel[i], vel, jm and jm.steer_rate_to_model))
+                else:
+                    targets = ((self._drive_pos[i], pos, jm and jm.drive_to_model),
+                               (self._drive_vel[i], vel, jm and jm.drive_to_model))
+                for joint, values, to_model in targets:
                     if values:
-                        joint.value, joint.time = float(values[j]), t
+                        v = float(values[j])
+                        joint.value, joint.time = (to_model(i, v) if to_model else v), t
         if not matched:
             self.counts["joint_states_foreign"] += 1  # another robot's or an arm's: not a problem
 
@@ -753,6 +765,13 @@ class NodeCore:
             return True
         c = self.last.command
         return all(abs(r) < AT_REST for r in c.steer_rates + c.drive_rates)
+
+    def joint_command(self, command: Command) -> Command:
+        """A model-convention command in the joints' convention (their signs and zero offsets;
+        the same command when the joints are as the model's)."""
+        if self.joints is None:
+            return command
+        return Command(*self.joints.command_to_joint(*command))
 
     def zero_command(self) -> Command:
         """Every velocity zero, the steer positions held where last commanded (or measured)."""
@@ -893,7 +912,7 @@ class Ros2Node:
 
     def __init__(self, model: RobotModel, params: ControllerParams, config: NodeConfig | None = None,
                  *, log: str | Path | None = None, on_step: Callable[[NodeStep], None] | None = None,
-                 backend: str = "auto") -> None:
+                 backend: str = "auto", joints: JointMap | None = None) -> None:
         require("cyclonedds", "ros2", "The ROS 2 node")
         from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication, BuiltinTopicDcpsSubscription
         from cyclonedds.core import DDSException, Policy, Qos
@@ -907,7 +926,7 @@ class Ros2Node:
 
         self.msgs = msgs
         self.config = cfg = config or NodeConfig()
-        self.core = NodeCore(model, params, cfg, backend=backend)
+        self.core = NodeCore(model, params, cfg, backend=backend, joints=joints)
         self._watchdog_fd: int | None = None
         self._watchdog_ready: int | None = None
         self.watchdog: "subprocess.Popen | None" = None
@@ -1163,7 +1182,9 @@ class Ros2Node:
             self.recorder.write(self.config.topics[key], data, wall)
 
     def publish_command(self, command: Command, wall: int) -> None:
-        """The joint command on steer_commands, drive_commands and joint_commands."""
+        """The joint command (in the model's convention) on steer_commands, drive_commands and
+        joint_commands, in the joints' convention (:meth:`NodeCore.joint_command`)."""
+        command = self.core.joint_command(command)
         enc = self._encoders
         steer = command.steer_angles if self.config.steer_command == "position" else command.steer_rates
         self._send_raw("steer_commands", enc["array"](steer), wall)
@@ -1437,11 +1458,11 @@ def _ros_type(dds_type: str) -> str:
 
 def serve(model: RobotModel, params: ControllerParams, config: NodeConfig | None = None, *,
           duration: float | None = None, log: str | Path | None = None,
-          on_ready: Callable[[Ros2Node], None] | None = None) -> int:
+          on_ready: Callable[[Ros2Node], None] | None = None, joints: JointMap | None = None) -> int:
     """Run the node until Ctrl-C, SIGTERM or ``duration`` [s]: then brake, publish the zero
     command and return the exit code (130 after Ctrl-C, 0 otherwise). A second signal skips
     the braking. Call from the main thread (it installs the signal handlers)."""
-    node = Ros2Node(model, params, config, log=log)
+    node = Ros2Node(model, params, config, log=log, joints=joints)
     stop, stop_now = threading.Event(), threading.Event()
     got = []
 
