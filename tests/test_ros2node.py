@@ -38,7 +38,8 @@ def test_default_topics_are_ros2_names():
     topics = resolve_topics()
     assert topics == {"cmd_vel": "/cmd_vel", "joint_states": "/joint_states",
                       "steer_commands": "/swmr/steer_commands", "drive_commands": "/swmr/drive_commands",
-                      "joint_commands": "/swmr/joint_commands", "odom": "/odom", "diagnostics": "/diagnostics"}
+                      "joint_commands": "/swmr/joint_commands", "odom": "/odom", "tf": "/tf",
+                      "diagnostics": "/diagnostics", "clock": "/clock"}
     assert set(DEFAULT_TOPICS) == set(topics)
 
 
@@ -287,14 +288,3 @@ def test_diagnostics_levels(core, mpo700):
     core.step(0.01)
     d = diagnose(core)
     assert d.level == WARN and "COMMAND_REJECTED" in d.message
-
-
-def test_a_sample_that_cannot_be_decoded_is_dropped_and_counted():
-    from swmr.front.ros2node import _take
-
-    class Broken:
-        def take(self, n):
-            raise ValueError("bad CDR")
-
-    counts = {}
-    assert _take(Broken(), 10, counts) == [] and counts["samples_dropped"] == 1

@@ -162,7 +162,7 @@ def _split(text):
     return [x.strip() for x in text.split(",") if x.strip()] if text else None
 
 
-def _model_from(path: str, args):
+def _model_from(path: str, args, *, with_joint_map: bool = False):
     limits = {k: getattr(args, k) for k in ("drive_accel_max", "steer_jerk_max")
               if getattr(args, k, None) is not None}
     return load_robot(
@@ -171,6 +171,7 @@ def _model_from(path: str, args):
         drive_joints=_split(getattr(args, "drive_joints", None)),
         steer_accel_max=getattr(args, "steer_accel_max", None),
         wheel_radius=getattr(args, "wheel_radius", None),
+        with_joint_map=with_joint_map,
         **limits,
     )
 
@@ -255,9 +256,10 @@ class _OutDir:
 
     While a run writes its files, a marker file ``INCOMPLETE`` says so; it is removed once
     every file is written, so an interrupted or failed run leaves a directory clearly marked
-    incomplete. A hidden manifest lists the files the last run wrote there: a new run removes
-    those it does not write again (e.g. the figures of a previous run, with ``--no-plots``),
-    and never any other file.
+    incomplete. A hidden manifest lists the files the last run wrote there with their SHA-256:
+    a new run removes those it does not write again (e.g. the figures of a previous run, with
+    ``--no-plots``) if they still have the content swmr wrote, and never any other file (one
+    edited since, or listed by a manifest swmr did not write, is kept).
     """
 
     MARKER = "INCOMPLETE"
@@ -289,13 +291,38 @@ class _OutDir:
             with contextlib.suppress(OSError):
                 self.path.rmdir()
 
-    def _previous(self) -> list[str]:
+    @staticmethod
+    def _sha256(path: Path) -> str | None:
+        import hashlib
+
+        if path.is_symlink() or not path.is_file():
+            return None
+        digest = hashlib.sha256()
+        with path.open("rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                digest.update(block)
+        return digest.hexdigest()
+
+    def _previous(self) -> dict[str, str]:
+        """The files of the last run's manifest -> the SHA-256 swmr wrote them with."""
         try:
             files = json.loads((self.path / self.MANIFEST).read_text(encoding="utf-8"))["files"]
         except (OSError, ValueError, KeyError, TypeError):
-            return []
+            return {}
+        if not isinstance(files, dict):
+            return {}  # an older manifest without hashes: nothing is known to be swmr's
         # Plain names only: the manifest never reaches outside the directory.
-        return [f for f in files if isinstance(f, str) and f == Path(f).name and f not in ("", ".", "..")]
+        return {f: h for f, h in files.items() if isinstance(f, str) and isinstance(h, str)
+                and f == Path(f).name and f not in ("", ".", "..")}
+
+    def _write_manifest(self, command: str, names) -> None:
+        files = {}
+        for name in names:
+            digest = self._sha256(self.path / name)
+            if digest is not None:
+                files[name] = digest
+        (self.path / self.MANIFEST).write_text(
+            json.dumps({"command": f"swmr {command}", "files": files}, indent=2), encoding="utf-8")
 
     @contextlib.contextmanager
     def writing(self, command: str, names):
@@ -308,13 +335,16 @@ class _OutDir:
             f"failed): its files ({', '.join(names)}) may be missing, partial or from an earlier "
             "run. Run the command again to replace them.\n", encoding="utf-8")
         try:
-            for name in set(self._previous()) - set(names):
+            previous = self._previous()
+            for name in set(previous) - set(names):
                 stale = self.path / name
-                if stale.is_file() or stale.is_symlink():
+                if self._sha256(stale) == previous[name]:  # as swmr wrote it: swmr's to remove
                     stale.unlink()
-            (self.path / self.MANIFEST).write_text(
-                json.dumps({"command": f"swmr {command}", "files": names}, indent=2), encoding="utf-8")
+            # Until this run has written its files, none is listed (an interrupted run's are
+            # partial: a later run replaces those it writes and removes none of them).
+            self._write_manifest(command, ())
             yield self.path
+            self._write_manifest(command, names)
         except KeyboardInterrupt:
             raise _Interrupted(f"{self.path}/ is incomplete (see {marker})") from None
         marker.unlink()
@@ -559,16 +589,37 @@ def _add_ros2_command(sub) -> None:
     g.add_argument("--domain-id", type=int, default=None, metavar="ID",
                    help="DDS domain id in [0, 232] (default: $ROS_DOMAIN_ID, else 0)")
     g.add_argument("--qos-depth", type=int, default=10, metavar="N",
-                   help="keep-last depth of every topic, reliable and volatile as ROS 2's default (default: 10)")
+                   help="keep-last depth of every topic (default: 10; readers best effort, odom and "
+                   "/diagnostics transient local)")
     g.add_argument("--stamped", action="store_true", help="cmd_vel is geometry_msgs/TwistStamped")
+    g.add_argument("--cmd-vel-timeout", type=float, default=0.5, metavar="S",
+                   help="with --stamped: a cmd_vel stamped further than this from now is ignored; inf: no check (default: 0.5)")
+    g.add_argument("--max-sample-size", type=int, default=16 * 1024, metavar="BYTES",
+                   help="a larger cmd_vel or joint_states sample is dropped unread (default: 16384)")
     g.add_argument("--steer-velocity", action="store_true",
                    help="swmr/steer_commands carries steer velocities [rad/s] instead of positions [rad]")
     g.add_argument("--odom-frame", default="odom", metavar="FRAME", help="odometry frame id (default: odom)")
     g.add_argument("--base-frame", default="base_link", metavar="FRAME", help="base frame id (default: base_link)")
+    g.add_argument("--no-odom-tf", dest="enable_odom_tf", action="store_false",
+                   help="publish no odom -> base frame transform on /tf (parameter enable_odom_tf)")
+    g.add_argument("--publish-rate", type=float, default=50.0, metavar="HZ",
+                   help="odom and /tf at most this often, as diff_drive_controller (default: 50; inf: every step)")
+    g.add_argument("--tf-frame-prefix", default="~", metavar="PREFIX",
+                   help="prefix of both frame ids, as diff_drive_controller: '~' the namespace (default), '' none")
     g.add_argument("--joint-state-timeout", type=_positive_float, default=0.1, metavar="S",
                    help="a joint value older than this is stale: measurement-fault path (default: 0.1)")
     g.add_argument("--brake-time", type=float, default=2.0, metavar="S",
                    help="longest braking when stopping, before the zero command [s] (default: 2)")
+    g.add_argument("--ros-distro", default=None, metavar="NAME",
+                   help="the ROS 2 distribution met, for ros_discovery_info's GID size (humble: 24 bytes, "
+                   "iron and later: 16; default: $ROS_DISTRO, else jazzy)")
+    g.add_argument("--no-watchdog", dest="watchdog", action="store_false",
+                   help="no watchdog process (it publishes zero velocity commands when the node dies or stalls)")
+    g.add_argument("--watchdog-timeout", type=_positive_float, default=0.25, metavar="S",
+                   help="no period for this long: the watchdog takes the node as stalled (default: 0.25)")
+    g.add_argument("--use-sim-time", action="store_true",
+                   help="stamp messages with /clock (rosgraph_msgs/Clock), as ROS 2's use_sim_time; the "
+                   "loop still runs every dt on the monotonic clock")
     g.add_argument("--localhost", action="store_true",
                    help="Cyclone DDS on 127.0.0.1 only, no multicast (peers on this machine)")
     r.add_argument("--duration", type=_positive_float, default=None, metavar="S",
@@ -953,16 +1004,26 @@ def cmd_ros2(args) -> int:
     if args.robot not in PRESETS and not Path(args.robot).exists():
         raise ConfigError(f"--robot {args.robot!r}: neither a preset ({', '.join(sorted(PRESETS))}) "
                           "nor an existing robot file (.toml or .urdf)")
-    model = PRESETS[args.robot]() if args.robot in PRESETS else _model_from(args.robot, args)
+    model, joints = ((PRESETS[args.robot](), None) if args.robot in PRESETS
+                     else _model_from(args.robot, args, with_joint_map=True))
     params = _params(args)
     config = NodeConfig(
-        namespace=args.namespace, remap=tuple(args.remap), domain_id=args.domain_id,
+        namespace=args.namespace, remap=tuple(args.remap) + tuple(getattr(args, "ros_remap", ())),
+        domain_id=args.domain_id,
         qos_depth=args.qos_depth, stamped=args.stamped,
         steer_command="velocity" if args.steer_velocity else "position",
-        odom_frame=args.odom_frame, base_frame=args.base_frame,
+        odom_frame=args.odom_frame, base_frame=args.base_frame, enable_odom_tf=args.enable_odom_tf,
+        tf_frame_prefix=args.tf_frame_prefix, ros_distro=args.ros_distro, use_sim_time=args.use_sim_time,
+        watchdog=args.watchdog, watchdog_timeout=args.watchdog_timeout, publish_rate=args.publish_rate,
         joint_state_timeout=args.joint_state_timeout, brake_time=args.brake_time,
-        localhost=args.localhost,
+        localhost=args.localhost, cmd_vel_timeout=args.cmd_vel_timeout, max_sample_size=args.max_sample_size,
     )
+    if not args.quiet:  # the node's warnings (a dropped sample, a mismatched peer) on stderr
+        import logging
+
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("swmr ros2: %(message)s"))
+        logging.getLogger("swmr.ros2").addHandler(handler)
     if args.log:
         from ..core.errors import require
 
@@ -975,7 +1036,7 @@ def cmd_ros2(args) -> int:
             print(f"swmr ros2: {model.name}, config {args.config}, dt {params.dt} s, domain "
                   f"{config.domain_id}; topics: {topics}; Ctrl-C to stop", file=sys.stderr)
 
-    return serve(model, params, config, duration=args.duration, log=args.log, on_ready=ready)
+    return serve(model, params, config, duration=args.duration, log=args.log, on_ready=ready, joints=joints)
 
 
 def cmd_export_mjcf(args) -> int:
@@ -1039,9 +1100,9 @@ def cmd_robot_export(args) -> int:
 
 
 def cmd_robot_check(args) -> int:
-    model = _model_from(args.file, args)
-    if args.toml:
-        sys.stdout.write(robot_to_toml(model))
+    model, joints = _model_from(args.file, args, with_joint_map=True)
+    if args.toml:  # with the [joints] table when the joints are not as the model's
+        sys.stdout.write(robot_to_toml(model, joints))
         return EXIT_OK
     # Strict JSON: a limit the robot does not have (inf) is omitted, as in the TOML file, so
     # RobotModel.from_dict(d without "min_hip_distance") gives the model back.
@@ -1080,12 +1141,84 @@ def run_command(args) -> int:
         return EXIT_ERROR
 
 
+# `swmr ros2` options that are not ROS parameters (the namespace and remapping are ROS
+# arguments: -r __ns:=/NS, -r FROM:=TO).
+_NOT_PARAMETERS = ("help", "func", "quiet", "remap", "namespace")
+
+
+def _ros2_parameters(sub: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    """The ROS parameters of `swmr ros2`: every option, by its long name in snake case."""
+    return {a.dest: a for a in sub._actions if a.option_strings and a.dest not in _NOT_PARAMETERS}
+
+
+def _ros2_defaults(sub: argparse.ArgumentParser, values) -> dict:
+    """ROS parameters (name, value as YAML read it) -> defaults of `swmr ros2`'s options (an
+    option given on the command line still wins)."""
+    import difflib
+
+    actions = _ros2_parameters(sub)
+    out = {}
+    for name, value in values:
+        action = actions.get(name)
+        if action is None:
+            close = difflib.get_close_matches(name, actions, n=1, cutoff=0.7)
+            hint = f" (did you mean {close[0]}?)" if close else f" (parameters: {', '.join(sorted(actions))})"
+            raise ConfigError(f"parameter {name!r} is not a parameter of swmr ros2{hint}")
+        if isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction)):
+            if not isinstance(value, bool):
+                raise ConfigError(f"parameter {name} = {value!r}: expected true or false")
+            out[name] = value
+            continue
+        if isinstance(value, list) and name in ("steer_joints", "drive_joints"):
+            value = ",".join(str(v) for v in value)
+        if isinstance(value, (list, dict)) or value is None or isinstance(value, bool):
+            raise ConfigError(f"parameter {name} = {value!r}: expected a {'number' if action.type else 'string'}")
+        text = str(value)
+        if action.type is not None:
+            try:
+                out[name] = action.type(text)
+            except (argparse.ArgumentTypeError, ValueError, TypeError) as exc:
+                raise ConfigError(f"parameter {name} = {value!r}: {exc}") from None
+        else:
+            out[name] = text
+    return out
+
+
+def _apply_ros_args(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """``swmr ros2 ... --ros-args -r ... -p NAME:=VALUE --params-file FILE``, as a launch file's
+    Node() starts an executable: the remapping rules join -r's, the parameters (files in
+    order, then -p) become the options' defaults. Returns the command line without them."""
+    from .ros2node import load_params_file, node_name_from_remap, parse_ros_args, split_ros_args
+
+    rest, ros = split_ros_args(argv)
+    if not rest or rest[0] != "ros2":
+        parser.error("--ros-args: only `swmr ros2` takes ROS arguments")
+    (sub_action,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    sub = sub_action.choices["ros2"]
+    try:
+        r = parse_ros_args(ros)
+        namespace = "/"
+        for rule in r.remap:
+            if rule.startswith("__ns:="):
+                namespace = rule.partition(":=")[2]
+        fqn = namespace.rstrip("/") + "/" + node_name_from_remap(r.remap)
+        values = [v for f in r.params_files for v in load_params_file(f, fqn)] + list(r.params)
+        defaults = _ros2_defaults(sub, values)
+    except ConfigError as exc:
+        sub.error(str(exc))
+    sub.set_defaults(**defaults, ros_remap=list(r.remap))
+    return rest
+
+
 def _parse(argv: list[str] | None) -> argparse.Namespace:
     """parse_args, with an unrecognised option reported by the command it was given to (its
     usage pointer, and the nearest option it has)."""
     import difflib
 
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--ros-args" in argv:
+        argv = _apply_ros_args(parser, argv)
     args, extra = parser.parse_known_args(argv)
     if not extra:
         return args
