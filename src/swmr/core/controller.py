@@ -183,20 +183,29 @@ def _measured_twist(
 
 
 def _anchor_angles(
-    params: ControllerParams, reference: tuple[float, ...], measured: tuple[float, ...]
-) -> tuple[tuple[float, ...], bool]:
-    """The angles eqs. (9), (12), (13) start from, and whether they were synchronised.
+    params: ControllerParams, reference: tuple[float, ...], measured: tuple[float, ...],
+    sync_error: tuple[float, ...],
+) -> tuple[tuple[float, ...], bool, tuple[float, ...]]:
+    """The angles eqs. (9), (12), (13) start from, whether they were synchronised, and the
+    low-passed measurement error the synchronisation pulls by.
 
     ``anchor="measured"`` (paper): the measurement. ``"reference"``: the controller's own
-    beta_ref(k-1), pulled toward the measurement with time constant ``reference_sync_time``:
-    joint lag (short) is filtered out, drift of a velocity-controlled joint (which
-    accumulates) is removed."""
+    beta_ref(k-1), pulled toward the measurement with time constant ``reference_sync_time``
+    (tau): joint lag (short) is filtered out, drift of a velocity-controlled joint (which
+    accumulates) is removed. The pull is by the error beta_hat - beta_ref(k-1) low-passed at
+    tau / 4 (a critically damped second-order synchronisation), not by the raw error: a
+    first-order pull moves each anchor by t_s / tau times that period's sensor noise, a white
+    steer increment the jerk-limited wedges (2 J t_s^3 wide) cannot absorb at short periods
+    (the QP relaxes, the wheels re-synchronise, the ICR stands still)."""
     if params.anchor != "reference":
-        return measured, False
+        return measured, False, sync_error
     alpha = params.sync_gain
     if alpha > 0.0:
-        return tuple([r + alpha * (m - r) for r, m in zip(reference, measured)]), True
-    return reference, False
+        gain = min(1.0, 4.0 * alpha)
+        prev = sync_error if len(sync_error) == len(reference) else (0.0,) * len(reference)
+        error = tuple([f + gain * ((m - r) - f) for f, m, r in zip(prev, measured, reference)])
+        return tuple([r + alpha * e for r, e in zip(reference, error)]), True, error
+    return reference, False, sync_error
 
 
 class GuardedInputs(NamedTuple):
@@ -211,6 +220,7 @@ class GuardedInputs(NamedTuple):
     synced: bool  # the anchor is the reference pulled toward the measurement
     fault_age: float  # how long the current measurement fault has lasted [s]
     status: Status
+    sync_error: tuple[float, ...] = ()  # the low-passed measurement error of the sync [rad]
 
 
 def _guarded_inputs(
@@ -240,9 +250,10 @@ def _guarded_inputs(
     twist, twist_acc, status = command.twist, command.twist_acc, command.status | meas.status
     twist_measured = _measured_twist(model, params, state, meas)
     if twist_measured is not None:
-        anchor, synced = _anchor_angles(params, state.steer_angles, meas.steer_angles)
+        anchor, synced, sync_error = _anchor_angles(params, state.steer_angles,
+                                                    meas.steer_angles, state.sync_error)
         return GuardedInputs(command, meas, twist, twist_acc, twist_measured, anchor, synced,
-                             0.0, status)
+                             0.0, status, sync_error)
     if meas.steer_angles is not None:
         status |= Status.MEASUREMENT_FAULT  # eq. (6) overflowed
     fault_age = state.fault_age + dt
@@ -250,7 +261,7 @@ def _guarded_inputs(
         status |= Status.MEASUREMENT_TIMEOUT
         twist, twist_acc = ZERO_TWIST, ZERO_TWIST
     return GuardedInputs(command, meas, twist, twist_acc, state.twist, state.steer_angles,
-                         False, fault_age, status)
+                         False, fault_age, status, state.sync_error)
 
 
 def _steer_rates(
@@ -703,6 +714,7 @@ def _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_
         unseen_travel=meas.unseen_travel,
         fault_age=inp.fault_age,
         stall_age=stall_age,
+        sync_error=inp.sync_error,
     )
 
 

@@ -135,6 +135,7 @@ class ControllerState:
     unseen_travel: tuple[float, ...] = ()  # commanded |travel| since the reading last changed [rad]
     fault_age: float = 0.0  # how long the current measurement fault has lasted [s]
     stall_age: float = 0.0  # how long eq. (15)'s correction has been at its bound [s]
+    sync_error: tuple[float, ...] = ()  # anchor sync: beta_hat - beta_ref, low-passed [rad]; () zeros
 
 
 @dataclass(frozen=True, slots=True)
