@@ -93,7 +93,7 @@ class PyController {
     }
     for (const char* f : {"steer_angles", "steer_rates", "twist", "drive_rates", "last_command",
                           "command_age", "steer_accels", "raw_steer_angles", "unseen_travel",
-                          "fault_age", "stall_age"}) {
+                          "fault_age", "stall_age", "sync_error"}) {
       state_slots_.push_back(state_type_.attr(f));
     }
     buf_.assign(3 * n_, 0.0);
@@ -141,7 +141,7 @@ class PyController {
     if (obj == nullptr) throw nb::python_error();
     nb::object o = nb::steal(obj);
     auto w = [](const swmr::WheelValues& v) { return float_tuple(v.values.data(), v.size); };
-    PyObject* values[11] = {float_tuple(s.steer_angles.data(), n_),
+    PyObject* values[12] = {float_tuple(s.steer_angles.data(), n_),
                             float_tuple(s.steer_rates.data(), n_),
                             vec3_tuple(s.twist),
                             w(s.drive_rates),
@@ -151,7 +151,8 @@ class PyController {
                             w(s.raw_steer_angles),
                             w(s.unseen_travel),
                             PyFloat_FromDouble(s.fault_age),
-                            PyFloat_FromDouble(s.stall_age)};
+                            PyFloat_FromDouble(s.stall_age),
+                            w(s.sync_error)};
     fill(o, state_slots_, values);
     return o;
   }
@@ -185,6 +186,7 @@ class PyController {
     s.unseen_travel.size = read("unseen_travel", s.unseen_travel.values.data(), true);
     s.fault_age = attr_float(st, "fault_age");
     s.stall_age = attr_float(st, "stall_age");
+    s.sync_error.size = read("sync_error", s.sync_error.values.data(), true);
   }
 
   std::size_t num_wheels() const { return n_; }

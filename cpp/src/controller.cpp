@@ -128,10 +128,10 @@ Controller::Controller(RobotModel model, ControllerParams params)
   const std::size_t n = n_;
   for (auto* v : {&state_.steer_angles, &state_.steer_rates}) v->assign(n, 0.0);
   for (auto* w : {&state_.drive_rates, &state_.steer_accels, &state_.raw_steer_angles,
-                  &state_.unseen_travel}) {
+                  &state_.unseen_travel, &state_.sync_error}) {
     w->values.assign(n, 0.0);
   }
-  for (auto* v : {&meas_b_, &meas_bd_, &meas_pd_, &meas_angles_, &unseen_new_, &raw_new_,
+  for (auto* v : {&meas_b_, &meas_bd_, &meas_pd_, &meas_angles_, &unseen_new_, &raw_new_, &sync_new_,
                   &anchor_, &anchor_used_, &rate_lo_, &rate_hi_, &sides_, &sides_used_,
                   &unwind_target_, &rates_, &betas_, &drives_, &zeros_, &coupled_, &free_,
                   &rolling_, &aim_angles_, &proj_angles_}) {
@@ -169,6 +169,7 @@ void Controller::reset(Span<const double> steer_angles) noexcept {
   state_.unseen_travel.size = 0;
   state_.fault_age = 0.0;
   state_.stall_age = 0.0;
+  state_.sync_error.size = 0;
 }
 
 bool Controller::_measured_twist(bool good, Vec3& out) noexcept {
@@ -195,10 +196,16 @@ bool Controller::_anchor_angles() noexcept {
   }
   const double alpha = params_.sync_gain();
   if (alpha > 0.0) {
+    // Pulled by the error low-passed at tau / 4 (controller._anchor_angles).
+    const double gain = pymath::py_min(1.0, 4.0 * alpha);
+    const bool prev = state_.sync_error.size == n;
     for (std::size_t i = 0; i < n; ++i) {
       const double r = state_.steer_angles[i], m = meas_angles_[i];
-      anchor_[i] = r + alpha * (m - r);
+      const double f = prev ? state_.sync_error.values[i] : 0.0;
+      sync_new_[i] = f + gain * ((m - r) - f);
+      anchor_[i] = r + alpha * sync_new_[i];
     }
+    sync_updated_ = true;
     return true;
   }
   for (std::size_t i = 0; i < n; ++i) anchor_[i] = state_.steer_angles[i];
@@ -210,6 +217,7 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
                                  GuardedInputs& inp) noexcept {
   const std::size_t n = n_;
   const double dt = params_.dt;
+  sync_updated_ = false;
   inp.command = guards::check_command(command, twist_des, twist_acc_des, state_.last_command,
                                       state_.command_age, dt, params_.command_timeout,
                                       params_.linear_speed_max, params_.angular_speed_max);
@@ -728,6 +736,10 @@ void Controller::_results(const GuardedInputs& inp, double inv_dt, double stall_
   }
   state_.fault_age = inp.fault_age;
   state_.stall_age = stall_age;
+  if (sync_updated_) {
+    for (std::size_t i = 0; i < n; ++i) state_.sync_error.values[i] = sync_new_[i];
+    state_.sync_error.size = n;
+  }
 }
 
 }  // namespace swmr

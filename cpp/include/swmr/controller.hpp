@@ -41,6 +41,7 @@ struct ControllerState {
   WheelValues unseen_travel;         // [rad]
   double fault_age = 0.0;            // [s]
   double stall_age = 0.0;            // how long eq. (15)'s correction has been at its bound [s]
+  WheelValues sync_error;            // anchor sync: beta_hat - beta_ref low-passed [rad]; empty: 0
 };
 
 /// The measurement given to a step: N finite floats per field, or malformed (as_floats gave
@@ -142,7 +143,8 @@ class Controller {
   StepOutput result_;
   // The workspace, sized once for N.
   std::vector<double> meas_b_, meas_bd_, meas_pd_;  // the measurement (copied from the state)
-  std::vector<double> meas_angles_, unseen_new_, raw_new_;
+  std::vector<double> meas_angles_, unseen_new_, raw_new_, sync_new_;
+  bool sync_updated_ = false;  // this step's anchor sync wrote sync_new_
   std::vector<double> anchor_, anchor_used_, rate_lo_, rate_hi_, sides_, sides_used_;
   std::vector<icr::HipDistance> near_;
   std::unique_ptr<bool[]> unwind_has_, toward_valid_, proj_valid_;  // N each (no vector<bool>)
