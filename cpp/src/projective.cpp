@@ -162,11 +162,21 @@ std::pair<Sphere, double> arc_toward(const Sphere& c, const Sphere& target_in) n
   return {Sphere{t[0] / n, t[1] / n, t[2] / n}, pymath::py_atan2(n, k)};
 }
 
+namespace {
+// projective._hip_from_icr: the hip's offset from the ICR s (x L) and its derivative along t.
+struct HipFromIcr {
+  double d0x, d0y, d1x, d1y;
+};
+HipFromIcr _hip_from_icr(Point hip, const Sphere& s, const Sphere& tangent,
+                         double length) noexcept {
+  return {length * s[0] - hip.x * s[2], length * s[1] - hip.y * s[2],
+          length * tangent[0] - hip.x * tangent[2], length * tangent[1] - hip.y * tangent[2]};
+}
+}  // namespace
+
 double steer_sensitivity(Point hip, const Sphere& s, const Sphere& tangent,
                          double length) noexcept {
-  const double d0x = length * s[0] - hip.x * s[2], d0y = length * s[1] - hip.y * s[2];
-  const double d1x = length * tangent[0] - hip.x * tangent[2];
-  const double d1y = length * tangent[1] - hip.y * tangent[2];
+  const auto [d0x, d0y, d1x, d1y] = _hip_from_icr(hip, s, tangent, length);
   const double n = d0x * d0x + d0y * d0y;
   if (n == 0.0) return inf;
   return (d0x * d1y - d0y * d1x) / n;
@@ -210,9 +220,7 @@ double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tang
 
 double speed_sensitivity(Point hip, const Sphere& s, const Sphere& tangent,
                          double length) noexcept {
-  const double d0x = length * s[0] - hip.x * s[2], d0y = length * s[1] - hip.y * s[2];
-  const double d1x = length * tangent[0] - hip.x * tangent[2];
-  const double d1y = length * tangent[1] - hip.y * tangent[2];
+  const auto [d0x, d0y, d1x, d1y] = _hip_from_icr(hip, s, tangent, length);
   const double n = d0x * d0x + d0y * d0y;
   if (n == 0.0) return inf;
   return (d0x * d1x + d0y * d1y) / n;

@@ -241,11 +241,17 @@ def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
     return (t[0] / n, t[1] / n, t[2] / n), math.atan2(n, k)
 
 
+def _hip_from_icr(hip: Point, s: Sphere, tangent: Sphere, length: float) -> tuple[float, ...]:
+    """(d0x, d0y, d1x, d1y): the hip's offset from the homogeneous ICR ``s`` (x L, d0) and its
+    derivative as the ICR moves along the unit ``tangent`` (d1)."""
+    return (length * s[0] - hip[0] * s[2], length * s[1] - hip[1] * s[2],
+            length * tangent[0] - hip[0] * tangent[2], length * tangent[1] - hip[1] * tangent[2])
+
+
 def steer_sensitivity(hip: Point, s: Sphere, tangent: Sphere, length: float) -> float:
     """d beta_i / d arc [rad/rad]: how fast wheel i's eq. (13) angle turns as the ICR moves
     along the great circle from ``s`` in the unit ``tangent`` direction; inf on the hip."""
-    d0x, d0y = length * s[0] - hip[0] * s[2], length * s[1] - hip[1] * s[2]
-    d1x, d1y = length * tangent[0] - hip[0] * tangent[2], length * tangent[1] - hip[1] * tangent[2]
+    d0x, d0y, d1x, d1y = _hip_from_icr(hip, s, tangent, length)
     n = d0x * d0x + d0y * d0y
     if n == 0.0:
         return math.inf
@@ -318,8 +324,7 @@ def speed_sensitivity(hip: Point, s: Sphere, tangent: Sphere, length: float) -> 
     ICR moves along the great circle from ``s`` in the unit ``tangent`` direction with the
     base's speed along the ICR held (|v_i| is proportional to the hip's distance from the ICR,
     the d0 of :func:`steer_sensitivity`); inf on the hip."""
-    d0x, d0y = length * s[0] - hip[0] * s[2], length * s[1] - hip[1] * s[2]
-    d1x, d1y = length * tangent[0] - hip[0] * tangent[2], length * tangent[1] - hip[1] * tangent[2]
+    d0x, d0y, d1x, d1y = _hip_from_icr(hip, s, tangent, length)
     n = d0x * d0x + d0y * d0y
     if n == 0.0:
         return math.inf
