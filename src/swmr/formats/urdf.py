@@ -241,7 +241,7 @@ def _wheel(path, joints, radii, by_child, sn: str, dn: str, wheel_radius: float 
             "lateral offset only"
         )
     if abs(lateral) <= LENGTH_TOL:  # no offset: the heading nearer the joint's zero
-        d, drive_sign = 0.0, 1 if abs(_wrap(psi)) <= math.pi / 2 else -1
+        d, drive_sign = 0.0, 1 if abs(_wrap(psi)) <= math.pi / 2 + ANGLE_TOL else -1
     elif lateral < 0:  # the centre on the heading's right (-y): as the model
         d, drive_sign = -lateral, 1
     else:  # on its left: the model's wheel heads the other way, rolling backward
