@@ -29,12 +29,12 @@ Status = swmr.Status
 ROOT = pathlib.Path(__file__).parent.parent
 
 
-def start_node(model, params, *, peers=None, answer=None, **config):
+def start_node(model, params, *, peers=None, answer=None, joints=None, **config):
     """A node in a thread of this process and its peers; returns (node, peers, steps, stop, thread)."""
     domain = kit.next_domain()
     cfg = NodeConfig(domain_id=domain, localhost=True, brake_time=0.3, **config)
     steps = []
-    node = Ros2Node(model, params, cfg, on_step=steps.append)
+    node = Ros2Node(model, params, cfg, on_step=steps.append, joints=joints)
     peers = peers or kit.Peers(domain, cfg.topics, stamped=cfg.stamped)
     peers.plant_answer = answer or kit.ideal_answer(model)
     peers.start()
@@ -112,6 +112,43 @@ def test_live_benchmark_equals_the_controller_offline_bit_for_bit(mpo700, config
         assert (o.pose.pose.position.x, o.pose.pose.position.y) == step.pose[:2]
     diag = [s for _, s in peers.received["diagnostics"]]
     assert 3 <= len(diag) and diag[-1].status[0].hardware_id == "mpo700"
+
+
+def test_a_mirrored_rotated_urdf_robot_is_driven_in_its_joint_convention():
+    """The MPO-700 as a URDF with a clockwise steer axis, a mirrored axle, rotated and flipped
+    module frames (tests/data/urdf/mpo700_as_written.urdf) against an ideal plant answering in
+    its joint convention: what the node publishes, mapped into the model's convention, is what
+    the controller fed the node's inputs commands offline; the clockwise and mirrored joints
+    are commanded with the opposite sign."""
+    steer = ["fl_steer", "fr_steer", "rr_steer", "rl_steer"]
+    model, jm = swmr.load_robot(ROOT / "tests" / "data" / "urdf" / "mpo700_as_written.urdf", steer_joints=steer,
+                                drive_joints=[s.replace("steer", "drive") for s in steer], steer_accel_max=25.0,
+                                with_joint_map=True)
+    assert jm.steer_signs == (-1, 1, 1, -1) and jm.drive_signs == (1, -1, 1, 1)
+    params = dataclasses.replace(swmr.compare.preset("robust"), dt=0.01)
+    node, peers, steps, stop, thread = start_node(model, params, joints=jm)
+    player = peers.play(lambda t: (0.4, 0.2, 0.3), 1.5, rate=40.0)
+    player.join(timeout=10)
+    time.sleep(0.1)
+    finish(node, peers, stop, thread)
+    outs = offline(model, params, node, steps)
+    assert [s.out for s in steps] == outs
+    # The plant's joint_states (joint positions 0 at the start) in the model's convention.
+    assert node.core.initial_steer_angles == pytest.approx([jm.steer_angle_to_model(i, 0.0) for i in range(4)])
+    jc = [s for _, s in peers.received["joint_commands"]]
+    drive = [s for _, s in peers.received["drive_commands"]]
+    assert len(jc) == len(steps) + 1 == len(drive)
+    for k, out in enumerate(outs):
+        q, v = jc[k].position, jc[k].velocity
+        for i in range(4):
+            assert jm.steer_angle_to_model(i, q[i]) == pytest.approx(out.steer_angles[i], abs=1e-12)
+            assert jm.steer_signs[i] * v[i] == out.steer_rates[i]
+            assert jm.drive_signs[i] * v[4 + i] == out.drive_rates[i]
+            assert jm.drive_signs[i] * drive[k].data[i] == out.drive_rates[i]
+    assert max(abs(r) for o in outs for r in o.drive_rates) > 1.0  # it drove
+    k = max(range(len(outs)), key=lambda k: abs(outs[k].drive_rates[1]))
+    assert jc[k].velocity[5] == -outs[k].drive_rates[1] != 0.0  # the mirrored fr axle
+    assert jc[k].position[2] == pytest.approx(outs[k].steer_angles[2] - 1.5708)  # the rotated rr module
 
 
 def test_no_cmd_vel_for_command_timeout_brakes_to_rest(mpo700):
