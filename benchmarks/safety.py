@@ -247,15 +247,19 @@ def two_phase(a, b, t_switch: float = 3.0):
 
 # ----- the measurements (reusable: tests call these) --------------------------------------------
 def stop_figure(tr: Trace, model, t_stop: float) -> dict:
-    """Whether the commanded wheel speeds r |phi_dot| fell below 1 mm/s within
-    max |phi_dot(t_stop^-)| / drive_accel_max + dt of the zero command at ``t_stop`` and stayed
-    there; the time it took, the bound, and the largest wheel speed at the end [m/s]."""
-    dt, r = tr.dt, model.wheel_radius
+    """Whether the commanded wheels' rolling speeds r |phi_dot - d beta_dot / r| (their motion
+    over the ground; with a steer offset d the drive also turns to steer the wheel) fell below
+    1 mm/s within their peak just before the zero command at ``t_stop`` / drive_accel_max + dt
+    and stayed there; the time it took, the bound, and the largest rolling speed at the end
+    [m/s]."""
+    dt, r, d = tr.dt, model.wheel_radius, model.steer_offset
+    rolling = [[abs(p - d * b / r) for p, b in zip(pr, br)]
+               for pr, br in zip(tr.drive_rates, tr.steer_rates)]
     k0 = int(round(t_stop / dt))
-    phi0 = max(abs(p) for p in tr.drive_rates[k0 - 1]) if k0 > 0 else 0.0
+    phi0 = max(rolling[k0 - 1]) if k0 > 0 else 0.0
     acc = model.drive_accel_max
     bound = (phi0 / acc if math.isfinite(acc) else 0.0) + dt
-    speeds = [r * max(abs(p) for p in rates) for rates in tr.drive_rates]
+    speeds = [r * max(rates) for rates in rolling]
     last_moving = max((k for k in range(k0, len(speeds)) if speeds[k] >= STOP_SPEED), default=None)
     took = 0.0 if last_moving is None else (last_moving + 1 - k0) * dt
     settled = last_moving is None or last_moving < len(speeds) - 1  # at rest by the end
