@@ -348,6 +348,8 @@ def test_safety_measurements_tell_a_stop_from_a_slow_one():
         w = 9.0 if t < 3.0 - 1e-9 else max(0.0, 9.0 - 30.0 * (t - 3.0 + dt))
         fast.drive_rates.append((w,) * N)
         slow.drive_rates.append((9.0 if t < 3.0 - 1e-9 else 9.0 * math.exp(-4.0 * (t - 3.0)),) * N)
+        for tr in (fast, slow):  # the wheels not steering: their rolling rates are the drives'
+            tr.steer_rates.append((0.0,) * N)
     f = s.stop_figure(fast, model, 3.0)
     assert f["stopped"] and f["time"] == pytest.approx(0.28) and f["bound"] == pytest.approx(0.32)
     g = s.stop_figure(slow, model, 3.0)

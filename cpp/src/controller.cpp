@@ -488,7 +488,9 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   pj::Sphere icr_ref;
   if (ic.singular) {
     icr_ref = pj::from_planar(*zoned, length);
-    if (!(state_.twist == guards::ZERO_TWIST) && !pj::flips_toward(icr_current, icr_desired)) {
+    // Crossing a hip's zone on the way to an ICR* outside every zone keeps the drive direction.
+    if (!settled && !(state_.twist == guards::ZERO_TWIST) &&
+        !pj::flips_toward(icr_current, icr_desired)) {
       ic.oriented = true;
       ic.orientation = icr_current;
     }
@@ -657,7 +659,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
     twist = kinematics::pull_to_band(twist, state_.twist, twist_cmd, params_.twist_correction_max,
                                      length_, lim.stop_decel * rw * dt);
   }
-  if (ic.oriented && projective::against(twist, ic.orientation, length_)) {
+  if (ic.oriented && projective::against(twist, state_.twist, twist_cmd)) {
     // Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
     // direction: the base brakes along its ICR instead, down to a creep that keeps the drive
     // direction until the wheels have turned.

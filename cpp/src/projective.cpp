@@ -251,8 +251,15 @@ double drive_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tan
   return accel_max / m;
 }
 
-bool against(const Vec3& twist, const Sphere& s, double length) noexcept {
-  return -twist[1] * s[0] + twist[0] * s[1] + length * twist[2] * s[2] < 0.0;
+bool against(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des) noexcept {
+  bool moving = false;
+  for (const Vec3* t : {&twist_prev, &twist_des}) {
+    if ((*t)[0] != 0.0 || (*t)[1] != 0.0) {
+      moving = true;
+      if (twist[0] * (*t)[0] + twist[1] * (*t)[1] >= 0.0) return false;
+    }
+  }
+  return moving;
 }
 
 namespace {

@@ -97,8 +97,9 @@ double drive_arc_share(Span<const double> drive_rates, double rate_max) noexcept
 /// accel_max [rad/s^2], the base's speed along the ICR held.
 double drive_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
                       Span<const double> drive_rates, double accel_max, double length) noexcept;
-/// Whether twist runs against the oriented ICR s (its own ICR in the opposite hemisphere).
-bool against(const Vec3& twist, const Sphere& s, double length) noexcept;
+/// Whether twist's translation opposes every non-zero translation among twist_prev's and
+/// twist_des's (projective.against).
+bool against(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des) noexcept;
 double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
                      Span<const double> drive_rates, double wheel_radius, double accel_max,
                      double length) noexcept;

@@ -471,7 +471,10 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     orientation = None
     if singular:
         icr_ref = pj.from_planar(zoned, length)
-        if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, icr_desired):
+        # Crossing a hip's zone on the way to an ICR* outside every zone (not a rotation held
+        # about a hip) keeps the drive direction as outside.
+        if (settled is None and state.twist != ZERO_TWIST
+                and not pj.flips_toward(icr_current, icr_desired)):
             orientation = icr_current
     else:
         target, target_rate = icr_desired, icr_rate_desired
@@ -616,11 +619,11 @@ def step(
     if params.twist_correction_max != math.inf and not stopping:
         twist = pull_to_band(twist, state.twist, twist_cmd, params.twist_correction_max,
                              sphere_length(hips), lim.stop_decel * rw * dt)
-    if ic.orientation is not None and pj.against(twist, ic.orientation, sphere_length(hips)):
-        # Beyond the paper: eq. (16) would reverse the drives where the ICR path keeps their
-        # direction (the rotation changing sign before the wheels have turned): the base
-        # brakes along its ICR instead, so the motion never runs against the command, down to
-        # a creep that keeps the drive direction until the wheels have turned.
+    if ic.orientation is not None and pj.against(twist, state.twist, twist_cmd):
+        # Beyond the paper: on an ICR path that keeps the drives' direction, eq. (16) would
+        # translate against both the base's motion and the command (the rotation changing
+        # sign before the wheels have turned): the base brakes along its ICR instead, down to
+        # a creep that keeps its direction until the wheels have turned.
         twist = project_to_null_space(
             rows, braking_twist(state.twist, prev_rolling, lim.stop_decel, dt,
                                 creep=CREEP_SHARE * twist_speed(twist_cmd, sphere_length(hips)),

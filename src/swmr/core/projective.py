@@ -220,11 +220,17 @@ def flips_toward(c: Sphere, target: Sphere) -> bool:
     return not moving_c and not moving_t
 
 
-def against(twist: Sequence[float], s: Sphere, length: float) -> bool:
-    """Whether ``twist`` runs against the oriented ICR ``s``: its own ICR (-y_dot, x_dot,
-    L theta_dot) lies in the opposite hemisphere (the wheels' drives reversed)."""
-    vx, vy, w = twist
-    return -vy * s[0] + vx * s[1] + length * w * s[2] < 0.0
+def against(twist: Sequence[float], twist_prev: Sequence[float], twist_des: Sequence[float]) -> bool:
+    """Whether the translation of ``twist`` opposes every non-zero translation among the
+    previous twist's and the command's (each with a negative component along it): the motion
+    running against both what the base was doing and what it is asked to do."""
+    moving = False
+    for t in (twist_prev, twist_des):
+        if t[0] != 0.0 or t[1] != 0.0:
+            moving = True
+            if twist[0] * t[0] + twist[1] * t[1] >= 0.0:
+                return False
+    return moving
 
 
 def arc_toward(c: Sphere, target: Sphere) -> tuple[Sphere, float]:
