@@ -202,20 +202,31 @@ double braking_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& t
   return stopping_rate(arc, accel_max / k, jerk_max / k);
 }
 
-double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
-                     Span<const double> drive_rates, double wheel_radius, double accel_max,
-                     double length) noexcept {
+namespace {
+// projective._moving_wheels_bound: accel_max / max_i |v_i k_i|, v_i = scale phi_dot_i.
+template <class Sensitivity>
+double _moving_wheels_bound(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                            Span<const double> drive_rates, double scale, double accel_max,
+                            double length, Sensitivity sensitivity) noexcept {
   double m = 0.0;
   const std::size_t n = hips.size() < drive_rates.size() ? hips.size() : drive_rates.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const double v = wheel_radius * drive_rates[i];
+    const double v = scale * drive_rates[i];
     if (v != 0.0) {
-      const double q = std::fabs(v * steer_sensitivity(hips[i], s, tangent, length));
+      const double q = std::fabs(v * sensitivity(hips[i], s, tangent, length));
       if (q > m) m = q;
     }
   }
   if (m == 0.0) return inf;
   return accel_max / m;
+}
+}  // namespace
+
+double grip_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
+                     Span<const double> drive_rates, double wheel_radius, double accel_max,
+                     double length) noexcept {
+  return _moving_wheels_bound(hips, s, tangent, drive_rates, wheel_radius, accel_max, length,
+                              steer_sensitivity);
 }
 
 double speed_sensitivity(Point hip, const Sphere& s, const Sphere& tangent,
@@ -238,17 +249,8 @@ double drive_arc_share(Span<const double> drive_rates, double rate_max) noexcept
 
 double drive_arc_rate(Span<const Point> hips, const Sphere& s, const Sphere& tangent,
                       Span<const double> drive_rates, double accel_max, double length) noexcept {
-  double m = 0.0;
-  const std::size_t n = hips.size() < drive_rates.size() ? hips.size() : drive_rates.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double p = drive_rates[i];
-    if (p != 0.0) {
-      const double q = std::fabs(p * speed_sensitivity(hips[i], s, tangent, length));
-      if (q > m) m = q;
-    }
-  }
-  if (m == 0.0) return inf;
-  return accel_max / m;
+  return _moving_wheels_bound(hips, s, tangent, drive_rates, 1.0, accel_max, length,
+                              speed_sensitivity);
 }
 
 bool against(const Vec3& twist, const Vec3& twist_prev, const Vec3& twist_des) noexcept {

@@ -313,11 +313,20 @@ def grip_arc_rate(
     |v_i beta_dot_i|, so with beta_dot_i = k_i x arc rate (:func:`steer_sensitivity`) the
     bound is ``accel_max`` / max_i |v_i k_i| (inf for wheels at rest; 0 with a moving wheel's
     hip on the ICR)."""
+    return _moving_wheels_bound(hips, s, tangent, drive_rates, wheel_radius, accel_max, length,
+                                steer_sensitivity)
+
+
+def _moving_wheels_bound(hips, s, tangent, drive_rates, scale, accel_max, length,
+                         sensitivity) -> float:
+    """``accel_max`` / max_i |v_i k_i| over the moving wheels, v_i = ``scale`` phi_dot_i and
+    k_i = ``sensitivity`` (inf for wheels at rest): the arc-rate bounds of the grip and the
+    drives."""
     m = 0.0
     for h, p in zip(hips, drive_rates):
-        v = wheel_radius * p
+        v = scale * p
         if v != 0.0:
-            q = abs(v * steer_sensitivity(h, s, tangent, length))
+            q = abs(v * sensitivity(h, s, tangent, length))
             if q > m:
                 m = q
     if m == 0.0:
@@ -368,15 +377,8 @@ def drive_arc_rate(
     by phi_dot_i k_i x arc rate (:func:`speed_sensitivity`), so the bound is ``accel_max`` /
     max_i |phi_dot_i k_i| (inf for wheels at rest; 0 with a moving wheel's hip on the ICR).
     The speed change (eq. 15) comes on top: the drive limits scale it uniformly."""
-    m = 0.0
-    for h, p in zip(hips, drive_rates):
-        if p != 0.0:
-            q = abs(p * speed_sensitivity(h, s, tangent, length))
-            if q > m:
-                m = q
-    if m == 0.0:
-        return math.inf
-    return accel_max / m
+    return _moving_wheels_bound(hips, s, tangent, drive_rates, 1.0, accel_max, length,
+                                speed_sensitivity)
 
 
 # Within this arc [rad] of ICR* the approach is planned from the wheels' motion
