@@ -26,8 +26,11 @@ ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots"
          "bounds", "cdr", "log", "joints", "urdf", "io", "rosio", "ros2msgs",  # formats
          "baselines", "trajectories", "mjsim", "plants", "sensors", "sim", "metrics",  # simulation
          "compare", "sweep", "ros2node", "plots", "frc", "cli"]  # front
+# Public front modules at the top of the package (``swmr.frc``): in the front layer.
+TOP_FRONT = {"frc"}
 PATHS = {p.stem: p for layer in LAYERS for p in (SRC / layer).glob("*.py") if p.stem != "__init__"}
-LAYER = {name: path.parent.name for name, path in PATHS.items()}
+PATHS.update({name: SRC / f"{name}.py" for name in TOP_FRONT})
+LAYER = {name: "front" if name in TOP_FRONT else path.parent.name for name, path in PATHS.items()}
 MODULES = sorted(PATHS)
 
 
@@ -46,7 +49,7 @@ def _denoted(parts: list[str], names: list[str]) -> set[str]:
 
 def imports_of(path: pathlib.Path) -> set[str]:
     """The package modules that the module at ``path`` (in a layer folder) imports directly."""
-    package = ["swmr", path.parent.name]
+    package = ["swmr"] if path.parent == SRC else ["swmr", path.parent.name]
     found = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
@@ -96,7 +99,7 @@ def test_import_swmr_loads_no_optional_extra():
 
 def test_the_package_is_its_layer_folders():
     top = {p.stem for p in SRC.glob("*.py")}
-    assert top == {"__init__", "__main__"}, top  # every module sits in a layer
+    assert top == {"__init__", "__main__", *TOP_FRONT}, top  # every other module sits in a layer
     folders = {p.name for p in SRC.iterdir() if (p / "__init__.py").is_file()}
     assert folders == set(LAYERS), folders
 
@@ -239,7 +242,7 @@ def test_submodules_load_on_first_access():
 def test_every_module_has_its_short_name():
     """The import finder's table in swmr/__init__.py is the folders: a module added to a layer
     is importable as swmr.<name> too."""
-    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES}
+    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES if name not in TOP_FRONT}
 
 
 def test_short_names_are_the_same_module_objects():

@@ -283,7 +283,7 @@ class PyController {
 };
 
 
-// swmr._core.FrcController: swmr.frc.frc_step (src/swmr/front/frc.py) on wpimath's own objects, for
+// swmr._core.FrcController: swmr.frc.frc_step (src/swmr/frc.py) on wpimath's own objects, for
 // SwerveController.calculate. The ChassisSpeeds and the list of SwerveModuleState are read through
 // their WPILib struct serialisation (wpiutil.wpistruct.pack / packArray: one C++ call each, the
 // layout "double vx;double vy;double omega" and "double speed;Rotation2d angle" with Rotation2d

@@ -48,7 +48,7 @@ _LAYERS = {
              "controller"),
     "simulation": ("plants", "sensors", "mjsim", "trajectories", "sim", "metrics", "baselines"),
     "formats": ("bounds", "cdr", "log", "joints", "io", "urdf", "rosio", "ros2msgs"),
-    "front": ("cli", "compare", "sweep", "plots", "frc", "ros2node"),
+    "front": ("cli", "compare", "sweep", "plots", "ros2node"),
 }
 _HOME = {name: f"{__name__}.{layer}.{name}" for layer, names in _LAYERS.items() for name in names}
 
@@ -91,6 +91,10 @@ del _name, _home
 
 
 def __getattr__(name: str):
+    if name == "frc":  # swmr.frc loads wpimath: on first use
+        import importlib
+
+        return importlib.import_module(f"{__name__}.frc")
     if name in _HOME:
         import importlib
 

@@ -69,17 +69,17 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
-from ..core.braking import approach_rate
-from ..core.controller import Controller, step as controller_step
-from ..core.errors import ConfigError, require
-from ..core.geometry import TWO_PI, reduce_mod_pi, wrap_to_pi
-from ..core.icr import TRANSLATION_RADIUS_FRACTION, current_icr, least_squares_icr
-from ..core.kinematics import drive_rates_from_rows, f_row, odometry, wheel_rows
-from ..core.limits import eq12_rate_interval
-from ..core.model import RobotModel
-from ..core.native import load as load_native, resolve_backend
-from ..core.params import ControllerParams
-from ..core.types import ControllerState, JointState, Status, StepOutput, initial_state
+from .core.braking import approach_rate
+from .core.controller import Controller, step as controller_step
+from .core.errors import ConfigError, require
+from .core.geometry import TWO_PI, reduce_mod_pi, wrap_to_pi
+from .core.icr import TRANSLATION_RADIUS_FRACTION, current_icr, least_squares_icr
+from .core.kinematics import drive_rates_from_rows, f_row, odometry, wheel_rows
+from .core.limits import eq12_rate_interval
+from .core.model import RobotModel
+from .core.native import load as load_native, resolve_backend
+from .core.params import ControllerParams
+from .core.types import ControllerState, JointState, Status, StepOutput, initial_state
 
 _geometry = require("wpimath.geometry", "frc", "swmr.frc")
 _kinematics = require("wpimath.kinematics", "frc", "swmr.frc")
