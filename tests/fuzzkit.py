@@ -6,7 +6,6 @@ import dataclasses
 import math
 import random
 import struct
-import warnings
 from collections import Counter
 
 import swmr
@@ -134,55 +133,114 @@ def draw_model(rng: random.Random) -> swmr.RobotModel:
 # Fields added after the recorded fuzz findings: drawn from their own generator, seeded by the
 # other draws, so every earlier seed still draws the same robots, parameters and commands.
 LATE_FIELDS = ("contact_accel_max",)
+# The draw's own schema, fixed so every seed draws what it always did: the numeric settings in
+# draw order, then the switches. Settings that are now a limit component (jerk_plan_share,
+# contact_accel_max, the enforce_* switches) or a choice (exact_translation and
+# translation_handover: translation) are drawn as before and mapped by params_fields.
+_DRAWN_AFTER = {"jerk_plan_share": "reference_sync_time", "contact_accel_max": "stall_time"}
+_DRAWN_RANGES = {"jerk_plan_share": (0.01, 1.0, "", False, False),
+                 "contact_accel_max": (0.0, math.inf, " m/s^2", True, True)}
+_DRAWN_VALUES = {"jerk_plan_share": (1.0, 0.1), "contact_accel_max": (math.inf, math.inf)}  # paper, robust
+_SWITCHES = ("twist_feedforward", "exact_translation", "project_without_dropped",
+             "enforce_drive_limits", "enforce_steer_jerk", "enforce_steer_range", "steer_braking",
+             "icr_least_squares", "steer_resync", "translation_handover",
+             "odometry_reference_rates", "settle_own_hip")
+
+
+def _drawn_ranges() -> dict:
+    from swmr.core.params import PARAM_RANGES
+
+    out = {}
+    for name, spec in PARAM_RANGES.items():
+        out[name] = spec
+        for late, after in _DRAWN_AFTER.items():
+            if after == name:
+                out[late] = _DRAWN_RANGES[late]
+    return out
+
+
+def params_fields(drawn: dict) -> dict:
+    """ControllerParams keyword arguments of drawn (or recorded) settings: the enforce_*
+    switches, jerk_plan_share and contact_accel_max as limit components, the boolean pair
+    exact_translation / translation_handover as ``translation``, and a setting that would have
+    no effect with the others (a ConfigError) at its default, which changes nothing."""
+    from swmr.core.limits import DriveLimits, Grip, SteerJerk, SteerRange
+
+    f = dict(drawn)
+    limits = []
+    share = f.pop("jerk_plan_share", 1.0)
+    if f.pop("enforce_steer_jerk", False):
+        limits.append(SteerJerk(plan_share=share))
+    if f.pop("enforce_steer_range", True):
+        limits.append(SteerRange())
+    if f.pop("enforce_drive_limits", False):
+        limits.append(DriveLimits())
+    grip = f.pop("contact_accel_max", math.inf)
+    projective = f.get("icr_space", "planar") == "projective"
+    if grip != math.inf and projective:
+        limits.append(Grip(accel_max=grip))
+    if "limits" not in f:
+        f["limits"] = tuple(limits)
+    if "exact_translation" in f or "translation_handover" in f:
+        exact, handover = f.pop("exact_translation", False), f.pop("translation_handover", False)
+        f["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
+    idle = {  # setting: (its default, whether it has an effect)
+        "odometry_reference_rates": (False, f.get("anchor") == "reference"),
+        "reference_sync_time": (math.inf, f.get("anchor") == "reference"),
+        "settle_own_hip": (False, f.get("singular_mode") == "settle"),
+        "stall_time": (math.inf, f.get("twist_correction_max", math.inf) != math.inf),
+        "translation": ("saturated", not projective),
+        "icr_least_squares": (False, not projective),
+        "icr_saturation": ("component", not projective),
+    }
+    for name, (default, effective) in idle.items():
+        if name in f and not effective:
+            f[name] = default
+    return f
 
 
 def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerParams:
     """ControllerParams with every field drawn: numeric fields across their validated ranges
-    (edges, inf where allowed), every choice and every switch; redrawn until it accepts
+    (edges, inf where allowed), every choice, every switch and limit; redrawn until it accepts
     ``model`` (check_against)."""
-    from swmr.core.params import PARAM_RANGES
-
     defaults = swmr.ControllerParams()
     robust = swmr.ControllerParams.robust()
+
+    def value(src, name):
+        if name in _DRAWN_VALUES:
+            return _DRAWN_VALUES[name][src is robust]
+        return getattr(src, name)
+
     choices = {"icr_saturation": ("component", "norm"), "anchor": ("measured", "reference"),
                "singular_mode": ("push", "settle"), "icr_space": ("planar", "projective")}
-    # The switches in the order they are drawn (fixed, so every seed draws what it always
-    # did): the boolean pair translation replaced is still drawn, and mapped onto it.
-    bools = [f for f in swmr.ControllerParams.__dataclass_fields__
-             if isinstance(getattr(defaults, f), bool)]
-    bools.insert(bools.index("project_without_dropped"), "exact_translation")
-    bools.insert(bools.index("odometry_reference_rates"), "translation_handover")
+    ranges = _drawn_ranges()
     for _ in range(1000):
         base = rng.random()
         fields = {}
-        for name, spec in PARAM_RANGES.items():
+        for name, spec in ranges.items():
             if name in LATE_FIELDS:
                 continue
             if base < 0.2:  # the paper's or the robust value, the others drawn
                 src = defaults if rng.random() < 0.5 else robust
                 if rng.random() < 0.5:
-                    fields[name] = getattr(src, name)
+                    fields[name] = value(src, name)
                     continue
-            typical = getattr(robust if rng.random() < 0.5 else defaults, name)
+            typical = value(robust if rng.random() < 0.5 else defaults, name)
             fields[name] = draw_in_range(rng, spec, typical)
         if fields["parallel_threshold"] >= 0.5 * math.pi:
             fields["parallel_threshold"] = math.nextafter(0.5 * math.pi, 0.0)
         for name, options in choices.items():
             fields[name] = rng.choice(options)
-        for name in bools:
+        for name in _SWITCHES:
             fields[name] = rng.random() < 0.5
         if rng.random() < 0.5:  # dt: a period a real loop runs at
             fields["dt"] = rng.choice([1e-4, 1e-3, 2e-3, 0.01, 0.025, 0.1, rng.uniform(1e-4, 0.05)])
         late = random.Random(repr(sorted(fields.items())))  # leaves rng's sequence as it was
         for name in LATE_FIELDS:
-            fields[name] = draw_in_range(late, PARAM_RANGES[name], getattr(defaults, name))
-        exact, handover = fields.pop("exact_translation"), fields.pop("translation_handover")
-        fields["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
+            fields[name] = draw_in_range(late, ranges[name], value(defaults, name))
         for _ in range(50):
             try:
-                with warnings.catch_warnings():  # idle switches are drawn on purpose
-                    warnings.simplefilter("ignore", FutureWarning)
-                    params = swmr.ControllerParams(**fields)
+                params = swmr.ControllerParams(**params_fields(fields))
                 params.check_against(model)
                 return params
             except swmr.ConfigError as exc:
@@ -274,7 +332,10 @@ def limit_violations(model, params, out, prev_rates, prev_accels, prev_drives):
     steered back)."""
     dt = params.dt
     why, accels = [], []
-    jerk = params.enforce_steer_jerk and math.isfinite(model.steer_jerk_max)
+    from swmr.core.limits import enforced_limits
+
+    lim = enforced_limits(model, dt, params.limits)
+    jerk = math.isfinite(lim.steer_jerk_max)
     for i, (r, p, a0) in enumerate(zip(out.steer_rates, prev_rates, prev_accels)):
         a = (r - p) / dt
         if abs(r) > model.steer_rate_max * (1 + 1e-12) + TOL:
@@ -285,11 +346,11 @@ def limit_violations(model, params, out, prev_rates, prev_accels, prev_drives):
             why.append(f"wheel {i} jerk {(a - a0) / dt!r}")
         accels.append(a)
     flagged = swmr.Status.STEER_BEYOND_STOP in out.status
-    if params.enforce_steer_range and model.has_steer_range and not flagged:
+    if lim.stops is not None and not flagged:
         for i, b in enumerate(out.steer_angles):
             if not model.steer_angle_min - TOL <= b <= model.steer_angle_max + TOL:
                 why.append(f"wheel {i} angle {b!r} beyond a stop, unflagged")
-    if params.enforce_drive_limits:
+    if any(limit.drive_limited(model) for limit in params.limits):
         for i, (d, p) in enumerate(zip(out.drive_rates, prev_drives)):
             if abs(d) > model.drive_rate_max * (1 + 1e-12) + TOL:
                 why.append(f"wheel {i} drive rate {d!r}")

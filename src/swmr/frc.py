@@ -75,7 +75,7 @@ from .core.errors import ConfigError, require
 from .core.geometry import TWO_PI, reduce_mod_pi, wrap_to_pi
 from .core.icr import TRANSLATION_RADIUS_FRACTION, current_icr, least_squares_icr
 from .core.kinematics import drive_rates_from_rows, f_row, odometry, wheel_rows
-from .core.limits import eq12_rate_interval
+from .core.limits import DriveLimits, Grip, eq12_rate_interval
 from .core.model import RobotModel
 from .core.native import load as load_native, resolve_backend
 from .core.params import ControllerParams
@@ -415,11 +415,11 @@ class SwerveController:
     :class:`swmr.ControllerParams` (default :func:`default_params`; its ``dt`` is replaced
     by ``dt``). ``drive_speed_max`` [m/s] and ``drive_accel_max`` [m/s^2] bound each
     module's wheel speed and its change (robust preset: the twist is scaled, ICR kept).
-    They are enforced whatever ``params`` says (its ``enforce_drive_limits`` is set when one
-    is finite). ``contact_accel_max`` [m/s^2]: the sideways acceleration the wheels' grip
+    They are enforced whatever ``params`` says (a :class:`swmr.core.limits.DriveLimits` is
+    added to its limits when one is finite). ``contact_accel_max`` [m/s^2]: the sideways acceleration the wheels' grip
     takes, mu g (PathPlannerLib's ``wheelCOF`` x 9.81): at speed the ICR then turns the
     modules no faster than the carpet lets the robot turn its velocity
-    (``ControllerParams.contact_accel_max``); None (default): ``GRIP_DEFAULT`` = 9.81 (mu = 1)
+    (a :class:`swmr.core.limits.Grip` limit in the params); None (default): ``GRIP_DEFAULT`` = 9.81 (mu = 1)
     with the default params, the value in ``params`` when they are given; ``math.inf``: the
     steer limits only. ``clock``: a function returning the time [s], for the
     re-synchronisation after a gap (default: ``wpilib.Timer.getFPGATimestamp`` when wpilib
@@ -483,11 +483,17 @@ class SwerveController:
             raise ConfigError(f"SwerveController.contact_accel_max = {grip!r} needs params.icr_space = "
                               f"'projective' (params has {self.params.icr_space!r}); pass contact_accel_max=math.inf "
                               "or projective params")
+        limits = list(self.params.limits)
         if grip is not None:
-            self.params = dataclasses.replace(self.params, contact_accel_max=grip)
-        if (drive_speed_max != math.inf or drive_accel_max != math.inf) and not self.params.enforce_drive_limits:
+            limits = [lim for lim in limits if not isinstance(lim, Grip)]
+            if grip != math.inf:
+                limits.append(Grip(accel_max=grip))
+        if (drive_speed_max != math.inf or drive_accel_max != math.inf) and not any(
+                isinstance(lim, DriveLimits) for lim in limits):
             # drive_speed_max / drive_accel_max are limits the caller asked for: enforced.
-            self.params = dataclasses.replace(self.params, enforce_drive_limits=True)
+            limits.append(DriveLimits())
+        if tuple(limits) != self.params.limits:
+            self.params = dataclasses.replace(self.params, limits=tuple(limits))
         self.params.check_against(self.model)
         self._clock = clock if clock is not None else _default_clock()
         self._core = None  # the compiled FrcController, or None: frc_step in Python

@@ -170,7 +170,7 @@ def wheels_nearly_parallel(
     (:func:`translation_offsets`) all lie within 2 max|h| / R_inf of their mean: twice the
     spread of wheels concurrent at R_inf; the common part of the turn is left to the steering.
 
-    With ``translation_handover`` this, not ICR_curr at the R_inf bound
+    With ``translation="handover"`` this, not ICR_curr at the R_inf bound
     (:func:`swmr.icr.is_exact_translation`), engages exact parallel steering: the R_inf test
     drops out half-way while the wheels turn parallel (their ICR leaves the bound; a relaxed QP
     on non-concurrent lines) and, with the ICR far away in another direction, engages only

@@ -79,18 +79,14 @@ from .kinematics import (
 )
 from .limits import (
     ClampedRates,
-    JerkLimit,
-    RangeLimit,
-    SteerLimit,
     SteerRateBounds,
     clamp_steer_rates,
     braking_twist,
     cap_rolling_rates,
+    enforced_limits,
     limit_drive_rates,
     rolling_rates,
-    stop_deceleration,
     stop_rate_cap,
-    steer_limits,
     steer_rate_bounds,
     unwinding_from_angles,
     unwinding_targets,
@@ -122,45 +118,6 @@ __all__ = [
     "initial_state",
     "step",
 ]
-
-
-class EnforcedLimits(NamedTuple):
-    """The model's limits that ``params`` enforces: the steer limits (:func:`steer_limits`,
-    eq. 12 first), whether the drive limits are, and how a zero command brakes."""
-
-    steer: tuple[SteerLimit, ...]
-    drive_limited: bool  # drive rate/acceleration limits enforced and finite
-    drive_accel_max: float  # the enforced drive acceleration limit [rad/s^2] (inf: none)
-    stop_decel: float  # a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
-
-    @property
-    def stops(self) -> RangeLimit | None:
-        """The enforced steer stops, if any."""
-        return next((lim for lim in self.steer if isinstance(lim, RangeLimit)), None)
-
-    @property
-    def steer_jerk_max(self) -> float:
-        """The enforced steer-jerk limit J (inf: none): the jerk braking is planned with."""
-        return next((lim.jerk_max for lim in self.steer if isinstance(lim, JerkLimit)), math.inf)
-
-    @property
-    def steer_narrowed(self) -> bool:
-        """Eq. (12) is narrowed by another limit."""
-        return len(self.steer) > 1
-
-
-def enforced_limits(model: RobotModel, params: ControllerParams) -> EnforcedLimits:
-    """Which of the model's limits the step enforces with ``params``. With the drive limits
-    enforced a zero command brakes the drives at :func:`swmr.limits.stop_deceleration`;
-    without (the paper's configuration) eq. (15) stops the base, guarded
-    (:func:`swmr.limits.stop_rate_cap`)."""
-    drive = params.enforce_drive_limits
-    return EnforcedLimits(
-        steer_limits(model, params),
-        drive and (model.drive_rate_max != math.inf or model.drive_accel_max != math.inf),
-        model.drive_accel_max if drive else math.inf,
-        stop_deceleration(model) if drive else 0.0,
-    )
 
 
 def _measured_twist(
@@ -316,13 +273,13 @@ def _icr_next(
     """ICR_next (section III-C, :func:`swmr.wedges.next_icr`), and whether the step steers an
     exact translation or re-synchronises the wheels (beyond the paper).
 
-    With ``exact_translation`` a pure translation with the wheels nearly parallel is steered
-    parallel toward ICR*'s direction; with ``translation_handover`` that is decided on the
+    With ``translation="exact"`` a pure translation with the wheels nearly parallel is steered
+    parallel toward ICR*'s direction; with ``translation="handover"`` that is decided on the
     wheels' spread (:func:`swmr.braking.wheels_nearly_parallel`) and no QP is solved
     (ICR_next = ICR*). With ``steer_resync`` a zero command needs no QP, and after a dropped
     or relaxed QP the wheels aim at ICR_curr, re-converging on one ICR."""
     r_inf = params.icr_radius_max
-    handover = params.exact_translation and params.translation_handover
+    handover = params.translation == "handover"
     translating = handover and is_pure_translation(twist_cmd) and wheels_nearly_parallel(
         hips, anchor, icr_desired, r_inf
     )
@@ -334,8 +291,7 @@ def _icr_next(
         icr_next = next_icr(icr_ref, hips, anchor, bounds.lo, bounds.hi, sides, switchable,
                             drop, params.dt, skip=unwind.keys())
     translation = translating or (
-        params.exact_translation and not params.translation_handover
-        and is_exact_translation(twist_cmd, icr_current, r_inf)
+        params.translation == "exact" and is_exact_translation(twist_cmd, icr_current, r_inf)
     )
     resync = params.steer_resync and (
         holding or icr_next.level in (Status.DROPPED_WHEEL, Status.RELAXED)
@@ -351,7 +307,7 @@ def _projection_rows(
     """The no-skid rows eq. (16) projects on: G(beta_ref) (eq. 2), or beyond the paper:
     without the wheel the QP dropped (``project_without_dropped``); the lines the wheels
     converge on when re-synchronising (concurrent at ICR_curr) or, with
-    ``translation_handover``, the parallel lines at their mean heading, so the base keeps
+    ``translation="handover"``, the parallel lines at their mean heading, so the base keeps
     moving instead of being projected on the null space of non-concurrent lines ({0})."""
     if ic.projection_angles is not None:
         return constraint_matrix(model, ic.projection_angles)
@@ -413,11 +369,7 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
     # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
     # the base is brought to rest), the wheels that may switch side, and the QP ladder.
     sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
-    stops = lim.stops
-    unwind = (
-        unwinding_targets(hips, anchor, icr_desired, stops.angle_min, stops.angle_max)
-        if stops is not None else {}
-    )
+    unwind = unwinding_targets(hips, anchor, icr_desired, *lim.stops) if lim.stops else {}
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
     translation, resync, icr_next = _icr_next(
         params, icr_ref, icr_current, icr_desired, twist_cmd, hips, anchor, bounds, sides,
@@ -433,7 +385,7 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
     projection = None
     if resync and not translation:
         projection = angles_toward(model.hip_positions, anchor, icr_next.icr)
-    elif translation and params.translation_handover:
+    elif translation and params.translation == "handover":
         projection = translation_projection_angles(anchor, icr_desired)
     return IcrStages(icr_desired, icr_current, icr_ref, icr_next.icr, anchor, rates, singular,
                      bounds.dead_end, unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides),
@@ -491,9 +443,9 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         )
         brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
                                      length)
-        if params.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
+        if lim.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
             grip = pj.grip_arc_rate(hips, icr_current, tangent, state.drive_rates, model.wheel_radius,
-                                    params.contact_accel_max, length)
+                                    lim.contact_accel_max, length)
             if grip < brake:
                 brake = grip
         if lim.drive_accel_max != math.inf and len(state.drive_rates) == len(hips):
@@ -510,11 +462,10 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
     anchor = bounds.anchor
     # Section III-C in the gnomonic chart centred at ICR_curr.
     sides = [pj.side_of_axle(h, b, icr_current, length) for h, b in zip(hips, anchor)]
-    stops = lim.stops
     unwind = (
         unwinding_from_angles(pj.steer_angles_to_icr(hips, icr_desired, length), anchor,
-                              stops.angle_min, stops.angle_max)
-        if stops is not None else {}
+                              *lim.stops)
+        if lim.stops else {}
     )
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
     holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST
@@ -578,7 +529,7 @@ def step(
     beyond a steer stop is steered back inside within them (``STEER_BEYOND_STOP``).
     """
     hips, dt, inv_dt = model.hip_positions, params.dt, 1.0 / params.dt
-    lim = enforced_limits(model, params)
+    lim = enforced_limits(model, params.dt, params.limits)
 
     # Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
     inp = _guarded_inputs(model, params, state, twist_des, twist_acc_des, measured)

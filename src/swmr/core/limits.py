@@ -14,25 +14,30 @@ admissible command (no dead end one sample later).
 
 The steer limits are objects (:class:`SteerLimit`): each narrows a wheel's steer-rate interval
 (``interval``) and says what it allows a wheel left without a viable command (``braking``).
-:func:`steer_limits` builds the tuple the step enforces from (model, params), eq. (12) first;
-:func:`steer_rate_bounds` intersects their intervals in that order. Adding a limit is a class
-here and its line in :func:`steer_limits_of` (and their mirrors in ``cpp/src/limits.cpp``).
+:func:`enforced_limits` builds the tuple the step enforces from the model and the limit
+components of ``ControllerParams.limits`` (:class:`Limit`), eq. (12) first;
+:func:`steer_rate_bounds` intersects their intervals in that order. Adding a limit is one
+:class:`Limit` subclass here (and its mirror in ``cpp/src/limits.cpp``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, NamedTuple
+from dataclasses import dataclass, field, fields
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
+from ._validate import check_keys, in_range
 from .braking import approach_rate, largest_true
+from .errors import ConfigError
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
 
 if TYPE_CHECKING:
     from .model import RobotModel
-    from .params import ControllerParams
+
+_INF = math.inf
 
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
 _SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
@@ -227,7 +232,7 @@ class SteerLimit:
     """One enforced steer limit: what it allows a wheel's steer-rate command this step.
 
     ``interval`` narrows the wheel's interval [lo, hi] (the limits before it in
-    :func:`steer_limits`) to the commands this limit admits and keeps viable; lo > hi: none.
+    :func:`enforced_limits`) to the commands this limit admits and keeps viable; lo > hi: none.
     ``braking`` is the limit's rule for a wheel left without a viable command (a dead end,
     :func:`braking_rate`): the interval it still allows within [lo, hi], and whether it left
     none (then lo = hi is the rate that steers the wheel back within it, and the others after
@@ -372,21 +377,6 @@ class RangeLimit(SteerLimit):
         return nlo, nhi, False
 
 
-def steer_limits(model: RobotModel, params: ControllerParams) -> tuple[SteerLimit, ...]:
-    """The steer limits the step enforces with ``params`` (:func:`steer_limits_of`): eq. (12)
-    (the paper), the model's jerk limit with ``enforce_steer_jerk`` and its steer stops with
-    ``enforce_steer_range``. The jerk limit's ramp-down is planned at ``jerk_plan_share`` J
-    only without stops: their viability brakes at the full jerk, which a planned ramp-down may
-    forbid (a wheel left at its stop with no viable command)."""
-    jerk = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
-    amin_, amax_ = ((model.steer_angle_min, model.steer_angle_max) if params.enforce_steer_range
-                    else (-math.inf, math.inf))
-    ranged = math.isfinite(amin_) or math.isfinite(amax_)
-    plan = None if ranged or params.jerk_plan_share >= 1.0 else params.jerk_plan_share * jerk
-    return steer_limits_of(model.steer_rate_max, model.steer_accel_max, params.dt,
-                           jerk_max=jerk, angle_min=amin_, angle_max=amax_, plan_jerk=plan)
-
-
 def steer_limits_of(
     rate_max: float,
     accel_max: float,
@@ -443,7 +433,7 @@ def steer_rate_bounds(
     fallback_anchor: Sequence[float] | None = None,
     accept_roundoff: bool = False,
 ) -> SteerRateBounds:
-    """Each wheel's steer-rate interval: the intervals of ``limits`` (:func:`steer_limits`:
+    """Each wheel's steer-rate interval: the intervals of ``limits`` (:func:`enforced_limits`:
     eq. 12, then the enforced jerk and range limits) intersected in order; a limit is asked
     only while the interval is not empty.
 
@@ -764,3 +754,216 @@ def limit_drive_rates(
             clamped = True
         out.append(c)
     return LimitedDrives(twist, out, scaled, clamped)
+
+
+# --- Limits as components --------------------------------------------------------------------
+# What ControllerParams.limits holds: one object per limit beyond eq. (12), in the order the
+# step intersects their steer intervals. Each owns and validates its parameters and yields its
+# pieces for a model and a control period (a steer-rate interval with its braking rule, the
+# jerk the steer braking is planned with, the steer stops, the drive limits' twist scale, the
+# contact's sideways acceleration); the step knows no concrete limit. A new limit is a
+# subclass here (a ``kind`` and the hooks it needs) and its mirror in cpp/src/limits.cpp.
+
+
+class SteerContext(NamedTuple):
+    """What every steer limit's piece may depend on: the other enforced limits' jerk and stops."""
+
+    jerk_max: float  # the enforced steer-jerk limit [rad/s^3] (inf: none)
+    stops: tuple[float, float] | None  # the enforced finite steer stops [rad], if any
+
+
+def _component_field(default: object, doc: str, *, unit: str = "", low: float, high: float,
+                     low_open: bool = False, inf_ok: bool = False) -> Any:
+    """A limit's parameter, declared once: default, doc, unit and valid range."""
+    meta = {"doc": doc, "unit": unit, "low": low, "high": high, "low_open": low_open,
+            "inf_ok": inf_ok}
+    return field(default=default, metadata=MappingProxyType(meta))
+
+
+class Limit:
+    """A limit the controller enforces beyond the paper's eq. (12) (the steer rate and
+    acceleration limits, always enforced), given in ``ControllerParams(limits=[...])``.
+
+    A limit is a frozen object: its fields are its own parameters (validated at construction,
+    an error naming the field and its range); the model supplies the joint values. It yields
+    the pieces it limits, each hook returning "nothing" by default:
+
+    * :meth:`steer`: a :class:`SteerLimit` narrowing every wheel's steer-rate interval, with
+      its rule for a wheel left without a viable command;
+    * :meth:`steer_jerk_max`: the jerk every steer braking is planned with;
+    * :meth:`steer_stops`: the steer stops the wheels unwind from;
+    * :meth:`drive_limited`: the twist is scaled to the model's drive rate and acceleration
+      limits, and a zero command brakes at their deceleration;
+    * :meth:`contact_accel_max`: the sideways acceleration of a moving wheel's contact.
+
+    ``kind`` names the limit in files (``[[limits]] kind = "steer_jerk"``) and the compiled
+    core's class of the same name.
+    """
+
+    __slots__ = ()
+    kind: ClassVar[str] = ""
+    KINDS: ClassVar[dict[str, type["Limit"]]] = {}
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.__dict__.get("kind"):
+            Limit.KINDS[cls.kind] = cls  # the last class of a kind (dataclass slots re-creates it)
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for f in fields(self):  # type: ignore[arg-type]
+            m = f.metadata
+            value = in_range(owner, f.name, getattr(self, f.name), m["low"], m["high"],
+                             f" {m['unit']}" if m["unit"] else "", lo_open=m["low_open"],
+                             inf_ok=m["inf_ok"])
+            object.__setattr__(self, f.name, value)
+
+    def steer(self, model: "RobotModel", dt: float, context: SteerContext) -> SteerLimit | None:
+        """This limit's steer-rate interval piece for ``model`` at period ``dt``; None: none."""
+        return None
+
+    def steer_jerk_max(self, model: "RobotModel") -> float:
+        """The steer jerk [rad/s^3] this limit bounds (inf: none)."""
+        return math.inf
+
+    def steer_stops(self, model: "RobotModel") -> tuple[float, float] | None:
+        """The finite steer stops [rad] this limit keeps, if any."""
+        return None
+
+    def drive_limited(self, model: "RobotModel") -> bool:
+        """Whether this limit scales the twist to the model's drive limits."""
+        return False
+
+    def contact_accel_max(self) -> float:
+        """The sideways contact acceleration [m/s^2] this limit bounds (inf: none)."""
+        return math.inf
+
+    def to_dict(self) -> dict:
+        """Plain data: ``kind`` and every parameter (:meth:`from_dict` reads it back)."""
+        return {"kind": self.kind, **{f.name: getattr(self, f.name) for f in fields(self)}}  # type: ignore[arg-type]
+
+    @staticmethod
+    def from_dict(data: object, *, source: str = "limits") -> "Limit":
+        """The limit of plain data ``{"kind": ..., <parameter>: ...}``; unknown kinds and keys
+        get a "did you mean"."""
+        if isinstance(data, Limit):
+            return data
+        if not isinstance(data, dict) or "kind" not in data:
+            raise ConfigError(f"{source} = {data!r}: expected a table with a 'kind' "
+                              f"(one of {', '.join(sorted(Limit.KINDS))})")
+        values = dict(data)
+        kind = values.pop("kind")
+        if kind not in Limit.KINDS:
+            check_keys(f"{source}: kind", [str(kind)], Limit.KINDS)
+        cls = Limit.KINDS[kind]
+        check_keys(f"{source} ({kind})", values, ["kind", *(f.name for f in fields(cls))])  # type: ignore[arg-type]
+        return cls(**values)
+
+
+@dataclass(frozen=True, slots=True)
+class SteerJerk(Limit):
+    """The model's steer-jerk limit ``steer_jerk_max`` (:class:`JerkLimit`, viable for the rate
+    limit). ``plan_share``: the share of the jerk the ramp-down before steer_rate_max is
+    planned at (below 1 the wheels coupled through the ICR can follow it; without steer stops
+    only: their viability brakes at the full jerk)."""
+
+    kind: ClassVar[str] = "steer_jerk"
+    plan_share: float = _component_field(
+        1.0, "share of the steer jerk limit planning the ramp-down before beta_dot_max",
+        low=0.01, high=1.0)
+
+    def steer(self, model, dt, context):
+        if not math.isfinite(model.steer_jerk_max):
+            return None
+        jerk = model.steer_jerk_max
+        plan = None if context.stops is not None or self.plan_share >= 1.0 else self.plan_share * jerk
+        return JerkLimit(model.steer_rate_max, model.steer_accel_max, jerk, dt, plan)
+
+    def steer_jerk_max(self, model):
+        return model.steer_jerk_max
+
+
+@dataclass(frozen=True, slots=True)
+class SteerRange(Limit):
+    """The model's steer stops [steer_angle_min, steer_angle_max], kept now and while braking
+    afterwards (:class:`RangeLimit`); a wheel that must pass a stop to follow ICR* unwinds."""
+
+    kind: ClassVar[str] = "steer_range"
+
+    def steer(self, model, dt, context):
+        if context.stops is None:
+            return None
+        return RangeLimit(*context.stops, model.steer_rate_max, model.steer_accel_max,
+                          context.jerk_max, dt)
+
+    def steer_stops(self, model):
+        if math.isfinite(model.steer_angle_min) or math.isfinite(model.steer_angle_max):
+            return (model.steer_angle_min, model.steer_angle_max)
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class DriveLimits(Limit):
+    """The model's drive rate and acceleration limits: the twist is scaled uniformly so every
+    drive command stays within them (:func:`limit_drive_rates`), the ICR moves no faster than
+    the drives can follow (projective ICR), and a zero command brakes the drives at
+    :func:`stop_deceleration`."""
+
+    kind: ClassVar[str] = "drive"
+
+    def drive_limited(self, model):
+        return True
+
+
+@dataclass(frozen=True, slots=True)
+class Grip(Limit):
+    """The contact's grip (projective ICR): the ICR turns a wheel rolling at speed v by at most
+    ``accel_max`` / v rad/s, so its sideways acceleration stays within the friction mu g."""
+
+    kind: ClassVar[str] = "grip"
+    accel_max: float = _component_field(
+        9.81, "the sideways acceleration a moving wheel's ground contact takes (friction, mu g)",
+        unit="m/s^2", low=0.0, high=_INF, low_open=True)
+
+    def contact_accel_max(self):
+        return self.accel_max
+
+
+class EnforcedLimits(NamedTuple):
+    """The limits the step enforces (:func:`enforced_limits`): the steer pieces (eq. 12 first)
+    and what the components say of jerk, stops, drives and grip."""
+
+    steer: tuple[SteerLimit, ...]
+    steer_jerk_max: float  # the enforced steer-jerk limit J (inf: none): braking plans with it
+    stops: tuple[float, float] | None  # the enforced finite steer stops [rad]
+    drive_limited: bool  # drive rate/acceleration limits enforced and finite
+    drive_accel_max: float  # the enforced drive acceleration limit [rad/s^2] (inf: none)
+    stop_decel: float  # a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
+    contact_accel_max: float  # the enforced sideways contact acceleration [m/s^2] (inf: none)
+
+    @property
+    def steer_narrowed(self) -> bool:
+        """Eq. (12) is narrowed by another limit."""
+        return len(self.steer) > 1
+
+
+def enforced_limits(model: "RobotModel", dt: float, limits: Sequence[Limit]) -> EnforcedLimits:
+    """What ``limits`` (ControllerParams.limits) enforce on ``model`` at period ``dt``: eq. (12)
+    (:class:`RateAccelLimit`) then each limit's steer piece in the given order; the smallest
+    jerk and the first stops any limit gives; with the drive limits enforced a zero command
+    brakes the drives at :func:`stop_deceleration`, without (the paper's configuration) eq.
+    (15) stops the base, guarded (:func:`stop_rate_cap`)."""
+    jerk = min((lim.steer_jerk_max(model) for lim in limits), default=math.inf)
+    stops = next((s for lim in limits if (s := lim.steer_stops(model)) is not None), None)
+    context = SteerContext(jerk, stops)
+    steer: list[SteerLimit] = [RateAccelLimit(model.steer_rate_max, model.steer_accel_max, dt)]
+    steer += [p for lim in limits if (p := lim.steer(model, dt, context)) is not None]
+    drive = any(lim.drive_limited(model) for lim in limits)
+    grip = min((lim.contact_accel_max() for lim in limits), default=math.inf)
+    return EnforcedLimits(
+        tuple(steer), jerk, stops,
+        drive and (model.drive_rate_max != math.inf or model.drive_accel_max != math.inf),
+        model.drive_accel_max if drive else math.inf,
+        stop_deceleration(model) if drive else 0.0,
+        grip,
+    )

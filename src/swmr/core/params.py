@@ -7,15 +7,14 @@ the value and its valid range. ``ControllerParams()`` is the paper's configurati
 
 from __future__ import annotations
 
-import functools
 import math
-import warnings
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
 from ._validate import check_keys, in_range
 from .errors import ConfigError, UnknownFieldError
+from .limits import DriveLimits, Limit, SteerJerk, SteerRange, enforced_limits
 from .model import RobotModel
 
 _OWNER = "ControllerParams"
@@ -46,10 +45,8 @@ def _param(
 
 # The named configurations (ControllerParams.<name>()), resolved by ControllerParams.preset.
 PRESETS = ("paper", "robust")
-# ControllerParams.translation's choices; the boolean pair it replaces (deprecated names):
-# exact_translation = translation != "saturated", translation_handover = translation == "handover".
+# ControllerParams.translation's choices.
 TRANSLATIONS = ("saturated", "exact", "handover")
-DEPRECATED_SWITCHES = ("exact_translation", "translation_handover")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -65,8 +62,13 @@ class ControllerParams:
     The validated ranges are generous: within them the step cannot overflow, divide by zero
     or loop without end (commands are bounded by ``guards.COMMAND_MAGNITUDE_MAX``, so every
     ICR stays within a few R_inf: lambda t_s R_inf <= 1e10 m; the damping squared stays a
-    normal float, > 1e-300). A switch or choice that has no effect with the other fields gets a
-    ``FutureWarning`` naming the field it needs (an error in a later release).
+    normal float, > 1e-300). A switch, choice or limit that has no effect with the other fields
+    is a :class:`ConfigError` naming the field it needs.
+
+    ``limits``: the limits beyond eq. (12) as objects (:class:`swmr.core.limits.Limit`:
+    ``SteerJerk``, ``SteerRange``, ``DriveLimits``, ``Grip``, ``SteerRateCap``), their steer
+    intervals intersected in the given order; the paper's configuration keeps the steer stops
+    (``(SteerRange(),)``), ``robust()`` enforces every limit of the model.
     """
 
     # The paper's Table I.
@@ -127,9 +129,6 @@ class ControllerParams:
     project_without_dropped: bool = _param(False, "eq. (16) without the wheel the QP dropped")
     singular_mode: str = _param("push", "in a singular zone: eq. (11) (paper) or settle on its "
                                 "boundary", choices=("push", "settle"))
-    enforce_drive_limits: bool = _param(False, "scale the twist to the robot's drive limits")
-    enforce_steer_jerk: bool = _param(False, "narrow eq. (12) to the robot's steer jerk limit")
-    enforce_steer_range: bool = _param(True, "keep the steer angles within the robot's stops")
     steer_braking: bool = _param(
         False, "a clamped eq. (14) rate follows the time-optimal stop at its eq. (13) angle")
     icr_least_squares: bool = _param(
@@ -141,9 +140,6 @@ class ControllerParams:
         False, "anchor reference: eq. (6)'s d beta_dot from the commanded rates")
     settle_own_hip: bool = _param(
         False, "singular_mode settle: the boundary point only for ICR*'s own hip")
-    jerk_plan_share: float = _param(
-        1.0, "share of the steer jerk limit planning the ramp-down before beta_dot_max",
-        low=0.01, high=1.0)
     icr_space: str = _param(
         "planar", "the ICR on the plane (paper, saturated at R_inf) or the projective plane "
         "(swmr.projective: no R_inf, a translation at infinity)", choices=("planar", "projective"))
@@ -154,22 +150,14 @@ class ControllerParams:
     stall_time: float = _param(
         _INF, "the correction held at that bound this long raises TWIST_STALLED", unit="s",
         low=0.0, high=_INF, low_open=True, inf_ok=True)
-    contact_accel_max: float = _param(
-        _INF, "projective ICR: the sideways acceleration a moving wheel's ground contact takes "
-        "(friction, mu g): the ICR turns a wheel at speed v by at most this / v rad/s",
-        unit="m/s^2", low=0.0, high=_INF, low_open=True, inf_ok=True)
-
-    @property
-    def exact_translation(self) -> bool:
-        """Deprecated (``translation != "saturated"``): a pure translation is steered with
-        parallel wheels."""
-        return self.translation != "saturated"
-
-    @property
-    def translation_handover(self) -> bool:
-        """Deprecated (``translation == "handover"``): the exact translation engaged on the
-        wheels' spread."""
-        return self.translation == "handover"
+    # The limits beyond eq. (12), as components (swmr.core.limits.Limit), in the order their
+    # steer intervals are intersected.
+    limits: tuple[Limit, ...] = field(
+        default=(SteerRange(),),
+        metadata=MappingProxyType({"doc": "the limits beyond eq. (12) the step enforces "
+                                   "(Limit objects: " + ", ".join(sorted(Limit.KINDS)) + ")",
+                                   "unit": "", "symbol": "", "low": None, "high": None,
+                                   "low_open": False, "inf_ok": False, "choices": ()}))
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -192,11 +180,13 @@ class ControllerParams:
                 raise ConfigError(
                     f"{_OWNER}.{name} = {getattr(self, name)!r}: expected true or false"
                 )
+        set_(self, "limits", _checked_limits(self.limits))
         self._check_combinations()
 
     def _check_combinations(self) -> None:
-        """Warn about a switch or choice that has no effect with the other fields."""
+        """A switch, choice or limit that has no effect with the other fields: ConfigError."""
         projective = self.icr_space == "projective"
+        grip = any(lim.contact_accel_max() != _INF for lim in self.limits)
         needs = [
             ("odometry_reference_rates", self.odometry_reference_rates, 'anchor = "reference"',
              self.anchor == "reference"),
@@ -204,25 +194,21 @@ class ControllerParams:
              self.anchor == "reference"),
             ("settle_own_hip", self.settle_own_hip, 'singular_mode = "settle"',
              self.singular_mode == "settle"),
-            ("jerk_plan_share", self.jerk_plan_share != 1.0, "enforce_steer_jerk = true",
-             self.enforce_steer_jerk),
             ("stall_time", self.stall_time != _INF, "a finite twist_correction_max",
              self.twist_correction_max != _INF),
+            ("limits", grip, 'icr_space = "projective" (a Grip limit)', projective),
         ]
         for name, on in (("translation", self.translation != "saturated"),
                          ("icr_least_squares", self.icr_least_squares),
                          ("icr_saturation", self.icr_saturation != "component")):
             needs.append((name, on, 'icr_space = "planar"', not projective))
-        needs.append(("contact_accel_max", self.contact_accel_max != _INF, 'icr_space = "projective"',
-                      projective))
         for name, on, need, met in needs:
             if on and not met:
-                # Accepted until now: a warning first (saved configurations keep loading),
-                # an error in a later release.
-                warnings.warn(
-                    f"{_OWNER}.{name} = {getattr(self, name)!r} has no effect without {need}: "
-                    f"set that too, or leave {name} at its default ({_DEFAULTS[name]!r}); this "
-                    "will be an error in a later release", FutureWarning, stacklevel=4)
+                shown = ", ".join(type(lim).__name__ for lim in self.limits) if name == "limits" \
+                    else repr(getattr(self, name))
+                raise ConfigError(
+                    f"{_OWNER}.{name} = {shown} has no effect without {need}: set that too, or "
+                    f"leave {name} at its default ({_DEFAULTS[name]!r})")
 
     @property
     def sync_gain(self) -> float:
@@ -266,14 +252,14 @@ class ControllerParams:
           range);
         * control at every period 1-25 ms (docs/howto/short-periods.md):
           ``steer_braking`` (a clamped eq. 14 rate follows the time-optimal stop at its eq. 13
-          angle, :func:`swmr.braking.approach_rate`), ``jerk_plan_share`` = 0.1 (the jerk
+          angle, :func:`swmr.core.braking.approach_rate`), the jerk limit's ``plan_share`` = 0.1 (the jerk
           limit's v_max ramp-down planned at 10 % of the jerk, so the wheels coupled through
           the ICR can follow), ``steer_resync`` (after a dropped or relaxed QP, and for a zero
           command, the wheels brake onto ICR_curr and eq. 16 projects on those lines) and
           ``odometry_reference_rates`` (eq. 6's d beta_dot term from the commands).
 
-        The planar ICR's own options (``icr_saturation``, ``exact_translation``,
-        ``translation_handover``, ``icr_least_squares``) stay at the paper's values: the
+        The planar ICR's own options (``icr_saturation``, ``translation``,
+        ``icr_least_squares``) stay at the paper's values: the
         projective ICR has no R_inf to saturate at.
 
         ``overrides`` replace fields by name, e.g. ``ControllerParams.robust(dt=0.01)``.
@@ -288,14 +274,11 @@ class ControllerParams:
             icr_gain=20.0,
             icr_rate_max=30.0,
             singular_mode="settle",
-            enforce_drive_limits=True,
-            enforce_steer_jerk=True,
-            enforce_steer_range=True,
+            limits=(SteerJerk(plan_share=0.1), SteerRange(), DriveLimits()),
             steer_braking=True,
             steer_resync=True,
             odometry_reference_rates=True,
             settle_own_hip=True,
-            jerk_plan_share=0.1,
             twist_correction_max=0.2,
             stall_time=0.5,
         )
@@ -306,8 +289,7 @@ class ControllerParams:
     @classmethod
     def _check_overrides(cls, method: str, overrides: dict) -> None:
         """Unknown override names: :class:`UnknownFieldError` with the nearest field."""
-        check_keys(f"ControllerParams.{method}()", overrides, [*cls.__dataclass_fields__, *DEPRECATED_SWITCHES],
-                   UnknownFieldError)
+        check_keys(f"ControllerParams.{method}()", overrides, cls.__dataclass_fields__, UnknownFieldError)
 
     @classmethod
     def preset(cls, name: str, **overrides: object) -> "ControllerParams":
@@ -325,10 +307,24 @@ class ControllerParams:
         """
         data = dict(data)
         preset = data.pop("preset", "paper")
-        check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__, *DEPRECATED_SWITCHES])
+        check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__])
         if preset not in PRESETS:
             raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
+        if "limits" in data:
+            given = data["limits"]
+            if not isinstance(given, (list, tuple)):
+                raise ConfigError(f"{source}: limits = {given!r}: expected a list of tables "
+                                  "([[limits]] with a kind)")
+            data["limits"] = tuple(Limit.from_dict(d, source=f"{source}: limits[{k}]")
+                                   for k, d in enumerate(given))
         return cls.preset(preset, **data)
+
+    def to_dict(self) -> dict:
+        """Plain data, every field by name, the limits as ``{"kind": ..., ...}`` tables
+        (:meth:`from_dict` reads it back)."""
+        out = {name: getattr(self, name) for name in _FIELDS}
+        out["limits"] = [lim.to_dict() for lim in self.limits]
+        return out
 
     def check_against(self, model: RobotModel) -> None:
         """Raise :class:`ConfigError` if these parameters cannot control ``model``."""
@@ -339,11 +335,12 @@ class ControllerParams:
                 f"than half the minimum hip distance of robot '{model.name}' "
                 f"(valid range: (0, {half:.6g}) m)"
             )
-        if self.enforce_steer_range and model.has_steer_range:
+        enforced = enforced_limits(model, self.dt, self.limits)
+        if enforced.stops is not None:
             # Viability at a stop simulates braking (limits.braking_travel): bound its length.
             steps = model.steer_rate_max / (model.steer_accel_max * self.dt)
-            if self.enforce_steer_jerk and math.isfinite(model.steer_jerk_max):
-                steps += model.steer_accel_max / (model.steer_jerk_max * self.dt)
+            if math.isfinite(enforced.steer_jerk_max):
+                steps += model.steer_accel_max / (enforced.steer_jerk_max * self.dt)
             if steps > MAX_BRAKING_PERIODS:
                 raise ConfigError(
                     f"{_OWNER}.dt = {self.dt!r} s: braking a steer joint of robot '{model.name}' "
@@ -358,6 +355,24 @@ class ControllerParams:
                 f"a wheel could turn {width:.3g} rad >= pi in one step, which the wedge "
                 f"constraints cannot represent (valid range: (0, {math.pi / (2 * model.steer_rate_max):.6g}) s)"
             )
+
+
+def _checked_limits(limits: object) -> tuple[Limit, ...]:
+    """``limits`` as a tuple of :class:`Limit` objects, each kind at most once."""
+    if isinstance(limits, (str, bytes, dict)) or not hasattr(limits, "__iter__"):
+        raise ConfigError(f"{_OWNER}.limits = {limits!r}: expected a sequence of limits "
+                          f"(swmr.core.limits.Limit: {', '.join(sorted(Limit.KINDS))})")
+    out = tuple(limits)  # type: ignore[arg-type]
+    kinds: list[str] = []
+    for lim in out:
+        if not isinstance(lim, Limit):
+            raise ConfigError(f"{_OWNER}.limits: {lim!r} is not a limit (expected a "
+                              f"swmr.core.limits.Limit: {', '.join(sorted(Limit.KINDS))})")
+        if lim.kind in kinds:
+            raise ConfigError(f"{_OWNER}.limits: {type(lim).__name__} ({lim.kind!r}) is given "
+                              "twice: give each limit once")
+        kinds.append(lim.kind)
+    return out
 
 
 _FIELDS = {f.name: f for f in fields(ControllerParams)}
@@ -385,13 +400,16 @@ def schema() -> list[dict]:
     out = []
     for name, f in _FIELDS.items():
         m = f.metadata
-        if m["low"] is not None:
+        if name == "limits":
+            valid = "a list of limits: " + " | ".join(sorted(Limit.KINDS))
+        elif m["low"] is not None:
             valid = _range_text(m)
         elif m["choices"]:
             valid = " | ".join(repr(c) for c in m["choices"])
         else:
             valid = "true | false"
-        out.append({"name": name, "default": f.default, "unit": m["unit"], "symbol": m["symbol"],
+        default = [lim.to_dict() for lim in f.default] if name == "limits" else f.default
+        out.append({"name": name, "default": default, "unit": m["unit"], "symbol": m["symbol"],
                     "valid": valid, "doc": m["doc"]})
     return out
 
@@ -411,31 +429,3 @@ def schema_markdown() -> str:
         rows.append(f"| `{r['name']}` | `{r['default']!r}` | {r['unit']} | {r['symbol']} | "
                     f"{valid} | {doc} |")
     return "\n".join(rows) + "\n"
-
-
-def _accept_deprecated_switches(init):
-    """ControllerParams(exact_translation=..., translation_handover=...): the boolean pair
-    ``translation`` replaces, mapped onto it with a FutureWarning (saved configurations and
-    ``dataclasses.replace`` with the old names keep working)."""
-
-    @functools.wraps(init)
-    def __init__(self, **kwargs):
-        given = {k: kwargs.pop(k) for k in DEPRECATED_SWITCHES if k in kwargs}
-        if given:
-            current = kwargs.get("translation", "saturated")
-            exact = bool(given.get("exact_translation", current != "saturated"))
-            handover = bool(given.get("translation_handover", current == "handover"))
-            kwargs["translation"] = "handover" if exact and handover else "exact" if exact else "saturated"
-            names = ", ".join(f"{k} = {v!r}" for k, v in given.items())
-            warnings.warn(f"{_OWNER}: {names} is deprecated: use translation = {kwargs['translation']!r} "
-                          f"(one of {TRANSLATIONS})", FutureWarning, stacklevel=2)
-            if handover and not exact:
-                warnings.warn(f"{_OWNER}.translation_handover = True has no effect without "
-                              "exact_translation = true: use translation = 'handover'", FutureWarning,
-                              stacklevel=2)
-        init(self, **kwargs)
-
-    return __init__
-
-
-ControllerParams.__init__ = _accept_deprecated_switches(ControllerParams.__init__)
