@@ -66,7 +66,7 @@ def robots() -> dict[int, swmr.RobotModel]:
 VARIANTS = {
     "robust_planar": ("robust() with the planar ICR", {"icr_space": "planar"}),
     "robust_nojerk": ("robust() without steer jerk and braking",
-                      {"enforce_steer_jerk": False, "steer_braking": False, "jerk_plan_share": 1.0}),
+                      {"limits": (SteerRange(), DriveLimits()), "steer_braking": False}),
 }
 
 

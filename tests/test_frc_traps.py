@@ -120,14 +120,15 @@ def test_a_brownout_does_not_make_the_commanded_speed_exceed_the_command(backend
 def test_drive_limits_given_to_the_controller_hold_whatever_params_says(backend):
     """params that do not enforce drive limits (the paper's, or robust with them off) with
     drive_speed_max / drive_accel_max given: the limits hold."""
-    for params in (swmr.ControllerParams.robust(enforce_drive_limits=False), swmr.ControllerParams(twist_gain=50.0)):
+    no_drive = (swmr.core.limits.SteerJerk(plan_share=0.1), swmr.core.limits.SteerRange())
+    for params in (swmr.ControllerParams.robust(limits=no_drive), swmr.ControllerParams(twist_gain=50.0)):
         if backend == "native" and swmr.native.unimplemented_fields(
                 swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508,
                                           params=params, clock=Clock()).model, params):
             continue
         ctrl = swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508,
                                          params=params, drive_speed_max=0.81, drive_accel_max=4.0, clock=Clock())
-        assert ctrl.params.enforce_drive_limits
+        assert swmr.core.limits.DriveLimits() in ctrl.params.limits
         modules, prev = Modules(), [0.0] * 4
         for cmd in [(3.0, 0.0, 0.0)] * 50 + [(0.0, 2.0, 1.0)] * 50 + [(-3.0, 0.0, 4.0)] * 50:
             states, _ = _period(ctrl, modules, cmd)
@@ -149,13 +150,15 @@ def test_drive_limits_given_to_the_controller_hold_whatever_params_says(backend)
 
 def test_default_grip_is_mu_one():
     ctrl = swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508)
-    assert ctrl.params.contact_accel_max == swmr.frc.GRIP_DEFAULT == 9.81
+    Grip = swmr.core.limits.Grip
+    assert Grip(accel_max=swmr.frc.GRIP_DEFAULT) in ctrl.params.limits and swmr.frc.GRIP_DEFAULT == 9.81
     free = swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508,
                                      contact_accel_max=math.inf)
-    assert free.params.contact_accel_max == math.inf
+    assert not any(isinstance(lim, Grip) for lim in free.params.limits)
+    robust = swmr.ControllerParams.robust()
     given = swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508,
-                                      params=swmr.ControllerParams.robust(contact_accel_max=5.0))
-    assert given.params.contact_accel_max == 5.0  # params given: their grip
+                                      params=swmr.ControllerParams.robust(limits=(*robust.limits, Grip(accel_max=5.0))))
+    assert Grip(accel_max=5.0) in given.params.limits  # params given: their grip
 
 
 EXTREMES = [0.0, -0.0, 5e-324, 1e-300, 0.3, -2.5, 4.0, 1e9, -1e9, 1.000001e9, 1e100, -1e100, 1e300, -1.7976931348623157e308,

@@ -93,7 +93,7 @@ def test_step_never_raises_never_nan_never_exceeds_limits(data):
     prev_rates = [0.0] * n
     prev_accels = [0.0] * n
     prev_drives = [0.0] * n
-    robust = params.enforce_drive_limits
+    robust = swmr.core.limits.DriveLimits() in params.limits
     steps = data.draw(st.integers(1, 80))
     cmd, acc = (0.1, 0.0, 0.0), None
     for _ in range(steps):
@@ -151,6 +151,13 @@ def _edge_cases():
             yield "model", name, value
     for value in (-1e3, 1e3):
         yield "model", "hip_positions", value
+    from swmr.core.limits import Limit
+
+    for kind, cls in sorted(Limit.KINDS.items()):  # each limit's own parameters
+        for f in dataclasses.fields(cls):
+            m = f.metadata
+            for value in _edges(m["low"], m["high"], m["low_open"], m["inf_ok"]):
+                yield "limit", f"{kind}.{f.name}", value
 
 
 def _fuzzed_run(model, params, seed, steps):
@@ -202,21 +209,18 @@ def _companions(name, value, base):
     """The fields a setting needs to have an effect (validation refuses it alone)."""
     if base == "robust":
         return {"stall_time": math.inf} if name == "twist_correction_max" and value == math.inf else {}
-    return {"jerk_plan_share": {"enforce_steer_jerk": True},
-            "reference_sync_time": {"anchor": "reference"},
+    return {"reference_sync_time": {"anchor": "reference"},
             "stall_time": {"twist_correction_max": 0.2},
-            "contact_accel_max": {"icr_space": "projective"}}.get(name, {})
+            "grip.accel_max": {"icr_space": "projective"}}.get(name, {})
 
 
-def test_a_setting_alone_is_warned_about_where_it_needs_a_companion(recwarn):
-    for name, value, base in (("jerk_plan_share", 0.5, "paper"), ("stall_time", 1.0, "paper"),
-                              ("twist_correction_max", math.inf, "robust")):
+def test_a_setting_alone_is_refused_where_it_needs_a_companion():
+    for name, value, base in (("stall_time", 1.0, "paper"), ("twist_correction_max", math.inf, "robust"),
+                              ("reference_sync_time", 1.0, "paper")):
         make = swmr.ControllerParams.robust if base == "robust" else swmr.ControllerParams
-        with pytest.warns(FutureWarning, match="has no effect without"):
+        with pytest.raises(swmr.ConfigError, match="has no effect without"):
             make(**{name: value})
-        recwarn.clear()
         make(**{name: value}, **_companions(name, value, base))
-        assert not recwarn.list
 
 
 @pytest.mark.parametrize("owner, name, value", list(_edge_cases()))
@@ -232,6 +236,14 @@ def test_every_validated_edge_runs_1000_fuzzed_steps(owner, name, value):
         params_kw, model = {}, base
         if owner == "params":
             params_kw[name] = value
+        elif owner == "limit":  # robust()'s limits with this one at the edge, added or replaced
+            from swmr.core.limits import Limit
+
+            kind, field = name.split(".")
+            edge = Limit.KINDS[kind](**{field: value})
+            robust = swmr.ControllerParams.robust().limits
+            params_kw["limits"] = tuple(edge if lim.kind == kind else lim for lim in robust) + (
+                () if any(lim.kind == kind for lim in robust) else (edge,))
         elif name == "hip_positions":
             model = dataclasses.replace(base, hip_positions=[(value, 0.5), (0.0, value), (-0.5, -0.5), (0.5, -0.5)])
         else:

@@ -3,7 +3,6 @@
 import dataclasses
 import json
 import math
-import warnings
 from pathlib import Path
 
 import pytest
@@ -22,7 +21,11 @@ from swmr.limits import (
     eq12_rate_interval,
     jerk_rate_interval,
     range_rate_interval,
-    steer_limits,
+    DriveLimits,
+    Grip,
+    SteerJerk,
+    SteerRange,
+    enforced_limits,
     steer_limits_of,
     steer_rate_bounds,
 )
@@ -208,7 +211,7 @@ def test_paper_mode_ignores_the_new_limits_and_is_unchanged(mpo700):
 
 def test_drive_scaling_keeps_the_icr(mpo700):
     """A command far beyond the drive limit is slowed uniformly: same ICR as without limits."""
-    params = swmr.ControllerParams(enforce_drive_limits=True)
+    params = swmr.ControllerParams(limits=(SteerRange(), DriveLimits()))
     model = dataclasses.replace(mpo700, drive_accel_max=math.inf, drive_rate_max=1.0)
     ctrl = swmr.Controller(model, params)
     ctrl.reset()
@@ -321,7 +324,7 @@ def _run_beyond(model, params, angles, backend, steps=600, plant=None):
     plant = plant or swmr.IdealPlant()
     js = plant.reset(model, angles)
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
-    jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
+    jmax = enforced_limits(model, dt, params.limits).steer_jerk_max
     r1 = r2 = None
     inside_at, flagged, outs = None, 0, []
     for k in range(steps):
@@ -353,7 +356,7 @@ def test_a_wheel_measured_beyond_a_stop_is_steered_back_inside(mpo700, backend, 
     follows the command (the paper's configuration on its arc of radius R_inf)."""
     model = dataclasses.replace(mpo700, steer_angle_min=-1.6, steer_angle_max=1.6)
     params = {"paper": swmr.ControllerParams(),
-              "paper+jerk": swmr.ControllerParams(enforce_steer_jerk=True),
+              "paper+jerk": swmr.ControllerParams(limits=(SteerJerk(), SteerRange())),
               "robust": swmr.ControllerParams.robust(),
               "robust-measured": swmr.ControllerParams.robust(
                   anchor="measured", odometry_reference_rates=False,
@@ -369,7 +372,7 @@ def test_wheels_far_beyond_both_stops_come_back_under_a_low_jerk_limit(mpo700, b
     """Two wheels 1.4 rad beyond opposite stops, a 50 rad/s^3 jerk limit and a lagging plant:
     back inside within the limits, every step beyond flagged."""
     model = dataclasses.replace(mpo700, steer_angle_min=-1.6, steer_angle_max=1.6, steer_jerk_max=50.0)
-    params = swmr.ControllerParams(enforce_steer_jerk=True)
+    params = swmr.ControllerParams(limits=(SteerJerk(), SteerRange()))
     inside_at, flagged, _ = _run_beyond(model, params, [3.0, -3.0, 0.0, 0.0], backend, steps=800,
                                         plant=swmr.SteerLagPlant(0.05))
     assert inside_at is not None and flagged >= inside_at > 10
@@ -404,12 +407,11 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     fields = _decode(rec["model"])
     fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
     model = swmr.RobotModel(**fields)
-    with warnings.catch_warnings():  # some records set switches that have no effect
-        warnings.simplefilter("ignore", FutureWarning)
-        params = swmr.ControllerParams(**_decode(rec["params"]))
+    params = swmr.ControllerParams.from_dict(_decode(rec["params"]))
     inputs = _decode(rec["inputs"])
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
-    jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
+    lim = enforced_limits(model, dt, params.limits)
+    jmax = lim.steer_jerk_max
     runs = {}
     for backend in ("python", "native") if swmr.native.available() else ("python",):
         ctrl = swmr.Controller(model, params, backend=backend)
@@ -428,10 +430,10 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
                 if r2 is not None and math.isfinite(jmax) and abs(r - 2 * r1[i] + r2[i]) / dt**2 > jmax * (1 + 1e-9):
                     over.append((k, i, "jerk"))
                 b = out.steer_angles[i]
-                if params.enforce_steer_range and not model.steer_angle_min <= b <= model.steer_angle_max:
+                if lim.stops is not None and not model.steer_angle_min <= b <= model.steer_angle_max:
                     if BEYOND not in out.status:
                         over.append((k, i, "angle"))
-                if params.enforce_drive_limits:
+                if lim.drive_limited:
                     d = out.drive_rates[i]
                     if abs(d) > model.drive_rate_max * (1 + 1e-12) or (
                             d1 is not None and abs(d - d1[i]) / dt > model.drive_accel_max * (1 + 1e-9)):
@@ -527,32 +529,60 @@ def _with_limits(model, **fields):
 @pytest.mark.parametrize("params, model_fields, want", [
     (swmr.ControllerParams(), {}, [RateAccelLimit]),  # the paper: eq. (12) only
     (swmr.ControllerParams(), dict(steer_angle_min=-3.0, steer_angle_max=3.0),
-     [RateAccelLimit, RangeLimit]),  # enforce_steer_range is on by default
-    (swmr.ControllerParams(enforce_steer_range=False), dict(steer_angle_max=3.0), [RateAccelLimit]),
+     [RateAccelLimit, RangeLimit]),  # SteerRange() is in the default limits
+    (swmr.ControllerParams(limits=()), dict(steer_angle_max=3.0), [RateAccelLimit]),
     (swmr.ControllerParams.robust(), {}, [RateAccelLimit, JerkLimit]),
     (swmr.ControllerParams.robust(), dict(steer_angle_min=-3.0),
      [RateAccelLimit, JerkLimit, RangeLimit]),
     (swmr.ControllerParams.robust(), dict(steer_jerk_max=math.inf), [RateAccelLimit]),
-    (swmr.ControllerParams.robust(enforce_steer_jerk=False, jerk_plan_share=1.0),
+    (swmr.ControllerParams.robust(limits=(SteerRange(), DriveLimits())),
      dict(steer_angle_max=3.0), [RateAccelLimit, RangeLimit]),
 ])
 def test_the_active_steer_limits_follow_model_and_params(mpo700, params, model_fields, want):
     model = _with_limits(mpo700, **model_fields)
-    limits = steer_limits(model, params)
-    assert [type(lim) for lim in limits] == want
+    lim = enforced_limits(model, params.dt, params.limits)
+    limits = lim.steer
+    assert [type(piece) for piece in limits] == want
     vmax, amax, dt = model.steer_rate_max, model.steer_accel_max, params.dt
     assert limits[0] == RateAccelLimit(vmax, amax, dt)
     jerk = model.steer_jerk_max if JerkLimit in want else math.inf
     ranged = RangeLimit in want
-    for lim in limits[1:]:
-        if isinstance(lim, JerkLimit):
-            plan = None if ranged else params.jerk_plan_share * jerk  # planned only without stops
-            assert lim == JerkLimit(vmax, amax, jerk, dt, plan)
+    share = next((c.plan_share for c in params.limits if isinstance(c, SteerJerk)), 1.0)
+    for piece in limits[1:]:
+        if isinstance(piece, JerkLimit):
+            plan = None if ranged else share * jerk  # planned only without stops
+            assert piece == JerkLimit(vmax, amax, jerk, dt, plan)
         else:
-            assert lim == RangeLimit(model.steer_angle_min, model.steer_angle_max, vmax, amax, jerk, dt)
-    lim = swmr.controller.enforced_limits(model, params)
-    assert lim.steer == limits and lim.steer_jerk_max == jerk
+            assert piece == RangeLimit(model.steer_angle_min, model.steer_angle_max, vmax, amax, jerk, dt)
+    assert lim.steer_jerk_max == jerk
     assert lim.steer_narrowed == (len(want) > 1) and (lim.stops is not None) == ranged
+    drive = any(isinstance(c, DriveLimits) for c in params.limits)
+    assert lim.drive_limited == (drive and math.isfinite(model.drive_rate_max))
+    assert lim.stop_decel == (swmr.core.limits.stop_deceleration(model) if drive else 0.0)
+
+
+def test_limits_are_components_with_their_own_parameters():
+    """Each limit validates its own parameters (the error names the class, the field and its
+    range), reads back from plain data by its kind, and is given once; a grip limit without the
+    projective ICR (where it has an effect) is refused."""
+    with pytest.raises(swmr.ConfigError, match=r"SteerJerk.plan_share = 0.0: out of range \(valid range: \[0.01, 1\]\)"):
+        SteerJerk(plan_share=0.0)
+    with pytest.raises(swmr.ConfigError, match=r"Grip.accel_max = -1.0 m/s\^2: out of range"):
+        Grip(accel_max=-1.0)
+    assert swmr.core.limits.Limit.from_dict({"kind": "steer_jerk", "plan_share": 0.5}) == SteerJerk(0.5)
+    with pytest.raises(swmr.ConfigError, match="did you mean 'steer_jerk'"):
+        swmr.core.limits.Limit.from_dict({"kind": "steer_jerks"})
+    with pytest.raises(swmr.ConfigError, match="did you mean 'plan_share'"):
+        swmr.core.limits.Limit.from_dict({"kind": "steer_jerk", "plan_shares": 0.5})
+    with pytest.raises(swmr.ConfigError, match="given twice"):
+        swmr.ControllerParams(limits=(SteerRange(), SteerRange()))
+    with pytest.raises(swmr.ConfigError, match="is not a limit"):
+        swmr.ControllerParams(limits=("steer_range",))
+    with pytest.raises(swmr.ConfigError, match='no effect without icr_space = "projective"'):
+        swmr.ControllerParams(limits=(Grip(),))
+    robust = swmr.ControllerParams.robust()
+    assert robust.limits == (SteerJerk(plan_share=0.1), SteerRange(), DriveLimits())
+    assert swmr.ControllerParams.from_dict(robust.to_dict()) == robust
 
 
 def test_a_new_steer_limit_plugs_in_through_the_interface():
@@ -593,8 +623,6 @@ def test_the_jerk_box_starts_from_a_rate_beyond_its_limit_by_round_off():
     dead end kept the jerk and met v_max = 1000 rad/s to round-off (1000.0000000001648); the
     next jerk box must start from that rate, not from v_max, or the jerk limit breaks by that
     round-off / t_s^2 (1.5e-9 relative)."""
-    from swmr.limits import JerkLimit
-
     lim = JerkLimit(rate_max=1000.0, accel_max=352563.29234942247, jerk_max=10711968.855108887, dt=1e-4)
     prev_rate, prev_accel = 1000.0000000001648, 257.8824961437931
     lo, hi = lim.interval(0.0, prev_rate, prev_accel, -math.inf, math.inf)
@@ -604,3 +632,33 @@ def test_the_jerk_box_starts_from_a_rate_beyond_its_limit_by_round_off():
     # a rate beyond the limit by more than round-off (not ours) is still brought back to it
     lo, hi = lim.interval(0.0, 1000.5, 0.0, -math.inf, math.inf)
     assert hi <= 1000.0 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_limit_added_as_one_class_holds_on_both_backends(mpo700, backend):
+    """SteerRateCap (the example limit: one class in swmr.core.limits, one in the compiled
+    core) caps every steer rate below the model's, through the generic steer-interval piece;
+    a wheel already turning faster brakes to the cap within eq. (12); the backends agree."""
+    from swmr.core.limits import SteerRateCap
+
+    cap = 0.5
+    params = swmr.ControllerParams.robust(limits=(*swmr.ControllerParams.robust().limits,
+                                                  SteerRateCap(rate_max=cap)))
+    free = swmr.Controller(mpo700, swmr.ControllerParams.robust(), backend=backend)
+    ctrl = swmr.Controller(mpo700, params, backend=backend)
+    fastest, fastest_free = 0.0, 0.0
+    for c in (free, ctrl):
+        c.reset([0.0] * 4)
+    for k in range(240):
+        cmd = (0.0, 0.5, 0.0) if k < 120 else (0.4, 0.0, 0.8)
+        fastest = max(fastest, max(abs(r) for r in ctrl.step(cmd).steer_rates))
+        fastest_free = max(fastest_free, max(abs(r) for r in free.step(cmd).steer_rates))
+    assert fastest <= cap * (1 + 1e-12) and fastest_free > 2 * cap  # the cap made the difference
+    # a wheel turning at 2 rad/s brakes down to the cap at the acceleration limit
+    ctrl.reset([0.0] * 4)
+    ctrl.state = dataclasses.replace(ctrl.state, steer_rates=(2.0, 0.0, 0.0, 0.0))
+    out = ctrl.step((0.1, 0.0, 0.0))
+    assert out.steer_rates[0] == pytest.approx(2.0 - mpo700.steer_accel_max * params.dt)
+    assert SteerRateCap(0.5).to_dict() == {"kind": "steer_rate_cap", "rate_max": 0.5}
+    with pytest.raises(swmr.ConfigError, match=r"SteerRateCap.rate_max = 0.0 rad/s: out of range"):
+        SteerRateCap(rate_max=0.0)

@@ -26,7 +26,7 @@ from swmr.core.braking import (
 )
 from swmr.core.icr import current_icr, is_exact_translation, is_pure_translation, least_squares_icr
 from swmr.core.kinematics import project_to_null_space
-from swmr.core.limits import eq12_rate_interval, jerk_rate_interval
+from swmr.core.limits import DriveLimits, SteerJerk, SteerRange, eq12_rate_interval, jerk_rate_interval
 from swmr.simulation.metrics import JUMP_MIN, steer_accelerations
 
 PERIODS = (0.001, 0.002, 0.005, 0.01, 0.025)
@@ -179,16 +179,16 @@ def test_exact_translation_engages_on_the_wheels_spread():
 
 def test_new_fields_are_off_by_default_and_validated():
     p = swmr.ControllerParams()
-    assert not (p.steer_braking or p.icr_least_squares or p.steer_resync or p.translation_handover)
-    assert not (p.odometry_reference_rates or p.settle_own_hip) and p.jerk_plan_share == 1.0
+    assert not (p.steer_braking or p.icr_least_squares or p.steer_resync)
+    assert not (p.odometry_reference_rates or p.settle_own_hip) and p.translation == "saturated"
     r = swmr.ControllerParams.robust()
-    assert r.steer_braking and r.steer_resync and r.jerk_plan_share == 0.1
-    # the projective ICR makes the translation switches obsolete: they leave robust()
-    assert r.icr_space == "projective" and not (r.translation_handover or r.exact_translation)
-    with pytest.raises(swmr.ConfigError, match=r"jerk_plan_share = 0.0: out of range \(valid range: \[0.01, 1\]\)"):
-        swmr.ControllerParams(jerk_plan_share=0.0)
-    with pytest.raises(swmr.ConfigError, match="jerk_plan_share = 1.5"):
-        swmr.ControllerParams(jerk_plan_share=1.5)
+    assert r.steer_braking and r.steer_resync and r.limits[0] == SteerJerk(plan_share=0.1)
+    # the projective ICR makes the translation choice obsolete: it stays saturated in robust()
+    assert r.icr_space == "projective" and r.translation == "saturated"
+    with pytest.raises(swmr.ConfigError, match=r"plan_share = 0.0: out of range \(valid range: \[0.01, 1\]\)"):
+        SteerJerk(plan_share=0.0)
+    with pytest.raises(swmr.ConfigError, match="plan_share = 1.5"):
+        SteerJerk(plan_share=1.5)
     with pytest.raises(swmr.ConfigError, match="steer_resync"):
         swmr.ControllerParams(steer_resync="yes")
 
@@ -198,7 +198,7 @@ def test_a_rate_limit_reached_exactly_does_not_trigger_hard_braking():
     # [2.000000000000001, 2.0]: round-off declared it empty, the fallback braked at -25 rad/s^2
     # (a jerk of -6159 rad/s^3).
     model = swmr.robots.mpo700()
-    params = swmr.ControllerParams.robust(dt=0.005, jerk_plan_share=1.0)
+    params = swmr.ControllerParams.robust(dt=0.005, limits=(SteerJerk(plan_share=1.0), SteerRange(), DriveLimits()))
     log = swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=params, duration=0.4)
     m = swmr.compute_metrics(log, model)
     assert m["steer_jerk_violations"] == 0
@@ -275,14 +275,14 @@ def test_a_wheel_driven_at_its_stop_never_dead_ends_with_the_planned_jerk():
     viability brakes at the full jerk, so the planned ramp-down must not apply to wheels with
     stops (with it this drive reached a state with no viable command after 18 steps, and the
     fallback braked beyond the jerk limit: a fuzz finding)."""
-    from swmr.core.limits import JerkLimit, steer_limits, steer_rate_bounds
+    from swmr.core.limits import JerkLimit, enforced_limits, steer_rate_bounds
 
     vmax, amax, jerk, dt, top = 4.3916, 58.383, 2335.33, 0.025, 1.5 * math.pi
     model = dataclasses.replace(swmr.robots.mpo700(), steer_rate_max=vmax, steer_accel_max=amax,
                                 steer_jerk_max=jerk, steer_angle_min=-math.pi, steer_angle_max=top)
     params = swmr.ControllerParams.robust(dt=dt)
-    assert params.jerk_plan_share == 0.1
-    limits = steer_limits(model, params)
+    assert params.limits[0] == SteerJerk(plan_share=0.1)
+    limits = enforced_limits(model, dt, params.limits).steer
     jerk_limit = next(lim for lim in limits if isinstance(lim, JerkLimit))
     assert jerk_limit.plan_jerk is None  # not planned: the wheel has stops
     angle, rate, accel = 3.0, 0.0, 0.0

@@ -349,7 +349,8 @@ def test_contact_accel_max_slows_the_turn_of_a_fast_translation(mpo700):
     import swmr
 
     grip = 1.0  # [m/s^2]
-    fast = dataclasses.replace(swmr.ControllerParams.robust(dt=0.01), contact_accel_max=grip)
+    robust = swmr.ControllerParams.robust(dt=0.01)
+    fast = dataclasses.replace(robust, limits=(*robust.limits, swmr.core.limits.Grip(accel_max=grip)))
     peak = {}
     for name, params in (("free", swmr.ControllerParams.robust(dt=0.01)), ("grip", fast)):
         ctrl = swmr.Controller(mpo700, params)

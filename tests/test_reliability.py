@@ -128,7 +128,8 @@ def test_reference_anchoring_never_freezes_under_lag():
 def test_robust_preset_fields_and_overrides():
     p = swmr.ControllerParams.robust()
     assert (p.anchor, p.singular_mode, p.icr_space) == ("reference", "settle", "projective")
-    assert p.twist_feedforward and p.enforce_drive_limits and p.enforce_steer_jerk
+    assert p.twist_feedforward and swmr.core.limits.DriveLimits() in p.limits
+    assert any(isinstance(lim, swmr.core.limits.SteerJerk) for lim in p.limits)
     assert swmr.ControllerParams.robust(dt=0.01).dt == 0.01
     assert swmr.ControllerParams.paper() == swmr.ControllerParams()
     with pytest.raises(swmr.ConfigError, match="anchor"):

@@ -58,7 +58,8 @@ def test_every_field_is_declared_once_with_its_schema():
     assert [r["name"] for r in rows] == names
     for r in rows:
         assert r["doc"] and r["valid"], r
-        kind = "range" if r["name"] in PARAM_RANGES else "choice" if r["name"] in CHOICES else "switch"
+        kind = ("limits" if r["name"] == "limits" else "range" if r["name"] in PARAM_RANGES
+                else "choice" if r["name"] in CHOICES else "switch")
         assert (kind == "switch") == (r["name"] in SWITCHES)
         assert r["doc"] in field_comment(r["name"])
     assert schema_markdown().count("\n") == len(names) + 2
@@ -130,19 +131,17 @@ def test_the_drift_check_catches_a_missing_field():
 
 
 @pytest.mark.parametrize("kwargs,needs", [
-    (dict(translation_handover=True), "exact_translation"),  # the deprecated pair
     (dict(odometry_reference_rates=True), "anchor"),
     (dict(reference_sync_time=2.0), "anchor"),
     (dict(settle_own_hip=True), "singular_mode"),
-    (dict(jerk_plan_share=0.5), "enforce_steer_jerk"),
     (dict(stall_time=0.5), "a finite twist_correction_max"),
     (dict(icr_space="projective", translation="exact"), "icr_space"),
     (dict(icr_space="projective", icr_saturation="norm"), "icr_space"),
+    (dict(limits=(swmr.core.limits.Grip(),)), "icr_space"),
 ])
-@pytest.mark.filterwarnings("ignore:ControllerParams.*is deprecated:FutureWarning")
-def test_a_setting_without_effect_is_warned_about_naming_what_it_needs(kwargs, needs):
+def test_a_setting_without_effect_is_refused_naming_what_it_needs(kwargs, needs):
     name = next(iter(kwargs)) if "icr_space" not in kwargs else [k for k in kwargs if k != "icr_space"][0]
-    with pytest.warns(FutureWarning, match=rf"{name} = .* has no effect without {needs}"):
+    with pytest.raises(swmr.ConfigError, match=rf"{name} = .* has no effect without {needs}"):
         swmr.ControllerParams(**kwargs)
 
 
@@ -150,7 +149,7 @@ def test_the_presets_are_consistent(recwarn):
     swmr.ControllerParams()
     swmr.ControllerParams.robust()
     swmr.ControllerParams.robust(dt=0.002)
-    assert not [w for w in recwarn if issubclass(w.category, FutureWarning)]
+    assert not recwarn.list
 
 
 def test_the_markdown_table_has_one_cell_per_column():
@@ -224,7 +223,6 @@ VALIDATION_CASES = [
     ({}, dict(command_timeout=-math.inf)),
     ({}, dict(measurement_timeout=0.0)),
     ({}, dict(twist_correction_max=-0.5)),
-    ({}, dict(jerk_plan_share=2.0)),
     (dict(steer_angle_min=-3.0, steer_angle_max=3.0, steer_accel_max=0.001), dict(dt=0.0001)),
 ]
 
@@ -294,26 +292,12 @@ def test_a_misspelt_preset_override_names_the_nearest_field():
         assert isinstance(e.value, TypeError) and isinstance(e.value, swmr.ConfigError)
 
 
-def test_the_translation_choice_replaces_its_deprecated_boolean_pair(recwarn):
-    """translation = saturated | exact | handover is the one choice the pair
-    (exact_translation, translation_handover) encoded: the old names still build it (a
-    FutureWarning naming the new value), from keywords, dataclasses.replace and TOML, and read
-    back as properties."""
-    import dataclasses
-
-    for old, new in ((dict(exact_translation=True), "exact"),
-                     (dict(exact_translation=True, translation_handover=True), "handover"),
-                     (dict(exact_translation=False, translation_handover=False), "saturated")):
-        with pytest.warns(FutureWarning, match=f"deprecated: use translation = '{new}'"):
-            p = swmr.ControllerParams(**old)
-        assert p.translation == new and p == swmr.ControllerParams(translation=new)
-        assert p.exact_translation == (new != "saturated") and p.translation_handover == (new == "handover")
-    with pytest.warns(FutureWarning):
-        q = dataclasses.replace(swmr.ControllerParams(translation="exact"), translation_handover=True)
-    assert q.translation == "handover"
-    with pytest.warns(FutureWarning):
-        assert swmr.ControllerParams.from_dict({"exact_translation": True}).translation == "exact"
-    recwarn.clear()
-    assert swmr.ControllerParams(translation="handover").translation_handover and not recwarn.list
+def test_the_translation_choice_is_one_field():
+    """translation = saturated | exact | handover; the boolean pair it replaced is unknown."""
+    for old in ("exact_translation", "translation_handover"):
+        with pytest.raises(swmr.UnknownFieldError, match=f"unknown key '{old}'"):
+            swmr.ControllerParams.robust(**{old: True})
+        with pytest.raises(swmr.ConfigError, match=f"unknown key '{old}'"):
+            swmr.ControllerParams.from_dict({old: True})
     with pytest.raises(swmr.ConfigError, match="translation"):
         swmr.ControllerParams(translation="straight")

@@ -923,10 +923,29 @@ class Grip(Limit):
     kind: ClassVar[str] = "grip"
     accel_max: float = _component_field(
         9.81, "the sideways acceleration a moving wheel's ground contact takes (friction, mu g)",
-        unit="m/s^2", low=0.0, high=_INF, low_open=True)
+        unit="m/s^2", low=0.0, high=1e6, low_open=True)
 
     def contact_accel_max(self):
         return self.accel_max
+
+
+@dataclass(frozen=True, slots=True)
+class SteerRateCap(Limit, SteerLimit):
+    """A steer-rate bound below the model's, |beta_dot| <= ``rate_max`` (a quiet mode, a cable
+    that must not be wound fast): its own steer piece narrows every wheel's interval to
+    [-rate_max, rate_max], and a wheel turning faster brakes toward it at the model's
+    acceleration limit (the default braking rule). The example of a limit added as one class:
+    nothing else in the step knows it (its mirror: ``SteerRateCap`` in cpp/src/limits.cpp)."""
+
+    kind: ClassVar[str] = "steer_rate_cap"
+    rate_max: float = _component_field(1.0, "the steer rate bound", unit="rad/s", low=0.0,
+                                       high=1e6, low_open=True)
+
+    def steer(self, model, dt, context):
+        return self
+
+    def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+        return max(lo, -self.rate_max), min(hi, self.rate_max)
 
 
 class EnforcedLimits(NamedTuple):

@@ -165,12 +165,20 @@ def params_to_toml(params: ControllerParams, header: str = "") -> str:
     """TOML text of controller parameters with units; ``inf`` fields are commented out
     (TOML writes them as ``inf`` too, but absent means the default)."""
     lines = ["# swmr controller configuration" + (f" ({header})" if header else "")]
-    for k, v in dataclasses.asdict(params).items():
+    data = params.to_dict()
+    limits = data.pop("limits")
+    for k, v in data.items():
         unit = field_comment(k)
         if isinstance(v, float) and math.isinf(v):
             lines.append(f"# {k} = inf  # {unit}")
         else:
             lines.append(f"{k} = {_toml_value(v)}  # {unit}")
+    lines += ["", f"# {field_comment('limits')}; none: limits = []"]
+    if not limits:
+        lines.insert(-1, "limits = []")
+    for lim in limits:
+        lines += ["[[limits]]", f"kind = {_toml_value(lim.pop('kind'))}"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in lim.items()]
     return "\n".join(lines) + "\n"
 
 

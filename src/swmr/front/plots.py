@@ -325,7 +325,6 @@ def frame_indices(num_steps: int, dt: float, *, fps: float, speed: float, start:
 
 def _run_title(log: SimLog, model: RobotModel) -> str:
     """Robot, trajectory, plant, control period and configuration of a log, from its meta."""
-    import dataclasses
 
     from ..core.params import ControllerParams
 
@@ -334,7 +333,7 @@ def _run_title(log: SimLog, model: RobotModel) -> str:
     dt = float(params.get("dt", 0.0))
     config = "custom configuration"
     for name, preset in (("paper", ControllerParams()), ("robust", ControllerParams.robust())):
-        if {**dataclasses.asdict(preset), "dt": dt} == params:
+        if {**preset.to_dict(), "dt": dt} == params:
             config = f"config {name}"
     plant = meta.get("plant", {}).get("plant", "?")
     return f"{model.name}: {meta.get('trajectory', '?')}, {plant} plant, t_s = {dt:g} s, {config}"

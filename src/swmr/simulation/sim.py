@@ -111,7 +111,7 @@ def simulate(
         data[f.key] = a if f.columns == () else a.reshape(steps, f.width(n))  # no copy: a view
     meta = {
         "model": model.to_dict(),
-        "params": dataclasses.asdict(params),
+        "params": params.to_dict(),
         "plant": plant.describe() if hasattr(plant, "describe") else {"plant": type(plant).__name__},
         "trajectory": type(trajectory).__name__,
         "segment_starts": list(getattr(trajectory, "segment_starts", (0.0,))),
