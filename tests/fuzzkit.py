@@ -2,7 +2,6 @@
 profile: random robots and parameters across every range validation accepts, whole-double-range
 inputs, both backends in lock step, every enforced limit checked after every step."""
 
-import dataclasses
 import math
 import random
 import struct

@@ -5,6 +5,7 @@ CI runs the short profile below; SWMR_FUZZ_EXAMPLES=N raises the number of seque
 """
 
 import dataclasses
+import sys
 import math
 import os
 import re
@@ -156,7 +157,8 @@ def _edge_cases():
     for kind, cls in sorted(Limit.KINDS.items()):  # each limit's own parameters
         for f in dataclasses.fields(cls):
             m = f.metadata
-            for value in _edges(m["low"], m["high"], m["low_open"], m["inf_ok"]):
+            high = m["high"] if m["inf_ok"] or m["high"] != math.inf else sys.float_info.max
+            for value in _edges(m["low"], high, m["low_open"], m["inf_ok"]):
                 yield "limit", f"{kind}.{f.name}", value
 
 

@@ -172,8 +172,12 @@ def test_every_field_is_documented_in_the_toml_files():
 
     text = params_to_toml(swmr.ControllerParams.robust())
     for f in dataclasses.fields(swmr.ControllerParams):
-        line = next(ln for ln in text.splitlines() if ln.lstrip("# ").startswith(f.name + " ="))
-        assert "  # " in line, line
+        start = f.name + (":" if f.name == "limits" else " =")
+        line = next(ln for ln in text.splitlines() if ln.lstrip("# ").startswith(start))
+        assert "  # " in line or f.name == "limits", line
+    # every limit's kind and parameters, commented, in [[limits]] tables
+    assert text.count("[[limits]]") == 3
+    assert "plan_share = 0.1  # share of the steer jerk limit" in text
     model = dataclasses.replace(swmr.robots.mpo700(), steer_angle_min=-3.2, steer_angle_max=3.2)
     text = robot_to_toml(model)
     for name in ("steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max", "drive_rate_max",

@@ -83,6 +83,8 @@ from .limits import (
     clamp_steer_rates,
     braking_twist,
     cap_rolling_rates,
+    EnforcedLimits,
+    LimitedDrives,
     enforced_limits,
     limit_drive_rates,
     rolling_rates,
@@ -221,54 +223,65 @@ def _guarded_inputs(
                          False, fault_age, status, state.sync_error)
 
 
+class StepContext(NamedTuple):
+    """What the stages of one step read: the robot, the parameters, the state the step starts
+    from, the guarded inputs and the enforced limits."""
+
+    model: RobotModel
+    params: ControllerParams
+    state: ControllerState
+    inp: GuardedInputs
+    lim: EnforcedLimits
+
+
+class WedgeInputs(NamedTuple):
+    """Section III-C's inputs: the angles the intervals start from, the intervals, each wheel's
+    side of ICR_curr, the wheels that may switch side, the wheel the QP drops first and the
+    wheels unwinding at a stop (their targets)."""
+
+    anchor: Sequence[float]  # [rad]
+    bounds: SteerRateBounds
+    sides: Sequence[float]
+    switchable: Sequence[int]
+    drop: int
+    unwind: dict[int, float]
+
+
 def _steer_rates(
+    ctx: StepContext,
     icr_next: NextIcr,
     icr_desired: Point,
     translation: bool,
-    hips: Sequence[Point],
-    anchor: Sequence[float],
-    bounds: SteerRateBounds,
-    unwind: dict[int, float],
-    prev_rates: Sequence[float],
-    *,
-    rate_max: float,
-    accel_max: float,
-    dt: float,
-    narrowed: bool,
-    braking: bool,
+    w: WedgeInputs,
     fixed_aim: bool,
-    jerk_max: float,
 ) -> tuple[list[float], bool, ClampedRates | None]:
-    """Eqs. (13), (14) toward ICR_next, clamped (:func:`swmr.limits.clamp_steer_rates`);
+    """Eqs. (13), (14) toward ICR_next, clamped (:func:`swmr.core.limits.clamp_steer_rates`);
     (rates, some ICR on a hip, the clamp's report). The reachability shortcut's rates are
     used as they are. An exact translation (beyond the paper) aims every axle along ICR*'s
     direction from the base origin: parallel wheels. Unwinding wheels aim at their targets."""
     if icr_next.rates is not None and not translation:
         return icr_next.rates, False, None
+    model, dt = ctx.model, ctx.params.dt
+    hips = model.hip_positions
     toward = steer_rates_toward(
         icr_desired if translation else icr_next.icr,
-        [(0.0, 0.0)] * len(hips) if translation else hips, anchor, 1.0 / dt, unwind,
+        [(0.0, 0.0)] * len(hips) if translation else hips, w.anchor, 1.0 / dt, w.unwind,
     )
     clamp = clamp_steer_rates(
-        toward, bounds.lo, bounds.hi, prev_rates, rate_max=rate_max, accel_max=accel_max,
-        dt=dt, narrowed=narrowed, braking=braking, fixed_aim=fixed_aim, jerk_max=jerk_max,
+        toward, w.bounds.lo, w.bounds.hi, ctx.state.steer_rates, rate_max=model.steer_rate_max,
+        accel_max=model.steer_accel_max, dt=dt, narrowed=ctx.lim.steer_narrowed,
+        braking=ctx.params.steer_braking, fixed_aim=fixed_aim, jerk_max=ctx.lim.steer_jerk_max,
     )
     return clamp.rates, None in toward, clamp
 
 
 def _icr_next(
-    params: ControllerParams,
+    ctx: StepContext,
     icr_ref: Point,
     icr_current: Point,
     icr_desired: Point,
     twist_cmd: Vec3,
-    hips: Sequence[Point],
-    anchor: Sequence[float],
-    bounds: SteerRateBounds,
-    sides: Sequence[float],
-    switchable: Sequence[int],
-    drop: int,
-    unwind: dict[int, float],
+    w: WedgeInputs,
 ) -> tuple[bool, bool, NextIcr]:
     """ICR_next (section III-C, :func:`swmr.wedges.next_icr`), and whether the step steers an
     exact translation or re-synchronises the wheels (beyond the paper).
@@ -278,18 +291,19 @@ def _icr_next(
     wheels' spread (:func:`swmr.braking.wheels_nearly_parallel`) and no QP is solved
     (ICR_next = ICR*). With ``steer_resync`` a zero command needs no QP, and after a dropped
     or relaxed QP the wheels aim at ICR_curr, re-converging on one ICR."""
+    params, hips, sides = ctx.params, ctx.model.hip_positions, w.sides
     r_inf = params.icr_radius_max
     handover = params.translation == "handover"
     translating = handover and is_pure_translation(twist_cmd) and wheels_nearly_parallel(
-        hips, anchor, icr_desired, r_inf
+        hips, w.anchor, icr_desired, r_inf
     )
-    holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST
+    holding = params.steer_resync and not w.unwind and twist_cmd == ZERO_TWIST
     if translating or holding:
         fixed = icr_desired if translating else icr_current
         icr_next = NextIcr(fixed, tuple(sides), Status.UNCONSTRAINED, None)
     else:
-        icr_next = next_icr(icr_ref, hips, anchor, bounds.lo, bounds.hi, sides, switchable,
-                            drop, params.dt, skip=unwind.keys())
+        icr_next = next_icr(icr_ref, hips, w.anchor, w.bounds.lo, w.bounds.hi, sides,
+                            w.switchable, w.drop, params.dt, skip=w.unwind.keys())
     translation = translating or (
         params.translation == "exact" and is_exact_translation(twist_cmd, icr_current, r_inf)
     )
@@ -301,17 +315,15 @@ def _icr_next(
     return translation, resync, icr_next
 
 
-def _projection_rows(
-    model: RobotModel, params: ControllerParams, g_rows: list[Vec3], ic: "IcrStages"
-) -> Sequence[Vec3]:
+def _projection_rows(ctx: StepContext, g_rows: list[Vec3], ic: "IcrStages") -> Sequence[Vec3]:
     """The no-skid rows eq. (16) projects on: G(beta_ref) (eq. 2), or beyond the paper:
     without the wheel the QP dropped (``project_without_dropped``); the lines the wheels
     converge on when re-synchronising (concurrent at ICR_curr) or, with
     ``translation="handover"``, the parallel lines at their mean heading, so the base keeps
     moving instead of being projected on the null space of non-concurrent lines ({0})."""
     if ic.projection_angles is not None:
-        return constraint_matrix(model, ic.projection_angles)
-    if params.project_without_dropped and ic.level is Status.DROPPED_WHEEL:
+        return constraint_matrix(ctx.model, ic.projection_angles)
+    if ctx.params.project_without_dropped and ic.level is Status.DROPPED_WHEEL:
         return [g for i, g in enumerate(g_rows) if i != ic.dropped]
     return g_rows
 
@@ -341,10 +353,11 @@ class IcrStages(NamedTuple):
     orientation: tuple[float, float, float] | None = None
 
 
-def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
+def _planar_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
+                anchor: Sequence[float]) -> IcrStages:
     """Eqs. (7)-(14) with the ICR on the plane (the paper's section III)."""
+    model, params, lim = ctx.model, ctx.params, ctx.lim
     hips, dt = model.hip_positions, params.dt
-    vmax, amax = model.steer_rate_max, model.steer_accel_max
     # Eqs. (7), (8): the desired ICR and its velocity.
     sat, r_inf = params.icr_saturation, params.icr_radius_max
     icr_desired = desired_icr(twist_cmd, r_inf, params.icr_eps, sat)
@@ -364,24 +377,18 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
         rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
     )
     # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = _bounds(params, state, inp, anchor, lim)
+    bounds = _bounds(ctx, anchor)
     anchor = bounds.anchor
     # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
     # the base is brought to rest), the wheels that may switch side, and the QP ladder.
     sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
     unwind = unwinding_targets(hips, anchor, icr_desired, *lim.stops) if lim.stops else {}
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
-    translation, resync, icr_next = _icr_next(
-        params, icr_ref, icr_current, icr_desired, twist_cmd, hips, anchor, bounds, sides,
-        switchable, near[0][1], unwind,
-    )
+    w = WedgeInputs(anchor, bounds, sides, switchable, near[0][1], unwind)
+    translation, resync, icr_next = _icr_next(ctx, icr_ref, icr_current, icr_desired, twist_cmd, w)
     # Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-    rates, at_hip, clamp = _steer_rates(
-        icr_next, icr_desired, translation, hips, anchor, bounds, unwind, state.steer_rates,
-        rate_max=vmax, accel_max=amax, dt=dt, narrowed=lim.steer_narrowed,
-        braking=params.steer_braking, fixed_aim=translation or resync,
-        jerk_max=lim.steer_jerk_max,
-    )
+    rates, at_hip, clamp = _steer_rates(ctx, icr_next, icr_desired, translation, w,
+                                        translation or resync)
     projection = None
     if resync and not translation:
         projection = angles_toward(model.hip_positions, anchor, icr_next.icr)
@@ -392,17 +399,20 @@ def _planar_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim
                      translation, at_hip, clamp, near[0][1], projection, bounds.beyond_stop)
 
 
-def _bounds(params, state, inp, anchor, lim) -> SteerRateBounds:
+def _bounds(ctx: StepContext, anchor: Sequence[float]) -> SteerRateBounds:
     """Eq. (12), narrowed by the enforced jerk and range limits."""
+    state = ctx.state
     return steer_rate_bounds(
-        anchor, state.steer_rates, state.steer_accels, lim.steer,
-        fallback_anchor=state.steer_angles if inp.synced else None,
-        accept_roundoff=params.steer_braking,
+        anchor, state.steer_rates, state.steer_accels, ctx.lim.steer,
+        fallback_anchor=state.steer_angles if ctx.inp.synced else None,
+        accept_roundoff=ctx.params.steer_braking,
     )
 
 
-def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim) -> IcrStages:
-    """Eqs. (7)-(14) with the ICR on the projective plane (:mod:`swmr.projective`)."""
+def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
+                    anchor: Sequence[float]) -> IcrStages:
+    """Eqs. (7)-(14) with the ICR on the projective plane (:mod:`swmr.core.projective`)."""
+    model, params, state, lim = ctx.model, ctx.params, ctx.state, ctx.lim
     hips, dt = model.hip_positions, params.dt
     vmax, amax = model.steer_rate_max, model.steer_accel_max
     length = sphere_length(hips)
@@ -458,7 +468,7 @@ def _projective_icr(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor,
         icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
                                        params.icr_rate_max, length, brake)
     # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = _bounds(params, state, inp, anchor, lim)
+    bounds = _bounds(ctx, anchor)
     anchor = bounds.anchor
     # Section III-C in the gnomonic chart centred at ICR_curr.
     sides = [pj.side_of_axle(h, b, icr_current, length) for h, b in zip(hips, anchor)]
@@ -528,7 +538,7 @@ def step(
     range and drive limits hold too, every fallback braking within them; a wheel measured
     beyond a steer stop is steered back inside within them (``STEER_BEYOND_STOP``).
     """
-    hips, dt, inv_dt = model.hip_positions, params.dt, 1.0 / params.dt
+    hips, dt = model.hip_positions, params.dt
     lim = enforced_limits(model, params.dt, params.limits)
 
     # Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
@@ -536,8 +546,9 @@ def step(
     twist_cmd, twist_acc_cmd, anchor, status = inp.twist, inp.twist_acc, inp.anchor, inp.status
 
     # Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
+    ctx = StepContext(model, params, state, inp, lim)
     stages = _projective_icr if params.icr_space == "projective" else _planar_icr
-    ic = stages(model, params, state, inp, twist_cmd, twist_acc_cmd, anchor, lim)
+    ic = stages(ctx, twist_cmd, twist_acc_cmd, anchor)
     anchor, rates = ic.anchor, ic.rates
     betas = [a + dt * r for a, r in zip(anchor, rates)]
 
@@ -565,7 +576,7 @@ def step(
                 if stall_age > params.stall_time + TIME_ROUNDOFF:
                     status |= Status.TWIST_STALLED
     f_rows, g_rows = wheel_rows(model, betas)
-    rows = _projection_rows(model, params, g_rows, ic)
+    rows = _projection_rows(ctx, g_rows, ic)
     twist = project_to_null_space(rows, xi_init, params.projection_damping)
     if params.twist_correction_max != math.inf and not stopping:
         twist = pull_to_band(twist, state.twist, twist_cmd, params.twist_correction_max,
@@ -604,9 +615,8 @@ def step(
     if capped:
         status |= Status.DRIVE_SCALED
 
-    status |= _stage_status(ic.singular, ic.dead_end, ic.beyond_stop, bool(ic.unwind), ic.level,
-                            ic.side_switched, ic.translation, ic.at_hip, ic.clamp, drive)
-    return _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age)
+    status |= _stage_status(ic, drive)
+    return _results(ctx, betas, twist, drives, ic, status, stall_age)
 
 
 def _concurrent(ic: IcrStages) -> bool:
@@ -618,18 +628,17 @@ def _concurrent(ic: IcrStages) -> bool:
             and (ic.clamp is None or not ic.clamp.clamped))
 
 
-def _stage_status(singular, dead_end, beyond_stop, unwinding, qp_level, side_switched,
-                  translation, at_hip, clamp, drive) -> Status:
+def _stage_status(ic: IcrStages, drive: LimitedDrives | None) -> Status:
     """The status flags of what the stages did (the guards report their own)."""
-    status = qp_level
+    status, clamp = ic.level, ic.clamp
     for on, flag in (
-        (singular, Status.SINGULAR_ZONE),
-        (dead_end, Status.STEER_LIMITED | Status.STEER_CLAMPED),
-        (beyond_stop, Status.STEER_BEYOND_STOP),
-        (unwinding, Status.STEER_UNWINDING),
-        (side_switched, Status.SIDE_SWITCHED),
-        (translation, Status.TRANSLATION),
-        (at_hip, Status.ICR_AT_HIP),
+        (ic.singular, Status.SINGULAR_ZONE),
+        (ic.dead_end, Status.STEER_LIMITED | Status.STEER_CLAMPED),
+        (ic.beyond_stop, Status.STEER_BEYOND_STOP),
+        (bool(ic.unwind), Status.STEER_UNWINDING),
+        (ic.side_switched, Status.SIDE_SWITCHED),
+        (ic.translation, Status.TRANSLATION),
+        (ic.at_hip, Status.ICR_AT_HIP),
         (clamp is not None and clamp.clamped, Status.STEER_CLAMPED),
         (clamp is not None and clamp.limited, Status.STEER_LIMITED),
         (drive is not None and drive.scaled, Status.DRIVE_SCALED),
@@ -640,8 +649,10 @@ def _stage_status(singular, dead_end, beyond_stop, unwinding, qp_level, side_swi
     return status
 
 
-def _results(state, inp, rates, betas, twist, drives, ic, status, inv_dt, stall_age):
+def _results(ctx: StepContext, betas: Sequence[float], twist: Vec3, drives: Sequence[float],
+             ic: IcrStages, status: Status, stall_age: float) -> tuple[StepOutput, ControllerState]:
     """The step's output and the state it leaves for the next step."""
+    state, inp, rates, inv_dt = ctx.state, ctx.inp, ic.rates, 1.0 / ctx.params.dt
     rates_t, betas_t, drives_t = tuple(rates), tuple(betas), tuple(drives)
     out = StepOutput(
         steer_rates=rates_t,

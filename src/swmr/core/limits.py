@@ -780,6 +780,12 @@ def _component_field(default: object, doc: str, *, unit: str = "", low: float, h
     return field(default=default, metadata=MappingProxyType(meta))
 
 
+def limit_field_comment(limit: "Limit", name: str) -> str:
+    """The one-line comment of a limit's parameter in TOML files: [unit] doc."""
+    m = next(f for f in fields(limit) if f.name == name).metadata  # type: ignore[arg-type]
+    return f"[{m['unit']}] {m['doc']}" if m["unit"] else m["doc"]
+
+
 class Limit:
     """A limit the controller enforces beyond the paper's eq. (12) (the steer rate and
     acceleration limits, always enforced), given in ``ControllerParams(limits=[...])``.
@@ -923,7 +929,7 @@ class Grip(Limit):
     kind: ClassVar[str] = "grip"
     accel_max: float = _component_field(
         9.81, "the sideways acceleration a moving wheel's ground contact takes (friction, mu g)",
-        unit="m/s^2", low=0.0, high=1e6, low_open=True)
+        unit="m/s^2", low=0.0, high=_INF, low_open=True)
 
     def contact_accel_max(self):
         return self.accel_max

@@ -7,8 +7,8 @@ import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 
-import dataclasses
 
+from ..core.limits import limit_field_comment
 from ..core.params import ControllerParams, field_comment
 from ..core.errors import ConfigError
 from ..core.model import RobotModel
@@ -173,12 +173,13 @@ def params_to_toml(params: ControllerParams, header: str = "") -> str:
             lines.append(f"# {k} = inf  # {unit}")
         else:
             lines.append(f"{k} = {_toml_value(v)}  # {unit}")
-    lines += ["", f"# {field_comment('limits')}; none: limits = []"]
+    # The limits, one [[limits]] table each (after every top-level key, as TOML requires).
+    lines += ["", f"# limits: {field_comment('limits')}; none: limits = []"]
     if not limits:
-        lines.insert(-1, "limits = []")
-    for lim in limits:
-        lines += ["[[limits]]", f"kind = {_toml_value(lim.pop('kind'))}"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in lim.items()]
+        lines.append("limits = []")
+    for lim, obj in zip(limits, params.limits):
+        lines += ["[[limits]]", f"kind = {_toml_value(lim.pop('kind'))}  # {type(obj).__name__}"]
+        lines += [f"{k} = {_toml_value(v)}  # {limit_field_comment(obj, k)}" for k, v in lim.items()]
     return "\n".join(lines) + "\n"
 
 
