@@ -36,7 +36,9 @@ endif()
 # would differ from Python's two roundings; GCC contracts by default in GNU mode).
 # -fno-fast-math: no reassociation, no reciprocal approximations, nan/inf/signed zeros kept.
 # -O2 is pinned (not the build type's -O3) so the tested code is the installed code. These are
-# PUBLIC because the headers hold inline functions (pymath) that consumers compile too.
+# PRIVATE: the installed headers hold no arithmetic of the step, so a find_package(swmr)
+# consumer compiles with its own flags; the project's own targets that compile the core's
+# inline code (the private headers: pymath, the stages) get them through swmr_internal.
 set(SWMR_FP_FLAGS -ffp-contract=off -fno-fast-math)
 set(SWMR_OPT_FLAGS -O2)
 
@@ -73,13 +75,34 @@ add_library(swmr::core ALIAS swmr_core)
 set_target_properties(swmr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME swmr_core
                       POSITION_INDEPENDENT_CODE ON)
 target_compile_features(swmr_core PUBLIC cxx_std_17)
-target_include_directories(swmr_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_options(swmr_core PUBLIC ${SWMR_FP_FLAGS} PRIVATE ${SWMR_OPT_FLAGS} -Wall -Wextra)
-target_compile_definitions(swmr_core PUBLIC SWMR_CPYTHON_HYPOT=${SWMR_CPYTHON_HYPOT}
-                           SWMR_CPYTHON_SUM=${SWMR_CPYTHON_SUM})
+# The public headers (installed): the controller, its model and parameters (and their ranges),
+# the status flags, validation and the value types. The stages and pymath are private
+# (cpp/src/swmr), for the core, its bindings and its tests.
+set(SWMR_PUBLIC_HEADERS
+  cpp/include/swmr/controller.hpp
+  cpp/include/swmr/model.hpp
+  cpp/include/swmr/param_ranges.hpp
+  cpp/include/swmr/status.hpp
+  cpp/include/swmr/types.hpp
+  cpp/include/swmr/validate.hpp
+)
+target_include_directories(swmr_core
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+set(SWMR_PRIVATE_DEFINITIONS SWMR_CPYTHON_HYPOT=${SWMR_CPYTHON_HYPOT}
+                             SWMR_CPYTHON_SUM=${SWMR_CPYTHON_SUM})
+target_compile_options(swmr_core PRIVATE ${SWMR_FP_FLAGS} ${SWMR_OPT_FLAGS} -Wall -Wextra)
+target_compile_definitions(swmr_core PRIVATE ${SWMR_PRIVATE_DEFINITIONS})
 target_link_libraries(swmr_core PUBLIC m)
+
+# The project's own targets that include the private headers (bindings, C++ tests): the core,
+# the private include directory, the floating-point flags and pymath's CPython variants. Not
+# installed, not exported.
+add_library(swmr_internal INTERFACE)
+target_link_libraries(swmr_internal INTERFACE swmr_core)
+target_include_directories(swmr_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+target_compile_options(swmr_internal INTERFACE ${SWMR_FP_FLAGS})
+target_compile_definitions(swmr_internal INTERFACE ${SWMR_PRIVATE_DEFINITIONS})
 
 if(SWMR_PYTHON)
   execute_process(
@@ -88,14 +111,14 @@ if(SWMR_PYTHON)
   find_package(nanobind CONFIG REQUIRED)
   # swmr._core, shipped: the controller behind swmr.Controller (and swmr.frc).
   nanobind_add_module(_core NB_STATIC NOMINSIZE cpp/python/controller_bindings.cpp)
-  target_link_libraries(_core PRIVATE swmr_core)
+  target_link_libraries(_core PRIVATE swmr_internal)
   target_compile_options(_core PRIVATE ${SWMR_OPT_FLAGS})
   install(TARGETS _core LIBRARY DESTINATION swmr)
   if(SWMR_TEST_BINDINGS)
     # swmr._core_testing, for the tests only: the leaf and stage functions, validate().
     nanobind_add_module(_core_testing NB_STATIC NOMINSIZE cpp/python/core_bindings.cpp
                         cpp/python/stage_bindings.cpp)
-    target_link_libraries(_core_testing PRIVATE swmr_core)
+    target_link_libraries(_core_testing PRIVATE swmr_internal)
     target_compile_options(_core_testing PRIVATE ${SWMR_OPT_FLAGS})
     install(TARGETS _core_testing LIBRARY DESTINATION swmr)
   endif()
@@ -107,7 +130,7 @@ if(NOT SKBUILD)
   install(TARGETS swmr_core EXPORT swmrTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY cpp/include/swmr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${SWMR_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/swmr)
   install(EXPORT swmrTargets NAMESPACE swmr::
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/swmr)
   configure_package_config_file(cpp/cmake/swmrConfig.cmake.in
@@ -123,6 +146,7 @@ endif()
 if(SWMR_TESTS)
   enable_testing()
   add_subdirectory(cpp/tests)
+  # The example uses the public API only: built as a consumer's code is (no private flags).
   add_executable(swmr_benchmark cpp/examples/benchmark.cpp)
   target_link_libraries(swmr_benchmark PRIVATE swmr_core)
   target_compile_options(swmr_benchmark PRIVATE ${SWMR_OPT_FLAGS})

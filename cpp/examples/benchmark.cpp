@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   for (int k = 0; k < steps; ++k) {
     const auto [cmd, acc] = benchmark(mpo700.hip_positions, k * params.dt);
     const auto t0 = std::chrono::steady_clock::now();
-    const swmr::StepOutput& out = ctrl.step(swmr::guards::Command::given, cmd, acc, ideal);
+    const swmr::StepOutput& out = ctrl.step(swmr::Command::given, cmd, acc, ideal);
     times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     for (int q = 0; q < 4; ++q) {
       if (out.status & (1u << q)) ++qp_levels[q];

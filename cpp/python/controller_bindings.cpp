@@ -105,13 +105,13 @@ class PyController {
   }
 
   nb::object step(nb::handle twist_des, nb::handle twist_acc_des, nb::handle measured) {
-    swmr::guards::Command kind = swmr::guards::Command::given;
+    swmr::Command kind = swmr::Command::given;
     Vec3 cmd{0.0, 0.0, 0.0}, acc{0.0, 0.0, 0.0};
     if (twist_des.is_none()) {
-      kind = swmr::guards::Command::none;
+      kind = swmr::Command::none;
     } else if (!vec3(twist_des, cmd) ||
                (!twist_acc_des.is_none() && !vec3(twist_acc_des, acc))) {
-      kind = swmr::guards::Command::rejected;
+      kind = swmr::Command::rejected;
     }
     swmr::Measurement meas;
     if (!measured.is_none()) {
@@ -126,11 +126,11 @@ class PyController {
           meas.kind = swmr::Measurement::Kind::malformed;
         }
       }
-      meas.steer_angles = buf_.data();
-      meas.steer_rates = given[1] ? buf_.data() + n_ : nullptr;
-      meas.drive_rates = given[2] ? buf_.data() + 2 * n_ : nullptr;
+      meas.steer_angles = {buf_.data(), n_};
+      if (given[1]) meas.steer_rates = {buf_.data() + n_, n_};
+      if (given[2]) meas.drive_rates = {buf_.data() + 2 * n_, n_};
     }
-    const swmr::StepResult& r = ctrl_.step(kind, cmd, acc, meas);
+    const swmr::StepOutput& r = ctrl_.step(kind, cmd, acc, meas);
     return output(r);
   }
 
@@ -206,7 +206,7 @@ class PyController {
     const swmr::Measurement from_state;
     for (std::size_t k = 0; k < cmds.size(); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      ctrl_.step(swmr::guards::Command::given, c[k], a[k], from_state);
+      ctrl_.step(swmr::Command::given, c[k], a[k], from_state);
       const auto t1 = std::chrono::steady_clock::now();
       out[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
     }
@@ -254,7 +254,7 @@ class PyController {
     }
   }
 
-  nb::object output(const swmr::StepResult& r) {
+  nb::object output(const swmr::StepOutput& r) {
     const swmr::ControllerState& s = ctrl_.state();
     PyTypeObject* tp = reinterpret_cast<PyTypeObject*>(step_output_.ptr());
     PyObject* obj = tp->tp_alloc(tp, 0);
@@ -389,7 +389,7 @@ class FrcController : public PyController {
 
   nb::object last_output() {
     if (held_) return output(held_result_);
-    swmr::StepResult r = ctrl_.result();
+    swmr::StepOutput r = ctrl_.result();
     r.status = r.status | zone_status_;
     return output(r);
   }
@@ -509,10 +509,10 @@ class FrcController : public PyController {
       swmr::Measurement meas;
       // What swmr.guards.as_floats decides: N finite floats per field, else malformed.
       meas.kind = finite_meas ? swmr::Measurement::Kind::given : swmr::Measurement::Kind::malformed;
-      meas.steer_angles = angles_.data();
-      meas.steer_rates = zeros_.data();
-      meas.drive_rates = drives_.data();
-      ctrl_.step(finite ? swmr::guards::Command::given : swmr::guards::Command::rejected, twist, acc, meas);
+      meas.steer_angles = {angles_.data(), n_};
+      meas.steer_rates = {zeros_.data(), n_};
+      meas.drive_rates = {drives_.data(), n_};
+      ctrl_.step(finite ? swmr::Command::given : swmr::Command::rejected, twist, acc, meas);
       held_ = false;
       zone_status_ = settled_in_zone() ? swmr::status::SINGULAR_ZONE : swmr::Status{0};
       speeds_of_drives();
@@ -528,7 +528,7 @@ class FrcController : public PyController {
   bool settled_in_zone() const {
     const swmr::ControllerParams& p = ctrl_.params();
     if (p.singular_mode != swmr::SingularMode::settle) return false;
-    const swmr::StepResult& r = ctrl_.result();
+    const swmr::StepOutput& r = ctrl_.result();
     const double x = r.icr_desired.x, y = r.icr_desired.y;
     if ((r.icr_next.x == x && r.icr_next.y == y) || !(std::isfinite(x) && std::isfinite(y))) return false;
     for (const Point& h : hips_) {
@@ -562,7 +562,7 @@ class FrcController : public PyController {
     s.twist = Vec3{0.0, 0.0, 0.0};
     s.last_command = Vec3{0.0, 0.0, 0.0};
     s.command_age = 0.0;
-    held_result_ = swmr::StepResult{};
+    held_result_ = swmr::StepOutput{};
     held_result_.status = finite_meas ? swmr::status::UNCONSTRAINED
                                       : (swmr::status::UNCONSTRAINED | swmr::status::MEASUREMENT_FAULT);
     held_ = true;
@@ -606,7 +606,7 @@ class FrcController : public PyController {
       const double k = HOLD_SPEED / d;
       return Vec3{k * y, -k * x, 0.0};
     }
-    if (p.icr_saturation == swmr::icr::Saturation::norm) {
+    if (p.icr_saturation == swmr::Saturation::norm) {
       if (d > 0.0) {
         const double g = r * std::atanh(d / r) / d;
         x = g * x;
@@ -640,7 +640,7 @@ class FrcController : public PyController {
   double gap_;
   bool held_ = false;
   swmr::Status zone_status_ = 0;  // SINGULAR_ZONE when settled_in_zone() (or'ed into the step's status)
-  swmr::StepResult held_result_;
+  swmr::StepOutput held_result_;
   nb::object pack_, pack_array_, unpack_array_, unpack_type_, speeds_type_, module_type_;
   std::vector<Point> hips_;
   double rw_ = 0.0, accel_step_ = 0.0;

@@ -46,9 +46,9 @@ std::vector<HalfPlane> halfplanes(const std::vector<Triple>& hs) {
   return out;
 }
 Triple htup(const HalfPlane& h) { return {h.ax, h.ay, h.b}; }
-swmr::icr::Saturation saturation(const std::string& s) {
+swmr::Saturation saturation(const std::string& s) {
   // The Python tests `saturation == "component"` and takes the norm otherwise.
-  return s == "component" ? swmr::icr::Saturation::component : swmr::icr::Saturation::norm;
+  return s == "component" ? swmr::Saturation::component : swmr::Saturation::norm;
 }
 using ChartT = std::tuple<Triple, Triple, Triple>;
 swmr::projective::Chart chart(const ChartT& c) {

@@ -400,9 +400,9 @@ void bind_stages(nb::module_& m) {
     std::optional<Triple> cmd, acc = Triple{0.0, 0.0, 0.0};
     if (given) cmd = nb::cast<std::optional<Triple>>(as_vec3(twist_des));
     if (given && !twist_acc_des.is_none()) acc = nb::cast<std::optional<Triple>>(as_vec3(twist_acc_des));
-    swmr::guards::Command kind = !given ? swmr::guards::Command::none
-                                 : (cmd && acc) ? swmr::guards::Command::given
-                                                : swmr::guards::Command::rejected;
+    swmr::Command kind = !given ? swmr::Command::none
+                                 : (cmd && acc) ? swmr::Command::given
+                                                : swmr::Command::rejected;
     const auto c = swmr::guards::check_command(kind, cmd ? v3(*cmd) : Vec3{}, acc ? v3(*acc) : Vec3{},
                                                v3(last), age, dt, timeout, vmax, wmax);
     return std::make_tuple(tup3(c.twist), tup3(c.twist_acc), tup3(c.accepted), c.age,

@@ -64,7 +64,7 @@ double approach_rate(double delta, double prev_rate, double lo, double hi, doubl
   } else if (travel(rlo) > d) {
     r = rlo;  // overshoot whatever it does: brake as hard as allowed
   } else {
-    r = largest_true([&](double x) { return travel(x) <= d; }, rlo, top, _APPROACH_ITERS);
+    r = largest_true([&](double x) { return travel(x) <= d; }, rlo, top, APPROACH_ITERS);
   }
   return sgn * r;
 }

@@ -2,13 +2,20 @@
 #include "swmr/controller.hpp"
 
 #include <cmath>
+#include <memory>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "swmr/braking.hpp"
+#include "swmr/guards.hpp"
+#include "swmr/icr.hpp"
 #include "swmr/kinematics.hpp"
+#include "swmr/limits.hpp"
 #include "swmr/projective.hpp"
 #include "swmr/pymath.hpp"
+#include "swmr/validate.hpp"
+#include "swmr/wedges.hpp"
 
 namespace swmr {
 
@@ -24,6 +31,19 @@ Span<T> mv(std::vector<T>& v, std::size_t n) noexcept {
   return {v.data(), n};
 }
 }  // namespace
+
+/// The model's limits that params enforces: the steer limits (limits::steer_limits, eq. 12
+/// first) and whether the drive limits are.
+struct EnforcedLimits {
+  limits::SteerLimits steer;
+  bool drive_limited;
+  double drive_accel_max;  // the enforced drive acceleration limit [rad/s^2] (inf: none)
+  double stop_decel;       // a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
+  const limits::RangeLimit* stops() const noexcept;  // the enforced steer stops, or nullptr
+  double steer_jerk_max() const noexcept;  // the enforced steer-jerk limit (inf: none)
+  bool steer_narrowed() const noexcept;    // eq. (12) is narrowed by another limit
+};
+EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept;
 
 const limits::RangeLimit* EnforcedLimits::stops() const noexcept {
   for (const limits::SteerLimit& l : steer) {
@@ -41,6 +61,11 @@ double EnforcedLimits::steer_jerk_max() const noexcept {
 
 bool EnforcedLimits::steer_narrowed() const noexcept { return steer.size() > 1; }
 
+double ControllerParams::sync_gain() const noexcept {
+  const double g = dt / reference_sync_time;
+  return g < 1.0 ? g : 1.0;
+}
+
 EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept {
   const bool drive = params.enforce_drive_limits;
   return {limits::steer_limits(model, params),
@@ -49,6 +74,12 @@ EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& 
 }
 
 namespace {
+
+// Measurement's spans: N steer angles, and N or no (not measured) steer and drive rates.
+bool well_sized(const Measurement& m, std::size_t n) noexcept {
+  return m.steer_angles.size() == n && (m.steer_rates.empty() || m.steer_rates.size() == n) &&
+         (m.drive_rates.empty() || m.drive_rates.size() == n);
+}
 
 // The status flags of what the stages did (the guards report their own).
 // controller._concurrent: the wheels' lines at beta_ref meet at ICR_next, so the projected
@@ -78,9 +109,7 @@ Status _stage_status(bool singular, bool dead_end, bool beyond_stop, bool unwind
   return s;
 }
 
-}  // namespace
-
-struct Controller::GuardedInputs {
+struct GuardedInputs {
   guards::CommandCheck command;
   bool measurement_good = false;  // MeasurementCheck.steer_angles is not None
   bool raw_given = false;         // MeasurementCheck.raw is not None
@@ -90,7 +119,7 @@ struct Controller::GuardedInputs {
   Status status = status::NONE;
 };
 
-struct Controller::SteerRates {
+struct SteerRates {
   bool at_hip = false;
   bool clamp_given = false;
   limits::ClampReport clamp;
@@ -100,7 +129,7 @@ struct Controller::SteerRates {
 // Python's IcrStages). The anchor the rates start from is anchor_used_, the clamped rates
 // rates_, the wheels unwinding unwind_has_ / unwind_target_, and the lines eq. (16) projects
 // on, when not beta_ref, aim_angles_.
-struct Controller::IcrStages {
+struct IcrStages {
   Point icr_desired, icr_current, icr_ref, icr_next;  // as reported [m]
   bool singular = false;       // a singular zone decided ICR_ref
   bool dead_end = false;       // eq. (12) narrowed to nothing (braking)
@@ -119,8 +148,60 @@ struct Controller::IcrStages {
   projective::Sphere orientation{0.0, 0.0, 0.0};
 };
 
-Controller::Controller(RobotModel model, ControllerParams params)
-    : model_((validate(model, params), std::move(model))),  // InvalidArgument: nothing allocated
+}  // namespace
+
+// Everything a Controller owns: the model, the parameters, the state, the last output and the
+// step's workspace, allocated once for the model's N wheels (swmr::Controller holds it behind a
+// pointer, so that the public header names no stage type).
+struct Controller::Workspace {
+  Workspace(RobotModel model, ControllerParams params);
+  void reset(Span<const double> steer_angles) noexcept;
+  const StepOutput& step(Command command, const Vec3& twist_des, const Vec3& twist_acc_des,
+                         const Measurement& measured) noexcept;
+  void _guarded_inputs(Command command, const Vec3& twist_des, const Vec3& twist_acc_des,
+                       const Measurement& measured, GuardedInputs& inp) noexcept;
+  bool _measured_twist(bool good, Vec3& out) noexcept;
+  bool _anchor_angles() noexcept;
+  void _steer_rates(const wedges::NextIcr& icr_next, Point icr_desired, bool translation,
+                    bool narrowed, bool any_unwind, bool fixed_aim, double jerk_max,
+                    SteerRates& out) noexcept;
+  wedges::NextIcr _icr_next(Point icr_ref, Point icr_current, Point icr_desired,
+                            const Vec3& twist_cmd, const wedges::Switchable& switchable,
+                            int drop, bool any_unwind, bool& translation, bool& resync) noexcept;
+  limits::SteerRateBoundsReport _bounds(const GuardedInputs& inp,
+                                        const EnforcedLimits& lim) noexcept;
+  wedges::Switchable _switchable() const noexcept;
+  void _planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd, const Vec3& twist_acc_cmd,
+                   const EnforcedLimits& lim, IcrStages& ic) noexcept;
+  void _projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+                       const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
+                       IcrStages& ic) noexcept;
+  Span<const Vec3> _projection_rows(const IcrStages& ic) noexcept;
+  void _results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept;
+
+  RobotModel model_;
+  ControllerParams params_;
+  std::size_t n_;
+  double length_;  // L = projective::sphere_length(hips) [m]
+  ControllerState state_;
+  StepOutput result_;
+  // The workspace, sized once for N.
+  std::vector<double> meas_b_, meas_bd_, meas_pd_;  // the measurement (copied from the state)
+  std::vector<double> meas_angles_, unseen_new_, raw_new_, sync_new_;
+  bool sync_updated_ = false;  // this step's anchor sync wrote sync_new_
+  std::vector<double> anchor_, anchor_used_, rate_lo_, rate_hi_, sides_, sides_used_;
+  std::vector<icr::HipDistance> near_;
+  std::unique_ptr<bool[]> unwind_has_, toward_valid_, proj_valid_;  // N each (no vector<bool>)
+  std::vector<double> unwind_target_;
+  std::vector<double> rates_, betas_, drives_, zeros_, coupled_, free_, rolling_, aim_angles_;
+  std::vector<double> proj_angles_;  // eq. (13)'s angles toward a sphere point (proj_valid_)
+  std::vector<Point> origin_hips_;
+  std::vector<Vec3> f_rows_, g_rows_, g_proj_;
+  wedges::WedgeWorkspace wedge_ws_;
+};
+
+Controller::Workspace::Workspace(RobotModel model, ControllerParams params)
+    : model_(std::move(model)),
       params_(params),
       n_(model_.hip_positions.size()),
       length_(projective::sphere_length(cv(model_.hip_positions, model_.hip_positions.size()))),
@@ -152,7 +233,7 @@ Controller::Controller(RobotModel model, ControllerParams params)
   reset(cv(zeros, n));
 }
 
-void Controller::reset(Span<const double> steer_angles) noexcept {
+void Controller::Workspace::reset(Span<const double> steer_angles) noexcept {
   // initial_state(): at rest, drive rates and steer accelerations zero, nothing tracked yet.
   for (std::size_t i = 0; i < n_; ++i) {
     state_.steer_angles[i] = steer_angles[i];
@@ -172,7 +253,7 @@ void Controller::reset(Span<const double> steer_angles) noexcept {
   state_.sync_error.size = 0;
 }
 
-bool Controller::_measured_twist(bool good, Vec3& out) noexcept {
+bool Controller::Workspace::_measured_twist(bool good, Vec3& out) noexcept {
   // Eq. (6) on a sane measurement; false on a fault or when eq. (6) overflows.
   if (!good) return false;
   const std::size_t n = n_;
@@ -187,7 +268,7 @@ bool Controller::_measured_twist(bool good, Vec3& out) noexcept {
   return !guards::overflowed(out, {});
 }
 
-bool Controller::_anchor_angles() noexcept {
+bool Controller::Workspace::_anchor_angles() noexcept {
   // The angles eqs. (9), (12), (13) start from (into anchor_), and whether synchronised.
   const std::size_t n = n_;
   if (params_.anchor != Anchor::reference) {
@@ -212,7 +293,7 @@ bool Controller::_anchor_angles() noexcept {
   return false;
 }
 
-void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
+void Controller::Workspace::_guarded_inputs(Command command, const Vec3& twist_des,
                                  const Vec3& twist_acc_des, const Measurement& measured,
                                  GuardedInputs& inp) noexcept {
   const std::size_t n = n_;
@@ -222,7 +303,8 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
                                       state_.command_age, dt, params_.command_timeout,
                                       params_.linear_speed_max, params_.angular_speed_max);
   // check_measurement, after as_floats (Python): the reading into meas_b_/bd_/pd_.
-  bool well_formed = measured.kind == Measurement::Kind::given;
+  // A given measurement of the wrong length is malformed (as_floats gives None), never read.
+  bool well_formed = measured.kind == Measurement::Kind::given && well_sized(measured, n);
   if (measured.kind == Measurement::Kind::from_state) {
     // Perfect tracking reads the state's steer angles, steer rates and drive rates.
     well_formed = state_.drive_rates.size == n;
@@ -232,14 +314,14 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
       meas_pd_[i] = well_formed ? state_.drive_rates.values[i] : 0.0;
     }
   } else if (well_formed) {
-    // Position-only hardware: rates not measured (nullptr) are the commanded ones.
+    // Position-only hardware: rates not measured (empty) are the commanded ones.
     const bool own_drives = state_.drive_rates.size == n;
     for (std::size_t i = 0; i < n; ++i) {
       meas_b_[i] = measured.steer_angles[i];
-      meas_bd_[i] = measured.steer_rates ? measured.steer_rates[i] : state_.steer_rates[i];
-      meas_pd_[i] = measured.drive_rates   ? measured.drive_rates[i]
-                    : own_drives           ? state_.drive_rates.values[i]
-                                           : 0.0;
+      meas_bd_[i] = !measured.steer_rates.empty() ? measured.steer_rates[i] : state_.steer_rates[i];
+      meas_pd_[i] = !measured.drive_rates.empty() ? measured.drive_rates[i]
+                    : own_drives                  ? state_.drive_rates.values[i]
+                                                  : 0.0;
     }
   }
   Status meas_status = status::MEASUREMENT_FAULT;
@@ -276,7 +358,7 @@ void Controller::_guarded_inputs(guards::Command command, const Vec3& twist_des,
   inp.synced = false;
 }
 
-void Controller::_steer_rates(const wedges::NextIcr& icr_next, Point icr_desired,
+void Controller::Workspace::_steer_rates(const wedges::NextIcr& icr_next, Point icr_desired,
                               bool translation, bool narrowed, bool any_unwind, bool fixed_aim,
                               double jerk_max, SteerRates& out) noexcept {
   // Eqs. (13), (14) toward ICR_next into rates_, clamped; the shortcut's rates as they are.
@@ -300,7 +382,7 @@ void Controller::_steer_rates(const wedges::NextIcr& icr_next, Point icr_desired
   }
 }
 
-wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point icr_desired,
+wedges::NextIcr Controller::Workspace::_icr_next(Point icr_ref, Point icr_current, Point icr_desired,
                                       const Vec3& twist_cmd, const wedges::Switchable& switchable,
                                       int drop, bool any_unwind, bool& translation,
                                       bool& resync) noexcept {
@@ -337,7 +419,7 @@ wedges::NextIcr Controller::_icr_next(Point icr_ref, Point icr_current, Point ic
   return icr_next;
 }
 
-Span<const Vec3> Controller::_projection_rows(const IcrStages& ic) noexcept {
+Span<const Vec3> Controller::Workspace::_projection_rows(const IcrStages& ic) noexcept {
   // The no-skid rows eq. (16) projects on: G(beta_ref), or (beyond the paper) the lines the
   // ICR stages chose (aim_angles_: converged on when re-synchronising, or the parallel lines
   // of a translation hand-over), or G without the dropped wheel.
@@ -357,7 +439,7 @@ Span<const Vec3> Controller::_projection_rows(const IcrStages& ic) noexcept {
   return cv(g_rows_, n);
 }
 
-limits::SteerRateBoundsReport Controller::_bounds(const GuardedInputs& inp,
+limits::SteerRateBoundsReport Controller::Workspace::_bounds(const GuardedInputs& inp,
                                                   const EnforcedLimits& lim) noexcept {
   // Eq. (12), narrowed by the enforced jerk and range limits: rate_lo_, rate_hi_ and the
   // anchor used (anchor_used_) from anchor_; reports dead_end and beyond_stop.
@@ -368,7 +450,7 @@ limits::SteerRateBoundsReport Controller::_bounds(const GuardedInputs& inp,
       mv(rate_lo_, n), mv(rate_hi_, n), mv(anchor_used_, n));
 }
 
-wedges::Switchable Controller::_switchable() const noexcept {
+wedges::Switchable Controller::Workspace::_switchable() const noexcept {
   // The wheels that may switch side: of the two hips nearest ICR_curr (near_), those within
   // side_switch_radius and not unwinding (unwind_has_).
   wedges::Switchable out;
@@ -382,7 +464,7 @@ wedges::Switchable Controller::_switchable() const noexcept {
   return out;
 }
 
-void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+void Controller::Workspace::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
                              const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
                              IcrStages& ic) noexcept {
   // Eqs. (7)-(14) with the ICR on the plane (the paper's section III).
@@ -390,7 +472,7 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   const Span<const Point> hips = cv(model_.hip_positions, n);
   const double dt = params_.dt;
   // Eqs. (7), (8): the desired ICR and its velocity.
-  const icr::Saturation sat = params_.icr_saturation;
+  const Saturation sat = params_.icr_saturation;
   const double r_inf = params_.icr_radius_max;
   const Point icr_desired = icr::desired_icr(twist_cmd, r_inf, params_.icr_eps, sat);
   const Point icr_rate_desired = icr::desired_icr_rate(twist_cmd, twist_acc_cmd,
@@ -402,7 +484,7 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
           : icr::current_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf);
   icr::hips_by_distance(hips, icr_current, mv(near_, n));
   // Eq. (10), or eq. (11) / the settling rule near a hip.
-  const bool bounded = sat == icr::Saturation::norm;
+  const bool bounded = sat == Saturation::norm;
   const auto [icr_ref, singular] = icr::icr_reference(
       icr_current, icr_desired, icr_rate_desired, hips, cv(anchor_, n), near_[0],
       params_.icr_gain, dt, params_.singular_zone_radius,
@@ -459,7 +541,7 @@ void Controller::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
   ic.dropped = near_[0].index;
 }
 
-void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
+void Controller::Workspace::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
                                  const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
                                  IcrStages& ic) noexcept {
   // Eqs. (7)-(14) with the ICR on the projective plane (swmr.projective).
@@ -600,7 +682,7 @@ void Controller::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd
   ic.dropped = near_[0].index;
 }
 
-const StepOutput& Controller::step(guards::Command command, const Vec3& twist_des,
+const StepOutput& Controller::Workspace::step(Command command, const Vec3& twist_des,
                                    const Vec3& twist_acc_des,
                                    const Measurement& measured) noexcept {
   const std::size_t n = n_;
@@ -711,7 +793,7 @@ const StepOutput& Controller::step(guards::Command command, const Vec3& twist_de
   return result_;
 }
 
-void Controller::_results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept {
+void Controller::Workspace::_results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept {
   // The state the step leaves for the next step.
   const std::size_t n = n_;
   for (std::size_t i = 0; i < n; ++i) {
@@ -743,5 +825,28 @@ void Controller::_results(const GuardedInputs& inp, double inv_dt, double stall_
     state_.sync_error.size = n;
   }
 }
+
+Controller::Controller(RobotModel model, ControllerParams params)
+    : ws_((validate(model, params),  // InvalidArgument: nothing allocated
+           std::make_unique<Workspace>(std::move(model), params))) {}
+
+Controller::~Controller() = default;
+Controller::Controller(Controller&&) noexcept = default;
+Controller& Controller::operator=(Controller&&) noexcept = default;
+
+void Controller::reset(Span<const double> steer_angles) noexcept { ws_->reset(steer_angles); }
+
+const StepOutput& Controller::step(Command command, const Vec3& twist_des,
+                                   const Vec3& twist_acc_des,
+                                   const Measurement& measured) noexcept {
+  return ws_->step(command, twist_des, twist_acc_des, measured);
+}
+
+std::size_t Controller::num_wheels() const noexcept { return ws_->n_; }
+const RobotModel& Controller::model() const noexcept { return ws_->model_; }
+const ControllerParams& Controller::params() const noexcept { return ws_->params_; }
+const ControllerState& Controller::state() const noexcept { return ws_->state_; }
+ControllerState& Controller::mutable_state() noexcept { return ws_->state_; }
+const StepOutput& Controller::result() const noexcept { return ws_->result_; }
 
 }  // namespace swmr

@@ -58,7 +58,7 @@ double braking_travel(double rate, double accel, double accel_max, double jerk_m
   double r = rate;
   const double js = jerk_max * dt;
   const bool finite_jerk = std::isfinite(jerk_max);
-  for (int k = 0; k < _MAX_BRAKE_STEPS; ++k) {
+  for (int k = 0; k < MAX_BRAKE_STEPS; ++k) {
     a = finite_jerk ? py_max(a - js, -accel_max) : -accel_max;
     r = r + dt * a;
     if (r <= 0.0) break;
@@ -131,9 +131,9 @@ Braking RateAccelLimit::braking(double anchor, double prev_rate, double prev_acc
 
 namespace {
 // limits._jerk_base_rate: the previous rate, clamped into the rate limit unless beyond it by
-// round-off only (_SLACK), where the jerk box must start from it as it is.
+// round-off only (SLACK), where the jerk box must start from it as it is.
 double jerk_base_rate(double prev_rate, double rate_max) noexcept {
-  if (std::fabs(prev_rate) - rate_max <= _SLACK * (1.0 + rate_max)) return prev_rate;
+  if (std::fabs(prev_rate) - rate_max <= SLACK * (1.0 + rate_max)) return prev_rate;
   return py_min(py_max(prev_rate, -rate_max), rate_max);
 }
 
@@ -162,13 +162,13 @@ Braking JerkLimit::braking(double, double prev_rate, double prev_accel, double l
   const double box_lo = prev + dt * prev_accel - step;
   const double box_hi = prev + dt * prev_accel + step;
   // A jerk box beyond eq. (12) by round-off only: the smaller relative break is taken,
-  // the rate limit (to round-off, _SLACK) when J t_s^2 < v_max (see limits.py).
+  // the rate limit (to round-off, SLACK) when J t_s^2 < v_max (see limits.py).
   const bool keep_jerk = jerk_max * dt * dt < rate_max;
   if (box_lo > hi) {
-    const bool near = keep_jerk && box_lo - hi <= _SLACK * (1.0 + std::fabs(hi));
+    const bool near = keep_jerk && box_lo - hi <= SLACK * (1.0 + std::fabs(hi));
     lo = hi = near ? box_lo : hi;
   } else if (box_hi < lo) {
-    const bool near = keep_jerk && lo - box_hi <= _SLACK * (1.0 + std::fabs(lo));
+    const bool near = keep_jerk && lo - box_hi <= SLACK * (1.0 + std::fabs(lo));
     lo = hi = near ? box_hi : lo;
   } else {
     lo = py_max(lo, box_lo);

@@ -1,6 +1,6 @@
 foreach(name test_leaves test_realtime test_api)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE swmr_core)
+  target_link_libraries(${name} PRIVATE swmr_internal)
   target_compile_options(${name} PRIVATE ${SWMR_OPT_FLAGS})
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

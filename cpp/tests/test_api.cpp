@@ -186,7 +186,7 @@ void test_constructor_refuses_invalid_input() {
 void test_step_output_carries_every_output() {
   Controller ctrl(mpo700(), ControllerParams::robust());
   const Measurement ideal;
-  const StepOutput& out = ctrl.step(guards::Command::given, Vec3{0.3, 0.1, 0.5}, Vec3{}, ideal);
+  const StepOutput& out = ctrl.step(Command::given, Vec3{0.3, 0.1, 0.5}, Vec3{}, ideal);
   CHECK(&out == &ctrl.result());
   const ControllerState& s = ctrl.state();
   CHECK(out.steer_rates.size() == 4 && out.drive_rates.size() == 4 && out.steer_angles.size() == 4);
@@ -200,11 +200,44 @@ void test_step_output_carries_every_output() {
   CHECK(moving);
   for (int j = 0; j < 3; ++j) CHECK_BITS(out.twist[static_cast<std::size_t>(j)], s.twist[static_cast<std::size_t>(j)]);
   const StepOutput snapshot = out;  // a copy is a snapshot
-  for (int k = 0; k < 20; ++k) ctrl.step(guards::Command::given, Vec3{0.3, 0.1, 0.5}, Vec3{}, ideal);
+  for (int k = 0; k < 20; ++k) ctrl.step(Command::given, Vec3{0.3, 0.1, 0.5}, Vec3{}, ideal);
   CHECK(snapshot.steer_angles != out.steer_angles);
   for (std::size_t i = 0; i < 4; ++i) CHECK_BITS(out.steer_angles[i], ctrl.state().steer_angles[i]);
-  const StepResult& old_name = ctrl.result();  // the deprecated name still compiles
-  CHECK(&old_name == &out);
+}
+
+// A given measurement whose spans have the wrong length is malformed: the step is the one a
+// Kind::malformed measurement gives (MEASUREMENT_FAULT), bit for bit, and reads nothing.
+void test_measurement_of_the_wrong_length_is_malformed() {
+  const double values[5] = {0.01, 0.02, 0.03, 0.04, 0.05};
+  Measurement short_angles, long_rates, short_drives, malformed;
+  short_angles.kind = long_rates.kind = short_drives.kind = Measurement::Kind::given;
+  short_angles.steer_angles = {values, 3};
+  long_rates.steer_angles = short_drives.steer_angles = {values, 4};
+  long_rates.steer_rates = {values, 5};
+  short_drives.drive_rates = {values, 1};
+  malformed.kind = Measurement::Kind::malformed;
+  Measurement positions_only;  // rates not measured: well formed
+  positions_only.kind = Measurement::Kind::given;
+  positions_only.steer_angles = {values, 4};
+  const Vec3 cmd{0.3, 0.1, 0.5};
+  for (const Measurement* m : {&short_angles, &long_rates, &short_drives}) {
+    Controller ctrl(mpo700(), ControllerParams{});
+    Controller ref(mpo700(), ControllerParams{});
+    for (int k = 0; k < 3; ++k) {
+      const StepOutput& a = ctrl.step(Command::given, cmd, Vec3{}, *m);
+      const StepOutput& b = ref.step(Command::given, cmd, Vec3{}, malformed);
+      CHECK((a.status & status::MEASUREMENT_FAULT) != 0);
+      CHECK(a.status == b.status);
+      for (std::size_t i = 0; i < 4; ++i) {
+        CHECK_BITS(a.steer_rates[i], b.steer_rates[i]);
+        CHECK_BITS(a.drive_rates[i], b.drive_rates[i]);
+      }
+      for (std::size_t j = 0; j < 3; ++j) CHECK_BITS(a.twist[j], b.twist[j]);
+    }
+  }
+  Controller ctrl(mpo700(), ControllerParams{});
+  const StepOutput& ok = ctrl.step(Command::given, cmd, Vec3{}, positions_only);
+  CHECK((ok.status & status::MEASUREMENT_FAULT) == 0);
 }
 
 }  // namespace
@@ -216,5 +249,6 @@ int main() {
   test_params_checks();
   test_constructor_refuses_invalid_input();
   test_step_output_carries_every_output();
+  test_measurement_of_the_wrong_length_is_malformed();
   return TEST_MAIN_RESULT();
 }

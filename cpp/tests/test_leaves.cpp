@@ -292,11 +292,11 @@ static void test_twist_stalled() {
           rates[i] = ctrl.state().steer_rates[i];
         }
         meas.kind = Measurement::Kind::given;
-        meas.steer_angles = angles.data();
-        meas.steer_rates = rates.data();
-        meas.drive_rates = drives.data();
+        meas.steer_angles = angles;
+        meas.steer_rates = rates;
+        meas.drive_rates = drives;
       }
-      const StepResult& r = ctrl.step(guards::Command::given, Vec3{0.3, 0.0, 0.0}, Vec3{}, meas);
+      const StepOutput& r = ctrl.step(Command::given, Vec3{0.3, 0.0, 0.0}, Vec3{}, meas);
       if ((r.status & status::TWIST_STALLED) != 0 && first < 0) first = k;
       vmax = pymath::py_max(vmax, r.twist[0]);
     }

@@ -57,7 +57,7 @@ static_assert(noexcept(limits::braking_rate(limits::SteerLimits{}, 0, 0, 0)));
 // them allocates nothing.
 static_assert(std::is_trivially_copyable_v<limits::SteerLimits>);
 static_assert(limits::SteerLimits::capacity == std::variant_size_v<limits::SteerLimit>);
-static_assert(noexcept(std::declval<Controller&>().step(guards::Command::given, Vec3{}, Vec3{},
+static_assert(noexcept(std::declval<Controller&>().step(Command::given, Vec3{}, Vec3{},
                                                        Measurement{})));
 
 // The whole step, N wheels on a circle, every limit enforced or the paper's configuration:
@@ -79,7 +79,7 @@ static long controller_allocations(std::size_t n, Config config, int steps) {
       params.icr_space = IcrSpace::planar;
       params.icr_least_squares = true;
       params.translation = swmr::Translation::handover;
-      params.icr_saturation = icr::Saturation::norm;
+      params.icr_saturation = Saturation::norm;
     }
     model.drive_rate_max = 10.0;
     model.drive_accel_max = 30.0;
@@ -97,7 +97,7 @@ static long controller_allocations(std::size_t n, Config config, int steps) {
     const Vec3 cmds[8] = {{0.3, 0.0, 0.0}, {0.0, 0.3, 0.8}, {-0.2, 0.1, -1.5}, {0.0, 0.0, 2.0},
                           {0.35 * 2.0 * std::sin(0.3), -0.35 * 2.0 * std::cos(0.3), 2.0},
                           {1e12, -1e12, 3.0}, {0.2, 0.2, 0.0}, {0.0, 0.0, 0.0}};
-    guards::Command kind = phase == 7 ? guards::Command::none : guards::Command::given;
+    Command kind = phase == 7 ? Command::none : Command::given;
     Measurement meas;  // perfect tracking, or a fault every 13 steps
     if (k % 13 == 5) {
       meas.kind = Measurement::Kind::malformed;
@@ -108,11 +108,11 @@ static long controller_allocations(std::size_t n, Config config, int steps) {
         drives[i] = 0.0;
       }
       meas.kind = Measurement::Kind::given;
-      meas.steer_angles = angles.data();
-      meas.steer_rates = rates.data();
-      meas.drive_rates = drives.data();
+      meas.steer_angles = angles;
+      meas.steer_rates = rates;
+      meas.drive_rates = drives;
     }
-    const StepResult& r = ctrl.step(kind, cmds[phase], Vec3{0.0, 0.0, 0.0}, meas);
+    const StepOutput& r = ctrl.step(kind, cmds[phase], Vec3{0.0, 0.0, 0.0}, meas);
     CHECK(std::isfinite(r.twist[0] + r.twist[1] + r.twist[2]));
   }
   return g_allocations - before;
@@ -139,7 +139,7 @@ int main() {
   for (int rep = 0; rep < 1000; ++rep) {
     const double k = 1e-3 * rep;
     const Vec3 twist{0.2 + k, -0.1, 0.3 - k};
-    const Point want = icr::desired_icr(twist, 10.0, 1e-9, icr::Saturation::norm);
+    const Point want = icr::desired_icr(twist, 10.0, 1e-9, Saturation::norm);
     const Point rate = icr::desired_icr_rate(twist, Vec3{0.1, 0.0, -0.2}, 10.0, 1e-9);
     const Point cur = icr::current_icr(hips, beta, 0.005, 10.0);
     icr::hips_by_distance(hips, cur, near);

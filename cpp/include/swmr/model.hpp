@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "swmr/icr.hpp"
 #include "swmr/types.hpp"
 
 namespace swmr {
@@ -27,6 +26,8 @@ struct RobotModel {
   std::string name = "robot";        // named in validation messages
 };
 
+/// Eq. (7)/(8) saturation: the paper's per-component tanh, or the tanh of the norm.
+enum class Saturation { component, norm };
 enum class Anchor { measured, reference };
 enum class SingularMode { push, settle };
 /// The ICR's space: the paper's plane (X, Y) [m], or the projective plane (swmr.projective).
@@ -48,7 +49,7 @@ struct ControllerParams {
   double odometry_damping = 1e-3;
   double projection_damping = 1e-3;
   double side_switch_radius = 0.1;
-  icr::Saturation icr_saturation = icr::Saturation::component;
+  Saturation icr_saturation = Saturation::component;
   double command_timeout = 0.5;
   double linear_speed_max = std::numeric_limits<double>::infinity();
   double angular_speed_max = std::numeric_limits<double>::infinity();
@@ -108,10 +109,7 @@ struct ControllerParams {
   }
 
   /// Per-step weight of the measurement in the reference anchor: min(1, t_s / tau).
-  double sync_gain() const noexcept {
-    const double g = dt / reference_sync_time;
-    return g < 1.0 ? g : 1.0;
-  }
+  double sync_gain() const noexcept;
 };
 
 }  // namespace swmr

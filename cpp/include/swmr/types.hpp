@@ -32,6 +32,10 @@ struct Wedge {
   void push(const HalfPlane& h) noexcept { halfplanes[static_cast<std::size_t>(count++)] = h; }
 };
 
+/// What a step was given as a command: none (hold the last one), a malformed or non-finite
+/// one (rejected), or three finite floats and their derivative.
+enum class Command { none, rejected, given };
+
 /// A contiguous, non-owning view of `size` elements (a minimal std::span).
 template <class T>
 class Span {

@@ -18,10 +18,6 @@ inline constexpr double COMMAND_MAGNITUDE_MAX = 1e100;
 double saturation_scale(const Vec3& twist, double linear_speed_max,
                         double angular_speed_max) noexcept;
 
-/// What the step was given as a command: none (hold the last one), a malformed or non-finite
-/// one (rejected), or three finite floats and their derivative.
-enum class Command { none, rejected, given };
-
 /// What check_command made of a command.
 struct CommandCheck {
   Vec3 twist;      // xi_dot* to follow

@@ -7,7 +7,7 @@
 namespace swmr {
 namespace braking {
 
-inline constexpr int _APPROACH_ITERS = 40;
+inline constexpr int APPROACH_ITERS = 40;
 
 /// Bisection: the largest x in [lo, hi] found with pred(x) true, for pred true at lo, false
 /// above some point (monotone), after `iterations` halvings.

@@ -20,9 +20,9 @@
 namespace swmr {
 namespace limits {
 
-inline constexpr int _BISECT_ITERS = 48;          // interval / 2^48
-inline constexpr double _SLACK = 1e-12;           // relative round-off accepted on a bound
-inline constexpr int _MAX_BRAKE_STEPS = 100000;   // a guard only
+inline constexpr int BISECT_ITERS = 48;          // interval / 2^48
+inline constexpr double SLACK = 1e-12;           // relative round-off accepted on a bound
+inline constexpr int MAX_BRAKE_STEPS = 100000;   // a guard only
 
 /// Reachable steer-rate interval of one wheel (eq. 12) [rad/s].
 std::pair<double, double> eq12_rate_interval(double prev_rate, double rate_max, double accel_max,
@@ -32,14 +32,14 @@ std::pair<double, double> eq12_rate_interval(double prev_rate, double rate_max, 
 double _rise_after(double accel, double jerk_step) noexcept;
 
 /// Largest x in [lo, hi] with fn(x) <= bound, for fn non-decreasing (48 bisections); a value
-/// below lo if even lo is infeasible (beyond the relative slack _SLACK).
+/// below lo if even lo is infeasible (beyond the relative slack SLACK).
 template <class Fn>
 double _bisect_last(Fn&& fn, double bound, double lo, double hi) noexcept {
   const double f_lo = fn(lo);
   if (f_lo > bound) {
-    return f_lo <= bound + _SLACK * (1.0 + std::fabs(bound)) ? lo : lo - 1.0;
+    return f_lo <= bound + SLACK * (1.0 + std::fabs(bound)) ? lo : lo - 1.0;
   }
-  return braking::largest_true([&](double x) { return fn(x) <= bound; }, lo, hi, _BISECT_ITERS);
+  return braking::largest_true([&](double x) { return fn(x) <= bound; }, lo, hi, BISECT_ITERS);
 }
 
 /// Steer-rate interval respecting a jerk limit, viable for the rate limit; lo > hi: none.

@@ -5,13 +5,11 @@
 #include <optional>
 #include <utility>
 
+#include "swmr/model.hpp"
 #include "swmr/types.hpp"
 
 namespace swmr {
 namespace icr {
-
-/// Eq. (7)/(8) saturation: the paper's per-component tanh, or the tanh of the norm.
-enum class Saturation { component, norm };
 
 /// limit tanh(x / limit).
 double _saturate(double x, double limit) noexcept;
