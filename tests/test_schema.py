@@ -102,7 +102,7 @@ def test_the_header_drift_check_catches_a_new_field(monkeypatch):
 
 
 def test_the_choices_are_the_cpp_enumerations_in_order():
-    text = MODEL_HPP.read_text() + (ROOT / "cpp" / "include" / "swmr" / "icr.hpp").read_text()
+    text = MODEL_HPP.read_text()
     enums = {m.group(1): [v.strip() for v in m.group(2).split(",")]
              for m in re.finditer(r"enum class (\w+) \{([^}]*)\}", text)}
     types = {name: re.search(rf"\n\s*([\w:]+)\s+{name}\s*=", MODEL_HPP.read_text()).group(1)
