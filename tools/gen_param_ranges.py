@@ -59,6 +59,8 @@ def render() -> str:
     width = max(len(c) for c in params.CHOICES.values())
     kinds = []
     for name in fields:
+        if name == "limits":  # the limit components: a list, converted on its own (convert.hpp)
+            continue
         if name in params.PARAM_RANGES:
             kinds.append(f"FLOAT({name})")
         elif name in choice_index:

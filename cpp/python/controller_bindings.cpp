@@ -683,6 +683,9 @@ static void bind_controller(nb::module_& m) {
   for (const char* f : ROBOT_MODEL_FIELDS) mf.append(f);
   m.attr("CONTROLLER_PARAMS_FIELDS") = swmr_py::params_fields();
   m.attr("ROBOT_MODEL_FIELDS") = nb::tuple(mf);
+  nb::list kinds;  // the limit classes the core has (swmr.core.limits.Limit.KINDS it mirrors)
+  for (const std::string& k : swmr::limits::limit_kinds()) kinds.append(k);
+  m.attr("LIMIT_KINDS") = nb::tuple(kinds);
   // The C++ presets (swmr::ControllerParams{} and ::robust()) as {field: value}.
   m.attr("PAPER_PARAMS") = swmr_py::params_dict(swmr::ControllerParams{});
   m.attr("ROBUST_PARAMS") = swmr_py::params_dict(swmr::ControllerParams::robust());

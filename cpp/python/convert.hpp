@@ -99,9 +99,26 @@ Enum choice_from(nb::handle v, int k) {
                          "': expected one of " + c.text).c_str());
 }
 
+/// The C++ limit of a swmr.core.limits.Limit: the core's class of its kind, with its fields
+/// (a kind the core lacks: nb::type_error naming it).
+inline std::shared_ptr<const swmr::limits::Limit> limit_from(nb::handle lim) {
+  const std::string kind = nb::cast<std::string>(lim.attr("kind"));
+  swmr::limits::LimitValues values;
+  nb::dict d = nb::cast<nb::dict>(lim.attr("to_dict")());
+  for (auto [k, v] : d) {
+    const std::string key = nb::cast<std::string>(k);
+    if (key != "kind") values.emplace_back(key, nb::cast<double>(v));
+  }
+  auto out = swmr::limits::make_limit(kind, values);
+  if (!out) throw nb::type_error(("limit kind '" + kind + "': not in the compiled core").c_str());
+  return out;
+}
+
 /// The C++ parameters of a swmr.ControllerParams, every field of the schema.
 inline swmr::ControllerParams params_from(nb::handle p) {
   swmr::ControllerParams o;
+  o.limits.clear();
+  for (nb::handle lim : nb::getattr(p, "limits")) o.limits.push_back(limit_from(lim));
 #define SWMR_FLOAT(name) o.name = attr_float(p, #name);
 #define SWMR_SWITCH(name) o.name = nb::cast<bool>(nb::getattr(p, #name));
 #define SWMR_CHOICE(name, k) o.name = choice_from<decltype(o.name)>(nb::getattr(p, #name), k);
@@ -122,6 +139,14 @@ inline nb::dict params_dict(const swmr::ControllerParams& o) {
 #undef SWMR_FLOAT
 #undef SWMR_SWITCH
 #undef SWMR_CHOICE
+  nb::list limits;  // {"kind": ..., parameter: value} per limit, as Limit.to_dict()
+  for (const auto& lim : o.limits) {
+    nb::dict l;
+    l["kind"] = lim->kind();
+    for (const auto& [k, v] : lim->values()) l[k.c_str()] = v;
+    limits.append(l);
+  }
+  d["limits"] = limits;
   return d;
 }
 
@@ -133,26 +158,30 @@ inline nb::tuple params_fields() {
   SWMR_CONTROLLER_PARAMS_FIELDS(SWMR_NAME, SWMR_NAME, SWMR_CHOICE_NAME)
 #undef SWMR_NAME
 #undef SWMR_CHOICE_NAME
+  names.append("limits");
   return nb::tuple(names);
 }
 
-/// swmr.limits' steer limit objects (RateAccelLimit, JerkLimit, RangeLimit) as the C++
-/// structs of the same names and fields (a new limit: its line here).
+/// swmr.core.limits' steer pieces (RateAccelLimit, JerkLimit, RangeLimit, and a limit that is
+/// its own piece, e.g. SteerRateCap) as the C++ pieces of the same names and fields.
 inline swmr::limits::SteerLimits steer_limits_from(nb::handle limits) {
   namespace li = swmr::limits;
   const auto f = [](nb::handle o, const char* name) { return nb::cast<double>(o.attr(name)); };
   li::SteerLimits out;
   for (nb::handle o : limits) {
-    if (out.size() == li::SteerLimits::capacity) throw nb::value_error("too many steer limits");
     const std::string kind = nb::cast<std::string>(o.type().attr("__name__"));
     if (kind == "RateAccelLimit") {
-      out.push(li::RateAccelLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "dt")});
+      out.push(std::make_unique<li::RateAccelLimit>(f(o, "rate_max"), f(o, "accel_max"), f(o, "dt")));
     } else if (kind == "JerkLimit") {
-      out.push(li::JerkLimit{f(o, "rate_max"), f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt"),
-                             nb::cast<std::optional<double>>(o.attr("plan_jerk"))});
+      out.push(std::make_unique<li::JerkLimit>(f(o, "rate_max"), f(o, "accel_max"), f(o, "jerk_max"),
+                                               f(o, "dt"), nb::cast<std::optional<double>>(o.attr("plan_jerk"))));
     } else if (kind == "RangeLimit") {
-      out.push(li::RangeLimit{f(o, "angle_min"), f(o, "angle_max"), f(o, "rate_max"),
-                              f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt")});
+      out.push(std::make_unique<li::RangeLimit>(f(o, "angle_min"), f(o, "angle_max"), f(o, "rate_max"),
+                                                f(o, "accel_max"), f(o, "jerk_max"), f(o, "dt")));
+    } else if (nb::hasattr(o, "kind")) {  // a limit that is its own steer piece
+      auto piece = limit_from(o)->steer(swmr::RobotModel{}, 0.025, li::SteerContext{swmr::pymath::inf, std::nullopt});
+      if (!piece) throw nb::type_error(("steer limit " + kind + ": no steer piece").c_str());
+      out.push(std::move(piece));
     } else {
       throw nb::type_error(("steer limit " + kind + ": not in the C++ core").c_str());
     }

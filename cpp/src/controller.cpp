@@ -4,7 +4,7 @@
 #include <cmath>
 #include <memory>
 #include <utility>
-#include <variant>
+
 #include <vector>
 
 #include "swmr/braking.hpp"
@@ -32,45 +32,11 @@ Span<T> mv(std::vector<T>& v, std::size_t n) noexcept {
 }
 }  // namespace
 
-/// The model's limits that params enforces: the steer limits (limits::steer_limits, eq. 12
-/// first) and whether the drive limits are.
-struct EnforcedLimits {
-  limits::SteerLimits steer;
-  bool drive_limited;
-  double drive_accel_max;  // the enforced drive acceleration limit [rad/s^2] (inf: none)
-  double stop_decel;       // a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
-  const limits::RangeLimit* stops() const noexcept;  // the enforced steer stops, or nullptr
-  double steer_jerk_max() const noexcept;  // the enforced steer-jerk limit (inf: none)
-  bool steer_narrowed() const noexcept;    // eq. (12) is narrowed by another limit
-};
-EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept;
-
-const limits::RangeLimit* EnforcedLimits::stops() const noexcept {
-  for (const limits::SteerLimit& l : steer) {
-    if (const auto* r = std::get_if<limits::RangeLimit>(&l)) return r;
-  }
-  return nullptr;
-}
-
-double EnforcedLimits::steer_jerk_max() const noexcept {
-  for (const limits::SteerLimit& l : steer) {
-    if (const auto* j = std::get_if<limits::JerkLimit>(&l)) return j->jerk_max;
-  }
-  return inf;
-}
-
-bool EnforcedLimits::steer_narrowed() const noexcept { return steer.size() > 1; }
+using limits::EnforcedLimits;
 
 double ControllerParams::sync_gain() const noexcept {
   const double g = dt / reference_sync_time;
   return g < 1.0 ? g : 1.0;
-}
-
-EnforcedLimits enforced_limits(const RobotModel& model, const ControllerParams& params) noexcept {
-  const bool drive = params.enforce_drive_limits;
-  return {limits::steer_limits(model, params),
-          drive && (model.drive_rate_max != inf || model.drive_accel_max != inf),
-          drive ? model.drive_accel_max : inf, drive ? limits::stop_deceleration(model) : 0.0};
 }
 
 namespace {
@@ -181,6 +147,7 @@ struct Controller::Workspace {
 
   RobotModel model_;
   ControllerParams params_;
+  EnforcedLimits lim_;  // what params_.limits enforce on model_ (built once: no allocation in step)
   std::size_t n_;
   double length_;  // L = projective::sphere_length(hips) [m]
   ControllerState state_;
@@ -203,6 +170,7 @@ struct Controller::Workspace {
 Controller::Workspace::Workspace(RobotModel model, ControllerParams params)
     : model_(std::move(model)),
       params_(params),
+      lim_(limits::enforced_limits(model_, params_.dt, params_.limits)),
       n_(model_.hip_positions.size()),
       length_(projective::sphere_length(cv(model_.hip_positions, model_.hip_positions.size()))),
       wedge_ws_(model_.hip_positions.size()) {
@@ -499,9 +467,9 @@ void Controller::Workspace::_planar_icr(const GuardedInputs& inp, const Vec3& tw
   // side, and the QP ladder.
   for (std::size_t i = 0; i < n; ++i) sides_[i] = icr::side_of_axle(hips[i], anchor[i], icr_current);
   int n_unwind = 0;
-  if (const limits::RangeLimit* stops = lim.stops()) {
-    n_unwind = limits::unwinding_targets(hips, anchor, icr_desired, stops->angle_min,
-                                         stops->angle_max, Span<bool>(unwind_has_.get(), n),
+  if (const auto& stops = lim.stops) {
+    n_unwind = limits::unwinding_targets(hips, anchor, icr_desired, stops->first,
+                                         stops->second, Span<bool>(unwind_has_.get(), n),
                                          mv(unwind_target_, n));
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
@@ -514,7 +482,7 @@ void Controller::Workspace::_planar_icr(const GuardedInputs& inp, const Vec3& tw
   // Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
   SteerRates sr;
   _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0,
-               translation || resync, lim.steer_jerk_max(), sr);
+               translation || resync, lim.steer_jerk_max, sr);
   ic.projection = false;
   if (resync && !translation) {
     braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
@@ -594,12 +562,12 @@ void Controller::Workspace::_projective_icr(const GuardedInputs& inp, const Vec3
     }
     const double arc_rate = pj::arc_rate(
         hips, icr_current, tangent, arc, cv(state_.steer_rates, n), vmax, amax,
-        lim.steer_jerk_max(), params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
+        lim.steer_jerk_max, params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
     double brake =
-        pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max(), length);
-    if (params_.contact_accel_max != pymath::inf && state_.drive_rates.size == n) {
+        pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max, length);
+    if (lim.contact_accel_max != pymath::inf && state_.drive_rates.size == n) {
       const double grip = pj::grip_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
-                                            model_.wheel_radius, params_.contact_accel_max, length);
+                                            model_.wheel_radius, lim.contact_accel_max, length);
       if (grip < brake) brake = grip;
     }
     if (lim.drive_accel_max != pymath::inf && state_.drive_rates.size == n) {
@@ -622,10 +590,10 @@ void Controller::Workspace::_projective_icr(const GuardedInputs& inp, const Vec3
     sides_[i] = pj::side_of_axle(hips[i], anchor[i], icr_current, length);
   }
   int n_unwind = 0;
-  if (const limits::RangeLimit* stops = lim.stops()) {
+  if (const auto& stops = lim.stops) {
     pj::steer_angles_to_icr(hips, icr_desired, length, mv(proj_angles_, n), proj_valid);
     n_unwind = limits::unwinding_from_angles(
-        cv(proj_angles_, n), proj_valid, anchor, stops->angle_min, stops->angle_max,
+        cv(proj_angles_, n), proj_valid, anchor, stops->first, stops->second,
         Span<bool>(unwind_has_.get(), n), mv(unwind_target_, n));
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
@@ -661,7 +629,7 @@ void Controller::Workspace::_projective_icr(const GuardedInputs& inp, const Vec3
   ic.clamp = limits::clamp_steer_rates(mv(rates_, n), toward_valid, cv(rate_lo_, n),
                                        cv(rate_hi_, n), cv(state_.steer_rates, n), vmax, amax, dt,
                                        lim.steer_narrowed(), params_.steer_braking, resync,
-                                       lim.steer_jerk_max());
+                                       lim.steer_jerk_max);
   ic.clamp_given = true;
   ic.projection = resync;
   if (resync) {
@@ -687,7 +655,7 @@ const StepOutput& Controller::Workspace::step(Command command, const Vec3& twist
                                    const Measurement& measured) noexcept {
   const std::size_t n = n_;
   const double dt = params_.dt, inv_dt = 1.0 / params_.dt;
-  const EnforcedLimits lim = enforced_limits(model_, params_);
+  const EnforcedLimits& lim = lim_;
 
   // Guards (beyond the paper): the command, the measurement and eq. (6), the anchor angles.
   GuardedInputs inp;

@@ -7,6 +7,7 @@
 #include "swmr/braking.hpp"
 #include "swmr/geometry.hpp"
 #include "swmr/icr.hpp"
+#include "swmr/validate.hpp"
 
 namespace swmr {
 namespace limits {
@@ -196,44 +197,26 @@ Braking RangeLimit::braking(double anchor, double prev_rate, double prev_accel, 
   return {nr.first, nr.second, false};
 }
 
-std::pair<double, double> interval(const SteerLimit& limit, double anchor, double prev_rate,
-                                   double prev_accel, double lo, double hi) noexcept {
-  return std::visit(
-      [&](const auto& l) { return l.interval(anchor, prev_rate, prev_accel, lo, hi); }, limit);
-}
-
-Braking braking(const SteerLimit& limit, double anchor, double prev_rate, double prev_accel,
-                double lo, double hi) noexcept {
-  return std::visit(
-      [&](const auto& l) { return l.braking(anchor, prev_rate, prev_accel, lo, hi); }, limit);
-}
-
-bool uses_anchor(const SteerLimit& limit) noexcept {
-  return std::visit([](const auto& l) { return l.uses_anchor; }, limit);
-}
-
-SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept {
-  const double jerk = params.enforce_steer_jerk ? model.steer_jerk_max : pymath::inf;
-  const double amin_ = params.enforce_steer_range ? model.steer_angle_min : -pymath::inf;
-  const double amax_ = params.enforce_steer_range ? model.steer_angle_max : pymath::inf;
-  const bool ranged = std::isfinite(amin_) || std::isfinite(amax_);
-  const double plan = params.jerk_plan_share * jerk;
-  const bool planned = !(ranged || params.jerk_plan_share >= 1.0);
-  return steer_limits_of(model.steer_rate_max, model.steer_accel_max, params.dt, jerk, amin_,
-                         amax_, planned ? &plan : nullptr);
+Braking SteerLimit::braking(double anchor, double prev_rate, double prev_accel, double lo,
+                            double hi) const noexcept {
+  const auto nr = interval(anchor, prev_rate, prev_accel, lo, hi);
+  if (nr.first <= nr.second) return {nr.first, nr.second, false};
+  const double r = nr.first > hi ? hi : lo;
+  return {r, r, false};
 }
 
 SteerLimits steer_limits_of(double rate_max, double accel_max, double dt, double jerk_max,
                             double angle_min, double angle_max,
-                            const double* plan_jerk) noexcept {
+                            const double* plan_jerk) {
   SteerLimits out;
-  out.push(RateAccelLimit{rate_max, accel_max, dt});
+  out.push(std::make_unique<RateAccelLimit>(rate_max, accel_max, dt));
   if (std::isfinite(jerk_max)) {
-    out.push(JerkLimit{rate_max, accel_max, jerk_max, dt,
-                       plan_jerk ? std::optional<double>(*plan_jerk) : std::nullopt});
+    out.push(std::make_unique<JerkLimit>(
+        rate_max, accel_max, jerk_max, dt,
+        plan_jerk ? std::optional<double>(*plan_jerk) : std::nullopt));
   }
   if (std::isfinite(angle_min) || std::isfinite(angle_max)) {
-    out.push(RangeLimit{angle_min, angle_max, rate_max, accel_max, jerk_max, dt});
+    out.push(std::make_unique<RangeLimit>(angle_min, angle_max, rate_max, accel_max, jerk_max, dt));
   }
   return out;
 }
@@ -241,8 +224,8 @@ SteerLimits steer_limits_of(double rate_max, double accel_max, double dt, double
 std::pair<double, bool> braking_rate(const SteerLimits& limits, double anchor, double prev_rate,
                                      double prev_accel) noexcept {
   double lo = -pymath::inf, hi = pymath::inf;
-  for (const SteerLimit& l : limits) {
-    const Braking b = braking(l, anchor, prev_rate, prev_accel, lo, hi);
+  for (const auto& l : limits.items) {
+    const Braking b = l->braking(anchor, prev_rate, prev_accel, lo, hi);
     if (b.stop) return {b.lo, true};
     lo = b.lo;
     hi = b.hi;
@@ -265,11 +248,11 @@ SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const do
     const double acc = accels_given ? prev_accels[i] : 0.0;
     double lo = -pymath::inf, hi = pymath::inf;
     std::size_t asked = 0;
-    for (const SteerLimit& l : limits) {
+    for (const auto& l : limits.items) {
       if (!(lo <= hi)) break;
-      std::pair<double, double> nr = interval(l, anchor_used[i], prev, acc, lo, hi);
-      if (nr.first > nr.second && uses_anchor(l) && fallback) {
-        const auto f = interval(l, fallback_anchor[i], prev, acc, lo, hi);
+      std::pair<double, double> nr = l->interval(anchor_used[i], prev, acc, lo, hi);
+      if (nr.first > nr.second && l->uses_anchor() && fallback) {
+        const auto f = l->interval(fallback_anchor[i], prev, acc, lo, hi);
         if (f.first <= f.second) {
           nr = f;
           anchor_used[i] = fallback_anchor[i];
@@ -284,7 +267,7 @@ SteerRateBoundsReport steer_rate_bounds(Span<const double> anchor, Span<const do
     } else if (accept_roundoff && lo <= hi + ROUNDOFF_EMPTY * (1.0 + std::fabs(hi)) &&
                [&] {
                  for (std::size_t k = asked; k < limits.size(); ++k) {  // the limits not asked
-                   const auto r = interval(limits.items[k], anchor[i], prev, acc, lo, lo);
+                   const auto r = limits.items[k]->interval(anchor[i], prev, acc, lo, lo);
                    if (!(r.first <= r.second)) return false;
                  }
                  return true;
@@ -506,6 +489,156 @@ DriveReport limit_drive_rates(Span<double> drive_rates, Span<const double> steer
     drive_rates[i] = c;
   }
   return rep;
+}
+
+// --- Limits as components (limits.Limit and its subclasses) ---------------------------------
+
+namespace {
+// The registered kinds, in registration order (a function-local static: no order fiasco).
+std::vector<std::pair<std::string, Registration::Factory>>& registry() {
+  static std::vector<std::pair<std::string, Registration::Factory>> kinds;
+  return kinds;
+}
+
+// The value of parameter `name` in values, or fallback; throws for a name not in `known`.
+double value_of(const LimitValues& values, const char* kind,
+                std::initializer_list<std::pair<const char*, double>> known, const char* name) {
+  for (const auto& [k, v] : values) {
+    bool ok = false;
+    for (const auto& [n, d] : known) ok = ok || k == n;
+    if (!ok) throw InvalidArgument(std::string("limit ") + kind + ": unknown parameter '" + k + "'");
+  }
+  for (const auto& [k, v] : values) {
+    if (k == name) return v;
+  }
+  for (const auto& [n, d] : known) {
+    if (std::string(n) == name) return d;
+  }
+  return 0.0;
+}
+}  // namespace
+
+Registration::Registration(const char* kind, Factory factory) {
+  registry().emplace_back(kind, factory);
+}
+
+std::shared_ptr<const Limit> make_limit(const std::string& kind, const LimitValues& values) {
+  for (const auto& [k, factory] : registry()) {
+    if (k == kind) return factory(values);
+  }
+  return nullptr;
+}
+
+std::vector<std::string> limit_kinds() {
+  std::vector<std::string> out;
+  for (const auto& entry : registry()) out.push_back(entry.first);
+  return out;
+}
+
+std::string SteerJerk::validation_error() const {
+  return range_error("SteerJerk", "plan_share", plan_share, 0.01, 1.0, "");
+}
+
+std::unique_ptr<SteerLimit> SteerJerk::steer(const RobotModel& model, double dt,
+                                             const SteerContext& context) const {
+  if (!std::isfinite(model.steer_jerk_max)) return nullptr;
+  const double jerk = model.steer_jerk_max;
+  const bool planned = !(context.stops || plan_share >= 1.0);
+  return std::make_unique<JerkLimit>(model.steer_rate_max, model.steer_accel_max, jerk, dt,
+                                     planned ? std::optional<double>(plan_share * jerk)
+                                             : std::nullopt);
+}
+
+double SteerJerk::steer_jerk_max(const RobotModel& model) const noexcept {
+  return model.steer_jerk_max;
+}
+
+std::unique_ptr<SteerLimit> SteerRange::steer(const RobotModel& model, double dt,
+                                              const SteerContext& context) const {
+  if (!context.stops) return nullptr;
+  return std::make_unique<RangeLimit>(context.stops->first, context.stops->second,
+                                      model.steer_rate_max, model.steer_accel_max,
+                                      context.jerk_max, dt);
+}
+
+std::optional<std::pair<double, double>> SteerRange::steer_stops(
+    const RobotModel& model) const noexcept {
+  if (std::isfinite(model.steer_angle_min) || std::isfinite(model.steer_angle_max)) {
+    return std::make_pair(model.steer_angle_min, model.steer_angle_max);
+  }
+  return std::nullopt;
+}
+
+std::string Grip::validation_error() const {
+  return range_error("Grip", "accel_max", accel_max, 0.0, pymath::inf, " m/s^2", true);
+}
+
+static const Registration steer_jerk_kind{"steer_jerk", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+  return std::make_shared<SteerJerk>(value_of(v, "steer_jerk", {{"plan_share", 1.0}}, "plan_share"));
+}};
+static const Registration steer_range_kind{"steer_range", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+  value_of(v, "steer_range", {}, "");
+  return std::make_shared<SteerRange>();
+}};
+static const Registration drive_kind{"drive", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+  value_of(v, "drive", {}, "");
+  return std::make_shared<DriveLimits>();
+}};
+static const Registration grip_kind{"grip", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+  return std::make_shared<Grip>(value_of(v, "grip", {{"accel_max", 9.81}}, "accel_max"));
+}};
+
+// SteerRateCap (limits.SteerRateCap): a steer-rate bound below the model's, its own steer piece
+// (|beta_dot| <= rate_max, the default braking rule). The example of a limit added as one
+// class: made by make_limit("steer_rate_cap", {{"rate_max", r}}), nothing else knows it.
+class SteerRateCap final : public Limit, public SteerLimit {
+ public:
+  explicit SteerRateCap(double rate_max) : rate_max(rate_max) {}
+  double rate_max;  // [rad/s]
+  const char* kind() const noexcept override { return "steer_rate_cap"; }
+  const char* name() const noexcept override { return "SteerRateCap"; }
+  LimitValues values() const override { return {{"rate_max", rate_max}}; }
+  std::string validation_error() const override {
+    return range_error("SteerRateCap", "rate_max", rate_max, 0.0, 1e6, " rad/s", true);
+  }
+  std::unique_ptr<SteerLimit> steer(const RobotModel&, double, const SteerContext&) const override {
+    return std::make_unique<SteerRateCap>(rate_max);
+  }
+  std::pair<double, double> interval(double, double, double, double lo,
+                                     double hi) const noexcept override {
+    return {py_max(lo, -rate_max), py_min(hi, rate_max)};
+  }
+
+ private:
+  static inline const Registration kind_{"steer_rate_cap", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+    return std::make_shared<SteerRateCap>(value_of(v, "steer_rate_cap", {{"rate_max", 1.0}}, "rate_max"));
+  }};
+};
+
+EnforcedLimits enforced_limits(const RobotModel& model, double dt,
+                               const std::vector<std::shared_ptr<const Limit>>& limits) {
+  double jerk = pymath::inf;
+  std::optional<std::pair<double, double>> stops;
+  bool drive = false;
+  double grip = pymath::inf;
+  for (const auto& lim : limits) {  // Python's min(...) keeps the first of equal values
+    const double j = lim->steer_jerk_max(model);
+    if (j < jerk) jerk = j;
+    if (!stops) stops = lim->steer_stops(model);
+    drive = drive || lim->drive_limited(model);
+    const double g = lim->contact_accel_max();
+    if (g < grip) grip = g;
+  }
+  const SteerContext context{jerk, stops};
+  EnforcedLimits out{SteerLimits{}, jerk, stops, false, pymath::inf, 0.0, grip};
+  out.steer.push(std::make_unique<RateAccelLimit>(model.steer_rate_max, model.steer_accel_max, dt));
+  for (const auto& lim : limits) {
+    if (auto piece = lim->steer(model, dt, context)) out.steer.push(std::move(piece));
+  }
+  out.drive_limited = drive && (model.drive_rate_max != pymath::inf || model.drive_accel_max != pymath::inf);
+  out.drive_accel_max = drive ? model.drive_accel_max : pymath::inf;
+  out.stop_decel = drive ? stop_deceleration(model) : 0.0;
+  return out;
 }
 
 }  // namespace limits

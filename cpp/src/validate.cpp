@@ -191,6 +191,77 @@ std::string validation_error(const RobotModel& model) {
   return "";
 }
 
+std::string range_error(const char* owner, const std::string& field, double x, double lo,
+                        double hi, const char* unit, bool lo_open, bool inf_ok) {
+  return in_range(owner, field, x, lo, hi, unit, lo_open, inf_ok);
+}
+
+namespace {
+// ControllerParams' limits (params._checked_limits) and the settings without effect
+// (ControllerParams._check_combinations), in the Python's order and words.
+std::string limits_error(const ControllerParams& params) {
+  std::vector<std::string> kinds;
+  for (std::size_t k = 0; k < params.limits.size(); ++k) {
+    const auto& lim = params.limits[k];
+    if (!lim) return "ControllerParams.limits: limits[" + std::to_string(k) + "] is null";
+    std::string e = lim->validation_error();
+    if (!e.empty()) return e;
+    for (const auto& kind : kinds) {
+      if (kind == lim->kind()) {
+        return std::string("ControllerParams.limits: ") + lim->name() + " ('" + lim->kind() +
+               "') is given twice: give each limit once";
+      }
+    }
+    kinds.emplace_back(lim->kind());
+  }
+  const bool projective = params.icr_space == IcrSpace::projective;
+  bool grip = false;
+  std::string grips;
+  for (const auto& lim : params.limits) {
+    grip = grip || lim->contact_accel_max() != pymath::inf;
+    grips += (grips.empty() ? "" : ", ") + std::string(lim->name());
+  }
+  const auto flag = [](bool b) { return std::string(b ? "True" : "False"); };
+  struct Need {
+    const char* name;
+    bool on;
+    std::string shown;
+    const char* need;
+    bool met;
+    const char* fallback;
+  };
+  const bool reference = params.anchor == Anchor::reference;
+  const Need needs[] = {
+      {"odometry_reference_rates", params.odometry_reference_rates,
+       flag(params.odometry_reference_rates), "anchor = \"reference\"", reference, "False"},
+      {"reference_sync_time", params.reference_sync_time != pymath::inf,
+       py_repr(params.reference_sync_time), "anchor = \"reference\"", reference, "inf"},
+      {"settle_own_hip", params.settle_own_hip, flag(params.settle_own_hip),
+       "singular_mode = \"settle\"", params.singular_mode == SingularMode::settle, "False"},
+      {"stall_time", params.stall_time != pymath::inf, py_repr(params.stall_time),
+       "a finite twist_correction_max", params.twist_correction_max != pymath::inf, "inf"},
+      {"limits", grip, grips, "icr_space = \"projective\" (a Grip limit)", projective,
+       "(SteerRange(),)"},
+      {"translation", params.translation != Translation::saturated,
+       std::string("'") + schema::CHOICES[2].values[static_cast<int>(params.translation)] + "'",
+       "icr_space = \"planar\"", !projective, "'saturated'"},
+      {"icr_least_squares", params.icr_least_squares, flag(params.icr_least_squares),
+       "icr_space = \"planar\"", !projective, "False"},
+      {"icr_saturation", params.icr_saturation != Saturation::component,
+       std::string("'") + schema::CHOICES[0].values[static_cast<int>(params.icr_saturation)] + "'",
+       "icr_space = \"planar\"", !projective, "'component'"},
+  };
+  for (const Need& n : needs) {
+    if (n.on && !n.met) {
+      return std::string("ControllerParams.") + n.name + " = " + n.shown +
+             " has no effect without " + n.need + ": set that too, or leave " + n.name +
+             " at its default (" + n.fallback + ")";
+    }
+  }
+  return "";
+}
+}  // namespace
+
 std::string validation_error(const ControllerParams& params) {
   for (const auto& r : schema::PARAM_RANGES) {
     const std::string e = in_range("ControllerParams", r.name, params.*r.member, r.low, r.high,
@@ -214,6 +285,7 @@ std::string validation_error(const ControllerParams& params) {
   SWMR_CONTROLLER_PARAMS_FIELDS(SWMR_IGNORE, SWMR_IGNORE, SWMR_CHECK_CHOICE)
 #undef SWMR_CHECK_CHOICE
 #undef SWMR_IGNORE
+  if (e.empty()) e = limits_error(params);
   return e;
 }
 
@@ -229,12 +301,17 @@ std::string validation_error(const RobotModel& model, const ControllerParams& pa
            " m: must be smaller than half the minimum hip distance of " + robot +
            " (valid range: (0, " + general(half) + ") m)";
   }
-  const bool has_steer_range =
-      std::isfinite(model.steer_angle_min) || std::isfinite(model.steer_angle_max);
-  if (params.enforce_steer_range && has_steer_range) {
+  double jerk = pymath::inf;
+  bool stops = false;
+  for (const auto& lim : params.limits) {
+    const double j = lim->steer_jerk_max(model);
+    if (j < jerk) jerk = j;
+    stops = stops || lim->steer_stops(model).has_value();
+  }
+  if (stops) {
     double steps = model.steer_rate_max / (model.steer_accel_max * params.dt);
-    if (params.enforce_steer_jerk && std::isfinite(model.steer_jerk_max)) {
-      steps += model.steer_accel_max / (model.steer_jerk_max * params.dt);
+    if (std::isfinite(jerk)) {
+      steps += model.steer_accel_max / (jerk * params.dt);
     }
     if (steps > schema::MAX_BRAKING_PERIODS) {
       return "ControllerParams.dt = " + py_repr(params.dt) + " s: braking a steer joint of " +

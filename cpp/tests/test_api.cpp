@@ -137,9 +137,21 @@ void test_params_checks() {
                 "real number");
   p.command_timeout = inf;  // "no timeout"
   CHECK_MESSAGE(validation_error(p), "");
-  p.jerk_plan_share = 2.0;
-  CHECK_MESSAGE(validation_error(p), "ControllerParams.jerk_plan_share = 2.0: out of range (valid "
+  p.limits = {std::make_shared<limits::SteerJerk>(2.0)};
+  CHECK_MESSAGE(validation_error(p), "SteerJerk.plan_share = 2.0: out of range (valid "
                 "range: [0.01, 1])");
+  p.limits = {std::make_shared<limits::SteerRange>(), std::make_shared<limits::SteerRange>()};
+  CHECK_MESSAGE(validation_error(p), "ControllerParams.limits: SteerRange ('steer_range') is "
+                "given twice: give each limit once");
+  p.limits = {std::make_shared<limits::Grip>(5.0)};
+  CHECK_MESSAGE(validation_error(p), "ControllerParams.limits = Grip has no effect without "
+                "icr_space = \"projective\" (a Grip limit): set that too, or leave limits at its "
+                "default ((SteerRange(),))");
+  p.icr_space = IcrSpace::projective;
+  CHECK_MESSAGE(validation_error(p), "");
+  p.limits = {limits::make_limit("steer_rate_cap", {{"rate_max", 0.0}})};
+  CHECK_MESSAGE(validation_error(p), "SteerRateCap.rate_max = 0.0 rad/s: out of range (valid "
+                "range: (0, 1e+06] rad/s)");
   p = ControllerParams{};
   p.anchor = static_cast<Anchor>(7);
   CHECK_MESSAGE(validation_error(p), "ControllerParams.anchor = 7: expected one of ('measured', "

@@ -6,7 +6,6 @@
 #include <new>
 #include <type_traits>
 #include <utility>
-#include <variant>
 #include <vector>
 
 #include "check.hpp"
@@ -50,13 +49,11 @@ static_assert(noexcept(projective::current_icr({}, {}, 0.0)));
 static_assert(noexcept(limits::jerk_rate_interval(0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::range_rate_interval(0, 0, 0, 0, 0, 0, 0, 0, 0)));
 static_assert(noexcept(limits::drive_scale({}, {}, {}, 0, 0, 0)));
-static_assert(noexcept(limits::steer_limits(std::declval<const RobotModel&>(),
-                                            std::declval<const ControllerParams&>())));
 static_assert(noexcept(limits::braking_rate(limits::SteerLimits{}, 0, 0, 0)));
-// The enforced steer limits are a fixed array of plain values: building, copying and visiting
-// them allocates nothing.
-static_assert(std::is_trivially_copyable_v<limits::SteerLimits>);
-static_assert(limits::SteerLimits::capacity == std::variant_size_v<limits::SteerLimit>);
+// The enforced limits are built once, at the Controller's construction; asking their pieces
+// (virtual interval / braking) allocates nothing and cannot throw.
+static_assert(noexcept(std::declval<const limits::SteerLimit&>().interval(0, 0, 0, 0, 0)));
+static_assert(noexcept(std::declval<const limits::SteerLimit&>().braking(0, 0, 0, 0, 0)));
 static_assert(noexcept(std::declval<Controller&>().step(Command::given, Vec3{}, Vec3{},
                                                        Measurement{})));
 

@@ -4,12 +4,146 @@
 #pragma once
 
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "swmr/types.hpp"
 
 namespace swmr {
+
+struct RobotModel;
+
+namespace limits {
+
+/// What a steer piece's braking rule leaves (SteerLimit::braking): the interval, and whether
+/// the piece left none (then lo = hi is the rate steering the wheel back within it).
+struct Braking {
+  double lo, hi;
+  bool stop;
+};
+
+/// One steer-rate interval piece (swmr.core.limits.SteerLimit): what it allows a wheel's
+/// steer-rate command this step. interval narrows [lo, hi] (the pieces before it) to the
+/// commands it admits and keeps viable (lo > hi: none); braking is its rule for a wheel left
+/// without a viable command (default: within its interval, or the rate of [lo, hi] nearest
+/// to it). anchor [rad], prev_rate [rad/s], prev_accel [rad/s^2].
+class SteerLimit {
+ public:
+  virtual ~SteerLimit() = default;
+  virtual std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
+                                             double lo, double hi) const noexcept = 0;
+  virtual Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
+                          double hi) const noexcept;
+  /// The interval depends on the anchor (a synchronised anchor that leaves none may fall back).
+  virtual bool uses_anchor() const noexcept { return false; }
+};
+
+/// What every steer piece may depend on: the other enforced limits' jerk and stops.
+struct SteerContext {
+  double jerk_max;  // the enforced steer-jerk limit [rad/s^3] (inf: none)
+  std::optional<std::pair<double, double>> stops;  // the enforced finite steer stops [rad]
+};
+
+/// A limit's parameters by name, as the Python component's fields.
+using LimitValues = std::vector<std::pair<std::string, double>>;
+
+/// A limit beyond the paper's eq. (12), in ControllerParams::limits (swmr.core.limits.Limit):
+/// it owns its parameters (validation_error names a bad one and its range, as the Python) and
+/// yields the pieces it limits; every hook defaults to "nothing".
+class Limit {
+ public:
+  virtual ~Limit() = default;
+  /// Its name in files and in the Python component (`[[limits]] kind = "steer_jerk"`).
+  virtual const char* kind() const noexcept = 0;
+  /// Its class name, as validation messages name it ("SteerJerk").
+  virtual const char* name() const noexcept = 0;
+  /// Its parameters by name (what the Python component's fields hold).
+  virtual LimitValues values() const { return {}; }
+  /// The first reason its parameters are invalid, or "".
+  virtual std::string validation_error() const { return ""; }
+  /// Its steer-rate interval piece for the model at period dt; nullptr: none.
+  virtual std::unique_ptr<SteerLimit> steer(const RobotModel&, double, const SteerContext&) const {
+    return nullptr;
+  }
+  /// The steer jerk it bounds [rad/s^3] (inf: none).
+  virtual double steer_jerk_max(const RobotModel&) const noexcept {
+    return std::numeric_limits<double>::infinity();
+  }
+  /// The finite steer stops it keeps [rad], if any.
+  virtual std::optional<std::pair<double, double>> steer_stops(const RobotModel&) const noexcept {
+    return std::nullopt;
+  }
+  /// Whether it scales the twist to the model's drive limits.
+  virtual bool drive_limited(const RobotModel&) const noexcept { return false; }
+  /// The sideways contact acceleration it bounds [m/s^2] (inf: none).
+  virtual double contact_accel_max() const noexcept {
+    return std::numeric_limits<double>::infinity();
+  }
+};
+
+/// The model's steer-jerk limit (SteerJerk); plan_share: the share of it the ramp-down before
+/// steer_rate_max is planned at, in [0.01, 1].
+class SteerJerk final : public Limit {
+ public:
+  explicit SteerJerk(double plan_share = 1.0) : plan_share(plan_share) {}
+  double plan_share;
+  const char* kind() const noexcept override { return "steer_jerk"; }
+  const char* name() const noexcept override { return "SteerJerk"; }
+  LimitValues values() const override { return {{"plan_share", plan_share}}; }
+  std::string validation_error() const override;
+  std::unique_ptr<SteerLimit> steer(const RobotModel& model, double dt,
+                                    const SteerContext& context) const override;
+  double steer_jerk_max(const RobotModel& model) const noexcept override;
+};
+
+/// The model's steer stops, kept now and while braking afterwards (SteerRange).
+class SteerRange final : public Limit {
+ public:
+  const char* kind() const noexcept override { return "steer_range"; }
+  const char* name() const noexcept override { return "SteerRange"; }
+  std::unique_ptr<SteerLimit> steer(const RobotModel& model, double dt,
+                                    const SteerContext& context) const override;
+  std::optional<std::pair<double, double>> steer_stops(const RobotModel& model) const noexcept override;
+};
+
+/// The model's drive rate and acceleration limits (DriveLimits).
+class DriveLimits final : public Limit {
+ public:
+  const char* kind() const noexcept override { return "drive"; }
+  const char* name() const noexcept override { return "DriveLimits"; }
+  bool drive_limited(const RobotModel&) const noexcept override { return true; }
+};
+
+/// The contact's grip, projective ICR (Grip): accel_max [m/s^2] = mu g, > 0.
+class Grip final : public Limit {
+ public:
+  explicit Grip(double accel_max = 9.81) : accel_max(accel_max) {}
+  double accel_max;
+  const char* kind() const noexcept override { return "grip"; }
+  const char* name() const noexcept override { return "Grip"; }
+  LimitValues values() const override { return {{"accel_max", accel_max}}; }
+  std::string validation_error() const override;
+  double contact_accel_max() const noexcept override { return accel_max; }
+};
+
+/// The limit of `kind` with these parameters (the Python component's fields; absent ones at
+/// their defaults), or nullptr for a kind the core does not have. Throws swmr::InvalidArgument
+/// for a parameter name the kind lacks.
+std::shared_ptr<const Limit> make_limit(const std::string& kind, const LimitValues& values);
+/// The kinds make_limit knows, in registration order.
+std::vector<std::string> limit_kinds();
+
+/// Registers a limit class with make_limit: `static const Registration reg{"kind", factory}`
+/// beside the class (see SteerRateCap in src/limits.cpp).
+struct Registration {
+  using Factory = std::shared_ptr<const Limit> (*)(const LimitValues&);
+  Registration(const char* kind, Factory factory);
+};
+
+}  // namespace limits
 
 /// The fields of swmr.RobotModel the step reads. SI units.
 struct RobotModel {
@@ -62,25 +196,21 @@ struct ControllerParams {
   Translation translation = Translation::saturated;  // planar ICR: a pure translation
   bool project_without_dropped = false;
   SingularMode singular_mode = SingularMode::push;
-  bool enforce_drive_limits = false;
-  bool enforce_steer_jerk = false;
-  bool enforce_steer_range = true;
   // Control at every period 1-25 ms, off in the paper's configuration:
   bool steer_braking = false;            // clamped eq. (14) rates follow the time-optimal stop
   bool icr_least_squares = false;        // eq. (9) as the point nearest all axle lines
   bool steer_resync = false;             // re-converge on ICR_curr after a dropped/relaxed QP
   bool odometry_reference_rates = false; // eq. (6)'s d beta_dot term from the commands
   bool settle_own_hip = false;           // the settling rule only for ICR*'s own hip
-  double jerk_plan_share = 1.0;          // share of J at which the v_max ramp-down is planned
   // The ICR on the unit sphere, antipodes identified (eqs. 7-14 with no R_inf, no tanh):
   IcrSpace icr_space = IcrSpace::planar;
   // eq. (15)'s correction beyond xi_dot* bounded by this share of the command's speed (inf:
   // unbounded, the paper); held at the bound longer than stall_time [s]: TWIST_STALLED.
   double twist_correction_max = std::numeric_limits<double>::infinity();
   double stall_time = std::numeric_limits<double>::infinity();
-  // Projective ICR: the sideways acceleration [m/s^2] a moving wheel's contact takes (mu g):
-  // the ICR turns a wheel at speed v by at most this / v rad/s (inf: no bound).
-  double contact_accel_max = std::numeric_limits<double>::infinity();
+  // The limits beyond eq. (12), their steer intervals intersected in this order (the
+  // paper's configuration keeps the steer stops).
+  std::vector<std::shared_ptr<const limits::Limit>> limits{std::make_shared<limits::SteerRange>()};
 
   /// ControllerParams.robust(): every improvement beyond the paper (the same values as the
   /// Python preset; tests/test_native.py compares them field by field).
@@ -95,14 +225,12 @@ struct ControllerParams {
     p.icr_gain = 20.0;
     p.icr_rate_max = 30.0;
     p.singular_mode = SingularMode::settle;
-    p.enforce_drive_limits = true;
-    p.enforce_steer_jerk = true;
-    p.enforce_steer_range = true;
+    p.limits = {std::make_shared<limits::SteerJerk>(0.1), std::make_shared<limits::SteerRange>(),
+                std::make_shared<limits::DriveLimits>()};
     p.steer_braking = true;
     p.steer_resync = true;
     p.odometry_reference_rates = true;
     p.settle_own_hip = true;
-    p.jerk_plan_share = 0.1;
     p.twist_correction_max = 0.2;
     p.stall_time = 0.5;
     return p;

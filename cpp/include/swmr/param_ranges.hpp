@@ -65,10 +65,8 @@ inline constexpr Range<ControllerParams> PARAM_RANGES[] = {
     {"encoder_freeze_angle", &ControllerParams::encoder_freeze_angle, 0.0, INF, " rad", true, true},
     {"measurement_timeout", &ControllerParams::measurement_timeout, 0.0, INF, " s", true, true},
     {"reference_sync_time", &ControllerParams::reference_sync_time, 0.0, INF, " s", true, true},
-    {"jerk_plan_share", &ControllerParams::jerk_plan_share, 0.01, 1.0, "", false, false},
     {"twist_correction_max", &ControllerParams::twist_correction_max, 0.0, INF, "", true, true},
     {"stall_time", &ControllerParams::stall_time, 0.0, INF, " s", true, true},
-    {"contact_accel_max", &ControllerParams::contact_accel_max, 0.0, INF, " m/s^2", true, true},
 };
 
 /// swmr.params.CHOICES, in field order.
@@ -109,16 +107,11 @@ inline constexpr Choice CHOICES[] = {
   CHOICE(translation, 2) \
   SWITCH(project_without_dropped) \
   CHOICE(singular_mode, 3) \
-  SWITCH(enforce_drive_limits) \
-  SWITCH(enforce_steer_jerk) \
-  SWITCH(enforce_steer_range) \
   SWITCH(steer_braking) \
   SWITCH(icr_least_squares) \
   SWITCH(steer_resync) \
   SWITCH(odometry_reference_rates) \
   SWITCH(settle_own_hip) \
-  FLOAT(jerk_plan_share) \
   CHOICE(icr_space, 4) \
   FLOAT(twist_correction_max) \
-  FLOAT(stall_time) \
-  FLOAT(contact_accel_max)
+  FLOAT(stall_time)

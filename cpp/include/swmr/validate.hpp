@@ -28,6 +28,11 @@ std::string validation_error(const RobotModel& model, const ControllerParams& pa
 /// Throws InvalidArgument with validation_error(model, params) unless that is empty.
 void validate(const RobotModel& model, const ControllerParams& params);
 
+/// _validate.in_range's message for `owner.field = x` outside [lo, hi] ((lo, hi] with lo_open;
+/// +inf accepted with inf_ok), or "" when x is in range: what a Limit's validation_error uses.
+std::string range_error(const char* owner, const std::string& field, double x, double lo,
+                        double hi, const char* unit, bool lo_open = false, bool inf_ok = false);
+
 /// Python's repr() of a float (the shortest text that reads back as x: "0.025", "1e-05",
 /// "inf"), as the messages print values.
 std::string py_repr(double x);

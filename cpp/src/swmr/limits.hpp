@@ -1,7 +1,8 @@
 // Joint limits beyond the paper: steer jerk, steer range, drive rate and acceleration; mirror
 // of src/swmr/core/limits.py. Each narrows a wheel's steer-rate interval (eq. 12) or scales the
-// base twist uniformly. The steer limits are structs with the Python classes' names, fields
-// and methods (interval, braking), held in a fixed-size SteerLimits (no allocation).
+// base twist uniformly. The limit components (swmr/model.hpp: Limit, SteerJerk, SteerRange,
+// DriveLimits, Grip; SteerRateCap in limits.cpp) yield steer pieces (SteerLimit) with the
+// Python classes' names, fields and methods (interval, braking), built once per Controller.
 #pragma once
 
 #include <array>
@@ -9,8 +10,9 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <memory>
 #include <utility>
-#include <variant>
+#include <vector>
 
 #include "swmr/braking.hpp"
 #include "swmr/model.hpp"
@@ -72,79 +74,80 @@ inline constexpr double CLAMP_REPORT_TOL = 1e-9;         // [rad/s]
 inline constexpr double ROUNDOFF_EMPTY = 1e-12;          // relative
 inline constexpr double DRIVE_CLAMP_REPORT_TOL = 1e-12;  // relative
 
-/// What a limit's braking rule leaves (SteerLimit.braking): the interval, and whether the
-/// limit left none (then lo = hi is the rate steering the wheel back within it).
-struct Braking {
-  double lo, hi;
-  bool stop;
-};
-
 /// The steer-rate and steer-acceleration limits (eq. 12, always enforced).
-struct RateAccelLimit {
-  static constexpr bool uses_anchor = false;
+struct RateAccelLimit final : SteerLimit {
+  RateAccelLimit(double rate_max, double accel_max, double dt) noexcept
+      : rate_max(rate_max), accel_max(accel_max), dt(dt) {}
   double rate_max, accel_max, dt;
   std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
-                                     double lo, double hi) const noexcept;
+                                     double lo, double hi) const noexcept override;
   Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
-                  double hi) const noexcept;
+                  double hi) const noexcept override;
 };
 
 /// The steer-jerk limit, viable for the rate limit (jerk_rate_interval); braking: the jerk
 /// limit alone where the jerk interval misses [lo, hi] (see limits.py).
-struct JerkLimit {
-  static constexpr bool uses_anchor = false;
+struct JerkLimit final : SteerLimit {
+  JerkLimit(double rate_max, double accel_max, double jerk_max, double dt,
+            std::optional<double> plan_jerk) noexcept
+      : rate_max(rate_max), accel_max(accel_max), jerk_max(jerk_max), dt(dt),
+        plan_jerk(plan_jerk) {}
   double rate_max, accel_max, jerk_max, dt;
   std::optional<double> plan_jerk;  // the jerk the ramp-down before v_max is planned at
   std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
-                                     double lo, double hi) const noexcept;
+                                     double lo, double hi) const noexcept override;
   Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
-                  double hi) const noexcept;
+                  double hi) const noexcept override;
 };
 
 /// The steer stops, kept now and while braking (range_rate_interval); braking: beyond a stop,
 /// the time-optimal approach back to it (braking::approach_rate).
-struct RangeLimit {
-  static constexpr bool uses_anchor = true;
+struct RangeLimit final : SteerLimit {
+  RangeLimit(double angle_min, double angle_max, double rate_max, double accel_max,
+             double jerk_max, double dt) noexcept
+      : angle_min(angle_min), angle_max(angle_max), rate_max(rate_max), accel_max(accel_max),
+        jerk_max(jerk_max), dt(dt) {}
   double angle_min, angle_max, rate_max, accel_max, jerk_max, dt;
   std::pair<double, double> interval(double anchor, double prev_rate, double prev_accel,
-                                     double lo, double hi) const noexcept;
+                                     double lo, double hi) const noexcept override;
   Braking braking(double anchor, double prev_rate, double prev_accel, double lo,
-                  double hi) const noexcept;
+                  double hi) const noexcept override;
+  bool uses_anchor() const noexcept override { return true; }
 };
 
-/// One enforced steer limit (limits.SteerLimit). A new limit: a struct above, an alternative
-/// here, and its line in steer_limits_of (limits.cpp).
-using SteerLimit = std::variant<RateAccelLimit, JerkLimit, RangeLimit>;
-
-/// The enforced steer limits in intersection order, eq. (12) first: a fixed array.
+/// The enforced steer pieces in intersection order, eq. (12) first (owned; built once, at a
+/// Controller's construction, so the step allocates nothing).
 struct SteerLimits {
-  static constexpr std::size_t capacity = std::variant_size_v<SteerLimit>;
-  std::array<SteerLimit, capacity> items{};
-  std::size_t count = 0;
-  void push(const SteerLimit& limit) noexcept {
-    if (count < capacity) items[count++] = limit;
-  }
-  const SteerLimit* begin() const noexcept { return items.data(); }
-  const SteerLimit* end() const noexcept { return items.data() + count; }
-  std::size_t size() const noexcept { return count; }
+  std::vector<std::unique_ptr<const SteerLimit>> items;
+  void push(std::unique_ptr<const SteerLimit> limit) { items.push_back(std::move(limit)); }
+  std::size_t size() const noexcept { return items.size(); }
+  const SteerLimit& operator[](std::size_t k) const noexcept { return *items[k]; }
 };
 
-/// SteerLimit.interval / .braking / .uses_anchor of whichever limit it holds.
-std::pair<double, double> interval(const SteerLimit& limit, double anchor, double prev_rate,
-                                   double prev_accel, double lo, double hi) noexcept;
-Braking braking(const SteerLimit& limit, double anchor, double prev_rate, double prev_accel,
-                double lo, double hi) noexcept;
-bool uses_anchor(const SteerLimit& limit) noexcept;
-
-/// The steer limits the step enforces with params (limits.steer_limits).
-SteerLimits steer_limits(const RobotModel& model, const ControllerParams& params) noexcept;
-
-/// The steer limits of these values, eq. (12) first, then a finite jerk_max (ramp-down
+/// The steer pieces of these values, eq. (12) first, then a finite jerk_max (ramp-down
 /// planned at plan_jerk, nullptr: J), then finite stops (limits.steer_limits_of).
 SteerLimits steer_limits_of(double rate_max, double accel_max, double dt,
                             double jerk_max = pymath::inf, double angle_min = -pymath::inf,
                             double angle_max = pymath::inf,
-                            const double* plan_jerk = nullptr) noexcept;
+                            const double* plan_jerk = nullptr);
+
+/// The limits the step enforces (limits.EnforcedLimits): the steer pieces (eq. 12 first) and
+/// what the components say of jerk, stops, drives and grip.
+struct EnforcedLimits {
+  SteerLimits steer;
+  double steer_jerk_max;  // the enforced steer-jerk limit J (inf: none): braking plans with it
+  std::optional<std::pair<double, double>> stops;  // the enforced finite steer stops [rad]
+  bool drive_limited;      // drive rate/acceleration limits enforced and finite
+  double drive_accel_max;  // the enforced drive acceleration limit [rad/s^2] (inf: none)
+  double stop_decel;       // a zero command's drive deceleration [rad/s^2]; 0: eq. (15)'s decay
+  double contact_accel_max;  // the enforced sideways contact acceleration [m/s^2] (inf: none)
+  bool steer_narrowed() const noexcept { return steer.size() > 1; }  // eq. (12) narrowed
+};
+
+/// What `limits` (ControllerParams::limits) enforce on `model` at period dt
+/// (limits.enforced_limits); allocates the steer pieces.
+EnforcedLimits enforced_limits(const RobotModel& model, double dt,
+                               const std::vector<std::shared_ptr<const Limit>>& limits);
 
 /// The steer-rate command of a wheel left without a viable command, and whether a limit left
 /// it none at all (.second: a steer stop; the wheel is steered back inside).

@@ -55,12 +55,16 @@ BACKEND_ENV = "SWMR_BACKEND"  # SWMR_BACKEND=python forces the Python reference 
 
 def unimplemented_fields(model, params) -> list[str]:
     """The fields of ``model`` and ``params`` the compiled core does not implement (a core
-    built before a field was added to the Python); empty when it implements them all."""
+    built before a field was added to the Python) and the limits it has no class for (a limit
+    written in Python only); empty when it implements them all."""
     core = load()
     out = []
     for obj, known in ((model, core.ROBOT_MODEL_FIELDS), (params, core.CONTROLLER_PARAMS_FIELDS)):
         owner = type(obj).__name__
         out += [f"{owner}.{f}" for f in type(obj).__dataclass_fields__ if f not in known]
+    kinds = getattr(core, "LIMIT_KINDS", ())
+    out += [f"{type(lim).__name__} (limit kind {lim.kind!r})" for lim in getattr(params, "limits", ())
+            if lim.kind not in kinds]
     return out
 
 
