@@ -185,7 +185,7 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
     from swmr.geometry import reduce_mod_pi
     from swmr.icr import side_of_axle, steer_angle_to_icr
     from swmr.limits import eq12_rate_interval
-    from swmr.wedges import best_over_sides, reachable_rates, wedge_halfplanes
+    from swmr.wedges import Wedges, best_over_sides, reachable_rates, wedge_halfplanes
 
     rng = random.Random(3)
     hips = mpo700.hip_positions
@@ -205,7 +205,7 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
         lo = [a + dt * r for a, r in zip(anchor, lo_r)]
         hi = [a + dt * r for a, r in zip(anchor, hi_r)]
         switchable = rng.sample(range(4), rng.randint(0, 2))
-        fast = reachable_rates(icr, hips, anchor, lo_r, hi_r, sides, switchable, 1.0 / dt)
+        fast = reachable_rates(icr, Wedges(hips, anchor, lo_r, hi_r, sides, switchable, 0), 1.0 / dt)
         qp, qp_sides = best_over_sides(
             icr, len(hips), lambda i, side: wedge_halfplanes(hips[i], lo[i], hi[i], side),
             sides, switchable, ())
@@ -227,8 +227,8 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
 
 @pytest.mark.parametrize("icr", [(math.inf, 0.0), (0.0, math.nan), (1e308, 1e308)])
 def test_reachable_fast_path_declines_non_finite_icrs(mpo700, icr):
-    from swmr.wedges import reachable_rates
+    from swmr.wedges import Wedges, reachable_rates
 
     n = mpo700.num_wheels
-    assert reachable_rates(icr, mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,
-                         [1.0] * n, [], 40.0) is None
+    assert reachable_rates(icr, Wedges(mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,
+                                       [1.0] * n, [], 0), 40.0) is None

@@ -21,6 +21,9 @@ from swmr.limits import (
     eq12_rate_interval,
     jerk_rate_interval,
     range_rate_interval,
+    DriveJoints,
+    SteerJoint,
+    limit_drive_rates,
     DriveLimits,
     Grip,
     SteerJerk,
@@ -85,7 +88,8 @@ def test_braking_travel_matches_simulation():
 def test_range_interval_keeps_angle_inside_while_braking(angle, r0):
     amin, amax_angle = -math.pi, math.pi
     lo, hi = eq12_rate_interval(r0, 2.0, 25.0, DT)
-    lo2, hi2 = range_rate_interval(angle, r0, lo, hi, amin, amax_angle, 25.0, math.inf, DT)
+    lo2, hi2 = range_rate_interval(angle, r0, lo, hi, (amin, amax_angle),
+                                   SteerJoint(2.0, 25.0, math.inf, DT))
     if lo2 > hi2:
         return
     for r in (lo2, hi2):
@@ -123,10 +127,8 @@ def test_limit_drive_rates_brakes_with_a_consistent_twist():
     """Concurrent wheels that cannot decelerate to the command keep the twist they roll with
     (the ICR kept, nothing clamped): the base sheds accel_max t_s per period; without
     ``brake`` the drives are clamped and the twist no longer matches them."""
-    from swmr.limits import limit_drive_rates
-
     args = ([10.0, 10.0], [0.0, 0.0], (0.5, 0.0, 0.0), [50.0, 50.0])
-    kw = dict(steer_offset=0.0, wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT)
+    kw = dict(drives=DriveJoints(steer_offset=0.0, wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT))
     out = limit_drive_rates(*args, **kw, brake=True)
     assert not out.clamped and out.scaled
     assert out.drive_rates == pytest.approx([49.0, 49.0])
@@ -138,10 +140,8 @@ def test_limit_drive_rates_brakes_with_a_consistent_twist():
 def test_a_braking_scale_beyond_the_doubles_falls_back_to_clamping():
     """A twist so small that the braking scale overflows (free drives of 1e-320 against
     wheels at speed): the [0, 1] search and the per-wheel clamp instead, every output finite."""
-    from swmr.limits import limit_drive_rates
-
-    out = limit_drive_rates([1e-320, -1e-320], [0.0, 0.0], (1e-320, 0.0, 0.0), [5.0, -5.0], steer_offset=0.0,
-                            wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT, brake=True)
+    out = limit_drive_rates([1e-320, -1e-320], [0.0, 0.0], (1e-320, 0.0, 0.0), [5.0, -5.0],
+                            DriveJoints(0.0, 0.05, 60.0, 40.0, DT), brake=True)
     assert all(math.isfinite(x) for x in (*out.twist, *out.drive_rates)) and out.clamped
     assert out.drive_rates == pytest.approx([4.0, -4.0])
 
@@ -495,7 +495,8 @@ def test_jerk_limit_braking_keeps_the_jerk_box_or_the_nearest_rate():
 def test_range_limit_keeps_the_stops_while_braking():
     lim = RangeLimit(-1.0, 1.0, 2.0, 25.0, math.inf, DT)
     lo, hi = lim.interval(0.95, 1.0, 0.0, 0.375, 1.625)
-    assert (lo, hi) == range_rate_interval(0.95, 1.0, 0.375, 1.625, -1.0, 1.0, 25.0, math.inf, DT)
+    assert (lo, hi) == range_rate_interval(0.95, 1.0, 0.375, 1.625, (-1.0, 1.0),
+                                           SteerJoint(2.0, 25.0, math.inf, DT))
     assert lo == 0.375 and hi < 1.625
     assert 0.95 + DT * hi + braking_travel(hi, (hi - 1.0) / DT, 25.0, math.inf, DT) <= 1.0 + TOL
     assert lim.interval(0.0, 0.0, 0.0, -0.1, 0.1) == (-0.1, 0.1)  # far from both stops

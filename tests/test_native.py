@@ -462,9 +462,10 @@ def test_projective_leaves():
         t["grip_arc_rate"].check(pj.grip_arc_rate, cp.grip_arc_rate, hips, cur, tangent, drives,
                                  rng.uniform(0.02, 0.2), rng.uniform(0.5, 20.0), length)
         rates = [rng.choice((rng.uniform(-2, 2), 0.0, -0.0)) for _ in hips]
-        kw = dict(rate_max=rng.uniform(0.5, 5.0), accel_max=amax, jerk_max=jmax,
-                  gain=rng.choice((20.0, 3.7)), dt=rng.choice((0.025, 0.002, 0.001)),
-                  length=length, exclude=rng.sample(range(len(hips)), rng.randint(0, 2)))
+        kw = dict(joint=swmr.core.types.SteerJoint(rng.uniform(0.5, 5.0), amax, jmax,
+                                                   rng.choice((0.025, 0.002, 0.001))),
+                  plan=pj.ArcPlan(rng.choice((20.0, 3.7)), length,
+                                  rng.sample(range(len(hips)), rng.randint(0, 2))))
         near = s if rng.random() < 0.5 else pj.chart_point(pj.chart_at(cur), (
             rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)))  # within ARC_PLAN: the plan
         tan2, arc2 = pj.arc_toward(cur, near)
@@ -473,9 +474,9 @@ def test_projective_leaves():
         rate = tuple(rnd_float(rng, 2.0) if rng.random() < 0.2 else rng.uniform(-2, 2)
                      for _ in range(3))
         t["icr_velocity_step"].check(
-            pj.icr_velocity_step, cp.icr_velocity_step, cur, s, rate, rng.uniform(0, 20),
-            rng.choice((0.025, 0.002)), rng.choice((30.0, 1e9)), length,
-            rng.choice((math.inf, 0.0, rng.uniform(0, 50))))
+            pj.icr_velocity_step, cp.icr_velocity_step, cur, s, rate,
+            pj.ArcSpeed(rng.uniform(0, 20), rng.choice((math.inf, 0.0, rng.uniform(0, 50)))),
+            rng.choice((0.025, 0.002)), rng.choice((30.0, 1e9)), length)
         t["side_of_axle"].check(pj.side_of_axle, cp.side_of_axle, hips[i], beta, s, length)
         on_hip = s if rng.random() < 0.8 else pj.from_planar(
             (hips[i][0] + rng.choice((0.0, 1e-10, 1e-9, 2e-9)), hips[i][1]), length)
@@ -595,7 +596,8 @@ def test_limits_leaves():
         amin_, amax_ = rng.choice(((-math.inf, math.inf), (-math.pi, math.pi),
                                    (beta - rng.uniform(0, 0.05), beta + rng.uniform(0, 0.05))))
         t["range_rate_interval"].check(limits.range_rate_interval, cl.range_rate_interval, beta,
-                                       prev, lo, hi, amin_, amax_, amax, jmax, dt)
+                                       prev, lo, hi, (amin_, amax_),
+                                       limits.SteerJoint(vmax, amax, jmax, dt))
         # A dead end: beyond a stop, near one, or a state off the jerk limit's viable set.
         beyond = rng.choice((beta, 1.6 + rng.uniform(-0.1, 1.0), -1.6 - rng.uniform(-0.1, 1.0)))
         stops = rng.choice(((-math.inf, math.inf), (-1.6, 1.6), (-math.inf, 1.6), (amin_, amax_)))
@@ -955,6 +957,7 @@ def test_the_cpp_presets_are_the_python_presets():
     for cpp, py in ((_core.PAPER_PARAMS, swmr.ControllerParams()),
                     (_core.ROBUST_PARAMS, swmr.ControllerParams.robust())):
         want = {f.name: getattr(py, f.name) for f in dataclasses.fields(py)}
+        want["limits"] = [lim.to_dict() for lim in py.limits]  # the C++ limits as plain data
         assert set(cpp) == set(want)
         for name, value in want.items():
             assert same(cpp[name], value) or cpp[name] == value, (name, cpp[name], value)

@@ -157,7 +157,7 @@ def test_eq10_moves_a_sign_flip_through_infinity_not_the_base():
     ws = []
     for _ in range(200):
         tangent, arc = pj.arc_toward(c, target)
-        c = pj.icr_velocity_step(c, target, (0.0, 0.0, 0.0), 20.0 * arc, 0.01, 30.0, L)
+        c = pj.icr_velocity_step(c, target, (0.0, 0.0, 0.0), pj.ArcSpeed(20.0 * arc), 0.01, 30.0, L)
         ws.append(c[2] / math.copysign(math.hypot(c[0], c[1]), c[1]))
         assert math.hypot(c[0], c[1]) > 0.98  # never near the base: |s_w| stays small
     assert ws[0] > 0 > ws[-1]
@@ -301,8 +301,8 @@ def test_current_icr_of_one_line_lies_on_it():
 def test_arc_rate_with_vanishing_sensitivities_does_not_raise():
     hips = HIPS
     s = pj.normalized(1.0, 0.0, 1e-170)
-    rate = pj.arc_rate(hips, s, (0.0, 0.0, 1.0), 0.1, [0.0] * 4, rate_max=2.0, accel_max=25.0,
-                       jerk_max=1000.0, gain=20.0, dt=0.01, length=L)
+    rate = pj.arc_rate(hips, s, (0.0, 0.0, 1.0), 0.1, [0.0] * 4,
+                       swmr.core.types.SteerJoint(2.0, 25.0, 1000.0, 0.01), pj.ArcPlan(20.0, L))
     assert math.isfinite(rate)
 
 

@@ -70,6 +70,10 @@ def test_the_cpp_struct_matches_the_schema():
     py = {f.name: f.default for f in dataclasses.fields(swmr.ControllerParams)}
     assert list(cpp) == list(py), set(cpp) ^ set(py)
     for name, default in py.items():
+        if name == "limits":  # a list of limit objects: the default is the steer stops
+            assert cpp[name] == "{std::make_shared<limits::SteerRange>()}", cpp[name]  # = {...}
+            assert default == (swmr.core.limits.SteerRange(),)
+            continue
         assert cpp_value(cpp[name]) == default, (name, cpp[name], default)
 
 
@@ -86,8 +90,8 @@ def test_the_generated_header_is_what_the_schema_gives():
     run `python tools/gen_param_ranges.py`."""
     assert RANGES_HPP.read_text() == generator().render(), (
         "cpp/include/swmr/param_ranges.hpp is out of date: run python tools/gen_param_ranges.py")
-    names = [f.name for f in dataclasses.fields(swmr.ControllerParams)]
-    assert macro_fields(RANGES_HPP.read_text()) == names
+    names = [f.name for f in dataclasses.fields(swmr.ControllerParams) if f.name != "limits"]
+    assert macro_fields(RANGES_HPP.read_text()) == names  # the limits are converted on their own
 
 
 def test_the_header_drift_check_catches_a_new_field(monkeypatch):

@@ -17,8 +17,10 @@ ZERO = (0.0, 0.0, 0.0)
 
 # ----- guards ---------------------------------------------------------------------------
 def _command(twist, acc=ZERO, last=ZERO, age=0.0, timeout=0.5, vmax=math.inf, wmax=math.inf):
-    return guards.check_command(twist, acc, last, age, dt=0.025, command_timeout=timeout,
-                                linear_speed_max=vmax, angular_speed_max=wmax)
+    state = swmr.ControllerState((0.0,) * 4, (0.0,) * 4, last_command=last, command_age=age)
+    params = swmr.ControllerParams(dt=0.025, command_timeout=timeout, linear_speed_max=vmax,
+                                   angular_speed_max=wmax)
+    return guards.check_command(twist, acc, state, params)
 
 
 def test_check_command_accepts_a_plain_command():
@@ -50,8 +52,9 @@ def test_check_command_saturation_scales_uniformly():
 
 
 def _meas(js, ref=(0.0,) * 4, rates=(0.0,) * 4, raw=(), unseen=(), tol=0.3, freeze=0.05):
-    return guards.check_measurement(js, ref, rates, raw, unseen, tolerance=tol,
-                                    freeze_angle=freeze, dt=0.025)
+    state = swmr.ControllerState(ref, rates, raw_steer_angles=raw, unseen_travel=unseen)
+    params = swmr.ControllerParams(measurement_tolerance=tol, encoder_freeze_angle=freeze, dt=0.025)
+    return guards.check_measurement(js, state, params)
 
 
 def test_check_measurement_unwraps_two_pi_and_flags_pi_jumps():
@@ -103,10 +106,10 @@ def test_icr_reference_pushes_inside_a_zone_and_integrates_outside():
     h = HIPS[0]
     inside = (h[0] + 0.005, h[1])
     p, singular = icr.icr_reference(inside, (5.0, 5.0), (0.0, 0.0), HIPS, [0.0] * 4,
-                                    (0.005, 0), gain=3.7, dt=0.025, zone_radius=0.015)
+                                    (0.005, 0), icr.ReferenceRule(3.7, 0.025, icr.ZoneRule(0.015)))
     assert singular and p == icr.singularity_push(inside, h, 0.0, 0.015)
     p, singular = icr.icr_reference((1.0, 1.0), (2.0, 1.0), (0.0, 0.0), HIPS, [0.0] * 4,
-                                    (0.9, 0), gain=4.0, dt=0.025, zone_radius=0.015)
+                                    (0.9, 0), icr.ReferenceRule(4.0, 0.025, icr.ZoneRule(0.015)))
     assert not singular and p == pytest.approx((1.1, 1.0))
 
 
@@ -122,7 +125,7 @@ def test_settle_target_lands_on_the_zone_boundary_toward_icr_curr():
 def test_icr_reference_settles_when_both_are_in_the_zone():
     h = HIPS[2]
     p, singular = icr.icr_reference((h[0], h[1] + 0.01), h, (0.0, 0.0), HIPS, [0.0] * 4,
-                                    (0.01, 2), gain=20.0, dt=0.025, zone_radius=0.015, settle=True)
+                                    (0.01, 2), icr.ReferenceRule(20.0, 0.025, icr.ZoneRule(0.015, settle=True)))
     assert singular and math.dist(p, h) == pytest.approx(0.015)
 
 
@@ -190,14 +193,15 @@ def test_steer_rate_bounds_uses_the_fallback_anchor_or_brakes():
 
 
 def test_clamp_steer_rates_reports_what_it_clamped():
-    c = limits.clamp_steer_rates([3.0, 0.5, None], [-1.0] * 3, [1.0, 1.0, 1.0], [0.0] * 3,
-                                 rate_max=2.0, accel_max=25.0, dt=0.025, narrowed=False)
+    joint = limits.SteerJoint(2.0, 25.0, math.inf, 0.025)
+    c = limits.clamp_steer_rates([3.0, 0.5, None], [-1.0] * 3, [1.0, 1.0, 1.0], [0.0] * 3, joint,
+                                 limits.ClampRule(narrowed=False))
     assert c.rates == [1.0, 0.5, 0.0] and c.clamped and not c.limited
-    c = limits.clamp_steer_rates([0.6], [-0.5], [0.5], [0.0], rate_max=2.0, accel_max=25.0,
-                                 dt=0.025, narrowed=True)  # eq. (12) allows 0.625: a narrower limit
+    c = limits.clamp_steer_rates([0.6], [-0.5], [0.5], [0.0], joint,
+                                 limits.ClampRule(narrowed=True))  # eq. (12) allows 0.625: a narrower limit
     assert c.rates == [0.5] and c.clamped and c.limited
-    c = limits.clamp_steer_rates([1.0 + 1e-12], [-1.0], [1.0], [0.0], rate_max=2.0,
-                                 accel_max=25.0, dt=0.025, narrowed=True)
+    c = limits.clamp_steer_rates([1.0 + 1e-12], [-1.0], [1.0], [0.0], joint,
+                                 limits.ClampRule(narrowed=True))
     assert c.rates == [1.0] and not c.clamped  # round-off is clamped silently
 
 
@@ -211,17 +215,13 @@ def test_unwinding_targets_turn_the_long_way_inside_the_stops():
 
 
 def test_limit_drive_rates_scales_uniformly_or_clamps():
-    lim = limits.limit_drive_rates([20.0, 10.0], [0.0, 0.0], (1.0, 0.0, 0.5), [0.0, 0.0],
-                                   steer_offset=0.0, wheel_radius=0.1, rate_max=10.0,
-                                   accel_max=1e9, dt=0.025)
+    lim = limits.limit_drive_rates([20.0, 10.0], [0.0, 0.0], (1.0, 0.0, 0.5), [0.0, 0.0], limits.DriveJoints(0.0, 0.1, 10.0, 1e9, 0.025))
     assert lim.scaled and not lim.clamped and lim.twist == (0.5, 0.0, 0.25)
     assert lim.drive_rates == [10.0, 5.0]
-    ok = limits.limit_drive_rates([1.0], [0.0], (1.0, 0.0, 0.0), [1.0], steer_offset=0.0,
-                                  wheel_radius=0.1, rate_max=10.0, accel_max=1.0, dt=0.025)
+    ok = limits.limit_drive_rates([1.0], [0.0], (1.0, 0.0, 0.0), [1.0], limits.DriveJoints(0.0, 0.1, 10.0, 1.0, 0.025))
     assert ok == (( 1.0, 0.0, 0.0), [1.0], False, False)
     # the steering term alone (d beta_dot / r_w = 5 rad/s) needs more than the accel step
-    clamped = limits.limit_drive_rates([5.0], [10.0], (0.0, 0.0, 0.0), [0.0], steer_offset=0.05,
-                                       wheel_radius=0.1, rate_max=10.0, accel_max=40.0, dt=0.025)
+    clamped = limits.limit_drive_rates([5.0], [10.0], (0.0, 0.0, 0.0), [0.0], limits.DriveJoints(0.05, 0.1, 10.0, 40.0, 0.025))
     assert clamped.clamped and clamped.drive_rates == [1.0]
 
 
@@ -272,8 +272,9 @@ def test_drive_rates_from_rows_is_eq5_and_matches_drive_rates():
 # ----- section III-C: the QP ladder -----------------------------------------------------------
 def _ladder(icr_ref, anchor, width, sides=None, switchable=(), drop=0):
     n = len(HIPS)
-    return wedges.next_icr(icr_ref, HIPS, anchor, [-width] * n, [width] * n,
-                           sides or [1.0] * n, list(switchable), drop, 0.025)
+    return wedges.next_icr(icr_ref, wedges.Wedges(HIPS, anchor, [-width] * n, [width] * n,
+                                                  sides or [1.0] * n, list(switchable), drop),
+                           0.025)
 
 
 def test_next_icr_unconstrained_when_icr_ref_is_reachable():

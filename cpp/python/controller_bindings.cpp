@@ -79,8 +79,8 @@ class PyController {
  public:
   PyController(nb::handle model, nb::handle params)
       : ctrl_(model_from(model), params_from(params)), n_(ctrl_.num_wheels()) {
-    nb::module_ types = nb::module_::import_("swmr.types");
-    nb::module_ guards = nb::module_::import_("swmr.guards");
+    nb::module_ types = nb::module_::import_("swmr.core.types");
+    nb::module_ guards = nb::module_::import_("swmr.core.guards");
     step_output_ = types.attr("StepOutput");
     state_type_ = types.attr("ControllerState");
     status_type_ = types.attr("Status");

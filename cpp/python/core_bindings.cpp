@@ -265,21 +265,25 @@ NB_MODULE(_core_testing, m) {
     return pj::grip_arc_rate(cs(h), sp(s), sp(t), cs(drive_rates), rw, amax, length);
   });
   pr.def("arc_rate", [](const std::vector<Pair>& hips, const Triple& s, const Triple& t, double arc,
-                        const std::vector<double>& steer_rates, double rate_max, double accel_max,
-                        double jerk_max, double gain, double dt, double length,
-                        const std::vector<int>& exclude) {
+                        const std::vector<double>& steer_rates, nb::handle joint, nb::handle plan) {
+    const auto f = [](nb::handle o, const char* name) { return nb::cast<double>(o.attr(name)); };
+    const double rate_max = f(joint, "rate_max"), accel_max = f(joint, "accel_max");
+    const double jerk_max = f(joint, "jerk_max"), dt = f(joint, "dt");
+    const double gain = f(plan, "gain"), length = f(plan, "length");
+    std::vector<int> exclude;
+    for (nb::handle i : plan.attr("exclude")) exclude.push_back(nb::cast<int>(i));
     const std::vector<Point> h = points(hips);
     return pj::arc_rate(cs(h), sp(s), sp(t), arc, cs(steer_rates), rate_max, accel_max,
                         jerk_max, gain, dt, length, cs(exclude));
-  }, "hips"_a, "s"_a, "tangent"_a, "arc"_a, "steer_rates"_a, "rate_max"_a, "accel_max"_a,
-     "jerk_max"_a, "gain"_a, "dt"_a, "length"_a, "exclude"_a = std::vector<int>());
+  }, "hips"_a, "s"_a, "tangent"_a, "arc"_a, "steer_rates"_a, "joint"_a, "plan"_a);
   pr.def("icr_velocity_step", [](const Triple& c, const Triple& want, const Triple& rate,
-                                 double arc_rate, double dt, double rate_max, double length,
-                                 double braking_rate) {
+                                 const std::pair<double, double>& speed, double dt,
+                                 double rate_max, double length) {
+    const double arc_rate = speed.first, braking_rate = speed.second;
     return stup(pj::icr_velocity_step(sp(c), sp(want), sp(rate), arc_rate, dt, rate_max, length,
                                       braking_rate));
-  }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "arc_rate"_a, "dt"_a, "rate_max"_a,
-     "length"_a, "braking_rate"_a = swmr::pymath::inf);
+  }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "speed"_a, "dt"_a, "rate_max"_a,
+     "length"_a);
   pr.def("side_of_axle", [](const Pair& hip, double beta, const Triple& s, double length) {
     return pj::side_of_axle(pt(hip), beta, sp(s), length);
   });
@@ -336,7 +340,12 @@ NB_MODULE(_core_testing, m) {
      "jerk_max"_a = swmr::pymath::inf, "angle_min"_a = -swmr::pymath::inf,
      "angle_max"_a = swmr::pymath::inf, "plan_jerk"_a = nb::none());
   li.def("braking_travel", &swmr::limits::braking_travel);
-  li.def("range_rate_interval", &swmr::limits::range_rate_interval);
+  li.def("range_rate_interval", [](double angle, double prev, double lo, double hi,
+                                   const std::pair<double, double>& stops, nb::handle joint) {
+    const auto f = [&](const char* name) { return nb::cast<double>(joint.attr(name)); };
+    return swmr::limits::range_rate_interval(angle, prev, lo, hi, stops.first, stops.second,
+                                             f("accel_max"), f("jerk_max"), f("dt"));
+  }, "angle"_a, "prev_rate"_a, "lo"_a, "hi"_a, "stops"_a, "joint"_a);
   bind_stages(m);
 
   li.def("drive_scale", [](const std::vector<double>& f, const std::vector<double>& c,

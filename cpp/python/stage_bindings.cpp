@@ -89,6 +89,31 @@ std::unique_ptr<bool[]> index_set(std::size_t n, const std::vector<int>& indices
   return b;
 }
 
+// icr.ZoneRule (radius, settle, own_hip) as values.
+std::tuple<double, bool, bool> zone_rule(nb::handle zone) {
+  return {nb::cast<double>(zone.attr("radius")), nb::cast<bool>(zone.attr("settle")),
+          nb::cast<bool>(zone.attr("own_hip"))};
+}
+
+// wedges.Wedges as the C++ arguments.
+struct WedgesArgs {
+  std::vector<Point> hips;
+  Floats anchor, lo, hi, sides;
+  std::vector<int> sw;
+  int drop;
+  std::vector<int> skip;
+};
+std::vector<int> ints(nb::handle collection);
+WedgesArgs wedges_args(nb::handle w) {
+  return {points(nb::cast<std::vector<Pair>>(w.attr("hips"))), nb::cast<Floats>(w.attr("anchor")),
+          nb::cast<Floats>(w.attr("rate_lo")), nb::cast<Floats>(w.attr("rate_hi")),
+          nb::cast<Floats>(w.attr("sides")), ints(w.attr("switchable")),
+          nb::cast<int>(w.attr("drop")), ints(w.attr("skip"))};
+}
+
+// A record's float field.
+double num(nb::handle record, const char* name) { return nb::cast<double>(record.attr(name)); }
+
 // Any Python collection of ints (a list, a set, a dict's keys).
 std::vector<int> ints(nb::handle collection) {
   std::vector<int> out;
@@ -125,17 +150,18 @@ void bind_stages(nb::module_& m) {
      "rate_max"_a = nb::none(), "radius_max"_a = nb::none());
   s.def("icr_reference", [](const Pair& cur, const Pair& want, const Pair& rate,
                             const std::vector<Pair>& hips, const Floats& anchor,
-                            const std::pair<double, int>& nearest, double gain, double dt,
-                            double zone, bool settle, bool settle_own_hip,
-                            std::optional<double> vmax, std::optional<double> rmax) {
+                            const std::pair<double, int>& nearest, nb::handle rule) {
+    const double gain = nb::cast<double>(rule.attr("gain")), dt = nb::cast<double>(rule.attr("dt"));
+    const auto [zone, settle, settle_own_hip] = zone_rule(rule.attr("zone"));
+    const auto vmax = nb::cast<std::optional<double>>(rule.attr("rate_max"));
+    const auto rmax = nb::cast<std::optional<double>>(rule.attr("radius_max"));
     const std::vector<Point> h = points(hips);
     const auto r = swmr::icr::icr_reference(
         pt(cur), pt(want), pt(rate), cs(h), cs(anchor), {nearest.first, nearest.second}, gain,
         dt, zone, settle, settle_own_hip, vmax ? &*vmax : nullptr, rmax ? &*rmax : nullptr);
     return std::make_tuple(tup(r.first), r.second);
   }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "hips"_a, "anchor"_a, "nearest"_a,
-     nb::kw_only(), "gain"_a, "dt"_a, "zone_radius"_a, "settle"_a = false,
-     "settle_own_hip"_a = false, "rate_max"_a = nb::none(), "radius_max"_a = nb::none());
+     "rule"_a);
   s.def("steer_rates_toward", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
                                  double inv_dt, std::optional<std::map<int, double>> targets_) {
     const std::vector<Point> h = points(hips);
@@ -196,9 +222,13 @@ void bind_stages(nb::module_& m) {
   }, "anchor"_a, "prev_rates"_a, "prev_accels"_a, "limits"_a, nb::kw_only(),
      "fallback_anchor"_a = nb::none(), "accept_roundoff"_a = false);
   s.def("clamp_steer_rates", [](const std::vector<std::optional<double>>& rates, const Floats& lo,
-                                const Floats& hi, const Floats& prev, double vmax, double amax,
-                                double dt, bool narrowed, bool braking, bool fixed_aim,
-                                double jerk_max) {
+                                const Floats& hi, const Floats& prev, nb::handle joint,
+                                nb::handle rule) {
+    const double vmax = num(joint, "rate_max"), amax = num(joint, "accel_max");
+    const double dt = num(joint, "dt"), jerk_max = num(joint, "jerk_max");
+    const bool narrowed = nb::cast<bool>(rule.attr("narrowed"));
+    const bool braking = nb::cast<bool>(rule.attr("braking"));
+    const bool fixed_aim = nb::cast<bool>(rule.attr("fixed_aim"));
     const std::size_t n = rates.size();
     Floats r(n);
     std::unique_ptr<bool[]> valid(new bool[n]());
@@ -210,9 +240,7 @@ void bind_stages(nb::module_& m) {
                                                      cs(hi), cs(prev), vmax, amax, dt, narrowed,
                                                      braking, fixed_aim, jerk_max);
     return std::make_tuple(r, rep.clamped, rep.limited);
-  }, "rates"_a, "rate_lo"_a, "rate_hi"_a, "prev_rates"_a, nb::kw_only(), "rate_max"_a,
-     "accel_max"_a, "dt"_a, "narrowed"_a, "braking"_a = false, "fixed_aim"_a = false,
-     "jerk_max"_a = swmr::pymath::inf);
+  }, "rates"_a, "rate_lo"_a, "rate_hi"_a, "prev_rates"_a, "joint"_a, "rule"_a);
   s.def("unwinding_targets", [](const std::vector<Pair>& hips, const Floats& anchor, const Pair& want,
                                 double amin_, double amax_) {
     const std::vector<Point> h = points(hips);
@@ -228,16 +256,18 @@ void bind_stages(nb::module_& m) {
     return out;
   }, "hips"_a, "anchor"_a, "icr_desired"_a, "angle_min"_a, "angle_max"_a);
   s.def("limit_drive_rates", [](Floats drives, const Floats& steer_rates, const Triple& twist,
-                                const Floats& prev, double d, double rw, double vmax, double amax,
-                                double dt, bool brake) {
+                                const Floats& prev, nb::handle joints, bool brake) {
+    const double d = num(joints, "steer_offset"), rw = num(joints, "wheel_radius");
+    const double vmax = num(joints, "rate_max"), amax = num(joints, "accel_max");
+    const double dt = num(joints, "dt");
     const std::size_t n = drives.size();
     Floats coupled(n), free(n), p = prev.size() == n ? prev : Floats(n, 0.0);
     Vec3 t = v3(twist);
     const auto rep = swmr::limits::limit_drive_rates(ms(drives), cs(steer_rates), t, cs(p), d, rw,
                                                      vmax, amax, dt, ms(coupled), ms(free), brake);
     return std::make_tuple(tup3(t), drives, rep.scaled, rep.clamped);
-  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, nb::kw_only(),
-     "steer_offset"_a, "wheel_radius"_a, "rate_max"_a, "accel_max"_a, "dt"_a, "brake"_a = false);
+  }, "drive_rates"_a, "steer_rates"_a, "twist"_a, "prev_drive_rates"_a, "drives"_a,
+     "brake"_a = false);
   s.def("twist_init", [](const Triple& prev, const Triple& des, const Triple& meas, double gain,
                          double dt, std::optional<Triple> acc) {
     const Vec3 a = acc ? v3(*acc) : Vec3{};
@@ -265,26 +295,28 @@ void bind_stages(nb::module_& m) {
     swmr::kinematics::drive_rates_from_rows(cs(r), cs(rates), v3(twist), d, rw, ms(out));
     return out;
   }, "rolling_rows"_a, "steer_rates"_a, "twist"_a, "steer_offset"_a, "wheel_radius"_a);
-  s.def("reachable_rates", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
-                              const Floats& lo, const Floats& hi, const Floats& sides,
-                              const std::vector<int>& sw, double inv_dt)
+  s.def("reachable_rates", [](const Pair& p, nb::handle w, double inv_dt)
             -> std::optional<std::tuple<Floats, Floats>> {
-    const std::vector<Point> h = points(hips);
+    const WedgesArgs a = wedges_args(w);
+    const std::vector<Point>& h = a.hips;
+    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
+    const std::vector<int>& sw = a.sw;
     Floats rates(h.size()), used(h.size());
     if (!swmr::wedges::reachable_rates(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
                                        switchable(sw), inv_dt, ms(rates), ms(used))) {
       return std::nullopt;
     }
     return std::make_tuple(rates, used);
-  }, "icr"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a, "switchable"_a,
-     "inv_dt"_a);
-  s.def("next_icr", [](const Pair& p, const std::vector<Pair>& hips, const Floats& anchor,
-                       const Floats& lo, const Floats& hi, const Floats& sides,
-                       const std::vector<int>& sw, int drop, double dt, nb::handle skip) {
-    const std::vector<Point> h = points(hips);
+  }, "icr"_a, "w"_a, "inv_dt"_a);
+  s.def("next_icr", [](const Pair& p, nb::handle w, double dt) {
+    const WedgesArgs a = wedges_args(w);
+    const std::vector<Point>& h = a.hips;
+    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
+    const std::vector<int>& sw = a.sw;
+    const int drop = a.drop;
     const std::size_t n = h.size();
     swmr::wedges::WedgeWorkspace ws(n);
-    const std::vector<int> skipped = ints(skip);
+    const std::vector<int>& skipped = a.skip;
     const auto has = index_set(n, skipped);
     Floats used(n), rates(n);
     const auto r = swmr::wedges::next_icr(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
@@ -293,16 +325,17 @@ void bind_stages(nb::module_& m) {
     return std::make_tuple(tup(r.icr), used, static_cast<unsigned>(r.level),
                            r.has_rates ? std::optional<Floats>(rates) : std::nullopt,
                            r.relaxation);
-  }, "icr_ref"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a, "switchable"_a,
-     "drop"_a, "dt"_a, "skip"_a = nb::tuple());
-  s.def("next_icr_projective", [](const Triple& ref, const ChartT& c, const std::vector<Pair>& hips,
-                                  const Floats& anchor, const Floats& lo, const Floats& hi,
-                                  const Floats& sides, const std::vector<int>& sw, int drop,
-                                  double dt, double length, nb::handle skip) {
-    const std::vector<Point> h = points(hips);
+  }, "icr_ref"_a, "w"_a, "dt"_a);
+  s.def("next_icr_projective", [](const Triple& ref, const ChartT& c, nb::handle w, double dt,
+                                  double length) {
+    const WedgesArgs a = wedges_args(w);
+    const std::vector<Point>& h = a.hips;
+    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
+    const std::vector<int>& sw = a.sw;
+    const int drop = a.drop;
     const std::size_t n = h.size();
     swmr::wedges::WedgeWorkspace ws(n);
-    const auto skipped = index_set(n, ints(skip));
+    const auto skipped = index_set(n, a.skip);
     Floats used(n);
     const swmr::projective::Chart ch{sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
     const auto r = swmr::wedges::next_icr_projective(
@@ -310,12 +343,15 @@ void bind_stages(nb::module_& m) {
         length, Span<const bool>(skipped.get(), n), ws, ms(used));
     return std::make_tuple(stup(r.icr), used, static_cast<unsigned>(r.level), nb::none(),
                            r.relaxation);
-  }, "icr_ref"_a, "chart"_a, "hips"_a, "anchor"_a, "rate_lo"_a, "rate_hi"_a, "sides"_a,
-     "switchable"_a, "drop"_a, "dt"_a, "length"_a, "skip"_a = nb::tuple());
-  s.def("qp_ladder", [](const Pair& ref, std::size_t num_wheels,
+  }, "icr_ref"_a, "chart"_a, "w"_a, "dt"_a, "length"_a);
+  s.def("qp_ladder", [](const Pair& ref, nb::handle w,
                         const std::function<std::vector<Triple>(int, double)>& wedge,
-                        const Floats& sides, const std::vector<int>& sw, int drop,
-                        nb::handle skip, double relax_first) {
+                        double relax_first) {
+    const WedgesArgs a = wedges_args(w);
+    const std::size_t num_wheels = a.hips.size();
+    const Floats& sides = a.sides;
+    const std::vector<int>& sw = a.sw;
+    const int drop = a.drop;
     // The Python wedge(i, side) called from the C++ ladder; an exception it raises (or more
     // half-planes than a Wedge holds) is raised once the ladder returns.
     std::exception_ptr error;
@@ -332,18 +368,18 @@ void bind_stages(nb::module_& m) {
       return w;
     };
     swmr::wedges::WedgeWorkspace ws(num_wheels);
-    const auto skipped = index_set(num_wheels, ints(skip));
+    const auto skipped = index_set(num_wheels, a.skip);
     Floats used(num_wheels);
     const auto r = swmr::wedges::qp_ladder(pt(ref), num_wheels, fn, cs(sides), switchable(sw),
                                            drop, Span<const bool>(skipped.get(), num_wheels),
                                            relax_first, ws, ms(used));
     if (error) std::rethrow_exception(error);
     return std::make_tuple(tup(r.point), used, static_cast<unsigned>(r.level), r.relaxation);
-  }, "icr_ref"_a, "num_wheels"_a, "wedge"_a, "sides"_a, "switchable"_a, "drop"_a,
-     "skip"_a = nb::tuple(), "relax_first"_a = 0.0);
+  }, "icr_ref"_a, "w"_a, "wedge"_a, "relax_first"_a = 0.0);
   s.def("zone_reference", [](const Pair& cur, const Pair& want, const std::vector<Pair>& hips,
                              const Floats& anchor, const std::pair<double, int>& nearest,
-                             double zone_radius, bool settle, bool settle_own_hip) {
+                             nb::handle zone) {
+    const auto [zone_radius, settle, settle_own_hip] = zone_rule(zone);
     const std::vector<Point> h = points(hips);
     const auto r = swmr::icr::zone_reference(pt(cur), pt(want), cs(h), cs(anchor),
                                              {nearest.first, nearest.second}, zone_radius, settle,
@@ -353,8 +389,7 @@ void bind_stages(nb::module_& m) {
       return tup(*p);
     };
     return std::make_tuple(o(r.first), o(r.second));
-  }, "icr_current"_a, "icr_desired"_a, "hips"_a, "anchor"_a, "nearest"_a, "zone_radius"_a,
-     "settle"_a = false, "settle_own_hip"_a = false);
+  }, "icr_current"_a, "icr_desired"_a, "hips"_a, "anchor"_a, "nearest"_a, "zone"_a);
   s.def("rates_toward_angles", [](const OptFloats& angles, const Floats& anchor, double inv_dt,
                                   std::optional<std::map<int, double>> targets) {
     const Optionals a(angles);
@@ -391,11 +426,16 @@ void bind_stages(nb::module_& m) {
                                                             length);
     return std::make_tuple(tup3(r.first), r.second);
   }, "twist_init"_a, "twist_prev"_a, "twist_des"_a, "share"_a, "length"_a);
-  s.def("check_command", [](nb::handle twist_des, nb::handle twist_acc_des, const Triple& last,
-                            double age, double dt, double timeout, double vmax, double wmax) {
+  s.def("check_command", [](nb::handle twist_des, nb::handle twist_acc_des, nb::handle state,
+                            nb::handle params) {
+    const Triple last = nb::cast<Triple>(state.attr("last_command"));
+    const double age = nb::cast<double>(state.attr("command_age"));
+    const auto p = [&](const char* name) { return nb::cast<double>(params.attr(name)); };
+    const double dt = p("dt"), timeout = p("command_timeout");
+    const double vmax = p("linear_speed_max"), wmax = p("angular_speed_max");
     // guards.as_vec3 reads the commands (None where it rejects one); an absent
     // twist_acc_des is zero.
-    const nb::object as_vec3 = nb::module_::import_("swmr.guards").attr("as_vec3");
+    const nb::object as_vec3 = nb::module_::import_("swmr.core.guards").attr("as_vec3");
     const bool given = !twist_des.is_none();
     std::optional<Triple> cmd, acc = Triple{0.0, 0.0, 0.0};
     if (given) cmd = nb::cast<std::optional<Triple>>(as_vec3(twist_des));
@@ -407,8 +447,7 @@ void bind_stages(nb::module_& m) {
                                                v3(last), age, dt, timeout, vmax, wmax);
     return std::make_tuple(tup3(c.twist), tup3(c.twist_acc), tup3(c.accepted), c.age,
                            static_cast<unsigned>(c.status));
-  }, "twist_des"_a.none(), "twist_acc_des"_a.none(), "last_command"_a, "command_age"_a,
-     nb::kw_only(), "dt"_a, "command_timeout"_a, "linear_speed_max"_a, "angular_speed_max"_a);
+  }, "twist_des"_a.none(), "twist_acc_des"_a.none(), "state"_a, "params"_a);
   s.def("saturation_scale", [](const Triple& t, double v, double w) {
     return swmr::guards::saturation_scale(v3(t), v, w);
   }, "twist"_a, "linear_speed_max"_a, "angular_speed_max"_a);

@@ -129,6 +129,9 @@ class Grip final : public Limit {
   double contact_accel_max() const noexcept override { return accel_max; }
 };
 
+/// ControllerParams::limits: the limits beyond eq. (12), in the order their steer pieces apply.
+using Limits = std::vector<std::shared_ptr<const Limit>>;
+
 /// The limit of `kind` with these parameters (the Python component's fields; absent ones at
 /// their defaults), or nullptr for a kind the core does not have. Throws swmr::InvalidArgument
 /// for a parameter name the kind lacks.
@@ -210,7 +213,7 @@ struct ControllerParams {
   double stall_time = std::numeric_limits<double>::infinity();
   // The limits beyond eq. (12), their steer intervals intersected in this order (the
   // paper's configuration keeps the steer stops).
-  std::vector<std::shared_ptr<const limits::Limit>> limits{std::make_shared<limits::SteerRange>()};
+  limits::Limits limits = {std::make_shared<limits::SteerRange>()};
 
   /// ControllerParams.robust(): every improvement beyond the paper (the same values as the
   /// Python preset; tests/test_native.py compares them field by field).

@@ -5,6 +5,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Iterable
+from typing import NamedTuple
 
 from .errors import ConfigError
 
@@ -38,21 +39,23 @@ def _fmt(x: float) -> str:
     return "inf" if x == math.inf else f"{x:g}"
 
 
-def in_range(
-    owner: str,
-    field: str,
-    value: object,
-    lo: float,
-    hi: float,
-    unit: str = "",
-    *,
-    lo_open: bool = False,
-    inf_ok: bool = False,
-) -> float:
-    """A finite number in [lo, hi] (or (lo, hi] with ``lo_open``); +inf too with ``inf_ok``.
+class ValidRange(NamedTuple):
+    """A number's valid range: [low, high], (low, high] with ``low_open``; +inf accepted too
+    with ``inf_ok`` ("no limit")."""
+
+    low: float
+    high: float
+    low_open: bool = False
+    inf_ok: bool = False
+
+
+def in_range(owner: str, field: str, value: object, valid: ValidRange, unit: str = "") -> float:
+    """A finite number in ``valid`` ([lo, hi], or (lo, hi] with ``low_open``; +inf too with
+    ``inf_ok``), else :class:`ConfigError` naming the field, the value and the range.
 
     The ranges are where the control step is proven not to overflow, divide by zero or loop
     without end (README, "Validated ranges")."""
+    lo, hi, lo_open, inf_ok = valid
     if inf_ok and isinstance(value, (int, float)) and not isinstance(value, bool) and value == math.inf:
         return math.inf
     x = finite_float(owner, field, value)

@@ -63,6 +63,8 @@ from .icr import (
     side_of_axle,
     steer_rates_toward,
     zone_reference,
+    ReferenceRule,
+    ZoneRule,
 )
 from .kinematics import (
     CREEP_SHARE,
@@ -79,6 +81,9 @@ from .kinematics import (
 )
 from .limits import (
     ClampedRates,
+    ClampRule,
+    DriveJoints,
+    SteerJoint,
     SteerRateBounds,
     clamp_steer_rates,
     braking_twist,
@@ -106,7 +111,7 @@ from .types import (
     initial_state,
 )
 from .projective import sphere_length
-from .wedges import RELAXATION_ACCEPT, NextIcr, next_icr, next_icr_projective
+from .wedges import RELAXATION_ACCEPT, NextIcr, Wedges, next_icr, next_icr_projective
 
 __all__ = [
     "Controller",
@@ -196,16 +201,8 @@ def _guarded_inputs(
     reference: anchor beta_ref(k-1), measured twist xi_ref(k-1); lasting longer than
     ``measurement_timeout``, it also commands zero twist (``MEASUREMENT_TIMEOUT``)."""
     dt = params.dt
-    command = check_command(
-        twist_des, twist_acc_des, state.last_command, state.command_age, dt=dt,
-        command_timeout=params.command_timeout, linear_speed_max=params.linear_speed_max,
-        angular_speed_max=params.angular_speed_max,
-    )
-    meas = check_measurement(
-        measured, state.steer_angles, state.steer_rates, state.raw_steer_angles,
-        state.unseen_travel, tolerance=params.measurement_tolerance,
-        freeze_angle=params.encoder_freeze_angle, dt=dt, own_drive_rates=state.drive_rates,
-    )
+    command = check_command(twist_des, twist_acc_des, state, params)
+    meas = check_measurement(measured, state, params)
     twist, twist_acc, status = command.twist, command.twist_acc, command.status | meas.status
     twist_measured = _measured_twist(model, params, state, meas)
     if twist_measured is not None:
@@ -247,6 +244,12 @@ class WedgeInputs(NamedTuple):
     unwind: dict[int, float]
 
 
+def _wedges(ctx: StepContext, w: WedgeInputs) -> Wedges:
+    """Section III-C's wedges of the model's wheels, the unwinding wheels left out."""
+    return Wedges(ctx.model.hip_positions, w.anchor, w.bounds.lo, w.bounds.hi, w.sides,
+                  w.switchable, w.drop, w.unwind.keys())
+
+
 def _steer_rates(
     ctx: StepContext,
     icr_next: NextIcr,
@@ -267,11 +270,9 @@ def _steer_rates(
         icr_desired if translation else icr_next.icr,
         [(0.0, 0.0)] * len(hips) if translation else hips, w.anchor, 1.0 / dt, w.unwind,
     )
-    clamp = clamp_steer_rates(
-        toward, w.bounds.lo, w.bounds.hi, ctx.state.steer_rates, rate_max=model.steer_rate_max,
-        accel_max=model.steer_accel_max, dt=dt, narrowed=ctx.lim.steer_narrowed,
-        braking=ctx.params.steer_braking, fixed_aim=fixed_aim, jerk_max=ctx.lim.steer_jerk_max,
-    )
+    clamp = clamp_steer_rates(toward, w.bounds.lo, w.bounds.hi, ctx.state.steer_rates,
+                              _steer_joint(ctx),
+                              ClampRule(ctx.lim.steer_narrowed, ctx.params.steer_braking, fixed_aim))
     return clamp.rates, None in toward, clamp
 
 
@@ -302,8 +303,7 @@ def _icr_next(
         fixed = icr_desired if translating else icr_current
         icr_next = NextIcr(fixed, tuple(sides), Status.UNCONSTRAINED, None)
     else:
-        icr_next = next_icr(icr_ref, hips, w.anchor, w.bounds.lo, w.bounds.hi, sides,
-                            w.switchable, w.drop, params.dt, skip=w.unwind.keys())
+        icr_next = next_icr(icr_ref, _wedges(ctx, w), params.dt)
     translation = translating or (
         params.translation == "exact" and is_exact_translation(twist_cmd, icr_current, r_inf)
     )
@@ -372,9 +372,8 @@ def _planar_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
     bounded = sat == "norm"
     icr_ref, singular = icr_reference(
         icr_current, icr_desired, icr_rate_desired, hips, anchor, near[0],
-        gain=params.icr_gain, dt=dt, zone_radius=params.singular_zone_radius,
-        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
-        rate_max=params.icr_rate_max if bounded else None, radius_max=r_inf if bounded else None,
+        ReferenceRule(params.icr_gain, dt, _zone_rule(params),
+                      params.icr_rate_max if bounded else None, r_inf if bounded else None),
     )
     # Eq. (12), narrowed by the enforced jerk and range limits.
     bounds = _bounds(ctx, anchor)
@@ -399,6 +398,19 @@ def _planar_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
                      translation, at_hip, clamp, near[0][1], projection, bounds.beyond_stop)
 
 
+def _steer_joint(ctx: StepContext) -> SteerJoint:
+    """The model's steer joints at the period, with the enforced jerk limit."""
+    model = ctx.model
+    return SteerJoint(model.steer_rate_max, model.steer_accel_max, ctx.lim.steer_jerk_max,
+                      ctx.params.dt)
+
+
+def _zone_rule(params: ControllerParams) -> ZoneRule:
+    """Eq. (11)'s zones with the parameters' radius and settling rule."""
+    return ZoneRule(params.singular_zone_radius, params.singular_mode == "settle",
+                    params.settle_own_hip)
+
+
 def _bounds(ctx: StepContext, anchor: Sequence[float]) -> SteerRateBounds:
     """Eq. (12), narrowed by the enforced jerk and range limits."""
     state = ctx.state
@@ -414,7 +426,7 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
     """Eqs. (7)-(14) with the ICR on the projective plane (:mod:`swmr.core.projective`)."""
     model, params, state, lim = ctx.model, ctx.params, ctx.state, ctx.lim
     hips, dt = model.hip_positions, params.dt
-    vmax, amax = model.steer_rate_max, model.steer_accel_max
+    amax = model.steer_accel_max
     length = sphere_length(hips)
     # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
     # ICR_curr) and its velocity on the sphere.
@@ -425,10 +437,8 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
     near = hips_by_distance(hips, current_p)
     # Eq. (11) / the settling rule near a hip (planar: a hip is a finite point), else eq. (10)
     # along the great circle toward ICR*.
-    zoned, settled = zone_reference(
-        current_p, desired_p, hips, anchor, near[0], zone_radius=params.singular_zone_radius,
-        settle=params.singular_mode == "settle", settle_own_hip=params.settle_own_hip,
-    )
+    zoned, settled = zone_reference(current_p, desired_p, hips, anchor, near[0],
+                                    _zone_rule(params))
     singular = zoned is not None
     orientation = None
     if singular:
@@ -446,11 +456,8 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
         if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, target):
             orientation = icr_current
         near_icr = [i for d, i in near[:2] if d < params.side_switch_radius]
-        arc_rate = pj.arc_rate(
-            hips, icr_current, tangent, arc, state.steer_rates, rate_max=vmax, accel_max=amax,
-            jerk_max=lim.steer_jerk_max, gain=params.icr_gain, dt=dt, length=length,
-            exclude=near_icr,
-        )
+        arc_rate = pj.arc_rate(hips, icr_current, tangent, arc, state.steer_rates,
+                               _steer_joint(ctx), pj.ArcPlan(params.icr_gain, length, near_icr))
         brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
                                      length)
         if lim.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
@@ -465,8 +472,9 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
                                       share * lim.drive_accel_max, length)
             if drive < brake:
                 brake = drive
-        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
-                                       params.icr_rate_max, length, brake)
+        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate,
+                                       pj.ArcSpeed(arc_rate, brake), dt, params.icr_rate_max,
+                                       length)
     # Eq. (12), narrowed by the enforced jerk and range limits.
     bounds = _bounds(ctx, anchor)
     anchor = bounds.anchor
@@ -482,10 +490,9 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
     if holding:
         icr_next = NextIcr(icr_current, tuple(sides), Status.UNCONSTRAINED, None)
     else:
-        icr_next = next_icr_projective(
-            icr_ref, pj.chart_at(icr_current), hips, anchor, bounds.lo, bounds.hi, sides,
-            switchable, near[0][1], dt, length, skip=unwind.keys(),
-        )
+        w = WedgeInputs(anchor, bounds, sides, switchable, near[0][1], unwind)
+        icr_next = next_icr_projective(icr_ref, pj.chart_at(icr_current), _wedges(ctx, w), dt,
+                                       length)
     resync = params.steer_resync and (
         holding or icr_next.level is Status.DROPPED_WHEEL
         or (icr_next.level is Status.RELAXED and icr_next.relaxation > RELAXATION_ACCEPT)
@@ -494,11 +501,8 @@ def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
     # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
     toward = rates_toward_angles(pj.steer_angles_to_icr(hips, aim, length), anchor, 1.0 / dt,
                                  unwind)
-    clamp = clamp_steer_rates(
-        toward, bounds.lo, bounds.hi, state.steer_rates, rate_max=vmax, accel_max=amax, dt=dt,
-        narrowed=lim.steer_narrowed, braking=params.steer_braking, fixed_aim=resync,
-        jerk_max=lim.steer_jerk_max,
-    )
+    clamp = clamp_steer_rates(toward, bounds.lo, bounds.hi, state.steer_rates, _steer_joint(ctx),
+                              ClampRule(lim.steer_narrowed, params.steer_braking, resync))
     projection = None
     if resync:
         projection = nearest_angles(pj.steer_angles_to_icr(hips, icr_current, length), anchor)
@@ -607,9 +611,8 @@ def step(
     drive = None
     if lim.drive_limited:
         drive = limit_drive_rates(
-            drives, rates, twist, state.drive_rates, steer_offset=d, wheel_radius=rw,
-            rate_max=model.drive_rate_max, accel_max=model.drive_accel_max, dt=dt,
-            brake=_concurrent(ic),
+            drives, rates, twist, state.drive_rates,
+            DriveJoints(d, rw, model.drive_rate_max, model.drive_accel_max, dt), _concurrent(ic),
         )
         twist, drives = drive.twist, drive.drive_rates
     if capped:

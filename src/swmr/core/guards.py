@@ -9,10 +9,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from .geometry import wrap_to_pi
 from .types import NO_STATUS, Status, Vec3
+
+if TYPE_CHECKING:
+    from .params import ControllerParams
+    from .types import ControllerState
 
 ZERO_TWIST: Vec3 = (0.0, 0.0, 0.0)
 TIME_ROUNDOFF = 1e-9  # [s] round-off of k * dt accepted when comparing an age with a timeout
@@ -96,15 +100,12 @@ class CommandCheck(NamedTuple):
 def check_command(
     twist_des: object,
     twist_acc_des: object,
-    last_command: Vec3,
-    command_age: float,
-    *,
-    dt: float,
-    command_timeout: float,
-    linear_speed_max: float,
-    angular_speed_max: float,
+    state: "ControllerState",
+    params: "ControllerParams",
 ) -> CommandCheck:
-    """The command to follow this step; never raises.
+    """The command to follow this step, from the state's last command and its age and the
+    parameters' ``dt``, ``command_timeout``, ``linear_speed_max`` and ``angular_speed_max``;
+    never raises.
 
     * malformed or non-finite -> zero twist (``COMMAND_REJECTED``): the robot brakes;
     * a component beyond :data:`COMMAND_MAGNITUDE_MAX` -> zero twist (``NUMERIC_OVERFLOW``);
@@ -114,8 +115,9 @@ def check_command(
     * above ``linear_speed_max``/``angular_speed_max`` -> scaled uniformly, ICR kept
       (``COMMAND_SATURATED``).
     """
+    dt, command_timeout = params.dt, params.command_timeout
     if twist_des is None:
-        cmd, acc, age = last_command, ZERO_TWIST, command_age + dt
+        cmd, acc, age = state.last_command, ZERO_TWIST, state.command_age + dt
     else:
         cmd = as_vec3(twist_des)
         acc = ZERO_TWIST if twist_acc_des is None else as_vec3(twist_acc_des)
@@ -128,7 +130,7 @@ def check_command(
     if age > command_timeout + TIME_ROUNDOFF:
         return CommandCheck(ZERO_TWIST, ZERO_TWIST, ZERO_TWIST, age, Status.COMMAND_STALE)
     held = Status.COMMAND_HELD if twist_des is None else NO_STATUS
-    scale = saturation_scale(cmd, linear_speed_max, angular_speed_max)
+    scale = saturation_scale(cmd, params.linear_speed_max, params.angular_speed_max)
     if scale < 1.0:
         cmd = (cmd[0] * scale, cmd[1] * scale, cmd[2] * scale)
         acc = (acc[0] * scale, acc[1] * scale, acc[2] * scale)
@@ -147,21 +149,14 @@ class MeasurementCheck(NamedTuple):
 
 
 def check_measurement(
-    measured: object,
-    reference_angles: Sequence[float],
-    reference_rates: Sequence[float],
-    raw_steer_angles: Sequence[float],
-    unseen_travel: Sequence[float],
-    *,
-    tolerance: float,
-    freeze_angle: float,
-    dt: float,
-    own_drive_rates: Sequence[float] = (),
+    measured: object, state: "ControllerState", params: "ControllerParams"
 ) -> MeasurementCheck:
     """Validate one measurement against the controller's own reference; never raises.
 
-    ``reference_angles`` and ``reference_rates`` are beta_ref(k-1) and the last steer
-    commands; ``raw_steer_angles`` and ``unseen_travel`` the previous step's results.
+    From ``state``: beta_ref(k-1) and the last steer commands (``steer_angles``,
+    ``steer_rates``), the previous step's ``raw_steer_angles`` and ``unseen_travel``, and the
+    last drive commands; from ``params``: ``measurement_tolerance`` (tolerance below),
+    ``encoder_freeze_angle`` (freeze_angle) and ``dt``.
 
     * malformed or non-finite values -> ``MEASUREMENT_FAULT``;
     * a reading differing from beta_ref(k-1) by 2 pi k is unwrapped (``MEASUREMENT_WRAPPED``),
@@ -172,11 +167,15 @@ def check_measurement(
       ``freeze_angle`` -> ``ENCODER_FROZEN``.
 
     Steer or drive rates given as an empty sequence are not measured (position-only
-    hardware): the commanded ones stand in, ``reference_rates`` and ``own_drive_rates`` (the
-    last drive commands), so eq. (6) reads the controller's own motion there.
+    hardware): the commanded ones stand in (the state's steer and drive rates), so eq. (6)
+    reads the controller's own motion there.
 
     ``raw`` is (steer angles, steer rates, drive rates) as read, for odometry (eq. 6).
     """
+    reference_angles, reference_rates = state.steer_angles, state.steer_rates
+    raw_steer_angles, unseen_travel = state.raw_steer_angles, state.unseen_travel
+    own_drive_rates, dt = state.drive_rates, params.dt
+    tolerance, freeze_angle = params.measurement_tolerance, params.encoder_freeze_angle
     n = len(reference_angles)
     meas_b = as_floats(getattr(measured, "steer_angles", None), n)
     bd = getattr(measured, "steer_rates", None)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 from .geometry import reduce_mod_pi, sign
 
@@ -229,32 +230,51 @@ def icr_velocity_step(
     return (x, y)
 
 
+class ZoneRule(NamedTuple):
+    """Eq. (11)'s singular zones: their radius R_zone [m], and the settling rule beyond the
+    paper (``settle``: a desired ICR inside a zone settles on its boundary; ``own_hip``: only
+    for ICR*'s own hip)."""
+
+    radius: float
+    settle: bool = False
+    own_hip: bool = False
+
+
+class ReferenceRule(NamedTuple):
+    """Eq. (10)'s gain lambda [1/s] and period t_s [s], the singular zones (eq. 11), and the
+    bounds of :func:`icr_velocity_step` (``rate_max``, ``radius_max``; None: unbounded)."""
+
+    gain: float
+    dt: float
+    zone: ZoneRule
+    rate_max: float | None = None
+    radius_max: float | None = None
+
+
 def zone_reference(
     icr_current: Point,
     icr_desired: Point,
     hips: Sequence[Point],
     anchor: Sequence[float],
     nearest: tuple[float, int],
-    *,
-    zone_radius: float,
-    settle: bool = False,
-    settle_own_hip: bool = False,
+    zone: ZoneRule,
 ) -> tuple[Point | None, Point | None]:
     """What the singular zones decide of ICR_ref: (ICR_ref by eq. 11 or the settling rule,
     or None for eq. 10; the settled ICR* that eq. 10 then aims at with zero velocity, or None).
 
-    ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``settle`` (beyond the
-    paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
+    ``nearest`` is (distance, index) of the hip nearest ICR_curr. With ``zone.settle`` (beyond
+    the paper) a desired ICR inside a zone is first moved to its boundary (:func:`settle_target`)
     with zero velocity; if ICR_curr is in a zone too, that boundary point is ICR_ref. An ICR
-    passing a hip still crosses it by eq. (11). With ``settle_own_hip`` the boundary point is
+    passing a hip still crosses it by eq. (11). With ``zone.own_hip`` the boundary point is
     ICR_ref only when ICR_curr is in the zone of that same hip; an ICR_curr in another hip's
     zone (the previous command's) leaves it by eq. (10) toward the boundary point, instead of
     jumping there (or being pushed across the old zone, back and forth).
     """
     s_dist, s_idx = nearest
+    zone_radius, settle_own_hip = zone.radius, zone.own_hip
     leave = False
     target = None
-    if settle:
+    if zone.settle:
         settled = settle_target(icr_desired, icr_current, hips, anchor, zone_radius)
         if settled is not None:
             target, j = settled
@@ -274,29 +294,20 @@ def icr_reference(
     hips: Sequence[Point],
     anchor: Sequence[float],
     nearest: tuple[float, int],
-    *,
-    gain: float,
-    dt: float,
-    zone_radius: float,
-    settle: bool = False,
-    settle_own_hip: bool = False,
-    rate_max: float | None = None,
-    radius_max: float | None = None,
+    rule: ReferenceRule,
 ) -> tuple[Point, bool]:
     """ICR_ref: eq. (10), or eq. (11) when ICR_curr is in a singular zone (or the settling
     rule, :func:`zone_reference`). Returns (ICR_ref, whether a singular zone decided it).
-    ``rate_max``/``radius_max``: see :func:`icr_velocity_step`.
+    ``rule.rate_max``/``rule.radius_max``: see :func:`icr_velocity_step`.
     """
-    zoned, settled = zone_reference(
-        icr_current, icr_desired, hips, anchor, nearest, zone_radius=zone_radius,
-        settle=settle, settle_own_hip=settle_own_hip,
-    )
+    zoned, settled = zone_reference(icr_current, icr_desired, hips, anchor, nearest, rule.zone)
     if zoned is not None:
         return zoned, True
     if settled is not None:
         icr_desired, icr_rate_desired = settled, (0.0, 0.0)
     icr_ref = icr_velocity_step(
-        icr_current, icr_desired, icr_rate_desired, gain, dt, rate_max, radius_max
+        icr_current, icr_desired, icr_rate_desired, rule.gain, rule.dt, rule.rate_max,
+        rule.radius_max,
     )
     return icr_ref, False
 

@@ -75,11 +75,14 @@ def damped_least_squares(
         b0 += r0 * y
         b1 += r1 * y
         b2 += r2 * y
-    return _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, damping * damping)
+    return _solve_spd3((a00, a01, a02, a11, a12, a22), (b0, b1, b2), damping * damping)
 
 
-def _solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg):
-    """Solve (A + reg I) x = b for symmetric positive semi-definite A, reg > 0 (Cholesky)."""
+def _solve_spd3(a: tuple[float, ...], b: Vec3, reg: float) -> Vec3:
+    """Solve (A + reg I) x = b for symmetric positive semi-definite A, reg > 0 (Cholesky);
+    ``a`` = (a00, a01, a02, a11, a12, a22), A's upper triangle row by row."""
+    a00, a01, a02, a11, a12, a22 = a
+    b0, b1, b2 = b
     l00 = math.sqrt(a00 + reg)
     l10 = a01 / l00
     l20 = a02 / l00

@@ -28,11 +28,12 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
-from ._validate import check_keys, in_range
+from ._validate import ValidRange, check_keys, in_range
 from .braking import approach_rate, largest_true
 from .errors import ConfigError
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
+from .types import SteerJoint
 
 if TYPE_CHECKING:
     from .model import RobotModel
@@ -145,18 +146,18 @@ def range_rate_interval(
     prev_rate: float,
     lo: float,
     hi: float,
-    angle_min: float,
-    angle_max: float,
-    accel_max: float,
-    jerk_max: float,
-    dt: float,
+    stops: tuple[float, float],
+    joint: SteerJoint,
 ) -> tuple[float, float]:
     """Narrow the steer-rate interval [lo, hi] so the steer angle stays within
-    [angle_min, angle_max] now and while braking afterwards.
+    ``stops`` = [angle_min, angle_max] now and while braking afterwards (at the joint's
+    acceleration and jerk limits).
 
     ``angle`` is the anchor angle beta_hat; the command r moves it to beta_hat + t_s r, then
     :func:`braking_travel` more. Returns (lo, hi); lo > hi means none is viable.
     """
+    angle_min, angle_max = stops
+    accel_max, jerk_max, dt = joint.accel_max, joint.jerk_max, joint.dt
 
     def upper(r: float) -> float:
         return angle + dt * r + braking_travel(r, (r - prev_rate) / dt, accel_max, jerk_max, dt)
@@ -363,8 +364,8 @@ class RangeLimit(SteerLimit):
 
     def interval(self, anchor, prev_rate, prev_accel, lo, hi):
         prev = min(max(prev_rate, -self.rate_max), self.rate_max)
-        return range_rate_interval(anchor, prev, lo, hi, self.angle_min, self.angle_max,
-                                   self.accel_max, self.jerk_max, self.dt)
+        return range_rate_interval(anchor, prev, lo, hi, (self.angle_min, self.angle_max),
+                                   SteerJoint(self.rate_max, self.accel_max, self.jerk_max, self.dt))
 
     def braking(self, anchor, prev_rate, prev_accel, lo, hi):
         nlo, nhi = self.interval(anchor, prev_rate, prev_accel, lo, hi)
@@ -509,33 +510,39 @@ class ClampedRates(NamedTuple):
     limited: bool  # ... and within eq. (12): a jerk or range limit made the difference
 
 
+class ClampRule(NamedTuple):
+    """How :func:`clamp_steer_rates` clamps: ``narrowed``, the intervals include jerk or range
+    limits (a clamp inside eq. 12 is reported ``limited``); ``braking``, a rate beyond its
+    interval follows the time-optimal stop; ``fixed_aim``, every rate does."""
+
+    narrowed: bool
+    braking: bool = False
+    fixed_aim: bool = False
+
+
 def clamp_steer_rates(
     rates: Sequence[float | None],
     rate_lo: Sequence[float],
     rate_hi: Sequence[float],
     prev_rates: Sequence[float],
-    *,
-    rate_max: float,
-    accel_max: float,
-    dt: float,
-    narrowed: bool,
-    braking: bool = False,
-    fixed_aim: bool = False,
-    jerk_max: float = math.inf,
+    joint: SteerJoint,
+    rule: ClampRule,
 ) -> ClampedRates:
     """Clamp each steer rate to its interval, last, so every limit holds by construction.
 
     A rate of None (the ICR on that wheel's hip, eq. 13 undefined) becomes the admissible
-    rate nearest 0, silently. ``narrowed``: the intervals include jerk or range limits, so a
-    clamp inside eq. (12) is reported as ``limited``.
+    rate nearest 0, silently. ``rule.narrowed``: the intervals include jerk or range limits,
+    so a clamp inside eq. (12) is reported as ``limited``.
 
-    With ``braking`` a rate beyond its interval by more than round-off is not
+    With ``rule.braking`` a rate beyond its interval by more than round-off is not
     clamped to the edge (a bang-bang law that overshoots and cycles) but replaced by the rate
-    of the time-optimal stop at the same target angle under the acceleration and ``jerk_max``
-    limits (:func:`swmr.braking.approach_rate`); with ``fixed_aim`` too (the target does not
-    move with the ICR loop: parallel steering, re-synchronisation) every rate is, never the
-    one-step rate, which would land with a rate it cannot brake.
+    of the time-optimal stop at the same target angle under the joint's acceleration and jerk
+    limits (:func:`swmr.core.braking.approach_rate`); with ``rule.fixed_aim`` too (the target
+    does not move with the ICR loop: parallel steering, re-synchronisation) every rate is,
+    never the one-step rate, which would land with a rate it cannot brake.
     """
+    rate_max, accel_max, jerk_max, dt = joint
+    narrowed, braking, fixed_aim = rule
     clamped = limited = False
     out = []
     for r, lo, hi, prev in zip(rates, rate_lo, rate_hi, prev_rates):
@@ -705,17 +712,24 @@ def braking_twist(
     return (k * twist_prev[0], k * twist_prev[1], k * twist_prev[2])
 
 
+class DriveJoints(NamedTuple):
+    """The wheels' drive joints at the control period: the steer offset d [m] and wheel radius
+    r_w [m] (the steer rates' share of the drive rate), phi_dot_max [rad/s], phi_ddot_max
+    [rad/s^2] and t_s [s]."""
+
+    steer_offset: float
+    wheel_radius: float
+    rate_max: float
+    accel_max: float
+    dt: float
+
+
 def limit_drive_rates(
     drive_rates: Sequence[float],
     steer_rates: Sequence[float],
     twist: tuple[float, float, float],
     prev_drive_rates: Sequence[float],
-    *,
-    steer_offset: float,
-    wheel_radius: float,
-    rate_max: float,
-    accel_max: float,
-    dt: float,
+    drives: DriveJoints,
     brake: bool = False,
 ) -> LimitedDrives:
     """A uniform twist scale for the drive limits, given eq. (5)'s drive commands.
@@ -729,6 +743,7 @@ def limit_drive_rates(
     to its acceleration limit (``clamped``; this breaks no-skid slightly), and the scaled
     twist is returned so eq. (15) does not wind up.
     """
+    steer_offset, wheel_radius, rate_max, accel_max, dt = drives
     n = len(drive_rates)
     prev = prev_drive_rates if len(prev_drive_rates) == n else (0.0,) * n
     coupled = [steer_offset * r / wheel_radius for r in steer_rates]
@@ -772,11 +787,10 @@ class SteerContext(NamedTuple):
     stops: tuple[float, float] | None  # the enforced finite steer stops [rad], if any
 
 
-def _component_field(default: object, doc: str, *, unit: str = "", low: float, high: float,
-                     low_open: bool = False, inf_ok: bool = False) -> Any:
+def _component_field(default: object, doc: str, *, unit: str = "", valid: ValidRange) -> Any:
     """A limit's parameter, declared once: default, doc, unit and valid range."""
-    meta = {"doc": doc, "unit": unit, "low": low, "high": high, "low_open": low_open,
-            "inf_ok": inf_ok}
+    meta = {"doc": doc, "unit": unit, "low": valid.low, "high": valid.high,
+            "low_open": valid.low_open, "inf_ok": valid.inf_ok}
     return field(default=default, metadata=MappingProxyType(meta))
 
 
@@ -819,9 +833,9 @@ class Limit:
         owner = type(self).__name__
         for f in fields(self):  # type: ignore[arg-type]
             m = f.metadata
-            value = in_range(owner, f.name, getattr(self, f.name), m["low"], m["high"],
-                             f" {m['unit']}" if m["unit"] else "", lo_open=m["low_open"],
-                             inf_ok=m["inf_ok"])
+            valid = ValidRange(m["low"], m["high"], m["low_open"], m["inf_ok"])
+            value = in_range(owner, f.name, getattr(self, f.name), valid,
+                             f" {m['unit']}" if m["unit"] else "")
             object.__setattr__(self, f.name, value)
 
     def steer(self, model: "RobotModel", dt: float, context: SteerContext) -> SteerLimit | None:
@@ -876,7 +890,7 @@ class SteerJerk(Limit):
     kind: ClassVar[str] = "steer_jerk"
     plan_share: float = _component_field(
         1.0, "share of the steer jerk limit planning the ramp-down before beta_dot_max",
-        low=0.01, high=1.0)
+        valid=ValidRange(0.01, 1.0))
 
     def steer(self, model, dt, context):
         if not math.isfinite(model.steer_jerk_max):
@@ -929,7 +943,7 @@ class Grip(Limit):
     kind: ClassVar[str] = "grip"
     accel_max: float = _component_field(
         9.81, "the sideways acceleration a moving wheel's ground contact takes (friction, mu g)",
-        unit="m/s^2", low=0.0, high=_INF, low_open=True)
+        unit="m/s^2", valid=ValidRange(0.0, _INF, low_open=True))
 
     def contact_accel_max(self):
         return self.accel_max
@@ -944,8 +958,8 @@ class SteerRateCap(Limit, SteerLimit):
     nothing else in the step knows it (its mirror: ``SteerRateCap`` in cpp/src/limits.cpp)."""
 
     kind: ClassVar[str] = "steer_rate_cap"
-    rate_max: float = _component_field(1.0, "the steer rate bound", unit="rad/s", low=0.0,
-                                       high=1e6, low_open=True)
+    rate_max: float = _component_field(1.0, "the steer rate bound", unit="rad/s",
+                                       valid=ValidRange(0.0, 1e6, low_open=True))
 
     def steer(self, model, dt, context):
         return self

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ._validate import in_range
+from ._validate import ValidRange, in_range
 from .errors import ConfigError
 
 _OWNER = "RobotModel"
@@ -78,8 +78,8 @@ class RobotModel:
         set_ = object.__setattr__
         set_(self, "hip_positions", hips)
         for attr, (lo_, hi_, unit, lo_open, inf_ok) in MODEL_RANGES.items():
-            value = in_range(_OWNER, attr, getattr(self, attr), lo_, hi_, unit,
-                             lo_open=lo_open, inf_ok=inf_ok)
+            value = in_range(_OWNER, attr, getattr(self, attr),
+                             ValidRange(lo_, hi_, lo_open, inf_ok), unit)
             set_(self, attr, value)
         lo = _angle_bound("steer_angle_min", self.steer_angle_min)
         hi = _angle_bound("steer_angle_max", self.steer_angle_max)
@@ -136,8 +136,8 @@ class RobotModel:
                 ) from None
             hips.append(
                 (
-                    in_range(_OWNER, f"hip_positions[{i}][0]", x, -HIP_MAX, HIP_MAX, " m"),
-                    in_range(_OWNER, f"hip_positions[{i}][1]", y, -HIP_MAX, HIP_MAX, " m"),
+                    in_range(_OWNER, f"hip_positions[{i}][0]", x, ValidRange(-HIP_MAX, HIP_MAX), " m"),
+                    in_range(_OWNER, f"hip_positions[{i}][1]", y, ValidRange(-HIP_MAX, HIP_MAX), " m"),
                 )
             )
         n = len(hips)

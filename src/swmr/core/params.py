@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
-from ._validate import check_keys, in_range
+from ._validate import ValidRange, check_keys, in_range
 from .errors import ConfigError, UnknownFieldError
 from .limits import DriveLimits, Limit, SteerJerk, SteerRange, enforced_limits
 from .model import RobotModel
@@ -28,18 +28,16 @@ def _param(
     *,
     unit: str = "",
     symbol: str = "",
-    low: float | None = None,
-    high: float | None = None,
-    low_open: bool = False,
-    inf_ok: bool = False,
+    valid: ValidRange | None = None,
     choices: tuple[str, ...] = (),
 ) -> Any:
     """A :class:`ControllerParams` field declared once: its default, one-line doc, unit,
     paper symbol and valid range (numbers) or choices (strings); booleans are switches.
     Validation, ``PARAM_RANGES``, the TOML comments and the documented table are derived from
     it; ``tests/test_schema.py`` checks the C++ struct against it."""
-    meta = {"doc": doc, "unit": unit, "symbol": symbol, "low": low, "high": high,
-            "low_open": low_open, "inf_ok": inf_ok, "choices": choices}
+    lo, hi, lo_open, inf_ok = valid if valid is not None else (None, None, False, False)
+    meta = {"doc": doc, "unit": unit, "symbol": symbol, "low": lo, "high": hi,
+            "low_open": lo_open, "inf_ok": inf_ok, "choices": choices}
     return field(default=default, metadata=MappingProxyType(meta))
 
 
@@ -72,54 +70,52 @@ class ControllerParams:
     """
 
     # The paper's Table I.
-    dt: float = _param(0.025, "control period", unit="s", symbol="t_s", low=1e-4, high=1.0)
+    dt: float = _param(0.025, "control period", unit="s", symbol="t_s", valid=ValidRange(1e-4, 1.0))
     icr_gain: float = _param(3.7, "ICR velocity controller gain (eq. 10)", unit="1/s",
-                             symbol="lambda", low=0.0, high=1e4, low_open=True)
+                             symbol="lambda", valid=ValidRange(0.0, 1e4, True))
     twist_gain: float = _param(2.0, "twist controller gain (eq. 15)", unit="1/s", symbol="K_p",
-                               low=0.0, high=1e4, low_open=True)
+                               valid=ValidRange(0.0, 1e4, True))
     icr_radius_max: float = _param(10.0, "bound on |X|, |Y| of the planar ICR (eqs. 7, 9)",
-                                   unit="m", symbol="R_inf", low=1e-3, high=1e6)
+                                   unit="m", symbol="R_inf", valid=ValidRange(1e-3, 1e6))
     icr_rate_max: float = _param(
         10.0, "bound on the desired ICR velocity (eq. 8; projective: its speed on the sphere of "
-        "radius L)", unit="m/s", symbol="V_dot_max", low=0.0, high=1e9, low_open=True)
+        "radius L)", unit="m/s", symbol="V_dot_max", valid=ValidRange(0.0, 1e9, True))
     icr_eps: float = _param(1e-9, "regulariser of 1/theta_dot (eqs. 7, 8)", symbol="delta_1",
-                            low=1e-15, high=1.0)
+                            valid=ValidRange(1e-15, 1.0))
     parallel_threshold: float = _param(
         0.005, "axle lines closer than this are parallel (eq. 9, planar)", unit="rad",
-        symbol="beta_th", low=0.0, high=0.5 * math.pi, low_open=True)
+        symbol="beta_th", valid=ValidRange(0.0, 0.5 * math.pi, True))
     singular_zone_radius: float = _param(0.015, "singular zone around each hip (eq. 11)",
-                                         unit="m", symbol="R_zone", low=0.0, high=1e3,
-                                         low_open=True)
+                                         unit="m", symbol="R_zone", valid=ValidRange(0.0, 1e3, True))
     odometry_damping: float = _param(1e-3, "damping of F_(d)^+ (eq. 6)", symbol="delta",
-                                     low=1e-12, high=1e3)
+                                     valid=ValidRange(1e-12, 1e3))
     projection_damping: float = _param(1e-3, "damping of G_(d)^+ (eq. 16)", symbol="delta",
-                                       low=1e-12, high=1e3)
+                                       valid=ValidRange(1e-12, 1e3))
     side_switch_radius: float = _param(0.1, "hips nearer than this to ICR_curr try both wedges",
-                                       unit="m", low=0.0, high=1e6)
+                                       unit="m", valid=ValidRange(0.0, 1e6))
     icr_saturation: str = _param("component", "eq. (7)/(8) saturation (planar ICR only)",
                                  choices=("component", "norm"))
     # Commands and measurements (inf disables a check).
     command_timeout: float = _param(0.5, "hold a command this long when step() gets none, then stop",
-                                    unit="s", low=0.0, high=_INF, low_open=True, inf_ok=True)
+                                    unit="s", valid=ValidRange(0.0, _INF, True, True))
     linear_speed_max: float = _param(_INF, "commands above are scaled down, ICR kept", unit="m/s",
-                                     low=0.0, high=_INF, low_open=True, inf_ok=True)
+                                     valid=ValidRange(0.0, _INF, True, True))
     angular_speed_max: float = _param(_INF, "commands above are scaled down, ICR kept",
-                                      unit="rad/s", low=0.0, high=_INF, low_open=True,
-                                      inf_ok=True)
+                                      unit="rad/s", valid=ValidRange(0.0, _INF, True, True))
     measurement_tolerance: float = _param(
         0.3, "|beta_hat - beta_ref(k-1)| (mod 2 pi) above: measurement fault", unit="rad",
-        low=0.0, high=_INF, low_open=True, inf_ok=True)
+        valid=ValidRange(0.0, _INF, True, True))
     encoder_freeze_angle: float = _param(
-        0.05, "commanded travel with an unchanged reading: frozen encoder", unit="rad", low=0.0,
-        high=_INF, low_open=True, inf_ok=True)
+        0.05, "commanded travel with an unchanged reading: frozen encoder", unit="rad",
+        valid=ValidRange(0.0, _INF, True, True))
     measurement_timeout: float = _param(0.5, "a measurement fault lasting longer stops the base",
-                                        unit="s", low=0.0, high=_INF, low_open=True, inf_ok=True)
+                                        unit="s", valid=ValidRange(0.0, _INF, True, True))
     # Beyond the paper: all off in ControllerParams(), on in robust().
     anchor: str = _param("measured", "angles eqs. (9), (12), (13) start from: the measurement "
                          "(paper) or the controller's own reference", choices=("measured", "reference"))
     reference_sync_time: float = _param(
         _INF, "anchor reference: time constant pulling it toward the measurement", unit="s",
-        low=0.0, high=_INF, low_open=True, inf_ok=True)
+        valid=ValidRange(0.0, _INF, True, True))
     twist_feedforward: bool = _param(False, "add t_s xi_ddot* to eq. (15)")
     translation: str = _param(
         "saturated", "planar ICR, a pure translation: 'saturated' (paper: the ICR at R_inf, an "
@@ -145,11 +141,10 @@ class ControllerParams:
         "(swmr.projective: no R_inf, a translation at infinity)", choices=("planar", "projective"))
     twist_correction_max: float = _param(
         _INF, "eq. (15) may drive the twist beyond xi_dot* by at most this share of the "
-        "command's speed max(|v*|, L |theta_dot*|)", low=0.0, high=_INF, low_open=True,
-        inf_ok=True)
+        "command's speed max(|v*|, L |theta_dot*|)", valid=ValidRange(0.0, _INF, True, True))
     stall_time: float = _param(
         _INF, "the correction held at that bound this long raises TWIST_STALLED", unit="s",
-        low=0.0, high=_INF, low_open=True, inf_ok=True)
+        valid=ValidRange(0.0, _INF, True, True))
     # The limits beyond eq. (12), as components (swmr.core.limits.Limit), in the order their
     # steer intervals are intersected.
     limits: tuple[Limit, ...] = field(
@@ -162,8 +157,8 @@ class ControllerParams:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         for name, (lo, hi, unit, lo_open, inf_ok) in PARAM_RANGES.items():
-            value = in_range(_OWNER, name, getattr(self, name), lo, hi, unit,
-                             lo_open=lo_open, inf_ok=inf_ok)
+            value = in_range(_OWNER, name, getattr(self, name),
+                             ValidRange(lo, hi, lo_open, inf_ok), unit)
             set_(self, name, value)
         if self.parallel_threshold >= 0.5 * math.pi:
             raise ConfigError(

@@ -28,12 +28,13 @@ function here name for name (``cpp/src/projective.cpp``).
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Sequence
+from collections.abc import Callable, Collection, Sequence
 from typing import NamedTuple
 
 from .braking import approach_rate
 from .geometry import sign
 from .qp import HalfPlane
+from .types import SteerJoint
 
 Sphere = tuple[float, float, float]  # a unit vector: one of the two antipodal representatives
 Point = tuple[float, float]
@@ -313,15 +314,22 @@ def grip_arc_rate(
     |v_i beta_dot_i|, so with beta_dot_i = k_i x arc rate (:func:`steer_sensitivity`) the
     bound is ``accel_max`` / max_i |v_i k_i| (inf for wheels at rest; 0 with a moving wheel's
     hip on the ICR)."""
-    return _moving_wheels_bound(hips, s, tangent, drive_rates, wheel_radius, accel_max, length,
+    return _moving_wheels_bound(hips, (s, tangent, length), drive_rates, wheel_radius, accel_max,
                                 steer_sensitivity)
 
 
-def _moving_wheels_bound(hips, s, tangent, drive_rates, scale, accel_max, length,
-                         sensitivity) -> float:
+def _moving_wheels_bound(
+    hips: Sequence[Point],
+    along: tuple[Sphere, Sphere, float],
+    drive_rates: Sequence[float],
+    scale: float,
+    accel_max: float,
+    sensitivity: Callable[[Point, Sphere, Sphere, float], float],
+) -> float:
     """``accel_max`` / max_i |v_i k_i| over the moving wheels, v_i = ``scale`` phi_dot_i and
-    k_i = ``sensitivity`` (inf for wheels at rest): the arc-rate bounds of the grip and the
-    drives."""
+    k_i = ``sensitivity`` (inf for wheels at rest) as the ICR moves ``along`` = (s, tangent,
+    L): the arc-rate bounds of the grip and the drives."""
+    s, tangent, length = along
     m = 0.0
     for h, p in zip(hips, drive_rates):
         v = scale * p
@@ -377,7 +385,7 @@ def drive_arc_rate(
     by phi_dot_i k_i x arc rate (:func:`speed_sensitivity`), so the bound is ``accel_max`` /
     max_i |phi_dot_i k_i| (inf for wheels at rest; 0 with a moving wheel's hip on the ICR).
     The speed change (eq. 15) comes on top: the drive limits scale it uniformly."""
-    return _moving_wheels_bound(hips, s, tangent, drive_rates, 1.0, accel_max, length,
+    return _moving_wheels_bound(hips, (s, tangent, length), drive_rates, 1.0, accel_max,
                                 speed_sensitivity)
 
 
@@ -386,20 +394,31 @@ def drive_arc_rate(
 ARC_PLAN = 0.15
 
 
+class ArcPlan(NamedTuple):
+    """How :func:`arc_rate` plans the ICR's approach: eq. (10)'s gain lambda [1/s], the sphere
+    radius L [m], and the wheels left out (near ICR_curr, they may switch side)."""
+
+    gain: float
+    length: float
+    exclude: Collection[int] = ()
+
+
+class ArcSpeed(NamedTuple):
+    """The ICR's speed along the great circle [rad/s] (:func:`arc_rate`) and its bound for
+    braking (:func:`braking_arc_rate`, the grip and the drives; inf: none)."""
+
+    planned: float
+    braking: float = math.inf
+
+
 def arc_rate(
     hips: Sequence[Point],
     s: Sphere,
     tangent: Sphere,
     arc: float,
     steer_rates: Sequence[float],
-    *,
-    rate_max: float,
-    accel_max: float,
-    jerk_max: float,
-    gain: float,
-    dt: float,
-    length: float,
-    exclude: Collection[int] = (),
+    joint: SteerJoint,
+    plan: ArcPlan,
 ) -> float:
     """The ICR's speed along the great circle toward ICR* [rad/s]: eq. (10)'s lambda x arc,
     made braking-aware (beyond the paper).
@@ -414,6 +433,8 @@ def arc_rate(
     :func:`swmr.braking.approach_rate` from it, at most lambda x arc: the wheels brake as one
     ICR motion instead of overshooting and chattering around ICR* (the one-step QP of
     section III-C cannot brake ahead; with a jerk limit its wedges are 2 J t_s^3 wide)."""
+    rate_max, accel_max, jerk_max, dt = joint
+    gain, length, exclude = plan
     ks = [0.0 if i in exclude else steer_sensitivity(h, s, tangent, length)
           for i, h in enumerate(hips)]
     kmax = max([abs(k) for k in ks])
@@ -434,19 +455,19 @@ def icr_velocity_step(
     icr_current: Sphere,
     icr_desired: Sphere,
     icr_rate_desired: Sphere,
-    arc_rate: float,
+    speed: ArcSpeed,
     dt: float,
     rate_max: float,
     length: float,
-    braking_rate: float = math.inf,
 ) -> Sphere:
     """ICR_ref of the ICR velocity controller on the sphere (eq. 10, integrated from ICR_curr).
 
     The tangent velocity at ICR_curr is ICR_dot* (transported by projection, with the sign of
-    the representative of ICR* used) + ``arc_rate`` (:func:`arc_rate`: lambda x the arc,
+    the representative of ICR* used) + ``speed.planned`` (:func:`arc_rate`: lambda x the arc,
     braking-aware) toward ICR*'s nearer representative; its length is bounded by
-    V_dot_max / L (``rate_max`` [m/s] on the sphere of radius L), by ``braking_rate``
+    V_dot_max / L (``rate_max`` [m/s] on the sphere of radius L), by ``speed.braking``
     (:func:`braking_arc_rate`) and by :data:`ARC_STEP_MAX` per period; ICR_ref is the point that far along the great circle."""
+    arc_rate, braking_rate = speed
     c = icr_current
     tangent, _ = arc_toward(c, icr_desired)
     fs = -1.0 if flips_toward(c, icr_desired) else 1.0

@@ -61,7 +61,7 @@ def project_onto_polygon(
     for r, i in violated:
         ax, ay, bi = halfplanes[i]
         qx, qy = px - r * ax, py - r * ay  # the foot point; the line is q + t (-ay, ax)
-        if killers and _empties(halfplanes, killers, i, ax, ay, qx, qy, tol):
+        if killers and _empties(halfplanes, killers, i, (ax, ay), (qx, qy), tol):
             continue  # the full clip below would find the segment empty too, at these lines
         # Clip the line by every other half-plane: t in [t_lo, t_hi] (with tol, as _feasible;
         # an interval empty by less than 1e-12 m is kept and decided by _feasible below).
@@ -120,15 +120,14 @@ def _empties(
     halfplanes: Sequence[HalfPlane],
     lines: Sequence[int],
     i: int,
-    ax: float,
-    ay: float,
-    qx: float,
-    qy: float,
+    a: Point,
+    q: Point,
     tol: float,
 ) -> bool:
     """Whether ``lines`` alone clip line i (through q, normal a) to nothing, with the same
     arithmetic as the clipping loop of :func:`project_onto_polygon` (so exactly when that loop
     would stop there). Empty polygons come in runs of violated lines cut by the same pair."""
+    (ax, ay), (qx, qy) = a, q
     t_lo, t_hi = -math.inf, math.inf
     for j in lines:
         if j == i:

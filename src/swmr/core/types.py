@@ -10,11 +10,22 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from .errors import ConfigError
 
 Vec3 = tuple[float, float, float]
 Point = tuple[float, float]
+
+
+class SteerJoint(NamedTuple):
+    """A steer joint's limits at the control period: v_max [rad/s], a_max [rad/s^2], the jerk
+    J [rad/s^3] (inf: none) and t_s [s]."""
+
+    rate_max: float
+    accel_max: float
+    jerk_max: float
+    dt: float
 
 
 class Status(enum.Flag):

@@ -54,15 +54,24 @@ def wedge_halfplanes(
     )
 
 
+class Wedges(NamedTuple):
+    """Section III-C's wedges: each wheel's hip [m], the angle its interval starts from [rad],
+    its steer-rate interval [rate_lo, rate_hi] [rad/s] (eq. 12, narrowed by the limits) and its
+    side of ICR_curr; the wheels that may switch side, the one the QP drops first (nearest
+    ICR_curr) and the ones left out (``skip``: unwinding at a stop)."""
+
+    hips: Sequence[Point]
+    anchor: Sequence[float]
+    rate_lo: Sequence[float]
+    rate_hi: Sequence[float]
+    sides: Sequence[float]
+    switchable: Sequence[int]
+    drop: int
+    skip: Collection[int] = ()
+
+
 def reachable_rates(
-    icr: Point,
-    hips: Sequence[Point],
-    anchor: Sequence[float],
-    rate_lo: Sequence[float],
-    rate_hi: Sequence[float],
-    sides: Sequence[float],
-    switchable: Collection[int],
-    inv_dt: float,
+    icr: Point, w: Wedges, inv_dt: float
 ) -> tuple[list[float], tuple[float, ...]] | None:
     """The steer rates of eqs. (13), (14) toward ``icr`` if it lies in every wheel's wedge,
     with the sides used; None otherwise (then the QP decides).
@@ -75,6 +84,7 @@ def reachable_rates(
     """
     if not math.isfinite(icr[0] + icr[1]):
         return None  # never raise in round(); the QP path handles the rest
+    hips, anchor, rate_lo, rate_hi, sides, switchable = w[:6]
     rates = []
     used = None
     for i in range(len(hips)):
@@ -138,20 +148,18 @@ def best_over_sides(
 
 def qp_ladder(
     icr_ref: Point,
-    num_wheels: int,
+    w: Wedges,
     wedge: Callable[[int, float], Sequence[HalfPlane]],
-    sides: Sequence[float],
-    switchable: Sequence[int],
-    drop: int,
-    skip: Collection[int] = (),
     relax_first: float = 0.0,
 ) -> tuple[Point, tuple[float, ...], Status, float]:
-    """Steps 2-4 of :func:`next_icr` over the wedges ``wedge(i, side)``: (ICR_next, the sides
-    used, the QP level, the relaxation [plane units] of a ``RELAXED`` level, else 0). The
-    points are in whatever plane the wedges are (the base plane, or the gnomonic chart of
-    :mod:`swmr.projective`). With ``relax_first`` > 0 and no wheel skipped, an empty QP is
+    """Steps 2-4 of :func:`next_icr` over the wedges ``wedge(i, side)`` of the wheels of ``w``
+    (its sides, switchable, dropped and skipped wheels): (ICR_next, the sides used, the QP
+    level, the relaxation [plane units] of a ``RELAXED`` level, else 0). The points are in
+    whatever plane the wedges are (the base plane, or the gnomonic chart of
+    :mod:`swmr.core.projective`). With ``relax_first`` > 0 and no wheel skipped, an empty QP is
     first relaxed uniformly (step 4); a relaxation up to ``relax_first`` is taken instead of
     dropping a wheel (step 3)."""
+    num_wheels, sides, switchable, drop, skip = len(w.hips), w.sides, w.switchable, w.drop, w.skip
     p, used = best_over_sides(icr_ref, num_wheels, wedge, sides, switchable, skip)
     if p is not None:
         unconstrained = p[0] == icr_ref[0] and p[1] == icr_ref[1]
@@ -187,18 +195,7 @@ class NextIcr(NamedTuple):
     relaxation: float = 0.0  # how far a RELAXED level relaxed the wedges [plane units]
 
 
-def next_icr(
-    icr_ref: Point,
-    hips: Sequence[Point],
-    anchor: Sequence[float],
-    rate_lo: Sequence[float],
-    rate_hi: Sequence[float],
-    sides: Sequence[float],
-    switchable: Sequence[int],
-    drop: int,
-    dt: float,
-    skip: Collection[int] = (),
-) -> NextIcr:
+def next_icr(icr_ref: Point, w: Wedges, dt: float) -> NextIcr:
     """ICR_next: the QP of section III-C with its fallback ladder; never fails.
 
     1. ICR_ref inside every wedge (checked through the rates of eqs. 13-14, no QP built):
@@ -210,10 +207,9 @@ def next_icr(
 
     The wedges are those of the steer-rate intervals [rate_lo, rate_hi] from ``anchor``.
     """
-    if not skip:
-        reach = reachable_rates(
-            icr_ref, hips, anchor, rate_lo, rate_hi, sides, switchable, 1.0 / dt
-        )
+    hips, anchor, rate_lo, rate_hi = w[:4]
+    if not w.skip:
+        reach = reachable_rates(icr_ref, w, 1.0 / dt)
         if reach is not None:
             return NextIcr(icr_ref, reach[1], Status.UNCONSTRAINED, reach[0])
     beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
@@ -222,29 +218,18 @@ def next_icr(
     def wedge(i: int, side: float) -> tuple[HalfPlane, HalfPlane]:
         return wedge_halfplanes(hips[i], beta_lo[i], beta_hi[i], side)
 
-    p, used, level, relaxation = qp_ladder(icr_ref, len(hips), wedge, sides, switchable, drop,
-                                           skip)
+    p, used, level, relaxation = qp_ladder(icr_ref, w, wedge)
     return NextIcr(p, used, level, None, relaxation)
 
 
 def next_icr_projective(
-    icr_ref: Sphere,
-    chart: Chart,
-    hips: Sequence[Point],
-    anchor: Sequence[float],
-    rate_lo: Sequence[float],
-    rate_hi: Sequence[float],
-    sides: Sequence[float],
-    switchable: Sequence[int],
-    drop: int,
-    dt: float,
-    length: float,
-    skip: Collection[int] = (),
+    icr_ref: Sphere, chart: Chart, w: Wedges, dt: float, length: float
 ) -> NextIcr:
     """ICR_next on the projective plane (``icr_space="projective"``): the ladder of
     :func:`next_icr` (steps 2-4) in the gnomonic ``chart`` centred at ICR_curr, over the
     wedges of :func:`swmr.projective.wedge_halfplanes`; ``icr_ref`` and the returned ICR are
-    sphere points, ``sides`` the sigma_i of :func:`swmr.projective.side_of_axle`."""
+    sphere points, ``w.sides`` the sigma_i of :func:`swmr.core.projective.side_of_axle`."""
+    hips, anchor, rate_lo, rate_hi = w[:4]
     beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
     beta_hi = [a + dt * r for a, r in zip(anchor, rate_hi)]
 
@@ -252,7 +237,6 @@ def next_icr_projective(
         return projective.wedge_halfplanes(chart, hips[i], beta_lo[i], beta_hi[i], side, length)
 
     ref = projective.chart_coords(chart, icr_ref)
-    p, used, level, relaxation = qp_ladder(ref, len(hips), wedge, sides, switchable, drop, skip,
-                                           relax_first=RELAXATION_ACCEPT)
+    p, used, level, relaxation = qp_ladder(ref, w, wedge, relax_first=RELAXATION_ACCEPT)
     icr = icr_ref if level is Status.UNCONSTRAINED else projective.chart_point(chart, p)
     return NextIcr(icr, used, level, None, relaxation)  # type: ignore[arg-type]
