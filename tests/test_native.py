@@ -318,7 +318,8 @@ def test_kinematics_leaves():
         t["damped_least_squares"].check(kinematics.damped_least_squares, ck.damped_least_squares,
                                         rows, rhs, damping)
         spd = [rng.uniform(0, 2) for _ in range(6)] + [rnd_float(rng) for _ in range(3)]
-        t["_solve_spd3"].check(kinematics._solve_spd3, ck._solve_spd3, *spd, damping**2)
+        t["_solve_spd3"].check(kinematics._solve_spd3, ck._solve_spd3, tuple(spd[:6]),
+                               tuple(spd[6:]), damping**2)
         t["project_to_null_space"].check(kinematics.project_to_null_space,
                                          ck.project_to_null_space, rows, twist, damping)
         t["drive_rates"].check(
@@ -540,8 +541,8 @@ def test_qp_leaves():
         lines = [rng.randrange(-1, m) for _ in range(rng.randint(1, 2))]
         ax, ay, b = hps[i]
         r = ax * p[0] + ay * p[1] - b
-        t["_empties"].check(qp._empties, cq._empties, hps, lines, i, ax, ay, p[0] - r * ax,
-                            p[1] - r * ay, tol)
+        t["_empties"].check(qp._empties, cq._empties, hps, lines, i, (ax, ay),
+                            (p[0] - r * ax, p[1] - r * ay), tol)
         if m >= 2:
             j = rng.randrange(m)
             if j != i:

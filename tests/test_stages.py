@@ -17,7 +17,8 @@ ZERO = (0.0, 0.0, 0.0)
 
 # ----- guards ---------------------------------------------------------------------------
 def _command(twist, acc=ZERO, last=ZERO, age=0.0, timeout=0.5, vmax=math.inf, wmax=math.inf):
-    state = swmr.ControllerState((0.0,) * 4, (0.0,) * 4, last_command=last, command_age=age)
+    state = swmr.ControllerState(steer_angles=(0.0,) * 4, steer_rates=(0.0,) * 4, last_command=last,
+                                 command_age=age)
     params = swmr.ControllerParams(dt=0.025, command_timeout=timeout, linear_speed_max=vmax,
                                    angular_speed_max=wmax)
     return guards.check_command(twist, acc, state, params)
@@ -52,7 +53,8 @@ def test_check_command_saturation_scales_uniformly():
 
 
 def _meas(js, ref=(0.0,) * 4, rates=(0.0,) * 4, raw=(), unseen=(), tol=0.3, freeze=0.05):
-    state = swmr.ControllerState(ref, rates, raw_steer_angles=raw, unseen_travel=unseen)
+    state = swmr.ControllerState(steer_angles=ref, steer_rates=rates, raw_steer_angles=raw,
+                                 unseen_travel=unseen)
     params = swmr.ControllerParams(measurement_tolerance=tol, encoder_freeze_angle=freeze, dt=0.025)
     return guards.check_measurement(js, state, params)
 

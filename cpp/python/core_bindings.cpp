@@ -118,9 +118,10 @@ NB_MODULE(_core_testing, m) {
            const std::vector<Vec3> r = rows3(rows);
            return tup3(swmr::kinematics::damped_least_squares(cs(r), cs(rhs), damping));
          });
-  ki.def("_solve_spd3", [](double a00, double a01, double a02, double a11, double a12,
-                           double a22, double b0, double b1, double b2, double reg) {
-    return tup3(swmr::kinematics::_solve_spd3(a00, a01, a02, a11, a12, a22, b0, b1, b2, reg));
+  ki.def("_solve_spd3", [](const std::vector<double>& a, const Triple& b, double reg) {
+    if (a.size() != 6) throw nb::value_error("_solve_spd3: a holds the 6 upper-triangle entries");
+    return tup3(swmr::kinematics::_solve_spd3(a[0], a[1], a[2], a[3], a[4], a[5], std::get<0>(b),
+                                              std::get<1>(b), std::get<2>(b), reg));
   });
   ki.def("project_to_null_space",
          [](const std::vector<Triple>& rows, const Triple& twist, double damping) {
@@ -183,7 +184,8 @@ NB_MODULE(_core_testing, m) {
                                               {scratch.data(), scratch.size()}));
   }, "point"_a, "halfplanes"_a, "tol"_a = swmr::qp::FEASIBILITY_TOL);
   q.def("_empties", [](const std::vector<Triple>& hps, const std::vector<int>& lines, int i,
-                       double ax, double ay, double qx, double qy, double tol) {
+                       const Pair& a, const Pair& q, double tol) {
+    const double ax = std::get<0>(a), ay = std::get<1>(a), qx = std::get<0>(q), qy = std::get<1>(q);
     const std::vector<HalfPlane> h = halfplanes(hps);
     return swmr::qp::_empties(cs(h), lines.data(), static_cast<int>(lines.size()), i, ax, ay,
                               qx, qy, tol);
@@ -277,9 +279,9 @@ NB_MODULE(_core_testing, m) {
                         jerk_max, gain, dt, length, cs(exclude));
   }, "hips"_a, "s"_a, "tangent"_a, "arc"_a, "steer_rates"_a, "joint"_a, "plan"_a);
   pr.def("icr_velocity_step", [](const Triple& c, const Triple& want, const Triple& rate,
-                                 const std::pair<double, double>& speed, double dt,
+                                 const Pair& speed, double dt,
                                  double rate_max, double length) {
-    const double arc_rate = speed.first, braking_rate = speed.second;
+    const double arc_rate = std::get<0>(speed), braking_rate = std::get<1>(speed);
     return stup(pj::icr_velocity_step(sp(c), sp(want), sp(rate), arc_rate, dt, rate_max, length,
                                       braking_rate));
   }, "icr_current"_a, "icr_desired"_a, "icr_rate_desired"_a, "speed"_a, "dt"_a, "rate_max"_a,
