@@ -2,6 +2,7 @@
 call, side by side in one run.
 
     python benchmarks/frc_speed.py [--periods 1000] [--repeat 15] [--json out.json]
+    python benchmarks/frc_speed.py --callgrind [--periods 1000] [--json out.json]
 
 The inputs are what a TimedRobot drivetrain gives both each period: a ChassisSpeeds from a
 driver-like 20 ms script (full-stick steps, a noisy stick, small heading corrections, sticks
@@ -20,6 +21,13 @@ were disturbed by the machine), and the mean over the periods is the cost per ca
 both, the ratio (target: swmr <= 1.0 x wpimath); then the same with each side alone in its
 own loop (its code stays in the CPU's caches: the more favourable case for the larger code
 path, swmr's), and for reference the compiled control step alone and the Python backend.
+
+``--callgrind`` counts instructions instead (valgrind's callgrind, independent of the
+machine's load): the script runs itself under valgrind, each side alone over the periods
+(collected only inside ``sys.call_tracing``, one profile per side), less the same loop without
+the calls; the ratio is swmr / wpimath in instructions per call. Beside it, where swmr's
+instructions go: the clock, the compiled control step alone (``time_steps``, with its timer),
+and the wpistruct calls that read the measured states and make the returned ones.
 """
 
 from __future__ import annotations
@@ -31,7 +39,9 @@ import os
 import platform
 import random
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import swmr
@@ -146,6 +156,82 @@ def time_python_backend(pairs) -> float:
     return (time.perf_counter() - t0) / (len(pairs) - 1)
 
 
+def callgrind_child(pairs) -> None:
+    """Under valgrind (see callgrind()): each measured loop in its own sys.call_tracing call,
+    whose instructions callgrind collects and dumps as one profile; their names on stdout."""
+    import wpiutil.wpistruct as ws
+
+    ctrl = controller()
+    ctrl.calculate(*pairs[0])
+    calc = ctrl.calculate
+    kin = SwerveDrive4Kinematics(*LOCATIONS)
+    to_states, desat = kin.toSwerveModuleStates, SwerveDrive4Kinematics.desaturateWheelSpeeds
+    clock, core = ctrl.clock, ctrl._core
+    steps = [((s.vx, s.vy, s.omega), (0.0, 0.0, 0.0)) for s, _ in pairs[1:]]
+    struct = type("SwerveModuleStateStruct", (), {"WPIStruct": SwerveModuleState.WPIStruct})
+    packed = [ws.packArray(m) for _, m in pairs[1:]]
+    pack_array, unpack_array = ws.packArray, ws.unpackArray
+    rest = pairs[1:]
+
+    def empty():
+        for speeds, measured in rest:
+            pass
+
+    def ours():
+        for speeds, measured in rest:
+            calc(speeds, measured)
+
+    def theirs(desaturate=False):
+        for speeds, measured in rest:
+            states = to_states(speeds)
+            if desaturate:
+                states = desat(states, MAX_SPEED)
+            for s, m in zip(states, measured):
+                s.optimize(m.angle)
+
+    def clock_only():
+        for speeds, measured in rest:
+            clock()
+
+    def pack_only():
+        for speeds, measured in rest:
+            pack_array(measured)
+
+    def unpack_only():
+        for b in packed:
+            unpack_array(struct, b)
+
+    loops = {"empty": empty, "swmr": ours, "wpimath": theirs, "wpimath_desaturate": lambda: theirs(True),
+             "clock": clock_only, "packArray": pack_only, "unpackArray": unpack_only}
+    if core is not None:
+        loops["step"] = lambda: core.time_steps(steps)
+    print("CALLGRIND", ",".join(loops), flush=True)
+    for f in loops.values():
+        sys.call_tracing(f, ())
+
+
+def callgrind(periods: int) -> tuple[dict[str, float], str]:
+    """Instructions per period of each of callgrind_child's loops (less the empty loop's, except
+    for the step, timed in C++), and the backend."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "callgrind.out")
+        cmd = ["valgrind", "--tool=callgrind", "--collect-atstart=no", "--toggle-collect=sys_call_tracing",
+               "--dump-after=sys_call_tracing", f"--callgrind-out-file={out}", sys.executable, __file__,
+               "--callgrind-child", "--periods", str(periods)]
+        run = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        lines = [line for line in run.stdout.splitlines() if line.startswith(("CALLGRIND ", "BACKEND "))]
+        if run.returncode != 0 or len(lines) != 2:
+            raise SystemExit(f"valgrind failed ({run.returncode}): {run.stderr[-2000:]}")
+        backend = lines[0].split()[1]
+        names = lines[1].split()[1].split(",")
+        totals = {}
+        for k, name in enumerate(names, start=1):
+            with open(f"{out}.{k}") as f:
+                totals[name] = next(int(line.split()[1]) for line in f if line.startswith("totals:"))
+    per = {name: t / (periods - 1) for name, t in totals.items()}
+    return {name: v if name == "step" else v - per["empty"] for name, v in per.items() if name != "empty"}, backend
+
+
 def machine() -> str:
     from measured import cpu_model  # benchmarks/measured.py, beside this script
 
@@ -158,10 +244,19 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=15, help="interleaved passes of each")
     ap.add_argument("--quick", action="store_true", help="200 periods, 3 passes (a smoke test)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--callgrind", action="store_true", help="count instructions with valgrind instead of timing")
+    ap.add_argument("--callgrind-child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     periods, repeat = (200, 3) if args.quick else (args.periods, args.repeat)
     if periods < 2 or repeat < 1:
         ap.error("--periods must be >= 2 and --repeat >= 1")
+    if args.callgrind_child:
+        pairs = recorded_inputs(driver_script(periods))
+        print("BACKEND", controller().backend, flush=True)
+        callgrind_child(pairs)
+        return 0
+    if args.callgrind:
+        return report_callgrind(periods, args.json)
     pairs = recorded_inputs(driver_script(periods))
     backend = controller().backend
     # Per period, the fastest of the passes (the others were preempted or disturbed), then the
@@ -213,6 +308,30 @@ def main(argv=None) -> int:
                        "backend": backend,
                        "python_backend_us": python_us, "core_step_us": step_us, "periods": periods,
                        "repeat": repeat, "machine": machine()}, f, indent=2)
+    return 0
+
+
+def report_callgrind(periods: int, json_path: str | None) -> int:
+    counts, backend = callgrind(periods)
+    ratio = counts["swmr"] / counts["wpimath"]
+    print(f"machine: {machine()}; swmr {swmr.__version__}; {time.strftime('%Y-%m-%d')}")
+    print(f"{periods - 1} periods, each side alone under callgrind; instructions per call (the loop's own "
+          "instructions subtracted):")
+    print(f"  swmr.frc calculate ({backend})                  {counts['swmr']:9.0f}")
+    print(f"  wpimath toSwerveModuleStates + optimize          {counts['wpimath']:9.0f}")
+    print(f"  wpimath ... + desaturateWheelSpeeds              {counts['wpimath_desaturate']:9.0f}")
+    print(f"ratio swmr / wpimath (toSwerveModuleStates + optimize): {ratio:.2f}; "
+          f"target <= 1.00: {'met' if ratio <= 1.0 else 'not met'}")
+    parts = [("the clock (params' time source)", "clock"), ("wpistruct.packArray(measured)", "packArray"),
+             ("wpistruct.unpackArray(4 states)", "unpackArray"), ("the compiled control step alone", "step")]
+    print("where swmr's go, each part alone (a call from Python: its call's own cost included):")
+    for label, key in parts:
+        if key in counts:
+            print(f"  {label:46s} {counts[key]:9.0f}")
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump({"instructions_per_call": counts, "ratio": ratio, "backend": backend, "periods": periods,
+                       "machine": machine()}, f, indent=2)
     return 0
 
 

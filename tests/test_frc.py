@@ -1,5 +1,6 @@
 """swmr.frc: the FRC front (wpimath types) and the RobotPy example robot."""
 
+import collections
 import math
 import pathlib
 import random
@@ -165,10 +166,10 @@ def test_programming_errors_raise_as_wpimath_does():
         ctrl.reset([Rotation2d()] * 3)
     with pytest.raises(swmr.ConfigError, match="must be finite"):
         ctrl.reset([Rotation2d(math.nan)] * 4)
-    # The type errors are swmr errors too (and ConfigErrors, as they were).
-    with pytest.raises(swmr.ConfigError):
+    # The type errors are swmr errors too, and type errors only (not ValueErrors).
+    with pytest.raises(swmr.SwmrError) as raised:
         ctrl.calculate(None, good)
-    assert issubclass(swmr.frc.InputTypeError, swmr.SwmrError)
+    assert type(raised.value) is swmr.frc.InputTypeError and not isinstance(raised.value, ValueError)
     with pytest.raises(swmr.ConfigError, match="module_locations"):
         swmr.frc.SwerveController([(0.3, 0.3)] * 4, steer_rate_max=1, steer_accel_max=1, wheel_radius=0.05)
     with pytest.raises(swmr.ConfigError, match="steer_rate_max"):
@@ -352,32 +353,35 @@ def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
 
 @pytest.mark.skipif(swmr.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
-def test_compiled_inputs_read_from_the_instances_equal_the_wpistruct_path():
-    """The compiled calculate reads ChassisSpeeds / SwerveModuleState straight from their
-    pybind11 instances (probed at construction: ``direct``); subclass instances take the
-    wpistruct serialisation instead. Both give the same results bit for bit."""
+def test_the_compiled_path_steps_every_period_after_the_first():
+    """With the compiled core, calculate is the compiled method, and it steps every period
+    itself: the Python path (the fallback) runs only for the first call (the re-sync), after a
+    gap, and for what the compiled path does not read (here a deque of states)."""
+    clock = Clock()
+    ctrl = _controller(clock=clock)
+    assert ctrl.backend == "native" and ctrl.calculate.__self__ is ctrl._core
+    python_calls = []
+    fallback = ctrl._core.fallback
 
-    class Speeds(ChassisSpeeds):
-        pass
+    def counted(*args):
+        python_calls.append(len(args))
+        return fallback(*args)
 
-    class State(SwerveModuleState):
-        pass
-
-    a, b = _controller(clock=Clock()), _controller(clock=Clock())
-    assert a.backend == "native" and a._core.direct
-    actual = [0.3, 1.0, -2.0, 7.0]
-    for speeds in _discontinuous_commands(5, 600):
-        sub = Speeds(speeds.vx, speeds.vy, speeds.omega)
-        ra = a.calculate(speeds, [SwerveModuleState(0.5, Rotation2d(x)) for x in actual])
-        rb = b.calculate(sub, [State(0.5, Rotation2d(x)) for x in actual])
-        assert [(s.speed, s.angle.radians()) for s in ra[0]] == [(s.speed, s.angle.radians()) for s in rb[0]]
-        assert ra[1] == rb[1] and a.state == b.state
-        actual = [x + 0.6 * math.remainder(s.angle.radians() - x, 2 * math.pi) for x, s in zip(actual, ra[0])]
-        a.clock.tick(DT)
-        b.clock.tick(DT)
+    ctrl._core.fallback = counted
+    measured = [SwerveModuleState(0.5, Rotation2d(a)) for a in (0.3, 1.0, -2.0, 7.0)]
+    for k, speeds in enumerate(_discontinuous_commands(5, 200)):
+        measured, rates = ctrl.calculate(speeds, measured, None if k % 2 else ChassisSpeeds())
+        assert [type(m) for m in measured] == [SwerveModuleState] * 4 and len(rates) == 4
+        clock.tick(DT)
+    assert python_calls == [3]  # the first call only (with its accel)
+    clock.tick(1.0)  # a gap: the next call re-synchronises in Python
+    ctrl.calculate(ChassisSpeeds(1.0, 0.0, 0.0), measured)
+    ctrl.calculate(ChassisSpeeds(1.0, 0.0, 0.0), collections.deque(measured))
+    assert python_calls == [3, 2, 2]
+    assert ctrl._core.steps == 202
 
 
-def test_telemetry_and_the_deprecated_controller_attribute():
+def test_telemetry():
     clock = Clock()
     ctrl = _controller(clock=clock)
     assert ctrl.last_output is None and ctrl.status == swmr.Status(0)
@@ -385,9 +389,7 @@ def test_telemetry_and_the_deprecated_controller_attribute():
     out = ctrl.last_output
     assert isinstance(out, swmr.StepOutput) and out.status == ctrl.status
     assert ctrl.state.steer_angles == out.steer_angles
-    with pytest.warns(DeprecationWarning, match="state"):
-        copy = ctrl.controller
-    assert copy.state == ctrl.state
+    assert not hasattr(ctrl, "controller")
     wpilib = pytest.importorskip("wpilib")
     assert swmr.frc._default_clock() == wpilib.Timer.getFPGATimestamp  # simulated time under robotpy sim/test
 

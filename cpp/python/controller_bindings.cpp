@@ -284,24 +284,27 @@ class PyController {
 
 
 // swmr._core.FrcController: swmr.frc.frc_step (src/swmr/frc.py) on wpimath's own objects, for
-// SwerveController.calculate. The ChassisSpeeds and the list of SwerveModuleState are read through
-// their WPILib struct serialisation (wpiutil.wpistruct.pack / packArray: one C++ call each, the
-// layout "double vx;double vy;double omega" and "double speed;Rotation2d angle" with Rotation2d
-// "double value", checked by swmr.frc before it builds this), and the returned states are made by
-// one unpackArray: attribute access on the wpimath objects costs more than the control step.
+// SwerveController.calculate, through their public interfaces only: the ChassisSpeeds by its
+// properties vx, vy, omega; the list of SwerveModuleState by its WPILib struct serialisation
+// (wpiutil.wpistruct.packArray: one call, the layout "double speed;Rotation2d angle" with
+// Rotation2d "double value", checked by swmr.frc before it builds this), and the returned states
+// are made by one unpackArray. Measured (callgrind, N = 4): three properties cost less than
+// wpistruct.pack, while state.speed + state.angle.radians() per module cost 3.7 x packArray and
+// the constructors SwerveModuleState(speed, Rotation2d(angle)) 2 x unpackArray.
 // Everything else is frc_step's arithmetic, in its order (the two are compared bit for bit in
 // tests/test_frc.py).
 class FrcController : public PyController {
  public:
   FrcController(nb::handle model, nb::handle params, nb::handle wpi, nb::handle clock, double gap)
       : PyController(model, params), clock_(nb::borrow(clock)), gap_(gap) {
-    pack_ = wpi.attr("pack");
     pack_array_ = wpi.attr("packArray");
     unpack_type_ = wpi.attr("unpack_type");
     unpack_array_ = wpi.attr("unpackArray");
     speeds_type_ = wpi.attr("ChassisSpeeds");
     module_type_ = wpi.attr("SwerveModuleState");
-    direct_ = probe_direct(wpi);
+    vx_ = nb::steal(PyUnicode_InternFromString("vx"));
+    vy_ = nb::steal(PyUnicode_InternFromString("vy"));
+    omega_ = nb::steal(PyUnicode_InternFromString("omega"));
     const swmr::RobotModel& m = ctrl_.model();
     hips_ = m.hip_positions;
     rw_ = m.wheel_radius;
@@ -342,35 +345,20 @@ class FrcController : public PyController {
     Vec3 acc{0.0, 0.0, 0.0};
     if (!accel.is_none()) {
       if (!accel_ok_ || !PyObject_TypeCheck(accel.ptr(), st)) return nb::none();
-      const double* a = direct_ && Py_TYPE(accel.ptr()) == st ? wrapped(accel.ptr(), speeds_simple_) : nullptr;
-      if (a != nullptr) {
-        acc = Vec3{a[0], a[1], a[2]};
-      } else {
-        read_doubles(pack_(accel), 3, acc.data());
-      }
+      read_speeds(accel, acc);
     }
     PyObject* seq = measured.ptr();
-    PyObject** items;
-    Py_ssize_t len;
-    if (PyList_Check(seq)) {
-      items = reinterpret_cast<PyListObject*>(seq)->ob_item;
-      len = PyList_GET_SIZE(seq);
-    } else if (PyTuple_Check(seq)) {
-      items = &PyTuple_GET_ITEM(seq, 0);
-      len = PyTuple_GET_SIZE(seq);
-    } else {
-      return nb::none();
-    }
+    if (!PyList_Check(seq) && !PyTuple_Check(seq)) return nb::none();
+    PyObject** items = PySequence_Fast_ITEMS(seq);
+    const Py_ssize_t len = PySequence_Fast_GET_SIZE(seq);
     if (len != static_cast<Py_ssize_t>(n_)) return nb::none();
     PyTypeObject* mt = reinterpret_cast<PyTypeObject*>(module_type_.ptr());
     for (Py_ssize_t i = 0; i < len; ++i) {
       if (!PyObject_TypeCheck(items[i], mt)) return nb::none();
     }
     Vec3 cmd;
-    if (!read_direct(speeds.ptr(), items, cmd)) {
-      read_doubles(pack_(speeds), 3, cmd.data());  // one call, cheaper than three properties
-      read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
-    }
+    read_speeds(speeds, cmd);
+    read_doubles(pack_array_(measured), 2 * n_, out_.data());  // (speed, angle) per module
     step(cmd, acc);
     nb::object bytes = nb::steal(PyBytes_FromStringAndSize(reinterpret_cast<const char*>(out_.data()),
                                                            static_cast<Py_ssize_t>(2 * n_ * sizeof(double))));
@@ -402,67 +390,17 @@ class FrcController : public PyController {
   }
 
  private:
-  // The C++ value a pybind11 instance wraps. pybind11's `instance` (stable across its 2.x
-  // releases): PyObject_HEAD, then either the value pointer itself (simple layout) or a pointer
-  // to the values-and-holders array whose first entry is it (robotpy's types: their holder does
-  // not fit the simple slot), then the weak-reference list and the flag byte (bit 1: simple
-  // layout). Only used for exactly the two types, after probe_direct() read a fresh instance of
-  // each right; any doubt and the wpistruct path reads them.
-  static const double* wrapped(PyObject* o, bool simple) noexcept {
-    void* first;
-    std::memcpy(&first, reinterpret_cast<const char*>(o) + sizeof(PyObject), sizeof first);
-    if (simple || first == nullptr) return static_cast<const double*>(first);
-    void* value;
-    std::memcpy(&value, first, sizeof value);
-    return static_cast<const double*>(value);
-  }
-
-  // The layout of type tp's pybind11 instances (true: simple) if they have pybind11's instance
-  // size on this ABI (head, a value-and-holder slot of 3 pointers, weakrefs, flags).
-  static std::optional<bool> instance_layout(PyObject* o) noexcept {
-    constexpr Py_ssize_t flags_at = sizeof(PyObject) + 4 * sizeof(void*);
-    if (Py_TYPE(o)->tp_basicsize != flags_at + static_cast<Py_ssize_t>(sizeof(void*))) return std::nullopt;
-    const unsigned char flags = *(reinterpret_cast<const unsigned char*>(o) + flags_at);
-    return (flags & 2u) != 0;
-  }
-
-  // Whether frc::ChassisSpeeds {vx, vy, omega} and frc::SwerveModuleState {speed, Rotation2d
-  // {value, cos, sin}} can be read straight from their pybind11 instances (the fields the
-  // wpistruct schemas describe): probed on known values; otherwise the wpistruct path reads them.
-  bool probe_direct(nb::handle wpi) {
-    try {
-      nb::object cs = wpi.attr("ChassisSpeeds")(1.25, -2.5, 0.375);
-      nb::object ms = wpi.attr("SwerveModuleState")(0.625, wpi.attr("Rotation2d")(-0.125));
-      const std::optional<bool> lc = instance_layout(cs.ptr()), lm = instance_layout(ms.ptr());
-      if (!lc || !lm) return false;
-      speeds_simple_ = *lc;
-      module_simple_ = *lm;
-      const double* c = wrapped(cs.ptr(), speeds_simple_);
-      const double* m = wrapped(ms.ptr(), module_simple_);
-      return c != nullptr && m != nullptr && c[0] == 1.25 && c[1] == -2.5 && c[2] == 0.375 &&
-             m[0] == 0.625 && m[1] == -0.125;
-    } catch (...) {
-      return false;
+  // (vx, vy, omega) of a ChassisSpeeds, by its properties (what swmr.frc reads; three property
+  // reads cost less than one wpistruct.pack call).
+  void read_speeds(nb::handle speeds, Vec3& out) {
+    PyObject* const names[3] = {vx_.ptr(), vy_.ptr(), omega_.ptr()};
+    for (int k = 0; k < 3; ++k) {
+      PyObject* v = PyObject_GetAttr(speeds.ptr(), names[k]);
+      if (v == nullptr) throw nb::python_error();
+      out[k] = PyFloat_AsDouble(v);
+      Py_DECREF(v);
+      if (out[k] == -1.0 && PyErr_Occurred()) throw nb::python_error();
     }
-  }
-
-  // cmd and out_ = (speed, angle) per module read from the instances themselves (exactly the
-  // probed types, non-null values); false: use the wpistruct path.
-  bool read_direct(PyObject* speeds, PyObject** items, Vec3& cmd) noexcept {
-    if (!direct_ || Py_TYPE(speeds) != reinterpret_cast<PyTypeObject*>(speeds_type_.ptr())) return false;
-    const PyTypeObject* mt = reinterpret_cast<PyTypeObject*>(module_type_.ptr());
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (Py_TYPE(items[i]) != mt || wrapped(items[i], module_simple_) == nullptr) return false;
-    }
-    const double* c = wrapped(speeds, speeds_simple_);
-    if (c == nullptr) return false;
-    cmd = Vec3{c[0], c[1], c[2]};
-    for (std::size_t i = 0; i < n_; ++i) {
-      const double* m = wrapped(items[i], module_simple_);
-      out_[2 * i] = m[0];
-      out_[2 * i + 1] = m[1];
-    }
-    return true;
   }
 
   static void read_doubles(const nb::object& b, std::size_t n, double* out) {
@@ -631,8 +569,6 @@ class FrcController : public PyController {
   bool at_rest_ = true;
   double last_call_ = std::nan("");  // clock() at the last period [s] (nan: none yet)
   long long steps_ = 0;              // periods stepped
-  bool direct_ = false;  // probe_direct(): inputs read from the instances, not through wpistruct
-  bool speeds_simple_ = false, module_simple_ = false;  // their pybind11 instance layouts
   nb::object clock_;                 // the time source [s] (visited by the GC: it may refer back)
   nb::object fallback_;              // SwerveController's Python path (visited by the GC)
 
@@ -641,7 +577,8 @@ class FrcController : public PyController {
   bool held_ = false;
   swmr::Status zone_status_ = 0;  // SINGULAR_ZONE when settled_in_zone() (or'ed into the step's status)
   swmr::StepResult held_result_;
-  nb::object pack_, pack_array_, unpack_array_, unpack_type_, speeds_type_, module_type_;
+  nb::object pack_array_, unpack_array_, unpack_type_, speeds_type_, module_type_;
+  nb::object vx_, vy_, omega_;  // interned attribute names
   std::vector<Point> hips_;
   double rw_ = 0.0, accel_step_ = 0.0;
   std::vector<double> turns_, angles_, drives_, zeros_, out_;
@@ -712,8 +649,7 @@ static void bind_controller(nb::module_& m) {
       .def_prop_rw("turns", &FrcController::turns, &FrcController::set_turns)
       .def_rw("at_rest", &FrcController::at_rest_)
       .def_rw("last_call", &FrcController::last_call_)
-      .def_rw("steps", &FrcController::steps_)
-      .def_ro("direct", &FrcController::direct_);
+      .def_rw("steps", &FrcController::steps_);
 }
 
 // swmr._core: what swmr ships (the test-only leaf and stage bindings are swmr._core_testing,

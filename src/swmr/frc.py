@@ -53,10 +53,12 @@ the controller is zero: joystick commands are steps, and the robust preset's twi
 drive limits shape them.
 
 Speed: with the compiled core, :meth:`~SwerveController.calculate` is one C++ call that reads
-the wpimath objects' C++ fields (a layout probed at construction; otherwise through their WPILib
-struct serialisation, ``wpiutil.wpistruct``) and steps the controller (``benchmarks/frc_speed.py`` prints its cost beside
-``toSwerveModuleStates`` + ``optimize``); the Python backend, used when the core does not
-implement the parameters, gives the same results bit for bit, more slowly.
+the wpimath objects through their public interfaces (the ``ChassisSpeeds`` properties, the
+measured states' WPILib struct serialisation ``wpiutil.wpistruct.packArray``), steps the
+controller and makes the returned states with one ``wpistruct.unpackArray``
+(``benchmarks/frc_speed.py`` prints its cost beside ``toSwerveModuleStates`` + ``optimize``);
+:attr:`SwerveController.backend` says which is used. The Python backend, used when the core
+does not implement the parameters, gives the same results bit for bit, more slowly.
 """
 
 from __future__ import annotations
@@ -65,13 +67,12 @@ import dataclasses
 import math
 import time
 import types
-import warnings
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from .core.braking import approach_rate
-from .core.controller import Controller, step as controller_step
-from .core.errors import ConfigError, require
+from .core.controller import step as controller_step
+from .core.errors import ConfigError, SwmrError, require
 from .core.geometry import TWO_PI, reduce_mod_pi, wrap_to_pi
 from .core.icr import TRANSLATION_RADIUS_FRACTION, current_icr, least_squares_icr
 from .core.kinematics import drive_rates_from_rows, f_row, odometry, wheel_rows
@@ -114,10 +115,8 @@ SINGULAR_ZONE_RADIUS = 2e-4
 GRIP_DEFAULT = 9.81
 
 
-class InputTypeError(ConfigError, TypeError):
-    """A value of the wrong type given to :mod:`swmr.frc` (where wpimath raises ``TypeError``).
-
-    Also a :class:`~swmr.ConfigError` (``ValueError``), which swmr.frc raised before."""
+class InputTypeError(SwmrError, TypeError):
+    """A value of the wrong type given to :mod:`swmr.frc` (where wpimath raises ``TypeError``)."""
 
 
 def default_params(dt: float = 0.02) -> ControllerParams:
@@ -376,26 +375,27 @@ def _default_clock() -> Callable[[], float]:
 
 
 def _struct_bindings() -> types.SimpleNamespace | None:
-    """What the compiled fast path needs from wpimath: the struct serialisers and the types, or
-    None if their layout is not the one it reads (speed; angle in radians).
+    """What the compiled fast path needs from wpimath: the struct serialisers of the module
+    states and the types, or None if their layout is not the one it reads (speed; angle in
+    radians).
 
     ``unpack_type`` is a plain class carrying SwerveModuleState's ``WPIStruct`` (the protocol by
     which wpistruct finds a type's serialiser): unpackArray makes SwerveModuleState objects from
     it, looking the serialiser up in a class dictionary rather than through pybind11."""
     try:
         ws = require("wpiutil.wpistruct", "frc", "swmr.frc")
-        layout = (ws.getSchema(ChassisSpeeds), ws.getSchema(SwerveModuleState), ws.getSchema(Rotation2d))
+        layout = (ws.getSchema(SwerveModuleState), ws.getSchema(Rotation2d))
         unpack_type = type("SwerveModuleStateStruct", (), {"WPIStruct": SwerveModuleState.WPIStruct})
         probe = ws.unpackArray(unpack_type, ws.packArray([SwerveModuleState(1.5, Rotation2d(-0.5))]))
     except Exception:  # noqa: BLE001 - any failure: no fast path, same results
         return None
-    if layout != ("double vx;double vy;double omega", "double speed;Rotation2d angle", "double value") or not (
+    if layout != ("double speed;Rotation2d angle", "double value") or not (
         len(probe) == 1 and type(probe[0]) is SwerveModuleState and probe[0].speed == 1.5
         and probe[0].angle.radians() == -0.5
     ):
         return None
-    return types.SimpleNamespace(pack=ws.pack, packArray=ws.packArray, unpackArray=ws.unpackArray, unpack_type=unpack_type,
-                                 ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState, Rotation2d=Rotation2d)
+    return types.SimpleNamespace(packArray=ws.packArray, unpackArray=ws.unpackArray, unpack_type=unpack_type,
+                                 ChassisSpeeds=ChassisSpeeds, SwerveModuleState=SwerveModuleState)
 
 
 class _Inputs(NamedTuple):
@@ -581,14 +581,6 @@ class SwerveController:
         if self._output_step == steps:
             return self._output.status
         return self._core.last_status()
-
-    @property
-    def controller(self) -> Controller:
-        """Deprecated: a :class:`swmr.Controller` *copy* of the current state; use
-        :attr:`state`, :attr:`params`, :attr:`model` and :meth:`reset`."""
-        warnings.warn("SwerveController.controller is deprecated and is now a copy: use SwerveController.state, "
-                      ".params, .model and .reset()", DeprecationWarning, stacklevel=2)
-        return Controller(self.model, self.params, state=self.state, backend="python")
 
     # --- inputs ----------------------------------------------------------------------
 
