@@ -27,7 +27,9 @@ machine's load): the script runs itself under valgrind, each side alone over the
 (collected only inside ``sys.call_tracing``, one profile per side), less the same loop without
 the calls; the ratio is swmr / wpimath in instructions per call. Beside it, where swmr's
 instructions go: the clock, the compiled control step alone (``time_steps``, with its timer),
-and the wpistruct calls that read the measured states and make the returned ones.
+and the public reads and constructions of wpimath's objects that calculate() makes (the
+ChassisSpeeds properties, the wpistruct calls that read the measured states and make the
+returned ones), each timed alone from Python.
 """
 
 from __future__ import annotations
@@ -193,6 +195,10 @@ def callgrind_child(pairs) -> None:
         for speeds, measured in rest:
             clock()
 
+    def properties_only():
+        for speeds, measured in rest:
+            speeds.vx, speeds.vy, speeds.omega
+
     def pack_only():
         for speeds, measured in rest:
             pack_array(measured)
@@ -202,7 +208,7 @@ def callgrind_child(pairs) -> None:
             unpack_array(struct, b)
 
     loops = {"empty": empty, "swmr": ours, "wpimath": theirs, "wpimath_desaturate": lambda: theirs(True),
-             "clock": clock_only, "packArray": pack_only, "unpackArray": unpack_only}
+             "clock": clock_only, "properties": properties_only, "packArray": pack_only, "unpackArray": unpack_only}
     if core is not None:
         loops["step"] = lambda: core.time_steps(steps)
     print("CALLGRIND", ",".join(loops), flush=True)
@@ -317,12 +323,14 @@ def report_callgrind(periods: int, json_path: str | None) -> int:
     print(f"machine: {machine()}; swmr {swmr.__version__}; {time.strftime('%Y-%m-%d')}")
     print(f"{periods - 1} periods, each side alone under callgrind; instructions per call (the loop's own "
           "instructions subtracted):")
-    print(f"  swmr.frc calculate ({backend})                  {counts['swmr']:9.0f}")
-    print(f"  wpimath toSwerveModuleStates + optimize          {counts['wpimath']:9.0f}")
-    print(f"  wpimath ... + desaturateWheelSpeeds              {counts['wpimath_desaturate']:9.0f}")
+    rows = [(f"swmr.frc calculate ({backend})", "swmr"), ("wpimath toSwerveModuleStates + optimize", "wpimath"),
+            ("wpimath ... + desaturateWheelSpeeds", "wpimath_desaturate")]
+    for label, key in rows:
+        print(f"  {label:46s} {counts[key]:9.0f}")
     print(f"ratio swmr / wpimath (toSwerveModuleStates + optimize): {ratio:.2f}; "
           f"target <= 1.00: {'met' if ratio <= 1.0 else 'not met'}")
-    parts = [("the clock (params' time source)", "clock"), ("wpistruct.packArray(measured)", "packArray"),
+    parts = [("the clock (the controller's time source)", "clock"), ("speeds.vx, .vy, .omega", "properties"),
+             ("wpistruct.packArray(measured)", "packArray"),
              ("wpistruct.unpackArray(4 states)", "unpackArray"), ("the compiled control step alone", "step")]
     print("where swmr's go, each part alone (a call from Python: its call's own cost included):")
     for label, key in parts:
