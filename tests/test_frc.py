@@ -4,6 +4,7 @@ import collections
 import math
 import pathlib
 import random
+import shutil
 import subprocess
 import sys
 
@@ -491,6 +492,26 @@ def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
 
     res = json.loads((tmp_path / "r.json").read_text())
     assert res["ratio"] > 0 and res["per_call_us"]["wpimath"] > 0 and res["alone_ratio"] > 0
+
+
+@pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
+@pytest.mark.skipif(swmr.native.disabled_at_install(), reason="swmr was installed with SWMR_NATIVE=OFF")
+def test_speed_benchmark_counts_instructions_and_their_parts(tmp_path):
+    """frc_speed.py --callgrind: instructions per call of each side, and of calculate's parts
+    (each smaller than calculate; their sum with the reads and constructions is about it)."""
+    script = EXAMPLE.parent.parent / "benchmarks" / "frc_speed.py"
+    out = subprocess.run([sys.executable, str(script), "--callgrind", "--quick", "--json", str(tmp_path / "r.json")],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert "ratio swmr / wpimath" in out.stdout and "unpackArray" in out.stdout
+    import json
+
+    res = json.loads((tmp_path / "r.json").read_text())
+    n = res["instructions_per_call"]
+    assert res["backend"] == "native" and n["wpimath"] < n["wpimath_desaturate"]
+    parts = n["step"] + n["clock"] + n["properties"] + n["packArray"] + n["unpackArray"]
+    assert all(0 < n[k] < n["swmr"] for k in ("step", "clock", "properties", "packArray", "unpackArray"))
+    assert 0.9 * n["swmr"] < parts < 1.15 * n["swmr"]  # each part alone from Python: its call's cost added
 
 
 def test_the_controller_says_what_it_is():
