@@ -3,7 +3,7 @@
 Each run is `swmr simulate --scenario random --duration K*dt --no-plots --quiet --out DIR`
 (metrics, log.npz, log.csv), in a fresh subprocess, which reports its peak resident set size
 (``ru_maxrss``) and its resident size once swmr and numpy are imported. The log's arrays stay
-in memory for the metrics (``swmr.sim.log_bytes_per_step`` bytes per step, 384 B for four
+in memory for the metrics (``swmr.simulation.sim.log_bytes_per_step`` bytes per step, 384 B for four
 wheels); everything else — the CSV text written in blocks, the metrics' temporaries — should
 not grow with the run. The table prints, per run, the peak, the arrays, the rest, and the
 ratio of the peak's growth to the arrays' growth from the shortest run (1.0 would mean the
@@ -34,10 +34,10 @@ def rss_now():
             if line.startswith("VmRSS:"):
                 return int(line.split()[1]) * 1024
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-import numpy, swmr, swmr.cli
+import numpy, swmr, swmr.front.cli
 base = rss_now()
 steps, dt, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
-rc = swmr.cli.main(["simulate", "--scenario", "random", "--duration", repr(steps * dt), "--dt", repr(dt),
+rc = swmr.front.cli.main(["simulate", "--scenario", "random", "--duration", repr(steps * dt), "--dt", repr(dt),
                     "--seed", "1", "--no-plots", "--quiet", "--out", out])
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: kB
 print(json.dumps({"rc": rc, "base": base, "peak": peak}))

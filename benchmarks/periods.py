@@ -6,7 +6,7 @@ whole segment), how many jumps never settled, the settling time of each jump seg
 largest error after an error first fell below 10 % of its jump ("rebound", as a fraction of
 the jump), the frozen share, the QP ``RELAXED`` steps, and the violations of every limit
 (steer rate / acceleration / jerk / range, drive rate / acceleration). Everything comes from
-``swmr.compute_metrics`` (one implementation of settling: :mod:`swmr.metrics`).
+``swmr.compute_metrics`` (one implementation of settling: :mod:`swmr.simulation.metrics`).
 
 For ``robust`` it also checks the issue's targets against the paper's 25 ms run on the same
 plant, and ``--stress`` adds seeded 10,000-step random stress runs of the 3-, 4- and 6-wheel
@@ -56,13 +56,13 @@ def plant_for(name: str):
 
 
 def sensors_for(name: str) -> swmr.SensorModel:
-    from swmr.sensors import resolve_sensors
+    from swmr.simulation.sensors import resolve_sensors
 
     return resolve_sensors(name)
 
 
 def benchmark_row(config: str, plant: str, dt: float, sensors: str = "ideal") -> dict:
-    """The benchmark at ``dt``: :func:`swmr.compare.period_row` (the ``swmr compare --dt`` row)
+    """The benchmark at ``dt``: :func:`swmr.front.compare.period_row` (the ``swmr compare --dt`` row)
     plus the largest jerk beyond the model's limit; the controller fed the plant's joints
     through ``sensors`` (``ideal``, ``realistic`` or a TOML file)."""
     model = swmr.robots.mpo700()

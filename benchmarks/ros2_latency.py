@@ -3,7 +3,7 @@
     python benchmarks/ros2_latency.py                      # 10,000 periods at 2 ms and at 25 ms
     python benchmarks/ros2_latency.py --periods 500 --dt 0.002
 
-The node (``swmr.ros2node.Ros2Node``, the MPO-700, the paper's configuration, the compiled
+The node (``swmr.front.ros2node.Ros2Node``, the MPO-700, the paper's configuration, the compiled
 core when built) runs in a process of its own; this process publishes one cmd_vel per period
 at a random phase within it, answers every joint command with joint_states (an ideal joint
 plant) and records when each joint command arrives. Cyclone DDS on the loopback interface

@@ -9,7 +9,7 @@ Measures, in one run, with ratios against baselines measured in the same run:
 
 * the controller step (paper and robust configurations) on the benchmark trajectory for
   N = 3, 4, 6, 8, 12 wheels: median, p99, max [us];
-* the QP alone (the exact projection of ``swmr.qp``) on every QP of the N = 4 benchmark,
+* the QP alone (the exact projection of ``swmr.core.qp``) on every QP of the N = 4 benchmark,
   against ``quadprog`` and ``daqp`` on the same problems;
 * the N = 4 step with the QP solved by quadprog / daqp instead of the exact projection;
 * the whole 30 s benchmark at t_s = 25 ms (1,200 steps) and 2 ms (15,000 steps):
@@ -273,7 +273,7 @@ def native_figures(fleet, res, rep, calib, quick) -> dict:
     """The compiled core, ratios measured in this run: the N = 4 step from Python against the
     Python step and one quadprog solve; p99/median; growth in N; the whole benchmark at 2 ms
     and the CLI end to end."""
-    if not swmr.native.available():
+    if not swmr.core.native.available():
         print("\ncompiled core: not built (pip install . without SWMR_NATIVE=OFF)")
         return {}
     out: dict = {"steps": {}, "cpp": {}}
@@ -467,7 +467,7 @@ def markdown(res: dict, rep: int) -> str:
     qp = res["qp"]
     lines += ["", "The QP alone (Python, mean per problem) on the QPs of the N = 4 paper benchmark, and the "
               "N = 4 paper step (Python) with each solver in place of the exact projection:", "",
-              "| | problems | exact projection (`swmr.qp`) | quadprog | daqp |", "|---|---|---|---|---|"]
+              "| | problems | exact projection (`swmr.core.qp`) | quadprog | daqp |", "|---|---|---|---|---|"]
     for key, label in (("all", "every step's QP"), ("hard", "the QPs the reachable-ICR shortcut leaves")):
         q = qp[key]
         row = [label, f"{q['problems']:,}", f"{q['exact_us']:.2f} µs"]
@@ -606,7 +606,7 @@ def main(argv=None) -> int:
               f"({ic['robust'][4] / cal:.2f} calib)")
         print("  paper, relative to N = 4:", "  ".join(
             f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
-        if swmr.native.available():
+        if swmr.core.native.available():
             ic["native"] = native_instruction_counts()
             print("  C++ step alone, N = 4:", "; ".join(
                 f"{cfg} {c['per_step']:,.0f} ({c['libm_share']:.0%} in libm)" for cfg, c in ic["native"].items()))

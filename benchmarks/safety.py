@@ -1,7 +1,7 @@
 """Safe on a real robot: every figure of the safety promises against its target.
 
 Measured with the public API only (``swmr.Controller``, ``ControllerParams.robust()``, the
-plants, ``swmr.sensors``), on the ideal and 50 ms steer-lag plants (and MuJoCo with ``--mujoco``
+plants, ``swmr.simulation.sensors``), on the ideal and 50 ms steer-lag plants (and MuJoCo with ``--mujoco``
 where ``mujoco`` is importable), with perfect and realistic sensors
 (``swmr.SensorModel.realistic()``), at each robot's period and at 2 ms. The figures:
 
@@ -34,7 +34,7 @@ where ``mujoco`` is importable), with perfect and realistic sensors
 * ``rigid``: over those pairs (after the switch) and a noisy stick (a seeded random-walk
   joystick, 20 s at full speed): the share of periods flagged ``DRIVE_CLAMPED`` (target <= 1 %) and, on the other
   periods, the worst residual of one rigid twist fitted to the commanded module velocities
-  (``swmr.kinematics.contact_twist`` / ``contact_slip`` of the commanded steer angles, steer
+  (``swmr.core.kinematics.contact_twist`` / ``contact_slip`` of the commanded steer angles, steer
   rates and drive rates; target <= 1e-4 m/s).
 
     python benchmarks/safety.py --quick          # a subset, about a minute
@@ -58,8 +58,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import swmr
-from swmr import kinematics
-from swmr.sensors import SensedPlant, SensorModel
+from swmr.core import kinematics
+from swmr.simulation.sensors import SensedPlant, SensorModel
 
 HERE = Path(__file__).resolve().parent
 LAG_TAU = 0.05  # [s] the 50 ms first-order steer lag
@@ -133,7 +133,7 @@ def make_plant(name: str):
     if name == "lag":
         return swmr.SteerLagPlant(LAG_TAU)
     if name == "mujoco":
-        from swmr.mjsim import MujocoPlant
+        from swmr.simulation.mjsim import MujocoPlant
 
         return MujocoPlant()
     raise SystemExit(f"plant {name!r}: expected ideal, lag or mujoco")
@@ -341,7 +341,7 @@ def extra_reversals(tr: Trace, model, a, b, since: int = 0) -> int:
     from ``a`` to ``b``; the period before it included) beyond those of the exact inverse
     kinematics of ``a`` -> ``b`` (steer angles on the pi-flip nearest the last). A wheel's
     direction is that of its rolling over the ground, phi_dot - d beta_dot / r_w
-    (``swmr.limits.rolling_rates``): with a steer offset d the drive also turns to steer the
+    (``swmr.core.limits.rolling_rates``): with a steer offset d the drive also turns to steer the
     wheel, which is no reversal of its motion."""
     n = model.num_wheels
     thr = REVERSAL_SHARE * model.drive_rate_max

@@ -276,7 +276,7 @@ def main(argv=None) -> int:
     ap.add_argument("--figure", metavar="PNG",
                     help="also draw the ICR paths of the flip on the MPO-700, planar vs projective")
     args = ap.parse_args(argv)
-    from swmr.sensors import resolve_sensors
+    from swmr.simulation.sensors import resolve_sensors
 
     sensors = resolve_sensors(args.sensors)
     if args.figure:

@@ -92,7 +92,7 @@ def _draw_hips(rng: random.Random, n: int) -> list[tuple[float, float]]:
                 for k in range(n)]
     else:
         hips = [(rng.uniform(-scale, scale), rng.uniform(-scale, scale)) for _ in range(n)]
-    m = swmr.model.HIP_MAX
+    m = swmr.core.model.HIP_MAX
     return [(min(max(x, -m), m), min(max(y, -m), m)) for x, y in hips]
 
 

@@ -1,6 +1,6 @@
 """Peers of the live ROS 2 node for the loopback tests: a cmd_vel player, an ideal joint plant
 answering joint_states, readers of everything the node publishes. Cyclone DDS on 127.0.0.1
-only (swmr.ros2node.LOCALHOST_CONFIG), a domain id of its own per test of a run."""
+only (swmr.front.ros2node.LOCALHOST_CONFIG), a domain id of its own per test of a run."""
 
 import fcntl
 import itertools

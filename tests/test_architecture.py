@@ -1,8 +1,8 @@
 """Tests about the package's shape: lazy extras, the layers as folders, the one-way module graph
-(STYLE.md), and the short import names (``swmr.frc`` for ``swmr.front.frc``).
+(STYLE.md), and a bounded public surface (every module's ``__all__``, no flat module names).
 
-Imports are read from the source with ``ast`` in every form: ``import swmr.x``, ``import
-swmr.core.x``, ``from swmr import x``, ``from swmr.core.x import y``, ``from . import x``,
+Imports are read from the source with ``ast`` in every form: ``import swmr.core.x``, ``import
+swmr.frc``, ``from swmr.core import x``, ``from swmr.core.x import y``, ``from . import x``,
 ``from .x import y``, ``from ..core import x``, ``from ..core.x import y``, at module level or
 inside functions.
 """
@@ -79,16 +79,16 @@ def closure(name: str) -> set[str]:
 
 
 def test_the_import_reader_sees_every_form(tmp_path):
-    code = ("import swmr.geometry\nimport swmr.core.types\nfrom swmr import icr\nfrom swmr.qp import x\n"
+    code = ("import swmr.core.geometry\nimport swmr.core.types\nfrom swmr.core import icr\nfrom swmr.core.qp import x\n"
             "from swmr.simulation.plants import P\nfrom swmr.formats import log\nfrom . import compare\n"
             "from .sweep import y\nfrom ..core import model, errors\nfrom ..simulation.sim import simulate\n"
-            "from .. import __version__\nimport numpy\nfrom swmr import _core\n"
+            "from .. import __version__\nimport numpy\nfrom swmr import _core\nimport swmr.frc\n"
             "def f():\n    from ..core.kinematics import z\n")
     (tmp_path / "front").mkdir()
     (tmp_path / "front" / "probe.py").write_text(code)
     assert imports_of(tmp_path / "front" / "probe.py") == {
         "geometry", "types", "icr", "qp", "plants", "log", "compare", "sweep", "model", "errors",
-        "sim", "kinematics"}
+        "sim", "kinematics", "frc"}
 
 
 def test_import_swmr_loads_no_optional_extra():
@@ -180,7 +180,7 @@ def test_cyclonedds_only_in_the_ros2_modules():
 
 
 def test_ros2_node_loads_dds_only_when_a_node_is_made():
-    code = ("import sys; from swmr import ros2node; c = ros2node.NodeConfig(domain_id=0); "
+    code = ("import sys; from swmr.front import ros2node; c = ros2node.NodeConfig(domain_id=0); "
             "print('cyclonedds' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
@@ -232,52 +232,80 @@ def test_step_reads_as_a_short_sequence_of_stages():
     assert controller.step.__doc__.startswith("One control period")
 
 
-def test_submodules_load_on_first_access():
-    code = ("import sys, swmr; assert 'swmr.rosio' not in sys.modules; swmr.rosio.write_mcap; "
-            "swmr.baselines.PerWheelIK; swmr.sweep.run_sweep; print('ok')")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+# The public surface: what ``swmr`` exports, ``swmr.frc``, and the packages ``swmr.simulation``
+# and ``swmr.formats``; every module names its public names in ``__all__``.
+PUBLIC = ["swmr", "swmr.frc", "swmr.simulation", "swmr.formats"]
+PACKAGES = ["swmr", *(f"swmr.{layer}" for layer in LAYERS)]
+QUALIFIED = sorted([*PACKAGES, *(f"swmr.{name}" if name in TOP_FRONT else f"swmr.{LAYER[name]}.{name}"
+                                 for name in MODULES)])
+
+
+def _path_of(qualified: str) -> pathlib.Path:
+    parts = qualified.split(".")[1:]
+    if qualified in PACKAGES:
+        return SRC.joinpath(*parts, "__init__.py")
+    return SRC.joinpath(*parts).with_suffix(".py")
+
+
+def _declared_all(path: pathlib.Path) -> list[str] | None:
+    for node in ast.parse(path.read_text()).body:
+        targets = node.targets if isinstance(node, ast.Assign) else \
+            [node.target] if isinstance(node, ast.AnnAssign) and node.value is not None else []
+        if any(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
+            return ast.literal_eval(node.value)
+    return None
+
+
+@pytest.mark.parametrize("qualified", QUALIFIED)
+def test_every_module_declares_its_public_names(qualified):
+    names = _declared_all(_path_of(qualified))
+    assert names is not None, f"{qualified} has no literal __all__"
+    assert len(names) == len(set(names)), f"{qualified}.__all__ repeats a name"
+    assert all(isinstance(n, str) for n in names)
+
+
+@pytest.mark.parametrize("qualified", QUALIFIED)
+def test_every_name_in_all_exists(qualified):
+    module = importlib.import_module(qualified)
+    missing = [n for n in module.__all__ if not hasattr(module, n)]
+    assert not missing, f"{qualified}.__all__ names what it does not define: {missing}"
+
+
+@pytest.mark.parametrize("qualified", ["swmr", "swmr.simulation", "swmr.formats"])
+def test_the_public_packages_list_their_names(qualified):
+    """``dir()`` shows every exported name, the lazy ones included (autodoc reads it)."""
+    module = importlib.import_module(qualified)
+    assert set(module.__all__) - {"__version__"} <= set(dir(module))
+
+
+def test_the_public_packages_load_extras_on_first_access():
+    code = ("import sys, swmr\n"
+            "lazy = ('swmr.frc', 'swmr.simulation.baselines', 'swmr.simulation.mjsim', "
+            "'swmr.formats.rosio', 'swmr.formats.urdf')\n"
+            "assert not [m for m in lazy if m in sys.modules], [m for m in lazy if m in sys.modules]\n"
+            "swmr.formats.write_mcap; swmr.formats.load_urdf; swmr.simulation.PerWheelIK; swmr.simulation.MujocoPlant\n"
+            "swmr.frc.SwerveController\n"
+            "assert all(m in sys.modules for m in lazy), [m for m in lazy if m not in sys.modules]\n"
+            "print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
     assert out.stdout.strip() == "ok"
 
 
-def test_every_module_has_its_short_name():
-    """The import finder's table in swmr/__init__.py is the folders: a module added to a layer
-    is importable as swmr.<name> too."""
-    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES if name not in TOP_FRONT}
+@pytest.mark.parametrize("name", ["limits", "sim", "io", "compare", "robots"])
+def test_modules_have_no_flat_names(name):
+    """A module is imported by its full path only (``swmr.core.limits``, ``swmr.simulation.sim``):
+    ``swmr.limits`` is not a module. ``swmr.robots`` stays an attribute (the presets), not an
+    importable name."""
+    with pytest.raises(ModuleNotFoundError, match=f"swmr.{name}"):
+        importlib.import_module(f"swmr.{name}")
+    assert not any(type(f).__module__.startswith("swmr") for f in sys.meta_path)
 
 
-def test_short_names_are_the_same_module_objects():
-    """Every ``swmr.<name>`` users import today is the module ``swmr.<layer>.<name>`` itself,
-    however it is reached and whichever is imported first."""
-    code = ("import importlib, sys, swmr\n"
-            "names = sorted(swmr._HOME)\n"
-            "for k, name in enumerate(names):\n"
-            "    home = swmr._HOME[name]\n"
-            "    first, second = (f'swmr.{name}', home) if k % 2 else (home, f'swmr.{name}')\n"
-            "    a = importlib.import_module(first)\n"
-            "    b = importlib.import_module(second)\n"
-            "    assert a is b is sys.modules[f'swmr.{name}'] is sys.modules[home], name\n"
-            "    assert getattr(swmr, name) is a, name\n"
-            "    assert a.__name__ == home and a.__spec__.name == home, (name, a.__spec__)\n"
-            "    exec(f'from swmr import {name} as c; import swmr.{name} as d; assert c is d is a')\n"
-            "print(len(names))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr[-3000:]
-    assert out.stdout.strip() == str(len(MODULES))
-
-
-def test_a_monkeypatch_through_the_short_name_reaches_the_step(monkeypatch):
-    import swmr.controller as c
-    import swmr.core.controller
-
-    assert c is swmr.core.controller
-    monkeypatch.setattr(c, "resolve_backend", lambda backend: "python")
-    assert swmr.core.controller.resolve_backend("native") == "python"
-    monkeypatch.setattr("swmr.kinematics.odometry", None)
-    assert swmr.core.kinematics.odometry is None
-
-
-def test_a_name_outside_the_table_is_not_found():
-    with pytest.raises(ModuleNotFoundError):
-        importlib.import_module("swmr.nonexistent")
+def test_a_flat_name_is_not_an_attribute():
+    with pytest.raises(AttributeError, match="limits"):
+        swmr.limits  # noqa: B018
+    with pytest.raises(ImportError):
+        exec("from swmr import sim")
     with pytest.raises(AttributeError, match="nonexistent"):
         swmr.nonexistent  # noqa: B018

@@ -40,7 +40,7 @@ def test_memory_benchmark_runs_with_tiny_counts(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(proc.stdout)
     assert [r["steps"] for r in rows] == [100, 400]
-    per_step = swmr.log.log_bytes_per_step(4)
+    per_step = swmr.formats.log.log_bytes_per_step(4)
     for r in rows:
         assert r["peak"] > r["base"] > 0 and r["arrays"] == per_step * r["steps"] and r["csv"] > 0
     md = tmp_path / "memory.md"

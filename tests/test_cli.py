@@ -73,7 +73,7 @@ def test_robot_export_and_check(tmp_path, capsys):
 
 def test_errors_go_to_stderr_with_exit_code(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text(
-        swmr.io.robot_to_toml(swmr.robots.mpo700()).replace("wheel_radius = 0.09", "wheel_radius = -1.0")
+        swmr.formats.io.robot_to_toml(swmr.robots.mpo700()).replace("wheel_radius = 0.09", "wheel_radius = -1.0")
     )
     assert main(["simulate", "--robot", str(tmp_path / "bad.toml"), "--out", str(tmp_path), "--no-plots"]) == 1
     err = capsys.readouterr().err
@@ -140,7 +140,7 @@ def test_config_dump_round_trips(tmp_path, capsys):
     assert "icr_gain = 20.0" in text and "[1/s]" in text
     path = tmp_path / "c.toml"
     path.write_text(text)
-    assert swmr.io.load_params(path) == swmr.ControllerParams.robust()
+    assert swmr.formats.io.load_params(path) == swmr.ControllerParams.robust()
     assert main(["benchmark", "--config", str(path), "--no-plots", "--json", "--out", str(tmp_path)]) == 0
     met = json.loads(capsys.readouterr().out)
     assert met["steer_jerk_violations"] == 0 and met["drive_accel_violations"] == 0

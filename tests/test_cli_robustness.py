@@ -222,10 +222,10 @@ def test_ctrl_c_in_any_command_is_exit_130_and_one_line(target, argv, tmp_path, 
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    import swmr.plots
-    import swmr.rosio
+    import swmr.front.plots
+    import swmr.formats.rosio
 
-    for mod in (cli, sweep, swmr.plots, swmr.rosio):
+    for mod in (cli, sweep, swmr.front.plots, swmr.formats.rosio):
         if hasattr(mod, target):
             monkeypatch.setattr(mod, target, interrupt)
     (tmp_path / "cmd.csv").write_text("t,vx,vy,wz\n0,0.1,0,0\n1,0.2,0,0\n")
@@ -430,7 +430,7 @@ def test_sweep_ctrl_c_keeps_the_rows_done(tmp_path, capsys, monkeypatch):
 def test_compare_refuses_a_configuration_given_twice(tmp_path, capsys):
     _one_line_error(capsys, ["compare", "paper", "paper", "--out", str(tmp_path / "o")], 1,
                     "'paper' is given twice")
-    (tmp_path / "robust.toml").write_text(swmr.io.params_to_toml(swmr.ControllerParams()))
+    (tmp_path / "robust.toml").write_text(swmr.formats.io.params_to_toml(swmr.ControllerParams()))
     _one_line_error(capsys, ["compare", "robust", str(tmp_path / "robust.toml"), "--out", str(tmp_path / "o")], 1,
                     "robust.toml", "given twice", "as 'robust'")
     _one_line_error(capsys, ["compare", "--plants", "lag,lag", "--out", str(tmp_path / "o")], 1,

@@ -4,7 +4,7 @@ import math
 import pytest
 
 import swmr
-from swmr.controller import Status
+from swmr.core.types import Status
 
 
 def test_public_api_contract(mpo700):
@@ -51,13 +51,13 @@ def test_converges_to_a_constant_twist(robot):
     for _ in range(400):
         out = ctrl.step(target)
     assert out.twist == pytest.approx(target, abs=1e-3)
-    assert swmr.kinematics.no_skid_residual(robot, out.steer_angles, out.twist) < 1e-6
+    assert swmr.core.kinematics.no_skid_residual(robot, out.steer_angles, out.twist) < 1e-6
 
 
 def test_icr_on_a_hip_gives_that_wheel_zero_rate(mpo700):
     hx, hy = mpo700.hip_positions[0]
     ctrl = swmr.Controller(mpo700)
-    ctrl.reset(swmr.kinematics.no_skid_steer_angles(mpo700, (0.5 * hy, -0.5 * hx, 0.5)))
+    ctrl.reset(swmr.core.kinematics.no_skid_steer_angles(mpo700, (0.5 * hy, -0.5 * hx, 0.5)))
     seen_singular = False
     for _ in range(200):
         out = ctrl.step((0.5 * hy, -0.5 * hx, 0.5))
@@ -164,7 +164,7 @@ def test_saturation_scales_uniformly_and_keeps_the_icr(mpo700):
     assert all(o.status & Status.COMMAND_SATURATED for o in outs)
     v, w = math.hypot(*outs[-1].twist[:2]), abs(outs[-1].twist[2])
     assert v <= 1.0 + 1e-6 and w <= 2.0 + 1e-6
-    assert outs[-1].icr_desired == pytest.approx(swmr.icr.desired_icr(huge, 10.0, 1e-9), abs=1e-9)
+    assert outs[-1].icr_desired == pytest.approx(swmr.core.icr.desired_icr(huge, 10.0, 1e-9), abs=1e-9)
     assert max(abs(x) for x in outs[-1].drive_rates) < 50.0
     _limits_ok(mpo700, outs)
 
@@ -182,10 +182,10 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
     feasible, ICR_ref is within the QP's 1e-9 m tolerance of a wedge edge."""
     import random
 
-    from swmr.geometry import reduce_mod_pi
-    from swmr.icr import side_of_axle, steer_angle_to_icr
-    from swmr.limits import eq12_rate_interval
-    from swmr.wedges import best_over_sides, reachable_rates, wedge_halfplanes
+    from swmr.core.geometry import reduce_mod_pi
+    from swmr.core.icr import side_of_axle, steer_angle_to_icr
+    from swmr.core.limits import eq12_rate_interval
+    from swmr.core.wedges import best_over_sides, reachable_rates, wedge_halfplanes
 
     rng = random.Random(3)
     hips = mpo700.hip_positions
@@ -227,7 +227,7 @@ def test_reachable_fast_path_is_the_qp_answer(mpo700):
 
 @pytest.mark.parametrize("icr", [(math.inf, 0.0), (0.0, math.nan), (1e308, 1e308)])
 def test_reachable_fast_path_declines_non_finite_icrs(mpo700, icr):
-    from swmr.wedges import reachable_rates
+    from swmr.core.wedges import reachable_rates
 
     n = mpo700.num_wheels
     assert reachable_rates(icr, mpo700.hip_positions, [0.0] * n, [-2.0] * n, [2.0] * n,

@@ -25,7 +25,7 @@ PAGES = sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts and MEAS
 MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES, *MEASURED]
 
 # Modules documented on purpose elsewhere or not part of the API: the entry points and the
-# private validation helpers; the ROS 2 node's DDS types are documented by swmr.ros2node.
+# private validation helpers; the ROS 2 node's DDS types are documented by swmr.front.ros2node.
 UNDOCUMENTED = {"__init__", "_validate", "cli", "ros2msgs"}
 
 

@@ -321,13 +321,13 @@ def _script(seed, steps):
     return out
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
     """The C++ FrcController (conversions, unwrapping, hold, the step) and frc_step in Python
     give the same states, rates, status and state on a script with zero commands, NaNs,
     X-locks, gaps and lagging multi-turn encoders."""
-    from swmr.native import unimplemented_fields
+    from swmr.core.native import unimplemented_fields
 
     assert unimplemented_fields(_controller().model, swmr.frc.default_params()) == []
     ca, cb = Clock(), Clock()
@@ -350,7 +350,7 @@ def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
         cb.tick(gap)
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 def test_compiled_inputs_read_from_the_instances_equal_the_wpistruct_path():
     """The compiled calculate reads ChassisSpeeds / SwerveModuleState straight from their

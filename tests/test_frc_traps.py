@@ -18,7 +18,7 @@ from wpimath.kinematics import ChassisSpeeds, SwerveModulePosition, SwerveModule
 LOCATIONS = [Translation2d(0.29, 0.29), Translation2d(0.29, -0.29), Translation2d(-0.29, 0.29), Translation2d(-0.29, -0.29)]
 RATE, ACCEL, DT = 12.0, 150.0, 0.02
 SPEED_MAX, DRIVE_ACCEL = 3.0, 8.0
-BACKENDS = ["python"] if swmr.native.disabled_at_install() else ["native", "python"]
+BACKENDS = ["python"] if swmr.core.native.disabled_at_install() else ["native", "python"]
 
 
 class Clock:
@@ -121,7 +121,7 @@ def test_drive_limits_given_to_the_controller_hold_whatever_params_says(backend)
     """params that do not enforce drive limits (the paper's, or robust with them off) with
     drive_speed_max / drive_accel_max given: the limits hold."""
     for params in (swmr.ControllerParams.robust(enforce_drive_limits=False), swmr.ControllerParams(twist_gain=50.0)):
-        if backend == "native" and swmr.native.unimplemented_fields(
+        if backend == "native" and swmr.core.native.unimplemented_fields(
                 swmr.frc.SwerveController(LOCATIONS, steer_rate_max=RATE, steer_accel_max=ACCEL, wheel_radius=0.0508,
                                           params=params, clock=Clock()).model, params):
             continue
@@ -162,7 +162,7 @@ EXTREMES = [0.0, -0.0, 5e-324, 1e-300, 0.3, -2.5, 4.0, 1e9, -1e9, 1.000001e9, 1e
             1.7976931348623157e308, math.inf, -math.inf, math.nan]
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(), reason="swmr was installed with SWMR_NATIVE=OFF: one path only")
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(), reason="swmr was installed with SWMR_NATIVE=OFF: one path only")
 def test_inputs_over_the_whole_double_range_are_finite_safe_and_both_paths_equal(monkeypatch):
     """Commands, accelerations, module speeds and angles drawn from the extremes of the double
     range (1.8e308, 1e300, denormals, inf, NaN) and ordinary values, with re-syncs after gaps:

@@ -23,7 +23,7 @@ IN = 0.0254  # [m]
 LOCATIONS = [Translation2d(12 * IN, 12 * IN), Translation2d(12 * IN, -12 * IN), Translation2d(-12 * IN, 12 * IN),
              Translation2d(-12 * IN, -12 * IN)]
 W = 2 * math.pi
-BACKENDS = ["python"] if swmr.native.disabled_at_install() else ["native", "python"]
+BACKENDS = ["python"] if swmr.core.native.disabled_at_install() else ["native", "python"]
 
 
 def _about(vx, vy, omega, cx, cy):

@@ -264,7 +264,7 @@ def test_wide_profile_every_field_every_limit_both_backends():
     import random
     from collections import Counter
 
-    backends = ("python", "native") if swmr.native.available() else ("python",)
+    backends = ("python", "native") if swmr.core.native.available() else ("python",)
     counts: Counter = Counter()
     found: list = []
     for k in range(WIDE_SEQUENCES):

@@ -4,8 +4,8 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 
 import swmr
-from swmr import icr as I
-from swmr import kinematics as K
+from swmr.core import icr as I
+from swmr.core import kinematics as K
 from conftest import ROBOTS
 
 twists = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-2, 2))

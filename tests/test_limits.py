@@ -1,4 +1,4 @@
-"""The limits beyond the paper (swmr.limits) and their use in the controller."""
+"""The limits beyond the paper (swmr.core.limits) and their use in the controller."""
 
 import dataclasses
 import json
@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, strategies as st
 
 import swmr
-from swmr.braking import approach_rate
-from swmr.limits import (
+from swmr.core.braking import approach_rate
+from swmr.core.limits import (
     JerkLimit,
     RangeLimit,
     RateAccelLimit,
@@ -26,8 +26,8 @@ from swmr.limits import (
     steer_limits_of,
     steer_rate_bounds,
 )
-from swmr.metrics import compute_metrics
-from swmr.trajectories import BenchmarkTrajectory, RandomCommands
+from swmr.simulation.metrics import compute_metrics
+from swmr.simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 DT = 0.025
 TOL = 1e-9
@@ -120,7 +120,7 @@ def test_limit_drive_rates_brakes_with_a_consistent_twist():
     """Concurrent wheels that cannot decelerate to the command keep the twist they roll with
     (the ICR kept, nothing clamped): the base sheds accel_max t_s per period; without
     ``brake`` the drives are clamped and the twist no longer matches them."""
-    from swmr.limits import limit_drive_rates
+    from swmr.core.limits import limit_drive_rates
 
     args = ([10.0, 10.0], [0.0, 0.0], (0.5, 0.0, 0.0), [50.0, 50.0])
     kw = dict(steer_offset=0.0, wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT)
@@ -135,7 +135,7 @@ def test_limit_drive_rates_brakes_with_a_consistent_twist():
 def test_a_braking_scale_beyond_the_doubles_falls_back_to_clamping():
     """A twist so small that the braking scale overflows (free drives of 1e-320 against
     wheels at speed): the [0, 1] search and the per-wheel clamp instead, every output finite."""
-    from swmr.limits import limit_drive_rates
+    from swmr.core.limits import limit_drive_rates
 
     out = limit_drive_rates([1e-320, -1e-320], [0.0, 0.0], (1e-320, 0.0, 0.0), [5.0, -5.0], steer_offset=0.0,
                             wheel_radius=0.05, rate_max=60.0, accel_max=40.0, dt=DT, brake=True)
@@ -146,7 +146,7 @@ def test_a_braking_scale_beyond_the_doubles_falls_back_to_clamping():
 def test_a_drive_limited_robot_brakes_rigidly_to_a_reversed_command(mpo700):
     """Full speed forward, then full speed backward: the drive limit brakes the base at its
     acceleration limit with every wheel on the twist (no DRIVE_CLAMPED, drives = f(beta) xi)."""
-    from swmr.kinematics import drive_rates_from_rows, wheel_rows
+    from swmr.core.kinematics import drive_rates_from_rows, wheel_rows
 
     params = swmr.ControllerParams.robust(dt=0.02)
     ctrl = swmr.Controller(mpo700, params)
@@ -216,8 +216,8 @@ def test_drive_scaling_keeps_the_icr(mpo700):
         out = ctrl.step((0.6, 0.3, 0.4))
     assert max(abs(d) for d in out.drive_rates) <= 1.0 + TOL
     assert swmr.Status.DRIVE_SCALED in out.status
-    icr = swmr.icr.icr_of_twist(out.twist)
-    want = swmr.icr.icr_of_twist((0.6, 0.3, 0.4))
+    icr = swmr.core.icr.icr_of_twist(out.twist)
+    want = swmr.core.icr.icr_of_twist((0.6, 0.3, 0.4))
     assert math.dist(icr, want) < 0.02
 
 
@@ -261,7 +261,7 @@ def test_a_wheel_at_its_stop_unwinds_by_the_pi_flip(mpo700):
 
 BEYOND = swmr.Status.STEER_BEYOND_STOP
 BACKENDS = ["python", pytest.param("native", marks=pytest.mark.skipif(
-    not swmr.native.available(), reason="swmr was installed with SWMR_NATIVE=OFF"))]
+    not swmr.core.native.available(), reason="swmr was installed with SWMR_NATIVE=OFF"))]
 
 
 def test_a_bound_missed_by_round_off_brakes_within_the_jerk_limit():
@@ -411,7 +411,7 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
     jmax = model.steer_jerk_max if params.enforce_steer_jerk else math.inf
     runs = {}
-    for backend in ("python", "native") if swmr.native.available() else ("python",):
+    for backend in ("python", "native") if swmr.core.native.available() else ("python",):
         ctrl = swmr.Controller(model, params, backend=backend)
         ctrl.reset(_decode(rec["reset"]) if rec.get("reset") is not None else None)
         r1 = r2 = d1 = None
@@ -550,7 +550,7 @@ def test_the_active_steer_limits_follow_model_and_params(mpo700, params, model_f
             assert lim == JerkLimit(vmax, amax, jerk, dt, plan)
         else:
             assert lim == RangeLimit(model.steer_angle_min, model.steer_angle_max, vmax, amax, jerk, dt)
-    lim = swmr.controller.enforced_limits(model, params)
+    lim = swmr.core.controller.enforced_limits(model, params)
     assert lim.steer == limits and lim.steer_jerk_max == jerk
     assert lim.steer_narrowed == (len(want) > 1) and (lim.stops is not None) == ranged
 
@@ -593,7 +593,7 @@ def test_the_jerk_box_starts_from_a_rate_beyond_its_limit_by_round_off():
     dead end kept the jerk and met v_max = 1000 rad/s to round-off (1000.0000000001648); the
     next jerk box must start from that rate, not from v_max, or the jerk limit breaks by that
     round-off / t_s^2 (1.5e-9 relative)."""
-    from swmr.limits import JerkLimit
+    from swmr.core.limits import JerkLimit
 
     lim = JerkLimit(rate_max=1000.0, accel_max=352563.29234942247, jerk_max=10711968.855108887, dt=1e-4)
     prev_rate, prev_accel = 1000.0000000001648, 257.8824961437931

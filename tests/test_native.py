@@ -25,7 +25,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from swmr import geometry, icr, kinematics, limits, native, projective, qp, wedges
+from swmr.core import geometry, icr, kinematics, limits, native, projective, qp, wedges
 
 try:
     from swmr import _core
@@ -785,12 +785,12 @@ def _stage_calls(per_stage: int = 400):
     robust (with and without the translation hand-over), every model limit enforced in the
     robust ones, ideal and lag plants, and fuzz sequences with faulty measurements; a uniform
     sample of ``per_stage`` calls each. A stage is named as the controller calls it, those of
-    :mod:`swmr.projective` as ``projective.<name>``. The arguments are tuples and floats the
+    :mod:`swmr.core.projective` as ``projective.<name>``. The arguments are tuples and floats the
     stages do not mutate, so they can be replayed."""
     import dataclasses
 
-    from swmr import braking, guards
-    from swmr import controller as ctl
+    from swmr.core import braking, guards
+    from swmr.core import controller as ctl
     from conftest import ROBOTS
     from fuzzkit import corrupt
 
@@ -939,7 +939,7 @@ def test_the_core_implements_every_field_of_the_model_and_the_parameters():
     """A field added to RobotModel or ControllerParams must be ported to the C++ step (and
     listed in the generated cpp/include/swmr/param_ranges.hpp, a RobotModel field in
     cpp/python/controller_bindings.cpp): until then the core refuses it."""
-    from swmr import native
+    from swmr.core import native
 
     model, params = swmr.robots.mpo700(), swmr.ControllerParams.robust()
     assert native.unimplemented_fields(model, params) == []

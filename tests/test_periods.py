@@ -1,6 +1,6 @@
 """Issue 14: control at every period a real robot uses (1-25 ms).
 
-Unit tests of :mod:`swmr.braking` and :func:`swmr.icr.least_squares_icr`, the new
+Unit tests of :mod:`swmr.core.braking` and :func:`swmr.core.icr.least_squares_icr`, the new
 ``ControllerParams`` fields, and closed-loop invariants at 2 ms and 10 ms (ideal plant).
 ``benchmarks/periods.py`` prints the full table (1-25 ms, ideal and lag plants).
 """
@@ -27,7 +27,8 @@ from swmr.core.braking import (
 from swmr.core.icr import current_icr, is_exact_translation, is_pure_translation, least_squares_icr
 from swmr.core.kinematics import project_to_null_space
 from swmr.core.limits import eq12_rate_interval, jerk_rate_interval
-from swmr.simulation.metrics import JUMP_MIN, steer_accelerations
+from swmr.formats.log import JUMP_MIN
+from swmr.simulation.metrics import steer_accelerations
 
 PERIODS = (0.001, 0.002, 0.005, 0.01, 0.025)
 HIPS = swmr.robots.mpo700().hip_positions
@@ -155,14 +156,14 @@ def test_projection_on_the_lines_toward_an_icr_keeps_rotation_about_it():
         assert abs(b - a) <= 0.5 * math.pi + 1e-12  # eq. (14): the nearest line
     w = 0.4
     twist = (w * icr[1], -w * icr[0], w)  # ICR = (-vy, vx)/w
-    rows = swmr.kinematics.constraint_matrix(swmr.robots.mpo700(), angles)
+    rows = swmr.core.kinematics.constraint_matrix(swmr.robots.mpo700(), angles)
     assert max(abs(sum(a * b for a, b in zip(r, twist))) for r in rows) < 1e-12
     assert project_to_null_space(rows, twist, 1e-3) == pytest.approx(twist, abs=1e-9)
 
 
 def test_exact_translation_engages_on_the_wheels_spread():
     cmd = (0.2, 0.1, 0.0)
-    des = swmr.icr.desired_icr(cmd, 10.0, 1e-9, "norm")
+    des = swmr.core.icr.desired_icr(cmd, 10.0, 1e-9, "norm")
     heading = [b + o for b, o in zip([0.0] * 4, translation_offsets([0.0] * 4, des))]
     assert wheels_nearly_parallel(HIPS, heading, des, 10.0)
     # All wheels 0.2 rad off the heading together: still parallel, the common turn is steered.

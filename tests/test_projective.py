@@ -1,4 +1,4 @@
-"""The ICR on the projective plane (swmr.projective) and the driving it makes possible.
+"""The ICR on the projective plane (swmr.core.projective) and the driving it makes possible.
 
 Stage properties first (eqs. 7-14 on the sphere, the gnomonic chart), then the near-straight
 scenarios of benchmarks/straight.py as properties (each one's target, on the robots and
@@ -14,9 +14,9 @@ import pytest
 from conftest import six_wheel, three_wheel
 
 import swmr
-from swmr import projective as pj
-from swmr.geometry import reduce_mod_pi
-from swmr.types import Status
+from swmr.core import projective as pj
+from swmr.core.geometry import reduce_mod_pi
+from swmr.core.types import Status
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent.parent / "benchmarks"))
 import straight  # noqa: E402
@@ -250,7 +250,7 @@ def test_the_paper_twist_controller_still_winds_up():
 
 
 def test_the_correction_bound_moves_back_toward_the_command():
-    from swmr.kinematics import bound_twist_correction
+    from swmr.core.kinematics import bound_twist_correction
 
     # beyond the band and moving further out: held at the band's edge or the last command
     out, held = bound_twist_correction((0.7, 0.0, 0.0), (0.6, 0.0, 0.0), (0.5, 0.0, 0.0), 0.2, L)

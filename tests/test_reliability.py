@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import swmr
-from swmr.core.controller import Status
+from swmr.core.types import Status
 from swmr.simulation.metrics import compute_metrics
 from swmr.simulation.trajectories import RandomCommands
 from conftest import six_wheel
@@ -142,17 +142,17 @@ def test_robust_preset_fields_and_overrides():
 def test_params_toml_round_trip_and_did_you_mean(tmp_path):
     p = swmr.ControllerParams.robust(dt=0.01)
     path = tmp_path / "ctrl.toml"
-    path.write_text(swmr.io.params_to_toml(p))
-    assert swmr.io.load_params(path) == p
+    path.write_text(swmr.formats.io.params_to_toml(p))
+    assert swmr.formats.io.load_params(path) == p
     path.write_text('preset = "robust"\ntwist_gian = 3.0\n')
     with pytest.raises(swmr.ConfigError, match="did you mean 'twist_gain'"):
-        swmr.io.load_params(path)
+        swmr.formats.io.load_params(path)
     path.write_text('preset = "fast"\n')
     with pytest.raises(swmr.ConfigError, match="preset"):
-        swmr.io.load_params(path)
+        swmr.formats.io.load_params(path)
     path.write_text('twist_gain = -1.0\n')
     with pytest.raises(swmr.ConfigError, match="twist_gain = -1.0"):
-        swmr.io.load_params(path)
+        swmr.formats.io.load_params(path)
 
 
 @pytest.mark.parametrize("cmd", [(0.2, 0.1, 0.0), (0.0, -0.3, 0.0), (-0.25, 0.05, 0.0)])

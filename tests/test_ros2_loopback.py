@@ -63,7 +63,7 @@ def offline(model, params, node, steps):
 
 @pytest.mark.parametrize("config, stamped", [("paper", False), ("robust", True)])
 def test_live_benchmark_equals_the_controller_offline_bit_for_bit(mpo700, config, stamped):
-    params = dataclasses.replace(swmr.compare.preset(config), dt=0.01)
+    params = dataclasses.replace(swmr.front.compare.preset(config), dt=0.01)
     node, peers, steps, stop, thread = start_node(mpo700, params, stamped=stamped)
     traj = swmr.BenchmarkTrajectory(mpo700)
     sent = []
@@ -125,7 +125,7 @@ def test_a_mirrored_rotated_urdf_robot_is_driven_in_its_joint_convention():
                                 drive_joints=[s.replace("steer", "drive") for s in steer], steer_accel_max=25.0,
                                 with_joint_map=True)
     assert jm.steer_signs == (-1, 1, 1, -1) and jm.drive_signs == (1, -1, 1, 1)
-    params = dataclasses.replace(swmr.compare.preset("robust"), dt=0.01)
+    params = dataclasses.replace(swmr.front.compare.preset("robust"), dt=0.01)
     node, peers, steps, stop, thread = start_node(model, params, joints=jm)
     player = peers.play(lambda t: (0.4, 0.2, 0.3), 1.5, rate=40.0)
     player.join(timeout=10)
@@ -314,7 +314,7 @@ def test_cli_node_stops_with_a_zero_command_and_its_log_replays(mpo700, tmp_path
 
 
 def test_cli_without_the_extra_names_the_pip_line():
-    code = ("import sys; sys.modules['cyclonedds'] = None; from swmr.cli import main; "
+    code = ("import sys; sys.modules['cyclonedds'] = None; from swmr.front.cli import main; "
             "sys.exit(main(['ros2', '--duration', '0.1']))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 3

@@ -261,7 +261,7 @@ def test_odometry_integrates_eq6(mpo700):
     steps = _closed_loop(core, mpo700, lambda t: ((0.2, 0.0, 0.0), (0.0, 0.0, 0.0)), 120)
     pose = (0.0, 0.0, 0.0)
     for s in steps:
-        pose = swmr.geometry.integrate_pose_se2(pose, s.out.twist_measured, 0.025)
+        pose = swmr.core.geometry.integrate_pose_se2(pose, s.out.twist_measured, 0.025)
     assert steps[-1].pose == pose and pose[0] > 0.3 and abs(pose[1]) < 0.05
 
 

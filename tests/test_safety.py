@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 import swmr
-from swmr import kinematics
+from swmr.core import kinematics
 from swmr.core.limits import stop_deceleration
 from swmr.simulation.sensors import SensedPlant, SensorModel
 

@@ -1,4 +1,4 @@
-"""One parameter schema: every ControllerParams field declared once (swmr.params), and the C++
+"""One parameter schema: every ControllerParams field declared once (swmr.core.params), and the C++
 struct, its defaults, the generated header of ranges (tools/gen_param_ranges.py) and the
 binding's field list checked against it (any drift fails here); swmr::validate's messages
 compared with the Python's through the test bindings."""
@@ -111,7 +111,7 @@ def test_the_choices_are_the_cpp_enumerations_in_order():
         assert enums[types[name].rsplit("::", 1)[-1]] == list(values), name
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core")
 def test_the_binding_lists_every_field():
     from swmr import _core  # a core that fails to import fails here (test_native names why)
@@ -269,7 +269,7 @@ def test_py_repr_is_pythons_repr():
         assert _core_testing.py_repr(x) == repr(x), x
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core")
 def test_the_compiled_controller_refuses_what_validate_refuses():
     """swmr._core.Controller's constructor throws swmr::InvalidArgument: a ValueError here,

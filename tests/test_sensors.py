@@ -1,4 +1,4 @@
-"""swmr.sensors: the sensor model, the sensed plant, simulate(sensors=), the --sensors option."""
+"""swmr.simulation.sensors: the sensor model, the sensed plant, simulate(sensors=), the --sensors option."""
 
 import dataclasses
 import importlib.util
@@ -12,7 +12,7 @@ import pytest
 
 import swmr
 from swmr.front.cli import main
-from swmr.sensors import (
+from swmr.simulation.sensors import (
     SENSOR_PRESETS,
     SensedPlant,
     SensorModel,

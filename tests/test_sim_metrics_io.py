@@ -147,7 +147,7 @@ def test_nan_counts_separate_rejected_inputs_from_outputs(mpo700):
     met = compute_metrics(log)
     assert met["nan_count_inputs"] == 8 and met["nan_count_outputs"] == 0 and met["nan_count"] == 8
     assert met["status_counts"]["COMMAND_REJECTED"] == 8
-    rows = dict(swmr.metrics.summary_rows(met))
+    rows = dict(swmr.simulation.metrics.summary_rows(met))
     assert rows["NaN/inf: controller outputs / rejected inputs"] == "0 / 8"
 
 
@@ -155,9 +155,9 @@ def test_summary_names_non_finite_and_never_settling_values(mpo700):
     log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), duration=9.0)
     met = compute_metrics(log)
     met["no_skid_residual_max"] = None  # what an overflowing run stores
-    rows = dict(swmr.metrics.summary_rows(met))
+    rows = dict(swmr.simulation.metrics.summary_rows(met))
     assert rows["max no-skid residual [m/s]"] == "non-finite"
-    times, never = swmr.metrics.settle_report(met["segments"])
+    times, never = swmr.simulation.metrics.settle_report(met["segments"])
     assert never == 1 and None in times  # the pure translation at 8 s: cut at 9 s, not settled
     assert rows["settling time to 10% per jump [s]"].split()[times.index(None)] == "never"
     assert rows["settling time to 10% per jump [s]"].endswith(f"(1 of {len(times)} jumps never settle)")
@@ -189,11 +189,11 @@ def _stress_log(model, steps, plant="lag"):
 
 def test_csv_is_written_in_blocks_byte_for_byte_as_one_block(tmp_path, mpo700, monkeypatch):
     import csv
-    import swmr.log
+    import swmr.formats.log
 
     log = _stress_log(mpo700, 1000)
     log.save(tmp_path / "one.csv")
-    monkeypatch.setattr(swmr.log, "CSV_BLOCK_ROWS", 7)  # 143 blocks, the last one partial
+    monkeypatch.setattr(swmr.formats.log, "CSV_BLOCK_ROWS", 7)  # 143 blocks, the last one partial
     log.save(tmp_path / "blocks.csv")
     assert (tmp_path / "one.csv").read_bytes() == (tmp_path / "blocks.csv").read_bytes()
     # ... and what csv.writer writes from the same columns.
@@ -208,9 +208,9 @@ def test_csv_is_written_in_blocks_byte_for_byte_as_one_block(tmp_path, mpo700, m
 def test_csv_writing_memory_does_not_grow_with_the_log(tmp_path, mpo700, monkeypatch):
     import tracemalloc
 
-    import swmr.log
+    import swmr.formats.log
 
-    monkeypatch.setattr(swmr.log, "CSV_BLOCK_ROWS", 500)
+    monkeypatch.setattr(swmr.formats.log, "CSV_BLOCK_ROWS", 500)
     peaks = []
     for steps in (2000, 8000):
         log = _stress_log(mpo700, steps, plant="ideal")
@@ -224,12 +224,12 @@ def test_csv_writing_memory_does_not_grow_with_the_log(tmp_path, mpo700, monkeyp
 
 
 def test_metrics_in_blocks_equal_metrics_at_once(mpo700, monkeypatch):
-    import swmr.metrics
+    import swmr.simulation.metrics
 
     for log in (_stress_log(mpo700, 3000), swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700),
                                                          params=swmr.ControllerParams.robust())):
         whole = swmr.compute_metrics(log, mpo700)
-        monkeypatch.setattr(swmr.metrics, "METRICS_BLOCK_ROWS", 97)
+        monkeypatch.setattr(swmr.simulation.metrics, "METRICS_BLOCK_ROWS", 97)
         blocks = swmr.compute_metrics(log, mpo700)
         monkeypatch.undo()
         for k, v in whole.items():

@@ -8,9 +8,9 @@ import random
 import pytest
 
 import swmr
-from swmr import guards, icr, kinematics, limits, wedges
-from swmr.geometry import pi_turns, reduce_mod_pi
-from swmr.types import Status
+from swmr.core import guards, icr, kinematics, limits, wedges
+from swmr.core.geometry import pi_turns, reduce_mod_pi
+from swmr.core.types import Status
 
 ZERO = (0.0, 0.0, 0.0)
 

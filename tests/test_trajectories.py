@@ -35,12 +35,12 @@ def test_benchmark_segments(mpo700):
     assert traj(7.0)[0] == pytest.approx((0.5 * 0.19, -0.5 * 0.24, 0.5))  # about hip 1
     assert traj(9.0)[0] == (0.2, 0.1, 0.0)
     for t, k in ((11, 0), (13, 1), (15, 2), (17, 3), (19, 1), (21, 0), (23, 3), (25, 2), (27, 0)):
-        icr = swmr.icr.icr_of_twist(traj(float(t))[0])
+        icr = swmr.core.icr.icr_of_twist(traj(float(t))[0])
         assert icr == pytest.approx(mpo700.hip_positions[k])
     assert traj(29.0) == ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     # Parabola: ICR on Y = (X - hx2)^2 + hy2, vertex at hip 2 at the end, continuous at t = 2.
     for t in (2.0, 3.0, 4.5, 5.99):
-        x, y = swmr.icr.icr_of_twist(traj(t)[0])
+        x, y = swmr.core.icr.icr_of_twist(traj(t)[0])
         assert y == pytest.approx((x - hx2) ** 2 + hy2)
     assert traj(2.0)[0] == pytest.approx(traj(1.999)[0])
 
@@ -67,7 +67,7 @@ def test_random_commands_seeded_and_complete(mpo700):
         if kind == "tiny":
             assert 0 < max(map(abs, tw)) < 1e-9
         if kind == "hip":
-            assert swmr.icr.icr_of_twist(tw) in [pytest.approx(h) for h in mpo700.hip_positions]
+            assert swmr.core.icr.icr_of_twist(tw) in [pytest.approx(h) for h in mpo700.hip_positions]
         if kind == "translation":
             assert tw[2] == 0.0 and math.hypot(*tw[:2]) > 0
 

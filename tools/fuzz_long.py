@@ -167,7 +167,7 @@ FOUND = ("raises", "non_finite", "mismatches", "violations")
 
 
 def _wide(args) -> int:
-    native = swmr.native.available() and not args.python_only
+    native = swmr.core.native.available() and not args.python_only
     counts: Counter = Counter()
     found: list = []
     seqs = 0

@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import swmr  # noqa: E402
-import swmr.controller as ctl  # noqa: E402
+import swmr.core.controller as ctl  # noqa: E402
 from conftest import ROBOTS  # noqa: E402
 
 

@@ -19,7 +19,7 @@ exceeds the free speed (:func:`achievable`).
 * ``wpilib``: ``toSwerveModuleStates`` + ``desaturateWheelSpeeds`` + ``optimize`` (real
   wpimath); ``cosine``: the same with ``cosineScale``;
 * ``pathplanner``: PathPlannerLib's ``SwerveSetpointGenerator.generateSetpoint`` (real
-  robotpy-pathplannerlib, configured by ``swmr.baselines.pathplanner_config``), its previous
+  robotpy-pathplannerlib, configured by ``swmr.simulation.baselines.pathplanner_config``), its previous
   setpoint fed back as PathPlannerLib documents (a period where it raises is counted and its
   previous setpoint held).
 
@@ -59,7 +59,7 @@ velocity turning by more than 90 deg), no backward motion on spin -> forward (be
 ``DRIVE_CLAMPED`` <= 1 % of the periods of all scripts.
 
 ``--benchmark`` also runs the paper's benchmark, a random stress run and 60 s of full-stick
-steps in swmr's own harness (``swmr.compare``, steer-rate plants ideal / lag / mujoco).
+steps in swmr's own harness (``swmr.front.compare``, steer-rate plants ideal / lag / mujoco).
 """
 
 from __future__ import annotations
@@ -301,7 +301,7 @@ class PathPlanner:
     def __init__(self, robot: Robot = EXAMPLE) -> None:
         from pathplannerlib.util import DriveFeedforwards
         from pathplannerlib.util.swerve import SwerveSetpoint, SwerveSetpointGenerator
-        from swmr.baselines import pathplanner_config
+        from swmr.simulation.baselines import pathplanner_config
 
         self.gen = SwerveSetpointGenerator(pathplanner_config(frc_model(robot)), robot.steer_rate_max)
         zeros = [0.0] * 4
@@ -410,7 +410,7 @@ class MujocoChassis:
     name = "mujoco"
 
     def __init__(self, heading: float, robot: Robot = EXAMPLE) -> None:
-        from swmr.mjsim import MujocoPlant
+        from swmr.simulation.mjsim import MujocoPlant
 
         self.model = frc_model(robot)
         self.plant = MujocoPlant()
@@ -657,8 +657,8 @@ def installed_plants() -> tuple[list[str], list[str]]:
 
 def benchmark_rows(plants: list[str], stress_steps: int) -> str:
     """The paper's benchmark and a random stress run in swmr's harness (steer-rate plants)."""
-    from swmr.baselines import CosineScaled, PathPlannerSetpoint, PerWheelIK
-    from swmr.compare import compare
+    from swmr.simulation.baselines import CosineScaled, PathPlannerSetpoint, PerWheelIK
+    from swmr.front.compare import compare
 
     base = swmr.ControllerParams(dt=DT)
 
@@ -707,7 +707,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scripts", help="a subset of the script names (default: all)")
     ap.add_argument("--robots", default=",".join(ROBOTS), help=f"a subset of {','.join(ROBOTS)}")
     ap.add_argument("--modules", default=",".join(MODULES), help=f"module settings, a subset of {','.join(MODULES)}")
-    ap.add_argument("--benchmark", action="store_true", help="also the paper benchmark and a stress run (swmr.compare)")
+    ap.add_argument("--benchmark", action="store_true", help="also the paper benchmark and a stress run (swmr.front.compare)")
     ap.add_argument("--stress-steps", type=int, default=2000)
     ap.add_argument("--write-docs", action="store_true",
                     help="also write the table into docs/howto/frc.md (between its markers)")

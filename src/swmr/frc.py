@@ -5,7 +5,7 @@
 it takes the desired ``ChassisSpeeds`` (robot-relative) and the measured
 ``SwerveModuleState`` of each module, and returns the module states for the next period and
 the steer-rate feed-forward of each module. Underneath is the ICR controller of Sorour et al.
-(RA-L 2017, :func:`swmr.controller.step`, with :func:`default_params`), so every steer rate
+(RA-L 2017, :func:`swmr.core.controller.step`, with :func:`default_params`), so every steer rate
 and acceleration limit holds (eq. 12) and so do the module speed and acceleration limits given,
 whatever the driver does with the sticks, and the module states form one rigid twist (no wheel
 scrubs against the others, eqs. 2 and 16) on every period where a twist fits those drive
@@ -303,11 +303,11 @@ def frc_step(
     * a zero command with the robot at rest holds every module (:func:`_held`, no ICR
       stage: status ``UNCONSTRAINED``, plus ``MEASUREMENT_FAULT`` if a reading is not
       finite);
-    * a zero command with the robot moving: :func:`swmr.controller.step` brakes the base with
+    * a zero command with the robot moving: :func:`swmr.core.controller.step` brakes the base with
       its wheels on their current ICR — by itself with the projective ICR (``icr_space=
       "projective"``, the default: a zero twist holds ICR_curr), on :func:`hold_twist` with the
       planar one;
-    * otherwise :func:`swmr.controller.step` on the command (a non-finite one is rejected
+    * otherwise :func:`swmr.core.controller.step` on the command (a non-finite one is rejected
       there: ``COMMAND_REJECTED``, braking toward a zero twist).
     """
     angles, turns = unwrap(raw_angles, state.core.steer_angles, state.turns)

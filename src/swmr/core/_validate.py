@@ -8,6 +8,10 @@ from collections.abc import Iterable
 
 from .errors import ConfigError
 
+__all__ = [
+    "check_keys", "finite_float", "in_range", "positive",
+]
+
 
 def finite_float(owner: str, field: str, value: object) -> float:
     """Convert ``value`` to a finite float or raise :class:`ConfigError`."""

@@ -27,6 +27,11 @@ from collections.abc import Sequence
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
 
+__all__ = [
+    "angles_toward", "approach_rate", "largest_true", "nearest_angles", "stop_distance",
+    "translation_offsets", "translation_projection_angles", "wheels_nearly_parallel",
+]
+
 
 def stop_distance(rate: float, accel: float, accel_max: float, jerk_max: float) -> float:
     """Shortest travel [rad] of a joint moving at ``rate`` > 0 with acceleration ``accel``

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+__all__ = [
+    "ConfigError", "MissingDependencyError", "require", "SwmrError", "UnknownFieldError",
+]
+
 
 class SwmrError(Exception):
     """Root of all swmr errors."""

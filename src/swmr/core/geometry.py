@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import math
 
+__all__ = [
+    "HALF_PI", "integrate_pose_se2", "pi_turns", "reduce_mod_pi", "sign", "TWO_PI", "wrap_to_pi",
+]
+
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 

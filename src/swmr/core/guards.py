@@ -14,6 +14,11 @@ from typing import NamedTuple
 from .geometry import wrap_to_pi
 from .types import NO_STATUS, Status, Vec3
 
+__all__ = [
+    "as_floats", "as_vec3", "check_command", "check_measurement", "COMMAND_MAGNITUDE_MAX", "CommandCheck",
+    "MeasurementCheck", "not_measured", "overflowed", "saturation_scale", "TIME_ROUNDOFF", "ZERO_TWIST",
+]
+
 ZERO_TWIST: Vec3 = (0.0, 0.0, 0.0)
 TIME_ROUNDOFF = 1e-9  # [s] round-off of k * dt accepted when comparing an age with a timeout
 # A command (or derivative) component beyond this [m/s, rad/s, m/s^2, rad/s^2] is absurd: it

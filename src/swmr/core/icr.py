@@ -12,6 +12,14 @@ from collections.abc import Sequence
 
 from .geometry import reduce_mod_pi, sign
 
+__all__ = [
+    "axle_intersection", "current_icr", "desired_icr", "desired_icr_rate", "hips_by_distance",
+    "ICR_AT_HIP_TOL", "icr_of_twist", "icr_reference", "icr_velocity_step", "is_exact_translation",
+    "is_pure_translation", "least_squares_icr", "Point", "rates_toward_angles", "SETTLE_ON_HIP_TOL",
+    "settle_target", "side_of_axle", "singularity_push", "steer_angle_to_icr", "steer_rates_toward",
+    "TRANSLATION_RADIUS_FRACTION", "zone_reference",
+]
+
 Point = tuple[float, float]
 
 ICR_AT_HIP_TOL = 1e-9  # [m] an ICR this close to a hip (per coordinate) is on it (eq. 13)

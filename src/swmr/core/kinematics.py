@@ -11,6 +11,13 @@ from collections.abc import Sequence
 
 from .model import RobotModel
 
+__all__ = [
+    "bound_twist_correction", "constraint_matrix", "contact_slip", "contact_twist", "CREEP_SHARE",
+    "damped_least_squares", "drive_rates", "drive_rates_from_rows", "f_row", "g_row", "no_skid_residual",
+    "no_skid_steer_angles", "odometry", "odometry_from_rows", "project_to_null_space", "pull_to_band",
+    "rolling_matrix", "stall_judged", "STALL_SPEED_MIN", "twist_init", "twist_speed", "Vec3", "wheel_rows",
+]
+
 Vec3 = tuple[float, float, float]
 
 

@@ -34,6 +34,15 @@ if TYPE_CHECKING:
     from .model import RobotModel
     from .params import ControllerParams
 
+__all__ = [
+    "braking_rate", "braking_travel", "braking_twist", "cap_rolling_rates", "CLAMP_REPORT_TOL",
+    "clamp_steer_rates", "ClampedRates", "DRIVE_CLAMP_REPORT_TOL", "drive_scale", "eq12_rate_interval",
+    "jerk_rate_interval", "JerkLimit", "limit_drive_rates", "LimitedDrives", "range_rate_interval",
+    "RangeLimit", "RateAccelLimit", "rolling_rates", "ROUNDOFF_EMPTY", "steer_limits", "steer_limits_of",
+    "steer_rate_bounds", "SteerLimit", "SteerRateBounds", "STOP_DECEL_DEFAULT", "stop_deceleration",
+    "STOP_MARGIN", "stop_rate_cap", "STOP_SPEED", "unwinding_from_angles", "unwinding_targets",
+]
+
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
 _SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
 _MAX_BRAKE_STEPS = 100_000  # a guard only; braking ends in vmax/(amax t_s) + amax/(J t_s) steps

@@ -13,6 +13,10 @@ from dataclasses import dataclass, field
 from ._validate import in_range
 from .errors import ConfigError
 
+__all__ = [
+    "HIP_MAX", "MODEL_RANGES", "RobotModel",
+]
+
 _OWNER = "RobotModel"
 HIP_MAX = 1e3  # [m] |h_x|, |h_y| at most
 # Validated range of each numeric field: (low, high, unit, low end open, inf allowed for

@@ -17,6 +17,11 @@ from types import ModuleType
 
 from .errors import SwmrError
 
+__all__ = [
+    "available", "BACKEND_ENV", "BACKENDS", "compiled_controller", "disabled_at_install", "load",
+    "resolve_backend", "unimplemented_fields",
+]
+
 _DISABLED_MARKER = Path(__file__).parents[1] / "_core_disabled"  # installed next to swmr._core
 
 

@@ -18,6 +18,11 @@ from ._validate import check_keys, in_range
 from .errors import ConfigError, UnknownFieldError
 from .model import RobotModel
 
+__all__ = [
+    "CHOICES", "ControllerParams", "DEPRECATED_SWITCHES", "field_comment", "MAX_BRAKING_PERIODS",
+    "PARAM_RANGES", "PRESETS", "schema", "schema_markdown", "SWITCHES", "TRANSLATIONS",
+]
+
 _OWNER = "ControllerParams"
 _INF = math.inf
 MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this

@@ -35,6 +35,16 @@ from .braking import approach_rate
 from .geometry import sign
 from .qp import HalfPlane
 
+__all__ = [
+    "against", "ARC_FLIP_TOL", "ARC_PLAN", "arc_rate", "ARC_STEP_MAX", "arc_toward", "AT_INFINITY_TOL",
+    "axle_normal", "braking_arc_rate", "Chart", "chart_at", "chart_coords", "chart_point", "current_icr",
+    "desired_icr", "desired_icr_rate", "drive_arc_rate", "drive_arc_share", "flips_toward", "from_planar",
+    "grip_arc_rate", "ICR_AT_HIP_TOL", "icr_velocity_step", "normalized", "oriented", "ORIGIN", "Point",
+    "RANK_TOL", "REPORT_RADIUS", "reported", "side_of_axle", "speed_sensitivity", "Sphere", "sphere_length",
+    "steer_angle_to_icr", "steer_angles_to_icr", "steer_sensitivity", "stopping_rate", "to_planar",
+    "wedge_halfplanes",
+]
+
 Sphere = tuple[float, float, float]  # a unit vector: one of the two antipodal representatives
 Point = tuple[float, float]
 

@@ -14,6 +14,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+__all__ = [
+    "FEASIBILITY_TOL", "HalfPlane", "least_violation_point", "Point", "project_onto_polygon",
+]
+
 HalfPlane = tuple[float, float, float]
 Point = tuple[float, float]
 

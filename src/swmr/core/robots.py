@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from .model import RobotModel
 
+__all__ = [
+    "mpo700", "PRESETS",
+]
+
 
 def mpo700() -> RobotModel:
     """The Neobotix MPO-700 with the values of the paper's Table I.

@@ -13,6 +13,11 @@ from dataclasses import dataclass
 
 from .errors import ConfigError
 
+__all__ = [
+    "ControllerState", "initial_state", "JointState", "NO_STATUS", "Point", "QP_LEVELS", "Status",
+    "StepOutput", "Vec3",
+]
+
 Vec3 = tuple[float, float, float]
 Point = tuple[float, float]
 

@@ -22,6 +22,11 @@ from .projective import Chart, Sphere
 from .qp import HalfPlane, least_violation_point, project_onto_polygon
 from .types import Point, Status
 
+__all__ = [
+    "best_over_sides", "next_icr", "next_icr_projective", "NextIcr", "qp_ladder", "reachable_rates",
+    "RELAXATION_ACCEPT", "SHORTCUT_HIP_TOL", "wedge_halfplanes",
+]
+
 # ICRs this close to a hip (per coordinate) are left to the QP by the reachability shortcut:
 # its half-planes admit points up to qp.FEASIBILITY_TOL outside, which near the apex is a
 # wider angle than the shortcut's rate test sees. Wider than icr.ICR_AT_HIP_TOL on purpose.

@@ -6,6 +6,11 @@ from __future__ import annotations
 
 from ..core.errors import ConfigError
 
+__all__ = [
+    "check_wheel_count", "LOG_BYTES_MAX", "LOG_MEMBERS_MAX", "nesting_depth", "TOML_BYTES_MAX",
+    "TOML_DEPTH_MAX", "WHEELS_MAX",
+]
+
 WHEELS_MAX = 64  # wheels of a robot read from a file (TOML, URDF, a log's model)
 # A robot or configuration file (one of WHEELS_MAX wheels is some 20 KB; nothing in one nests
 # deeper than 3).

@@ -12,6 +12,11 @@ from __future__ import annotations
 
 import struct
 
+__all__ = [
+    "CdrError", "decode_clock", "decode_joint_state", "decode_twist", "decode_twist_stamped",
+    "float64_multi_array_encoder", "joint_state_encoder", "odometry_encoder", "tf_encoder", "Writer",
+]
+
 _ENCODINGS = {b"\x00\x00": ">", b"\x00\x01": "<"}  # CDR_BE, CDR_LE (XCDR1 plain)
 
 

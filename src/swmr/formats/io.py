@@ -15,6 +15,10 @@ from ..core.model import RobotModel
 from .joints import JointMap
 from .bounds import TOML_BYTES_MAX, TOML_DEPTH_MAX, check_wheel_count, nesting_depth
 
+__all__ = [
+    "load_params", "load_robot", "params_to_toml", "read_toml", "robot_to_toml", "save_robot",
+]
+
 
 def read_toml(path: str | Path, what: str) -> dict:
     """Parse a TOML file; unreadable or invalid files raise :class:`ConfigError` naming it, as
@@ -69,7 +73,7 @@ def load_robot(
     ``drive_signs``, one per wheel) gives the joints' convention. URDF (``.urdf``, parsed
     without the mesh stack): name the steer and drive joints, one per wheel in order, and give
     ``steer_accel_max`` (URDF has no acceleration limits); the joints' signs and zero offsets
-    are derived from its geometry; see :mod:`swmr.urdf`.
+    are derived from its geometry; see :mod:`swmr.formats.urdf`.
 
     With ``with_joint_map=True`` the result is ``(model, joint_map)``, the
     :class:`~swmr.formats.joints.JointMap` relating the robot's joint values to the model's

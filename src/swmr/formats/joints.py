@@ -23,6 +23,10 @@ from dataclasses import dataclass
 
 from ..core.errors import ConfigError
 
+__all__ = [
+    "JointMap",
+]
+
 _KEYS = ("steer_signs", "steer_offsets", "drive_signs")
 
 

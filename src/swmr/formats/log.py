@@ -19,8 +19,13 @@ from ..core.errors import ConfigError
 from .bounds import LOG_BYTES_MAX, LOG_MEMBERS_MAX, check_wheel_count
 from ..core.types import JointState, StepOutput
 
+__all__ = [
+    "check_log_size", "CSV_BLOCK_ROWS", "JUMP_MIN", "LOG_BYTES_MAX", "log_bytes_per_step", "LOG_SCHEMA",
+    "LogField", "SimLog", "WHEELS",
+]
+
 # A segment of a run (or of a recorded twist stream) starts at each command jump; a smaller
-# command change is not a jump [m/s, rad/s]. Read by the metrics (as swmr.metrics.JUMP_MIN).
+# command change is not a jump [m/s, rad/s]. Read by the metrics (as swmr.simulation.metrics.JUMP_MIN).
 JUMP_MIN = 0.01
 
 

@@ -7,9 +7,9 @@ conventions, which this module implements once:
 * a ROS 2 type ``pkg/msg/Msg`` is the DDS type ``pkg::msg::dds_::Msg_`` (:func:`dds_type_name`),
   encoded as plain little-endian CDR (XCDR1: the 4-byte header ``00 01 00 00``).
 
-Each message is defined once, by its ROS 2 ``.msg`` text in :data:`swmr.rosio.MESSAGES`; the
+Each message is defined once, by its ROS 2 ``.msg`` text in :data:`swmr.formats.rosio.MESSAGES`; the
 Cyclone DDS types here (:data:`TYPES`, e.g. :data:`Twist`) are built from it, as are the MCAP
-schemas (:func:`swmr.rosio.msgdef`). The tests check every type's CDR byte for byte against
+schemas (:func:`swmr.formats.rosio.msgdef`). The tests check every type's CDR byte for byte against
 rosbags' ROS 2 serializer and its field definitions.
 
 No ``from __future__ import annotations`` here: Cyclone DDS reads the field annotations as
@@ -21,6 +21,14 @@ import types
 
 from ..core.errors import ConfigError, require
 from .rosio import msg_fields
+
+__all__ = [
+    "Clock", "dds_topic", "dds_type_name", "DiagnosticArray", "DiagnosticStatus", "discovery_types",
+    "Float64MultiArray", "gid", "GID_SIZES", "Header", "header", "JointState", "KeyValue",
+    "MultiArrayDimension", "MultiArrayLayout", "NODE_MESSAGES", "NODE_NAME_LENGTH_MAX", "Odometry", "Point",
+    "Pose", "PoseWithCovariance", "Quaternion", "stamp", "TFMessage", "Time", "Transform", "TransformStamped",
+    "Twist", "TwistStamped", "TwistWithCovariance", "TYPE_HASHES", "TYPES", "user_data", "Vector3",
+]
 
 _idl = require("cyclonedds.idl", "ros2", "The ROS 2 node")
 _T = require("cyclonedds.idl.types", "ros2", "The ROS 2 node")

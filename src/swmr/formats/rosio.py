@@ -41,10 +41,15 @@ from ..core.errors import ConfigError, require
 from ..core.model import RobotModel
 from .log import JUMP_MIN, SimLog
 
+__all__ = [
+    "BASE_TYPES", "ICR_TOPICS", "MESSAGES", "msg_fields", "msgdef", "MSGDEFS", "MsgField",
+    "read_twist_stream", "REPLAY_VALUE_MAX", "ReplayTrajectory", "write_mcap",
+]
+
 # ROS 2 .msg definitions, each message once (the same from ROS 2 Humble to Rolling): fields
 # in ROS order, constants as ``type NAME=value``; a field type without a package is of the
 # message's own package. The MCAP schemas (:func:`msgdef`, :data:`MSGDEFS`) and the live
-# node's DDS types (:mod:`swmr.ros2msgs`) are built from them.
+# node's DDS types (:mod:`swmr.formats.ros2msgs`) are built from them.
 MESSAGES: dict[str, str] = {
     "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec\n",
     "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id\n",
@@ -337,7 +342,7 @@ class ReplayTrajectory:
     """A recorded twist stream as a trajectory: zero-order hold between messages; the
     desired acceleration is the finite difference of successive messages spread over the
     interval between them (``acceleration="fd"``) or zero (``"zero"``). Its segments start at
-    0 and at every message changing the twist by at least :data:`swmr.metrics.JUMP_MIN`."""
+    0 and at every message changing the twist by at least :data:`swmr.simulation.metrics.JUMP_MIN`."""
 
     times: np.ndarray
     twists: np.ndarray

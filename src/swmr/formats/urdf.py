@@ -39,6 +39,10 @@ from ..core.model import RobotModel
 from .bounds import check_wheel_count
 from .joints import JointMap
 
+__all__ = [
+    "ANGLE_TOL", "LENGTH_TOL", "load_urdf", "load_urdf_joints", "mpo700_urdf_path", "RADIUS_TOL",
+]
+
 ANGLE_TOL = 1e-4  # [rad] an axis within this of vertical (steer) or horizontal (drive) is so
 LENGTH_TOL = 1e-4  # [m] caster trail and unequal steer offsets within this are none
 RADIUS_TOL = 1e-6  # [m] wheel radii equal within this

@@ -1,5 +1,5 @@
 """The front ends: the command line, comparisons, sweeps, plots, the FRC adapter and the
 ROS 2 node.
-
-Each module is also importable by its short name, ``swmr.<name>``.
 """
+
+__all__: list[str] = []  # the modules are imported by their full names

@@ -24,6 +24,14 @@ from ..simulation.sensors import SENSOR_PRESETS, SensorModel, resolve_sensors
 from ..simulation.sim import PLANTS, SimLog, check_log_size, make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
+__all__ = [
+    "ANIMATE_BYTES_MAX", "ANIMATE_DPI", "ANIMATE_FPS", "ANIMATE_FRAMES_MAX", "ANIMATE_SPEED", "build_parser",
+    "cmd_animate", "cmd_benchmark", "cmd_compare", "cmd_config", "cmd_export_mjcf", "cmd_replay",
+    "cmd_robot_check", "cmd_robot_export", "cmd_ros2", "cmd_simulate", "cmd_sweep", "EXIT_ERROR",
+    "EXIT_INTERRUPTED", "EXIT_MISSING_EXTRA", "EXIT_OK", "EXIT_USAGE", "main", "PAPER_DT_MIN", "run_command",
+    "RUN_FIGURES", "RUN_FILES", "SENSORS_FILE", "SENSORS_HELP",
+]
+
 EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_MISSING_EXTRA, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 # Bounds of `swmr animate`'s options: a GIF's frame delay is counted in 1/100 s (browsers show

@@ -14,11 +14,17 @@ from ..simulation.baselines import BASELINES
 from ..core.controller import Controller
 from ..core.params import PRESETS, ControllerParams
 from ..core.errors import ConfigError
-from ..simulation.metrics import JUMP_MIN, compute_metrics
+from ..formats.log import JUMP_MIN
+from ..simulation.metrics import compute_metrics
 from ..core.model import RobotModel
 from ..simulation.sensors import SensorModel
 from ..simulation.sim import make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
+
+__all__ = [
+    "backend_of", "COLUMNS", "compare", "compare_periods", "CONFIG_NAMES", "format_period_table",
+    "format_table", "period_row", "PERIOD_VIOLATIONS", "preset", "resolve", "SCENARIOS", "with_period",
+]
 
 SCENARIOS = ("benchmark", "stress")
 
@@ -50,7 +56,7 @@ CONFIG_NAMES = (*PRESETS, *BASELINES)
 
 
 def preset(name: str) -> ControllerParams:
-    """A named configuration of our controller (``swmr.params.PRESETS``)."""
+    """A named configuration of our controller (``swmr.core.params.PRESETS``)."""
     if name not in PRESETS:
         raise ConfigError(f"configuration {name!r}: expected 'paper', 'robust' or a TOML file")
     return ControllerParams.preset(name)
@@ -58,7 +64,7 @@ def preset(name: str) -> ControllerParams:
 
 def resolve(name: str) -> ControllerParams | Callable[[RobotModel], object]:
     """A configuration by name: our controller's presets, or a baseline class
-    (``wpilib``, ``cosine``, ``setpoint``; see :mod:`swmr.baselines`)."""
+    (``wpilib``, ``cosine``, ``setpoint``; see :mod:`swmr.simulation.baselines`)."""
     if name in BASELINES:
         return BASELINES[name]
     if name in PRESETS:
@@ -134,12 +140,12 @@ def compare(
     per run.
 
     A configuration is a :class:`ControllerParams` (our controller) or a factory
-    ``model -> controller`` (e.g. a class of :mod:`swmr.baselines`). The stress run is
-    :class:`~swmr.trajectories.RandomCommands` of ``stress_steps`` control periods (seeded by
+    ``model -> controller`` (e.g. a class of :mod:`swmr.simulation.baselines`). The stress run is
+    :class:`~swmr.simulation.trajectories.RandomCommands` of ``stress_steps`` control periods (seeded by
     ``seed``, the same for every configuration). If ``logs`` is a dict, the benchmark logs
     are stored in it by (config, plant) (by (config, "plant/sensors") for sensors other than
     ideal). ``on_run(config, scenario, plant)`` is called after each run. ``sensors`` maps a
-    name to a :class:`~swmr.sensors.SensorModel` (default: ``{"ideal": SensorModel()}``, the
+    name to a :class:`~swmr.simulation.sensors.SensorModel` (default: ``{"ideal": SensorModel()}``, the
     plant's exact joints); each row names its ``sensors``.
     """
     for s in scenarios:

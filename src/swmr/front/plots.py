@@ -13,6 +13,12 @@ from ..simulation.metrics import steer_accelerations, wheel_slip
 from ..core.model import RobotModel
 from ..formats.log import SimLog
 
+__all__ = [
+    "animate", "ensure_available", "figure_compare", "figure_fig8", "figure_icr_path", "figure_icr_paths",
+    "figure_slip", "frame_indices", "plot_compare", "plot_fig8", "plot_icr_path", "plot_icr_paths",
+    "plot_slip",
+]
+
 
 def _pyplot():
     mpl = require("matplotlib", "plot", "Plotting")
@@ -189,7 +195,7 @@ def _config_colors(names: list[str]) -> dict[str, object]:
 
 
 def figure_compare(rows: list[dict], title: str = ""):
-    """Bars of the headline metrics of :func:`swmr.compare.compare`, wheel slip first: in each
+    """Bars of the headline metrics of :func:`swmr.front.compare.compare`, wheel slip first: in each
     panel one group of bars per run (scenario / plant), one bar per configuration, coloured as
     in the legend (so the labels do not grow with the number of configurations). A bar too
     small to see (a zero, or below 2 % of the panel's range) is labelled with its value; on a
@@ -262,7 +268,7 @@ def plot_compare(rows: list[dict], path: str | Path, title: str = "") -> Path:
 
 def figure_slip(logs: dict, title: str = ""):
     """Wheel slip over time for several runs (``logs[(config, plant)]``): RMS over wheels of
-    the lateral contact velocity (:func:`swmr.metrics.wheel_slip`), small multiples — one row
+    the lateral contact velocity (:func:`swmr.simulation.metrics.wheel_slip`), small multiples — one row
     per configuration, one column per plant, the same axes everywhere — so any number of
     configurations stays readable; each panel names its configuration, the RMS, the curve's
     peak and the worst single wheel (the ``wheel slip max`` of ``swmr compare``'s table)."""

@@ -28,7 +28,7 @@ topic                      type                             content
 The node is a deterministic core (:class:`NodeCore`: samples in, one controller step out, no
 DDS, no clock of its own) inside a timing loop (:class:`Ros2Node`). At each period it takes
 the samples that arrived (as bytes: one larger than ``max_sample_size`` is dropped unread, the
-rest decoded by :mod:`swmr.cdr`'s bounded readers), and steps the controller with the newest
+rest decoded by :mod:`swmr.formats.cdr`'s bounded readers), and steps the controller with the newest
 ``cmd_vel`` received since the last step (``None`` otherwise: the controller holds it for
 ``command_timeout``, then brakes to rest) and the newest value of every joint (a joint
 missing, older than ``joint_state_timeout`` or malformed is NaN: the measurement-fault path).
@@ -39,7 +39,7 @@ zero twist for at most ``brake_time``, publishes a zero command (steer held, eve
 velocities if the node dies or stalls instead.
 """
 
-from __future__ import annotations  # no DDS type is declared here (see swmr.ros2msgs)
+from __future__ import annotations  # no DDS type is declared here (see swmr.formats.ros2msgs)
 
 import logging
 import math
@@ -61,6 +61,16 @@ from ..core.params import ControllerParams
 from ..core.types import JointState, Status, StepOutput
 from ..formats.joints import JointMap
 
+__all__ = [
+    "AT_REST", "Command", "dds_config", "DEFAULT_TOPICS", "diagnose", "Diagnostic", "DIAGNOSTICS_PERIOD",
+    "DISCOVERY_CHECK_PERIOD", "discovery_from_env", "DISCOVERY_RANGES", "domain_id_from_env", "DOMAIN_ID_MAX",
+    "ENCLAVE", "ERROR", "GID_SIZES", "load_params_file", "LOCALHOST_CONFIG", "McapRecorder",
+    "node_name_from_remap", "NodeConfig", "NodeCore", "NodeStep", "OK", "PARAMS_FILE_BYTES_MAX",
+    "parse_ros_args", "PROBLEM_WARN_TIME", "QOS_DEPTH_MAX", "resolve_topics", "Ros2Node", "RosArgs",
+    "SAMPLE_SIZE_MAX", "SAMPLE_SIZE_MIN", "serve", "split_ros_args", "STATIC_PEER_LENGTH_MAX", "WARN",
+    "WATCHDOG_HOLD", "WATCHDOG_REPEAT",
+]
+
 # Topic key -> default name (ROS 2: relative names are resolved in the node's namespace).
 DEFAULT_TOPICS = {
     "cmd_vel": "cmd_vel",
@@ -81,7 +91,7 @@ QOS_DEPTH_MAX = 10_000
 SAMPLE_SIZE_MIN, SAMPLE_SIZE_MAX = 256, 16 * 1024 * 1024
 DISCOVERY_CHECK_PERIOD = 0.5  # [s] between looks at the discovered endpoints (mismatches)
 PROBLEM_WARN_TIME = 2.0  # [s] /diagnostics stays WARN this long after an input problem
-# rmw_dds_common/msg/Gid's size by ROS 2 distribution (a copy of swmr.ros2msgs.GID_SIZES, which
+# rmw_dds_common/msg/Gid's size by ROS 2 distribution (a copy of swmr.formats.ros2msgs.GID_SIZES, which
 # needs the extra; tests/test_ros2graph.py checks they agree).
 GID_SIZES = {"foxy": 24, "galactic": 24, "humble": 24, "iron": 16, "jazzy": 16, "kilted": 16, "rolling": 16}
 ENCLAVE = "/"  # the participant's security enclave (rmw's default): USER_DATA "enclave=/;"

@@ -48,6 +48,11 @@ from ..simulation.sensors import SensorModel, resolve_sensors
 from ..simulation.sim import PLANTS, check_log_size, make_plant, simulate
 from ..simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
+__all__ = [
+    "available_cores", "check_task", "expand", "load_spec", "ROW_METRICS", "run_sweep", "run_task",
+    "sensor_models", "SweepInterrupted", "validate_spec", "worker_count", "write_rows",
+]
+
 _SPEC_KEYS = ("robots", "configs", "scenarios", "plants", "stress_steps", "seeds", "mode",
               "samples", "seed", "params", "sensors")
 # Metrics copied into each row (scalars only).
@@ -198,7 +203,7 @@ def _task_duration(model: RobotModel, task: dict, params: ControllerParams) -> f
 
 def check_task(task: dict, source: str = "sweep") -> None:
     """Everything :func:`run_task` would refuse, refused now: the parameters (valid ranges,
-    and against the robot), and the size of the run's log (:func:`swmr.sim.check_log_size`);
+    and against the robot), and the size of the run's log (:func:`swmr.simulation.sim.check_log_size`);
     the error names the task."""
     model = RobotModel.from_dict(task["robot"])
     what = (f"{source}: task {task['task']} (robot {model.name}, config {task['config']}"

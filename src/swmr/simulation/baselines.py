@@ -30,7 +30,7 @@ kinematics ignore the limits), and its drive rates are eq. (5) for the module's 
 the steer offset d compensated as in our controller: r_w phi_dot = v_i + k_i d omega + d
 beta_dot, with v_i the module speed [m/s] and k_i the speed scale the module's speed got.
 The ``twist`` they report is the base twist their joint commands imply
-(:func:`swmr.kinematics.contact_twist`: least squares over the rolling and no-skid
+(:func:`swmr.core.kinematics.contact_twist`: least squares over the rolling and no-skid
 equations), i.e. what the rigid base does when the wheels disagree.
 """
 
@@ -49,6 +49,12 @@ from ..core.icr import current_icr, icr_of_twist
 from ..core.kinematics import contact_twist
 from ..core.limits import eq12_rate_interval
 from ..core.model import RobotModel
+
+__all__ = [
+    "BACKENDS", "BASELINES", "CosineScaled", "desaturate", "drive_max_s", "HANDWRITTEN", "module_states",
+    "optimize", "pathplanner_config", "PathPlannerSetpoint", "PerWheelIK", "servo_rate", "SetpointGenerator",
+    "steer_max_s", "Vec3", "wpimath_available", "WPIMATH_WHEEL_COUNTS",
+]
 
 Vec3 = tuple[float, float, float]
 _SPEED_EPS = 1e-6  # [m/s] below: a module is "not moving" (WPILib keeps its heading)
@@ -487,7 +493,7 @@ def pathplanner_config(
 ):
     """PathPlannerLib's ``RobotConfig`` for ``model`` (N = 4; needs ``swmr[frc]``).
 
-    The defaults are the MuJoCo plant's body (:class:`swmr.mjsim.MujocoOptions`: a 60 kg
+    The defaults are the MuJoCo plant's body (:class:`swmr.simulation.mjsim.MujocoOptions`: a 60 kg
     chassis box of half-extents 0.24 x 0.19 m, 2 kg wheel + 1 kg steer housing per module,
     friction 1.0; a test checks they agree). The mapping:
 

@@ -12,6 +12,11 @@ from ..core.kinematics import contact_slip, contact_twist
 from ..core.model import RobotModel
 from ..formats.log import JUMP_MIN, LOG_SCHEMA, SimLog
 
+__all__ = [
+    "compute_metrics", "LIMIT_TOL", "METRICS_BLOCK_ROWS", "no_skid_residuals", "segment_metrics",
+    "SETTLE_FRACTION", "settle_report", "settle_sum", "steer_accelerations", "summary_rows", "wheel_slip",
+]
+
 LIMIT_TOL = 1e-9  # tolerance on joint-limit checks [rad/s, rad/s^2]
 SETTLE_FRACTION = 0.1  # settling threshold: 10 % of each jump
 
@@ -73,7 +78,7 @@ def _slip_rows(model: RobotModel, log: SimLog, a: int, b: int) -> tuple[np.ndarr
 def wheel_slip(model: RobotModel, log: SimLog) -> tuple[np.ndarray, np.ndarray]:
     """(lateral, longitudinal) slip velocity of every wheel contact at every logged
     measurement [m/s], shape (K, N): the residuals of eqs. (1), (2) at the measured joint state
-    for the base twist that best explains it (:func:`swmr.kinematics.contact_twist`), or the
+    for the base twist that best explains it (:func:`swmr.core.kinematics.contact_twist`), or the
     plant's ground-truth twist when the log has one (``twist_true``)."""
     return _slip_rows(model, log, 0, log.num_steps)
 

@@ -4,7 +4,7 @@
 box, one steer hinge (z axis) at each hip, the wheel offset by d from the steer axis (its
 contact point at h_i - d n(beta), as eqs. 1-2 assume), a drive hinge along the axle with radius
 r_w, and velocity servos on every steer and drive joint. :class:`MujocoPlant` implements the
-:class:`~swmr.plants.Plant` protocol on it: each control period it holds the rate commands for
+:class:`~swmr.simulation.plants.Plant` protocol on it: each control period it holds the rate commands for
 ``dt`` seconds of physics, and returns the simulated encoders (steer angles and rates, drive
 rates). It also records the ground truth: chassis pose and twist, and each wheel's slip.
 
@@ -24,6 +24,10 @@ from ..core.types import JointState
 from ..core.errors import ConfigError, require
 from ..core.geometry import wrap_to_pi
 from ..core.model import RobotModel
+
+__all__ = [
+    "MujocoOptions", "MujocoPlant", "robot_to_mjcf",
+]
 
 _OWNER = "MujocoOptions"
 
@@ -122,7 +126,7 @@ def _mujoco():
 
 
 class MujocoPlant:
-    """Closed-loop physics plant (the :class:`~swmr.plants.Plant` protocol) on MuJoCo.
+    """Closed-loop physics plant (the :class:`~swmr.simulation.plants.Plant` protocol) on MuJoCo.
 
     ``step`` applies the steer- and drive-rate commands as velocity-servo set-points (clipped
     to ``joint_rate_limit``, as a motor drive saturates) for ``dt`` seconds (``round(dt / timestep)`` physics steps) and returns the encoders. After

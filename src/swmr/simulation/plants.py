@@ -15,6 +15,10 @@ from ..core.errors import ConfigError
 from ..core.model import RobotModel
 from ..core.types import JointState
 
+__all__ = [
+    "IdealPlant", "make_plant", "Plant", "PLANTS", "SteerLagPlant",
+]
+
 
 class Plant(Protocol):
     """Joint-level robot: takes steer/drive rate commands, returns measured joints."""

@@ -52,6 +52,11 @@ from ..core.types import JointState
 from ..formats.io import read_toml
 from .plants import Plant
 
+__all__ = [
+    "DRIVE_RATE_SOURCES", "DROPOUT_FORMS", "field_comment", "load_sensors", "resolve_sensors", "SensedPlant",
+    "SENSOR_PRESETS", "SENSOR_RANGES", "SensorModel", "STEER_RATE_SOURCES", "TWO_PI",
+]
+
 _OWNER = "SensorModel"
 TWO_PI = 2.0 * math.pi
 # The named sensor models (SensorModel.<name>()), resolved by SensorModel.preset.
@@ -78,7 +83,7 @@ class SensorModel:
 
     The defaults are perfect sensors (:meth:`ideal`); :meth:`realistic` is an ordinary robot's.
     Every field is validated at construction (the error names the field, the value and the
-    valid range); the pipeline is in the module docstring (:mod:`swmr.sensors`).
+    valid range); the pipeline is in the module docstring (:mod:`swmr.simulation.sensors`).
     """
 
     steer_counts_per_rev: int = _sensor(

@@ -5,7 +5,7 @@ A plant implements :class:`Plant`: ``reset(model, steer_angles) -> JointState`` 
 commands for ``dt`` seconds). :func:`simulate` returns a time-major :class:`SimLog` whose
 keys, CSV columns and per-step values are defined once, in :data:`LOG_SCHEMA`; its size is
 checked before the run (:func:`check_log_size`). ``sensors=`` (a :class:`SensorModel`) feeds the
-controller what real sensors make of the plant's joints (:mod:`swmr.sensors`).
+controller what real sensors make of the plant's joints (:mod:`swmr.simulation.sensors`).
 """
 
 from __future__ import annotations

@@ -14,6 +14,10 @@ from dataclasses import dataclass, field
 from ..core.errors import ConfigError
 from ..core.model import RobotModel
 
+__all__ = [
+    "BenchmarkTrajectory", "PLAUSIBLE_KINDS", "RandomCommands", "STRESS_KINDS", "tc4b", "Vec3", "ZERO",
+]
+
 Vec3 = tuple[float, float, float]
 ZERO: Vec3 = (0.0, 0.0, 0.0)
 
