@@ -4,8 +4,8 @@
     sphinx-build -W --keep-going -b html docs docs/_build/html
 
 The pages are Markdown (MyST); the API reference is generated from the docstrings of the
-installed package by autodoc (one hand-written page per module under reference/api/, so
-nothing is generated into docs/).
+installed package by autodoc (one hand-written page per public namespace under reference/api/,
+the modules on reference/internals.md, so nothing is generated into docs/).
 """
 
 from __future__ import annotations
@@ -71,10 +71,8 @@ def _escape_bars(app, what, name, obj, options, lines: list[str]) -> None:
 
 
 def _canonical(target: str) -> str | None:
-    """``swmr.Controller`` -> ``swmr.core.controller.Controller``, ``swmr.metrics.JUMP_MIN`` ->
-    ``swmr.simulation.metrics.JUMP_MIN``: the name a re-exported object, or one reached by a
-    module's short import name, is documented under (where it is defined); None if ``target``
-    is not a swmr object."""
+    """``swmr.simulation.sim.SimLog`` -> ``swmr.formats.log.SimLog``: the name a re-exported
+    object is documented under (where it is defined); None if ``target`` is not a swmr object."""
     parts = target.split(".")
     if parts[0] != "swmr":
         return None
@@ -114,8 +112,8 @@ def _cell(value: object) -> str:
 
 
 def parameter_table() -> str:
-    """The table of every ControllerParams field, from the parameter schema (swmr.params)."""
-    from swmr.params import ControllerParams, schema
+    """The table of every ControllerParams field, from the parameter schema (swmr.core.params)."""
+    from swmr.core.params import ControllerParams, schema
 
     robust = ControllerParams.robust()
     rows = ["| field | default (paper) | `robust()` | unit | paper | valid | meaning |",

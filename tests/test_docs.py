@@ -24,8 +24,11 @@ MEASURED = sorted(MEASURED_DIR.glob("*.md"))
 PAGES = sorted(p for p in DOCS.rglob("*.md") if "_build" not in p.parts and MEASURED_DIR not in p.parents)
 MARKDOWN = [README, ROOT / "CHANGELOG.md", *PAGES, *MEASURED]
 
-# Modules documented on purpose elsewhere or not part of the API: the entry points and the
-# private validation helpers; the ROS 2 node's DDS types are documented by swmr.front.ros2node.
+# The public API: one page per namespace under reference/api/. The modules are internals, on one
+# contributors' page, but for the private validation helpers, the command line (it has its own
+# page) and the ROS 2 node's DDS types (documented by swmr.front.ros2node).
+PUBLIC_PAGES = {"swmr": "swmr", "frc": "swmr.frc", "simulation": "swmr.simulation", "formats": "swmr.formats"}
+INTERNALS = DOCS / "reference" / "internals.md"
 UNDOCUMENTED = {"__init__", "_validate", "cli", "ros2msgs"}
 
 
@@ -49,10 +52,12 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
     # Every page rendered, and the API reference holds the docstrings (autodoc ran).
     for page in PAGES:
         assert (out / page.relative_to(DOCS).with_suffix(".html")).is_file(), page
-    step = (out / "reference" / "api" / "controller.html").read_text()
-    assert "One control period of the ICR controller" in step
-    limits = (out / "reference" / "api" / "limits.html").read_text()
-    assert 'id="swmr.core.limits.steer_rate_bounds"' in limits
+    api = (out / "reference" / "api" / "swmr.html").read_text()
+    assert 'id="swmr.step"' in api and "One control period of the ICR controller" in api
+    assert 'id="swmr.simulation.make_plant"' in (out / "reference" / "api" / "simulation.html").read_text()
+    assert 'id="swmr.formats.load_params"' in (out / "reference" / "api" / "formats.html").read_text()
+    internals = (out / "reference" / "internals.html").read_text()
+    assert 'id="swmr.core.limits.steer_rate_bounds"' in internals
     # The parameter table is generated from the schema: every field, none left out.
     table = (out / "reference" / "parameters.html").read_text()
     assert "swmr-parameter-table" not in table
@@ -60,17 +65,21 @@ def test_the_site_builds_with_warnings_as_errors(tmp_path):
         assert f'<span class="pre">{f.name}</span>' in table, f.name
 
 
-def test_every_public_module_has_an_api_page():
-    layer = {p.stem: p.parent.name for p in (ROOT / "src" / "swmr").glob("*/*.py")}
-    modules = set(layer) - UNDOCUMENTED
+def test_the_api_reference_is_the_public_namespaces():
     pages = {p.stem for p in (DOCS / "reference" / "api").glob("*.md")}
-    assert modules <= pages, f"modules without a page in docs/reference/api/: {sorted(modules - pages)}"
-    for name in pages - {"index", "swmr"}:
+    assert pages == {"index", *PUBLIC_PAGES}, pages
+    for name, module in PUBLIC_PAGES.items():
         text = (DOCS / "reference" / "api" / f"{name}.md").read_text()
-        # autodoc documents a module's own members under the path where they are defined; the
-        # page names the short import name users write.
-        assert f".. automodule:: swmr.{layer[name]}.{name}\n" in text, name
-        assert f"imported as `swmr.{name}`" in text, name
+        assert f".. automodule:: {module}\n" in text, name
+
+
+def test_every_module_is_on_the_internals_page():
+    """autodoc documents each module's own members under the path where they are defined."""
+    text = INTERNALS.read_text()
+    modules = {p.stem: p.parent.name for p in (ROOT / "src" / "swmr").glob("*/*.py")}
+    for name, layer in modules.items():
+        documented = f".. automodule:: swmr.{layer}.{name}\n" in text
+        assert documented == (name not in UNDOCUMENTED), name
 
 
 def test_readme_is_short_and_keeps_the_two_command_quick_start():
