@@ -4,8 +4,8 @@ Run: python examples/baselines_slip.py
 """
 
 import swmr
-from swmr.simulation.baselines import PerWheelIK
-from swmr.simulation.metrics import compute_metrics
+from swmr import compute_metrics
+from swmr.simulation import PerWheelIK
 
 model = swmr.robots.mpo700()
 runs = {"ICR controller (paper)": swmr.Controller(model), "per-wheel IK (WPILib-style)": PerWheelIK(model)}

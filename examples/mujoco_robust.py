@@ -5,8 +5,8 @@ Run: pip install "swmr[sim]" && python examples/mujoco_robust.py
 """
 
 import swmr
-from swmr.simulation.metrics import compute_metrics
-from swmr.simulation.mjsim import MujocoPlant
+from swmr import compute_metrics
+from swmr.simulation import MujocoPlant
 
 model = swmr.robots.mpo700()
 for name, params in (("paper", swmr.ControllerParams()), ("robust", swmr.ControllerParams.robust())):

@@ -79,8 +79,8 @@ class PyController {
  public:
   PyController(nb::handle model, nb::handle params)
       : ctrl_(model_from(model), params_from(params)), n_(ctrl_.num_wheels()) {
-    nb::module_ types = nb::module_::import_("swmr.types");
-    nb::module_ guards = nb::module_::import_("swmr.guards");
+    nb::module_ types = nb::module_::import_("swmr.core.types");
+    nb::module_ guards = nb::module_::import_("swmr.core.guards");
     step_output_ = types.attr("StepOutput");
     state_type_ = types.attr("ControllerState");
     status_type_ = types.attr("Status");
@@ -671,7 +671,7 @@ PyType_Slot frc_slots[] = {{Py_tp_traverse, reinterpret_cast<void*>(frc_traverse
 
 // The fields the compiled step reads (the step does not read a RobotModel's names): a
 // ControllerParams or RobotModel with any other field is a configuration the core does not
-// implement (swmr.native refuses it rather than ignore it). The ControllerParams fields are
+// implement (swmr.core.native refuses it rather than ignore it). The ControllerParams fields are
 // the schema's (swmr/param_ranges.hpp, generated from the Python).
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
@@ -687,7 +687,7 @@ static void bind_controller(nb::module_& m) {
   m.attr("PAPER_PARAMS") = swmr_py::params_dict(swmr::ControllerParams{});
   m.attr("ROBUST_PARAMS") = swmr_py::params_dict(swmr::ControllerParams::robust());
   nb::class_<PyController>(m, "Controller",
-                           "The compiled control step for one robot (see swmr.native).")
+                           "The compiled control step for one robot (see swmr.core.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)
       .def("reset", &PyController::reset, "steer_angles"_a)
       .def("step", &PyController::step, "twist_des"_a.none(), "twist_acc_des"_a.none(),

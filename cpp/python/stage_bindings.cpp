@@ -395,7 +395,7 @@ void bind_stages(nb::module_& m) {
                             double age, double dt, double timeout, double vmax, double wmax) {
     // guards.as_vec3 reads the commands (None where it rejects one); an absent
     // twist_acc_des is zero.
-    const nb::object as_vec3 = nb::module_::import_("swmr.guards").attr("as_vec3");
+    const nb::object as_vec3 = nb::module_::import_("swmr.core.guards").attr("as_vec3");
     const bool given = !twist_des.is_none();
     std::optional<Triple> cmd, acc = Triple{0.0, 0.0, 0.0};
     if (given) cmd = nb::cast<std::optional<Triple>>(as_vec3(twist_des));
