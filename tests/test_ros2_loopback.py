@@ -23,6 +23,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.topic import Topic
 
 import swmr
+import swmr.front.compare
 from swmr.front.ros2node import LOCALHOST_CONFIG, NodeConfig, Ros2Node
 
 Status = swmr.Status
