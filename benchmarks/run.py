@@ -9,7 +9,7 @@ Measures, in one run, with ratios against baselines measured in the same run:
 
 * the controller step (paper and robust configurations) on the benchmark trajectory for
   N = 3, 4, 6, 8, 12 wheels: median, p99, max [us];
-* the QP alone (the exact projection of ``swmr.qp``) on every QP of the N = 4 benchmark,
+* the QP alone (the exact projection of ``swmr.core.qp``) on every QP of the N = 4 benchmark,
   against ``quadprog`` and ``daqp`` on the same problems;
 * the N = 4 step with the QP solved by quadprog / daqp instead of the exact projection;
 * the whole 30 s benchmark at t_s = 25 ms (1,200 steps) and 2 ms (15,000 steps):
@@ -88,7 +88,7 @@ def step_times(model, params, dt=0.025, backend="python") -> list[float]:
     traj = swmr.BenchmarkTrajectory(model)
     k_max = int(round(30.0 / dt))
     cmds = [traj(k * dt) for k in range(k_max)]
-    ctrl = swmr.Controller(model, params, backend=backend)
+    ctrl = swmr.Controller.on_backend(backend, model, params)
     ctrl.reset()
     clock = time.perf_counter_ns
     out = []
@@ -117,7 +117,7 @@ def step_cost_by_qp_calls(model, params, repeat) -> dict[int, dict]:
     wedges.project_onto_polygon = counting
     try:
         for _ in range(repeat):
-            ctrl = swmr.Controller(model, params, backend="python")
+            ctrl = swmr.Controller.on_backend("python", model, params)
             ctrl.reset()
             for k, (cmd, acc) in enumerate(cmds):
                 calls[0] = 0
@@ -225,7 +225,7 @@ def whole_run(model, params, dt, backend="python") -> dict:
     t_steps = time.perf_counter() - t0
     t0 = time.perf_counter()
     log = swmr.simulate(model, swmr.BenchmarkTrajectory(model), params=p,
-                        controller=swmr.Controller(model, p, backend=backend))
+                        controller=swmr.Controller.on_backend(backend, model, p))
     t_sim = time.perf_counter() - t0
     return {"dt": dt, "steps": log.num_steps, "controller_s": ctrl_us / 1e6, "loop_s": t_steps,
             "simulate_s": t_sim}
@@ -239,7 +239,7 @@ m = run.robots()[int(sys.argv[3])]
 tr = swmr.BenchmarkTrajectory(m)
 cmds = [tr(k * 0.025) for k in range(1200)]
 p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
-ctrl = swmr.Controller(m, p, backend="python"); ctrl.reset()
+ctrl = swmr.Controller.on_backend("python", m, p); ctrl.reset()
 for c, a in (cmds * 3)[: int(sys.argv[1])]:
     ctrl.step(c, a)
 """
@@ -251,7 +251,7 @@ def cpp_step_times(model, params, dt=0.025) -> list[float]:
     tracking), timed in C++ (swmr._core.Controller.time_steps)."""
     traj = swmr.BenchmarkTrajectory(model)
     cmds = [traj(k * dt) for k in range(int(round(30.0 / dt)))]
-    ctrl = swmr.Controller(model, params, backend="native")
+    ctrl = swmr.Controller.on_backend("native", model, params)
     ctrl.reset()
     return ctrl._native.time_steps(cmds)
 
@@ -273,7 +273,7 @@ def native_figures(fleet, res, rep, calib, quick) -> dict:
     """The compiled core, ratios measured in this run: the N = 4 step from Python against the
     Python step and one quadprog solve; p99/median; growth in N; the whole benchmark at 2 ms
     and the CLI end to end."""
-    if not swmr.native.available():
+    if not swmr.core.native.available():
         print("\ncompiled core: not built (pip install . without SWMR_NATIVE=OFF)")
         return {}
     out: dict = {"steps": {}, "cpp": {}}
@@ -353,7 +353,7 @@ import sys, swmr
 m = swmr.robots.mpo700()
 tr = swmr.BenchmarkTrajectory(m)
 p = swmr.ControllerParams.robust() if sys.argv[2] == "robust" else swmr.ControllerParams()
-ctrl = swmr.Controller(m, p, backend="native"); ctrl.reset()
+ctrl = swmr.Controller.on_backend("native", m, p); ctrl.reset()
 ctrl._native.time_steps([tr(k * 0.025) for k in range(1200)] * (int(sys.argv[1]) // 1200))
 """
 
@@ -467,7 +467,7 @@ def markdown(res: dict, rep: int) -> str:
     qp = res["qp"]
     lines += ["", "The QP alone (Python, mean per problem) on the QPs of the N = 4 paper benchmark, and the "
               "N = 4 paper step (Python) with each solver in place of the exact projection:", "",
-              "| | problems | exact projection (`swmr.qp`) | quadprog | daqp |", "|---|---|---|---|---|"]
+              "| | problems | exact projection (`swmr.core.qp`) | quadprog | daqp |", "|---|---|---|---|---|"]
     for key, label in (("all", "every step's QP"), ("hard", "the QPs the reachable-ICR shortcut leaves")):
         q = qp[key]
         row = [label, f"{q['problems']:,}", f"{q['exact_us']:.2f} µs"]
@@ -606,7 +606,7 @@ def main(argv=None) -> int:
               f"({ic['robust'][4] / cal:.2f} calib)")
         print("  paper, relative to N = 4:", "  ".join(
             f"N={n}: {c / p4:.2f}x" for n, c in ic["paper"].items()), "  (linear: N/4)")
-        if swmr.native.available():
+        if swmr.core.native.available():
             ic["native"] = native_instruction_counts()
             print("  C++ step alone, N = 4:", "; ".join(
                 f"{cfg} {c['per_step']:,.0f} ({c['libm_share']:.0%} in libm)" for cfg, c in ic["native"].items()))

@@ -90,7 +90,7 @@ def _draw_hips(rng: random.Random, n: int) -> list[tuple[float, float]]:
                 for k in range(n)]
     else:
         hips = [(rng.uniform(-scale, scale), rng.uniform(-scale, scale)) for _ in range(n)]
-    m = swmr.model.HIP_MAX
+    m = swmr.core.model.HIP_MAX
     return [(min(max(x, -m), m), min(max(y, -m), m)) for x, y in hips]
 
 
@@ -367,7 +367,7 @@ def wide_sequence(rng: random.Random, counts: Counter, *, backends=("python", "n
     beyond_stop (steps flagged), and each status flag. Returns the number of steps."""
     model = draw_model(rng)
     params = draw_params(rng, model)
-    ctrls = [swmr.Controller(model, params, backend=b) for b in backends]
+    ctrls = [swmr.Controller.on_backend(b, model, params) for b in backends]
     n = model.num_wheels
     angles = _initial_angles(rng, model)
     for c in ctrls:

@@ -323,13 +323,13 @@ def _script(seed, steps):
     return out
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
     """The C++ FrcController (conversions, unwrapping, hold, the step) and frc_step in Python
     give the same states, rates, status and state on a script with zero commands, NaNs,
     X-locks, gaps and lagging multi-turn encoders."""
-    from swmr.native import unimplemented_fields
+    from swmr.core.native import unimplemented_fields
 
     assert unimplemented_fields(_controller().model, swmr.frc.default_params()) == []
     ca, cb = Clock(), Clock()
@@ -352,7 +352,7 @@ def test_compiled_fast_path_is_frc_step_bit_for_bit(monkeypatch):
         cb.tick(gap)
 
 
-@pytest.mark.skipif(swmr.native.disabled_at_install(),
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
                     reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core to compare")
 def test_the_compiled_path_steps_every_period_after_the_first():
     """With the compiled core, calculate is the compiled method, and it steps every period
@@ -495,7 +495,7 @@ def test_speed_benchmark_runs_and_prints_the_ratio(tmp_path):
 
 
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not installed")
-@pytest.mark.skipif(swmr.native.disabled_at_install(), reason="swmr was installed with SWMR_NATIVE=OFF")
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(), reason="swmr was installed with SWMR_NATIVE=OFF")
 def test_speed_benchmark_counts_instructions_and_their_parts(tmp_path):
     """frc_speed.py --callgrind: instructions per call of each side, and of calculate's parts
     (each smaller than calculate; their sum with the reads and constructions is about it)."""

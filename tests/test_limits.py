@@ -1,4 +1,4 @@
-"""The limits beyond the paper (swmr.limits) and their use in the controller."""
+"""The limits beyond the paper (swmr.core.limits) and their use in the controller."""
 
 import dataclasses
 import json
@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, strategies as st
 
 import swmr
-from swmr.braking import approach_rate
-from swmr.limits import (
+from swmr.core.braking import approach_rate
+from swmr.core.limits import (
     JerkLimit,
     RangeLimit,
     RateAccelLimit,
@@ -32,8 +32,8 @@ from swmr.limits import (
     steer_limits_of,
     steer_rate_bounds,
 )
-from swmr.metrics import compute_metrics
-from swmr.trajectories import BenchmarkTrajectory, RandomCommands
+from swmr.simulation.metrics import compute_metrics
+from swmr.simulation.trajectories import BenchmarkTrajectory, RandomCommands
 
 DT = 0.025
 TOL = 1e-9
@@ -149,7 +149,7 @@ def test_a_braking_scale_beyond_the_doubles_falls_back_to_clamping():
 def test_a_drive_limited_robot_brakes_rigidly_to_a_reversed_command(mpo700):
     """Full speed forward, then full speed backward: the drive limit brakes the base at its
     acceleration limit with every wheel on the twist (no DRIVE_CLAMPED, drives = f(beta) xi)."""
-    from swmr.kinematics import drive_rates_from_rows, wheel_rows
+    from swmr.core.kinematics import drive_rates_from_rows, wheel_rows
 
     params = swmr.ControllerParams.robust(dt=0.02)
     ctrl = swmr.Controller(mpo700, params)
@@ -219,8 +219,8 @@ def test_drive_scaling_keeps_the_icr(mpo700):
         out = ctrl.step((0.6, 0.3, 0.4))
     assert max(abs(d) for d in out.drive_rates) <= 1.0 + TOL
     assert swmr.Status.DRIVE_SCALED in out.status
-    icr = swmr.icr.icr_of_twist(out.twist)
-    want = swmr.icr.icr_of_twist((0.6, 0.3, 0.4))
+    icr = swmr.core.icr.icr_of_twist(out.twist)
+    want = swmr.core.icr.icr_of_twist((0.6, 0.3, 0.4))
     assert math.dist(icr, want) < 0.02
 
 
@@ -264,7 +264,7 @@ def test_a_wheel_at_its_stop_unwinds_by_the_pi_flip(mpo700):
 
 BEYOND = swmr.Status.STEER_BEYOND_STOP
 BACKENDS = ["python", pytest.param("native", marks=pytest.mark.skipif(
-    not swmr.native.available(), reason="swmr was installed with SWMR_NATIVE=OFF"))]
+    not swmr.core.native.available(), reason="swmr was installed with SWMR_NATIVE=OFF"))]
 
 
 def test_a_bound_missed_by_round_off_brakes_within_the_jerk_limit():
@@ -319,7 +319,7 @@ def _run_beyond(model, params, angles, backend, steps=600, plant=None):
     """Closed loop from ``angles`` (some beyond a stop) with command (0, 0.5, 0): every limit
     checked at every step; returns the first step with every angle inside and the steps
     flagged STEER_BEYOND_STOP."""
-    ctrl = swmr.Controller(model, params, backend=backend)
+    ctrl = swmr.Controller.on_backend(backend, model, params)
     ctrl.reset(angles)
     plant = plant or swmr.IdealPlant()
     js = plant.reset(model, angles)
@@ -413,8 +413,8 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     lim = enforced_limits(model, dt, params.limits)
     jmax = lim.steer_jerk_max
     runs = {}
-    for backend in ("python", "native") if swmr.native.available() else ("python",):
-        ctrl = swmr.Controller(model, params, backend=backend)
+    for backend in ("python", "native") if swmr.core.native.available() else ("python",):
+        ctrl = swmr.Controller.on_backend(backend, model, params)
         ctrl.reset(_decode(rec["reset"]) if rec.get("reset") is not None else None)
         r1 = r2 = d1 = None
         over, flags, lines = [], swmr.Status(0), []
@@ -610,7 +610,7 @@ def test_a_new_steer_limit_plugs_in_through_the_interface():
 def test_a_nan_previous_rate_set_from_outside_brakes(mpo700, backend):
     """A state corrupted from outside (a previous steer rate of NaN) leaves eq. (12) no rate:
     a dead end, braked at the rate nearest 0, on both backends."""
-    c = swmr.Controller(mpo700, swmr.ControllerParams(), backend=backend)
+    c = swmr.Controller.on_backend(backend, mpo700, swmr.ControllerParams())
     c.reset()
     c.state = dataclasses.replace(c.state, steer_rates=(math.nan, 0.0, 0.0, 0.0))
     out = c.step((0.3, 0.0, 0.2), None, swmr.JointState([0.0] * 4))
@@ -645,8 +645,8 @@ def test_a_limit_added_as_one_class_holds_on_both_backends(mpo700, backend):
     cap = 0.5
     params = swmr.ControllerParams.robust(limits=(*swmr.ControllerParams.robust().limits,
                                                   SteerRateCap(rate_max=cap)))
-    free = swmr.Controller(mpo700, swmr.ControllerParams.robust(), backend=backend)
-    ctrl = swmr.Controller(mpo700, params, backend=backend)
+    free = swmr.Controller.on_backend(backend, mpo700, swmr.ControllerParams.robust())
+    ctrl = swmr.Controller.on_backend(backend, mpo700, params)
     fastest, fastest_free = 0.0, 0.0
     for c in (free, ctrl):
         c.reset([0.0] * 4)

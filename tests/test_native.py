@@ -25,7 +25,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from swmr import geometry, icr, kinematics, limits, native, projective, qp, wedges
+from swmr.core import geometry, icr, kinematics, limits, native, projective, qp, wedges
 
 try:
     from swmr import _core
@@ -622,7 +622,7 @@ def test_limits_leaves():
         tally.done(2500)
 
 
-# --- the whole step: swmr.Controller(backend="native") against backend="python" --------------
+# --- the whole step: the compiled core (Controller.on_backend("native")) against the Python step -
 
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
@@ -634,8 +634,8 @@ NATIVE_EXAMPLES = int(os.environ.get("SWMR_FUZZ_EXAMPLES", "150"))
 
 
 def _pair(model, params):
-    ref = swmr.Controller(model, params, backend="python")
-    core = swmr.Controller(model, params, backend="native")
+    ref = swmr.Controller.on_backend("python", model, params)
+    core = swmr.Controller.on_backend("native", model, params)
     assert core.native and not ref.native
     return ref, core
 
@@ -723,16 +723,16 @@ def test_a_pinned_robot_stalls_alike_on_both_backends(space):
 def test_native_backend_selection(monkeypatch):
     model = swmr.robots.mpo700()
     assert swmr.Controller(model).native  # auto takes the core when it is built
-    assert not swmr.Controller(model, backend="python").native
+    assert not swmr.Controller.on_backend("python", model).native
     monkeypatch.setenv("SWMR_BACKEND", "python")
     assert not swmr.Controller(model).native
-    assert not swmr.Controller(model, backend="native").native  # the variable forces Python
+    assert not swmr.Controller.on_backend("native", model).native  # the variable forces Python
     monkeypatch.setenv("SWMR_BACKEND", "fast")
     with pytest.raises(swmr.ConfigError, match="SWMR_BACKEND"):
         swmr.Controller(model)
     monkeypatch.delenv("SWMR_BACKEND")
     with pytest.raises(swmr.ConfigError, match="backend"):
-        swmr.Controller(model, backend="c++")
+        swmr.Controller.on_backend("c++", model)
 
 
 @needs_core
@@ -788,12 +788,12 @@ def _stage_calls(per_stage: int = 400):
     robust (with and without the translation hand-over), every model limit enforced in the
     robust ones, ideal and lag plants, and fuzz sequences with faulty measurements; a uniform
     sample of ``per_stage`` calls each. A stage is named as the controller calls it, those of
-    :mod:`swmr.projective` as ``projective.<name>``. The arguments are tuples and floats the
+    :mod:`swmr.core.projective` as ``projective.<name>``. The arguments are tuples and floats the
     stages do not mutate, so they can be replayed."""
     import dataclasses
 
-    from swmr import braking, guards
-    from swmr import controller as ctl
+    from swmr.core import braking, guards
+    from swmr.core import controller as ctl
     from conftest import ROBOTS
     from fuzzkit import corrupt
 
@@ -855,8 +855,8 @@ def _stage_calls(per_stage: int = 400):
                              swmr.RandomCommands(model, duration=400 * params.dt, seed=1)):
                     for plant in ("ideal", "lag"):
                         swmr.simulate(model, traj, params=params, plant=plant,
-                                      controller=swmr.Controller(model, params, backend="python"))
-                ctrl = swmr.Controller(model, params, backend="python")
+                                      controller=swmr.Controller.on_backend("python", model, params))
+                ctrl = swmr.Controller.on_backend("python", model, params)
                 ctrl.reset()
                 rng = random.Random(7)
                 n = model.num_wheels
@@ -942,7 +942,7 @@ def test_the_core_implements_every_field_of_the_model_and_the_parameters():
     """A field added to RobotModel or ControllerParams must be ported to the C++ step (and
     listed in the generated cpp/include/swmr/param_ranges.hpp, a RobotModel field in
     cpp/python/controller_bindings.cpp): until then the core refuses it."""
-    from swmr import native
+    from swmr.core import native
 
     model, params = swmr.robots.mpo700(), swmr.ControllerParams.robust()
     assert native.unimplemented_fields(model, params) == []
@@ -975,7 +975,7 @@ def test_a_field_the_core_lacks_is_refused_not_ignored():
     model = swmr.robots.mpo700()
     assert not swmr.Controller(model, Newer()).native  # auto: the Python reference
     with pytest.raises(swmr.SwmrError, match="Newer.future_option"):
-        swmr.Controller(model, Newer(), backend="native")
+        swmr.Controller.on_backend("native", model, Newer())
 
 
 def test_the_core_status_bits_are_the_python_status_flags():

@@ -608,7 +608,7 @@ PyType_Slot frc_slots[] = {{Py_tp_traverse, reinterpret_cast<void*>(frc_traverse
 
 // The fields the compiled step reads (the step does not read a RobotModel's names): a
 // ControllerParams or RobotModel with any other field is a configuration the core does not
-// implement (swmr.native refuses it rather than ignore it). The ControllerParams fields are
+// implement (swmr.core.native refuses it rather than ignore it). The ControllerParams fields are
 // the schema's (swmr/param_ranges.hpp, generated from the Python).
 const char* const ROBOT_MODEL_FIELDS[] = {
     "hip_positions", "steer_offset", "wheel_radius", "steer_rate_max", "steer_accel_max",
@@ -627,7 +627,7 @@ static void bind_controller(nb::module_& m) {
   m.attr("PAPER_PARAMS") = swmr_py::params_dict(swmr::ControllerParams{});
   m.attr("ROBUST_PARAMS") = swmr_py::params_dict(swmr::ControllerParams::robust());
   nb::class_<PyController>(m, "Controller",
-                           "The compiled control step for one robot (see swmr.native).")
+                           "The compiled control step for one robot (see swmr.core.native).")
       .def(nb::init<nb::handle, nb::handle>(), "model"_a, "params"_a)
       .def("reset", &PyController::reset, "steer_angles"_a)
       .def("step", &PyController::step, "twist_des"_a.none(), "twist_acc_des"_a.none(),

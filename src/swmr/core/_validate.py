@@ -9,6 +9,10 @@ from typing import NamedTuple
 
 from .errors import ConfigError
 
+__all__ = [
+    "check_keys", "finite_float", "in_range", "positive", "ValidRange",
+]
+
 
 def finite_float(owner: str, field: str, value: object) -> float:
     """Convert ``value`` to a finite float or raise :class:`ConfigError`."""

@@ -3,7 +3,7 @@ paper). Plain floats only: these run inside the control step.
 
 Eq. (14) gives each wheel the one-step ("deadbeat") rate Delta beta / t_s toward its eq. (13)
 angle, which the controller clamps to the wheel's admissible interval (eq. 12, narrowed by
-:mod:`swmr.limits`). When the clamp binds, that is a bang-bang law with no notion of braking:
+:mod:`swmr.core.limits`). When the clamp binds, that is a bang-bang law with no notion of braking:
 the joint accelerates as hard as it may until it reaches the target, cannot stop within one
 sample, overshoots and cycles; the demand is 1/t_s times the error, so the shorter the period
 the more often the clamp binds. :func:`approach_rate` picks instead the rate on the
@@ -16,7 +16,7 @@ with one ICR motion. The other functions serve that: :func:`angles_toward` (re-c
 ICR after a relaxed QP, with eq. 16 on the target lines), and the translation helpers
 (:func:`wheels_nearly_parallel`, :func:`translation_projection_angles`) for a clean hand-over
 to exact parallel steering. (The planned jerk ramp-down is
-:func:`swmr.limits.jerk_rate_interval`'s ``plan_jerk``.)
+:func:`swmr.core.limits.jerk_rate_interval`'s ``plan_jerk``.)
 """
 
 from __future__ import annotations
@@ -26,6 +26,11 @@ from collections.abc import Sequence
 
 from .geometry import reduce_mod_pi
 from .icr import steer_angle_to_icr
+
+__all__ = [
+    "angles_toward", "approach_rate", "largest_true", "nearest_angles", "stop_distance",
+    "translation_offsets", "translation_projection_angles", "wheels_nearly_parallel",
+]
 
 
 def stop_distance(rate: float, accel: float, accel_max: float, jerk_max: float) -> float:
@@ -171,7 +176,7 @@ def wheels_nearly_parallel(
     spread of wheels concurrent at R_inf; the common part of the turn is left to the steering.
 
     With ``translation="handover"`` this, not ICR_curr at the R_inf bound
-    (:func:`swmr.icr.is_exact_translation`), engages exact parallel steering: the R_inf test
+    (:func:`swmr.core.icr.is_exact_translation`), engages exact parallel steering: the R_inf test
     drops out half-way while the wheels turn parallel (their ICR leaves the bound; a relaxed QP
     on non-concurrent lines) and, with the ICR far away in another direction, engages only
     after a slow rotation of the far ICR (at 1 ms the nearest-point QP moved it radially).

@@ -6,17 +6,17 @@ each stage is a function of the module that owns its equation:
 ====================================================  =========================================
 stage                                                 function
 ====================================================  =========================================
-command and measurement checks (beyond the paper)     :mod:`swmr.guards`
-odometry (eq. 6)                                      :func:`swmr.kinematics.odometry`
-ICR* and its velocity (eqs. 7, 8)                     :func:`swmr.icr.desired_icr`, ``desired_icr_rate``
-ICR_curr (eq. 9)                                      :func:`swmr.icr.current_icr` (or ``least_squares_icr``)
-ICR_ref (eq. 10, or eq. 11 in a singular zone)        :func:`swmr.icr.icr_reference`
-steer-rate intervals (eq. 12, jerk and range limits)  :func:`swmr.limits.steer_rate_bounds`
-ICR_next: the QP of section III-C and its ladder      :func:`swmr.wedges.next_icr` (via ``_icr_next``: translation hand-over, re-synchronisation)
-steer rates (eqs. 13, 14), clamped to eq. (12)        :func:`swmr.icr.steer_rates_toward`, :func:`swmr.limits.clamp_steer_rates` (braking: :mod:`swmr.braking`)
-twist controller (eq. 15)                             :func:`swmr.kinematics.twist_init`
-null-space projection (eq. 16)                        :func:`swmr.kinematics.project_to_null_space`
-drive rates (eq. 5), drive limits                     :func:`swmr.kinematics.drive_rates_from_rows`, :func:`swmr.limits.limit_drive_rates`
+command and measurement checks (beyond the paper)     :mod:`swmr.core.guards`
+odometry (eq. 6)                                      :func:`swmr.core.kinematics.odometry`
+ICR* and its velocity (eqs. 7, 8)                     :func:`swmr.core.icr.desired_icr`, ``desired_icr_rate``
+ICR_curr (eq. 9)                                      :func:`swmr.core.icr.current_icr` (or ``least_squares_icr``)
+ICR_ref (eq. 10, or eq. 11 in a singular zone)        :func:`swmr.core.icr.icr_reference`
+steer-rate intervals (eq. 12, jerk and range limits)  :func:`swmr.core.limits.steer_rate_bounds`
+ICR_next: the QP of section III-C and its ladder      :func:`swmr.core.wedges.next_icr` (via ``_icr_next``: translation hand-over, re-synchronisation)
+steer rates (eqs. 13, 14), clamped to eq. (12)        :func:`swmr.core.icr.steer_rates_toward`, :func:`swmr.core.limits.clamp_steer_rates` (braking: :mod:`swmr.core.braking`)
+twist controller (eq. 15)                             :func:`swmr.core.kinematics.twist_init`
+null-space projection (eq. 16)                        :func:`swmr.core.kinematics.project_to_null_space`
+drive rates (eq. 5), drive limits                     :func:`swmr.core.kinematics.drive_rates_from_rows`, :func:`swmr.core.limits.limit_drive_rates`
 ====================================================  =========================================
 
 The features beyond the paper are options of their stages, each a :class:`ControllerParams`
@@ -284,12 +284,12 @@ def _icr_next(
     twist_cmd: Vec3,
     w: WedgeInputs,
 ) -> tuple[bool, bool, NextIcr]:
-    """ICR_next (section III-C, :func:`swmr.wedges.next_icr`), and whether the step steers an
+    """ICR_next (section III-C, :func:`swmr.core.wedges.next_icr`), and whether the step steers an
     exact translation or re-synchronises the wheels (beyond the paper).
 
     With ``translation="exact"`` a pure translation with the wheels nearly parallel is steered
     parallel toward ICR*'s direction; with ``translation="handover"`` that is decided on the
-    wheels' spread (:func:`swmr.braking.wheels_nearly_parallel`) and no QP is solved
+    wheels' spread (:func:`swmr.core.braking.wheels_nearly_parallel`) and no QP is solved
     (ICR_next = ICR*). With ``steer_resync`` a zero command needs no QP, and after a dropped
     or relaxed QP the wheels aim at ICR_curr, re-converging on one ICR."""
     params, hips, sides = ctx.params, ctx.model.hip_positions, w.sides
@@ -695,10 +695,11 @@ class Controller:
     measurements, noise is neither motion nor a fault, the motion never runs against the
     command); ``ControllerParams.paper()`` is the paper's formulation.
 
-    ``backend="auto"`` runs the step in the compiled core (``swmr._core``, C++17, the same
-    stages, bit-identical outputs) when it is built, else in Python; ``"native"`` requires the
-    core, ``"python"`` runs :func:`step`; ``SWMR_BACKEND=python`` in the environment forces
-    the Python reference. ``state`` is the same :class:`ControllerState` either way.
+    The step runs in the compiled core (``swmr._core``, C++17, the same stages, bit-identical
+    outputs) when it is built and has every limit of ``params`` (:func:`swmr.native_available`),
+    else in Python (:func:`step`); :attr:`backend` says which. ``state`` is the same
+    :class:`ControllerState` either way. (For tests and tools: :meth:`on_backend`, and
+    ``SWMR_BACKEND=python`` in the environment forces the Python reference.)
 
     >>> import swmr
     >>> ctrl = swmr.Controller(swmr.robots.mpo700())
@@ -711,7 +712,17 @@ class Controller:
     model: RobotModel
     params: ControllerParams = field(default_factory=ControllerParams.robust)
     state: ControllerState | None = None
-    backend: str = "auto"
+
+    @classmethod
+    def on_backend(cls, backend: str, model: RobotModel, params: ControllerParams | None = None,
+                   state: ControllerState | None = None) -> "Controller":
+        """A controller on ``backend``: ``"auto"`` (what the constructor does), ``"native"``
+        (the compiled core, or :class:`SwmrError` saying why not) or ``"python"`` (the Python
+        reference step); for tests and tools comparing the two."""
+        self = cls.__new__(cls)
+        self._backend_choice = backend
+        self.__init__(model, ControllerParams.robust() if params is None else params, state)  # type: ignore[misc]
+        return self
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, RobotModel):
@@ -723,7 +734,8 @@ class Controller:
         self.params.check_against(self.model)
         state = self._state
         self._native = None
-        if resolve_backend(self.backend, self.model, self.params) == "native":
+        if resolve_backend(self.__dict__.get("_backend_choice", "auto"), self.model,
+                           self.params) == "native":
             self._native = compiled_controller(self.model, self.params)
         self.state = state  # into the compiled core, if any
 
@@ -732,12 +744,19 @@ class Controller:
         """Whether the step runs in the compiled core."""
         return self._native is not None
 
+    @property
+    def backend(self) -> str:
+        """Where the step runs: ``"native"`` (the compiled core) or ``"python"``."""
+        return "native" if self._native is not None else "python"
+
     def __getstate__(self) -> dict:
         # Copies and pickles carry the fields; the compiled core is rebuilt from them.
         return {"model": self.model, "params": self.params, "state": self.state,
-                "backend": self.backend}
+                "backend": self.__dict__.get("_backend_choice", "auto")}
 
     def __setstate__(self, fields: dict) -> None:
+        fields = dict(fields)
+        self._backend_choice = fields.pop("backend", "auto")
         self.__init__(**fields)  # type: ignore[misc]
 
     def reset(self, steer_angles: Sequence[float] | None = None) -> ControllerState:

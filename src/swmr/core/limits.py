@@ -40,6 +40,18 @@ if TYPE_CHECKING:
 
 _INF = math.inf
 
+__all__ = [
+    "braking_rate", "braking_travel", "braking_twist", "cap_rolling_rates", "CLAMP_REPORT_TOL",
+    "clamp_steer_rates", "ClampedRates", "ClampRule", "DRIVE_CLAMP_REPORT_TOL", "drive_scale",
+    "DriveJoints", "DriveLimits", "enforced_limits", "EnforcedLimits", "eq12_rate_interval", "Grip",
+    "jerk_rate_interval", "JerkLimit", "Limit", "limit_drive_rates", "limit_field_comment",
+    "LimitedDrives", "range_rate_interval", "RangeLimit", "RateAccelLimit", "rolling_rates",
+    "ROUNDOFF_EMPTY", "steer_limits_of", "steer_rate_bounds", "SteerContext", "SteerJerk",
+    "SteerLimit", "SteerRange", "SteerRateBounds", "SteerRateCap", "STOP_DECEL_DEFAULT",
+    "stop_deceleration", "STOP_MARGIN", "stop_rate_cap", "STOP_SPEED", "unwinding_from_angles",
+    "unwinding_targets",
+]
+
 _BISECT_ITERS = 48  # interval / 2^48: far below the 1e-9 tolerances used in the tests
 _SLACK = 1e-12  # relative round-off accepted on a viability bound (tests use 1e-9)
 _MAX_BRAKE_STEPS = 100_000  # a guard only; braking ends in vmax/(amax t_s) + amax/(J t_s) steps
@@ -349,7 +361,7 @@ class RangeLimit(SteerLimit):
 
     Braking: a wheel the stops leave no rate (beyond a stop, e.g. measured there, or unable to
     stop before one) takes the rate of the time-optimal approach to that stop under the
-    acceleration and jerk limits (:func:`swmr.braking.approach_rate`): it is steered back
+    acceleration and jerk limits (:func:`swmr.core.braking.approach_rate`): it is steered back
     inside and comes to rest at the stop, braking as hard as allowed while it still moves
     outward."""
 

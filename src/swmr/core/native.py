@@ -3,7 +3,7 @@
 ``pip install .`` compiles it (scikit-build-core + CMake + nanobind); ``pip install . -C
 cmake.define.SWMR_NATIVE=OFF`` installs swmr without it, and then everything runs in pure
 Python. It holds the compiled controller; its C++ functions mirror the Python modules one to one
-(``swmr::qp::project_onto_polygon`` is :func:`swmr.qp.project_onto_polygon`) and are
+(``swmr::qp::project_onto_polygon`` is :func:`swmr.core.qp.project_onto_polygon`) and are
 bit-identical to them (tests/test_native.py compares them through ``swmr._core_testing``, built
 only with ``-C cmake.define.SWMR_TEST_BINDINGS=ON``).
 ``import swmr`` does not import this module.
@@ -16,6 +16,11 @@ from pathlib import Path
 from types import ModuleType
 
 from .errors import SwmrError
+
+__all__ = [
+    "available", "BACKEND_ENV", "BACKENDS", "compiled_controller", "disabled_at_install", "load",
+    "resolve_backend", "unimplemented_fields",
+]
 
 _DISABLED_MARKER = Path(__file__).parents[1] / "_core_disabled"  # installed next to swmr._core
 

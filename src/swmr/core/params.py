@@ -17,6 +17,11 @@ from .errors import ConfigError, UnknownFieldError
 from .limits import DriveLimits, Limit, SteerJerk, SteerRange, enforced_limits
 from .model import RobotModel
 
+__all__ = [
+    "CHOICES", "ControllerParams", "field_comment", "MAX_BRAKING_PERIODS", "PARAM_RANGES",
+    "PRESETS", "schema", "schema_markdown", "SWITCHES", "TRANSLATIONS",
+]
+
 _OWNER = "ControllerParams"
 _INF = math.inf
 MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this
@@ -138,7 +143,7 @@ class ControllerParams:
         False, "singular_mode settle: the boundary point only for ICR*'s own hip")
     icr_space: str = _param(
         "planar", "the ICR on the plane (paper, saturated at R_inf) or the projective plane "
-        "(swmr.projective: no R_inf, a translation at infinity)", choices=("planar", "projective"))
+        "(swmr.core.projective: no R_inf, a translation at infinity)", choices=("planar", "projective"))
     twist_correction_max: float = _param(
         _INF, "eq. (15) may drive the twist beyond xi_dot* by at most this share of the "
         "command's speed max(|v*|, L |theta_dot*|)", valid=ValidRange(0.0, _INF, True, True))
@@ -224,7 +229,7 @@ class ControllerParams:
         """The improvements beyond the paper, all on:
 
         * ``icr_space="projective"``: the ICR on the projective plane (eqs. 7-14 on the unit
-          sphere, :mod:`swmr.projective`): no R_inf, a translation is the ICR at infinity, a
+          sphere, :mod:`swmr.core.projective`): no R_inf, a translation is the ICR at infinity, a
           rotation that changes sign while translating passes through infinity instead of
           through the base; ``icr_gain`` = 20/s and ``icr_rate_max`` = 30 (its speed on the
           sphere of radius L), the approach to ICR* planned from the wheels' motion;

@@ -19,7 +19,7 @@ paper's related work (its ref. [7]; Connette et al., ICRA 2009, put the ICR on t
   antipode, the nearer), so a sign change of the rotation passes through s_w = 0.
 * The QP of section III-C is solved in the gnomonic chart centred at ICR_curr: the central
   projection onto the tangent plane maps great circles to lines, so each wheel's wedge is
-  still the intersection of two half-planes and :mod:`swmr.qp` applies unchanged.
+  still the intersection of two half-planes and :mod:`swmr.core.qp` applies unchanged.
 
 Plain floats only: these run inside the control step. The compiled core mirrors every
 function here name for name (``cpp/src/projective.cpp``).
@@ -35,6 +35,17 @@ from .braking import approach_rate
 from .geometry import sign
 from .qp import HalfPlane
 from .types import SteerJoint
+
+__all__ = [
+    "against", "ARC_FLIP_TOL", "ARC_PLAN", "arc_rate", "ARC_STEP_MAX", "arc_toward", "ArcPlan",
+    "ArcSpeed", "AT_INFINITY_TOL", "axle_normal", "braking_arc_rate", "Chart", "chart_at",
+    "chart_coords", "chart_point", "current_icr", "desired_icr", "desired_icr_rate",
+    "drive_arc_rate", "drive_arc_share", "flips_toward", "from_planar", "grip_arc_rate",
+    "ICR_AT_HIP_TOL", "icr_velocity_step", "normalized", "oriented", "ORIGIN", "Point", "RANK_TOL",
+    "REPORT_RADIUS", "reported", "side_of_axle", "speed_sensitivity", "Sphere", "sphere_length",
+    "steer_angle_to_icr", "steer_angles_to_icr", "steer_sensitivity", "stopping_rate", "to_planar",
+    "wedge_halfplanes",
+]
 
 Sphere = tuple[float, float, float]  # a unit vector: one of the two antipodal representatives
 Point = tuple[float, float]
@@ -268,7 +279,7 @@ def steer_sensitivity(hip: Point, s: Sphere, tangent: Sphere, length: float) -> 
 def stopping_rate(distance: float, accel_max: float, jerk_max: float) -> float:
     """The largest rate [/s] from which a joint at zero acceleration can stop within
     ``distance`` under |accel| <= a and |jerk| <= J (the inverse of
-    :func:`swmr.braking.stop_distance` at zero acceleration): (J d^2)^(1/3) while
+    :func:`swmr.core.braking.stop_distance` at zero acceleration): (J d^2)^(1/3) while
     d <= a^3 / J^2, else the root of v^2 / (2a) + v a / (2J) = d; sqrt(2 a d) for J = inf."""
     a, j, d = accel_max, jerk_max, distance
     if math.isfinite(j):
@@ -430,7 +441,7 @@ def arc_rate(
     Farther than :data:`ARC_PLAN` the speed is lambda x arc (bounded by
     :func:`braking_arc_rate` in :func:`icr_velocity_step`). Within it, the wheels' last rates give the ICR's arc rate (least squares,
     sum k_i beta_dot_i / sum k_i^2) and the speed is the time-optimal approach of
-    :func:`swmr.braking.approach_rate` from it, at most lambda x arc: the wheels brake as one
+    :func:`swmr.core.braking.approach_rate` from it, at most lambda x arc: the wheels brake as one
     ICR motion instead of overshooting and chattering around ICR* (the one-step QP of
     section III-C cannot brake ahead; with a jerk limit its wedges are 2 J t_s^3 wide)."""
     rate_max, accel_max, jerk_max, dt = joint
@@ -564,7 +575,7 @@ def wedge_halfplanes(
     """The wedge of ICRs reachable by wheel i with beta in [beta_lo, beta_hi] on side sigma
     (section III-C's constraint on the sphere): sigma m(beta_hi) . s >= 0 and
     sigma m(beta_lo) . s <= 0, in the chart. For s_w > 0 these are the planar wedge's two
-    half-planes (:func:`swmr.wedges.wedge_halfplanes`); in the chart they stay half-planes
+    half-planes (:func:`swmr.core.wedges.wedge_halfplanes`); in the chart they stay half-planes
     wherever the hip is, at infinity included (then a strip)."""
     return (_chart_halfplane(chart, axle_normal(hip, beta_hi, length), side)
             + _chart_halfplane(chart, axle_normal(hip, beta_lo, length), -side))

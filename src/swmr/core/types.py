@@ -14,6 +14,11 @@ from typing import NamedTuple
 
 from .errors import ConfigError
 
+__all__ = [
+    "ControllerState", "initial_state", "JointState", "NO_STATUS", "Point", "QP_LEVELS", "Status",
+    "SteerJoint", "StepOutput", "Vec3",
+]
+
 Vec3 = tuple[float, float, float]
 Point = tuple[float, float]
 

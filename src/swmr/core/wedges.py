@@ -3,7 +3,7 @@
 Wheel i can reach, within one sample, the steer angles [beta_lo_i, beta_hi_i] of eq. (12);
 the ICRs it can then serve form the wedge W_i(eps) (apex at its hip, eps the side of the axle
 ray). ICR_next is the point nearest ICR_ref in the intersection of all wedges, found by the
-exact projection of :mod:`swmr.qp`. The ladder when that intersection is empty: try both
+exact projection of :mod:`swmr.core.qp`. The ladder when that intersection is empty: try both
 sides for the wheels whose hip is near the ICR (the ICR may cross a steer axis), drop the
 wheel nearest ICR_curr, then the minimal uniform relaxation (:func:`next_icr`).
 """
@@ -21,6 +21,11 @@ from .icr import steer_angle_to_icr
 from .projective import Chart, Sphere
 from .qp import HalfPlane, least_violation_point, project_onto_polygon
 from .types import Point, Status
+
+__all__ = [
+    "best_over_sides", "next_icr", "next_icr_projective", "NextIcr", "qp_ladder", "reachable_rates",
+    "RELAXATION_ACCEPT", "SHORTCUT_HIP_TOL", "wedge_halfplanes", "Wedges",
+]
 
 # ICRs this close to a hip (per coordinate) are left to the QP by the reachability shortcut:
 # its half-planes admit points up to qp.FEASIBILITY_TOL outside, which near the apex is a
@@ -227,7 +232,7 @@ def next_icr_projective(
 ) -> NextIcr:
     """ICR_next on the projective plane (``icr_space="projective"``): the ladder of
     :func:`next_icr` (steps 2-4) in the gnomonic ``chart`` centred at ICR_curr, over the
-    wedges of :func:`swmr.projective.wedge_halfplanes`; ``icr_ref`` and the returned ICR are
+    wedges of :func:`swmr.core.projective.wedge_halfplanes`; ``icr_ref`` and the returned ICR are
     sphere points, ``w.sides`` the sigma_i of :func:`swmr.core.projective.side_of_axle`."""
     hips, anchor, rate_lo, rate_hi = w[:4]
     beta_lo = [a + dt * r for a, r in zip(anchor, rate_lo)]
