@@ -66,7 +66,7 @@ def robots() -> dict[int, swmr.RobotModel]:
 VARIANTS = {
     "robust_planar": ("robust() with the planar ICR", {"icr_space": "planar"}),
     "robust_nojerk": ("robust() without steer jerk and braking",
-                      {"limits": (SteerRange(), DriveLimits()), "steer_braking": False}),
+                      {"limits": (swmr.SteerRange(), swmr.DriveLimits()), "steer_braking": False}),
 }
 
 

@@ -299,29 +299,22 @@ void bind_stages(nb::module_& m) {
             -> std::optional<std::tuple<Floats, Floats>> {
     const WedgesArgs a = wedges_args(w);
     const std::vector<Point>& h = a.hips;
-    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
-    const std::vector<int>& sw = a.sw;
     Floats rates(h.size()), used(h.size());
-    if (!swmr::wedges::reachable_rates(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
-                                       switchable(sw), inv_dt, ms(rates), ms(used))) {
+    if (!swmr::wedges::reachable_rates(pt(p), cs(h), cs(a.anchor), cs(a.lo), cs(a.hi), cs(a.sides),
+                                       switchable(a.sw), inv_dt, ms(rates), ms(used))) {
       return std::nullopt;
     }
     return std::make_tuple(rates, used);
   }, "icr"_a, "w"_a, "inv_dt"_a);
   s.def("next_icr", [](const Pair& p, nb::handle w, double dt) {
     const WedgesArgs a = wedges_args(w);
-    const std::vector<Point>& h = a.hips;
-    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
-    const std::vector<int>& sw = a.sw;
-    const int drop = a.drop;
-    const std::size_t n = h.size();
+    const std::size_t n = a.hips.size();
     swmr::wedges::WedgeWorkspace ws(n);
-    const std::vector<int>& skipped = a.skip;
-    const auto has = index_set(n, skipped);
+    const auto has = index_set(n, a.skip);
     Floats used(n), rates(n);
-    const auto r = swmr::wedges::next_icr(pt(p), cs(h), cs(anchor), cs(lo), cs(hi), cs(sides),
-                                          switchable(sw), drop, dt, Span<const bool>(has.get(), n),
-                                          !skipped.empty(), ws, ms(used), ms(rates));
+    const auto r = swmr::wedges::next_icr(
+        pt(p), cs(a.hips), cs(a.anchor), cs(a.lo), cs(a.hi), cs(a.sides), switchable(a.sw), a.drop,
+        dt, Span<const bool>(has.get(), n), !a.skip.empty(), ws, ms(used), ms(rates));
     return std::make_tuple(tup(r.icr), used, static_cast<unsigned>(r.level),
                            r.has_rates ? std::optional<Floats>(rates) : std::nullopt,
                            r.relaxation);
@@ -329,18 +322,14 @@ void bind_stages(nb::module_& m) {
   s.def("next_icr_projective", [](const Triple& ref, const ChartT& c, nb::handle w, double dt,
                                   double length) {
     const WedgesArgs a = wedges_args(w);
-    const std::vector<Point>& h = a.hips;
-    const Floats &anchor = a.anchor, &lo = a.lo, &hi = a.hi, &sides = a.sides;
-    const std::vector<int>& sw = a.sw;
-    const int drop = a.drop;
-    const std::size_t n = h.size();
+    const std::size_t n = a.hips.size();
     swmr::wedges::WedgeWorkspace ws(n);
     const auto skipped = index_set(n, a.skip);
     Floats used(n);
     const swmr::projective::Chart ch{sp(std::get<0>(c)), sp(std::get<1>(c)), sp(std::get<2>(c))};
     const auto r = swmr::wedges::next_icr_projective(
-        sp(ref), ch, cs(h), cs(anchor), cs(lo), cs(hi), cs(sides), switchable(sw), drop, dt,
-        length, Span<const bool>(skipped.get(), n), ws, ms(used));
+        sp(ref), ch, cs(a.hips), cs(a.anchor), cs(a.lo), cs(a.hi), cs(a.sides), switchable(a.sw),
+        a.drop, dt, length, Span<const bool>(skipped.get(), n), ws, ms(used));
     return std::make_tuple(stup(r.icr), used, static_cast<unsigned>(r.level), nb::none(),
                            r.relaxation);
   }, "icr_ref"_a, "chart"_a, "w"_a, "dt"_a, "length"_a);
