@@ -137,11 +137,12 @@ struct Controller::Workspace {
   limits::SteerRateBoundsReport _bounds(const GuardedInputs& inp,
                                         const EnforcedLimits& lim) noexcept;
   wedges::Switchable _switchable() const noexcept;
-  void _planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd, const Vec3& twist_acc_cmd,
+  // The ICR spaces (controller.IcrSpace): each one's stages of _icr_stages.
+  struct PlanarIcr;
+  struct ProjectiveIcr;
+  template <class Space>
+  void _icr_stages(const GuardedInputs& inp, const Vec3& twist_cmd, const Vec3& twist_acc_cmd,
                    const EnforcedLimits& lim, IcrStages& ic) noexcept;
-  void _projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
-                       const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
-                       IcrStages& ic) noexcept;
   Span<const Vec3> _projection_rows(const IcrStages& ic) noexcept;
   void _results(const GuardedInputs& inp, double inv_dt, double stall_age) noexcept;
 
@@ -432,221 +433,322 @@ wedges::Switchable Controller::Workspace::_switchable() const noexcept {
   return out;
 }
 
-void Controller::Workspace::_planar_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
-                             const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
-                             IcrStages& ic) noexcept {
-  // Eqs. (7)-(14) with the ICR on the plane (the paper's section III).
-  const std::size_t n = n_;
-  const Span<const Point> hips = cv(model_.hip_positions, n);
-  const double dt = params_.dt;
-  // Eqs. (7), (8): the desired ICR and its velocity.
-  const Saturation sat = params_.icr_saturation;
-  const double r_inf = params_.icr_radius_max;
-  const Point icr_desired = icr::desired_icr(twist_cmd, r_inf, params_.icr_eps, sat);
-  const Point icr_rate_desired = icr::desired_icr_rate(twist_cmd, twist_acc_cmd,
-                                                       params_.icr_rate_max, params_.icr_eps, sat);
-  // Eq. (9): the current ICR; the hips by distance to it.
-  const Point icr_current =
-      params_.icr_least_squares
-          ? icr::least_squares_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf)
-          : icr::current_icr(hips, cv(anchor_, n), params_.parallel_threshold, r_inf);
-  icr::hips_by_distance(hips, icr_current, mv(near_, n));
-  // Eq. (10), or eq. (11) / the settling rule near a hip.
-  const bool bounded = sat == Saturation::norm;
-  const auto [icr_ref, singular] = icr::icr_reference(
-      icr_current, icr_desired, icr_rate_desired, hips, cv(anchor_, n), near_[0],
-      params_.icr_gain, dt, params_.singular_zone_radius,
-      params_.singular_mode == SingularMode::settle, params_.settle_own_hip,
-      bounded ? &params_.icr_rate_max : nullptr, bounded ? &params_.icr_radius_max : nullptr);
-  // Eq. (12), narrowed by the enforced jerk and range limits.
-  const limits::SteerRateBoundsReport bounds = _bounds(inp, lim);
-  ic.dead_end = bounds.dead_end;
-  ic.beyond_stop = bounds.beyond_stop;
-  const Span<const double> anchor = cv(anchor_used_, n);
-  // Section III-C: the wedge sides, the wheels unwinding at a stop, the wheels that may switch
-  // side, and the QP ladder.
-  for (std::size_t i = 0; i < n; ++i) sides_[i] = icr::side_of_axle(hips[i], anchor[i], icr_current);
-  int n_unwind = 0;
-  if (const auto& stops = lim.stops) {
-    n_unwind = limits::unwinding_targets(hips, anchor, icr_desired, stops->first,
-                                         stops->second, Span<bool>(unwind_has_.get(), n),
-                                         mv(unwind_target_, n));
-  } else {
-    for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
-  }
-  const wedges::Switchable switchable = _switchable();
-  bool translation = false, resync = false;
-  const wedges::NextIcr icr_next = _icr_next(icr_ref, icr_current, icr_desired, twist_cmd,
-                                             switchable, near_[0].index, n_unwind > 0,
-                                             translation, resync);
-  // Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-  SteerRates sr;
-  _steer_rates(icr_next, icr_desired, translation, lim.steer_narrowed(), n_unwind > 0,
-               translation || resync, lim.steer_jerk_max, sr);
-  ic.projection = false;
-  if (resync && !translation) {
-    braking::angles_toward(hips, anchor, icr_next.icr, mv(aim_angles_, n));
-    ic.projection = true;
-  } else if (translation && params_.translation == Translation::handover) {
-    braking::translation_projection_angles(anchor, icr_desired, mv(aim_angles_, n));
-    ic.projection = true;
-  }
-  ic.icr_desired = icr_desired;
-  ic.icr_current = icr_current;
-  ic.icr_ref = icr_ref;
-  ic.icr_next = icr_next.icr;
-  ic.singular = singular;
-  ic.n_unwind = n_unwind;
-  ic.level = icr_next.level;
-  ic.side_switched = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (sides_used_[i] != sides_[i]) ic.side_switched = true;
-  }
-  ic.translation = translation;
-  ic.at_hip = sr.at_hip;
-  ic.clamp_given = sr.clamp_given;
-  ic.clamp = sr.clamp;
-  ic.dropped = near_[0].index;
-}
+// controller.PlanarIcr: the paper's ICR on the plane (section III), saturated at R_inf.
+struct Controller::Workspace::PlanarIcr {
+  using Icr = Point;
+  struct Points {
+    Point desired, desired_rate, current, desired_p, current_p;
+  };
+  struct Reference {
+    Point icr;
+  };
+  struct Next {
+    wedges::NextIcr next;
+    Point aim;
+    Status level;
+    bool translation, resync;
+  };
 
-void Controller::Workspace::_projective_icr(const GuardedInputs& inp, const Vec3& twist_cmd,
-                                 const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
-                                 IcrStages& ic) noexcept {
-  // Eqs. (7)-(14) with the ICR on the projective plane (swmr.projective).
-  namespace pj = projective;
-  const std::size_t n = n_;
-  const Span<const Point> hips = cv(model_.hip_positions, n);
-  const double dt = params_.dt;
-  const double vmax = model_.steer_rate_max, amax = model_.steer_accel_max;
-  const double length = length_;  // sphere_length(hips), a constant of the model
-  const Span<bool> proj_valid(proj_valid_.get(), n);
-  // Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
-  // ICR_curr) and its velocity on the sphere.
-  const pj::Sphere icr_current =
-      pj::oriented(pj::current_icr(hips, cv(anchor_, n), length), state_.twist, length);
-  const pj::Sphere icr_desired = pj::desired_icr(twist_cmd, length, icr_current);
-  const pj::Sphere icr_rate_desired =
-      pj::desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired);
-  const Point current_p = pj::reported(icr_current, length);
-  const Point desired_p = pj::reported(icr_desired, length);
-  icr::hips_by_distance(hips, current_p, mv(near_, n));
-  // Eq. (11) / the settling rule near a hip, else eq. (10) along the great circle toward ICR*.
-  const auto [zoned, settled] = icr::zone_reference(
-      current_p, desired_p, hips, cv(anchor_, n), near_[0], params_.singular_zone_radius,
-      params_.singular_mode == SingularMode::settle, params_.settle_own_hip);
-  ic.singular = zoned.has_value();
-  pj::Sphere icr_ref;
-  if (ic.singular) {
-    icr_ref = pj::from_planar(*zoned, length);
-    // Crossing a hip's zone on the way to an ICR* outside every zone keeps the drive direction.
-    if (!settled && !(state_.twist == guards::ZERO_TWIST) &&
-        !pj::flips_toward(icr_current, icr_desired)) {
-      ic.oriented = true;
-      ic.orientation = icr_current;
+  static Points points(Workspace& ws, const Vec3& twist_cmd, const Vec3& twist_acc_cmd) noexcept {
+    const ControllerParams& params = ws.params_;
+    const std::size_t n = ws.n_;
+    const Span<const Point> hips = cv(ws.model_.hip_positions, n);
+    const Saturation sat = params.icr_saturation;
+    const double r_inf = params.icr_radius_max;
+    const Point icr_desired = icr::desired_icr(twist_cmd, r_inf, params.icr_eps, sat);
+    const Point icr_rate_desired = icr::desired_icr_rate(twist_cmd, twist_acc_cmd,
+                                                         params.icr_rate_max, params.icr_eps, sat);
+    const Point icr_current =
+        params.icr_least_squares
+            ? icr::least_squares_icr(hips, cv(ws.anchor_, n), params.parallel_threshold, r_inf)
+            : icr::current_icr(hips, cv(ws.anchor_, n), params.parallel_threshold, r_inf);
+    return {icr_desired, icr_rate_desired, icr_current, icr_desired, icr_current};
+  }
+
+  static Reference reference(Workspace& ws, const Points& pts, IcrStages& ic) noexcept {
+    const ControllerParams& params = ws.params_;
+    const std::size_t n = ws.n_;
+    const bool bounded = params.icr_saturation == Saturation::norm;
+    const auto [icr_ref, singular] = icr::icr_reference(
+        pts.current, pts.desired, pts.desired_rate, cv(ws.model_.hip_positions, n),
+        cv(ws.anchor_, n), ws.near_[0], params.icr_gain, params.dt, params.singular_zone_radius,
+        params.singular_mode == SingularMode::settle, params.settle_own_hip,
+        bounded ? &params.icr_rate_max : nullptr, bounded ? &params.icr_radius_max : nullptr);
+    ic.singular = singular;
+    return {icr_ref};
+  }
+
+  static void sides(Workspace& ws, const Points& pts, Span<const double> anchor) noexcept {
+    for (std::size_t i = 0; i < ws.n_; ++i) {
+      ws.sides_[i] = icr::side_of_axle(ws.model_.hip_positions[i], anchor[i], pts.current);
     }
-  } else {
-    pj::Sphere target = icr_desired, target_rate = icr_rate_desired;
+  }
+
+  static int unwinding(Workspace& ws, const Points& pts, Span<const double> anchor,
+                       const std::pair<double, double>& stops) noexcept {
+    const std::size_t n = ws.n_;
+    return limits::unwinding_targets(cv(ws.model_.hip_positions, n), anchor, pts.desired,
+                                     stops.first, stops.second, Span<bool>(ws.unwind_has_.get(), n),
+                                     mv(ws.unwind_target_, n));
+  }
+
+  static Next next(Workspace& ws, const Reference& ref, const Points& pts, const Vec3& twist_cmd,
+                   const wedges::Switchable& switchable, int n_unwind) noexcept {
+    bool translation = false, resync = false;
+    const wedges::NextIcr icr_next =
+        ws._icr_next(ref.icr, pts.current, pts.desired, twist_cmd, switchable, ws.near_[0].index,
+                     n_unwind > 0, translation, resync);
+    return {icr_next, icr_next.icr, icr_next.level, translation, resync};
+  }
+
+  static void rates(Workspace& ws, const Next& nxt, const Points& pts, const EnforcedLimits& lim,
+                    int n_unwind, IcrStages& ic) noexcept {
+    SteerRates sr;
+    ws._steer_rates(nxt.next, pts.desired, nxt.translation, lim.steer_narrowed(), n_unwind > 0,
+                    nxt.translation || nxt.resync, lim.steer_jerk_max, sr);
+    ic.at_hip = sr.at_hip;
+    ic.clamp_given = sr.clamp_given;
+    ic.clamp = sr.clamp;
+  }
+
+  static void projection(Workspace& ws, const Next& nxt, const Points& pts,
+                         Span<const double> anchor, IcrStages& ic) noexcept {
+    const std::size_t n = ws.n_;
+    ic.projection = false;
+    if (nxt.resync && !nxt.translation) {
+      braking::angles_toward(cv(ws.model_.hip_positions, n), anchor, nxt.next.icr,
+                             mv(ws.aim_angles_, n));
+      ic.projection = true;
+    } else if (nxt.translation && ws.params_.translation == Translation::handover) {
+      braking::translation_projection_angles(anchor, pts.desired, mv(ws.aim_angles_, n));
+      ic.projection = true;
+    }
+  }
+
+  static Point reported(const Workspace&, Point icr) noexcept { return icr; }
+};
+
+// controller.ProjectiveIcr: the ICR on the projective plane (swmr.core.projective): eqs.
+// (7)-(14) on the unit sphere, no R_inf, a translation at infinity.
+struct Controller::Workspace::ProjectiveIcr {
+  using Icr = projective::Sphere;
+  struct Points {
+    Icr desired, desired_rate, current;
+    Point desired_p, current_p;
+  };
+  struct Reference {
+    Icr icr;
+  };
+  struct Next {
+    Icr aim;
+    Status level;
+    bool translation, resync;
+  };
+
+  static Points points(Workspace& ws, const Vec3& twist_cmd, const Vec3& twist_acc_cmd) noexcept {
+    namespace pj = projective;
+    const std::size_t n = ws.n_;
+    const double length = ws.length_;  // sphere_length(hips), a constant of the model
+    // Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
+    // ICR_curr) and its velocity on the sphere.
+    const Icr icr_current = pj::oriented(
+        pj::current_icr(cv(ws.model_.hip_positions, n), cv(ws.anchor_, n), length),
+        ws.state_.twist, length);
+    const Icr icr_desired = pj::desired_icr(twist_cmd, length, icr_current);
+    const Icr icr_rate_desired = pj::desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired);
+    return {icr_desired, icr_rate_desired, icr_current, pj::reported(icr_desired, length),
+            pj::reported(icr_current, length)};
+  }
+
+  static Reference reference(Workspace& ws, const Points& pts, IcrStages& ic) noexcept {
+    namespace pj = projective;
+    const ControllerParams& params = ws.params_;
+    const RobotModel& model = ws.model_;
+    const EnforcedLimits& lim = ws.lim_;
+    const std::size_t n = ws.n_;
+    const Span<const Point> hips = cv(model.hip_positions, n);
+    const double length = ws.length_;
+    const Icr icr_current = pts.current;
+    // Eq. (11) / the settling rule near a hip, else eq. (10) along the great circle toward ICR*.
+    const auto [zoned, settled] = icr::zone_reference(
+        pts.current_p, pts.desired_p, hips, cv(ws.anchor_, n), ws.near_[0],
+        params.singular_zone_radius, params.singular_mode == SingularMode::settle,
+        params.settle_own_hip);
+    ic.singular = zoned.has_value();
+    if (ic.singular) {
+      // Crossing a hip's zone on the way to an ICR* outside every zone keeps the drive direction.
+      if (!settled && !(ws.state_.twist == guards::ZERO_TWIST) &&
+          !pj::flips_toward(icr_current, pts.desired)) {
+        ic.oriented = true;
+        ic.orientation = icr_current;
+      }
+      return {pj::from_planar(*zoned, length)};
+    }
+    Icr target = pts.desired, target_rate = pts.desired_rate;
     if (settled) {
       target = pj::from_planar(*settled, length);
       target_rate = {0.0, 0.0, 0.0};
     }
     const auto [tangent, arc] = pj::arc_toward(icr_current, target);
-    if (!(state_.twist == guards::ZERO_TWIST) && !pj::flips_toward(icr_current, target)) {
+    if (!(ws.state_.twist == guards::ZERO_TWIST) && !pj::flips_toward(icr_current, target)) {
       ic.oriented = true;
       ic.orientation = icr_current;
     }
     int near_icr[2] = {0, 0};
     std::size_t n_near = 0;
     for (std::size_t k = 0; k < 2 && k < n; ++k) {
-      if (near_[k].distance < params_.side_switch_radius) near_icr[n_near++] = near_[k].index;
+      if (ws.near_[k].distance < params.side_switch_radius) near_icr[n_near++] = ws.near_[k].index;
     }
+    const double amax = model.steer_accel_max;
     const double arc_rate = pj::arc_rate(
-        hips, icr_current, tangent, arc, cv(state_.steer_rates, n), vmax, amax,
-        lim.steer_jerk_max, params_.icr_gain, dt, length, Span<const int>(near_icr, n_near));
+        hips, icr_current, tangent, arc, cv(ws.state_.steer_rates, n), model.steer_rate_max, amax,
+        lim.steer_jerk_max, params.icr_gain, params.dt, length, Span<const int>(near_icr, n_near));
     double brake =
         pj::braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max, length);
-    if (lim.contact_accel_max != pymath::inf && state_.drive_rates.size == n) {
-      const double grip = pj::grip_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
-                                            model_.wheel_radius, lim.contact_accel_max, length);
+    if (lim.contact_accel_max != pymath::inf && ws.state_.drive_rates.size == n) {
+      const double grip = pj::grip_arc_rate(hips, icr_current, tangent, ws.state_.drive_rates.view(),
+                                            model.wheel_radius, lim.contact_accel_max, length);
       if (grip < brake) brake = grip;
     }
-    if (lim.drive_accel_max != pymath::inf && state_.drive_rates.size == n) {
+    if (lim.drive_accel_max != pymath::inf && ws.state_.drive_rates.size == n) {
       // Beyond the paper: the ICR moves no faster than the drives can follow.
-      const double share = pj::drive_arc_share(state_.drive_rates.view(), model_.drive_rate_max);
-      const double drive = pj::drive_arc_rate(hips, icr_current, tangent, state_.drive_rates.view(),
+      const double share = pj::drive_arc_share(ws.state_.drive_rates.view(), model.drive_rate_max);
+      const double drive = pj::drive_arc_rate(hips, icr_current, tangent, ws.state_.drive_rates.view(),
                                               share * lim.drive_accel_max, length);
       if (drive < brake) brake = drive;
     }
-    icr_ref = pj::icr_velocity_step(icr_current, target, target_rate, arc_rate, dt,
-                                    params_.icr_rate_max, length, brake);
+    return {pj::icr_velocity_step(icr_current, target, target_rate, arc_rate, params.dt,
+                                  params.icr_rate_max, length, brake)};
   }
-  // Eq. (12), narrowed by the enforced jerk and range limits.
+
+  static void sides(Workspace& ws, const Points& pts, Span<const double> anchor) noexcept {
+    // Section III-C in the gnomonic chart centred at ICR_curr.
+    for (std::size_t i = 0; i < ws.n_; ++i) {
+      ws.sides_[i] = projective::side_of_axle(ws.model_.hip_positions[i], anchor[i], pts.current,
+                                              ws.length_);
+    }
+  }
+
+  static int unwinding(Workspace& ws, const Points& pts, Span<const double> anchor,
+                       const std::pair<double, double>& stops) noexcept {
+    const std::size_t n = ws.n_;
+    const Span<bool> proj_valid(ws.proj_valid_.get(), n);
+    projective::steer_angles_to_icr(cv(ws.model_.hip_positions, n), pts.desired, ws.length_,
+                                    mv(ws.proj_angles_, n), proj_valid);
+    return limits::unwinding_from_angles(cv(ws.proj_angles_, n), proj_valid, anchor, stops.first,
+                                         stops.second, Span<bool>(ws.unwind_has_.get(), n),
+                                         mv(ws.unwind_target_, n));
+  }
+
+  static Next next(Workspace& ws, const Reference& ref, const Points& pts, const Vec3& twist_cmd,
+                   const wedges::Switchable& switchable, int n_unwind) noexcept {
+    const ControllerParams& params = ws.params_;
+    const std::size_t n = ws.n_;
+    const bool holding = params.steer_resync && n_unwind == 0 && twist_cmd[0] == 0.0 &&
+                         twist_cmd[1] == 0.0 && twist_cmd[2] == 0.0;
+    wedges::NextIcrProjective icr_next;
+    if (holding) {
+      icr_next = {pts.current, status::UNCONSTRAINED, 0.0};
+      for (std::size_t i = 0; i < n; ++i) ws.sides_used_[i] = ws.sides_[i];
+    } else {
+      icr_next = wedges::next_icr_projective(
+          ref.icr, projective::chart_at(pts.current), cv(ws.model_.hip_positions, n),
+          cv(ws.anchor_used_, n), cv(ws.rate_lo_, n), cv(ws.rate_hi_, n), cv(ws.sides_, n),
+          switchable, ws.near_[0].index, params.dt, ws.length_,
+          Span<const bool>(ws.unwind_has_.get(), n), ws.wedge_ws_, mv(ws.sides_used_, n));
+    }
+    const bool resync =
+        params.steer_resync &&
+        (holding || icr_next.level == status::DROPPED_WHEEL ||
+         (icr_next.level == status::RELAXED && icr_next.relaxation > wedges::RELAXATION_ACCEPT));
+    const Icr aim = resync ? pts.current : icr_next.icr;
+    const bool translation =
+        icr::is_pure_translation(twist_cmd) && std::fabs(aim[2]) <= projective::AT_INFINITY_TOL;
+    return {aim, icr_next.level, translation, resync};
+  }
+
+  static void rates(Workspace& ws, const Next& nxt, const Points&, const EnforcedLimits& lim,
+                    int, IcrStages& ic) noexcept {
+    // Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
+    const std::size_t n = ws.n_;
+    const Span<const double> anchor = cv(ws.anchor_used_, n);
+    const Span<bool> toward_valid(ws.toward_valid_.get(), n);
+    projective::steer_angles_to_icr(cv(ws.model_.hip_positions, n), nxt.aim, ws.length_,
+                                    mv(ws.rates_, n), toward_valid);
+    icr::rates_toward_angles(cv(ws.rates_, n), toward_valid, anchor, 1.0 / ws.params_.dt,
+                             Span<const bool>(ws.unwind_has_.get(), n), cv(ws.unwind_target_, n),
+                             mv(ws.rates_, n), toward_valid);
+    ic.at_hip = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!toward_valid[i]) ic.at_hip = true;
+    }
+    ic.clamp = limits::clamp_steer_rates(
+        mv(ws.rates_, n), toward_valid, cv(ws.rate_lo_, n), cv(ws.rate_hi_, n),
+        cv(ws.state_.steer_rates, n), ws.model_.steer_rate_max, ws.model_.steer_accel_max,
+        ws.params_.dt, lim.steer_narrowed(), ws.params_.steer_braking, nxt.resync,
+        lim.steer_jerk_max);
+    ic.clamp_given = true;
+  }
+
+  static void projection(Workspace& ws, const Next& nxt, const Points& pts,
+                         Span<const double> anchor, IcrStages& ic) noexcept {
+    const std::size_t n = ws.n_;
+    ic.projection = nxt.resync;
+    if (nxt.resync) {
+      const Span<bool> proj_valid(ws.proj_valid_.get(), n);
+      projective::steer_angles_to_icr(cv(ws.model_.hip_positions, n), pts.current, ws.length_,
+                                      mv(ws.proj_angles_, n), proj_valid);
+      braking::nearest_angles(cv(ws.proj_angles_, n), proj_valid, anchor, mv(ws.aim_angles_, n));
+    }
+  }
+
+  static Point reported(const Workspace& ws, const Icr& icr) noexcept {
+    return projective::reported(icr, ws.length_);
+  }
+};
+
+template <class Space>
+void Controller::Workspace::_icr_stages(const GuardedInputs& inp, const Vec3& twist_cmd,
+                                        const Vec3& twist_acc_cmd, const EnforcedLimits& lim,
+                                        IcrStages& ic) noexcept {
+  // Eqs. (7)-(14) in the ICR space of the parameters: one pipeline, the space's stages.
+  const std::size_t n = n_;
+  const Span<const Point> hips = cv(model_.hip_positions, n);
+  // Eqs. (7)-(9): ICR*, its velocity and ICR_curr; the hips by distance to ICR_curr.
+  const typename Space::Points pts = Space::points(*this, twist_cmd, twist_acc_cmd);
+  icr::hips_by_distance(hips, pts.current_p, mv(near_, n));
+  // Eq. (10), or eq. (11) / the settling rule near a hip.
+  const typename Space::Reference ref = Space::reference(*this, pts, ic);
+  // Eq. (12), narrowed by the enforced limits.
   const limits::SteerRateBoundsReport bounds = _bounds(inp, lim);
   ic.dead_end = bounds.dead_end;
   ic.beyond_stop = bounds.beyond_stop;
   const Span<const double> anchor = cv(anchor_used_, n);
-  // Section III-C in the gnomonic chart centred at ICR_curr.
-  for (std::size_t i = 0; i < n; ++i) {
-    sides_[i] = pj::side_of_axle(hips[i], anchor[i], icr_current, length);
-  }
+  // Section III-C: the wedge sides in the space's chart, the wheels unwinding at a stop, the
+  // wheels that may switch side, and the QP ladder.
+  Space::sides(*this, pts, anchor);
   int n_unwind = 0;
   if (const auto& stops = lim.stops) {
-    pj::steer_angles_to_icr(hips, icr_desired, length, mv(proj_angles_, n), proj_valid);
-    n_unwind = limits::unwinding_from_angles(
-        cv(proj_angles_, n), proj_valid, anchor, stops->first, stops->second,
-        Span<bool>(unwind_has_.get(), n), mv(unwind_target_, n));
+    n_unwind = Space::unwinding(*this, pts, anchor, *stops);
   } else {
     for (std::size_t i = 0; i < n; ++i) unwind_has_[i] = false;
   }
   const wedges::Switchable switchable = _switchable();
-  const bool holding = params_.steer_resync && n_unwind == 0 && twist_cmd[0] == 0.0 &&
-                       twist_cmd[1] == 0.0 && twist_cmd[2] == 0.0;
-  wedges::NextIcrProjective icr_next;
-  if (holding) {
-    icr_next = {icr_current, status::UNCONSTRAINED, 0.0};
-    for (std::size_t i = 0; i < n; ++i) sides_used_[i] = sides_[i];
-  } else {
-    icr_next = wedges::next_icr_projective(
-        icr_ref, pj::chart_at(icr_current), hips, anchor, cv(rate_lo_, n), cv(rate_hi_, n),
-        cv(sides_, n), switchable, near_[0].index, dt, length,
-        Span<const bool>(unwind_has_.get(), n), wedge_ws_, mv(sides_used_, n));
-  }
-  const bool resync =
-      params_.steer_resync &&
-      (holding || icr_next.level == status::DROPPED_WHEEL ||
-       (icr_next.level == status::RELAXED && icr_next.relaxation > wedges::RELAXATION_ACCEPT));
-  const pj::Sphere aim = resync ? icr_current : icr_next.icr;
-  // Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
-  const Span<bool> toward_valid(toward_valid_.get(), n);
-  pj::steer_angles_to_icr(hips, aim, length, mv(rates_, n), toward_valid);
-  icr::rates_toward_angles(cv(rates_, n), toward_valid, anchor, 1.0 / dt,
-                           Span<const bool>(unwind_has_.get(), n), cv(unwind_target_, n),
-                           mv(rates_, n), toward_valid);
-  ic.at_hip = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!toward_valid[i]) ic.at_hip = true;
-  }
-  ic.clamp = limits::clamp_steer_rates(mv(rates_, n), toward_valid, cv(rate_lo_, n),
-                                       cv(rate_hi_, n), cv(state_.steer_rates, n), vmax, amax, dt,
-                                       lim.steer_narrowed(), params_.steer_braking, resync,
-                                       lim.steer_jerk_max);
-  ic.clamp_given = true;
-  ic.projection = resync;
-  if (resync) {
-    pj::steer_angles_to_icr(hips, icr_current, length, mv(proj_angles_, n), proj_valid);
-    braking::nearest_angles(cv(proj_angles_, n), proj_valid, anchor, mv(aim_angles_, n));
-  }
-  ic.icr_desired = desired_p;
-  ic.icr_current = current_p;
-  ic.icr_ref = pj::reported(icr_ref, length);
-  ic.icr_next = pj::reported(aim, length);
+  const typename Space::Next nxt = Space::next(*this, ref, pts, twist_cmd, switchable, n_unwind);
+  // Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
+  Space::rates(*this, nxt, pts, lim, n_unwind, ic);
+  Space::projection(*this, nxt, pts, anchor, ic);
+  ic.icr_desired = pts.desired_p;
+  ic.icr_current = pts.current_p;
+  ic.icr_ref = Space::reported(*this, ref.icr);
+  ic.icr_next = Space::reported(*this, nxt.aim);
   ic.n_unwind = n_unwind;
-  ic.level = icr_next.level;
+  ic.level = nxt.level;
   ic.side_switched = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (sides_used_[i] != sides_[i]) ic.side_switched = true;
   }
-  ic.translation = icr::is_pure_translation(twist_cmd) && std::fabs(aim[2]) <= pj::AT_INFINITY_TOL;
+  ic.translation = nxt.translation;
   ic.dropped = near_[0].index;
 }
 
@@ -663,12 +765,13 @@ const StepOutput& Controller::Workspace::step(Command command, const Vec3& twist
   Vec3 twist_cmd = inp.twist, twist_acc_cmd = inp.twist_acc;
   Status st = inp.status;
 
-  // Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
+  // Eqs. (7)-(14): the ICR stages in the ICR space of the parameters (controller.ICR_SPACES),
+  // on the plane (the paper) or the projective plane.
   IcrStages ic;
   if (params_.icr_space == IcrSpace::projective) {
-    _projective_icr(inp, twist_cmd, twist_acc_cmd, lim, ic);
+    _icr_stages<ProjectiveIcr>(inp, twist_cmd, twist_acc_cmd, lim, ic);
   } else {
-    _planar_icr(inp, twist_cmd, twist_acc_cmd, lim, ic);
+    _icr_stages<PlanarIcr>(inp, twist_cmd, twist_acc_cmd, lim, ic);
   }
   const Span<const double> anchor = cv(anchor_used_, n);
   for (std::size_t i = 0; i < n; ++i) betas_[i] = anchor[i] + dt * rates_[i];

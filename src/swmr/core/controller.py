@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 from .errors import ConfigError
 from .guards import (
@@ -353,49 +353,266 @@ class IcrStages(NamedTuple):
     orientation: tuple[float, float, float] | None = None
 
 
-def _planar_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
+class IcrPoints(NamedTuple):
+    """Eqs. (7)-(9) in the ICR space of the step, and as reported (points of the plane)."""
+
+    desired: Any  # ICR* (eq. 7): a point of the plane, or of the sphere (projective)
+    desired_rate: Any  # its velocity (eq. 8)
+    current: Any  # ICR_curr (eq. 9)
+    desired_p: Point  # ICR* as reported [m]
+    current_p: Point  # ICR_curr as reported [m]
+
+
+class IcrReference(NamedTuple):
+    """Eq. (10) or (11): ICR_ref, whether a singular zone decided it, and (projective) the
+    oriented ICR_curr whose drive direction the step keeps."""
+
+    icr: Any
+    singular: bool
+    orientation: tuple[float, float, float] | None = None
+
+
+class IcrNext(NamedTuple):
+    """Section III-C's result: ICR_next, what the rates aim at (ICR_curr when the wheels
+    re-synchronise), and whether the step steers an exact translation or re-synchronises."""
+
+    next: NextIcr
+    aim: Any
+    translation: bool
+    resync: bool
+
+
+def _icr_stages(ctx: StepContext, space: "IcrSpace", twist_cmd: Vec3, twist_acc_cmd: Vec3,
                 anchor: Sequence[float]) -> IcrStages:
-    """Eqs. (7)-(14) with the ICR on the plane (the paper's section III)."""
-    model, params, lim = ctx.model, ctx.params, ctx.lim
-    hips, dt = model.hip_positions, params.dt
-    # Eqs. (7), (8): the desired ICR and its velocity.
-    sat, r_inf = params.icr_saturation, params.icr_radius_max
-    icr_desired = desired_icr(twist_cmd, r_inf, params.icr_eps, sat)
-    icr_rate_desired = desired_icr_rate(
-        twist_cmd, twist_acc_cmd, params.icr_rate_max, params.icr_eps, sat
-    )
-    # Eq. (9): the current ICR; the hips by distance to it (eq. 11, side switching, dropping).
-    eq9 = least_squares_icr if params.icr_least_squares else current_icr
-    icr_current = eq9(hips, anchor, params.parallel_threshold, r_inf)
-    near = hips_by_distance(hips, icr_current)
+    """Eqs. (7)-(14) in the ICR space of the parameters (:data:`ICR_SPACES`): one pipeline, the
+    space's stages (desired, current, reference, chart, angles) at each step."""
+    hips, params = ctx.model.hip_positions, ctx.params
+    # Eqs. (7)-(9): ICR*, its velocity and ICR_curr; the hips by distance to ICR_curr (eq. 11,
+    # side switching, the wheel the QP drops first).
+    pts = space.points(ctx, twist_cmd, twist_acc_cmd, anchor)
+    near = hips_by_distance(hips, pts.current_p)
     # Eq. (10), or eq. (11) / the settling rule near a hip.
-    bounded = sat == "norm"
-    icr_ref, singular = icr_reference(
-        icr_current, icr_desired, icr_rate_desired, hips, anchor, near[0],
-        ReferenceRule(params.icr_gain, dt, _zone_rule(params),
-                      params.icr_rate_max if bounded else None, r_inf if bounded else None),
-    )
-    # Eq. (12), narrowed by the enforced jerk and range limits.
+    ref = space.reference(ctx, pts, near, anchor)
+    # Eq. (12), narrowed by the enforced limits.
     bounds = _bounds(ctx, anchor)
     anchor = bounds.anchor
-    # Section III-C: the wedge sides, the wheels unwinding at a stop (they leave the QP and
-    # the base is brought to rest), the wheels that may switch side, and the QP ladder.
-    sides = [side_of_axle(h, b, icr_current) for h, b in zip(hips, anchor)]
-    unwind = unwinding_targets(hips, anchor, icr_desired, *lim.stops) if lim.stops else {}
+    # Section III-C: the wedge sides in the space's chart, the wheels unwinding at a stop (they
+    # leave the QP and the base is brought to rest), the wheels that may switch side, the QP.
+    sides = space.sides(ctx, pts, anchor)
+    unwind = space.unwinding(ctx, pts, anchor) if ctx.lim.stops else {}
     switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
     w = WedgeInputs(anchor, bounds, sides, switchable, near[0][1], unwind)
-    translation, resync, icr_next = _icr_next(ctx, icr_ref, icr_current, icr_desired, twist_cmd, w)
+    nxt = space.next(ctx, ref, pts, twist_cmd, w)
     # Eqs. (13), (14): steer rates toward ICR_next, clamped to their intervals last.
-    rates, at_hip, clamp = _steer_rates(ctx, icr_next, icr_desired, translation, w,
-                                        translation or resync)
-    projection = None
-    if resync and not translation:
-        projection = angles_toward(model.hip_positions, anchor, icr_next.icr)
-    elif translation and params.translation == "handover":
-        projection = translation_projection_angles(anchor, icr_desired)
-    return IcrStages(icr_desired, icr_current, icr_ref, icr_next.icr, anchor, rates, singular,
-                     bounds.dead_end, unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides),
-                     translation, at_hip, clamp, near[0][1], projection, bounds.beyond_stop)
+    rates, at_hip, clamp = space.rates(ctx, nxt, pts, w)
+    return IcrStages(pts.desired_p, pts.current_p, space.reported(ctx, ref.icr),
+                     space.reported(ctx, nxt.aim), anchor, rates, ref.singular, bounds.dead_end,
+                     unwind, nxt.next.level, tuple(nxt.next.sides) != tuple(sides),
+                     nxt.translation, at_hip, clamp, near[0][1],
+                     space.projection(ctx, nxt, pts, anchor), bounds.beyond_stop, ref.orientation)
+
+
+class IcrSpace:
+    """Where the ICR lives: its stages of :func:`_icr_stages` (eqs. 7-14)."""
+
+    name: ClassVar[str] = ""
+
+    def points(self, ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
+               anchor: Sequence[float]) -> IcrPoints:
+        raise NotImplementedError
+
+    def reference(self, ctx: StepContext, pts: IcrPoints, near: Sequence[tuple[float, int]],
+                  anchor: Sequence[float]) -> IcrReference:
+        raise NotImplementedError
+
+    def sides(self, ctx: StepContext, pts: IcrPoints, anchor: Sequence[float]) -> list[float]:
+        raise NotImplementedError
+
+    def unwinding(self, ctx: StepContext, pts: IcrPoints,
+                  anchor: Sequence[float]) -> dict[int, float]:
+        raise NotImplementedError
+
+    def next(self, ctx: StepContext, ref: IcrReference, pts: IcrPoints, twist_cmd: Vec3,
+             w: WedgeInputs) -> IcrNext:
+        raise NotImplementedError
+
+    def rates(self, ctx: StepContext, nxt: IcrNext, pts: IcrPoints,
+              w: WedgeInputs) -> tuple[list[float], bool, ClampedRates | None]:
+        raise NotImplementedError
+
+    def projection(self, ctx: StepContext, nxt: IcrNext, pts: IcrPoints,
+                   anchor: Sequence[float]) -> list[float] | None:
+        raise NotImplementedError
+
+    def reported(self, ctx: StepContext, icr: Any) -> Point:
+        raise NotImplementedError
+
+
+class PlanarIcr(IcrSpace):
+    """The paper's ICR on the plane (section III), saturated at R_inf."""
+
+    name = "planar"
+
+    def points(self, ctx, twist_cmd, twist_acc_cmd, anchor):
+        params, hips = ctx.params, ctx.model.hip_positions
+        sat, r_inf = params.icr_saturation, params.icr_radius_max
+        icr_desired = desired_icr(twist_cmd, r_inf, params.icr_eps, sat)
+        icr_rate_desired = desired_icr_rate(
+            twist_cmd, twist_acc_cmd, params.icr_rate_max, params.icr_eps, sat
+        )
+        eq9 = least_squares_icr if params.icr_least_squares else current_icr
+        icr_current = eq9(hips, anchor, params.parallel_threshold, r_inf)
+        return IcrPoints(icr_desired, icr_rate_desired, icr_current, icr_desired, icr_current)
+
+    def reference(self, ctx, pts, near, anchor):
+        params = ctx.params
+        bounded = params.icr_saturation == "norm"
+        r_inf = params.icr_radius_max
+        icr_ref, singular = icr_reference(
+            pts.current, pts.desired, pts.desired_rate, ctx.model.hip_positions, anchor, near[0],
+            ReferenceRule(params.icr_gain, params.dt, _zone_rule(params),
+                          params.icr_rate_max if bounded else None, r_inf if bounded else None),
+        )
+        return IcrReference(icr_ref, singular)
+
+    def sides(self, ctx, pts, anchor):
+        return [side_of_axle(h, b, pts.current) for h, b in zip(ctx.model.hip_positions, anchor)]
+
+    def unwinding(self, ctx, pts, anchor):
+        return unwinding_targets(ctx.model.hip_positions, anchor, pts.desired, *ctx.lim.stops)
+
+    def next(self, ctx, ref, pts, twist_cmd, w):
+        translation, resync, icr_next = _icr_next(ctx, ref.icr, pts.current, pts.desired,
+                                                  twist_cmd, w)
+        return IcrNext(icr_next, icr_next.icr, translation, resync)
+
+    def rates(self, ctx, nxt, pts, w):
+        return _steer_rates(ctx, nxt.next, pts.desired, nxt.translation, w,
+                            nxt.translation or nxt.resync)
+
+    def projection(self, ctx, nxt, pts, anchor):
+        if nxt.resync and not nxt.translation:
+            return angles_toward(ctx.model.hip_positions, anchor, nxt.next.icr)
+        if nxt.translation and ctx.params.translation == "handover":
+            return translation_projection_angles(anchor, pts.desired)
+        return None
+
+    def reported(self, ctx, icr):
+        return icr
+
+
+class ProjectiveIcr(IcrSpace):
+    """The ICR on the projective plane (:mod:`swmr.core.projective`): eqs. (7)-(14) on the
+    unit sphere, no R_inf, a translation at infinity."""
+
+    name = "projective"
+
+    def points(self, ctx, twist_cmd, twist_acc_cmd, anchor):
+        hips = ctx.model.hip_positions
+        length = sphere_length(hips)
+        # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist
+        # holds ICR_curr) and its velocity on the sphere.
+        icr_current = pj.oriented(pj.current_icr(hips, anchor, length), ctx.state.twist, length)
+        icr_desired = pj.desired_icr(twist_cmd, length, icr_current)
+        icr_rate_desired = pj.desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired)
+        return IcrPoints(icr_desired, icr_rate_desired, icr_current,
+                         pj.reported(icr_desired, length), pj.reported(icr_current, length))
+
+    def reference(self, ctx, pts, near, anchor):
+        model, params, state, lim = ctx.model, ctx.params, ctx.state, ctx.lim
+        hips = model.hip_positions
+        length = sphere_length(hips)
+        icr_current, icr_desired = pts.current, pts.desired
+        # Eq. (11) / the settling rule near a hip (planar: a hip is a finite point), else
+        # eq. (10) along the great circle toward ICR*.
+        zoned, settled = zone_reference(pts.current_p, pts.desired_p, hips, anchor, near[0],
+                                        _zone_rule(params))
+        if zoned is not None:
+            # Crossing a hip's zone on the way to an ICR* outside every zone (not a rotation
+            # held about a hip) keeps the drive direction as outside.
+            keep = (settled is None and state.twist != ZERO_TWIST
+                    and not pj.flips_toward(icr_current, icr_desired))
+            return IcrReference(pj.from_planar(zoned, length), True, icr_current if keep else None)
+        target, target_rate = icr_desired, pts.desired_rate
+        if settled is not None:
+            target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
+        tangent, arc = pj.arc_toward(icr_current, target)
+        orientation = None
+        if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, target):
+            orientation = icr_current
+        near_icr = [i for d, i in near[:2] if d < params.side_switch_radius]
+        arc_rate = pj.arc_rate(hips, icr_current, tangent, arc, state.steer_rates,
+                               _steer_joint(ctx), pj.ArcPlan(params.icr_gain, length, near_icr))
+        brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, model.steer_accel_max,
+                                     lim.steer_jerk_max, length)
+        if lim.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
+            grip = pj.grip_arc_rate(hips, icr_current, tangent, state.drive_rates,
+                                    model.wheel_radius, lim.contact_accel_max, length)
+            if grip < brake:
+                brake = grip
+        if lim.drive_accel_max != math.inf and len(state.drive_rates) == len(hips):
+            # Beyond the paper: the ICR moves no faster than the drives can follow.
+            share = pj.drive_arc_share(state.drive_rates, model.drive_rate_max)
+            drive = pj.drive_arc_rate(hips, icr_current, tangent, state.drive_rates,
+                                      share * lim.drive_accel_max, length)
+            if drive < brake:
+                brake = drive
+        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate,
+                                       pj.ArcSpeed(arc_rate, brake), params.dt,
+                                       params.icr_rate_max, length)
+        return IcrReference(icr_ref, False, orientation)
+
+    def sides(self, ctx, pts, anchor):
+        # Section III-C in the gnomonic chart centred at ICR_curr.
+        hips = ctx.model.hip_positions
+        length = sphere_length(hips)
+        return [pj.side_of_axle(h, b, pts.current, length) for h, b in zip(hips, anchor)]
+
+    def unwinding(self, ctx, pts, anchor):
+        hips = ctx.model.hip_positions
+        return unwinding_from_angles(pj.steer_angles_to_icr(hips, pts.desired, sphere_length(hips)),
+                                     anchor, *ctx.lim.stops)
+
+    def next(self, ctx, ref, pts, twist_cmd, w):
+        params, hips = ctx.params, ctx.model.hip_positions
+        length = sphere_length(hips)
+        holding = params.steer_resync and not w.unwind and twist_cmd == ZERO_TWIST
+        if holding:
+            icr_next = NextIcr(pts.current, tuple(w.sides), Status.UNCONSTRAINED, None)
+        else:
+            icr_next = next_icr_projective(ref.icr, pj.chart_at(pts.current), _wedges(ctx, w),
+                                           params.dt, length)
+        resync = params.steer_resync and (
+            holding or icr_next.level is Status.DROPPED_WHEEL
+            or (icr_next.level is Status.RELAXED and icr_next.relaxation > RELAXATION_ACCEPT)
+        )
+        aim = pts.current if resync else icr_next.icr
+        translation = is_pure_translation(twist_cmd) and abs(aim[2]) <= pj.AT_INFINITY_TOL
+        return IcrNext(icr_next, aim, translation, resync)
+
+    def rates(self, ctx, nxt, pts, w):
+        # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
+        hips, params = ctx.model.hip_positions, ctx.params
+        angles = pj.steer_angles_to_icr(hips, nxt.aim, sphere_length(hips))
+        toward = rates_toward_angles(angles, w.anchor, 1.0 / params.dt, w.unwind)
+        clamp = clamp_steer_rates(
+            toward, w.bounds.lo, w.bounds.hi, ctx.state.steer_rates, _steer_joint(ctx),
+            ClampRule(ctx.lim.steer_narrowed, params.steer_braking, nxt.resync))
+        return clamp.rates, None in toward, clamp
+
+    def projection(self, ctx, nxt, pts, anchor):
+        if not nxt.resync:
+            return None
+        hips = ctx.model.hip_positions
+        return nearest_angles(pj.steer_angles_to_icr(hips, pts.current, sphere_length(hips)),
+                              anchor)
+
+    def reported(self, ctx, icr):
+        return pj.reported(icr, sphere_length(ctx.model.hip_positions))
+
+
+# The ICR spaces by ControllerParams.icr_space.
+ICR_SPACES: dict[str, IcrSpace] = {space.name: space for space in (PlanarIcr(), ProjectiveIcr())}
 
 
 def _steer_joint(ctx: StepContext) -> SteerJoint:
@@ -420,98 +637,6 @@ def _bounds(ctx: StepContext, anchor: Sequence[float]) -> SteerRateBounds:
         accept_roundoff=ctx.params.steer_braking,
     )
 
-
-def _projective_icr(ctx: StepContext, twist_cmd: Vec3, twist_acc_cmd: Vec3,
-                    anchor: Sequence[float]) -> IcrStages:
-    """Eqs. (7)-(14) with the ICR on the projective plane (:mod:`swmr.core.projective`)."""
-    model, params, state, lim = ctx.model, ctx.params, ctx.state, ctx.lim
-    hips, dt = model.hip_positions, params.dt
-    amax = model.steer_accel_max
-    length = sphere_length(hips)
-    # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist holds
-    # ICR_curr) and its velocity on the sphere.
-    icr_current = pj.oriented(pj.current_icr(hips, anchor, length), state.twist, length)
-    icr_desired = pj.desired_icr(twist_cmd, length, icr_current)
-    icr_rate_desired = pj.desired_icr_rate(twist_cmd, twist_acc_cmd, length, icr_desired)
-    current_p, desired_p = pj.reported(icr_current, length), pj.reported(icr_desired, length)
-    near = hips_by_distance(hips, current_p)
-    # Eq. (11) / the settling rule near a hip (planar: a hip is a finite point), else eq. (10)
-    # along the great circle toward ICR*.
-    zoned, settled = zone_reference(current_p, desired_p, hips, anchor, near[0],
-                                    _zone_rule(params))
-    singular = zoned is not None
-    orientation = None
-    if singular:
-        icr_ref = pj.from_planar(zoned, length)
-        # Crossing a hip's zone on the way to an ICR* outside every zone (not a rotation held
-        # about a hip) keeps the drive direction as outside.
-        if (settled is None and state.twist != ZERO_TWIST
-                and not pj.flips_toward(icr_current, icr_desired)):
-            orientation = icr_current
-    else:
-        target, target_rate = icr_desired, icr_rate_desired
-        if settled is not None:
-            target, target_rate = pj.from_planar(settled, length), (0.0, 0.0, 0.0)
-        tangent, arc = pj.arc_toward(icr_current, target)
-        if state.twist != ZERO_TWIST and not pj.flips_toward(icr_current, target):
-            orientation = icr_current
-        near_icr = [i for d, i in near[:2] if d < params.side_switch_radius]
-        arc_rate = pj.arc_rate(hips, icr_current, tangent, arc, state.steer_rates,
-                               _steer_joint(ctx), pj.ArcPlan(params.icr_gain, length, near_icr))
-        brake = pj.braking_arc_rate(hips, icr_current, tangent, arc, amax, lim.steer_jerk_max,
-                                     length)
-        if lim.contact_accel_max != math.inf and len(state.drive_rates) == len(hips):
-            grip = pj.grip_arc_rate(hips, icr_current, tangent, state.drive_rates, model.wheel_radius,
-                                    lim.contact_accel_max, length)
-            if grip < brake:
-                brake = grip
-        if lim.drive_accel_max != math.inf and len(state.drive_rates) == len(hips):
-            # Beyond the paper: the ICR moves no faster than the drives can follow.
-            share = pj.drive_arc_share(state.drive_rates, model.drive_rate_max)
-            drive = pj.drive_arc_rate(hips, icr_current, tangent, state.drive_rates,
-                                      share * lim.drive_accel_max, length)
-            if drive < brake:
-                brake = drive
-        icr_ref = pj.icr_velocity_step(icr_current, target, target_rate,
-                                       pj.ArcSpeed(arc_rate, brake), dt, params.icr_rate_max,
-                                       length)
-    # Eq. (12), narrowed by the enforced jerk and range limits.
-    bounds = _bounds(ctx, anchor)
-    anchor = bounds.anchor
-    # Section III-C in the gnomonic chart centred at ICR_curr.
-    sides = [pj.side_of_axle(h, b, icr_current, length) for h, b in zip(hips, anchor)]
-    unwind = (
-        unwinding_from_angles(pj.steer_angles_to_icr(hips, icr_desired, length), anchor,
-                              *lim.stops)
-        if lim.stops else {}
-    )
-    switchable = [i for d, i in near[:2] if d < params.side_switch_radius and i not in unwind]
-    holding = params.steer_resync and not unwind and twist_cmd == ZERO_TWIST
-    if holding:
-        icr_next = NextIcr(icr_current, tuple(sides), Status.UNCONSTRAINED, None)
-    else:
-        w = WedgeInputs(anchor, bounds, sides, switchable, near[0][1], unwind)
-        icr_next = next_icr_projective(icr_ref, pj.chart_at(icr_current), _wedges(ctx, w), dt,
-                                       length)
-    resync = params.steer_resync and (
-        holding or icr_next.level is Status.DROPPED_WHEEL
-        or (icr_next.level is Status.RELAXED and icr_next.relaxation > RELAXATION_ACCEPT)
-    )
-    aim = icr_current if resync else icr_next.icr
-    # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
-    toward = rates_toward_angles(pj.steer_angles_to_icr(hips, aim, length), anchor, 1.0 / dt,
-                                 unwind)
-    clamp = clamp_steer_rates(toward, bounds.lo, bounds.hi, state.steer_rates, _steer_joint(ctx),
-                              ClampRule(lim.steer_narrowed, params.steer_braking, resync))
-    projection = None
-    if resync:
-        projection = nearest_angles(pj.steer_angles_to_icr(hips, icr_current, length), anchor)
-    translation = is_pure_translation(twist_cmd) and abs(aim[2]) <= pj.AT_INFINITY_TOL
-    return IcrStages(desired_p, current_p, pj.reported(icr_ref, length),
-                     pj.reported(aim, length), anchor, clamp.rates, singular, bounds.dead_end,
-                     unwind, icr_next.level, tuple(icr_next.sides) != tuple(sides), translation,
-                     None in toward, clamp, near[0][1], projection, bounds.beyond_stop,
-                     orientation)
 
 
 def step(
@@ -551,8 +676,7 @@ def step(
 
     # Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
     ctx = StepContext(model, params, state, inp, lim)
-    stages = _projective_icr if params.icr_space == "projective" else _planar_icr
-    ic = stages(ctx, twist_cmd, twist_acc_cmd, anchor)
+    ic = _icr_stages(ctx, ICR_SPACES[params.icr_space], twist_cmd, twist_acc_cmd, anchor)
     anchor, rates = ic.anchor, ic.rates
     betas = [a + dt * r for a, r in zip(anchor, rates)]
 
