@@ -25,12 +25,20 @@ ORDER = ["errors", "_validate", "geometry", "model", "types", "params", "robots"
          "controller",  # core
          "bounds", "cdr", "log", "joints", "urdf", "io", "rosio", "ros2msgs",  # formats
          "baselines", "trajectories", "mjsim", "plants", "sensors", "sim", "metrics",  # simulation
-         "compare", "sweep", "ros2node", "plots", "frc", "cli"]  # front
+         "compare", "sweep", "ros2node", "plots", "frc",
+         "cli.common", "cli.options", "cli.outputs", "cli.runs", "cli.benchmark", "cli.simulate", "cli.replay",
+         "cli.compare", "cli.config", "cli.sweep", "cli.export_mjcf", "cli.animate", "cli.robot", "cli.ros2",
+         "cli"]  # front
 # Public front modules at the top of the package (``swmr.frc``): in the front layer.
 TOP_FRONT = {"frc"}
 PATHS = {p.stem: p for layer in LAYERS for p in (SRC / layer).glob("*.py") if p.stem != "__init__"}
 PATHS.update({name: SRC / f"{name}.py" for name in TOP_FRONT})
-LAYER = {name: "front" if name in TOP_FRONT else path.parent.name for name, path in PATHS.items()}
+# Packages inside a layer (front/cli/): the package is a module of that layer ("cli"), and so
+# is each of its modules, by a dotted name ("cli.compare").
+SUBPACKAGES = {p.parent.name for layer in LAYERS for p in (SRC / layer).glob("*/__init__.py")}
+PATHS.update({p.parent.name if p.stem == "__init__" else f"{p.parent.name}.{p.stem}": p
+              for layer in LAYERS for p in (SRC / layer).glob("*/*.py")})
+LAYER = {name: "front" if name in TOP_FRONT else path.relative_to(SRC).parts[0] for name, path in PATHS.items()}
 MODULES = sorted(PATHS)
 
 
@@ -42,6 +50,9 @@ def _denoted(parts: list[str], names: list[str]) -> set[str]:
     rest = parts[1:]
     if rest[:1] and rest[0] in LAYERS:
         rest = rest[1:]
+    if rest[:1] and rest[0] in SUBPACKAGES:  # a module of the package, else the package
+        inner = rest[1:2] or names
+        return ({f"{rest[0]}.{n}" for n in inner} & set(MODULES)) or {rest[0]}
     if rest:
         return {rest[0]} & set(MODULES)
     return set(names) & set(MODULES)
@@ -49,7 +60,7 @@ def _denoted(parts: list[str], names: list[str]) -> set[str]:
 
 def imports_of(path: pathlib.Path) -> set[str]:
     """The package modules that the module at ``path`` (in a layer folder) imports directly."""
-    package = ["swmr"] if path.parent == SRC else ["swmr", path.parent.name]
+    package = ["swmr", *(path.parent.relative_to(SRC).parts if path.is_relative_to(SRC) else [path.parent.name])]
     found = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
@@ -165,7 +176,7 @@ FRONT_ENDS = sorted(n for n in MODULES if LAYER[n] == "front")  # programs aroun
 @pytest.mark.parametrize("name", FRONT_ENDS)
 def test_front_ends_are_imported_by_the_command_line_only(name):
     users = {m for m in MODULES if name in package_imports(m)}
-    assert users <= {"cli"}, users
+    assert all(u.split(".")[0] == "cli" for u in users), users
 
 
 def test_cyclonedds_only_in_the_ros2_modules():
@@ -242,7 +253,8 @@ def test_submodules_load_on_first_access():
 def test_every_module_has_its_short_name():
     """The import finder's table in swmr/__init__.py is the folders: a module added to a layer
     is importable as swmr.<name> too."""
-    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES if name not in TOP_FRONT}
+    assert swmr._HOME == {name: f"swmr.{LAYER[name]}.{name}" for name in MODULES
+                          if name not in TOP_FRONT and "." not in name}
 
 
 def test_short_names_are_the_same_module_objects():

@@ -12,7 +12,9 @@ import time
 import pytest
 
 import swmr
-from swmr.front import cli, sweep
+from swmr.front import sweep
+from swmr.front.cli import common, outputs, runs
+from swmr.front.cli import compare as compare_command
 from swmr.front.cli import main
 from swmr.formats.urdf import mpo700_urdf_path
 
@@ -119,10 +121,10 @@ def no_runs(monkeypatch):
     def boom(*a, **k):
         raise AssertionError("a run started before the outputs were checked")
 
-    for mod in (cli, sweep):
+    for mod in (runs, sweep):
         monkeypatch.setattr(mod, "simulate", boom)
-    monkeypatch.setattr(cli, "compare", boom)
-    monkeypatch.setattr(cli, "compare_periods", boom)
+    monkeypatch.setattr(compare_command, "compare", boom)
+    monkeypatch.setattr(compare_command, "compare_periods", boom)
     monkeypatch.setattr(sweep, "run_task", boom)
 
 
@@ -161,14 +163,14 @@ def test_an_unwritable_output_directory_is_refused_before_the_run(tmp_path, no_r
     refusal of the probe file is simulated)."""
     out = tmp_path / "ro"
     out.mkdir()
-    real = cli.tempfile.mkstemp
+    real = outputs.tempfile.mkstemp
 
     def read_only(*a, dir=None, **k):
         if dir is not None and os.path.samefile(dir, out):
             raise PermissionError(13, "Permission denied")
         return real(*a, dir=dir, **k)
 
-    monkeypatch.setattr(cli.tempfile, "mkstemp", read_only)
+    monkeypatch.setattr(outputs.tempfile, "mkstemp", read_only)
     _one_line_error(capsys, ["benchmark", "--no-plots", "--out", str(out)], 1,
                     "--out", "cannot write in this directory", "Permission denied")
     assert out.is_dir()  # an existing directory is never removed
@@ -225,7 +227,7 @@ def test_ctrl_c_in_any_command_is_exit_130_and_one_line(target, argv, tmp_path, 
     import swmr.plots
     import swmr.rosio
 
-    for mod in (cli, sweep, swmr.plots, swmr.rosio):
+    for mod in (runs, compare_command, common, sweep, swmr.plots, swmr.rosio):
         if hasattr(mod, target):
             monkeypatch.setattr(mod, target, interrupt)
     (tmp_path / "cmd.csv").write_text("t,vx,vy,wz\n0,0.1,0,0\n1,0.2,0,0\n")
@@ -331,7 +333,7 @@ def test_a_rerun_removes_the_previous_runs_files_it_does_not_rewrite_and_nothing
     assert (out / "fig8.png").exists() and (out / "icr_path.png").exists()
     assert main(["benchmark", "--no-plots", "--quiet", "--out", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
-    assert names == sorted([*cli.RUN_FILES, "notes.txt"])  # the figures of the first run are gone
+    assert names == sorted([*runs.RUN_FILES, "notes.txt"])  # the figures of the first run are gone
     # A file with a swmr name that no swmr run wrote there is the user's: kept.
     other = tmp_path / "p"
     other.mkdir()

@@ -126,7 +126,7 @@ def test_a_planted_manifest_deletes_nothing_and_an_edited_output_is_kept(tmp_pat
     assert main(["benchmark", "--no-plots", "--quiet", "--out", str(out)]) == 0
     assert (out / "notes.txt").exists()
     manifest = json.loads((out / ".swmr-outputs.json").read_text())["files"]
-    assert set(manifest) == set(swmr.front.cli.RUN_FILES) and all(len(h) == 64 for h in manifest.values())
+    assert set(manifest) == set(swmr.front.cli.runs.RUN_FILES) and all(len(h) == 64 for h in manifest.values())
     # A file swmr wrote, then edited by its user: not swmr's any more.
     name = sorted(manifest)[0]
     (out / name).write_text("edited\n")

@@ -10,6 +10,7 @@ import pytest
 
 import swmr
 from swmr.front import cli
+from swmr.front.cli import ros2 as ros2_command
 from swmr.front.ros2node import load_params_file, parse_ros_args, split_ros_args
 
 
@@ -73,7 +74,7 @@ def _sub():
 
 
 def test_every_option_of_swmr_ros2_is_a_parameter():
-    params = cli._ros2_parameters(_sub())
+    params = ros2_command._ros2_parameters(_sub())
     options = {a.dest for a in _sub()._actions if a.option_strings} - {"help", "remap", "namespace", "quiet"}
     assert set(params) == options and len(options) >= 20
     samples = {"robot": "mpo700", "config": "robust", "dt": 0.01, "domain_id": 3, "qos_depth": 4,
@@ -84,8 +85,8 @@ def test_every_option_of_swmr_ros2_is_a_parameter():
                "watchdog_timeout": 0.3, "publish_rate": 20.0}
     for name in params:
         value = samples.get(name, True)  # the flags
-        assert name in cli._ros2_defaults(_sub(), [(name, value)]), name
-    assert cli._ros2_defaults(_sub(), [("steer_joints", ["a", "b"])]) == {"steer_joints": "a,b"}
+        assert name in ros2_command._ros2_defaults(_sub(), [(name, value)]), name
+    assert ros2_command._ros2_defaults(_sub(), [("steer_joints", ["a", "b"])]) == {"steer_joints": "a,b"}
 
 
 @pytest.mark.parametrize("values, match", [
@@ -95,7 +96,7 @@ def test_every_option_of_swmr_ros2_is_a_parameter():
 ])
 def test_bad_parameters_name_the_parameter(values, match):
     with pytest.raises(swmr.ConfigError, match=match):
-        cli._ros2_defaults(_sub(), values)
+        ros2_command._ros2_defaults(_sub(), values)
 
 
 def test_parameters_are_defaults_the_command_line_wins(tmp_path):
