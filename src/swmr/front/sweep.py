@@ -9,15 +9,16 @@ A sweep is described by a TOML file (``swmr sweep SPEC.toml``)::
     plants = ["ideal", "lag"]
     stress_steps = 2000
     seeds = [0, 1]                           # stress-run seeds (the benchmark has none)
-    mode = "grid"                            # or "random": `samples` draws from the ranges
+    mode = "random"                          # `samples` draws; "grid": every combination
+                                             # of the lists (no ranges)
     samples = 16
     seed = 0                                 # of the random draws
     sensors = ["ideal", "realistic"]         # optional: sensor models (names or TOML files);
                                              # rows then name theirs (column `sensors`)
 
     [sweep.params]                           # ControllerParams fields to vary
-    icr_gain = [3.7, 10.0, 20.0]             # grid values
-    twist_gain = {min = 1.0, max = 10.0, log = true}   # a range (random mode)
+    icr_gain = [3.7, 10.0, 20.0]             # a list: one drawn per sample (grid: each)
+    twist_gain = {min = 1.0, max = 10.0, log = true}   # a range (random mode only)
 
 :func:`expand` turns the spec into plain-data tasks; :func:`run_task` runs one (pure, picklable:
 the same on any worker); :func:`run_sweep` maps them over a local process pool (all cores by
