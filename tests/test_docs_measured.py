@@ -19,7 +19,7 @@ SCRIPT = ROOT / "tools" / "docs_measured.py"
 
 
 def test_the_simulated_tables_are_those_the_code_gives():
-    """tools/docs_measured.py --check: its tables (deterministic runs, ~15 s) match the files."""
+    """tools/docs_measured.py --check: its tables (deterministic runs, ~20 s) match the files."""
     proc = subprocess.run([sys.executable, str(SCRIPT), "--check"], capture_output=True, text=True,
                           timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
@@ -34,11 +34,19 @@ def test_the_check_finds_a_stale_table(tmp_path, monkeypatch):
     spec.loader.exec_module(mod)
     stale = tmp_path / "t.md"
     stale.write_text("*Measured ...*\n\n<!-- written by `x` -->\n\n| a | 1 |\n")
-    monkeypatch.setattr(mod, "FILES", {stale: lambda: "| a | 2 |\n"})
     monkeypatch.setattr(mod, "ROOT", tmp_path)
+    monkeypatch.setattr(mod, "FILES", {stale: (lambda: "| a | 2 |\n", None)})
     assert mod.main(["--check"]) == 1
-    monkeypatch.setattr(mod, "FILES", {stale: lambda: "| a | 1 |\n"})
+    monkeypatch.setattr(mod, "FILES", {stale: (lambda: "| a | 1 |\n", None)})
     assert mod.main(["--check"]) == 0
+    # A file checked by a part of it (a column): each regenerated cell must be the committed one.
+    stale.write_text("*Measured ...*\n\n<!-- written by `x` -->\n\n| config | 1 ms | 25 ms |\n|---|---|---|\n"
+                     "| paper | 9 | 3 |\n")
+    part = "| config | 25 ms |\n|---|---|\n| paper | {} |\n"
+    monkeypatch.setattr(mod, "FILES", {stale: (None, lambda: part.format(3))})
+    assert mod.main(["--check"]) == 0
+    monkeypatch.setattr(mod, "FILES", {stale: (None, lambda: part.format(4))})
+    assert mod.main(["--check"]) == 1
 
 
 def _sweep_specs():
@@ -77,9 +85,13 @@ def test_the_tutorial_shows_what_swmr_benchmark_prints(tmp_path, capsys):
 GENERATED_SECTIONS = {
     "howto/compare.md": ("## Paper and robust", "```{include} ../concepts/_measured/compare.md"),
     "concepts/promises.md": ("## Not promised", "(../howto/compare.md#paper-and-robust)"),
+    "concepts/robust.md": ("## What it changes, measured", "(../howto/compare.md#paper-and-robust)"),
+    "tutorial/first-run.md": ("## What the metrics say", "```{include} ../concepts/_measured/first_run.md"),
+    "howto/short-periods.md": ("## Why the paper's configuration is period-sensitive", "(the table above)"),
 }
 _FIGURE = re.compile(r"\d\.\d|\d\s?%")
 _FENCE = re.compile(r"^```.*?^```", re.S | re.M)
+_CODE = re.compile(r"`[^`\n]*`")  # options and commands: inputs
 
 
 @pytest.mark.parametrize("page", sorted(GENERATED_SECTIONS))
@@ -88,5 +100,5 @@ def test_pages_with_generated_tables_quote_no_figure_of_their_own(page):
     text = (DOCS / page).read_text()
     section = text.split(heading + "\n", 1)[1].split("\n## ", 1)[0]
     assert source in " ".join(section.split()), f"{page}: the section does not reach its generated table"
-    hits = [line for line in _FENCE.sub("", section).splitlines() if _FIGURE.search(line)]
+    hits = [line for line in _CODE.sub("", _FENCE.sub("", section)).splitlines() if _FIGURE.search(line)]
     assert not hits, f"{page}: figures not written by tools/docs_measured.py: {hits}"

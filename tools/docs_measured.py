@@ -1,7 +1,7 @@
 """Write the documentation's simulated figures: the tables the pages include rather than copy.
 
-    python tools/docs_measured.py --write-docs     # ~15 s: rewrite the files below
-    python tools/docs_measured.py --check          # exit 1 if a committed file is stale
+    python tools/docs_measured.py --write-docs     # ~1.5 min: rewrite the files below
+    python tools/docs_measured.py --check          # ~20 s: exit 1 if a committed file is stale
 
 Simulated figures are deterministic (the same on every machine), so tests/test_docs_measured.py
 runs ``--check`` in CI: a change of the controller that moves a figure fails it until this script
@@ -25,7 +25,10 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import measured  # noqa: E402  (benchmarks/measured.py: the machine line)
 
 from swmr.core.robots import mpo700  # noqa: E402
-from swmr.front.compare import compare, preset  # noqa: E402
+from swmr.front.compare import PERIOD_VIOLATIONS, compare, compare_periods, preset  # noqa: E402
+from swmr.simulation.metrics import JUMP_MIN, compute_metrics  # noqa: E402
+from swmr.simulation.sim import make_plant, simulate  # noqa: E402
+from swmr.simulation.trajectories import BenchmarkTrajectory  # noqa: E402
 
 COMPARE_MD = measured.MEASURED / "compare.md"
 PLANTS = ("ideal", "lag")
@@ -95,8 +98,125 @@ def compare_table() -> str:
     return "\n".join(lines) + "\n"
 
 
-# file -> function writing its body
-FILES = {COMPARE_MD: compare_table}
+def _range(xs) -> str:
+    return f"{min(xs):.2f}–{max(xs):.2f}" if xs else "—"
+
+
+def first_run_table() -> str:
+    """`swmr benchmark` on the ideal and the 50 ms steer-lag plant: docs/tutorial/first-run.md."""
+    model = mpo700()
+    params = preset("paper")
+    traj = BenchmarkTrajectory(model)
+    runs = {plant: compute_metrics(simulate(model, traj, params=params, plant=make_plant(plant, 0.05)), model)
+            for plant in PLANTS}
+
+    def segment(m, t_start):
+        (g,) = [g for g in m["segments"] if abs(g["t_start"] - t_start) < 1e-9]
+        return g
+
+    def settle(m):
+        jumps = [g for g in m["segments"] if g["command_jump"] > JUMP_MIN]
+        done = [g["settle_time"] for g in jumps if g["settle_time"] is not None]
+        never = len(jumps) - len(done)
+        return _range(done) + (f", {never} never" if never else "")
+
+    ideal_only = {"lag"}
+    metrics = [
+        (f"max \\|β̇_ref\\| per wheel [rad/s] (limit {model.steer_rate_max:g})",
+         lambda m: " ".join(f"{x:.3f}" for x in m["steer_rate_max"])),
+        (f"max \\|β̈_ref\\| per wheel [rad/s²] (limit {model.steer_accel_max:g})",
+         lambda m: f"{max(m['steer_accel_max']):.3f} × {model.num_wheels}" if len(set(m["steer_accel_max"])) == 1
+         else " ".join(f"{x:.3f}" for x in m["steer_accel_max"])),
+        ("steer-rate / -acceleration violations (tol 1e-9)",
+         lambda m: f"{m['steer_rate_violations']} / {m['steer_accel_violations']}"),
+        ("max no-skid residual ‖G(β_ref) ξ̇_ref‖ [m/s]", lambda m: _g(m["no_skid_residual_max"])),
+        ("NaN/inf in the controller's outputs", lambda m: f"{m['nan_count_outputs']}"),
+        ("singular wheel 1 during 6–8 s, max \\|β̇\\| [rad/s]",
+         lambda m: f"{segment(m, 6.0)['steer_rate_max'][0]:.2f}", ideal_only),
+        ("max linear twist error on the parabola (2–6 s) [m/s]",
+         lambda m: f"{segment(m, 2.0)['linear_error_max']:.3f}", ideal_only),
+        ("time to settle below 10 % of each jump [s]", settle),
+        ("pure translation (8–10 s), end linear error [m/s]", lambda m: f"{segment(m, 8.0)['linear_error_end']:.3f}"),
+    ]
+    lines = ["| metric (MPO-700, t_s = 25 ms) | ideal plant | 50 ms steer-lag plant |", "|---|---|---|"]
+    for name, f, *skip in metrics:
+        cells = ["—" if skip and plant in skip[0] else f(runs[plant]) for plant in PLANTS]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+DTS = (0.001, 0.002, 0.005, 0.01, 0.025)  # [s] the periods of docs/howto/short-periods.md
+# The per-segment table's runs: (config, plant, dt).
+SEGMENT_RUNS = (("paper", "ideal", 0.025), ("robust", "ideal", 0.001), ("robust", "ideal", 0.002),
+                ("robust", "ideal", 0.025), ("robust", "lag", 0.002))
+
+
+def periods_tables(dts=DTS) -> str:
+    """`swmr compare --dt ...` of paper and robust on the ideal and lag plants (the benchmark at
+    every period): docs/howto/short-periods.md. ``dts`` a subset: those columns only."""
+    model = mpo700()
+    rows = compare_periods(model, {c: preset(c) for c in CONFIGS}, list(dts), plants=list(PLANTS),
+                           lag_time_constant=0.05)
+    cell = {(r["config"], r["plant"], r["dt"]): r for r in rows}
+    robust_violations = sum(r[k] for r in rows if r["config"] == "robust" for k, _ in PERIOD_VIOLATIONS)
+
+    def summary(r):
+        settle = f"{r['settle_sum']:.2f}"
+        frozen = "0 %" if r["frozen"] == 0 else f"{r['frozen'] * 100:.1f} %"
+        rebound = "—" if r["rebound_max"] is None else f"{r['rebound_max']:.2f}"
+        return (f"**{settle}**" if r["config"] == "robust" else settle) + f", {r['never']}, {rebound}, {frozen}, {r['relaxed']:,}"
+
+    lines = [f"Settle-time sum [s], jumps never settled (of {rows[0]['jumps']}), max rebound, frozen share, "
+             f"QP `RELAXED` steps; lag = 50 ms first-order steer lag; limit violations in the robust runs "
+             f"(steer rate, acceleration, jerk, range, drive rate and acceleration): {robust_violations}.", "",
+             "| config | plant | " + " | ".join(f"{dt * 1000:g} ms" for dt in dts) + " |",
+             "|---|---|" + "---|" * len(dts)]
+    for plant in PLANTS:
+        for config in CONFIGS:
+            lines.append(f"| {config} | {plant} | " + " | ".join(summary(cell[config, plant, dt]) for dt in dts) + " |")
+    starts = rows[0]["segment_starts"]
+    lines += ["", "Per-segment settling times [s] (columns: segment start [s]):", "",
+              "| config | plant | dt | " + " | ".join(f"{s:g}" for s in starts) + " |",
+              "|---|---|---|" + "---|" * len(starts)]
+    for config, plant, dt in SEGMENT_RUNS:
+        if (config, plant, dt) in cell:
+            times = cell[config, plant, dt]["settle_times"]
+            lines.append(f"| {config} | {plant} | {dt * 1000:g} ms | "
+                         + " | ".join("never" if x is None else f"{x:.2f}" for x in times) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def periods_quick() -> str:
+    """The 25 ms column of periods_tables: what --check regenerates (the 1 ms runs take a minute)."""
+    return periods_tables((0.025,))
+
+
+def table_cells(text: str) -> dict:
+    """The cells of the Markdown tables of ``text``: (table number, row key, column title) -> cell;
+    the row key is the row's config, plant and dt cells."""
+    cells, table, header = {}, -1, None
+    for line in text.splitlines():
+        if not line.startswith("|"):
+            header = None
+            continue
+        parts = [c.strip() for c in line.strip().strip("|").split("|")]
+        if header is None:
+            header, table = parts, table + 1
+        elif not set(line) <= set("|-"):
+            keys = [k for k in ("config", "plant", "dt") if k in header]
+            key = tuple(parts[header.index(k)] for k in keys)
+            for title, value in zip(header, parts):
+                if title not in keys:
+                    cells[table, key, title] = value
+    return cells
+
+
+# file -> (function writing its body, function of what --check compares: a part of it, or None)
+FILES = {
+    COMPARE_MD: (compare_table, None),
+    measured.MEASURED / "first_run.md": (first_run_table, None),
+    measured.MEASURED / "periods.md": (periods_tables, periods_quick),
+}
 
 
 def body_of(text: str) -> str:
@@ -111,13 +231,19 @@ def main(argv: list[str] | None = None) -> int:
     mode.add_argument("--check", action="store_true", help="exit 1 if a committed file differs from this run")
     args = ap.parse_args(argv)
     stale = []
-    for path, make in FILES.items():
+    for path, (make, quick) in FILES.items():
         machine = measured.Machine()
-        body = make()
         if args.write_docs:
-            measured.write(path, machine, "python tools/docs_measured.py --write-docs", body)
+            measured.write(path, machine, "python tools/docs_measured.py --write-docs", make())
             print(f"wrote {path.relative_to(ROOT)}")
-        elif not path.exists() or body_of(path.read_text()) != body.strip("\n"):
+            continue
+        committed = body_of(path.read_text()) if path.exists() else ""
+        if quick is None:
+            fresh = committed == make().strip("\n")
+        else:  # every cell of the part regenerated is the committed one
+            old = table_cells(committed)
+            fresh = all(old.get(k) == v for k, v in table_cells(quick()).items())
+        if not fresh:
             stale.append(str(path.relative_to(ROOT)))
     if stale:
         print(f"stale: {', '.join(stale)}: run `python tools/docs_measured.py --write-docs`", file=sys.stderr)
