@@ -1,6 +1,6 @@
 """Write the documentation's simulated figures: the tables the pages include rather than copy.
 
-    python tools/docs_measured.py --write-docs     # ~1.5 min: rewrite the files below
+    python tools/docs_measured.py --write-docs     # ~3 min: rewrite the files below
     python tools/docs_measured.py --check          # ~20 s: exit 1 if a committed file is stale
 
 Simulated figures are deterministic (the same on every machine), so tests/test_docs_measured.py
@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import measured  # noqa: E402  (benchmarks/measured.py: the machine line)
 
 from swmr.core.robots import mpo700  # noqa: E402
-from swmr.front.compare import PERIOD_VIOLATIONS, compare, compare_periods, preset  # noqa: E402
+from swmr.front.compare import PERIOD_VIOLATIONS, compare, compare_periods, preset, resolve  # noqa: E402
 from swmr.simulation.metrics import JUMP_MIN, compute_metrics  # noqa: E402
 from swmr.simulation.sim import make_plant, simulate  # noqa: E402
 from swmr.simulation.trajectories import BenchmarkTrajectory  # noqa: E402
@@ -193,7 +193,7 @@ def periods_quick() -> str:
 
 def table_cells(text: str) -> dict:
     """The cells of the Markdown tables of ``text``: (table number, row key, column title) -> cell;
-    the row key is the row's config, plant and dt cells."""
+    the row key is the row's controller, backend, config, plant and dt cells (those it has)."""
     cells, table, header = {}, -1, None
     for line in text.splitlines():
         if not line.startswith("|"):
@@ -203,7 +203,7 @@ def table_cells(text: str) -> dict:
         if header is None:
             header, table = parts, table + 1
         elif not set(line) <= set("|-"):
-            keys = [k for k in ("config", "plant", "dt") if k in header]
+            keys = [k for k in ("controller", "backend", "config", "plant", "dt") if k in header]
             key = tuple(parts[header.index(k)] for k in keys)
             for title, value in zip(header, parts):
                 if title not in keys:
@@ -211,11 +211,69 @@ def table_cells(text: str) -> dict:
     return cells
 
 
+BASELINES = ("paper", "robust", "wpilib", "cosine", "pathplanner", "setpoint")
+MUJOCO_STRESS_STEPS = 2000
+PLANT_NAMES = {"ideal": "ideal", "lag": "lag 50 ms", "mujoco": "MuJoCo"}
+
+
+def _sig(x: float) -> str:
+    """Two significant digits, trailing zeros kept (0.20), one decimal from 10 up (14.8)."""
+    return f"{x:.1f}" if abs(x) >= 10 else f"{x:#.2g}".rstrip(".")
+
+
+def _backend(backend: str) -> str:
+    if backend.startswith("robotpy-"):
+        return "**real** " + backend.removeprefix("robotpy-")
+    return "hand-written" if "hand-written" in backend else backend
+
+
+def baselines_tables(configs=BASELINES, plants=("ideal", "lag", "mujoco")) -> str:
+    """`swmr compare` of swmr's configurations and the baselines on each plant (the baselines'
+    real libraries with swmr[frc], MuJoCo with swmr[sim]): docs/howto/compare.md."""
+    model = mpo700()
+    resolved = {c: preset(c) if c in CONFIGS else resolve(c) for c in configs}
+    rows = []
+    for plant in plants:
+        steps = MUJOCO_STRESS_STEPS if plant == "mujoco" else STRESS_STEPS
+        rows += compare(model, resolved, plants=[plant], stress_steps=steps, seed=0)
+    cell = {(r["config"], r["scenario"], r["plant"]): r for r in rows}
+    lines = ["| controller | backend | plant | wheel slip RMS / max [m/s] | settle sum [s] | "
+             "frozen (stopped to re-steer) | steer jerk viol. | drive accel viol. |", "|---|---|---|---|---|---|---|---|"]
+    for plant in plants:
+        for c in configs:
+            r = cell[c, "benchmark", plant]
+            settle = f"{r['settle_time_sum']:.2f}" + (f" ({r['unsettled_segments']} never)" if r["unsettled_segments"] else "")
+            lines.append(f"| {c} | {_backend(r['backend'])} | {PLANT_NAMES[plant]} | {r['lateral_slip_rms']:.4f} / "
+                         f"{r['lateral_slip_max']:.4f} | {settle} | {_g(r['frozen_fraction'])} | "
+                         f"{r['steer_jerk_violations']} | {r['drive_accel_violations']} |")
+    lines += ["", f"On the random stress run ({STRESS_STEPS:,} steps on ideal and lag, {MUJOCO_STRESS_STEPS:,} on "
+              "MuJoCo; the same commands for all): wheel slip RMS / max [m/s] and share of time stopped while a "
+              "motion is commanded:", "",
+              "| controller | " + " | ".join(PLANT_NAMES[p] for p in plants) + " |", "|---|" + "---|" * len(plants)]
+    for c in configs:
+        if c == "paper":
+            continue  # no drive limits: it saturates on the 1e12 commands
+        real = " (real)" if cell[c, "stress", plants[0]]["backend"].startswith("robotpy-") else ""
+        cells = []
+        for plant in plants:
+            r = cell[c, "stress", plant]
+            frozen = "0" if r["frozen_fraction"] == 0 else f"{r['frozen_fraction'] * 100:.1f} %"
+            cells.append(f"{_sig(r['lateral_slip_rms'])} / {_sig(r['lateral_slip_max'])}, {frozen}")
+        lines.append(f"| {c}{real} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def baselines_quick() -> str:
+    """The rows of baselines_tables without optional extras on the ideal plant (what --check runs)."""
+    return baselines_tables(("paper", "robust", "setpoint"), ("ideal",))
+
+
 # file -> (function writing its body, function of what --check compares: a part of it, or None)
 FILES = {
     COMPARE_MD: (compare_table, None),
     measured.MEASURED / "first_run.md": (first_run_table, None),
     measured.MEASURED / "periods.md": (periods_tables, periods_quick),
+    measured.MEASURED / "baselines.md": (baselines_tables, baselines_quick),
 }
 
 
@@ -241,8 +299,8 @@ def main(argv: list[str] | None = None) -> int:
         if quick is None:
             fresh = committed == make().strip("\n")
         else:  # every cell of the part regenerated is the committed one
-            old = table_cells(committed)
-            fresh = all(old.get(k) == v for k, v in table_cells(quick()).items())
+            old, part = table_cells(committed), table_cells(quick())
+            fresh = bool(part) and all(old.get(k) == v for k, v in part.items())
         if not fresh:
             stale.append(str(path.relative_to(ROOT)))
     if stale:
