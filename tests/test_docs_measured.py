@@ -88,6 +88,7 @@ GENERATED_SECTIONS = {
     "concepts/robust.md": ("## What it changes, measured", "(../howto/compare.md#paper-and-robust)"),
     "tutorial/first-run.md": ("## What the metrics say", "```{include} ../concepts/_measured/first_run.md"),
     "howto/short-periods.md": ("## Why the paper's configuration is period-sensitive", "(the table above)"),
+    "howto/mujoco.md": ("## Measured", "```{include} ../concepts/_measured/mujoco.md"),
 }
 _FIGURE = re.compile(r"\d\.\d|\d\s?%")
 _FENCE = re.compile(r"^```.*?^```", re.S | re.M)

@@ -16,6 +16,7 @@ files do; ``--check`` compares what follows the ``<!-- written by ... -->`` line
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 
@@ -227,16 +228,38 @@ def _backend(backend: str) -> str:
     return "hand-written" if "hand-written" in backend else backend
 
 
-def baselines_tables(configs=BASELINES, plants=("ideal", "lag", "mujoco")) -> str:
-    """`swmr compare` of swmr's configurations and the baselines on each plant (the baselines'
-    real libraries with swmr[frc], MuJoCo with swmr[sim]): docs/howto/compare.md."""
+@functools.lru_cache(maxsize=None)
+def _baseline_rows(configs: tuple, plants: tuple) -> dict:
+    """(config, scenario, plant) -> `swmr compare` row; MuJoCo's stress run is shorter."""
     model = mpo700()
-    resolved = {c: preset(c) if c in CONFIGS else resolve(c) for c in configs}
+    resolved = {c: resolve(c) for c in configs}
     rows = []
     for plant in plants:
         steps = MUJOCO_STRESS_STEPS if plant == "mujoco" else STRESS_STEPS
         rows += compare(model, resolved, plants=[plant], stress_steps=steps, seed=0)
-    cell = {(r["config"], r["scenario"], r["plant"]): r for r in rows}
+    return {(r["config"], r["scenario"], r["plant"]): r for r in rows}
+
+
+def mujoco_table() -> str:
+    """The benchmark on the MuJoCo plant, with its ground truth: docs/howto/mujoco.md (the
+    runs of baselines_tables)."""
+    cell = _baseline_rows(BASELINES, ("ideal", "lag", "mujoco"))
+    lines = ["| controller | wheel slip RMS / max [m/s] | ground-truth twist error RMS, linear / angular | "
+             "odometry drift max [m] | settle sum [s] | stopped to re-steer |", "|---|---|---|---|---|---|"]
+    for c in BASELINES:
+        r = cell[c, "benchmark", "mujoco"]
+        name = f"{c} (real)" if r["backend"].startswith("robotpy-") else c
+        frozen = "0" if r["frozen_fraction"] == 0 else f"{r['frozen_fraction'] * 100:.1f} %"
+        lines.append(f"| {name} | {r['lateral_slip_rms']:.4f} / {r['lateral_slip_max']:.4f} | "
+                     f"{r['true_linear_error_rms']:.3f} m/s / {r['true_angular_error_rms']:.3f} rad/s | "
+                     f"{r['odometry_drift_max']:.3f} | {r['settle_time_sum']:.2f} | {frozen} |")
+    return "\n".join(lines) + "\n"
+
+
+def baselines_tables(configs=BASELINES, plants=("ideal", "lag", "mujoco")) -> str:
+    """`swmr compare` of swmr's configurations and the baselines on each plant (the baselines'
+    real libraries with swmr[frc], MuJoCo with swmr[sim]): docs/howto/compare.md."""
+    cell = _baseline_rows(tuple(configs), tuple(plants))
     lines = ["| controller | backend | plant | wheel slip RMS / max [m/s] | settle sum [s] | "
              "frozen (stopped to re-steer) | steer jerk viol. | drive accel viol. |", "|---|---|---|---|---|---|---|---|"]
     for plant in plants:
@@ -268,12 +291,14 @@ def baselines_quick() -> str:
     return baselines_tables(("paper", "robust", "setpoint"), ("ideal",))
 
 
-# file -> (function writing its body, function of what --check compares: a part of it, or None)
+# file -> (function writing its body, function of what --check compares: a part of it; None:
+# all of it; False: nothing)
 FILES = {
     COMPARE_MD: (compare_table, None),
     measured.MEASURED / "first_run.md": (first_run_table, None),
     measured.MEASURED / "periods.md": (periods_tables, periods_quick),
     measured.MEASURED / "baselines.md": (baselines_tables, baselines_quick),
+    measured.MEASURED / "mujoco.md": (mujoco_table, False),
 }
 
 
@@ -296,6 +321,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {path.relative_to(ROOT)}")
             continue
         committed = body_of(path.read_text()) if path.exists() else ""
+        if quick is False:  # needs an extra and minutes: --write-docs only
+            continue
         if quick is None:
             fresh = committed == make().strip("\n")
         else:  # every cell of the part regenerated is the committed one
