@@ -253,7 +253,7 @@ QUALIFIED = sorted([*PACKAGES, *(f"swmr.{name}" if name in TOP_FRONT else f"swmr
 
 def _path_of(qualified: str) -> pathlib.Path:
     parts = qualified.split(".")[1:]
-    if qualified in PACKAGES:
+    if qualified in PACKAGES or SRC.joinpath(*parts).is_dir():  # a package (front/cli/)
         return SRC.joinpath(*parts, "__init__.py")
     return SRC.joinpath(*parts).with_suffix(".py")
 
