@@ -663,3 +663,22 @@ def test_a_limit_added_as_one_class_holds_on_both_backends(mpo700, backend):
     assert SteerRateCap(0.5).to_dict() == {"kind": "steer_rate_cap", "rate_max": 0.5}
     with pytest.raises(swmr.ConfigError, match=r"SteerRateCap.rate_max = 0.0 rad/s: out of range"):
         SteerRateCap(rate_max=0.0)
+
+
+def test_a_record_with_the_former_switches_converts_to_limits():
+    """tools/convert_record.py: a recorded configuration with the settings that are now
+    limits (and the removed translation pair, and a setting without effect) loads as the
+    same controller."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "convert_record", Path(__file__).resolve().parents[1] / "tools" / "convert_record.py")
+    conv = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conv)
+    old = {"dt": 0.01, "enforce_drive_limits": True, "enforce_steer_jerk": True,
+           "enforce_steer_range": True, "jerk_plan_share": 0.3, "contact_accel_max": "inf",
+           "exact_translation": True, "translation_handover": True, "settle_own_hip": True}
+    new = conv.convert({"params": old})["params"]
+    params = swmr.ControllerParams.from_dict(_decode(new))
+    assert params.limits == (SteerJerk(plan_share=0.3), SteerRange(), DriveLimits())
+    assert params.translation == "handover" and not params.settle_own_hip and params.dt == 0.01
