@@ -579,7 +579,7 @@ def test_limits_are_components_with_their_own_parameters():
         swmr.ControllerParams(limits=(SteerRange(), SteerRange()))
     with pytest.raises(swmr.ConfigError, match="is not a limit"):
         swmr.ControllerParams(limits=("steer_range",))
-    with pytest.raises(swmr.ConfigError, match='no effect without icr_space = "projective"'):
+    with pytest.raises(swmr.ConfigError, match='Grip limit has no effect without icr_space = "projective"'):
         swmr.ControllerParams(limits=(Grip(),))
     robust = swmr.ControllerParams.robust()
     assert robust.limits == (SteerJerk(plan_share=0.1), SteerRange(), DriveLimits())

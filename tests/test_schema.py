@@ -145,8 +145,17 @@ def test_the_drift_check_catches_a_missing_field():
 ])
 def test_a_setting_without_effect_is_refused_naming_what_it_needs(kwargs, needs):
     name = next(iter(kwargs)) if "icr_space" not in kwargs else [k for k in kwargs if k != "icr_space"][0]
-    with pytest.raises(swmr.ConfigError, match=rf"{name} = .* has no effect without {needs}"):
+    with pytest.raises(swmr.ConfigError, match=rf"{name}( = .*|: a Grip limit) has no effect without {needs}"):
         swmr.ControllerParams(**kwargs)
+
+
+def test_a_former_setting_names_what_replaced_it():
+    with pytest.raises(swmr.UnknownFieldError, match=r"'enforce_drive_limits' is no longer a setting: use the DriveLimits\(\) limit"):
+        swmr.ControllerParams.robust(enforce_drive_limits=True)
+    with pytest.raises(swmr.ConfigError, match="'jerk_plan_share' is no longer a setting: use SteerJerk"):
+        swmr.ControllerParams.from_dict({"jerk_plan_share": 0.5})
+    with pytest.raises(swmr.ConfigError, match="use translation = \"exact\""):
+        swmr.ControllerParams.from_dict({"exact_translation": True})
 
 
 def test_the_presets_are_consistent(recwarn):
@@ -299,9 +308,9 @@ def test_a_misspelt_preset_override_names_the_nearest_field():
 def test_the_translation_choice_is_one_field():
     """translation = saturated | exact | handover; the boolean pair it replaced is unknown."""
     for old in ("exact_translation", "translation_handover"):
-        with pytest.raises(swmr.UnknownFieldError, match=f"unknown key '{old}'"):
+        with pytest.raises(swmr.UnknownFieldError, match=f"'{old}' is no longer a setting"):
             swmr.ControllerParams.robust(**{old: True})
-        with pytest.raises(swmr.ConfigError, match=f"unknown key '{old}'"):
+        with pytest.raises(swmr.ConfigError, match=f"'{old}' is no longer a setting"):
             swmr.ControllerParams.from_dict({old: True})
     with pytest.raises(swmr.ConfigError, match="translation"):
         swmr.ControllerParams(translation="straight")

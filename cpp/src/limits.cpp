@@ -591,6 +591,7 @@ static const Registration grip_kind{"grip", [](const LimitValues& v) -> std::sha
 // SteerRateCap (limits.SteerRateCap): a steer-rate bound below the model's, its own steer piece
 // (|beta_dot| <= rate_max, the default braking rule). The example of a limit added as one
 // class: made by make_limit("steer_rate_cap", {{"rate_max", r}}), nothing else knows it.
+namespace {
 class SteerRateCap final : public Limit, public SteerLimit {
  public:
   explicit SteerRateCap(double rate_max) : rate_max(rate_max) {}
@@ -608,12 +609,13 @@ class SteerRateCap final : public Limit, public SteerLimit {
                                      double hi) const noexcept override {
     return {py_max(lo, -rate_max), py_min(hi, rate_max)};
   }
-
- private:
-  static inline const Registration kind_{"steer_rate_cap", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
-    return std::make_shared<SteerRateCap>(value_of(v, "steer_rate_cap", {{"rate_max", 1.0}}, "rate_max"));
-  }};
 };
+}  // namespace
+// Its kind, registered with make_limit (a namespace-scope object of this file: an inline
+// static member would be one per process, and a second module linking the core would skip it).
+static const Registration steer_rate_cap_kind{"steer_rate_cap", [](const LimitValues& v) -> std::shared_ptr<const Limit> {
+  return std::make_shared<SteerRateCap>(value_of(v, "steer_rate_cap", {{"rate_max", 1.0}}, "rate_max"));
+}};
 
 EnforcedLimits enforced_limits(const RobotModel& model, double dt,
                                const std::vector<std::shared_ptr<const Limit>>& limits) {

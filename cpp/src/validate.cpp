@@ -240,8 +240,7 @@ std::string limits_error(const ControllerParams& params) {
        "singular_mode = \"settle\"", params.singular_mode == SingularMode::settle, "False"},
       {"stall_time", params.stall_time != pymath::inf, py_repr(params.stall_time),
        "a finite twist_correction_max", params.twist_correction_max != pymath::inf, "inf"},
-      {"limits", grip, grips, "icr_space = \"projective\" (a Grip limit)", projective,
-       "(SteerRange(),)"},
+      {"limits", grip, grips, "icr_space = \"projective\"", projective, ""},
       {"translation", params.translation != Translation::saturated,
        std::string("'") + schema::CHOICES[2].values[static_cast<int>(params.translation)] + "'",
        "icr_space = \"planar\"", !projective, "'saturated'"},
@@ -252,6 +251,10 @@ std::string limits_error(const ControllerParams& params) {
        "icr_space = \"planar\"", !projective, "'component'"},
   };
   for (const Need& n : needs) {
+    if (n.on && !n.met && std::string(n.name) == "limits") {
+      return std::string("ControllerParams.limits: a Grip limit has no effect without ") + n.need +
+             ": set that too, or remove the Grip limit";
+    }
     if (n.on && !n.met) {
       return std::string("ControllerParams.") + n.name + " = " + n.shown +
              " has no effect without " + n.need + ": set that too, or leave " + n.name +

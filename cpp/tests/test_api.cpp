@@ -144,9 +144,8 @@ void test_params_checks() {
   CHECK_MESSAGE(validation_error(p), "ControllerParams.limits: SteerRange ('steer_range') is "
                 "given twice: give each limit once");
   p.limits = {std::make_shared<limits::Grip>(5.0)};
-  CHECK_MESSAGE(validation_error(p), "ControllerParams.limits = Grip has no effect without "
-                "icr_space = \"projective\" (a Grip limit): set that too, or leave limits at its "
-                "default ((SteerRange(),))");
+  CHECK_MESSAGE(validation_error(p), "ControllerParams.limits: a Grip limit has no effect "
+                "without icr_space = \"projective\": set that too, or remove the Grip limit");
   p.icr_space = IcrSpace::projective;
   CHECK_MESSAGE(validation_error(p), "");
   p.limits = {limits::make_limit("steer_rate_cap", {{"rate_max", 0.0}})};

@@ -196,7 +196,7 @@ class ControllerParams:
              self.singular_mode == "settle"),
             ("stall_time", self.stall_time != _INF, "a finite twist_correction_max",
              self.twist_correction_max != _INF),
-            ("limits", grip, 'icr_space = "projective" (a Grip limit)', projective),
+            ("limits", grip, 'icr_space = "projective"', projective),
         ]
         for name, on in (("translation", self.translation != "saturated"),
                          ("icr_least_squares", self.icr_least_squares),
@@ -204,11 +204,12 @@ class ControllerParams:
             needs.append((name, on, 'icr_space = "planar"', not projective))
         for name, on, need, met in needs:
             if on and not met:
-                shown = ", ".join(type(lim).__name__ for lim in self.limits) if name == "limits" \
-                    else repr(getattr(self, name))
+                if name == "limits":
+                    raise ConfigError(f"{_OWNER}.limits: a Grip limit has no effect without "
+                                      f"{need}: set that too, or remove the Grip limit")
                 raise ConfigError(
-                    f"{_OWNER}.{name} = {shown} has no effect without {need}: set that too, or "
-                    f"leave {name} at its default ({_DEFAULTS[name]!r})")
+                    f"{_OWNER}.{name} = {getattr(self, name)!r} has no effect without {need}: "
+                    f"set that too, or leave {name} at its default ({_DEFAULTS[name]!r})")
 
     @property
     def sync_gain(self) -> float:
@@ -288,7 +289,9 @@ class ControllerParams:
 
     @classmethod
     def _check_overrides(cls, method: str, overrides: dict) -> None:
-        """Unknown override names: :class:`UnknownFieldError` with the nearest field."""
+        """Unknown override names: :class:`UnknownFieldError` with the nearest field (a former
+        setting: what replaced it)."""
+        _refuse_replaced(f"ControllerParams.{method}()", overrides, UnknownFieldError)
         check_keys(f"ControllerParams.{method}()", overrides, cls.__dataclass_fields__, UnknownFieldError)
 
     @classmethod
@@ -307,6 +310,7 @@ class ControllerParams:
         """
         data = dict(data)
         preset = data.pop("preset", "paper")
+        _refuse_replaced(source, data, ConfigError)
         check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__])
         if preset not in PRESETS:
             raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
@@ -355,6 +359,29 @@ class ControllerParams:
                 f"a wheel could turn {width:.3g} rad >= pi in one step, which the wedge "
                 f"constraints cannot represent (valid range: (0, {math.pi / (2 * model.steer_rate_max):.6g}) s)"
             )
+
+
+# Settings that became limit components or a choice, and what to write instead (named in the
+# error, not accepted).
+REPLACED = {
+    "enforce_drive_limits": "the DriveLimits() limit: limits=[..., DriveLimits()] "
+                            "(TOML: [[limits]] kind = \"drive\")",
+    "enforce_steer_jerk": "the SteerJerk() limit: limits=[SteerJerk(), ...] "
+                          "(TOML: [[limits]] kind = \"steer_jerk\")",
+    "enforce_steer_range": "the SteerRange() limit: limits=[..., SteerRange()] "
+                           "(TOML: [[limits]] kind = \"steer_range\"; limits = [] for none)",
+    "jerk_plan_share": "SteerJerk(plan_share=...) (TOML: plan_share in the [[limits]] table "
+                       "kind = \"steer_jerk\")",
+    "contact_accel_max": "Grip(accel_max=...) (TOML: [[limits]] kind = \"grip\", accel_max = ...)",
+    "exact_translation": "translation = \"exact\"",
+    "translation_handover": "translation = \"handover\"",
+}
+
+
+def _refuse_replaced(owner: str, given: dict, error: type[ConfigError]) -> None:
+    for key in given:
+        if key in REPLACED:
+            raise error(f"{owner}: {key!r} is no longer a setting: use {REPLACED[key]}")
 
 
 def _checked_limits(limits: object) -> tuple[Limit, ...]:

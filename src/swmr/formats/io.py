@@ -165,10 +165,13 @@ def save_robot(model: RobotModel, path: str | Path) -> Path:
 
 
 
-def params_to_toml(params: ControllerParams, header: str = "") -> str:
+def params_to_toml(params: ControllerParams, header: str = "", preset: str | None = None) -> str:
     """TOML text of controller parameters with units; ``inf`` fields are commented out
-    (TOML writes them as ``inf`` too, but absent means the default)."""
+    (TOML writes them as ``inf`` too, but absent means the default). With ``preset`` the
+    first key is ``preset = "..."``, so a line deleted from the file keeps that preset's value."""
     lines = ["# swmr controller configuration" + (f" ({header})" if header else "")]
+    if preset is not None:
+        lines.append(f"preset = {_toml_value(preset)}  # the base; every key below overrides it")
     data = params.to_dict()
     limits = data.pop("limits")
     for k, v in data.items():

@@ -23,6 +23,7 @@ def add_parser(sub) -> None:
 
 
 def cmd_config(args) -> int:
-    sys.stdout.write(params_to_toml(preset(args.preset), header=f"preset: {args.preset}"))
+    sys.stdout.write(params_to_toml(preset(args.preset), header=f"preset: {args.preset}",
+                                    preset=args.preset))
     return EXIT_OK
 
