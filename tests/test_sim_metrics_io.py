@@ -241,3 +241,12 @@ def test_metrics_in_blocks_equal_metrics_at_once(mpo700, monkeypatch):
                 assert blocks[k] == pytest.approx(v, rel=1e-12), k  # sums: another order
             else:
                 assert blocks[k] == v, k
+
+
+def test_simulate_refuses_params_at_another_period_than_its_controller(mpo700):
+    ctrl = swmr.Controller(mpo700, swmr.ControllerParams.robust(dt=0.002))
+    with pytest.raises(swmr.ConfigError, match=r"params.dt = 0.025 s but the controller runs at 0.002 s"):
+        swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), params=swmr.ControllerParams.robust(),
+                      controller=ctrl, duration=0.1)
+    log = swmr.simulate(mpo700, swmr.BenchmarkTrajectory(mpo700), controller=ctrl, duration=0.01)
+    assert len(log["t"]) == 5  # the controller's period

@@ -64,6 +64,10 @@ def simulate(
     joints. ``SensorModel.ideal()`` gives the run without sensors, bit for bit.
     """
     params = params or (controller.params if controller is not None else ControllerParams())
+    if controller is not None and getattr(controller, "params", params).dt != params.dt:
+        raise ConfigError(
+            f"simulate: params.dt = {params.dt!r} s but the controller runs at "
+            f"{controller.params.dt!r} s: give the controller's params (or none)")
     if isinstance(plant, str):
         plant = make_plant(plant)
     if sensors is not None and not isinstance(sensors, SensorModel):
