@@ -12,7 +12,6 @@ The motion-discontinuity-robust ICR controller of Sorour, Cherubini, Fraisse and
 True
 """
 
-from __future__ import annotations
 
 from .core import robots
 from .core.controller import Controller, step

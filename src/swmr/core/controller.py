@@ -843,6 +843,11 @@ class Controller:
         """A controller on ``backend``: ``"auto"`` (what the constructor does), ``"native"``
         (the compiled core, or :class:`SwmrError` saying why not) or ``"python"`` (the Python
         reference step); for tests and tools comparing the two."""
+        from .native import BACKENDS
+
+        if not isinstance(backend, str) or backend not in BACKENDS:
+            raise ConfigError(f"Controller.on_backend(backend, model, ...): backend = "
+                              f"{backend!r:.60}: expected one of {BACKENDS} (the first argument)")
         self = cls.__new__(cls)
         self._backend_choice = backend
         self.__init__(model, ControllerParams.robust() if params is None else params, state)  # type: ignore[misc]
