@@ -314,3 +314,16 @@ def test_the_translation_choice_is_one_field():
             swmr.ControllerParams.from_dict({old: True})
     with pytest.raises(swmr.ConfigError, match="translation"):
         swmr.ControllerParams(translation="straight")
+
+
+def test_a_misspelt_choice_or_preset_gets_the_nearest_value(tmp_path):
+    with pytest.raises(swmr.ConfigError, match="did you mean 'projective'"):
+        swmr.ControllerParams(icr_space="projectiv")
+    with pytest.raises(swmr.ConfigError, match="did you mean 'robust'"):
+        swmr.ControllerParams.from_dict({"preset": "robst"})
+    bad = tmp_path / "bad.toml"
+    bad.write_text('preset = "robust"\n[[limits]]\nkind = "steer_rate_cap"\nrate_max = -0.5\n')
+    from swmr.formats.io import load_params
+
+    with pytest.raises(swmr.ConfigError, match=r"bad.toml: limits\[0\]: SteerRateCap.rate_max = -0.5 rad/s"):
+        load_params(bad)

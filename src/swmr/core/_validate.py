@@ -75,6 +75,14 @@ def in_range(owner: str, field: str, value: object, valid: ValidRange, unit: str
     return x
 
 
+def did_you_mean(value: object, allowed: Iterable[str]) -> str:
+    """"; did you mean 'x'?" for the allowed value nearest a misspelt string, else ""."""
+    if not isinstance(value, str):
+        return ""
+    close = difflib.get_close_matches(value, list(allowed), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
 def check_keys(owner: str, given: Iterable[str], allowed: Iterable[str],
                error: type[ConfigError] = ConfigError) -> None:
     """Reject unknown keys of a configuration table, suggesting the nearest valid key

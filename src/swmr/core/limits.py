@@ -889,7 +889,10 @@ class Limit:
             check_keys(f"{source}: kind", [str(kind)], Limit.KINDS)
         cls = Limit.KINDS[kind]
         check_keys(f"{source} ({kind})", values, ["kind", *(f.name for f in fields(cls))])  # type: ignore[arg-type]
-        return cls(**values)
+        try:
+            return cls(**values)
+        except ConfigError as exc:  # a parameter out of range: say where it was read
+            raise ConfigError(f"{source}: {exc}") from None
 
 
 @dataclass(frozen=True, slots=True)

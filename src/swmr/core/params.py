@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, fields
 from types import MappingProxyType
 from typing import Any
 
-from ._validate import ValidRange, check_keys, in_range
+from ._validate import ValidRange, check_keys, did_you_mean, in_range
 from .errors import ConfigError, UnknownFieldError
 from .limits import DriveLimits, Limit, SteerJerk, SteerRange, enforced_limits
 from .model import RobotModel
@@ -172,8 +172,10 @@ class ControllerParams:
             )
         for name, allowed in CHOICES.items():
             if getattr(self, name) not in allowed:
+                value = getattr(self, name)
                 raise ConfigError(
-                    f"{_OWNER}.{name} = {getattr(self, name)!r}: expected one of {allowed}"
+                    f"{_OWNER}.{name} = {value!r}: expected one of {allowed}"
+                    f"{did_you_mean(value, allowed)}"
                 )
         for name in SWITCHES:
             if not isinstance(getattr(self, name), bool):
@@ -299,7 +301,8 @@ class ControllerParams:
         """The named configuration (``PRESETS``: ``"paper"`` or ``"robust"``) with
         ``overrides``; the one place presets are resolved by name."""
         if name not in PRESETS:
-            raise ConfigError(f"preset = {name!r}: expected one of {', '.join(map(repr, PRESETS))}")
+            raise ConfigError(f"preset = {name!r}: expected one of {', '.join(map(repr, PRESETS))}"
+                              f"{did_you_mean(name, PRESETS)}")
         return getattr(cls, name)(**overrides)
 
     @classmethod
@@ -313,7 +316,8 @@ class ControllerParams:
         _refuse_replaced(source, data, ConfigError)
         check_keys(source, data.keys(), ["preset", *cls.__dataclass_fields__])
         if preset not in PRESETS:
-            raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'")
+            raise ConfigError(f"{source}: preset = {preset!r}: expected 'paper' or 'robust'"
+                              f"{did_you_mean(preset, PRESETS)}")
         if "limits" in data:
             given = data["limits"]
             if not isinstance(given, (list, tuple)):

@@ -198,4 +198,9 @@ def load_params(path: str | Path) -> ControllerParams:
     data = read_toml(path, "configuration file")
     if set(data) == {"controller"} and isinstance(data["controller"], dict):
         data = data["controller"]
-    return ControllerParams.from_dict(data, source=str(path))
+    try:
+        return ControllerParams.from_dict(data, source=str(path))
+    except ConfigError as exc:  # a value out of range: say which file (keys already do)
+        if str(exc).startswith(str(path)):
+            raise
+        raise ConfigError(f"{path}: {exc}") from None

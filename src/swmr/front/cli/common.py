@@ -59,9 +59,14 @@ def config_of(spec: str, baselines: bool = False):
         return BASELINES[spec]
     if spec.endswith(".toml") or Path(spec).exists():
         return load_params(spec)
-    names = "', '".join(CONFIG_NAMES if baselines else PARAM_PRESETS)
+    import difflib
+
+    known = list(CONFIG_NAMES if baselines else PARAM_PRESETS)
+    names = "', '".join(known)
     what = "configuration" if baselines else "--config"
-    raise ConfigError(f"{what} {spec!r}: expected '{names}' or a TOML file (no such file)")
+    close = difflib.get_close_matches(spec, known, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    raise ConfigError(f"{what} {spec!r}: expected '{names}' or a TOML file (no such file){hint}")
 
 
 def params_of(args) -> ControllerParams:
