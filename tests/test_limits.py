@@ -682,3 +682,35 @@ def test_a_record_with_the_former_switches_converts_to_limits():
     params = swmr.ControllerParams.from_dict(_decode(new))
     assert params.limits == (SteerJerk(plan_share=0.3), SteerRange(), DriveLimits())
     assert params.translation == "handover" and not params.settle_own_hip and params.dt == 0.01
+
+
+def test_a_limit_written_in_python_only_runs_on_the_python_step(mpo700):
+    """A Limit subclass without a compiled class: the controller runs the Python step (never
+    the core without the limit), the limit holds, and the native backend refuses it, naming it."""
+    import dataclasses as dc
+    from typing import ClassVar
+
+    from swmr.core.limits import Limit, SteerLimit
+
+    @dc.dataclass(frozen=True)
+    class HalfRate(Limit, SteerLimit):
+        kind: ClassVar[str] = "test_half_rate"
+
+        def steer(self, model, dt, context):
+            return self
+
+        def interval(self, anchor, prev_rate, prev_accel, lo, hi):
+            return max(lo, -1.0), min(hi, 1.0)
+
+    try:
+        params = swmr.ControllerParams(limits=(SteerRange(), HalfRate()))
+        ctrl = swmr.Controller(mpo700, params)
+        assert ctrl.backend == "python"
+        ctrl.reset([0.0] * 4)
+        rates = [r for k in range(80) for r in ctrl.step((0.0, 0.5, 0.0) if k < 40 else (0.4, 0.0, 0.6)).steer_rates]
+        assert max(abs(r) for r in rates) <= 1.0 and max(abs(r) for r in rates) > 0.9
+        if swmr.native_available():
+            with pytest.raises(swmr.SwmrError, match="HalfRate .limit kind 'test_half_rate'."):
+                swmr.Controller.on_backend("native", mpo700, params)
+    finally:
+        Limit.KINDS.pop("test_half_rate", None)

@@ -96,8 +96,9 @@ def resolve_backend(backend: str, model=None, params=None) -> str:
         missing = unimplemented_fields(model, params) if model is not None else []
         if missing:
             raise SwmrError(
-                f"the compiled core does not implement {', '.join(missing)} (it was built "
-                "before they were added): rebuild it (`pip install .`) or use backend='python'"
+                f"the compiled core does not implement {', '.join(missing)} (a field added "
+                "after it was built: rebuild it, `pip install .`; or a limit written in Python "
+                "only: give it its compiled class) or use backend='python'"
             )
         return "native"
     if not available():
