@@ -19,8 +19,12 @@ null-space projection (eq. 16)                        :func:`swmr.core.kinematic
 drive rates (eq. 5), drive limits                     :func:`swmr.core.kinematics.drive_rates_from_rows`, :func:`swmr.core.limits.limit_drive_rates`
 ====================================================  =========================================
 
-The features beyond the paper are options of their stages, each a :class:`ControllerParams`
-field, all off in the paper's configuration except the steer stops. :func:`step` is pure:
+Eqs. (7)-(14) are one pipeline (``_icr_stages``) over the ICR space of the parameters, a
+strategy object (``PlanarIcr``, the paper's plane; ``ProjectiveIcr``, the projective
+plane of :mod:`swmr.core.projective`) whose stages the table names for the plane. The limits
+beyond eq. (12) are the components of ``ControllerParams.limits``
+(:func:`swmr.core.limits.enforced_limits`); the other features beyond the paper are options of
+their stages, each a :class:`ControllerParams` field, all off in the paper's configuration. :func:`step` is pure:
 ``step(model, params, state, twist_des, twist_acc_des, measured) -> (StepOutput,
 ControllerState)``; :class:`Controller` only holds the state between calls. All arithmetic
 is on plain floats (a numpy version is ~5x slower on 4-element vectors).
