@@ -262,6 +262,36 @@ def params_for(config: str, dt: float) -> swmr.ControllerParams:
     return swmr.ControllerParams.robust(dt=dt)
 
 
+def measure(robots=tuple(ROBOTS), dts=("usual", "0.002"), plants=("ideal", "lag"),
+            scenarios=tuple(SCENARIOS), config="robust", sensors=None):
+    """Every figure of every run: dicts of robot, dt [s], plant, scenario, figure, value, target, met."""
+    rows = []
+    for name in robots:
+        model = ROBOTS[name]()
+        v = SPEED[name]
+        for dts_ in dts:
+            dt = USUAL_DT[name] if dts_ == "usual" else float(dts_)
+            params = params_for(config, dt)
+            for plant in plants:
+                for sc in scenarios:
+                    make, check = SCENARIOS[sc]
+                    duration, cmd = make(v)
+                    r = run(model, params, plant, cmd, duration, sensors=sensors)
+                    rows += [dict(robot=name, dt=dt, plant=plant, scenario=sc, figure=fig, value=value,
+                                  target=target, met=met) for fig, value, target, met in check(r, v)]
+    return rows
+
+
+def worst_of(rows) -> dict:
+    """(scenario, figure) -> the row of the worst value over the runs."""
+    worst: dict[tuple[str, str], dict] = {}
+    for r in rows:
+        key = (r["scenario"], r["figure"])
+        if key not in worst or _badness(r["figure"], r["value"]) > _badness(r["figure"], worst[key]["value"]):
+            worst[key] = r
+    return worst
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated: " + ", ".join(ROBOTS))
@@ -278,36 +308,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     from swmr.simulation.sensors import resolve_sensors
 
-    sensors = resolve_sensors(args.sensors)
     if args.figure:
         print(f"figure: {flip_figure(args.figure)}")
     start = time.perf_counter()
-    missed = 0
-    worst: dict[tuple[str, str], tuple[float, str]] = {}
+    rows = measure(args.robots.split(","), args.dts.split(","), args.plants.split(","),
+                   args.scenarios.split(","), args.config, resolve_sensors(args.sensors))
     print("| robot | dt [ms] | plant | scenario | figure | value | target | |")
     print("|---|---|---|---|---|---|---|---|")
-    for name in args.robots.split(","):
-        model = ROBOTS[name]()
-        v = SPEED[name]
-        for dts in args.dts.split(","):
-            dt = USUAL_DT[name] if dts == "usual" else float(dts)
-            params = params_for(args.config, dt)
-            for plant in args.plants.split(","):
-                for sc in args.scenarios.split(","):
-                    make, check = SCENARIOS[sc]
-                    duration, cmd = make(v)
-                    r = run(model, params, plant, cmd, duration, sensors=sensors)
-                    for fig, value, target, met in check(r, v):
-                        missed += not met
-                        key = (sc, fig)
-                        bad = _badness(fig, value)
-                        if key not in worst or bad > worst[key][0]:
-                            worst[key] = (bad, f"{value:.3f} ({name}, {dt * 1e3:g} ms, {plant})")
-                        print(f"| {name} | {dt * 1e3:g} | {plant} | {sc} | {fig} | {value:.3f} | "
-                              f"{target} | {'met' if met else 'NOT MET'} |")
+    for r in rows:
+        print(f"| {r['robot']} | {r['dt'] * 1e3:g} | {r['plant']} | {r['scenario']} | {r['figure']} | "
+              f"{r['value']:.3f} | {r['target']} | {'met' if r['met'] else 'NOT MET'} |")
     print("\n| scenario | figure | worst |\n|---|---|---|")
-    for (sc, fig), (_, text) in worst.items():
-        print(f"| {sc} | {fig} | {text} |")
+    for (sc, fig), r in worst_of(rows).items():
+        print(f"| {sc} | {fig} | {r['value']:.3f} ({r['robot']}, {r['dt'] * 1e3:g} ms, {r['plant']}) |")
+    missed = sum(not r["met"] for r in rows)
     print(f"\n{missed} figure(s) not met ({time.perf_counter() - start:.0f} s; backend: "
           f"{'native' if swmr.Controller(swmr.robots.mpo700()).native else 'python'})")
     return 1 if missed else 0

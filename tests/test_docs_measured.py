@@ -82,24 +82,30 @@ def test_the_tutorial_shows_what_swmr_benchmark_prints(tmp_path, capsys):
 # Sections whose figures are written by tools/docs_measured.py into an included file, and how each
 # reaches that file (includes it, or links to the section that does): they quote no decimal
 # number or percentage of their own (inputs such as 1e12 commands are allowed).
-GENERATED_SECTIONS = {
-    "howto/compare.md": ("## Paper and robust", "```{include} ../concepts/_measured/compare.md"),
-    "concepts/promises.md": ("## Not promised", "(../howto/compare.md#paper-and-robust)"),
-    "concepts/robust.md": ("## What it changes, measured", "(../howto/compare.md#paper-and-robust)"),
-    "tutorial/first-run.md": ("## What the metrics say", "```{include} ../concepts/_measured/first_run.md"),
-    "howto/short-periods.md": ("## Why the paper's configuration is period-sensitive", "(the table above)"),
-    "howto/mujoco.md": ("## Measured", "```{include} ../concepts/_measured/mujoco.md"),
-}
+GENERATED_SECTIONS = [
+    ("howto/compare.md", "## Paper and robust", "```{include} ../concepts/_measured/compare.md"),
+    ("howto/compare.md", "## Baselines: what people run today, in the same harness",
+     "```{include} ../concepts/_measured/baselines.md"),
+    ("concepts/promises.md", "## Not promised", "(../howto/compare.md#paper-and-robust)"),
+    ("concepts/robust.md", "## What it changes, measured", "(../howto/compare.md#paper-and-robust)"),
+    ("tutorial/first-run.md", "## What the metrics say", "```{include} ../concepts/_measured/first_run.md"),
+    ("howto/short-periods.md", "## The period table: `benchmarks/periods.py`",
+     "```{include} ../concepts/_measured/periods_stress.md"),
+    ("howto/short-periods.md", "## Why the paper's configuration is period-sensitive", "(the table above)"),
+    ("howto/mujoco.md", "## Measured", "```{include} ../concepts/_measured/mujoco.md"),
+    ("howto/sensors.md", "## What it changes", "```{include} ../concepts/_measured/sensors.md"),
+    ("howto/near-straight.md", "## Check it on your robot: `benchmarks/straight.py`",
+     "```{include} ../concepts/_measured/straight.md"),
+]
 _FIGURE = re.compile(r"\d\.\d|\d\s?%")
 _FENCE = re.compile(r"^```.*?^```", re.S | re.M)
 _CODE = re.compile(r"`[^`\n]*`")  # options and commands: inputs
 
 
-@pytest.mark.parametrize("page", sorted(GENERATED_SECTIONS))
-def test_pages_with_generated_tables_quote_no_figure_of_their_own(page):
-    heading, source = GENERATED_SECTIONS[page]
+@pytest.mark.parametrize("page, heading, source", GENERATED_SECTIONS, ids=lambda x: x if x.endswith(".md") else "")
+def test_pages_with_generated_tables_quote_no_figure_of_their_own(page, heading, source):
     text = (DOCS / page).read_text()
     section = text.split(heading + "\n", 1)[1].split("\n## ", 1)[0]
-    assert source in " ".join(section.split()), f"{page}: the section does not reach its generated table"
+    assert source in " ".join(section.split()), f"{page} {heading}: the section does not reach its generated table"
     hits = [line for line in _CODE.sub("", _FENCE.sub("", section)).splitlines() if _FIGURE.search(line)]
-    assert not hits, f"{page}: figures not written by tools/docs_measured.py: {hits}"
+    assert not hits, f"{page} {heading}: figures not written by tools/docs_measured.py: {hits}"

@@ -11,6 +11,16 @@ files do; ``--check`` compares what follows the ``<!-- written by ... -->`` line
 * docs/concepts/_measured/compare.md (docs/howto/compare.md, docs/concepts/promises.md): paper
   and robust side by side, ``swmr compare`` with its defaults (MPO-700, t_s = 25 ms, the ideal
   and lag plants, the benchmark and a 10,000-step stress run, seed 0).
+* first_run.md (docs/tutorial/first-run.md), periods.md, baselines.md, mujoco.md: see their functions.
+* periods_mujoco.md, periods_stress.md (docs/howto/short-periods.md): ``robust()`` on the MuJoCo
+  plant and the 10,000-step lag stress runs of the test robots at every period (the runs of
+  benchmarks/periods.py ``--plants mujoco`` and ``--stress``); ``--check`` reruns the 25 ms column.
+* sensors.md (docs/howto/sensors.md): the benchmark fed perfect and realistic sensors at every
+  period; ``--check`` reruns the 25 ms column.
+* straight.md (docs/howto/near-straight.md): benchmarks/straight.py's runs, the worst of each
+  figure and every run; ``--check`` reruns the runs at each robot's own period.
+
+A file checked by a part of it is regenerated whole by ``--write-docs`` only (~4 min in all).
 """
 
 from __future__ import annotations
@@ -192,9 +202,12 @@ def periods_quick() -> str:
     return periods_tables((0.025,))
 
 
+ROW_KEYS = ("controller", "backend", "robot", "config", "plant", "sensors", "dt")
+
+
 def table_cells(text: str) -> dict:
     """The cells of the Markdown tables of ``text``: (table number, row key, column title) -> cell;
-    the row key is the row's controller, backend, config, plant and dt cells (those it has)."""
+    the row key is the row's cells of ``ROW_KEYS`` (those it has)."""
     cells, table, header = {}, -1, None
     for line in text.splitlines():
         if not line.startswith("|"):
@@ -204,7 +217,7 @@ def table_cells(text: str) -> dict:
         if header is None:
             header, table = parts, table + 1
         elif not set(line) <= set("|-"):
-            keys = [k for k in ("controller", "backend", "config", "plant", "dt") if k in header]
+            keys = [k for k in ROW_KEYS if k in header]
             key = tuple(parts[header.index(k)] for k in keys)
             for title, value in zip(header, parts):
                 if title not in keys:
@@ -291,6 +304,145 @@ def baselines_quick() -> str:
     return baselines_tables(("paper", "robust", "setpoint"), ("ideal",))
 
 
+def _periods_summary(r: dict) -> str:
+    frozen = "0 %" if r["frozen"] == 0 else f"{r['frozen'] * 100:.1f} %"
+    rebound = "—" if r["rebound_max"] is None else f"{r['rebound_max']:.2f}"
+    return f"{r['settle_sum']:.2f}, {r['never']}, {rebound}, {frozen}, {r['relaxed']:,}"
+
+
+def periods_mujoco_table(dts=DTS) -> str:
+    """`robust()` on the MuJoCo plant (physics at 1 ms) at every period: docs/howto/short-periods.md
+    (needs swmr[sim]; the runs of ``python benchmarks/periods.py --plants mujoco --configs robust``)."""
+    model = mpo700()
+    rows = compare_periods(model, {"robust": preset("robust")}, list(dts), plants=["mujoco"])
+    violations = sum(r[k] for r in rows for k, _ in PERIOD_VIOLATIONS)
+    lines = ["MuJoCo plant (physics at 1 ms), `robust()`: settle-time sum [s], jumps never settled "
+             f"(of {rows[0]['jumps']}), max rebound, frozen share, QP `RELAXED` steps; limit violations "
+             f"(every limit, every period): {violations}.", "",
+             "| config | plant | " + " | ".join(f"{dt * 1000:g} ms" for dt in dts) + " |",
+             "|---|---|" + "---|" * len(dts),
+             "| robust | mujoco | " + " | ".join(_periods_summary(r) for r in rows) + " |"]
+    return "\n".join(lines) + "\n"
+
+
+def periods_mujoco_quick() -> str:
+    """The 25 ms column of periods_mujoco_table."""
+    return periods_mujoco_table((0.025,))
+
+
+def periods_stress_table(dts=DTS) -> str:
+    """`benchmarks/periods.py --stress --configs robust`: the 10,000-step seeded random stress
+    runs of the 3-, 4- and 6-wheel test robots on the 50 ms lag plant at every period:
+    docs/howto/short-periods.md. ``dts`` a subset: those columns only."""
+    import periods  # benchmarks/periods.py
+
+    robots = periods._load_test_robots()
+    lines = [f"Lag plant (50 ms), `robust()`, {STRESS_STEPS:,} steps of seeded random commands (seed 0): "
+             "share of the steps frozen (stopped while a motion is commanded), QP `RELAXED` steps, "
+             "limit violations (steer rate, acceleration, jerk, range, drive rate and acceleration) "
+             "and NaN outputs:", "",
+             "| robot | config | " + " | ".join(f"{dt * 1000:g} ms" for dt in dts) + " |",
+             "|---|---|" + "---|" * len(dts)]
+    for name, factory in robots.items():
+        cells = []
+        for dt in dts:
+            r = periods.stress_row(name, factory, "robust", dt, STRESS_STEPS, 0)
+            violations = sum(r[k] for k, _ in PERIOD_VIOLATIONS)
+            cells.append(f"{r['frozen'] * 100:.1f} %, {r['relaxed']:,}, {violations}, {r['nan']}")
+        lines.append(f"| {name} ({r['wheels']} wheels) | robust | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def periods_stress_quick() -> str:
+    """The 25 ms column of periods_stress_table (the 1 ms runs take the time)."""
+    return periods_stress_table((0.025,))
+
+
+def sensors_table(dts=DTS) -> str:
+    """`robust()` on the benchmark fed perfect and realistic joint sensors
+    (``swmr.SensorModel.realistic()``) at every period, ideal and lag plants: docs/howto/sensors.md
+    (the runs of ``python benchmarks/periods.py --sensors ideal,realistic --configs robust``)."""
+    from swmr.simulation.sensors import resolve_sensors
+
+    model = mpo700()
+    names = ("ideal", "realistic")
+    rows = compare_periods(model, {"robust": preset("robust")}, list(dts), plants=list(PLANTS),
+                           lag_time_constant=0.05, sensors={n: resolve_sensors(n) for n in names})
+    cell = {(r["plant"], r["sensors"], r["dt"]): r for r in rows}
+    lines = [f"MPO-700, `robust()`, the benchmark: settle-time sum [s], jumps never settled (of {rows[0]['jumps']}), "
+             "QP `RELAXED` steps of the run's steps; lag = 50 ms first-order steer lag:", "",
+             "| config | plant | sensors | " + " | ".join(f"{dt * 1000:g} ms" for dt in dts) + " |",
+             "|---|---|---|" + "---|" * len(dts)]
+    for plant in PLANTS:
+        for s in names:
+            lines.append(f"| robust | {plant} | {s} | " + " | ".join(
+                f"{cell[plant, s, dt]['settle_sum']:.2f}, {cell[plant, s, dt]['never']}, "
+                f"{cell[plant, s, dt]['relaxed']:,} of {cell[plant, s, dt]['steps']:,}" for dt in dts) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def sensors_quick() -> str:
+    """The 25 ms column of sensors_table."""
+    return sensors_table((0.025,))
+
+
+STRAIGHT_ROBOTS = {"mpo700": "MPO-700", "tri": "3-wheel", "hex": "6-wheel", "frc": "swerve"}
+STRAIGHT_SCENARIOS = {
+    "steady": "steady rotation v/30 while translating (R = 30 m)",
+    "flip": "rotation flipped ±v/6 every 3 s",
+    "heading": "heading hold (θ̇* = −3/s × heading, from 5°)",
+    "stick": "noisy stick (θ̇* uniform in ±v/6, redrawn every 0.1 s, 10 s)",
+    "stop": "stop after translating",
+}
+STRAIGHT_FIGURES = {
+    "rotation / command": "output rotation / command",
+    "min speed / v": "min forward speed / v",
+    "travel / IK": "steer travel / exact unlimited IK",
+    "peak |w| / cmd": "peak \\|θ̇\\| / command",
+    "RMS heading [deg]": "RMS heading error after 4 s [°]",
+    "mean speed / v": "mean forward speed / v",
+    "steer motion [rad]": "steer motion after the stop [rad]",
+}
+
+
+def straight_tables(dts=("usual", "0.002")) -> str:
+    """`python benchmarks/straight.py`: the near-straight scenarios of ``robust()`` on the four
+    robots at their own period and at 2 ms, ideal and lag plants: the worst value of each figure,
+    then every run: docs/howto/near-straight.md. ``dts`` a subset: the runs table of those only,
+    under an empty worst table (a worst over fewer runs is not the committed one)."""
+    import straight  # benchmarks/straight.py
+
+    rows = straight.measure(dts=dts)
+    runs = list(dict.fromkeys((r["robot"], r["dt"], r["plant"]) for r in rows))
+    figures = list(dict.fromkeys((r["scenario"], r["figure"]) for r in rows))
+    full = dts == ("usual", "0.002")
+    worst = straight.worst_of(rows) if full else {}
+    lines = [f"{sum(r['met'] for r in rows)} of the {len(rows)} figures ({len(figures)} per run) met; the worst "
+             f"value of each over the {len(runs)} runs (v = {straight.SPEED['mpo700']:g} m/s; swerve "
+             f"{straight.SPEED['frc']:g} m/s):", "",
+             "| scenario | figure | target | worst measured |", "|---|---|---|---|"]
+    shown = set()
+    for (sc, fig), r in worst.items():
+        where = f"{STRAIGHT_ROBOTS[r['robot']]}, {r['dt'] * 1e3:g} ms, {r['plant']}"
+        unit = "°" if "deg" in fig else " rad" if "rad" in fig else ""
+        lines.append(f"| {'' if sc in shown else STRAIGHT_SCENARIOS[sc]} | {STRAIGHT_FIGURES[fig]} | "
+                     f"{r['target'].replace('<=', '≤').replace('>=', '≥')} | {r['value']:.3f}{unit} ({where}) |")
+        shown.add(sc)
+    cell = {(r["robot"], r["dt"], r["plant"], r["scenario"], r["figure"]): r["value"] for r in rows}
+    lines += ["", "Every run:", "",
+              "| robot | dt | plant | " + " | ".join(f"{sc}: {STRAIGHT_FIGURES[f]}" for sc, f in figures) + " |",
+              "|---|---|---|" + "---|" * len(figures)]
+    for robot, dt, plant in runs:
+        lines.append(f"| {STRAIGHT_ROBOTS[robot]} | {dt * 1e3:g} ms | {plant} | "
+                     + " | ".join(f"{cell[robot, dt, plant, sc, f]:.3f}" for sc, f in figures) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def straight_quick() -> str:
+    """The runs at each robot's own period (the 2 ms runs take the time)."""
+    return straight_tables(("usual",))
+
+
 # file -> (function writing its body, function of what --check compares: a part of it; None:
 # all of it; False: nothing)
 FILES = {
@@ -299,6 +451,10 @@ FILES = {
     measured.MEASURED / "periods.md": (periods_tables, periods_quick),
     measured.MEASURED / "baselines.md": (baselines_tables, baselines_quick),
     measured.MEASURED / "mujoco.md": (mujoco_table, False),
+    measured.MEASURED / "periods_mujoco.md": (periods_mujoco_table, periods_mujoco_quick),
+    measured.MEASURED / "periods_stress.md": (periods_stress_table, periods_stress_quick),
+    measured.MEASURED / "sensors.md": (sensors_table, sensors_quick),
+    measured.MEASURED / "straight.md": (straight_tables, straight_quick),
 }
 
 
