@@ -3,6 +3,8 @@ call, side by side in one run.
 
     python benchmarks/frc_speed.py [--periods 1000] [--repeat 15] [--json out.json]
     python benchmarks/frc_speed.py --callgrind [--periods 1000] [--json out.json]
+    python benchmarks/frc_speed.py --write-docs               # docs/concepts/_measured/frc_speed.md
+    python benchmarks/frc_speed.py --callgrind --write-docs   # docs/concepts/_measured/frc_callgrind.md
 
 The inputs are what a TimedRobot drivetrain gives both each period: a ChassisSpeeds from a
 driver-like 20 ms script (full-stick steps, a noisy stick, small heading corrections, sticks
@@ -252,7 +254,13 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write the figures here")
     ap.add_argument("--callgrind", action="store_true", help="count instructions with valgrind instead of timing")
     ap.add_argument("--callgrind-child", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--write-docs", action="store_true",
+                    help="also write the figures to docs/concepts/_measured/ (frc_speed.md, or frc_callgrind.md "
+                    "with --callgrind), under the machine line")
     args = ap.parse_args(argv)
+    import measured  # benchmarks/measured.py, beside this script
+
+    start = measured.Machine()  # before measuring: the load average at the start
     periods, repeat = (200, 3) if args.quick else (args.periods, args.repeat)
     if periods < 2 or repeat < 1:
         ap.error("--periods must be >= 2 and --repeat >= 1")
@@ -262,7 +270,7 @@ def main(argv=None) -> int:
         callgrind_child(pairs)
         return 0
     if args.callgrind:
-        return report_callgrind(periods, args.json)
+        return report_callgrind(periods, args.json, start if args.write_docs else None)
     pairs = recorded_inputs(driver_script(periods))
     backend = controller().backend
     # Per period, the fastest of the passes (the others were preempted or disturbed), then the
@@ -307,6 +315,21 @@ def main(argv=None) -> int:
     if step_us is not None:
         print(f"for reference: the compiled control step alone {step_us:.2f} us (mean, C++ timer); "
               f"the Python backend {python_us:.1f} us per call")
+    if args.write_docs:
+        rows = [(f"swmr.frc `calculate` ({backend})", f"{swmr_us:.2f}"),
+                ("wpimath `toSwerveModuleStates` + `optimize`", f"{wpimath_us:.2f}"),
+                ("wpimath ... + `desaturateWheelSpeeds`", f"{desat_us:.2f}"),
+                ("swmr.frc `calculate` (Python backend)", f"{python_us:.1f}")]
+        if step_us is not None:
+            rows.append(("the compiled control step alone (C++ timer)", f"{step_us:.2f}"))
+        body = [f"{libs}; {periods - 1} periods of a 20 ms driver script, each call timed {repeat} times "
+                "interleaved with the other side; mean over the periods of the fastest time:", "",
+                "| call | µs per call |", "|---|---|", *(f"| {a} | {b} |" for a, b in rows), "",
+                "| ratio swmr / wpimath (`toSwerveModuleStates` + `optimize`) | value |", "|---|---|",
+                f"| the calls interleaved | {ratio:.2f} |", f"| each side alone in its loop | {alone_ratio:.2f} |"]
+        path = measured.write(measured.MEASURED / "frc_speed.md", start, measured.command_line(__file__),
+                              "\n".join(body))
+        print(f"wrote {path}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"per_call_us": {"swmr": swmr_us, "wpimath": wpimath_us, "wpimath_desaturate": desat_us},
@@ -317,7 +340,8 @@ def main(argv=None) -> int:
     return 0
 
 
-def report_callgrind(periods: int, json_path: str | None) -> int:
+def report_callgrind(periods: int, json_path: str | None, write_docs=None) -> int:
+    """Print (and with ``write_docs``, the measured.Machine of the start, write) the counts."""
     counts, backend = callgrind(periods)
     ratio = counts["swmr"] / counts["wpimath"]
     print(f"machine: {machine()}; swmr {swmr.__version__}; {time.strftime('%Y-%m-%d')}")
@@ -336,6 +360,22 @@ def report_callgrind(periods: int, json_path: str | None) -> int:
     for label, key in parts:
         if key in counts:
             print(f"  {label:46s} {counts[key]:9.0f}")
+    if write_docs is not None:
+        import measured
+        from importlib.metadata import version
+
+        body = [f"swmr {swmr.__version__}, robotpy-wpimath {version('robotpy-wpimath')}; {periods - 1} periods of "
+                "a 20 ms driver script, each side alone under callgrind; instructions per call (the loop's own "
+                "subtracted):", "", "| call | instructions |", "|---|---|",
+                *(f"| {label} | {counts[key]:,.0f} |" for label, key in rows),
+                f"| ratio swmr / wpimath (`toSwerveModuleStates` + `optimize`) | {ratio:.2f} |",
+                f"| ratio swmr / wpimath with `desaturateWheelSpeeds` | {counts['swmr'] / counts['wpimath_desaturate']:.2f} |",
+                "", "Where swmr's go, each part alone (a call from Python: its call's own cost included):", "",
+                "| part | instructions |", "|---|---|",
+                *(f"| {label} | {counts[key]:,.0f} |" for label, key in parts if key in counts)]
+        path = measured.write(measured.MEASURED / "frc_callgrind.md", write_docs, measured.command_line(__file__),
+                              "\n".join(body))
+        print(f"wrote {path}")
     if json_path:
         with open(json_path, "w") as f:
             json.dump({"instructions_per_call": counts, "ratio": ratio, "backend": backend, "periods": periods,

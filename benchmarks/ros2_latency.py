@@ -2,6 +2,7 @@
 
     python benchmarks/ros2_latency.py                      # 10,000 periods at 2 ms and at 25 ms
     python benchmarks/ros2_latency.py --periods 500 --dt 0.002
+    python benchmarks/ros2_latency.py --write-docs         # the table of docs/howto/ros2.md
 
 The node (``swmr.front.ros2node.Ros2Node``, the MPO-700, the paper's configuration, the compiled
 core when built) runs in a process of its own; this process publishes one cmd_vel per period
@@ -184,12 +185,35 @@ def report(r: dict) -> str:
     return "\n".join(lines)
 
 
+def table(results: list[dict]) -> str:
+    """The figures as the Markdown table of docs/howto/ros2.md, one row per period."""
+    ms = 1e3
+
+    def both(v):
+        return f"{statistics.median(v) * ms:.2f} ms, {percentile(v, 0.99) * ms:.2f} ms" if v else "—"
+
+    backend = {"compiled core" if r["native"] else "Python step" for r in results}
+    lines = [f"The node's step on the {' and '.join(sorted(backend))}; {results[0]['sent']:,} `cmd_vel` "
+             "at each period; late periods: " + ", ".join(f"{r['late_periods']} at {r['dt'] * ms:g} ms"
+                                                            for r in results) + ".", "",
+             "| period | `cmd_vel` → joint command: median, p99 | waiting for the period (p99) | "
+             "the step → received (median, p99) | the node's tick: wall (median, p99) | its CPU (median, p99) | "
+             "process CPU (of one core) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in results:
+        wait = f"{percentile(r['wait_in'], 0.99) * ms:.2f} ms" if r["wait_in"] else "—"
+        lines.append(f"| {r['dt'] * ms:g} ms | {both(r['total'])} | {wait} | {both(r['step_out'])} | "
+                     f"{both(r['own'])} | {both(r['own_cpu'])} | {100 * r['cpu']:.0f} % |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--periods", type=int, default=10_000, help="cmd_vel samples per period (default: 10000)")
     ap.add_argument("--dt", default="0.002,0.025", help="control periods [s], comma-separated (default: 0.002,0.025)")
     ap.add_argument("--domain-id", type=int, default=200 + os.getpid() % 30, help="DDS domain id (loopback only)")
     ap.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    ap.add_argument("--write-docs", action="store_true",
+                    help="also write the table to docs/concepts/_measured/ros2_latency.md (machine line first)")
     ap.add_argument("--node", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--node-duration", type=float, help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
@@ -198,6 +222,11 @@ def main() -> None:
         args.dt = float(args.dt)
         node_role(args)
         return
+    if args.write_docs:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import measured
+
+        machine = measured.Machine()  # before measuring: the load average at the start
     results = []
     for i, dt in enumerate(float(x) for x in args.dt.split(",")):
         r = drive(dt, args.periods, (args.domain_id + i) % 230 + 1)
@@ -209,6 +238,10 @@ def main() -> None:
                 f"{k}_{q}": (statistics.median(r[k]) if q == "median" else percentile(r[k], 0.99))
                 for k in ("total", "wait_in", "step_out", "own", "own_cpu") for q in ("median", "p99") if r[k]}
                 for r in results], fh, indent=2)
+    if args.write_docs:
+        path = measured.write(measured.MEASURED / "ros2_latency.md", machine,
+                              measured.command_line(__file__), table(results))
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":

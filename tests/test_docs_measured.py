@@ -79,9 +79,10 @@ def test_the_tutorial_shows_what_swmr_benchmark_prints(tmp_path, capsys):
     assert shown.splitlines()[-1].startswith("wrote metrics.json, ")
 
 
-# Sections whose figures are written by tools/docs_measured.py into an included file, and how each
-# reaches that file (includes it, or links to the section that does): they quote no decimal
-# number or percentage of their own (inputs such as 1e12 commands are allowed).
+# Sections whose figures are written by a script (tools/docs_measured.py, a benchmark's
+# --write-docs) into an included file, and how each reaches that file (includes it, or links to
+# the section that does): they quote no decimal number or percentage of their own (inputs such as
+# 1e12 commands are allowed; code spans and fenced blocks are not read).
 GENERATED_SECTIONS = [
     ("howto/compare.md", "## Paper and robust", "```{include} ../concepts/_measured/compare.md"),
     ("howto/compare.md", "## Baselines: what people run today, in the same harness",
@@ -96,6 +97,10 @@ GENERATED_SECTIONS = [
     ("howto/sensors.md", "## What it changes", "```{include} ../concepts/_measured/sensors.md"),
     ("howto/near-straight.md", "## Check it on your robot: `benchmarks/straight.py`",
      "```{include} ../concepts/_measured/straight.md"),
+    ("howto/ros2.md", "## Latency", "```{include} ../concepts/_measured/ros2_latency.md"),
+    # Sections whose measurements are the bounds a test asserts: they name the test.
+    ("howto/ros2.md", "## What holds live", "`tests/test_ros2_loopback.py`"),
+    ("howto/ros2.md", "## Beside a ROS 2 system with ros2_control", "`tests/test_ros2_loopback.py`"),
 ]
 _FIGURE = re.compile(r"\d\.\d|\d\s?%")
 _FENCE = re.compile(r"^```.*?^```", re.S | re.M)
