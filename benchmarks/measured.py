@@ -1,8 +1,9 @@
 """Measured figures for the documentation: the files under docs/concepts/_measured/.
 
 Every such file is written by a script (``benchmarks/run.py --write-docs``,
-``benchmarks/memory.py --write-docs``, ``tools/time_quickstart.py``, ``tools/docs_measured.py
---write-docs`` for the simulated tables) and starts with one line
+``benchmarks/memory.py --write-docs``, ``benchmarks/ros2_latency.py --write-docs``,
+``benchmarks/frc_speed.py [--callgrind] --write-docs``, ``tools/time_quickstart.py``,
+``tools/docs_measured.py --write-docs`` for the simulated tables) and starts with one line
 naming the date, the exact command and the machine it ran on (CPU model, number of cores, RAM,
 load average when the script started, Python and swmr versions); the documentation pages
 include these files instead of copying their numbers.
