@@ -714,3 +714,19 @@ def test_a_limit_written_in_python_only_runs_on_the_python_step(mpo700):
                 swmr.Controller.on_backend("native", mpo700, params)
     finally:
         Limit.KINDS.pop("test_half_rate", None)
+
+
+def test_the_replay_tool_replays_a_recorded_sequence_within_every_limit():
+    """tools/replay_record.py (the former-settings records converted, both backends): the
+    recorded jerk sequence stays within every limit and the backends agree."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "replay_record", Path(__file__).resolve().parents[1] / "tools" / "replay_record.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    record = json.loads(RECORDS[0].read_text())
+    over, _, lines = tool.replay(record, "python")
+    assert over == [] and len(lines) == len(record["inputs"])
+    if swmr.native_available():
+        assert tool.replay(record, "native")[2] == lines

@@ -51,6 +51,13 @@ def test_a_new_limit_is_one_class():
     for module in ("controller.py", "wedges.py", "projective.py", "icr.py", "kinematics.py"):
         text = (CORE / module).read_text()
         assert not [n for n in names if n in text], (module, [n for n in names if n in text])
-    if not swmr.core.native.available():
-        pytest.skip("swmr was installed without the compiled core")
-    assert kinds == set(swmr.core.native.load().LIMIT_KINDS)
+
+
+@pytest.mark.skipif(swmr.core.native.disabled_at_install(),
+                    reason="swmr was installed with SWMR_NATIVE=OFF: no compiled core")
+def test_the_compiled_core_has_every_limit_kind():
+    """Every kind the Python has, the compiled core registers (a core that fails to import
+    fails here, not skips)."""
+    from swmr.core import limits
+
+    assert set(limits.Limit.KINDS) == set(swmr.core.native.load().LIMIT_KINDS)
