@@ -233,6 +233,7 @@ class StepContext(NamedTuple):
     state: ControllerState
     inp: GuardedInputs
     lim: EnforcedLimits
+    length: float  # L = sphere_length(hips) [m], the model's largest hip distance
 
 
 class WedgeInputs(NamedTuple):
@@ -513,7 +514,7 @@ class ProjectiveIcr(IcrSpace):
 
     def points(self, ctx, twist_cmd, twist_acc_cmd, anchor):
         hips = ctx.model.hip_positions
-        length = sphere_length(hips)
+        length = ctx.length
         # Eq. (9): the point nearest to every axle line; eqs. (7), (8): ICR* (a zero twist
         # holds ICR_curr) and its velocity on the sphere.
         icr_current = pj.oriented(pj.current_icr(hips, anchor, length), ctx.state.twist, length)
@@ -525,7 +526,7 @@ class ProjectiveIcr(IcrSpace):
     def reference(self, ctx, pts, near, anchor):
         model, params, state, lim = ctx.model, ctx.params, ctx.state, ctx.lim
         hips = model.hip_positions
-        length = sphere_length(hips)
+        length = ctx.length
         icr_current, icr_desired = pts.current, pts.desired
         # Eq. (11) / the settling rule near a hip (planar: a hip is a finite point), else
         # eq. (10) along the great circle toward ICR*.
@@ -569,17 +570,16 @@ class ProjectiveIcr(IcrSpace):
     def sides(self, ctx, pts, anchor):
         # Section III-C in the gnomonic chart centred at ICR_curr.
         hips = ctx.model.hip_positions
-        length = sphere_length(hips)
+        length = ctx.length
         return [pj.side_of_axle(h, b, pts.current, length) for h, b in zip(hips, anchor)]
 
     def unwinding(self, ctx, pts, anchor):
         hips = ctx.model.hip_positions
-        return unwinding_from_angles(pj.steer_angles_to_icr(hips, pts.desired, sphere_length(hips)),
+        return unwinding_from_angles(pj.steer_angles_to_icr(hips, pts.desired, ctx.length),
                                      anchor, *ctx.lim.stops)
 
     def next(self, ctx, ref, pts, twist_cmd, w):
-        params, hips = ctx.params, ctx.model.hip_positions
-        length = sphere_length(hips)
+        params, length = ctx.params, ctx.length
         holding = params.steer_resync and not w.unwind and twist_cmd == ZERO_TWIST
         if holding:
             icr_next = NextIcr(pts.current, tuple(w.sides), Status.UNCONSTRAINED, None)
@@ -597,7 +597,7 @@ class ProjectiveIcr(IcrSpace):
     def rates(self, ctx, nxt, pts, w):
         # Eqs. (13), (14) from the homogeneous ICR, clamped to their intervals last.
         hips, params = ctx.model.hip_positions, ctx.params
-        angles = pj.steer_angles_to_icr(hips, nxt.aim, sphere_length(hips))
+        angles = pj.steer_angles_to_icr(hips, nxt.aim, ctx.length)
         toward = rates_toward_angles(angles, w.anchor, 1.0 / params.dt, w.unwind)
         clamp = clamp_steer_rates(
             toward, w.bounds.lo, w.bounds.hi, ctx.state.steer_rates, _steer_joint(ctx),
@@ -608,11 +608,11 @@ class ProjectiveIcr(IcrSpace):
         if not nxt.resync:
             return None
         hips = ctx.model.hip_positions
-        return nearest_angles(pj.steer_angles_to_icr(hips, pts.current, sphere_length(hips)),
+        return nearest_angles(pj.steer_angles_to_icr(hips, pts.current, ctx.length),
                               anchor)
 
     def reported(self, ctx, icr):
-        return pj.reported(icr, sphere_length(ctx.model.hip_positions))
+        return pj.reported(icr, ctx.length)
 
 
 # The ICR spaces by ControllerParams.icr_space.
@@ -679,7 +679,7 @@ def step(
     twist_cmd, twist_acc_cmd, anchor, status = inp.twist, inp.twist_acc, inp.anchor, inp.status
 
     # Eqs. (7)-(14): the ICR stages, on the plane (the paper) or the projective plane.
-    ctx = StepContext(model, params, state, inp, lim)
+    ctx = StepContext(model, params, state, inp, lim, sphere_length(hips))
     ic = _icr_stages(ctx, ICR_SPACES[params.icr_space], twist_cmd, twist_acc_cmd, anchor)
     anchor, rates = ic.anchor, ic.rates
     betas = [a + dt * r for a, r in zip(anchor, rates)]
@@ -700,10 +700,9 @@ def step(
             twist_acc_cmd if params.twist_feedforward else None,
         )
         if params.twist_correction_max != math.inf:
-            length = sphere_length(hips)
             xi_init, held = bound_twist_correction(xi_init, state.twist, twist_cmd,
-                                                   params.twist_correction_max, length)
-            if held and stall_judged(twist_cmd, length):
+                                                   params.twist_correction_max, ctx.length)
+            if held and stall_judged(twist_cmd, ctx.length):
                 stall_age = state.stall_age + dt
                 if stall_age > params.stall_time + TIME_ROUNDOFF:
                     status |= Status.TWIST_STALLED
@@ -712,7 +711,7 @@ def step(
     twist = project_to_null_space(rows, xi_init, params.projection_damping)
     if params.twist_correction_max != math.inf and not stopping:
         twist = pull_to_band(twist, state.twist, twist_cmd, params.twist_correction_max,
-                             sphere_length(hips), lim.stop_decel * rw * dt)
+                             ctx.length, lim.stop_decel * rw * dt)
     if ic.orientation is not None and pj.against(twist, state.twist, twist_cmd):
         # Beyond the paper: on an ICR path that keeps the drives' direction, eq. (16) would
         # translate against both the base's motion and the command (the rotation changing
@@ -720,8 +719,8 @@ def step(
         # a creep that keeps its direction until the wheels have turned.
         twist = project_to_null_space(
             rows, braking_twist(state.twist, prev_rolling, lim.stop_decel, dt,
-                                creep=CREEP_SHARE * twist_speed(twist_cmd, sphere_length(hips)),
-                                length=sphere_length(hips)),
+                                creep=CREEP_SHARE * twist_speed(twist_cmd, ctx.length),
+                                length=ctx.length),
             params.projection_damping)
     drives = drive_rates_from_rows(f_rows, rates, twist, d, rw)
     if overflowed(twist, drives):
