@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterable
-from typing import NamedTuple
+import dataclasses
+from collections.abc import Iterable, Mapping
+from types import MappingProxyType
+from typing import Any, NamedTuple
 
 from .errors import ConfigError
 
 __all__ = [
-    "check_keys", "finite_float", "in_range", "positive", "ValidRange",
+    "check_keys", "declared", "did_you_mean", "field_text", "finite_float", "in_range", "positive",
+    "ValidRange",
 ]
 
 
@@ -51,6 +54,30 @@ class ValidRange(NamedTuple):
     high: float
     low_open: bool = False
     inf_ok: bool = False
+
+
+def declared(
+    default: object,
+    doc: str,
+    *,
+    unit: str = "",
+    symbol: str = "",
+    valid: ValidRange | None = None,
+    choices: tuple[str, ...] = (),
+) -> Any:
+    """A dataclass field declared once (a ``ControllerParams`` field, a limit's parameter): its
+    default, one-line doc, unit, paper symbol and valid range (numbers) or choices (strings);
+    validation, the ranges, the TOML comments and the documented tables are derived from it."""
+    lo, hi, lo_open, inf_ok = valid if valid is not None else (None, None, False, False)
+    meta = {"doc": doc, "unit": unit, "symbol": symbol, "low": lo, "high": hi,
+            "low_open": lo_open, "inf_ok": inf_ok, "choices": choices}
+    return dataclasses.field(default=default, metadata=MappingProxyType(meta))
+
+
+def field_text(metadata: Mapping[str, Any]) -> str:
+    """A declared field's one-line comment in TOML files: [unit] symbol, doc."""
+    text = f"{metadata['symbol']}, {metadata['doc']}" if metadata["symbol"] else metadata["doc"]
+    return f"[{metadata['unit']}] {text}" if metadata["unit"] else text
 
 
 def in_range(owner: str, field: str, value: object, valid: ValidRange, unit: str = "") -> float:

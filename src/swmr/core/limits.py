@@ -24,11 +24,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
-from types import MappingProxyType
-from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
-from ._validate import ValidRange, check_keys, in_range
+from ._validate import ValidRange, check_keys, declared, field_text, in_range
 from .braking import approach_rate, largest_true
 from .errors import ConfigError
 from .geometry import reduce_mod_pi
@@ -799,17 +798,9 @@ class SteerContext(NamedTuple):
     stops: tuple[float, float] | None  # the enforced finite steer stops [rad], if any
 
 
-def _component_field(default: object, doc: str, *, unit: str = "", valid: ValidRange) -> Any:
-    """A limit's parameter, declared once: default, doc, unit and valid range."""
-    meta = {"doc": doc, "unit": unit, "low": valid.low, "high": valid.high,
-            "low_open": valid.low_open, "inf_ok": valid.inf_ok}
-    return field(default=default, metadata=MappingProxyType(meta))
-
-
 def limit_field_comment(limit: "Limit", name: str) -> str:
     """The one-line comment of a limit's parameter in TOML files: [unit] doc."""
-    m = next(f for f in fields(limit) if f.name == name).metadata  # type: ignore[arg-type]
-    return f"[{m['unit']}] {m['doc']}" if m["unit"] else m["doc"]
+    return field_text(next(f for f in fields(limit) if f.name == name).metadata)  # type: ignore[arg-type]
 
 
 class Limit:
@@ -903,7 +894,7 @@ class SteerJerk(Limit):
     only: their viability brakes at the full jerk)."""
 
     kind: ClassVar[str] = "steer_jerk"
-    plan_share: float = _component_field(
+    plan_share: float = declared(
         1.0, "share of the steer jerk limit planning the ramp-down before beta_dot_max",
         valid=ValidRange(0.01, 1.0))
 
@@ -956,7 +947,7 @@ class Grip(Limit):
     ``accel_max`` / v rad/s, so its sideways acceleration stays within the friction mu g."""
 
     kind: ClassVar[str] = "grip"
-    accel_max: float = _component_field(
+    accel_max: float = declared(
         9.81, "the sideways acceleration a moving wheel's ground contact takes (friction, mu g)",
         unit="m/s^2", valid=ValidRange(0.0, _INF, low_open=True))
 
@@ -973,7 +964,7 @@ class SteerRateCap(Limit, SteerLimit):
     nothing else in the step knows it (its mirror: ``SteerRateCap`` in cpp/src/limits.cpp)."""
 
     kind: ClassVar[str] = "steer_rate_cap"
-    rate_max: float = _component_field(1.0, "the steer rate bound", unit="rad/s",
+    rate_max: float = declared(1.0, "the steer rate bound", unit="rad/s",
                                        valid=ValidRange(0.0, 1e6, low_open=True))
 
     def steer(self, model, dt, context):

@@ -8,11 +8,9 @@ the value and its valid range. ``ControllerParams()`` is the paper's configurati
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
-from types import MappingProxyType
-from typing import Any
+from dataclasses import dataclass, fields
 
-from ._validate import ValidRange, check_keys, did_you_mean, in_range
+from ._validate import ValidRange, check_keys, declared, did_you_mean, field_text, in_range
 from .errors import ConfigError, UnknownFieldError
 from .limits import DriveLimits, Limit, SteerJerk, SteerRange, enforced_limits
 from .model import RobotModel
@@ -27,23 +25,7 @@ _INF = math.inf
 MAX_BRAKING_PERIODS = 10_000  # with steer stops: braking from steer_rate_max takes at most this
 
 
-def _param(
-    default: object,
-    doc: str,
-    *,
-    unit: str = "",
-    symbol: str = "",
-    valid: ValidRange | None = None,
-    choices: tuple[str, ...] = (),
-) -> Any:
-    """A :class:`ControllerParams` field declared once: its default, one-line doc, unit,
-    paper symbol and valid range (numbers) or choices (strings); booleans are switches.
-    Validation, ``PARAM_RANGES``, the TOML comments and the documented table are derived from
-    it; ``tests/test_schema.py`` checks the C++ struct against it."""
-    lo, hi, lo_open, inf_ok = valid if valid is not None else (None, None, False, False)
-    meta = {"doc": doc, "unit": unit, "symbol": symbol, "low": lo, "high": hi,
-            "low_open": lo_open, "inf_ok": inf_ok, "choices": choices}
-    return field(default=default, metadata=MappingProxyType(meta))
+_param = declared  # a ControllerParams field: default, doc, unit, paper symbol, range or choices
 
 
 # The named configurations (ControllerParams.<name>()), resolved by ControllerParams.preset.
@@ -152,12 +134,9 @@ class ControllerParams:
         valid=ValidRange(0.0, _INF, True, True))
     # The limits beyond eq. (12), as components (swmr.core.limits.Limit), in the order their
     # steer intervals are intersected.
-    limits: tuple[Limit, ...] = field(
-        default=(SteerRange(),),
-        metadata=MappingProxyType({"doc": "the limits beyond eq. (12) the step enforces "
-                                   "(Limit objects: " + ", ".join(sorted(Limit.KINDS)) + ")",
-                                   "unit": "", "symbol": "", "low": None, "high": None,
-                                   "low_open": False, "inf_ok": False, "choices": ()}))
+    limits: tuple[Limit, ...] = _param(
+        (SteerRange(),), "the limits beyond eq. (12) the step enforces (Limit objects: "
+        + ", ".join(sorted(Limit.KINDS)) + ")")
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -447,9 +426,7 @@ def schema() -> list[dict]:
 
 def field_comment(name: str) -> str:
     """The one-line comment of a field in TOML files: [unit] symbol, doc."""
-    m = _FIELDS[name].metadata
-    text = f"{m['symbol']}, {m['doc']}" if m["symbol"] else m["doc"]
-    return f"[{m['unit']}] {text}" if m["unit"] else text
+    return field_text(_FIELDS[name].metadata)
 
 
 def schema_markdown() -> str:
