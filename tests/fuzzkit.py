@@ -198,6 +198,23 @@ def params_fields(drawn: dict) -> dict:
     return f
 
 
+def decode(x):
+    """A recorded sequence's JSON value as the step's input: "nan", "inf", "-inf" as floats,
+    {"__bytes__": hex} as bytes and {"__repr__": ...} as an arbitrary non-numeric object (both
+    malformed commands or measurements), lists and tables element by element."""
+    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
+        return float(x)
+    if isinstance(x, list):
+        return [decode(v) for v in x]
+    if isinstance(x, dict):
+        if "__bytes__" in x:
+            return bytes.fromhex(x["__bytes__"])
+        if "__repr__" in x:
+            return object()
+        return {k: decode(v) for k, v in x.items()}
+    return x
+
+
 def draw_params(rng: random.Random, model: swmr.RobotModel) -> swmr.ControllerParams:
     """ControllerParams with every field drawn: numeric fields across their validated ranges
     (edges, inf where allowed), every choice, every switch and limit; redrawn until it accepts

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 import swmr
+from fuzzkit import decode
 from swmr.core.braking import approach_rate
 from swmr.core.limits import (
     JerkLimit,
@@ -378,20 +379,6 @@ def test_wheels_far_beyond_both_stops_come_back_under_a_low_jerk_limit(mpo700, b
     assert inside_at is not None and flagged >= inside_at > 10
 
 
-def _decode(x):
-    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
-        return float(x)
-    if isinstance(x, list):
-        return [_decode(v) for v in x]
-    if isinstance(x, dict):
-        if "__bytes__" in x:
-            return bytes.fromhex(x["__bytes__"])
-        if "__repr__" in x:
-            return object()  # an arbitrary non-numeric object: a malformed input
-        return {k: _decode(v) for k, v in x.items()}
-    return x
-
-
 RECORDS = sorted((Path(__file__).parent / "data").glob("fuzz_*.json"))
 
 
@@ -404,18 +391,18 @@ def test_recorded_fuzz_sequences_stay_within_every_limit(record):
     acceleration, jerk or drive limit, an angle beyond a stop is flagged, and the backends
     agree bit for bit."""
     rec = json.loads(record.read_text())
-    fields = _decode(rec["model"])
+    fields = decode(rec["model"])
     fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
     model = swmr.RobotModel(**fields)
-    params = swmr.ControllerParams.from_dict(_decode(rec["params"]))
-    inputs = _decode(rec["inputs"])
+    params = swmr.ControllerParams.from_dict(decode(rec["params"]))
+    inputs = decode(rec["inputs"])
     dt, vmax, amax = params.dt, model.steer_rate_max, model.steer_accel_max
     lim = enforced_limits(model, dt, params.limits)
     jmax = lim.steer_jerk_max
     runs = {}
     for backend in ("python", "native") if swmr.core.native.available() else ("python",):
         ctrl = swmr.Controller.on_backend(backend, model, params)
-        ctrl.reset(_decode(rec["reset"]) if rec.get("reset") is not None else None)
+        ctrl.reset(decode(rec["reset"]) if rec.get("reset") is not None else None)
         r1 = r2 = d1 = None
         over, flags, lines = [], swmr.Status(0), []
         for k, (cmd, acc, meas) in enumerate(inputs):
@@ -679,7 +666,7 @@ def test_a_record_with_the_former_switches_converts_to_limits():
            "enforce_steer_range": True, "jerk_plan_share": 0.3, "contact_accel_max": "inf",
            "exact_translation": True, "translation_handover": True, "settle_own_hip": True}
     new = conv.convert({"params": old})["params"]
-    params = swmr.ControllerParams.from_dict(_decode(new))
+    params = swmr.ControllerParams.from_dict(decode(new))
     assert params.limits == (SteerJerk(plan_share=0.3), SteerRange(), DriveLimits())
     assert params.translation == "handover" and not params.settle_own_hip and params.dt == 0.01
 

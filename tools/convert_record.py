@@ -25,17 +25,13 @@ import fuzzkit  # noqa: E402  (the fuzz's own mapping of drawn settings onto the
 import swmr  # noqa: E402
 
 
-def _dec(x):
-    return float(x) if isinstance(x, str) and x in ("nan", "inf", "-inf") else x
-
-
 def _enc(x):
     return str(x) if isinstance(x, float) and not math.isfinite(x) else x
 
 
 def convert(record: dict) -> dict:
     """The record with its ``params`` in the current form."""
-    fields = fuzzkit.params_fields({k: _dec(v) for k, v in record["params"].items()})
+    fields = fuzzkit.params_fields({k: fuzzkit.decode(v) for k, v in record["params"].items()})
     params = swmr.ControllerParams.from_dict(fields)  # it loads (or raises, naming the field)
     data = params.to_dict()
     data["limits"] = [{k: _enc(v) for k, v in lim.items()} for lim in data["limits"]]

@@ -32,33 +32,19 @@ def _convert():
     return mod
 
 
-def _dec(x):
-    if isinstance(x, str) and x in ("nan", "inf", "-inf"):
-        return float(x)
-    if isinstance(x, list):
-        return [_dec(v) for v in x]
-    if isinstance(x, dict):
-        if "__bytes__" in x:
-            return bytes.fromhex(x["__bytes__"])
-        if "__repr__" in x:
-            return object()  # an arbitrary non-numeric object: a malformed input
-        return {k: _dec(v) for k, v in x.items()}
-    return x
-
-
 def replay(record: dict, backend: str) -> tuple[list[str], int, list[str]]:
     """(the limit excesses, the steps steering a wheel back from beyond a stop, each step's
     output) on ``backend``."""
-    fields = _dec(record["model"])
+    fields = fuzzkit.decode(record["model"])
     fields["hip_positions"] = [tuple(h) for h in fields["hip_positions"]]
     model = swmr.RobotModel(**fields)
-    params = swmr.ControllerParams.from_dict(_dec(record["params"]))
+    params = swmr.ControllerParams.from_dict(fuzzkit.decode(record["params"]))
     ctrl = swmr.Controller.on_backend(backend, model, params)
-    ctrl.reset(_dec(record["reset"]) if record.get("reset") is not None else None)
+    ctrl.reset(fuzzkit.decode(record["reset"]) if record.get("reset") is not None else None)
     n = model.num_wheels
     prev_rates, prev_accels, prev_drives = [0.0] * n, [None] * n, [0.0] * n
     over, beyond, lines = [], 0, []
-    for k, (cmd, acc, meas) in enumerate(_dec(record["inputs"])):
+    for k, (cmd, acc, meas) in enumerate(fuzzkit.decode(record["inputs"])):
         out = ctrl.step(cmd, acc, swmr.JointState(**meas) if isinstance(meas, dict) else meas)
         why, accels = fuzzkit.limit_violations(model, params, out, prev_rates, prev_accels, prev_drives)
         if k == 0:  # the first step has no previous command to compare with

@@ -93,17 +93,7 @@ def cmd_compare(args) -> int:
         return _compare_periods(args, model, configs, plants, out, sensors)
     names = ["compare.json"] + ([] if args.no_plots else ["compare.png", "slip.png"])
     logs: dict = {}
-    runs = len(configs) * len(plants) * len(sensors) * 2
-    done = [0]
-    bar = Progress(args, "compare")
-
-    def on_run(name, scenario, plant):
-        done[0] += 1
-        bar(done[0], runs)
-
-    for config in configs.values():
-        if isinstance(config, ControllerParams):
-            short_period_hint(args, config)
+    bar, on_run = _progress(args, "compare", configs, len(configs) * len(plants) * len(sensors) * 2)
     try:
         out.check(names)
         rows = compare(model, configs, plants=plants, stress_steps=args.stress_steps,
@@ -134,10 +124,11 @@ def cmd_compare(args) -> int:
     return EXIT_OK
 
 
-def _compare_periods(args, model, configs, plants, out: OutDir, sensors) -> int:
-    """``swmr compare --dt LIST``: the benchmark at every period; writes periods.json."""
-    runs, done = len(configs) * len(plants) * len(args.dt) * len(sensors), [0]
-    bar = Progress(args, "compare --dt")
+def _progress(args, label: str, configs: dict, runs: int, dt: float | None = None):
+    """The progress bar of ``runs`` runs and the callback that advances it; the short-period
+    hint of each configuration (at ``dt``, else its own period)."""
+    done = [0]
+    bar = Progress(args, label)
 
     def on_run(name, scenario, plant):
         done[0] += 1
@@ -145,7 +136,14 @@ def _compare_periods(args, model, configs, plants, out: OutDir, sensors) -> int:
 
     for config in configs.values():
         if isinstance(config, ControllerParams):
-            short_period_hint(args, config, min(args.dt))
+            short_period_hint(args, config, dt)
+    return bar, on_run
+
+
+def _compare_periods(args, model, configs, plants, out: OutDir, sensors) -> int:
+    """``swmr compare --dt LIST``: the benchmark at every period; writes periods.json."""
+    bar, on_run = _progress(args, "compare --dt", configs,
+                            len(configs) * len(plants) * len(args.dt) * len(sensors), min(args.dt))
     try:
         out.check(["periods.json"])
         rows = compare_periods(model, configs, args.dt, plants=plants,
